@@ -1,0 +1,82 @@
+//! The camera: a right-handed look-at view and a wgpu/D3D-style perspective projection (depth 0..1).
+//!
+//! Matrices are built once per frame (this is where trigonometry is allowed); everything per vertex
+//! and per pixel then uses [`crate::math`].
+
+use glam::{Mat3, Mat4, Vec3};
+
+use crate::error::{Error, Result};
+
+/// A perspective camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub position: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub fov_y_degrees: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self { position: Vec3::ZERO, target: Vec3::NEG_Z, up: Vec3::Y, fov_y_degrees: 60.0, near: 0.1, far: 100.0 }
+    }
+}
+
+impl Camera {
+    /// Checks that the camera describes a real view: finite values, a field of view in (0, 180),
+    /// 0 < near < far, a target apart from the position and an up not along the view direction.
+    pub fn validate(&self) -> Result<()> {
+        let finite = self.position.is_finite()
+            && self.target.is_finite()
+            && self.up.is_finite()
+            && self.fov_y_degrees.is_finite()
+            && self.near.is_finite()
+            && self.far.is_finite();
+        if !finite {
+            return Err(Error::InvalidArgument("camera values must be finite".into()));
+        }
+        if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
+            return Err(Error::InvalidArgument(format!(
+                "camera fov_y_degrees = {} must be within (0, 180)",
+                self.fov_y_degrees
+            )));
+        }
+        if !(self.near > 0.0 && self.far > self.near) {
+            return Err(Error::InvalidArgument(format!(
+                "camera needs 0 < near < far; got near = {}, far = {}",
+                self.near, self.far
+            )));
+        }
+        let forward = self.target - self.position;
+        if forward.length_squared() == 0.0 {
+            return Err(Error::InvalidArgument("camera target equals its position".into()));
+        }
+        if forward.cross(self.up).length_squared() <= 1e-12 * forward.length_squared() * self.up.length_squared() {
+            return Err(Error::InvalidArgument("camera up is zero or parallel to the view direction".into()));
+        }
+        Ok(())
+    }
+
+    /// World to view, right-handed: the camera looks down -Z, +Y up (glam 0.34's
+    /// `camera::rh::view::look_at_mat4`, formerly `Mat4::look_at_rh`).
+    #[must_use]
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.position, self.target, self.up)
+    }
+
+    /// The view matrix with its translation removed: what the sky's vertex shader uses, so the box
+    /// stays centred on the camera however it moves.
+    #[must_use]
+    pub fn view_without_translation(&self) -> Mat4 {
+        Mat4::from_mat3(Mat3::from_mat4(self.view()))
+    }
+
+    /// View to clip, clip z in 0..w and y up as wgpu and D3D (glam 0.34's
+    /// `camera::rh::proj::directx::perspective`, formerly `Mat4::perspective_rh`).
+    #[must_use]
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::directx::perspective(self.fov_y_degrees.to_radians(), aspect, self.near, self.far)
+    }
+}

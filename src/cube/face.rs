@@ -1,0 +1,147 @@
+//! Direction <-> (face, s, t), DESIGN 3, after the Vulkan spec's "Cube Map Face Selection".
+//!
+//! Face selection is by major axis with ties going z over y over x (Vulkan's recommendation, and what
+//! llvmpipe does). A negative-zero major component selects the positive face: comparisons, not sign
+//! bits, decide.
+
+use glam::Vec3;
+
+/// A cube face; its discriminant is its layer index in wgpu, Vulkan and D3D.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CubeFace {
+    PositiveX = 0,
+    NegativeX = 1,
+    PositiveY = 2,
+    NegativeY = 3,
+    PositiveZ = 4,
+    NegativeZ = 5,
+}
+
+impl CubeFace {
+    /// All faces in layer order.
+    pub const ALL: [CubeFace; 6] = [
+        CubeFace::PositiveX,
+        CubeFace::NegativeX,
+        CubeFace::PositiveY,
+        CubeFace::NegativeY,
+        CubeFace::PositiveZ,
+        CubeFace::NegativeZ,
+    ];
+
+    /// The layer index, 0..6.
+    #[must_use]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The face of layer `i`.
+    ///
+    /// # Panics
+    /// When `i >= 6`.
+    #[must_use]
+    pub fn from_index(i: usize) -> Self {
+        Self::ALL[i]
+    }
+
+    /// File-name stem: px nx py ny pz nz.
+    #[must_use]
+    pub fn short_name(self) -> &'static str {
+        ["px", "nx", "py", "ny", "pz", "nz"][self.index()]
+    }
+
+    /// The lecture's file-name stem: right left up down front back.
+    #[must_use]
+    pub fn lecture_name(self) -> &'static str {
+        ["right", "left", "up", "down", "front", "back"][self.index()]
+    }
+}
+
+/// Selects the face of `dir` and its major-axis magnitude and (sc, tc), per Vulkan's table.
+#[inline]
+#[must_use]
+pub fn select_face(dir: Vec3) -> (CubeFace, f32, f32, f32) {
+    let (x, y, z) = (dir.x, dir.y, dir.z);
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    if az >= ax && az >= ay {
+        if z < 0.0 {
+            (CubeFace::NegativeZ, az, -x, -y)
+        } else {
+            (CubeFace::PositiveZ, az, x, -y)
+        }
+    } else if ay >= ax {
+        if y < 0.0 {
+            (CubeFace::NegativeY, ay, x, -z)
+        } else {
+            (CubeFace::PositiveY, ay, x, z)
+        }
+    } else if x < 0.0 {
+        (CubeFace::NegativeX, ax, z, -y)
+    } else {
+        (CubeFace::PositiveX, ax, -z, -y)
+    }
+}
+
+/// The face and face coordinates (s, t) in [0, 1] of a direction: `s = (sc / |ma|) * 0.5 + 0.5`,
+/// likewise t, in f32 in that order. The zero vector and NaNs give NaN coordinates (which samplers
+/// clamp), never a panic.
+#[inline]
+#[must_use]
+pub fn direction_to_face(dir: Vec3) -> (CubeFace, f32, f32) {
+    let (face, ma, sc, tc) = select_face(dir);
+    (face, (sc / ma) * 0.5 + 0.5, (tc / ma) * 0.5 + 0.5)
+}
+
+/// The direction (major component +-1, not normalised) through (s, t) of `face`: the inverse of
+/// [`direction_to_face`].
+#[inline]
+#[must_use]
+pub fn face_to_direction(face: CubeFace, s: f32, t: f32) -> Vec3 {
+    let sc = 2.0 * s - 1.0;
+    let tc = 2.0 * t - 1.0;
+    match face {
+        CubeFace::PositiveX => Vec3::new(1.0, -tc, -sc),
+        CubeFace::NegativeX => Vec3::new(-1.0, -tc, sc),
+        CubeFace::PositiveY => Vec3::new(sc, 1.0, tc),
+        CubeFace::NegativeY => Vec3::new(sc, -1.0, -tc),
+        CubeFace::PositiveZ => Vec3::new(sc, -tc, 1.0),
+        CubeFace::NegativeZ => Vec3::new(-sc, -tc, -1.0),
+    }
+}
+
+/// The same mapping on integers: texel centres of an `n`-texel face as points on a cube of half-side
+/// `n` (units of half a texel), so edge crossings are exact.
+fn texel_to_point(face: CubeFace, sc: i64, tc: i64, n: i64) -> [i64; 3] {
+    match face {
+        CubeFace::PositiveX => [n, -tc, -sc],
+        CubeFace::NegativeX => [-n, -tc, sc],
+        CubeFace::PositiveY => [sc, n, tc],
+        CubeFace::NegativeY => [sc, -n, -tc],
+        CubeFace::PositiveZ => [sc, -tc, n],
+        CubeFace::NegativeZ => [-sc, -tc, -n],
+    }
+}
+
+/// Texel `(i, j)` of `face` where at most one of i, j may be one step outside `0..n`: the texel it
+/// stands for. Inside, itself; outside in one coordinate, the adjacent face's texel across that edge
+/// (Vulkan "Cube Map Edge Handling"); outside in both (a cube corner), `None`.
+#[must_use]
+pub fn resolve_texel(face: CubeFace, i: i64, j: i64, n: i64) -> Option<(CubeFace, i64, i64)> {
+    let out_i = i < 0 || i >= n;
+    let out_j = j < 0 || j >= n;
+    match (out_i, out_j) {
+        (false, false) => return Some((face, i, j)),
+        (true, true) => return None,
+        _ => {}
+    }
+    let mut p = texel_to_point(face, 2 * i + 1 - n, 2 * j + 1 - n, n);
+    // Fold the point over the edge: the coordinate that overshot becomes the new major axis and the
+    // old major axis steps one half-texel inside.
+    let major = p.iter().position(|c| c.abs() == n).expect("a face point has a major component");
+    let over = p.iter().position(|c| c.abs() > n).expect("one coordinate is outside");
+    p[over] = p[over].signum() * n;
+    p[major] = p[major].signum() * (n - 1);
+    let (nf, _, sc, tc) = select_face(Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32));
+    // select_face works on f32; these integers are far below 2^24 so the conversion is exact.
+    let (sc, tc) = (sc as i64, tc as i64);
+    Some((nf, (sc + n - 1) / 2, (tc + n - 1) / 2))
+}

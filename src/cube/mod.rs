@@ -1,0 +1,82 @@
+//! Cube maps: six square faces in layer order +X, -X, +Y, -Y, +Z, -Z, sampled by direction.
+
+mod face;
+mod layout;
+mod procedural;
+mod sample;
+
+pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
+pub use layout::{find_face_files, CubeLayout, FaceSource};
+pub use procedural::ProceduralSky;
+pub use sample::{nearest_texel, FilterMode};
+
+use crate::error::{Error, Result};
+use crate::target::TextureFormat;
+
+/// The largest face size accepted.
+pub const MAX_FACE_SIZE: u32 = 8192;
+
+/// A cube map. Texels are kept as the linear values their format represents (sRGB codes decoded,
+/// binary16 values widened), so filtering works on linear values as DESIGN 1 requires.
+#[derive(Clone, PartialEq)]
+pub struct CubeMap {
+    size: u32,
+    format: TextureFormat,
+    faces: [Vec<[f32; 4]>; 6],
+}
+
+impl CubeMap {
+    /// Builds a cube map from a function of (face, x, y) returning linear RGBA; each value is stored
+    /// as `format` would hold it.
+    pub fn try_from_fn(
+        size: u32,
+        format: TextureFormat,
+        mut texel: impl FnMut(CubeFace, u32, u32) -> [f32; 4],
+    ) -> Result<Self> {
+        if size == 0 || size > MAX_FACE_SIZE {
+            return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
+        }
+        if !format.is_color() {
+            return Err(Error::InvalidArgument(format!("{format} is not a colour format")));
+        }
+        let faces = std::array::from_fn(|f| {
+            let face = CubeFace::from_index(f);
+            (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size))).collect()
+        });
+        Ok(Self { size, format, faces })
+    }
+
+    /// Face width and height in texels.
+    #[must_use]
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
+    #[must_use]
+    pub fn format(&self) -> TextureFormat {
+        self.format
+    }
+
+    /// The stored (linear) texel (x, y) of `face`; row 0 is t = 0.
+    ///
+    /// # Panics
+    /// When x or y is not below [`size`](Self::size).
+    #[inline]
+    #[must_use]
+    pub fn texel(&self, face: CubeFace, x: u32, y: u32) -> [f32; 4] {
+        assert!(x < self.size && y < self.size, "texel ({x}, {y}) outside a {} face", self.size);
+        self.faces[face.index()][(y * self.size + x) as usize]
+    }
+
+    /// All texels of `face`, row-major.
+    #[must_use]
+    pub fn face_texels(&self, face: CubeFace) -> &[[f32; 4]] {
+        &self.faces[face.index()]
+    }
+}
+
+impl std::fmt::Debug for CubeMap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CubeMap").field("size", &self.size).field("format", &self.format).finish_non_exhaustive()
+    }
+}

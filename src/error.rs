@@ -1,0 +1,61 @@
+//! The crate's one error type.
+//!
+//! Every variant that comes from an input names the file it came from, so a user who sees the message
+//! knows what to fix without a backtrace. Input errors map to exit code 2 in the CLI
+//! ([`Error::is_input_error`]); the rest (writing output, internal failures) to 1.
+
+use std::path::{Path, PathBuf};
+
+/// Everything that can go wrong in skyrast.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An image file exists but could not be decoded (or encoded).
+    #[error("{}: cannot decode image: {message}", path.display())]
+    Image { path: PathBuf, message: String },
+    /// A cube map's faces or layout image are inconsistent.
+    #[error("{}: {message}", path.display())]
+    Cube { path: PathBuf, message: String },
+    /// A scene file is malformed; the message carries the line where the parser knows it.
+    #[error("{}: {message}", path.display())]
+    Scene { path: PathBuf, message: String },
+    /// An argument or parameter is out of its range (tile size, thread count, target size...).
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// Anything else that is not the user's input (thread pool creation...).
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl Error {
+    /// True when the error is the user's input (exit code 2), false for failures of the environment.
+    #[must_use]
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            Error::Io { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+            Error::Image { .. } | Error::Cube { .. } | Error::Scene { .. } | Error::InvalidArgument(_) => true,
+            Error::Internal(_) => false,
+        }
+    }
+
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        Error::Io { path: path.to_path_buf(), source }
+    }
+
+    pub(crate) fn cube(path: &Path, message: impl Into<String>) -> Self {
+        Error::Cube { path: path.to_path_buf(), message: message.into() }
+    }
+
+    pub(crate) fn scene(path: &Path, message: impl Into<String>) -> Self {
+        Error::Scene { path: path.to_path_buf(), message: message.into() }
+    }
+}
+
+/// `Result` with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

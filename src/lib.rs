@@ -1,0 +1,87 @@
+//! skyrast: a pure-Rust, bit-exact CPU tile rasterizer for skyboxes and cube-map environment mapping,
+//! and the oracle a GPU renderer is diffed against.
+//!
+//! Determinism is a promise: the same scene gives the same bytes for every thread count and tile size,
+//! on every run. Per-pixel code uses only IEEE `+ - * /`, `sqrt`, `floor`, min/max and comparisons in a
+//! fixed order (no FMA, no libm); rasterization is n.8 fixed point with i64 edge functions. The rules
+//! (coordinate contract, rasterization, cube sampling) are in `DESIGN.md` and each is implemented once.
+//!
+//! ```
+//! use skyrast::{ProceduralSky, RasterConfig, Scene, TextureFormat};
+//!
+//! // A 64x64 view of the built-in debug sky, straight down -Z.
+//! let scene = Scene::from_toml(
+//!     r#"
+//!     [output]
+//!     width = 64
+//!     height = 64
+//!     [sky]
+//!     procedural = "debug"
+//!     size = 16
+//!     "#,
+//!     "inline.toml".as_ref(),
+//!     ".".as_ref(),
+//! )?;
+//! let frame = scene.render(RasterConfig::default())?;
+//! // With depth compare less-equal the sky (depth exactly 1.0) covers every pixel once.
+//! assert_eq!(frame.stats_of("sky").fragments_shaded, 64 * 64);
+//! // Looking down -Z the centre pixel shows the -Z face, which the debug sky paints yellow.
+//! let [r, g, b, _] = frame.color.pixel(32, 32);
+//! assert!(r > 0.3 && g > 0.3 && b < 0.1);
+//! # let _ = (ProceduralSky::Debug, TextureFormat::Rgba8Unorm);
+//! # Ok::<(), skyrast::Error>(())
+//! ```
+
+mod camera;
+mod clip;
+mod color;
+mod cube;
+pub mod diff;
+mod error;
+mod io;
+mod material;
+pub mod math;
+mod mesh;
+mod raster;
+mod scene;
+mod setup;
+mod shader;
+mod sky;
+mod state;
+mod stats;
+mod target;
+
+pub use camera::Camera;
+pub use clip::GUARD_BAND_PX;
+pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
+pub use cube::{
+    direction_to_face, face_to_direction, find_face_files, nearest_texel, resolve_texel, select_face, CubeFace,
+    CubeLayout, CubeMap, FaceSource, FilterMode, ProceduralSky, MAX_FACE_SIZE,
+};
+pub use error::{Error, Result};
+pub use io::{save_png, write_atomic};
+pub use material::{MaterialKind, MeshVertex, SolidShader};
+pub use mesh::{Mesh, MeshKind};
+pub use raster::{RasterConfig, RenderPass};
+pub use scene::{DrawStats, Frame, Object, Scene, Sky, DEFAULT_SCENE};
+pub use setup::SUBPIXEL_BITS;
+pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
+pub use sky::{draw_sky, SkyOrder, SkyShader};
+pub use state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
+    PipelineState, PrimitiveState,
+};
+pub use stats::PipelineStatistics;
+pub use target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
+
+/// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.
+pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
+    if threads == 0 {
+        return Err(Error::InvalidArgument("thread count must be at least 1".into()));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Internal(format!("cannot start {threads} threads: {e}")))?;
+    Ok(pool.install(f))
+}

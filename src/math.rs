@@ -1,0 +1,48 @@
+//! Vector helpers with a fixed order of IEEE operations.
+//!
+//! glam's reductions (`dot`, `length`, `Mat4 * Vec4`) may order their additions differently between
+//! its SIMD and scalar backends. Per-vertex and per-pixel code calls these instead, so the oracle's
+//! bytes depend only on the IEEE operations written here, left to right, with no fused multiply-add.
+
+use glam::{Mat4, Vec3, Vec4};
+
+/// `a.x*b.x + a.y*b.y + a.z*b.z`, summed left to right.
+#[inline]
+#[must_use]
+pub fn dot3(a: Vec3, b: Vec3) -> f32 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `v / sqrt(dot3(v, v))`; the zero vector gives NaNs, as a shader's `normalize` may.
+#[inline]
+#[must_use]
+pub fn normalize3(v: Vec3) -> Vec3 {
+    let inv = 1.0 / dot3(v, v).sqrt();
+    Vec3::new(v.x * inv, v.y * inv, v.z * inv)
+}
+
+/// `m * v` as columns: `c0*v.x + c1*v.y + c2*v.z + c3*v.w`, each row summed left to right.
+#[inline]
+#[must_use]
+pub fn transform4(m: &Mat4, v: Vec4) -> Vec4 {
+    let c = m.to_cols_array();
+    let row = |r: usize| c[r] * v.x + c[4 + r] * v.y + c[8 + r] * v.z + c[12 + r] * v.w;
+    Vec4::new(row(0), row(1), row(2), row(3))
+}
+
+/// The upper 3x3 of `m` applied to `v` (a direction: no translation), in the order of [`transform4`].
+#[inline]
+#[must_use]
+pub fn transform3(m: &Mat4, v: Vec3) -> Vec3 {
+    let c = m.to_cols_array();
+    let row = |r: usize| c[r] * v.x + c[4 + r] * v.y + c[8 + r] * v.z;
+    Vec3::new(row(0), row(1), row(2))
+}
+
+/// WGSL `reflect(i, n)`: `i - 2 * dot(n, i) * n`.
+#[inline]
+#[must_use]
+pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
+    let d = 2.0 * dot3(n, i);
+    Vec3::new(i.x - d * n.x, i.y - d * n.y, i.z - d * n.z)
+}

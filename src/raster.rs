@@ -1,0 +1,312 @@
+//! The draw call: vertex stage, clipping, setup, binning into tiles, and rasterizing tiles in
+//! parallel in 2x2 quads (DESIGN 2).
+//!
+//! Tiles are square, `tile_size` pixels (even, so quads never straddle tiles); each row of tiles is a
+//! contiguous band of the targets, handed to one rayon task. Within a tile the triangles that touch it
+//! apply in submission order, and nothing a pixel computes depends on its tile: edge functions are
+//! exact integers at absolute pixel positions and the plane equations are per triangle. So the bytes
+//! are the same for every thread count and tile size.
+
+use glam::Vec4;
+use rayon::prelude::*;
+
+use crate::clip::{ClipVertex, ClipVolume};
+use crate::error::{Error, Result};
+use crate::setup::{setup, Setup, Triangle};
+use crate::shader::{Quad, Shader, Varyings};
+use crate::state::PipelineState;
+use crate::stats::PipelineStatistics;
+use crate::target::{ColorTarget, DepthTarget, TextureFormat};
+
+/// How a pass splits its targets into tiles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RasterConfig {
+    /// Tile width and height in pixels: even, in `2..=4096`.
+    pub tile_size: u32,
+}
+
+impl RasterConfig {
+    pub const DEFAULT_TILE_SIZE: u32 = 64;
+
+    /// Checks the tile size.
+    pub fn try_new(tile_size: u32) -> Result<Self> {
+        if tile_size < 2 || tile_size > 4096 || tile_size % 2 != 0 {
+            return Err(Error::InvalidArgument(format!(
+                "tile size {tile_size} must be even and within 2..=4096 (tiles hold whole 2x2 quads)"
+            )));
+        }
+        Ok(Self { tile_size })
+    }
+}
+
+impl Default for RasterConfig {
+    fn default() -> Self {
+        Self { tile_size: Self::DEFAULT_TILE_SIZE }
+    }
+}
+
+/// A render pass over one colour target and an optional depth buffer. Draws run on rayon's current
+/// thread pool (install a pool to choose the thread count).
+pub struct RenderPass<'a> {
+    color: &'a mut ColorTarget,
+    depth: Option<&'a mut DepthTarget>,
+    config: RasterConfig,
+}
+
+impl<'a> RenderPass<'a> {
+    /// Begins a pass; the depth buffer, if any, must have the colour target's size.
+    pub fn try_new(
+        color: &'a mut ColorTarget,
+        depth: Option<&'a mut DepthTarget>,
+        config: RasterConfig,
+    ) -> Result<Self> {
+        RasterConfig::try_new(config.tile_size)?;
+        if let Some(d) = &depth {
+            if (d.width(), d.height()) != (color.width(), color.height()) {
+                return Err(Error::InvalidArgument(format!(
+                    "depth buffer {}x{} does not match colour target {}x{}",
+                    d.width(),
+                    d.height(),
+                    color.width(),
+                    color.height()
+                )));
+            }
+        }
+        Ok(Self { color, depth, config })
+    }
+
+    /// Draws an indexed triangle list and returns its statistics.
+    pub fn draw<S: Shader>(
+        &mut self,
+        pipeline: &PipelineState,
+        shader: &S,
+        vertices: &[S::Vertex],
+        indices: &[u32],
+    ) -> Result<PipelineStatistics> {
+        if pipeline.depth.is_some() && self.depth.is_none() {
+            return Err(Error::InvalidArgument("the pipeline tests depth but the pass has no depth buffer".into()));
+        }
+        if indices.len() % 3 != 0 {
+            return Err(Error::InvalidArgument(format!(
+                "{} indices is not a whole number of triangles",
+                indices.len()
+            )));
+        }
+        if let Some(&bad) = indices.iter().find(|&&i| i as usize >= vertices.len()) {
+            return Err(Error::InvalidArgument(format!("index {bad} is out of range for {} vertices", vertices.len())));
+        }
+        let (width, height) = (self.color.width(), self.color.height());
+        let mut stats = PipelineStatistics {
+            vertex_shader_invocations: vertices.len() as u64,
+            primitives_in: (indices.len() / 3) as u64,
+            ..Default::default()
+        };
+
+        // 1. Vertex stage (order-preserving, so parallel is deterministic).
+        let shaded: Vec<ClipVertex<S::Varyings>> = vertices
+            .par_iter()
+            .with_min_len(256)
+            .map(|v| {
+                let (pos, var) = shader.vertex(v);
+                ClipVertex { pos: pos.to_array(), var }
+            })
+            .collect();
+
+        // 2-3. Clip and set up, in submission order.
+        let volume = ClipVolume::new(width, height, !pipeline.primitive.unclipped_depth);
+        let mut triangles: Vec<Triangle<S::Varyings>> = Vec::new();
+        for tri in indices.chunks_exact(3) {
+            let verts = [shaded[tri[0] as usize], shaded[tri[1] as usize], shaded[tri[2] as usize]];
+            let mut rejected = false;
+            let clipped = volume.clip(verts, |t| match setup(t, &pipeline.primitive, width, height) {
+                Setup::Triangle(t) => triangles.push(t),
+                Setup::Culled => stats.primitives_culled += 1,
+                Setup::Rejected => rejected = true,
+                Setup::Outside => {}
+            });
+            if clipped || rejected {
+                stats.primitives_clipped += 1;
+            }
+        }
+        stats.primitives_rasterized = triangles.len() as u64;
+
+        // 4. Bin: each tile lists the triangles whose bounds touch it, in submission order.
+        let ts = self.config.tile_size;
+        let tiles_x = width.div_ceil(ts) as usize;
+        let tiles_y = height.div_ceil(ts) as usize;
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); tiles_x * tiles_y];
+        for (i, t) in triangles.iter().enumerate() {
+            for ty in (t.min_y / ts)..=(t.max_y / ts) {
+                for tx in (t.min_x / ts)..=(t.max_x / ts) {
+                    bins[ty as usize * tiles_x + tx as usize].push(i as u32);
+                }
+            }
+        }
+
+        // 5. Rasterize bands of tiles in parallel.
+        let band_len = width as usize * ts as usize;
+        let format = self.color.format();
+        let depth_bands: Vec<Option<&mut [f32]>> = match self.depth.as_deref_mut() {
+            Some(d) => d.texels_mut().chunks_mut(band_len).map(Some).collect(),
+            None => (0..tiles_y).map(|_| None).collect(),
+        };
+        let band_stats: PipelineStatistics = self
+            .color
+            .texels_mut()
+            .par_chunks_mut(band_len)
+            .zip(depth_bands.into_par_iter())
+            .enumerate()
+            .map(|(ty, (color, mut depth))| {
+                let mut s = PipelineStatistics::default();
+                let y0 = ty as u32 * ts;
+                let y1 = (y0 + ts).min(height);
+                for tx in 0..tiles_x {
+                    let x0 = tx as u32 * ts;
+                    let x1 = (x0 + ts).min(width);
+                    let mut band = Band { color: &mut *color, depth: depth.as_deref_mut(), width, y0, format };
+                    for &ti in &bins[ty * tiles_x + tx] {
+                        raster_triangle(&triangles[ti as usize], (x0, y0, x1, y1), pipeline, shader, &mut band, &mut s);
+                    }
+                }
+                s
+            })
+            .reduce(PipelineStatistics::default, |a, b| a + b);
+        stats += band_stats;
+        Ok(stats)
+    }
+}
+
+/// One band of the targets (a row of tiles).
+struct Band<'b> {
+    color: &'b mut [[f32; 4]],
+    depth: Option<&'b mut [f32]>,
+    width: u32,
+    y0: u32,
+    format: TextureFormat,
+}
+
+/// Rasterizes one triangle within one tile, `(x0, y0, x1, y1)` with exclusive ends.
+#[inline]
+fn raster_triangle<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    pipeline: &PipelineState,
+    shader: &S,
+    band: &mut Band<'_>,
+    stats: &mut PipelineStatistics,
+) {
+    let qx0 = tri.min_x.max(x0) & !1;
+    let qy0 = tri.min_y.max(y0) & !1;
+    let qx1 = tri.max_x.min(x1 - 1);
+    let qy1 = tri.max_y.min(y1 - 1);
+    if qx0 > qx1 || qy0 > qy1 {
+        return;
+    }
+    let [e0, e1, e2] = tri.edges;
+    let mut qy = qy0;
+    while qy <= qy1 {
+        // Edge values at lane 0 of the row's first quad; lanes add a (x + 1) and b (y + 1).
+        let mut r = [e0.at(qx0 as i64, qy as i64), e1.at(qx0 as i64, qy as i64), e2.at(qx0 as i64, qy as i64)];
+        let mut qx = qx0;
+        while qx <= qx1 {
+            let lane_e = |e: &crate::setup::Edge, base: i64| [base, base + e.a, base + e.b, base + e.a + e.b];
+            let l0 = lane_e(&e0, r[0]);
+            let l1 = lane_e(&e1, r[1]);
+            let l2 = lane_e(&e2, r[2]);
+            let mut covered = 0u8;
+            for i in 0..4 {
+                let (px, py) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
+                if px < x1 && py < y1 && l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold {
+                    covered |= 1 << i;
+                }
+            }
+            r[0] += 2 * e0.a;
+            r[1] += 2 * e1.a;
+            r[2] += 2 * e2.a;
+            if covered != 0 {
+                shade_quad(tri, qx, qy, covered, [l0, l1, l2], pipeline, shader, band, stats);
+            }
+            qx += 2;
+        }
+        qy += 2;
+    }
+}
+
+/// Depth-tests, shades and writes one quad with at least one covered lane.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn shade_quad<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    qx: u32,
+    qy: u32,
+    covered: u8,
+    e: [[i64; 4]; 3],
+    pipeline: &PipelineState,
+    shader: &S,
+    band: &mut Band<'_>,
+    stats: &mut PipelineStatistics,
+) {
+    stats.fragments_rasterized += covered.count_ones() as u64;
+    let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
+
+    // Screen-space barycentrics and depth at each lane (helpers included, for their varyings).
+    let b: [[f32; 3]; 4] = std::array::from_fn(|i| {
+        [e[0][i] as f32 * tri.inv_area, e[1][i] as f32 * tri.inv_area, e[2][i] as f32 * tri.inv_area]
+    });
+    let depth: [f32; 4] = std::array::from_fn(|i| {
+        let z = tri.z0 + b[i][1] * tri.dz1 + b[i][2] * tri.dz2;
+        z.clamp(0.0, 1.0)
+    });
+
+    // Early depth test: the shader cannot change depth, so testing first is invisible.
+    let mut live = covered;
+    if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
+        for (i, z) in depth.iter().enumerate() {
+            if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
+                live &= !(1 << i);
+            }
+        }
+    }
+    let passed = live.count_ones() as u64;
+    stats.depth_passed += passed;
+    stats.depth_failed += covered.count_ones() as u64 - passed;
+    if live == 0 {
+        return;
+    }
+
+    // Perspective-correct barycentrics (DESIGN 2.6) and the varyings' plane equation.
+    let varyings = std::array::from_fn(|i| {
+        let p0 = b[i][0] * tri.inv_w[0];
+        let p1 = b[i][1] * tri.inv_w[1];
+        let p2 = b[i][2] * tri.inv_w[2];
+        let sum = p0 + p1 + p2;
+        S::Varyings::interpolate(&tri.v0, &tri.dv1, &tri.dv2, p1 / sum, p2 / sum)
+    });
+    let quad = Quad { x: qx, y: qy, live, varyings, depth };
+    let out: [Vec4; 4] = shader.fragment(&quad);
+    stats.fragments_shaded += passed;
+    stats.helper_invocations += 4 - passed;
+
+    let format = band.format;
+    for (i, color) in out.iter().enumerate() {
+        if live & (1 << i) == 0 {
+            continue;
+        }
+        let idx = index(i);
+        let mut src = color.to_array();
+        if format.is_unorm() {
+            // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
+            src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+        }
+        let value = match pipeline.blend {
+            Some(blend) => blend.blend(src, band.color[idx], pipeline.blend_constant),
+            None => src,
+        };
+        band.color[idx] = format.quantize(value);
+        if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref_mut()) {
+            if ds.depth_write_enabled {
+                buf[idx] = depth[i];
+            }
+        }
+    }
+}

@@ -1,0 +1,168 @@
+//! Triangle setup (DESIGN 2.3): divide, viewport, snap to n.8 fixed point, facing and culling from the
+//! snapped area, edge functions in i64 with the top-left rule, and the plane equations of depth and
+//! varyings.
+
+use crate::clip::{ClipVertex, GUARD_BAND_PX};
+use crate::shader::Varyings;
+use crate::state::{CullMode, FrontFace, PrimitiveState};
+
+/// Sub-pixel precision: 8 fractional bits (D3D11's n.8; Vulkan `subPixelPrecisionBits = 8`).
+pub const SUBPIXEL_BITS: u32 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+const HALF: i64 = ONE / 2;
+/// Snapped coordinates beyond this magnitude cannot come out of the clipper; a triangle that has one
+/// (NaNs, overflowing arithmetic) is rejected so the i64 edge functions can never overflow.
+const MAX_FIXED: i64 = ((crate::target::MAX_TARGET_DIMENSION as i64) + 2 * GUARD_BAND_PX as i64) * ONE;
+
+/// One edge function `e(X, Y) = a * X + b * Y + c` at the centre of pixel (X, Y), in units of
+/// 1/65536 px^2. The pixel is inside the edge when `e >= threshold` (0 on top and left edges, 1 else).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Edge {
+    pub a: i64,
+    pub b: i64,
+    pub c: i64,
+    pub threshold: i64,
+}
+
+impl Edge {
+    /// The edge from `p` to `q` (fixed point), for a triangle of positive area in window space
+    /// (y down), so that the interior is where e > 0.
+    fn new(p: (i64, i64), q: (i64, i64)) -> Self {
+        let dx = q.0 - p.0;
+        let dy = q.1 - p.1;
+        // e(p') = dx * (p'.y - p.y) - dy * (p'.x - p.x), with p' = (ONE * X + HALF, ONE * Y + HALF).
+        let a = -dy * ONE;
+        let b = dx * ONE;
+        let c = dx * (HALF - p.1) - dy * (HALF - p.0);
+        // D3D11 top-left rule. With this winding a top edge runs exactly horizontally left to right
+        // (the triangle below it) and a left edge runs upwards.
+        let top_left = (dy == 0 && dx > 0) || dy < 0;
+        Edge { a, b, c, threshold: if top_left { 0 } else { 1 } }
+    }
+
+    #[inline]
+    pub fn at(&self, x: i64, y: i64) -> i64 {
+        self.a * x + self.b * y + self.c
+    }
+}
+
+/// A triangle ready to rasterize.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Triangle<V> {
+    /// `edges[i]` is the edge opposite vertex i, so `edges[i] / area` is vertex i's barycentric.
+    pub edges: [Edge; 3],
+    /// Inclusive pixel bounds, already within the viewport.
+    pub min_x: u32,
+    pub min_y: u32,
+    pub max_x: u32,
+    pub max_y: u32,
+    pub inv_area: f32,
+    /// Screen-space depth plane: z = z0 + b1 * dz1 + b2 * dz2.
+    pub z0: f32,
+    pub dz1: f32,
+    pub dz2: f32,
+    /// 1 / w of each vertex, for perspective correction.
+    pub inv_w: [f32; 3],
+    /// Varyings plane: v = v0 + p1 * dv1 + p2 * dv2 with perspective-correct p1, p2.
+    pub v0: V,
+    pub dv1: V,
+    pub dv2: V,
+}
+
+/// What setup made of a clipped triangle.
+pub(crate) enum Setup<V> {
+    /// Facing rejected by the cull mode, or zero snapped area.
+    Culled,
+    /// Non-finite or out-of-range after the divide (counted as clipped).
+    Rejected,
+    /// Covers no pixel centre of the viewport's bounding box (nothing to do).
+    Outside,
+    Triangle(Triangle<V>),
+}
+
+pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, width: u32, height: u32) -> Setup<V> {
+    let (w, h) = (width as f32, height as f32);
+    let mut fx = [0i64; 3];
+    let mut fy = [0i64; 3];
+    let mut z = [0f32; 3];
+    let mut inv_w = [0f32; 3];
+    for i in 0..3 {
+        let p = v[i].pos;
+        if !(p[3] > 0.0) {
+            return Setup::Rejected;
+        }
+        // Division, not a multiply by 1/w: z / w is exactly 1.0 when z == w (the sky's depth).
+        let xn = p[0] / p[3];
+        let yn = p[1] / p[3];
+        z[i] = p[2] / p[3];
+        inv_w[i] = 1.0 / p[3];
+        // Viewport, DESIGN 1: x_w = (x_ndc + 1) / 2 * width, y_w = (1 - y_ndc) / 2 * height.
+        let xw = (xn + 1.0) * 0.5 * w;
+        let yw = (1.0 - yn) * 0.5 * h;
+        // Snap to n.8, round to nearest.
+        let sx = (xw * ONE as f32 + 0.5).floor();
+        let sy = (yw * ONE as f32 + 0.5).floor();
+        if !(sx.abs() <= MAX_FIXED as f32 && sy.abs() <= MAX_FIXED as f32) || !z[i].is_finite() || !inv_w[i].is_finite()
+        {
+            return Setup::Rejected;
+        }
+        fx[i] = sx as i64;
+        fy[i] = sy as i64;
+    }
+
+    // Twice the signed area in window space (y down): negative means counter-clockwise on screen.
+    let area = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fx[2] - fx[0]) * (fy[1] - fy[0]);
+    if area == 0 {
+        return Setup::Culled;
+    }
+    let ccw = area < 0;
+    let front = match prim.front_face {
+        FrontFace::Ccw => ccw,
+        FrontFace::Cw => !ccw,
+    };
+    let culled = match prim.cull_mode {
+        CullMode::None => false,
+        CullMode::Front => front,
+        CullMode::Back => !front,
+    };
+    if culled {
+        return Setup::Culled;
+    }
+    // Rasterize with positive area: swap vertices 1 and 2 of counter-clockwise triangles.
+    let order = if ccw { [0, 2, 1] } else { [0, 1, 2] };
+    let p = order.map(|i| (fx[i], fy[i]));
+    let area = area.abs();
+
+    let min_fx = p[0].0.min(p[1].0).min(p[2].0);
+    let max_fx = p[0].0.max(p[1].0).max(p[2].0);
+    let min_fy = p[0].1.min(p[1].1).min(p[2].1);
+    let max_fy = p[0].1.max(p[1].1).max(p[2].1);
+    // Pixel X's centre is ONE * X + HALF: the covered range is ceil((min - HALF) / ONE) ..= floor(...).
+    let lo = |m: i64| (m - HALF + ONE - 1).div_euclid(ONE);
+    let hi = |m: i64| (m - HALF).div_euclid(ONE);
+    let min_x = lo(min_fx).max(0);
+    let min_y = lo(min_fy).max(0);
+    let max_x = hi(max_fx).min(width as i64 - 1);
+    let max_y = hi(max_fy).min(height as i64 - 1);
+    if min_x > max_x || min_y > max_y {
+        return Setup::Outside;
+    }
+
+    let zs = order.map(|i| z[i]);
+    let vs = order.map(|i| v[i].var);
+    Setup::Triangle(Triangle {
+        edges: [Edge::new(p[1], p[2]), Edge::new(p[2], p[0]), Edge::new(p[0], p[1])],
+        min_x: min_x as u32,
+        min_y: min_y as u32,
+        max_x: max_x as u32,
+        max_y: max_y as u32,
+        inv_area: 1.0 / area as f32,
+        z0: zs[0],
+        dz1: zs[1] - zs[0],
+        dz2: zs[2] - zs[0],
+        inv_w: order.map(|i| inv_w[i]),
+        v0: vs[0],
+        dv1: V::sub(&vs[1], &vs[0]),
+        dv2: V::sub(&vs[2], &vs[0]),
+    })
+}

@@ -1,0 +1,94 @@
+//! The programmable stages: a [`Shader`] turns a vertex into a clip-space position and varyings, and
+//! shades fragments a 2x2 [`Quad`] at a time so it can take fine derivatives, as GPU fragment shaders do.
+
+use glam::Vec4;
+
+/// Values interpolated from vertices to fragments: the clipper blends them with one parameter, the
+/// rasterizer with perspective-correct barycentrics. Implemented for `[f32; N]`.
+pub trait Varyings: Copy + Send + Sync + 'static {
+    /// `a + t * (b - a)`, per component (the clipper's blend).
+    #[must_use]
+    fn lerp(a: &Self, b: &Self, t: f32) -> Self;
+    /// `a - b`, per component.
+    #[must_use]
+    fn sub(a: &Self, b: &Self) -> Self;
+    /// `v0 + b1 * d1 + b2 * d2`, per component, in that order: a constant attribute stays exact.
+    #[must_use]
+    fn interpolate(v0: &Self, d1: &Self, d2: &Self, b1: f32, b2: f32) -> Self;
+}
+
+impl<const N: usize> Varyings for [f32; N] {
+    #[inline]
+    fn lerp(a: &Self, b: &Self, t: f32) -> Self {
+        std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
+    }
+    #[inline]
+    fn sub(a: &Self, b: &Self) -> Self {
+        std::array::from_fn(|i| a[i] - b[i])
+    }
+    #[inline]
+    fn interpolate(v0: &Self, d1: &Self, d2: &Self, b1: f32, b2: f32) -> Self {
+        std::array::from_fn(|i| v0[i] + b1 * d1[i] + b2 * d2[i])
+    }
+}
+
+/// A 2x2 block of fragments. Lanes are numbered `0 = (x, y)`, `1 = (x + 1, y)`, `2 = (x, y + 1)`,
+/// `3 = (x + 1, y + 1)`; `x` and `y` are even. Lanes not in `live` are helpers: their varyings are
+/// extrapolated from the same plane equations and they exist only for derivatives.
+#[derive(Clone, Copy, Debug)]
+pub struct Quad<V> {
+    pub x: u32,
+    pub y: u32,
+    /// Bit i set: lane i is covered, passed the depth test, and its output is written.
+    pub live: u8,
+    pub varyings: [V; 4],
+    /// Each lane's depth (z/w interpolated in screen space, clamped to [0, 1]).
+    pub depth: [f32; 4],
+}
+
+impl<V> Quad<V> {
+    /// The pixel of lane `i`.
+    #[must_use]
+    pub fn lane_position(&self, i: usize) -> (u32, u32) {
+        (self.x + (i as u32 & 1), self.y + (i as u32 >> 1))
+    }
+
+    /// True when lane `i` is a helper lane.
+    #[must_use]
+    pub fn is_helper(&self, i: usize) -> bool {
+        self.live & (1 << i) == 0
+    }
+}
+
+/// WGSL `dpdxFine` over a quad's four lane values: the difference along the lane's row.
+#[inline]
+#[must_use]
+pub fn dpdx_fine(v: [f32; 4]) -> [f32; 4] {
+    let top = v[1] - v[0];
+    let bottom = v[3] - v[2];
+    [top, top, bottom, bottom]
+}
+
+/// WGSL `dpdyFine` over a quad's four lane values: the difference along the lane's column.
+#[inline]
+#[must_use]
+pub fn dpdy_fine(v: [f32; 4]) -> [f32; 4] {
+    let left = v[2] - v[0];
+    let right = v[3] - v[1];
+    [left, right, left, right]
+}
+
+/// A vertex and a fragment stage.
+pub trait Shader: Sync {
+    /// One vertex's input.
+    type Vertex: Sync;
+    /// What the vertex stage passes to the fragment stage.
+    type Varyings: Varyings;
+
+    /// Returns the clip-space position and the varyings of one vertex.
+    fn vertex(&self, input: &Self::Vertex) -> (Vec4, Self::Varyings);
+
+    /// Returns the linear colour of each of the quad's four lanes (helper lanes' results are
+    /// discarded, but they must not panic on extrapolated varyings).
+    fn fragment(&self, quad: &Quad<Self::Varyings>) -> [Vec4; 4];
+}

@@ -1,0 +1,73 @@
+//! The sky pass, as the lecture teaches it.
+//!
+//! A unit box around the camera whose vertices are the sampling directions. The vertex shader uses the
+//! view matrix without translation and no world matrix, and returns `clip.xyww`, so after the divide
+//! every sky fragment has depth exactly 1.0 (z / w with z == w is exactly 1 in IEEE division, and the
+//! clipper and the depth plane both keep it exact). The box is seen from inside, so front faces are
+//! culled; with depth compare less-equal the sky fills exactly the pixels nothing nearer covered. The
+//! fragment shader returns the raw cube sample: lights never touch the sky.
+
+use glam::{Mat4, Vec3, Vec4};
+use serde::Deserialize;
+
+use crate::camera::Camera;
+use crate::cube::{CubeMap, FilterMode};
+use crate::error::Result;
+use crate::math::transform4;
+use crate::mesh::Mesh;
+use crate::raster::RenderPass;
+use crate::shader::{Quad, Shader};
+use crate::state::PipelineState;
+use crate::stats::PipelineStatistics;
+
+/// When the sky is drawn relative to the opaque objects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SkyOrder {
+    /// Before the opaque objects: every pixel is shaded, most of them then overdrawn.
+    First,
+    /// After the opaque objects (the lecture's advice): only visible sky pixels are shaded.
+    #[default]
+    Last,
+}
+
+/// The sky's shader.
+pub struct SkyShader<'a> {
+    /// `projection * view_without_translation`: no world matrix.
+    pub view_projection: Mat4,
+    pub cube: &'a CubeMap,
+    pub filter: FilterMode,
+}
+
+impl<'a> SkyShader<'a> {
+    /// The sky shader for `camera` on a target of aspect ratio `aspect`.
+    #[must_use]
+    pub fn new(camera: &Camera, aspect: f32, cube: &'a CubeMap, filter: FilterMode) -> Self {
+        Self { view_projection: camera.projection(aspect) * camera.view_without_translation(), cube, filter }
+    }
+}
+
+impl Shader for SkyShader<'_> {
+    type Vertex = Vec3;
+    type Varyings = [f32; 3];
+
+    fn vertex(&self, p: &Vec3) -> (Vec4, [f32; 3]) {
+        let clip = transform4(&self.view_projection, p.extend(1.0));
+        // .xyww: depth z / w == 1.0 exactly.
+        (Vec4::new(clip.x, clip.y, clip.w, clip.w), p.to_array())
+    }
+
+    fn fragment(&self, quad: &Quad<[f32; 3]>) -> [Vec4; 4] {
+        quad.varyings.map(|d| Vec4::from_array(self.cube.sample(Vec3::from_array(d), self.filter)))
+    }
+}
+
+/// Draws the sky box with `pipeline` (normally [`PipelineState::SKY`]).
+pub fn draw_sky(
+    pass: &mut RenderPass<'_>,
+    pipeline: &PipelineState,
+    shader: &SkyShader<'_>,
+) -> Result<PipelineStatistics> {
+    let mesh = Mesh::sky_box();
+    pass.draw(pipeline, shader, &mesh.positions, &mesh.indices)
+}

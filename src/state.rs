@@ -1,0 +1,257 @@
+//! Pipeline state, mirroring wgpu's types one to one.
+//!
+//! Names and semantics follow wgpu (`CompareFunction::LessEqual` passes when the new fragment's depth is
+//! less than or equal to the stored one; `FrontFace::Ccw` means counter-clockwise as seen on screen),
+//! so that a wgpu pipeline descriptor maps onto a [`PipelineState`] field by field. The `const` presets
+//! are the states the lecture uses.
+
+use serde::Deserialize;
+
+/// Which faces to discard (wgpu `PrimitiveState::cull_mode`: `None`, `Some(Face::Front)`,
+/// `Some(Face::Back)`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CullMode {
+    #[default]
+    None,
+    Front,
+    Back,
+}
+
+/// Which winding is the front face, in framebuffer space as seen on screen (wgpu `FrontFace`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrontFace {
+    #[default]
+    Ccw,
+    Cw,
+}
+
+/// Depth comparison (wgpu `CompareFunction`): `new` is the fragment's depth, `stored` the buffer's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CompareFunction {
+    Never,
+    Less,
+    Equal,
+    LessEqual,
+    Greater,
+    NotEqual,
+    GreaterEqual,
+    Always,
+}
+
+impl CompareFunction {
+    /// Every function, in wgpu's declaration order.
+    pub const ALL: [CompareFunction; 8] = [
+        CompareFunction::Never,
+        CompareFunction::Less,
+        CompareFunction::Equal,
+        CompareFunction::LessEqual,
+        CompareFunction::Greater,
+        CompareFunction::NotEqual,
+        CompareFunction::GreaterEqual,
+        CompareFunction::Always,
+    ];
+
+    /// Does a fragment at depth `new` pass against `stored`? IEEE comparisons: a NaN passes only
+    /// `NotEqual` and `Always`, as on hardware that compares in IEEE float.
+    #[inline]
+    #[must_use]
+    pub fn passes(self, new: f32, stored: f32) -> bool {
+        match self {
+            CompareFunction::Never => false,
+            CompareFunction::Less => new < stored,
+            CompareFunction::Equal => new == stored,
+            CompareFunction::LessEqual => new <= stored,
+            CompareFunction::Greater => new > stored,
+            CompareFunction::NotEqual => new != stored,
+            CompareFunction::GreaterEqual => new >= stored,
+            CompareFunction::Always => true,
+        }
+    }
+}
+
+/// The primitive stage's state (wgpu `PrimitiveState`, triangle lists only).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PrimitiveState {
+    pub front_face: FrontFace,
+    pub cull_mode: CullMode,
+    /// Skip near/far clipping and clamp depth to [0, 1] instead (wgpu `unclipped_depth`).
+    pub unclipped_depth: bool,
+}
+
+impl PrimitiveState {
+    /// wgpu's default: counter-clockwise front faces, no culling, depth clipped.
+    pub const DEFAULT: Self = Self { front_face: FrontFace::Ccw, cull_mode: CullMode::None, unclipped_depth: false };
+}
+
+impl Default for PrimitiveState {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Depth test and write (the depth half of wgpu `DepthStencilState`; the format is always
+/// `depth32float`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DepthState {
+    pub depth_compare: CompareFunction,
+    pub depth_write_enabled: bool,
+}
+
+impl DepthState {
+    /// Ordinary opaque geometry: nearer wins, and writes.
+    pub const LESS: Self = Self { depth_compare: CompareFunction::Less, depth_write_enabled: true };
+    /// The lecture's sky: depth is exactly 1.0 (the clear value), so only less-equal lets it through
+    /// where nothing nearer was drawn. It need not write: 1.0 is already there.
+    pub const SKY: Self = Self { depth_compare: CompareFunction::LessEqual, depth_write_enabled: false };
+    /// Transparent geometry: tested against opaque depth, never written.
+    pub const TEST_ONLY: Self = Self { depth_compare: CompareFunction::Less, depth_write_enabled: false };
+}
+
+/// A blend factor (wgpu `BlendFactor`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BlendFactor {
+    Zero,
+    One,
+    Src,
+    OneMinusSrc,
+    SrcAlpha,
+    OneMinusSrcAlpha,
+    Dst,
+    OneMinusDst,
+    DstAlpha,
+    OneMinusDstAlpha,
+    SrcAlphaSaturated,
+    Constant,
+    OneMinusConstant,
+}
+
+/// A blend operation (wgpu `BlendOperation`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BlendOperation {
+    Add,
+    Subtract,
+    ReverseSubtract,
+    Min,
+    Max,
+}
+
+/// One channel group's blend equation (wgpu `BlendComponent`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct BlendComponent {
+    pub src_factor: BlendFactor,
+    pub dst_factor: BlendFactor,
+    pub operation: BlendOperation,
+}
+
+impl BlendComponent {
+    pub const REPLACE: Self =
+        Self { src_factor: BlendFactor::One, dst_factor: BlendFactor::Zero, operation: BlendOperation::Add };
+    pub const OVER: Self = Self {
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::OneMinusSrcAlpha,
+        operation: BlendOperation::Add,
+    };
+}
+
+/// Colour and alpha blend equations (wgpu `BlendState`), on linear values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct BlendState {
+    pub color: BlendComponent,
+    pub alpha: BlendComponent,
+}
+
+impl BlendState {
+    pub const REPLACE: Self = Self { color: BlendComponent::REPLACE, alpha: BlendComponent::REPLACE };
+    pub const ALPHA_BLENDING: Self = Self {
+        color: BlendComponent {
+            src_factor: BlendFactor::SrcAlpha,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+            operation: BlendOperation::Add,
+        },
+        alpha: BlendComponent::OVER,
+    };
+    pub const PREMULTIPLIED_ALPHA_BLENDING: Self = Self { color: BlendComponent::OVER, alpha: BlendComponent::OVER };
+
+    /// Blends `src` (the fragment's output) over `dst` (the stored value), per the Vulkan spec's
+    /// "Blend Operations": `op(src * sf, dst * df)`, factors evaluated on the inputs as given (the
+    /// caller clamps for unorm targets first, as Vulkan requires).
+    #[must_use]
+    pub fn blend(&self, src: [f32; 4], dst: [f32; 4], constant: [f32; 4]) -> [f32; 4] {
+        let mut out = [0.0; 4];
+        for (c, o) in out.iter_mut().enumerate() {
+            let comp = if c < 3 { &self.color } else { &self.alpha };
+            let sf = factor(comp.src_factor, c, src, dst, constant);
+            let df = factor(comp.dst_factor, c, src, dst, constant);
+            *o = match comp.operation {
+                BlendOperation::Add => src[c] * sf + dst[c] * df,
+                BlendOperation::Subtract => src[c] * sf - dst[c] * df,
+                BlendOperation::ReverseSubtract => dst[c] * df - src[c] * sf,
+                // Vulkan: min and max ignore the factors.
+                BlendOperation::Min => src[c].min(dst[c]),
+                BlendOperation::Max => src[c].max(dst[c]),
+            };
+        }
+        out
+    }
+}
+
+/// The factor for channel `c` (0..3 colour, 3 alpha), Vulkan's "Blend Factors" table.
+#[inline]
+fn factor(f: BlendFactor, c: usize, src: [f32; 4], dst: [f32; 4], k: [f32; 4]) -> f32 {
+    match f {
+        BlendFactor::Zero => 0.0,
+        BlendFactor::One => 1.0,
+        BlendFactor::Src => src[c],
+        BlendFactor::OneMinusSrc => 1.0 - src[c],
+        BlendFactor::SrcAlpha => src[3],
+        BlendFactor::OneMinusSrcAlpha => 1.0 - src[3],
+        BlendFactor::Dst => dst[c],
+        BlendFactor::OneMinusDst => 1.0 - dst[c],
+        BlendFactor::DstAlpha => dst[3],
+        BlendFactor::OneMinusDstAlpha => 1.0 - dst[3],
+        BlendFactor::SrcAlphaSaturated => {
+            if c == 3 {
+                1.0
+            } else {
+                src[3].min(1.0 - dst[3])
+            }
+        }
+        BlendFactor::Constant => k[c],
+        BlendFactor::OneMinusConstant => 1.0 - k[c],
+    }
+}
+
+/// Everything a draw needs besides its shader: wgpu's `RenderPipelineDescriptor` for one colour
+/// target and an optional depth attachment, plus the pass's blend constant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PipelineState {
+    pub primitive: PrimitiveState,
+    /// `None`: no depth test and no depth write, as a wgpu pipeline without `depth_stencil`.
+    pub depth: Option<DepthState>,
+    /// `None` writes the fragment's colour unchanged (wgpu `blend: None`).
+    pub blend: Option<BlendState>,
+    /// wgpu `RenderPass::set_blend_constant`.
+    pub blend_constant: [f32; 4],
+}
+
+impl PipelineState {
+    /// Opaque objects: back faces culled, depth less with writes, no blending.
+    pub const OPAQUE: Self = Self {
+        primitive: PrimitiveState { front_face: FrontFace::Ccw, cull_mode: CullMode::Back, unclipped_depth: false },
+        depth: Some(DepthState::LESS),
+        blend: None,
+        blend_constant: [0.0; 4],
+    };
+    /// The lecture's sky: the box is seen from inside, so cull front faces; depth less-equal.
+    pub const SKY: Self = Self {
+        primitive: PrimitiveState { front_face: FrontFace::Ccw, cull_mode: CullMode::Front, unclipped_depth: false },
+        depth: Some(DepthState::SKY),
+        blend: None,
+        blend_constant: [0.0; 4],
+    };
+}

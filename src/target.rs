@@ -1,0 +1,293 @@
+//! Render targets: a colour target in one of wgpu's colour formats and a `depth32float` buffer.
+//!
+//! A colour target holds each texel as the f32 values its format can represent (a unorm8 texel holds
+//! `k / 255`, an sRGB texel the decoded value of its code, an `rgba16float` texel a binary16 value), so
+//! blending reads back exactly what a GPU would, and `PartialEq` compares what the format stores.
+
+use serde::Deserialize;
+
+use crate::color;
+use crate::error::{Error, Result};
+
+/// The largest width or height of a target; with the guard band this keeps snapped n.8 coordinates
+/// and i64 edge functions far from overflow.
+pub const MAX_TARGET_DIMENSION: u32 = 16384;
+
+/// Texture and target formats, with wgpu's names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+pub enum TextureFormat {
+    #[serde(rename = "rgba8unorm")]
+    Rgba8Unorm,
+    #[serde(rename = "rgba8unorm-srgb")]
+    Rgba8UnormSrgb,
+    #[serde(rename = "rgba16float")]
+    Rgba16Float,
+    #[serde(rename = "rgba32float")]
+    Rgba32Float,
+    #[serde(rename = "depth32float")]
+    Depth32Float,
+}
+
+impl TextureFormat {
+    /// wgpu's name for the format.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            TextureFormat::Rgba8Unorm => "rgba8unorm",
+            TextureFormat::Rgba8UnormSrgb => "rgba8unorm-srgb",
+            TextureFormat::Rgba16Float => "rgba16float",
+            TextureFormat::Rgba32Float => "rgba32float",
+            TextureFormat::Depth32Float => "depth32float",
+        }
+    }
+
+    /// True for the formats a colour target or colour texture may have.
+    #[must_use]
+    pub fn is_color(self) -> bool {
+        self != TextureFormat::Depth32Float
+    }
+
+    /// True for fixed-point formats, whose blend inputs Vulkan clamps to [0, 1].
+    #[must_use]
+    pub fn is_unorm(self) -> bool {
+        matches!(self, TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb)
+    }
+
+    /// The value a texel of this format holds after `v` (linear) is written to it.
+    #[inline]
+    #[must_use]
+    pub fn quantize(self, v: [f32; 4]) -> [f32; 4] {
+        match self {
+            TextureFormat::Rgba8Unorm => v.map(|c| color::unorm8_to_f32(color::f32_to_unorm8(c))),
+            TextureFormat::Rgba8UnormSrgb => {
+                let s = |c: f32| color::srgb8_to_linear(color::linear_to_srgb8(c));
+                [s(v[0]), s(v[1]), s(v[2]), color::unorm8_to_f32(color::f32_to_unorm8(v[3]))]
+            }
+            TextureFormat::Rgba16Float => v.map(color::round_to_f16),
+            TextureFormat::Rgba32Float | TextureFormat::Depth32Float => v,
+        }
+    }
+
+    /// The 8-bit codes of a texel of an 8-bit format (sRGB encodes colour, never alpha).
+    #[inline]
+    #[must_use]
+    pub fn encode8(self, v: [f32; 4]) -> [u8; 4] {
+        match self {
+            TextureFormat::Rgba8UnormSrgb => [
+                color::linear_to_srgb8(v[0]),
+                color::linear_to_srgb8(v[1]),
+                color::linear_to_srgb8(v[2]),
+                color::f32_to_unorm8(v[3]),
+            ],
+            _ => v.map(color::f32_to_unorm8),
+        }
+    }
+
+    /// Decodes 8-bit codes as a texture of this format would when sampled.
+    #[inline]
+    #[must_use]
+    pub fn decode8(self, c: [u8; 4]) -> [f32; 4] {
+        match self {
+            TextureFormat::Rgba8UnormSrgb => [
+                color::srgb8_to_linear(c[0]),
+                color::srgb8_to_linear(c[1]),
+                color::srgb8_to_linear(c[2]),
+                color::unorm8_to_f32(c[3]),
+            ],
+            _ => c.map(color::unorm8_to_f32),
+        }
+    }
+}
+
+impl std::fmt::Display for TextureFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for TextureFormat {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        [
+            TextureFormat::Rgba8Unorm,
+            TextureFormat::Rgba8UnormSrgb,
+            TextureFormat::Rgba16Float,
+            TextureFormat::Rgba32Float,
+            TextureFormat::Depth32Float,
+        ]
+        .into_iter()
+        .find(|f| f.name() == s)
+        .ok_or_else(|| Error::InvalidArgument(format!("unknown texture format `{s}`")))
+    }
+}
+
+fn check_size(width: u32, height: u32) -> Result<()> {
+    if width == 0 || height == 0 || width > MAX_TARGET_DIMENSION || height > MAX_TARGET_DIMENSION {
+        return Err(Error::InvalidArgument(format!(
+            "target size {width}x{height} is outside 1..={MAX_TARGET_DIMENSION} in each dimension"
+        )));
+    }
+    Ok(())
+}
+
+/// A colour render target.
+#[derive(Clone, PartialEq)]
+pub struct ColorTarget {
+    width: u32,
+    height: u32,
+    format: TextureFormat,
+    texels: Vec<[f32; 4]>,
+}
+
+impl ColorTarget {
+    /// A target cleared to transparent black.
+    pub fn try_new(width: u32, height: u32, format: TextureFormat) -> Result<Self> {
+        check_size(width, height)?;
+        if !format.is_color() {
+            return Err(Error::InvalidArgument(format!("{format} is not a colour format")));
+        }
+        Ok(Self { width, height, format, texels: vec![[0.0; 4]; width as usize * height as usize] })
+    }
+
+    /// Fills the target with `color` (linear), as a render pass's clear load op.
+    pub fn clear(&mut self, color: [f32; 4]) {
+        let q = self.format.quantize(color);
+        self.texels.fill(q);
+    }
+
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    #[must_use]
+    pub fn format(&self) -> TextureFormat {
+        self.format
+    }
+
+    /// The stored texel at (x, y), top row first.
+    ///
+    /// # Panics
+    /// When (x, y) is outside the target.
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) outside {}x{}", self.width, self.height);
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// All texels, row-major, top row first.
+    #[must_use]
+    pub fn texels(&self) -> &[[f32; 4]] {
+        &self.texels
+    }
+
+    pub(crate) fn texels_mut(&mut self) -> &mut [[f32; 4]] {
+        &mut self.texels
+    }
+
+    /// The texels as the format stores them: 4 bytes per texel for the 8-bit formats, little-endian
+    /// binary16 or binary32 per channel for the float formats (what a GPU readback returns).
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        match self.format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                self.texels.iter().flat_map(|t| self.format.encode8(*t)).collect()
+            }
+            TextureFormat::Rgba16Float => {
+                self.texels.iter().flatten().flat_map(|c| half::f16::from_f32(*c).to_le_bytes()).collect()
+            }
+            _ => self.texels.iter().flatten().flat_map(|c| c.to_le_bytes()).collect(),
+        }
+    }
+
+    /// The image a PNG of this target holds: 8-bit RGBA codes for the 8-bit formats; for float
+    /// formats, 16-bit RGBA of the linear values clamped to [0, 1] (no transfer curve applied).
+    #[must_use]
+    pub fn to_image(&self) -> image::DynamicImage {
+        match self.format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                let buf = image::RgbaImage::from_raw(self.width, self.height, self.to_bytes())
+                    .expect("buffer size matches dimensions");
+                image::DynamicImage::ImageRgba8(buf)
+            }
+            _ => {
+                let data: Vec<u16> = self.texels.iter().flatten().map(|c| color::f32_to_unorm16(*c)).collect();
+                let buf = image::ImageBuffer::<image::Rgba<u16>, _>::from_raw(self.width, self.height, data)
+                    .expect("buffer size matches dimensions");
+                image::DynamicImage::ImageRgba16(buf)
+            }
+        }
+    }
+
+    /// Saves [`to_image`](Self::to_image) as a PNG, atomically.
+    pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
+        crate::io::save_png(path, &self.to_image())
+    }
+}
+
+impl std::fmt::Debug for ColorTarget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ColorTarget")
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .field("format", &self.format)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A `depth32float` depth buffer.
+#[derive(Clone, PartialEq)]
+pub struct DepthTarget {
+    width: u32,
+    height: u32,
+    texels: Vec<f32>,
+}
+
+impl DepthTarget {
+    /// A depth buffer cleared to `clear_value` (wgpu's usual clear is 1.0).
+    pub fn try_new(width: u32, height: u32, clear_value: f32) -> Result<Self> {
+        check_size(width, height)?;
+        Ok(Self { width, height, texels: vec![clear_value; width as usize * height as usize] })
+    }
+
+    pub fn clear(&mut self, value: f32) {
+        self.texels.fill(value);
+    }
+
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The stored depth at (x, y).
+    ///
+    /// # Panics
+    /// When (x, y) is outside the buffer.
+    #[must_use]
+    pub fn depth(&self, x: u32, y: u32) -> f32 {
+        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) outside {}x{}", self.width, self.height);
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    #[must_use]
+    pub fn texels(&self) -> &[f32] {
+        &self.texels
+    }
+
+    pub(crate) fn texels_mut(&mut self) -> &mut [f32] {
+        &mut self.texels
+    }
+}
+
+impl std::fmt::Debug for DepthTarget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DepthTarget").field("width", &self.width).field("height", &self.height).finish_non_exhaustive()
+    }
+}
