@@ -1,0 +1,177 @@
+//! The lecture's sky, as tests: depth exactly 1.0, the depth-compare story, culling from inside, the
+//! sky first or last, and the box following the camera.
+
+use std::path::Path;
+
+use skyrast::{CompareFunction, CullMode, Frame, RasterConfig, Scene};
+
+fn scene(text: &str) -> Scene {
+    Scene::from_toml(text, Path::new("test.toml"), Path::new(".")).unwrap()
+}
+
+fn render(text: &str) -> Frame {
+    scene(text).render(RasterConfig::default()).unwrap()
+}
+
+const W: u64 = 96;
+const H: u64 = 64;
+
+fn sky_only(compare: &str, cull: &str) -> String {
+    format!(
+        "[output]\nwidth = {W}\nheight = {H}\nclear_color = [0.0, 0.0, 0.0, 1.0]\n\
+         [camera]\ntarget = [0.6, 0.3, -1.0]\nfov_y_degrees = 100.0\n\
+         [sky]\nprocedural = \"debug\"\nsize = 16\ndepth_compare = \"{compare}\"\ncull = \"{cull}\"\ndepth_write = true\n"
+    )
+}
+
+fn kebab(f: CompareFunction) -> &'static str {
+    match f {
+        CompareFunction::Never => "never",
+        CompareFunction::Less => "less",
+        CompareFunction::Equal => "equal",
+        CompareFunction::LessEqual => "less-equal",
+        CompareFunction::Greater => "greater",
+        CompareFunction::NotEqual => "not-equal",
+        CompareFunction::GreaterEqual => "greater-equal",
+        CompareFunction::Always => "always",
+    }
+}
+
+/// Against a depth buffer cleared to 1.0, the sky (depth exactly 1.0) passes exactly the functions
+/// that accept equality. `Equal` passing everywhere proves the depth is 1.0 to the bit.
+#[test]
+fn sky_depth_is_exactly_one() {
+    for f in CompareFunction::ALL {
+        let frame = render(&sky_only(kebab(f), "front"));
+        let s = frame.stats_of("sky");
+        assert_eq!(s.fragments_rasterized, W * H, "{f:?}: the sky box covers every pixel once");
+        let expected = if matches!(
+            f,
+            CompareFunction::Equal
+                | CompareFunction::LessEqual
+                | CompareFunction::GreaterEqual
+                | CompareFunction::Always
+        ) {
+            W * H
+        } else {
+            0
+        };
+        assert_eq!(s.fragments_shaded, expected, "{f:?}");
+        assert_eq!(s.depth_passed + s.depth_failed, W * H, "{f:?}");
+        assert!(frame.depth.texels().iter().all(|&d| d == 1.0), "{f:?}: depth stays exactly 1.0");
+    }
+}
+
+/// The lecture's warning: with `less` the sky draws nothing at all (its depth equals the clear value).
+#[test]
+fn with_less_the_sky_draws_nothing() {
+    let frame = render(&sky_only("less", "front"));
+    assert_eq!(frame.stats_of("sky").fragments_shaded, 0);
+    assert!(frame.color.texels().iter().all(|t| *t == [0.0, 0.0, 0.0, 1.0]), "only the clear colour remains");
+}
+
+/// Seen from inside, every face of the box is a back face: culling front faces keeps all of them,
+/// culling back faces removes the whole sky, and no culling gives the same bytes as culling front.
+#[test]
+fn the_box_is_seen_from_inside() {
+    let front = render(&sky_only("less-equal", "front"));
+    let back = render(&sky_only("less-equal", "back"));
+    let none = render(&sky_only("less-equal", "none"));
+    assert_eq!(front.stats_of("sky").fragments_shaded, W * H);
+    assert_eq!(back.stats_of("sky").fragments_shaded, 0);
+    assert_eq!(back.stats_of("sky").primitives_rasterized, 0);
+    assert!(back.stats_of("sky").primitives_culled > 0);
+    assert_eq!(none.color, front.color);
+}
+
+fn with_objects(order: &str, compare: &str) -> String {
+    format!(
+        "[output]\nwidth = {W}\nheight = {H}\n\
+         [camera]\nposition = [0.0, 0.5, 2.0]\ntarget = [0.0, 0.0, -2.0]\nfov_y_degrees = 70.0\n\
+         [sky]\nprocedural = \"daylight\"\nsize = 32\norder = \"{order}\"\ndepth_compare = \"{compare}\"\n\
+         [[object]]\nmesh = \"sphere\"\nposition = [-0.6, 0.0, -1.5]\n\
+         [[object]]\nmesh = \"cube\"\nposition = [0.7, 0.1, -2.0]\nrotation_degrees = [10.0, 30.0, 0.0]\n\
+         [[object]]\nmesh = \"plane\"\nposition = [0.0, -0.5, -2.0]\nscale = 6.0\n"
+    )
+}
+
+/// With less-equal the sky fills exactly the pixels no object covers: drawn last it shades only
+/// those; drawn first it shades every pixel and the objects overwrite most. Both give the same bytes.
+#[test]
+fn less_equal_fills_exactly_the_uncovered_pixels() {
+    let last = render(&with_objects("last", "less-equal"));
+    let first = render(&with_objects("first", "less-equal"));
+    assert_eq!(last.color.to_bytes(), first.color.to_bytes(), "sky first and sky last give identical bytes");
+    let uncovered = last.depth.texels().iter().filter(|&&d| d == 1.0).count() as u64;
+    assert!(uncovered > 0 && uncovered < W * H, "the objects must hide part of the sky ({uncovered})");
+    assert_eq!(last.stats_of("sky").fragments_shaded, uncovered);
+    assert_eq!(first.stats_of("sky").fragments_shaded, W * H);
+    assert!(first.stats_of("sky").fragments_shaded > last.stats_of("sky").fragments_shaded);
+
+    // Without a sky the uncovered pixels keep the clear colour; with it, they are exactly the pixels
+    // that changed.
+    let no_sky_text = with_objects("last", "less-equal");
+    let no_sky_text = no_sky_text
+        .replace("[sky]\nprocedural = \"daylight\"\nsize = 32\norder = \"last\"\ndepth_compare = \"less-equal\"\n", "");
+    let no_sky = render(&no_sky_text);
+    assert!(no_sky.draws.iter().all(|d| d.name != "sky"));
+    for (i, d) in last.depth.texels().iter().enumerate() {
+        let changed = last.color.texels()[i] != no_sky.color.texels()[i];
+        if *d == 1.0 {
+            assert!(changed, "pixel {i}: an uncovered pixel must show the sky");
+        } else {
+            assert!(!changed, "pixel {i}: the sky must not touch a covered pixel");
+        }
+    }
+}
+
+/// Drawn last with `less`, the sky draws nothing, and what the objects drew is untouched.
+#[test]
+fn sky_last_with_less_leaves_the_clear_colour() {
+    let frame = render(&with_objects("last", "less"));
+    assert_eq!(frame.stats_of("sky").fragments_shaded, 0);
+    let uncovered: Vec<usize> = (0..frame.depth.texels().len()).filter(|&i| frame.depth.texels()[i] == 1.0).collect();
+    assert!(!uncovered.is_empty());
+    assert!(uncovered.iter().all(|&i| frame.color.texels()[i] == [0.0, 0.0, 0.0, 1.0]));
+}
+
+/// The sky box is centred on the camera wherever it is: the view without translation.
+#[test]
+fn the_sky_follows_the_camera() {
+    let at = |pos: &str, target: &str| {
+        render(&format!(
+            "[output]\nwidth = 64\nheight = 48\n[camera]\nposition = {pos}\ntarget = {target}\n\
+             [sky]\nprocedural = \"direction\"\nsize = 16\n"
+        ))
+        .color
+    };
+    let origin = at("[0.0, 0.0, 0.0]", "[0.5, 0.25, -1.0]");
+    let far = at("[1000.0, -250.0, 64.0]", "[1000.5, -249.75, 63.0]");
+    assert_eq!(origin, far);
+    // ...and it does change with the view direction.
+    assert_ne!(origin, at("[0.0, 0.0, 0.0]", "[-0.5, 0.25, -1.0]"));
+}
+
+/// Thread counts and tile sizes never change the bytes (the property suite checks more cases).
+#[test]
+fn sky_bytes_are_independent_of_threads_and_tiles() {
+    let s = scene(&with_objects("last", "less-equal"));
+    let reference = skyrast::with_threads(1, || s.render(RasterConfig::default())).unwrap().unwrap();
+    for threads in [1, 2, 3] {
+        for tile in [2, 6, 16, 128] {
+            let f = skyrast::with_threads(threads, || s.render(RasterConfig::try_new(tile).unwrap())).unwrap().unwrap();
+            assert_eq!(f.color, reference.color, "threads {threads}, tile {tile}");
+            assert_eq!(f.depth, reference.depth, "threads {threads}, tile {tile}");
+            assert_eq!(f.draws, reference.draws, "statistics, threads {threads}, tile {tile}");
+        }
+    }
+}
+
+#[test]
+fn cull_mode_reaches_the_pipeline() {
+    let s = scene(&sky_only("less-equal", "back"));
+    assert_eq!(s.sky.as_ref().unwrap().pipeline.primitive.cull_mode, CullMode::Back);
+    // A scene's [sky] with no state keys is the lecture's preset.
+    let s = scene("[sky]\nprocedural = \"debug\"\nsize = 4\n");
+    assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::PipelineState::SKY);
+}
