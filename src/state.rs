@@ -255,3 +255,63 @@ impl PipelineState {
         blend_constant: [0.0; 4],
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compare_functions_follow_wgpu() {
+        let table = [
+            (CompareFunction::Never, [false, false, false]),
+            (CompareFunction::Less, [true, false, false]),
+            (CompareFunction::Equal, [false, true, false]),
+            (CompareFunction::LessEqual, [true, true, false]),
+            (CompareFunction::Greater, [false, false, true]),
+            (CompareFunction::NotEqual, [true, false, true]),
+            (CompareFunction::GreaterEqual, [false, true, true]),
+            (CompareFunction::Always, [true, true, true]),
+        ];
+        for (f, [lt, eq, gt]) in table {
+            assert_eq!(f.passes(0.25, 0.5), lt, "{f:?} new < stored");
+            assert_eq!(f.passes(0.5, 0.5), eq, "{f:?} new == stored");
+            assert_eq!(f.passes(0.75, 0.5), gt, "{f:?} new > stored");
+        }
+    }
+
+    #[test]
+    fn blend_presets_match_wgpu() {
+        let src = [1.0, 0.5, 0.25, 0.25];
+        let dst = [0.0, 1.0, 0.5, 1.0];
+        assert_eq!(BlendState::REPLACE.blend(src, dst, [0.0; 4]), src);
+        // ALPHA_BLENDING: colour = src * a + dst * (1 - a); alpha = a + dst_a * (1 - a).
+        assert_eq!(BlendState::ALPHA_BLENDING.blend(src, dst, [0.0; 4]), [0.25, 0.875, 0.4375, 1.0]);
+        // Premultiplied: colour = src + dst * (1 - a).
+        assert_eq!(BlendState::PREMULTIPLIED_ALPHA_BLENDING.blend(src, dst, [0.0; 4]), [1.0, 1.25, 0.625, 1.0]);
+    }
+
+    #[test]
+    fn blend_operations_and_factors() {
+        let comp = |s, d, op| BlendState {
+            color: BlendComponent { src_factor: s, dst_factor: d, operation: op },
+            alpha: BlendComponent::REPLACE,
+        };
+        let src = [0.5, 0.25, 1.0, 0.5];
+        let dst = [0.25, 0.5, 0.5, 0.25];
+        let k = [0.5, 0.5, 0.5, 0.5];
+        let b = comp(BlendFactor::One, BlendFactor::One, BlendOperation::Subtract).blend(src, dst, k);
+        assert_eq!(&b[..3], &[0.25, -0.25, 0.5]);
+        let b = comp(BlendFactor::One, BlendFactor::One, BlendOperation::ReverseSubtract).blend(src, dst, k);
+        assert_eq!(&b[..3], &[-0.25, 0.25, -0.5]);
+        // Min and max ignore the factors.
+        let b = comp(BlendFactor::Zero, BlendFactor::Zero, BlendOperation::Min).blend(src, dst, k);
+        assert_eq!(&b[..3], &[0.25, 0.25, 0.5]);
+        let b = comp(BlendFactor::Zero, BlendFactor::Zero, BlendOperation::Max).blend(src, dst, k);
+        assert_eq!(&b[..3], &[0.5, 0.5, 1.0]);
+        let b = comp(BlendFactor::Constant, BlendFactor::OneMinusDst, BlendOperation::Add).blend(src, dst, k);
+        assert_eq!(&b[..3], &[0.25 + 0.1875, 0.125 + 0.25, 0.5 + 0.25]);
+        // SrcAlphaSaturated: min(src_a, 1 - dst_a) for colour.
+        let b = comp(BlendFactor::SrcAlphaSaturated, BlendFactor::Zero, BlendOperation::Add).blend(src, dst, k);
+        assert_eq!(&b[..3], &[0.25, 0.125, 0.5]);
+    }
+}

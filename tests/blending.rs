@@ -1,0 +1,99 @@
+//! Blending reads back what the target format stores and clamps fixed-point inputs (Vulkan
+//! "Blending": fixed-point attachments clamp source, destination and factors to [0, 1]).
+
+use glam::Vec4;
+use skyrast::{
+    BlendState, ColorTarget, PipelineState, PrimitiveState, Quad, RasterConfig, RenderPass, Shader, TextureFormat,
+};
+
+struct Solid([f32; 4]);
+
+impl Shader for Solid {
+    type Vertex = [f32; 4];
+    type Varyings = [f32; 1];
+    fn vertex(&self, v: &[f32; 4]) -> (Vec4, [f32; 1]) {
+        (Vec4::from_array(*v), [0.0])
+    }
+    fn fragment(&self, _: &Quad<[f32; 1]>) -> [Vec4; 4] {
+        [Vec4::from_array(self.0); 4]
+    }
+}
+
+const SCREEN: [[f32; 4]; 4] =
+    [[-1.0, -1.0, 0.5, 1.0], [1.0, -1.0, 0.5, 1.0], [1.0, 1.0, 0.5, 1.0], [-1.0, 1.0, 0.5, 1.0]];
+
+fn fill(
+    format: TextureFormat,
+    clear: [f32; 4],
+    blend: Option<BlendState>,
+    color: [f32; 4],
+    times: usize,
+) -> ColorTarget {
+    let mut target = ColorTarget::try_new(6, 4, format).unwrap();
+    target.clear(clear);
+    {
+        let mut pass = RenderPass::try_new(&mut target, None, RasterConfig::default()).unwrap();
+        let pipe = PipelineState { primitive: PrimitiveState::DEFAULT, depth: None, blend, blend_constant: [0.0; 4] };
+        for _ in 0..times {
+            pass.draw(&pipe, &Solid(color), &SCREEN, &[0, 1, 2, 0, 2, 3]).unwrap();
+        }
+    }
+    target
+}
+
+#[test]
+fn alpha_blending_reads_the_stored_srgb_value() {
+    let f = TextureFormat::Rgba8UnormSrgb;
+    let src = [1.0, 0.2, 0.0, 0.5];
+    let target = fill(f, [0.3, 0.3, 0.3, 1.0], Some(BlendState::ALPHA_BLENDING), src, 1);
+    let dst = f.quantize([0.3, 0.3, 0.3, 1.0]);
+    assert_ne!(dst[0], 0.3, "the clear value itself is quantized");
+    let expected = f.quantize(BlendState::ALPHA_BLENDING.blend(src, dst, [0.0; 4]));
+    assert!(target.texels().iter().all(|t| *t == expected), "{:?} vs {expected:?}", target.pixel(0, 0));
+}
+
+#[test]
+fn repeated_blending_accumulates_in_format_precision() {
+    // Ten 10% additions of white over black, each rounded to 8 bits in between.
+    let f = TextureFormat::Rgba8Unorm;
+    let src = [1.0, 1.0, 1.0, 0.1];
+    let target = fill(f, [0.0, 0.0, 0.0, 1.0], Some(BlendState::ALPHA_BLENDING), src, 10);
+    let mut v = f.quantize([0.0, 0.0, 0.0, 1.0]);
+    for _ in 0..10 {
+        v = f.quantize(BlendState::ALPHA_BLENDING.blend(src, v, [0.0; 4]));
+    }
+    assert_eq!(target.pixel(3, 2), v);
+    // ...which differs from blending at full precision, so quantization really happens in between.
+    let mut exact = [0.0f32, 0.0, 0.0, 1.0];
+    for _ in 0..10 {
+        exact = BlendState::ALPHA_BLENDING.blend(src, exact, [0.0; 4]);
+    }
+    let float = fill(TextureFormat::Rgba32Float, [0.0, 0.0, 0.0, 1.0], Some(BlendState::ALPHA_BLENDING), src, 10);
+    assert_eq!(float.pixel(3, 2), exact);
+    assert_ne!(f.encode8(v), f.encode8(exact));
+}
+
+#[test]
+fn fixed_point_targets_clamp_the_source_before_blending() {
+    let add = BlendState {
+        color: skyrast::BlendComponent {
+            src_factor: skyrast::BlendFactor::One,
+            dst_factor: skyrast::BlendFactor::One,
+            operation: skyrast::BlendOperation::Add,
+        },
+        alpha: skyrast::BlendComponent::REPLACE,
+    };
+    // -1 clamps to 0 on unorm, so dst survives; on a float target it subtracts.
+    let unorm = fill(TextureFormat::Rgba8Unorm, [0.6, 0.6, 0.6, 1.0], Some(add), [-1.0, -1.0, -1.0, 1.0], 1);
+    assert_eq!(unorm.pixel(0, 0), TextureFormat::Rgba8Unorm.quantize([0.6, 0.6, 0.6, 1.0]));
+    let float = fill(TextureFormat::Rgba16Float, [0.6, 0.6, 0.6, 1.0], Some(add), [-1.0, -1.0, -1.0, 1.0], 1);
+    assert!(float.pixel(0, 0)[0] < -0.39);
+}
+
+#[test]
+fn no_blend_replaces_and_quantizes() {
+    let f = TextureFormat::Rgba16Float;
+    let t = fill(f, [0.0; 4], None, [0.1, 0.2, 0.3, 0.4], 1);
+    assert_eq!(t.pixel(5, 3), [0.1, 0.2, 0.3, 0.4].map(skyrast::round_to_f16));
+    assert_eq!(t.to_bytes().len(), 6 * 4 * 8);
+}
