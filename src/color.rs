@@ -1,27 +1,27 @@
 //! Colour conversions: sRGB (IEC 61966-2-1) and the one place where f32 becomes unorm8.
 //!
 //! The sRGB curve needs `x^2.4`, which libm computes differently on different platforms. Here it is
-//! evaluated once, in f64, by an exact procedure (`y^2.4 = y^2 * fifth_root(y^2)`, the root by a fixed
+//! evaluated at compile time, in f64, by an exact procedure (`y^2.4 = y^2 * fifth_root(y^2)`, the root by a fixed
 //! number of Newton steps) using only IEEE operations, and kept in two tables: the 256 decoded values
 //! of an 8-bit code, and the 255 linear thresholds where encoding steps from one code to the next.
 //! Encoding is then a search among thresholds, which is exactly "round 255 * srgb(x) to nearest".
 
-use std::sync::OnceLock;
-
 /// `y^(1/5)` for `y` in (0, 1], by Newton's method from 1.0 with a fixed step count (deterministic:
-/// the same IEEE operations on every platform).
-fn fifth_root(y: f64) -> f64 {
+/// the same IEEE operations everywhere; evaluated at compile time).
+const fn fifth_root(y: f64) -> f64 {
     let mut r = 1.0f64;
-    for _ in 0..64 {
+    let mut i = 0;
+    while i < 64 {
         let r2 = r * r;
         let r4 = r2 * r2;
         r = (4.0 * r + y / r4) / 5.0;
+        i += 1;
     }
     r
 }
 
 /// sRGB-encoded `c` in [0, 1] to linear, the exact IEC 61966-2-1 formula, in f64.
-fn srgb_to_linear_f64(c: f64) -> f64 {
+const fn srgb_to_linear_f64(c: f64) -> f64 {
     if c <= 0.04045 {
         c / 12.92
     } else {
@@ -31,50 +31,91 @@ fn srgb_to_linear_f64(c: f64) -> f64 {
     }
 }
 
+/// Buckets cover the bit patterns of [0, 1.0): `1.0f32.to_bits() >> 16`.
+const BUCKETS: usize = (0x3f80_0000u32 >> 16) as usize;
+
 struct Tables {
     decode: [f32; 256],
-    /// `thresholds[k]`: the smallest linear value that encodes to code k + 1 (rounded to f32).
-    thresholds: [f32; 255],
+    /// `thresholds[k]`: the smallest linear value that encodes to code k + 1 (rounded to f32);
+    /// `thresholds[255]` is an infinite sentinel.
+    thresholds: [f32; 256],
     unorm: [f32; 256],
+    /// For each bucket of f32 values in [0, 1) sharing their top 16 bits, the code of the bucket's
+    /// lowest value. No bucket holds two thresholds (checked when the table is built), so a code is
+    /// this plus one comparison with the next threshold.
+    buckets: [u8; BUCKETS],
 }
 
-fn tables() -> &'static Tables {
-    static T: OnceLock<Tables> = OnceLock::new();
-    T.get_or_init(|| {
-        let mut decode = [0.0f32; 256];
-        let mut unorm = [0.0f32; 256];
-        for k in 0..256 {
-            decode[k] = srgb_to_linear_f64(k as f64 / 255.0) as f32;
-            unorm[k] = k as f32 / 255.0;
+/// How many of the 255 finite thresholds are at or below `x` (for non-negative `x`).
+const fn count_at_or_below(thresholds: &[f32; 256], x: f32) -> usize {
+    let (mut lo, mut hi) = (0usize, 255usize);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if thresholds[mid] <= x {
+            lo = mid + 1;
+        } else {
+            hi = mid;
         }
-        let mut thresholds = [0.0f32; 255];
-        for (k, t) in thresholds.iter_mut().enumerate() {
-            *t = srgb_to_linear_f64((k as f64 + 0.5) / 255.0) as f32;
-        }
-        Tables { decode, thresholds, unorm }
-    })
+    }
+    lo
 }
+
+const fn build_tables() -> Tables {
+    let mut decode = [0.0f32; 256];
+    let mut unorm = [0.0f32; 256];
+    let mut thresholds = [f32::INFINITY; 256];
+    let mut k = 0;
+    while k < 256 {
+        decode[k] = srgb_to_linear_f64(k as f64 / 255.0) as f32;
+        unorm[k] = k as f32 / 255.0;
+        if k < 255 {
+            thresholds[k] = srgb_to_linear_f64((k as f64 + 0.5) / 255.0) as f32;
+        }
+        k += 1;
+    }
+    let mut buckets = [0u8; BUCKETS];
+    let mut b = 0;
+    while b < BUCKETS {
+        let lo = f32::from_bits((b as u32) << 16);
+        let hi = f32::from_bits(((b as u32) << 16) | 0xffff);
+        let code = count_at_or_below(&thresholds, lo);
+        assert!(count_at_or_below(&thresholds, hi) <= code + 1, "an sRGB bucket holds two thresholds");
+        buckets[b] = code as u8;
+        b += 1;
+    }
+    Tables { decode, thresholds, unorm, buckets }
+}
+
+/// Built at compile time, with IEEE arithmetic.
+static TABLES: Tables = build_tables();
 
 /// Decodes an 8-bit sRGB code to linear.
 #[inline]
 #[must_use]
 pub fn srgb8_to_linear(code: u8) -> f32 {
-    tables().decode[code as usize]
+    TABLES.decode[code as usize]
 }
 
 /// Encodes linear `x` to the nearest 8-bit sRGB code; values outside [0, 1] clamp, NaN gives 0.
 #[inline]
 #[must_use]
 pub fn linear_to_srgb8(x: f32) -> u8 {
-    // Number of thresholds at or below x; NaN compares false everywhere, giving 0.
-    tables().thresholds.partition_point(|&t| t <= x) as u8
+    // The number of thresholds at or below x, found through the bucket of x's top 16 bits.
+    if !(x > 0.0) {
+        return 0; // also NaN
+    }
+    if x >= 1.0 {
+        return 255;
+    }
+    let code = TABLES.buckets[(x.to_bits() >> 16) as usize];
+    code + u8::from(x >= TABLES.thresholds[code as usize])
 }
 
 /// An 8-bit unorm code to f32 (`code / 255`).
 #[inline]
 #[must_use]
 pub fn unorm8_to_f32(code: u8) -> f32 {
-    tables().unorm[code as usize]
+    TABLES.unorm[code as usize]
 }
 
 /// f32 to unorm8: clamp to [0, 1] (NaN to 0), then round to nearest.
@@ -82,7 +123,8 @@ pub fn unorm8_to_f32(code: u8) -> f32 {
 #[must_use]
 pub fn f32_to_unorm8(x: f32) -> u8 {
     let c = if x > 0.0 { x.min(1.0) } else { 0.0 };
-    (c * 255.0 + 0.5).floor() as u8
+    // c * 255 + 0.5 is in [0.5, 255.5]: truncation is floor here.
+    (c * 255.0 + 0.5) as u8
 }
 
 /// f32 to unorm16 (16-bit PNG output of float targets): clamp (NaN to 0), round to nearest.
@@ -90,7 +132,7 @@ pub fn f32_to_unorm8(x: f32) -> u8 {
 #[must_use]
 pub fn f32_to_unorm16(x: f32) -> u16 {
     let c = if x > 0.0 { x.min(1.0) } else { 0.0 };
-    (c * 65535.0 + 0.5).floor() as u16
+    (c * 65535.0 + 0.5) as u16
 }
 
 /// f32 to the nearest binary16 (ties to even) and back: what an `rgba16float` texel holds.
@@ -136,6 +178,23 @@ mod tests {
         assert_eq!(linear_to_srgb8(-1.0), 0);
         assert_eq!(linear_to_srgb8(2.0), 255);
         assert_eq!(linear_to_srgb8(f32::NAN), 0);
+    }
+
+    /// The bucket lookup equals the plain count of thresholds, on a dense sweep of [0, 1] and at every
+    /// threshold and its neighbours.
+    #[test]
+    fn srgb_encode_lookup_equals_threshold_count() {
+        let t = &TABLES;
+        let reference = |x: f32| t.thresholds[..255].partition_point(|&th| th <= x) as u8;
+        let mut xs: Vec<f32> = (0..=2_000_000).map(|i| i as f32 / 2_000_000.0).collect();
+        for th in &t.thresholds[..255] {
+            let b = th.to_bits();
+            xs.extend([f32::from_bits(b - 1), *th, f32::from_bits(b + 1)]);
+        }
+        xs.extend([f32::from_bits(1), f32::MIN_POSITIVE, 0.999_999_94]);
+        for x in xs {
+            assert_eq!(linear_to_srgb8(x), reference(x), "x = {x:e}");
+        }
     }
 
     #[test]

@@ -27,10 +27,13 @@
 //! assert_eq!(frame.stats_of("sky").fragments_shaded, 64 * 64);
 //! // Looking down -Z the centre pixel shows the -Z face, which the debug sky paints yellow.
 //! let [r, g, b, _] = frame.color.pixel(32, 32);
-//! assert!(r > 0.3 && g > 0.3 && b < 0.1);
+//! assert!(r > 0.5 && g > 0.5 && b < 0.3);
 //! # let _ = (ProceduralSky::Debug, TextureFormat::Rgba8Unorm);
 //! # Ok::<(), skyrast::Error>(())
 //! ```
+
+// `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN handling is deliberate everywhere.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod camera;
 mod clip;

@@ -46,3 +46,43 @@ pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
     let d = 2.0 * dot3(n, i);
     Vec3::new(i.x - d * n.x, i.y - d * n.y, i.z - d * n.z)
 }
+
+/// IEEE `floor`, bit for bit (including -0.0 and NaN), without a libm call: on baseline x86_64 (no
+/// SSE4.1 `roundss`) `f32::floor` is a function call, too slow for per-texel code.
+#[inline]
+#[must_use]
+pub fn floor(x: f32) -> f32 {
+    // From 2^23 on every f32 is an integer; this also passes infinities and NaN through.
+    if !(x.abs() < 8_388_608.0) || x == 0.0 {
+        return x;
+    }
+    let t = x as i32 as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_matches_std_bit_for_bit() {
+        let mut cases =
+            vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5, 8_388_607.5, -8_388_607.5, 8_388_608.0, 1e30, -1e30];
+        cases.extend([f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, -f32::MIN_POSITIVE, 1e-45, -1e-45]);
+        cases.extend([f32::from_bits(0x3f7f_ffff), -f32::from_bits(0x3f7f_ffff), f32::MAX, f32::MIN]);
+        // A sweep of bit patterns over the whole range.
+        let mut b = 0u32;
+        while b < u32::MAX - 7919 * 1013 {
+            cases.push(f32::from_bits(b));
+            b += 7919 * 1013;
+        }
+        for x in cases {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor({x:e})");
+        }
+        assert!(floor(f32::NAN).is_nan());
+    }
+}

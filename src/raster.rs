@@ -30,7 +30,7 @@ impl RasterConfig {
 
     /// Checks the tile size.
     pub fn try_new(tile_size: u32) -> Result<Self> {
-        if tile_size < 2 || tile_size > 4096 || tile_size % 2 != 0 {
+        if !(2..=4096).contains(&tile_size) || tile_size % 2 != 0 {
             return Err(Error::InvalidArgument(format!(
                 "tile size {tile_size} must be even and within 2..=4096 (tiles hold whole 2x2 quads)"
             )));
@@ -130,7 +130,8 @@ impl<'a> RenderPass<'a> {
         }
         stats.primitives_rasterized = triangles.len() as u64;
 
-        // 4. Bin: each tile lists the triangles whose bounds touch it, in submission order.
+        // 4. Bin: each tile lists the triangles that may cover one of its pixels, in submission order,
+        // flagged when the triangle covers the whole tile (then no pixel needs edge tests).
         let ts = self.config.tile_size;
         let tiles_x = width.div_ceil(ts) as usize;
         let tiles_y = height.div_ceil(ts) as usize;
@@ -138,7 +139,13 @@ impl<'a> RenderPass<'a> {
         for (i, t) in triangles.iter().enumerate() {
             for ty in (t.min_y / ts)..=(t.max_y / ts) {
                 for tx in (t.min_x / ts)..=(t.max_x / ts) {
-                    bins[ty as usize * tiles_x + tx as usize].push(i as u32);
+                    let (x0, y0) = (tx * ts, ty * ts);
+                    let (x1, y1) = ((x0 + ts).min(width) - 1, (y0 + ts).min(height) - 1);
+                    match classify_tile(t, x0, y0, x1, y1) {
+                        TileCoverage::None => {}
+                        TileCoverage::Partial => bins[ty as usize * tiles_x + tx as usize].push(i as u32),
+                        TileCoverage::Full => bins[ty as usize * tiles_x + tx as usize].push(i as u32 | FULL_TILE),
+                    }
                 }
             }
         }
@@ -164,8 +171,10 @@ impl<'a> RenderPass<'a> {
                     let x0 = tx as u32 * ts;
                     let x1 = (x0 + ts).min(width);
                     let mut band = Band { color: &mut *color, depth: depth.as_deref_mut(), width, y0, format };
-                    for &ti in &bins[ty * tiles_x + tx] {
-                        raster_triangle(&triangles[ti as usize], (x0, y0, x1, y1), pipeline, shader, &mut band, &mut s);
+                    for &entry in &bins[ty * tiles_x + tx] {
+                        let tri = &triangles[(entry & !FULL_TILE) as usize];
+                        let full = entry & FULL_TILE != 0;
+                        raster_triangle(tri, (x0, y0, x1, y1), full, pipeline, shader, &mut band, &mut s);
                     }
                 }
                 s
@@ -185,11 +194,46 @@ struct Band<'b> {
     format: TextureFormat,
 }
 
-/// Rasterizes one triangle within one tile, `(x0, y0, x1, y1)` with exclusive ends.
+/// Bin entries with this bit set cover their whole tile.
+const FULL_TILE: u32 = 1 << 31;
+
+enum TileCoverage {
+    None,
+    Partial,
+    Full,
+}
+
+/// Where a triangle stands relative to the pixel centres of the tile with corner pixels (x0, y0) and
+/// (x1, y1), inclusive. Edge functions are linear, so the four corner pixels bound every pixel between.
+fn classify_tile<V>(t: &Triangle<V>, x0: u32, y0: u32, x1: u32, y1: u32) -> TileCoverage {
+    let mut full = true;
+    for e in &t.edges {
+        let corners = [
+            e.at(x0 as i64, y0 as i64),
+            e.at(x1 as i64, y0 as i64),
+            e.at(x0 as i64, y1 as i64),
+            e.at(x1 as i64, y1 as i64),
+        ];
+        if corners.iter().all(|&c| c < e.threshold) {
+            return TileCoverage::None;
+        }
+        full &= corners.iter().all(|&c| c >= e.threshold);
+    }
+    if full {
+        TileCoverage::Full
+    } else {
+        TileCoverage::Partial
+    }
+}
+
+/// Rasterizes one triangle within one tile, `(x0, y0, x1, y1)` with exclusive ends; `full` when the
+/// triangle covers every pixel of the tile.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn raster_triangle<S: Shader>(
     tri: &Triangle<S::Varyings>,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
+    full: bool,
     pipeline: &PipelineState,
     shader: &S,
     band: &mut Band<'_>,
@@ -216,7 +260,10 @@ fn raster_triangle<S: Shader>(
             let mut covered = 0u8;
             for i in 0..4 {
                 let (px, py) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
-                if px < x1 && py < y1 && l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold {
+                if px < x1
+                    && py < y1
+                    && (full || (l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold))
+                {
                     covered |= 1 << i;
                 }
             }
@@ -255,7 +302,12 @@ fn shade_quad<S: Shader>(
     });
     let depth: [f32; 4] = std::array::from_fn(|i| {
         let z = tri.z0 + b[i][1] * tri.dz1 + b[i][2] * tri.dz2;
-        z.clamp(0.0, 1.0)
+        // Depth clamps to the viewport's [0, 1]; a NaN (only from overflowing unclipped depth) becomes 0.
+        if z > 0.0 {
+            z.min(1.0)
+        } else {
+            0.0
+        }
     });
 
     // Early depth test: the shader cannot change depth, so testing first is invisible.

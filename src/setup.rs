@@ -3,6 +3,7 @@
 //! varyings.
 
 use crate::clip::{ClipVertex, GUARD_BAND_PX};
+use crate::math::floor;
 use crate::shader::Varyings;
 use crate::state::{CullMode, FrontFace, PrimitiveState};
 
@@ -100,10 +101,10 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         let xw = (xn + 1.0) * 0.5 * w;
         let yw = (1.0 - yn) * 0.5 * h;
         // Snap to n.8, round to nearest.
-        let sx = (xw * ONE as f32 + 0.5).floor();
-        let sy = (yw * ONE as f32 + 0.5).floor();
-        if !(sx.abs() <= MAX_FIXED as f32 && sy.abs() <= MAX_FIXED as f32) || !z[i].is_finite() || !inv_w[i].is_finite()
-        {
+        let sx = floor(xw * ONE as f32 + 0.5);
+        let sy = floor(yw * ONE as f32 + 0.5);
+        let in_range = sx.abs() <= MAX_FIXED as f32 && sy.abs() <= MAX_FIXED as f32;
+        if !(in_range && z[i].is_finite() && inv_w[i].is_finite()) {
             return Setup::Rejected;
         }
         fx[i] = sx as i64;
@@ -149,6 +150,11 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
     }
 
     let zs = order.map(|i| z[i]);
+    let (dz1, dz2) = (zs[1] - zs[0], zs[2] - zs[0]);
+    if !(dz1.is_finite() && dz2.is_finite()) {
+        // Only unclipped depth lets z / w grow this large; its plane would be NaN where a barycentric is 0.
+        return Setup::Rejected;
+    }
     let vs = order.map(|i| v[i].var);
     Setup::Triangle(Triangle {
         edges: [Edge::new(p[1], p[2]), Edge::new(p[2], p[0]), Edge::new(p[0], p[1])],
@@ -158,8 +164,8 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         max_y: max_y as u32,
         inv_area: 1.0 / area as f32,
         z0: zs[0],
-        dz1: zs[1] - zs[0],
-        dz2: zs[2] - zs[0],
+        dz1,
+        dz2,
         inv_w: order.map(|i| inv_w[i]),
         v0: vs[0],
         dv1: V::sub(&vs[1], &vs[0]),

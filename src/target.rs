@@ -58,11 +58,7 @@ impl TextureFormat {
     #[must_use]
     pub fn quantize(self, v: [f32; 4]) -> [f32; 4] {
         match self {
-            TextureFormat::Rgba8Unorm => v.map(|c| color::unorm8_to_f32(color::f32_to_unorm8(c))),
-            TextureFormat::Rgba8UnormSrgb => {
-                let s = |c: f32| color::srgb8_to_linear(color::linear_to_srgb8(c));
-                [s(v[0]), s(v[1]), s(v[2]), color::unorm8_to_f32(color::f32_to_unorm8(v[3]))]
-            }
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => self.decode8(self.encode8(v)),
             TextureFormat::Rgba16Float => v.map(color::round_to_f16),
             TextureFormat::Rgba32Float | TextureFormat::Depth32Float => v,
         }

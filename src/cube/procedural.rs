@@ -6,7 +6,7 @@ use serde::Deserialize;
 use super::face::face_to_direction;
 use super::{CubeFace, CubeMap};
 use crate::error::Result;
-use crate::math::{dot3, normalize3};
+use crate::math::{dot3, floor, normalize3};
 use crate::target::TextureFormat;
 
 /// A built-in cube map.
@@ -43,8 +43,8 @@ fn daylight(d: glam::Vec3) -> Rgb {
         let k = 1.0 / -y;
         let px = (d.x * k).clamp(-1.0e6, 1.0e6);
         let pz = (d.z * k).clamp(-1.0e6, 1.0e6);
-        let cell = px.floor() + pz.floor();
-        let odd = cell - 2.0 * (cell * 0.5).floor() != 0.0;
+        let cell = floor(px) + floor(pz);
+        let odd = cell - 2.0 * floor(cell * 0.5) != 0.0;
         let ground = if odd { GROUND_B } else { GROUND_A };
         mix(GROUND_HAZE, ground, (-y * 3.0).min(1.0))
     };
@@ -67,8 +67,8 @@ fn debug(face: CubeFace, s: f32, t: f32) -> Rgb {
     if s < 0.25 && t < 0.25 {
         return [1.0, 1.0, 1.0];
     }
-    let cell = (s * 4.0).floor() + (t * 4.0).floor();
-    let k = if cell - 2.0 * (cell * 0.5).floor() != 0.0 { 0.7 } else { 1.0 };
+    let cell = floor(s * 4.0) + floor(t * 4.0);
+    let k = if cell - 2.0 * floor(cell * 0.5) != 0.0 { 0.7 } else { 1.0 };
     BASE[face.index()].map(|c| c * k)
 }
 
