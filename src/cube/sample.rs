@@ -1,11 +1,12 @@
 //! Filtering a cube map by direction (DESIGN 3): nearest, and bilinear across face edges with the
 //! corner rule.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 use serde::Deserialize;
 
 use super::face::{direction_to_face, resolve_texel, CubeFace};
 use super::CubeMap;
+use crate::math::floor;
 
 /// Texture filter (wgpu `FilterMode`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
@@ -36,8 +37,8 @@ impl CubeMap {
 
     /// Bilinear: `u = s * N - 0.5`, `i0 = floor(u)`, `a = u - i0` (likewise v). Taps outside the face in
     /// one coordinate come from the adjacent face; a tap outside in both (a cube corner) is dropped and
-    /// its weight split evenly among the other three (the D3D11 reference rule). Weighted taps are
-    /// summed in the fixed order (i0, j0), (i1, j0), (i0, j1), (i1, j1).
+    /// its weight split evenly among the other three (the D3D11 reference rule). The result is
+    /// `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)` with `lerp(x, y, w) = x + w * (y - x)`.
     #[must_use]
     pub fn sample_linear(&self, dir: Vec3) -> [f32; 4] {
         let (face, s, t) = direction_to_face(dir);
@@ -45,41 +46,43 @@ impl CubeMap {
         let n = self.size as f32;
         let u = s * n - 0.5;
         let v = t * n - 0.5;
-        let fu = u.floor();
-        let fv = v.floor();
+        let fu = floor(u);
+        let fv = floor(v);
         let a = u - fu;
         let b = v - fv;
         // s, t in [0, 1] put i0 in [-1, N - 1]; the clamp only matters for NaN and rounding.
         let i0 = (fu as i64).clamp(-1, size - 1);
         let j0 = (fv as i64).clamp(-1, size - 1);
-        let mut w = [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b];
         let taps = [(i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1)];
 
-        let mut texels = [[0.0f32; 4]; 4];
+        let mut t = [[0.0f32; 4]; 4];
         if i0 >= 0 && j0 >= 0 && i0 + 1 < size && j0 + 1 < size {
+            // All four taps on this face: two adjacent pairs in two adjacent rows.
             let f = &self.faces[face.index()];
-            for (k, &(i, j)) in taps.iter().enumerate() {
-                texels[k] = f[(j * size + i) as usize];
-            }
+            let row0 = j0 as usize * self.size as usize + i0 as usize;
+            let row1 = row0 + self.size as usize;
+            t = [f[row0], f[row0 + 1], f[row1], f[row1 + 1]];
         } else {
             let mut corner = None;
             for (k, &(i, j)) in taps.iter().enumerate() {
                 match resolve_texel(face, i, j, size) {
-                    Some((f, x, y)) => texels[k] = self.faces[f.index()][(y * size + x) as usize],
+                    Some((f, x, y)) => t[k] = self.faces[f.index()][(y * size + x) as usize],
                     None => corner = Some(k),
                 }
             }
             if let Some(c) = corner {
-                let share = w[c] / 3.0;
-                w[c] = 0.0;
-                for (k, wk) in w.iter_mut().enumerate() {
-                    if k != c {
-                        *wk += share;
-                    }
-                }
+                // Splitting the dropped tap's weight evenly among the other three is the same as
+                // standing in their mean for it; written as an offset from one of them so that equal
+                // taps give that value exactly.
+                let [p, q, r] = [(c + 1) % 4, (c + 2) % 4, (c + 3) % 4].map(|k| t[k]);
+                t[c] = std::array::from_fn(|ch| p[ch] + ((q[ch] - p[ch]) + (r[ch] - p[ch])) / 3.0);
             }
         }
-        std::array::from_fn(|c| texels[0][c] * w[0] + texels[1][c] * w[1] + texels[2][c] * w[2] + texels[3][c] * w[3])
+        // Two lerps along s, one along t, per channel (as llvmpipe filters): lerp(x, y, w) = x + w * (y - x),
+        // so a constant neighbourhood samples exactly constant.
+        let [t00, t10, t01, t11] = t.map(Vec4::from_array);
+        let lerp = |x: Vec4, y: Vec4, w: f32| x + (y - x) * w;
+        lerp(lerp(t00, t10, a), lerp(t01, t11, a), b).to_array()
     }
 }
 
@@ -89,7 +92,7 @@ pub fn nearest_texel(dir: Vec3, size: u32) -> (CubeFace, u32, u32) {
     let (face, s, t) = direction_to_face(dir);
     let n = size as f32;
     let last = size as i64 - 1;
-    let i = ((s * n).floor() as i64).clamp(0, last);
-    let j = ((t * n).floor() as i64).clamp(0, last);
+    let i = (floor(s * n) as i64).clamp(0, last);
+    let j = (floor(t * n) as i64).clamp(0, last);
     (face, i as u32, j as u32)
 }
