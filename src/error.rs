@@ -38,7 +38,14 @@ impl Error {
     #[must_use]
     pub fn is_input_error(&self) -> bool {
         match self {
-            Error::Io { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+            // The file given is absent, not a file (or not a folder) as needed, or not text.
+            Error::Io { source, .. } => matches!(
+                source.kind(),
+                std::io::ErrorKind::NotFound
+                    | std::io::ErrorKind::InvalidData
+                    | std::io::ErrorKind::IsADirectory
+                    | std::io::ErrorKind::NotADirectory
+            ),
             Error::Image { .. } | Error::Cube { .. } | Error::Scene { .. } | Error::InvalidArgument(_) => true,
             Error::Internal(_) => false,
         }

@@ -256,20 +256,13 @@ impl Scene {
         if !o.format.is_color() {
             return Err(Error::scene(path, format!("[output] format = \"{}\" is not a colour format", o.format)));
         }
-        if o.width == 0
-            || o.height == 0
-            || o.width > crate::MAX_TARGET_DIMENSION
-            || o.height > crate::MAX_TARGET_DIMENSION
-        {
-            return Err(Error::scene(
-                path,
-                format!(
-                    "[output] size {}x{} must be within 1..={} per side",
-                    o.width,
-                    o.height,
-                    crate::MAX_TARGET_DIMENSION
-                ),
-            ));
+        for (key, v) in [("width", o.width), ("height", o.height)] {
+            if v == 0 || v > crate::MAX_TARGET_DIMENSION {
+                return Err(Error::scene(
+                    path,
+                    format!("[output] {key} = {v} must be within 1..={}", crate::MAX_TARGET_DIMENSION),
+                ));
+            }
         }
         finite(&o.clear_color, "[output] clear_color", path)?;
         finite(&[o.depth_clear], "[output] depth_clear", path)?;

@@ -66,7 +66,11 @@ fn check(scene: &Path, bless: bool) -> Result<(), String> {
             &image::DynamicImage::ImageRgba8(diff::heatmap(&e8, &a8)),
         )
         .unwrap();
-        format!("max diff {}, {} pixels differ", stats.max_diff, stats.pixels_over)
+        if stats.pixels_over == 0 {
+            "the 16-bit values differ below 8-bit precision".to_string()
+        } else {
+            format!("8-bit max diff {}, {} pixels differ", stats.max_diff, stats.pixels_over)
+        }
     } else {
         format!("size {:?} vs golden {:?}", a8.dimensions(), e8.dimensions())
     };

@@ -1,0 +1,627 @@
+//! Integration tests of the `skyrast` command line: exit codes, error messages that name the file and
+//! the problem, and output files that are written whole or not at all.
+//!
+//! Every failing run is checked the same way ([`Run::assert_fails`]): the exit code, no panic, stderr
+//! naming what is wrong, no output file and no stray `.skyrast-*.tmp` left in the output folder.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use image::{DynamicImage, GenericImageView, RgbImage, RgbaImage};
+
+/// A scratch folder holding scenes, face images and the output.
+struct Fixture {
+    dir: tempfile::TempDir,
+}
+
+/// The result of one `skyrast` run and the folder it wrote into.
+struct Run {
+    output: Output,
+    out_dir: PathBuf,
+    out_file: PathBuf,
+}
+
+impl Fixture {
+    fn new() -> Self {
+        Self { dir: tempfile::tempdir().expect("tempdir") }
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.dir.path().join(name)
+    }
+
+    /// The default output file, `out.png` in the fixture folder.
+    fn out(&self) -> PathBuf {
+        self.path("out.png")
+    }
+
+    /// Writes `text` to `name` (creating parent folders) and returns its path.
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    /// Writes a scene file; `sky` is the body of a `[sky]` table (empty for none). The frame is tiny.
+    fn scene(&self, name: &str, sky: &str) -> PathBuf {
+        let sky = if sky.is_empty() { String::new() } else { format!("[sky]\n{sky}\n") };
+        self.write(name, &format!("[output]\nwidth = 32\nheight = 24\n\n[camera]\ntarget = [1.0, 0.3, -1.0]\n\n{sky}"))
+    }
+
+    /// Writes a `w`x`h` RGBA8 PNG with a gradient, and returns its path.
+    fn rgba_png(&self, name: &str, w: u32, h: u32) -> PathBuf {
+        let p = self.path(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        RgbaImage::from_fn(w, h, |x, y| image::Rgba([(x * 30) as u8, (y * 30) as u8, 128, 255])).save(&p).unwrap();
+        p
+    }
+
+    /// Writes a `w`x`h` RGB8 PNG (no alpha channel).
+    fn rgb_png(&self, name: &str, w: u32, h: u32) -> PathBuf {
+        let p = self.path(name);
+        RgbImage::from_fn(w, h, |x, y| image::Rgb([(x * 30) as u8, (y * 30) as u8, 64])).save(&p).unwrap();
+        p
+    }
+
+    /// Writes six `n`x`n` RGBA8 faces `px.png` .. `nz.png` into `dir` ("" for the fixture folder).
+    fn faces(&self, dir: &str, n: u32) -> Vec<PathBuf> {
+        FACES.iter().map(|f| self.rgba_png(&join(dir, &format!("{f}.png")), n, n)).collect()
+    }
+
+    /// Runs `skyrast` with `args` in the fixture folder; `out` is the output file the run may write.
+    fn run_to(&self, out: &Path, args: &[&str]) -> Run {
+        let output = Command::new(env!("CARGO_BIN_EXE_skyrast"))
+            .args(args)
+            .current_dir(self.dir.path())
+            .output()
+            .expect("run skyrast");
+        Run { output, out_dir: out.parent().unwrap().to_path_buf(), out_file: out.to_path_buf() }
+    }
+
+    /// Runs `skyrast render [scene] -o out.png [extra...]`.
+    fn render(&self, scene: Option<&Path>, extra: &[&str]) -> Run {
+        let out = self.out();
+        let mut args: Vec<&str> = vec!["render"];
+        if let Some(s) = scene {
+            args.push(s.to_str().unwrap());
+        }
+        args.extend(["-o", out.to_str().unwrap()]);
+        args.extend(extra);
+        self.run_to(&out, &args)
+    }
+}
+
+const FACES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+
+fn join(dir: &str, name: &str) -> String {
+    if dir.is_empty() {
+        name.to_string()
+    } else {
+        format!("{dir}/{name}")
+    }
+}
+
+/// The TOML list `["a", "b", ...]` of `paths`.
+fn toml_list(paths: &[&str]) -> String {
+    let items: Vec<String> = paths.iter().map(|p| format!("{p:?}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn faces_list() -> Vec<String> {
+    FACES.iter().map(|f| format!("{f}.png")).collect()
+}
+
+fn faces_toml(names: &[String]) -> String {
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    format!("faces = {}", toml_list(&refs))
+}
+
+/// Names of `.skyrast-*.tmp` files left in `dir`.
+fn stray_temp_files(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    entries
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with(".skyrast-") && n.ends_with(".tmp"))
+        .collect()
+}
+
+fn shown(p: &Path) -> String {
+    p.display().to_string()
+}
+
+impl Run {
+    fn stderr(&self) -> String {
+        String::from_utf8_lossy(&self.output.stderr).into_owned()
+    }
+
+    fn code(&self) -> Option<i32> {
+        self.output.status.code()
+    }
+
+    fn assert_no_panic(&self) {
+        let err = self.stderr();
+        assert!(!err.contains("panicked"), "skyrast panicked:\n{err}");
+    }
+
+    fn assert_no_temp_files(&self) {
+        let stray = stray_temp_files(&self.out_dir);
+        assert!(stray.is_empty(), "stray temp files {stray:?} in {}", self.out_dir.display());
+    }
+
+    /// Asserts success and returns the decoded output.
+    fn assert_ok(&self) -> DynamicImage {
+        self.assert_no_panic();
+        assert_eq!(self.code(), Some(0), "expected success; stderr:\n{}", self.stderr());
+        self.assert_no_temp_files();
+        image::open(&self.out_file)
+            .unwrap_or_else(|e| panic!("output {} does not decode: {e}", self.out_file.display()))
+    }
+
+    /// Asserts exit `code`, that stderr contains every one of `needles`, that no output file exists and
+    /// that no temp file is left behind.
+    fn assert_fails(&self, code: i32, needles: &[&str]) {
+        self.assert_no_panic();
+        let err = self.stderr();
+        assert_eq!(self.code(), Some(code), "expected exit {code}; stderr:\n{err}");
+        for n in needles {
+            assert!(err.contains(n), "stderr does not mention {n:?}:\n{err}");
+        }
+        assert!(!self.out_file.exists(), "{} was created by a failing run", self.out_file.display());
+        self.assert_no_temp_files();
+    }
+
+    /// Like [`Run::assert_fails`] for an error about an input: exit 2 and a `skyrast: error:` line.
+    fn assert_input_error(&self, needles: &[&str]) {
+        self.assert_fails(2, needles);
+        assert!(self.stderr().contains("error"), "no error message:\n{}", self.stderr());
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Success paths
+
+#[test]
+fn default_scene_renders_960x540_png() {
+    let fx = Fixture::new();
+    let img = fx.render(None, &[]).assert_ok();
+    assert_eq!(img.dimensions(), (960, 540));
+    let rgba = img.to_rgba8();
+    // The sky is opaque, so every pixel is.
+    assert!(rgba.pixels().all(|p| p.0[3] == 255), "default scene has a non-opaque pixel");
+    // A real picture, not one flat colour.
+    let first = rgba.get_pixel(0, 0);
+    assert!(rgba.pixels().any(|p| p != first), "default scene is a single colour");
+}
+
+#[test]
+fn stats_prints_one_line_per_draw() {
+    let fx = Fixture::new();
+    let run = fx.render(None, &["--stats"]);
+    run.assert_ok();
+    let err = run.stderr();
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    let sky: Vec<&&str> = lines.iter().filter(|l| l.starts_with("sky")).collect();
+    assert_eq!(sky.len(), 1, "expected one `sky` line:\n{err}");
+    assert!(sky[0].contains("fragments"), "sky line has no statistics: {}", sky[0]);
+    // The default scene has four objects.
+    assert_eq!(lines.iter().filter(|l| l.starts_with("object ")).count(), 4, "object lines:\n{err}");
+    assert!(!err.contains("error"), "stats run reported an error:\n{err}");
+}
+
+#[test]
+fn no_stats_without_flag() {
+    let fx = Fixture::new();
+    let run = fx.render(None, &[]);
+    run.assert_ok();
+    assert!(run.stderr().trim().is_empty(), "unexpected stderr:\n{}", run.stderr());
+}
+
+#[test]
+fn bytes_identical_for_threads_and_tile_sizes() {
+    let fx = Fixture::new();
+    let mut reference: Option<(String, Vec<u8>)> = None;
+    for (threads, tile) in [("1", "8"), ("2", "64"), ("1", "64"), ("2", "8")] {
+        let out = fx.path(&format!("t{threads}-s{tile}.png"));
+        let run = fx.run_to(&out, &["render", "-o", out.to_str().unwrap(), "--threads", threads, "--tile-size", tile]);
+        let img = run.assert_ok();
+        assert_eq!(img.dimensions(), (960, 540));
+        let bytes = img.into_bytes();
+        let name = format!("--threads {threads} --tile-size {tile}");
+        match &reference {
+            None => reference = Some((name, bytes)),
+            Some((ref_name, ref_bytes)) => {
+                assert!(bytes == *ref_bytes, "pixels of `{name}` differ from `{ref_name}`");
+            }
+        }
+    }
+}
+
+#[test]
+fn faces_list_relative_to_scene_file() {
+    let fx = Fixture::new();
+    fx.faces("scenes/sky", 4);
+    let names: Vec<String> = FACES.iter().map(|f| format!("sky/{f}.png")).collect();
+    let scene = fx.scene("scenes/s.toml", &faces_toml(&names));
+    let img = fx.render(Some(&scene), &[]).assert_ok();
+    assert_eq!(img.dimensions(), (32, 24));
+}
+
+#[test]
+fn faces_dir_and_layout_render() {
+    let fx = Fixture::new();
+    fx.faces("cube", 4);
+    let scene = fx.scene("dir.toml", "faces_dir = \"cube\"");
+    assert_eq!(fx.render(Some(&scene), &[]).assert_ok().dimensions(), (32, 24));
+
+    let fx = Fixture::new();
+    fx.rgba_png("cross.png", 16, 12);
+    let scene = fx.scene("cross.toml", "image = \"cross.png\"\nlayout = \"hcross\"");
+    assert_eq!(fx.render(Some(&scene), &[]).assert_ok().dimensions(), (32, 24));
+}
+
+#[test]
+fn render_replaces_existing_output() {
+    let fx = Fixture::new();
+    std::fs::write(fx.out(), b"an old file that is not a PNG, longer than nothing").unwrap();
+    let img = fx.render(None, &[]).assert_ok();
+    assert_eq!(img.dimensions(), (960, 540));
+    let bytes = std::fs::read(fx.out()).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "output is not a PNG");
+    // Only the output and nothing else is left in the folder.
+    let names: Vec<_> = std::fs::read_dir(fx.dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, ["out.png"]);
+}
+
+/// The output is readable like any newly created file (the umask's mode), not owner-only as a temp
+/// file is. Group and other write bits are ignored: skyrast writes 0644 through the umask.
+#[cfg(unix)]
+#[test]
+fn output_has_ordinary_file_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let fx = Fixture::new();
+    let reference = fx.write("ref.txt", "x");
+    let expected = std::fs::metadata(&reference).unwrap().permissions().mode() & 0o755;
+    std::fs::remove_file(&reference).unwrap();
+    fx.render(None, &[]).assert_ok();
+    let got = std::fs::metadata(fx.out()).unwrap().permissions().mode() & 0o755;
+    assert_eq!(got, expected, "output mode {got:o}, a new file gets {expected:o}");
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Usage errors
+
+#[test]
+fn usage_missing_output() {
+    let fx = Fixture::new();
+    fx.run_to(&fx.out(), &["render"]).assert_fails(2, &["--output"]);
+}
+
+#[test]
+fn usage_unknown_flag() {
+    let fx = Fixture::new();
+    fx.render(None, &["--bogus"]).assert_fails(2, &["--bogus"]);
+}
+
+#[test]
+fn usage_unknown_subcommand() {
+    let fx = Fixture::new();
+    fx.run_to(&fx.out(), &["paint", "-o", "out.png"]).assert_fails(2, &["paint"]);
+}
+
+#[test]
+fn usage_odd_tile_size() {
+    let fx = Fixture::new();
+    fx.render(None, &["--tile-size", "7"]).assert_fails(2, &["tile size 7"]);
+}
+
+#[test]
+fn usage_zero_tile_size() {
+    let fx = Fixture::new();
+    fx.render(None, &["--tile-size", "0"]).assert_fails(2, &["tile size 0"]);
+}
+
+#[test]
+fn usage_non_numeric_tile_size() {
+    let fx = Fixture::new();
+    fx.render(None, &["--tile-size", "big"]).assert_fails(2, &["--tile-size", "big"]);
+}
+
+#[test]
+fn usage_zero_threads() {
+    let fx = Fixture::new();
+    fx.render(None, &["--threads", "0"]).assert_fails(2, &["thread"]);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Scene file errors
+
+#[test]
+fn scene_file_missing() {
+    let fx = Fixture::new();
+    let scene = fx.path("absent.toml");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene)]);
+}
+
+#[test]
+fn scene_toml_syntax_error_gives_line() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[output]\nwidth = 32\nheight = = 3\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "line 3"]);
+}
+
+#[test]
+fn scene_unknown_object_key_gives_name_and_line() {
+    let fx = Fixture::new();
+    let scene = fx.write(
+        "s.toml",
+        "[output]\nwidth = 32\nheight = 24\n\n[[object]]\nmesh = \"cube\"\ncolour = [1.0, 0.0, 0.0, 1.0]\n",
+    );
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "colour", "line 7"]);
+}
+
+#[test]
+fn scene_unknown_table_gives_name_and_line() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[output]\nwidth = 32\nheight = 24\n\n[lights]\nsun = 1\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "lights", "line 5"]);
+}
+
+#[test]
+fn scene_unknown_key_in_known_table() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[camera]\nfov = 60.0\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "fov", "line 2"]);
+}
+
+#[test]
+fn scene_wrong_type() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[output]\nwidth = \"big\"\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "line 2", "big"]);
+}
+
+#[test]
+fn scene_unknown_enum_value() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[sky]\nprocedural = \"sunset\"\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "sunset", "line 2"]);
+}
+
+#[test]
+fn scene_width_zero_names_the_key() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[output]\nwidth = 0\nheight = 24\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "[output]", "width = 0"]);
+}
+
+#[test]
+fn scene_fov_out_of_range() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[camera]\nfov_y_degrees = 200.0\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "fov_y_degrees", "200"]);
+}
+
+#[test]
+fn scene_near_zero() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[camera]\nnear = 0.0\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "near"]);
+}
+
+#[test]
+fn scene_far_before_near() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[camera]\nnear = 10.0\nfar = 5.0\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "far", "near"]);
+}
+
+#[test]
+fn scene_camera_target_at_position() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[camera]\nposition = [1.0, 2.0, 3.0]\ntarget = [1.0, 2.0, 3.0]\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "target"]);
+}
+
+#[test]
+fn scene_non_finite_value() {
+    let fx = Fixture::new();
+    let scene = fx.write("s.toml", "[[object]]\nmesh = \"cube\"\nposition = [nan, 0.0, 0.0]\n");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "position", "finite"]);
+}
+
+#[test]
+fn scene_not_utf8() {
+    let fx = Fixture::new();
+    let scene = fx.path("s.toml");
+    std::fs::write(&scene, b"[output]\nwidth = 32 # \xff\xfe\n").unwrap();
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene)]);
+}
+
+#[test]
+fn scene_is_a_folder() {
+    let fx = Fixture::new();
+    let scene = fx.path("scenes");
+    std::fs::create_dir(&scene).unwrap();
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene)]);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Sky input errors
+
+#[test]
+fn sky_face_file_missing() {
+    let fx = Fixture::new();
+    let faces = fx.faces("", 4);
+    std::fs::remove_file(&faces[5]).unwrap();
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&faces[5])]);
+}
+
+#[test]
+fn sky_face_undecodable() {
+    let fx = Fixture::new();
+    fx.faces("", 4);
+    let px = fx.write("px.png", "this is text, not a PNG\n");
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&px), "decode"]);
+}
+
+#[test]
+fn sky_face_not_square() {
+    let fx = Fixture::new();
+    fx.faces("", 4);
+    let py = fx.rgba_png("py.png", 4, 3);
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&py), "4x3", "square"]);
+}
+
+#[test]
+fn sky_faces_of_different_sizes() {
+    let fx = Fixture::new();
+    let faces = fx.faces("", 8);
+    fx.rgba_png("pz.png", 4, 4);
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&faces[4]), &shown(&faces[0]), "4x4", "8x8"]);
+}
+
+#[test]
+fn sky_faces_of_different_formats() {
+    let fx = Fixture::new();
+    let faces = fx.faces("", 4);
+    fx.rgb_png("ny.png", 4, 4);
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&faces[3]), &shown(&faces[0]), "format"]);
+}
+
+#[test]
+fn sky_five_faces() {
+    let fx = Fixture::new();
+    fx.faces("", 4);
+    let scene = fx.scene("s.toml", &faces_toml(&faces_list()[..5]));
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "faces", "5"]);
+}
+
+#[test]
+fn sky_hcross_size_does_not_divide() {
+    let fx = Fixture::new();
+    let img = fx.rgba_png("cross.png", 100, 70);
+    let scene = fx.scene("s.toml", "image = \"cross.png\"\nlayout = \"hcross\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&img), "hcross", "100x70"]);
+}
+
+#[test]
+fn sky_hstrip_size_does_not_divide() {
+    let fx = Fixture::new();
+    let img = fx.rgba_png("strip.png", 60, 11);
+    let scene = fx.scene("s.toml", "image = \"strip.png\"\nlayout = \"hstrip\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&img), "hstrip", "60x11"]);
+}
+
+#[test]
+fn sky_layout_image_missing() {
+    let fx = Fixture::new();
+    let scene = fx.scene("s.toml", "image = \"cross.png\"\nlayout = \"vcross\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&fx.path("cross.png"))]);
+}
+
+#[test]
+fn sky_image_without_layout() {
+    let fx = Fixture::new();
+    fx.rgba_png("cross.png", 16, 12);
+    let scene = fx.scene("s.toml", "image = \"cross.png\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "layout"]);
+}
+
+#[test]
+fn sky_faces_dir_missing_a_face() {
+    let fx = Fixture::new();
+    let faces = fx.faces("cube", 4);
+    std::fs::remove_file(&faces[1]).unwrap();
+    let scene = fx.scene("s.toml", "faces_dir = \"cube\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&fx.path("cube")), "nx"]);
+}
+
+#[test]
+fn sky_faces_dir_absent() {
+    let fx = Fixture::new();
+    let scene = fx.scene("s.toml", "faces_dir = \"nowhere\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&fx.path("nowhere"))]);
+}
+
+#[test]
+fn sky_faces_dir_is_a_file() {
+    let fx = Fixture::new();
+    let file = fx.write("cube", "not a folder");
+    let scene = fx.scene("s.toml", "faces_dir = \"cube\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&file)]);
+}
+
+#[test]
+fn sky_two_sources() {
+    let fx = Fixture::new();
+    fx.faces("cube", 4);
+    let scene = fx.scene("s.toml", "procedural = \"daylight\"\nfaces_dir = \"cube\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "[sky]", "exactly one"]);
+}
+
+#[test]
+fn sky_no_source() {
+    let fx = Fixture::new();
+    let scene = fx.scene("s.toml", "filter = \"nearest\"");
+    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "[sky]"]);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Output errors
+
+#[test]
+fn output_folder_missing() {
+    let fx = Fixture::new();
+    let out = fx.path("no/such/folder/out.png");
+    let run = fx.run_to(&out, &["render", "-o", out.to_str().unwrap()]);
+    run.assert_no_panic();
+    assert_ne!(run.code(), Some(0), "render into a missing folder succeeded");
+    assert!(run.stderr().contains(&shown(&out)), "stderr does not name the output:\n{}", run.stderr());
+    assert!(!out.exists());
+    assert!(stray_temp_files(fx.dir.path()).is_empty());
+}
+
+#[test]
+fn output_path_is_a_folder() {
+    let fx = Fixture::new();
+    let out = fx.path("out.png");
+    std::fs::create_dir(&out).unwrap();
+    let run = fx.run_to(&out, &["render", "-o", out.to_str().unwrap()]);
+    run.assert_no_panic();
+    assert_ne!(run.code(), Some(0), "render over a folder succeeded");
+    assert!(run.stderr().contains(&shown(&out)), "stderr does not name the output:\n{}", run.stderr());
+    assert!(out.is_dir(), "the folder was replaced");
+    assert!(std::fs::read_dir(&out).unwrap().next().is_none(), "something was written into the folder");
+    run.assert_no_temp_files();
+}
+
+#[test]
+fn failed_render_leaves_existing_output_untouched() {
+    let fx = Fixture::new();
+    let old = b"previous render, must survive".to_vec();
+    let cases = [
+        ("bad scene", Some("[output]\nwidth = 0\n")),
+        ("missing face", Some("[sky]\nfaces_dir = \"nowhere\"\n")),
+        ("usage", None),
+    ];
+    for (what, scene_text) in cases {
+        std::fs::write(fx.out(), &old).unwrap();
+        let run = match scene_text {
+            Some(text) => {
+                let scene = fx.write("s.toml", text);
+                fx.render(Some(&scene), &[])
+            }
+            None => fx.render(None, &["--tile-size", "3"]),
+        };
+        run.assert_no_panic();
+        assert_eq!(run.code(), Some(2), "{what}: stderr:\n{}", run.stderr());
+        assert_eq!(std::fs::read(fx.out()).unwrap(), old, "{what}: the existing output was changed");
+        run.assert_no_temp_files();
+    }
+}
