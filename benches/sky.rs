@@ -15,8 +15,8 @@ use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, SamplingMode};
 use glam::Vec3;
 use skyrast::{
-    draw_sky, Camera, ColorTarget, CubeMap, DepthTarget, FilterMode, PipelineState, ProceduralSky, RasterConfig,
-    RenderPass, Scene, SkyShader, TextureFormat,
+    draw_sky, Camera, ColorTarget, CubeTexture, DepthTarget, FilterMode, MipmapFilterMode, PipelineState,
+    ProceduralSky, RasterConfig, RenderPass, Sampler, Scene, SkyShader, TextureFormat,
 };
 
 const WIDTH: u32 = 1920;
@@ -57,17 +57,19 @@ impl Targets {
 }
 
 /// One sky-only frame: clear, one sky draw.
-fn render_sky(t: &mut Targets, camera: &Camera, cube: &CubeMap, filter: FilterMode) {
+fn render_sky(t: &mut Targets, camera: &Camera, cube: &CubeTexture, filter: FilterMode) {
     t.color.clear([0.0, 0.0, 0.0, 1.0]);
     t.depth.clear(1.0);
     let mut pass = RenderPass::try_new(&mut t.color, Some(&mut t.depth), RasterConfig::default()).expect("pass");
-    let shader = SkyShader::new(camera, WIDTH as f32 / HEIGHT as f32, cube, filter);
+    let sampler = Sampler::new(filter, MipmapFilterMode::Nearest);
+    let shader = SkyShader::new(camera, WIDTH as f32 / HEIGHT as f32, cube, sampler);
     let stats = draw_sky(&mut pass, &PipelineState::SKY, &shader).expect("sky draw");
     assert_eq!(stats.fragments_shaded, u64::from(WIDTH * HEIGHT), "the sky covers every pixel");
 }
 
 fn sky(c: &mut Criterion) {
-    let cube = ProceduralSky::Daylight.build(FACE_SIZE, TextureFormat::Rgba8UnormSrgb).expect("cube map");
+    let cube =
+        CubeTexture::new(ProceduralSky::Daylight.build(FACE_SIZE, TextureFormat::Rgba8UnormSrgb).expect("cube map"), 1);
     let camera = camera();
     let pools: Vec<(usize, rayon::ThreadPool)> = THREADS.iter().map(|&n| (n, pool(n))).collect();
     let mut targets = Targets::new();

@@ -5,7 +5,7 @@
 
 use skyrast::*;
 fn main() {
-    let cube = ProceduralSky::Daylight.build(512, TextureFormat::Rgba8UnormSrgb).unwrap();
+    let cube = CubeTexture::new(ProceduralSky::Daylight.build(512, TextureFormat::Rgba8UnormSrgb).unwrap(), 1);
     let camera = Camera { target: glam::Vec3::new(1.0, 0.3, -1.0), ..Camera::default() };
     let threads: usize = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(1);
     let filter =
@@ -21,7 +21,12 @@ fn main() {
             color.clear([0.0; 4]);
             depth.clear(1.0);
             let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), RasterConfig::default()).unwrap();
-            draw_sky(&mut pass, &PipelineState::SKY, &SkyShader::new(&camera, 1920.0 / 1080.0, &cube, filter)).unwrap();
+            draw_sky(
+                &mut pass,
+                &PipelineState::SKY,
+                &SkyShader::new(&camera, 1920.0 / 1080.0, &cube, Sampler::new(filter, MipmapFilterMode::Nearest)),
+            )
+            .unwrap();
         });
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }

@@ -41,11 +41,15 @@ mod color;
 mod cube;
 pub mod diff;
 mod error;
+mod frame;
 mod io;
+mod light;
 mod material;
 pub mod math;
 mod mesh;
+mod obj;
 mod raster;
+mod sampler;
 mod scene;
 mod setup;
 mod shader;
@@ -53,20 +57,27 @@ mod sky;
 mod state;
 mod stats;
 mod target;
+mod view;
+mod texture;
 
 pub use camera::Camera;
 pub use clip::GUARD_BAND_PX;
 pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
 pub use cube::{
-    direction_to_face, face_to_direction, find_face_files, nearest_texel, resolve_texel, select_face, CubeFace,
-    CubeLayout, CubeMap, FaceSource, FilterMode, ProceduralSky, MAX_FACE_SIZE,
+    direction_to_equirect, direction_to_face, equirect_to_direction, face_to_direction, find_face_files, nearest_texel,
+    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FilterMode, ProceduralSky,
+    MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
 pub use io::{save_png, write_atomic};
-pub use material::{MaterialKind, MeshVertex, SolidShader};
+pub use frame::{DrawStats, Frame, Pass};
+pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
+pub use material::{DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT, DEFAULT_LIGHT_DIR};
+pub use view::View;
 pub use mesh::{Mesh, MeshKind};
+pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use raster::{RasterConfig, RenderPass};
-pub use scene::{DrawStats, Frame, Object, Scene, Sky, DEFAULT_SCENE};
+pub use scene::{BakeJob, BlendMode, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};
 pub use setup::SUBPIXEL_BITS;
 pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
 pub use sky::{draw_sky, SkyOrder, SkyShader};
@@ -75,6 +86,8 @@ pub use state::{
     PipelineState, PrimitiveState,
 };
 pub use stats::PipelineStatistics;
+pub use sampler::{log2, lod_from_derivatives, AddressMode, MipmapFilterMode, Sampler};
+pub use texture::{full_mip_count, Texture2D};
 pub use target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
 
 /// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.

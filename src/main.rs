@@ -3,11 +3,14 @@
 //! Exit codes: 0 success, 2 usage or input errors (the message names the file and the problem),
 //! 1 anything else. Output files are written whole or not at all.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
-use skyrast::{with_threads, Error, RasterConfig, Scene};
+use clap::{Parser, Subcommand, ValueEnum};
+use skyrast::{
+    find_face_files, with_threads, write_atomic, CubeFace, CubeLayout, CubeMap, Error, RasterConfig, Scene,
+    TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
+};
 
 #[derive(Parser)]
 #[command(name = "skyrast", version, about = "Bit-exact CPU rasterizer for skyboxes and cube-map environment mapping")]
@@ -35,6 +38,82 @@ enum Command {
         #[arg(long)]
         stats: bool,
     },
+    /// Convert a cube map between layouts: six faces, strips, crosses and equirectangular panoramas.
+    ///
+    /// Conversions between faces, strips and crosses are lossless. An equirectangular panorama's
+    /// centre column looks down -Z and its top row is +Y: u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi.
+    Convert {
+        /// A layout image (PNG, JPEG, HDR, EXR), or a folder of six faces (px nx py ny pz nz, or right left
+        /// up down front back).
+        input: PathBuf,
+        /// Output layout.
+        #[arg(long, value_enum)]
+        to: Layout,
+        /// Output image (.png for 8-bit formats, .exr for any); for `--to faces` a folder, created if
+        /// missing, that receives px..nz (.png, or .exr for float formats).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Input layout. Default: faces for a folder; for an image, from its aspect ratio (6:1 hstrip,
+        /// 1:6 vstrip, 4:3 hcross, 3:4 vcross, 2:1 equirect).
+        #[arg(long, value_enum)]
+        from: Option<Layout>,
+        /// Cube-map texture format. Default: rgba8unorm-srgb, or rgba32float for HDR and EXR inputs.
+        #[arg(long, value_parser = parse_format)]
+        format: Option<TextureFormat>,
+        /// From equirect: the face size (default: panorama height / 2). To equirect: the panorama width
+        /// (default: 4 * face size).
+        #[arg(long)]
+        size: Option<u32>,
+    },
+}
+
+/// The layouts `skyrast convert` reads and writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Layout {
+    Faces,
+    Hstrip,
+    Vstrip,
+    Hcross,
+    Vcross,
+    Equirect,
+}
+
+impl Layout {
+    fn name(self) -> &'static str {
+        match self {
+            Layout::Faces => "faces",
+            Layout::Equirect => "equirect",
+            Layout::Hstrip => "hstrip",
+            Layout::Vstrip => "vstrip",
+            Layout::Hcross => "hcross",
+            Layout::Vcross => "vcross",
+        }
+    }
+
+    /// The single-image cube layout, for strips and crosses.
+    fn cube(self) -> Option<CubeLayout> {
+        match self {
+            Layout::Hstrip => Some(CubeLayout::Hstrip),
+            Layout::Vstrip => Some(CubeLayout::Vstrip),
+            Layout::Hcross => Some(CubeLayout::Hcross),
+            Layout::Vcross => Some(CubeLayout::Vcross),
+            Layout::Faces | Layout::Equirect => None,
+        }
+    }
+
+    /// The layout a `w`x`h` image has, from its aspect ratio alone.
+    fn guess(w: u32, h: u32) -> Option<Self> {
+        let (w, h) = (u64::from(w), u64::from(h));
+        [(Layout::Hstrip, 6, 1), (Layout::Vstrip, 1, 6), (Layout::Hcross, 4, 3), (Layout::Vcross, 3, 4)]
+            .into_iter()
+            .chain([(Layout::Equirect, 2, 1)])
+            .find(|&(_, cols, rows)| w > 0 && w * rows == h * cols)
+            .map(|(l, _, _)| l)
+    }
+}
+
+fn parse_format(s: &str) -> Result<TextureFormat, String> {
+    s.parse().map_err(|e: Error| e.to_string())
 }
 
 fn default_threads() -> usize {
@@ -58,7 +137,203 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
+        Command::Convert { input, to, output, from, format, size } => convert(&input, to, &output, from, format, size),
     }
+}
+
+fn cube_error(path: &Path, message: impl Into<String>) -> Error {
+    Error::Cube { path: path.to_path_buf(), message: message.into() }
+}
+
+/// tempfile's errors name its random file (wrapped so that the OS code is out of reach); the user needs
+/// the reason and the path they gave.
+fn plain_io(e: std::io::Error) -> std::io::Error {
+    e.raw_os_error().map_or_else(|| std::io::Error::from(e.kind()), std::io::Error::from_raw_os_error)
+}
+
+/// An image file's size and whether it has float channels (HDR, EXR), from its header.
+fn probe(path: &Path) -> Result<((u32, u32), bool), Error> {
+    use image::ImageDecoder;
+    let io = |e| Error::Io { path: path.to_path_buf(), source: e };
+    let reader = image::ImageReader::open(path).map_err(io)?.with_guessed_format().map_err(io)?;
+    let decoder =
+        reader.into_decoder().map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
+    let float = matches!(decoder.color_type(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
+    Ok((decoder.dimensions(), float))
+}
+
+/// `skyrast convert`: checks everything it can before loading, loads, then writes every output whole.
+fn convert(
+    input: &Path,
+    to: Layout,
+    output: &Path,
+    from: Option<Layout>,
+    format: Option<TextureFormat>,
+    size: Option<u32>,
+) -> Result<(), Error> {
+    // What the input is, and whether it holds floats.
+    let (from, faces, float_input) = if from == Some(Layout::Faces) || (from.is_none() && input.is_dir()) {
+        let paths = find_face_files(input)?;
+        let (_, float) = probe(&paths[0])?;
+        (Layout::Faces, Some(paths), float)
+    } else if input.is_dir() {
+        let from = from.map_or("", Layout::name);
+        return Err(cube_error(input, format!("is a folder of faces, but --from {from} needs an image")));
+    } else {
+        let ((w, h), float) = probe(input)?;
+        let from = from.or_else(|| Layout::guess(w, h)).ok_or_else(|| {
+            cube_error(
+                input,
+                format!(
+                    "cannot tell the layout of a {w}x{h} image from its aspect ratio (6:1 hstrip, 1:6 vstrip, \
+                     4:3 hcross, 3:4 vcross, 2:1 equirect); name it with --from"
+                ),
+            )
+        })?;
+        (from, None, float)
+    };
+    let format = format.unwrap_or(if float_input { TextureFormat::Rgba32Float } else { TextureFormat::Rgba8UnormSrgb });
+    if !format.is_color() {
+        return Err(cube_error(
+            faces.as_ref().map_or(input, |f| &f[0]),
+            format!("{format} is not a colour format for a cube map"),
+        ));
+    }
+
+    if let Some(n) = size {
+        if to == Layout::Equirect {
+            if n % 2 != 0 || !(2..=MAX_EQUIRECT_WIDTH).contains(&n) {
+                return Err(Error::InvalidArgument(format!(
+                    "--size {n}: an equirectangular width must be even and in 2..={MAX_EQUIRECT_WIDTH}"
+                )));
+            }
+        } else if from == Layout::Equirect {
+            if !(1..=MAX_FACE_SIZE).contains(&n) {
+                return Err(Error::InvalidArgument(format!("--size {n}: a face size must be in 1..={MAX_FACE_SIZE}")));
+            }
+        } else {
+            return Err(Error::InvalidArgument(format!(
+                "--size applies only when converting from or to equirect, not {} to {}",
+                from.name(),
+                to.name()
+            )));
+        }
+    }
+    let out_format = if to == Layout::Faces {
+        if output.exists() && !output.is_dir() {
+            return Err(cube_error(output, "exists and is not a folder; --to faces writes a folder of six faces"));
+        }
+        None
+    } else {
+        Some(output_format(output, format)?)
+    };
+
+    let cube = match (from, &faces) {
+        (Layout::Faces, Some(paths)) => CubeMap::load_faces(paths, format)?,
+        (Layout::Equirect, _) => {
+            CubeMap::load_equirect(input, if to == Layout::Equirect { None } else { size }, format)?
+        }
+        (layout, _) => CubeMap::load_layout(input, layout.cube().expect("a strip or cross"), format)?,
+    };
+
+    match (to, out_format) {
+        (Layout::Faces, _) => write_faces(output, &cube),
+        (Layout::Equirect, Some(f)) => {
+            let img = cube.try_to_equirect_image(size.unwrap_or(4 * cube.size()))?;
+            write_image(output, encode(output, &img, f, format)?)
+        }
+        (layout, Some(f)) => {
+            let img = cube.to_layout_image(layout.cube().expect("a strip or cross"));
+            write_image(output, encode(output, &img, f, format)?)
+        }
+        (_, None) => unreachable!("an output format is chosen for every image output"),
+    }
+}
+
+/// The file format for `path`, by extension: PNG (8-bit cube maps only) or OpenEXR (any).
+fn output_format(path: &Path, format: TextureFormat) -> Result<image::ImageFormat, Error> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") if format.is_unorm() => Ok(image::ImageFormat::Png),
+        Some("png") => {
+            Err(cube_error(path, format!("a PNG holds only 8-bit cube maps; a {format} cube map needs an .exr output")))
+        }
+        Some("exr") => Ok(image::ImageFormat::OpenExr),
+        _ => Err(cube_error(path, "unsupported output extension: use .png or .exr")),
+    }
+}
+
+/// Encodes `img` (a layout image of a `format` cube map) as `file_format`. EXR holds linear floats, so
+/// 8-bit codes are decoded first, exactly as the cube map holds them.
+fn encode(
+    path: &Path,
+    img: &image::DynamicImage,
+    file_format: image::ImageFormat,
+    format: TextureFormat,
+) -> Result<Vec<u8>, Error> {
+    let decoded;
+    let img = match img {
+        image::DynamicImage::ImageRgba8(rgba) if file_format == image::ImageFormat::OpenExr => {
+            decoded =
+                image::DynamicImage::ImageRgba32F(image::Rgba32FImage::from_fn(rgba.width(), rgba.height(), |x, y| {
+                    image::Rgba(format.decode8(rgba.get_pixel(x, y).0))
+                }));
+            &decoded
+        }
+        _ => img,
+    };
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), file_format)
+        .map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
+    Ok(bytes)
+}
+
+fn write_image(path: &Path, bytes: Vec<u8>) -> Result<(), Error> {
+    write_atomic(path, |w| w.write_all(&bytes).map_err(|e| Error::Io { path: path.to_path_buf(), source: e }))
+}
+
+/// Writes px..nz into the folder `dir`. Every face is encoded before anything is written. A missing
+/// folder is filled under a temporary name beside it and renamed into place, so it appears complete or
+/// not at all; into an existing folder each face is written atomically.
+fn write_faces(dir: &Path, cube: &CubeMap) -> Result<(), Error> {
+    let (ext, file_format) =
+        if cube.format().is_unorm() { ("png", image::ImageFormat::Png) } else { ("exr", image::ImageFormat::OpenExr) };
+    let mut files = Vec::with_capacity(6);
+    for face in CubeFace::ALL {
+        let name = format!("{}.{ext}", face.short_name());
+        let bytes = encode(&dir.join(&name), &cube.face_image(face), file_format, cube.format())?;
+        files.push((name, bytes));
+    }
+    if dir.is_dir() {
+        for (name, bytes) in files {
+            write_image(&dir.join(name), bytes)?;
+        }
+        return Ok(());
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: std::io::Error| Error::Io { path, source: plain_io(e) }
+    };
+    // A missing parent folder, reported with the OS's own words before tempfile wraps them.
+    std::fs::metadata(parent).map_err(io(dir))?;
+    let tmp = tempfile::Builder::new().prefix(".skyrast-").suffix(".tmp").tempdir_in(parent).map_err(io(dir))?;
+    for (name, bytes) in &files {
+        std::fs::write(tmp.path().join(name), bytes).map_err(io(&dir.join(name)))?;
+    }
+    // tempfile creates folders readable by their owner only; an output folder is an ordinary one.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o755)).map_err(io(dir))?;
+    }
+    std::fs::rename(tmp.path(), dir).map_err(io(dir))?;
+    // Renamed: nothing is left at the temporary path for the guard to remove.
+    let _ = tmp.keep();
+    Ok(())
 }
 
 fn main() -> ExitCode {

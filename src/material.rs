@@ -1,21 +1,68 @@
-//! Materials of opaque objects: a solid colour, unlit or lit by one directional light (Lambert with
-//! an ambient term). Normals go through the inverse-transpose of the world matrix.
+//! Materials of objects: unlit, lit (Lambert plus Blinn-Phong from directional and point lights, with
+//! point-light shadows), and reflective (the environment cube map sampled with `reflect(i, n)` in
+//! world space, optionally tinted and mixed with the base colour by Schlick's Fresnel term). A base
+//! colour may be multiplied by a 2D texture. Normals go through the inverse-transpose of the world
+//! matrix. Lights never touch the sky; reflections see the sky's raw colour.
+
+use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use crate::math::{dot3, normalize3, transform3, transform4};
+use crate::cube::CubeTexture;
+use crate::light::{Light, LightKind, ShadowCube};
+use crate::math::{dot3, normalize3, reflect, transform3, transform4};
+use crate::sampler::Sampler;
 use crate::shader::{Quad, Shader};
+use crate::texture::Texture2D;
+
+/// Towards the default light: from above, in front and to the right.
+pub const DEFAULT_LIGHT_DIR: Vec3 = Vec3::new(0.4, 0.8, 0.45);
+/// The ambient term of scenes that set none.
+pub const DEFAULT_AMBIENT: f32 = 0.25;
 
 /// How an object is shaded.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MaterialKind {
-    /// The colour as it is.
+    /// The base colour as it is.
     Unlit,
-    /// The colour times `ambient + (1 - ambient) * max(dot(n, l), 0)`.
+    /// `base * (ambient + sum of diffuse) + sum of specular`.
     #[default]
     Lit,
+    /// The environment in the reflected direction.
+    Reflective,
+}
+
+/// A material's parameters (shared by every kind; each uses what applies).
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub kind: MaterialKind,
+    /// Linear RGBA; alpha is the coverage of transparent objects.
+    pub color: [f32; 4],
+    /// Multiplies the base colour when present.
+    pub texture: Option<(Arc<Texture2D>, Sampler)>,
+    /// Blinn-Phong strength (0 = none) and exponent.
+    pub specular: f32,
+    pub shininess: u32,
+    /// Reflective: multiplies the environment colour.
+    pub tint: [f32; 3],
+    /// Reflective: Schlick's F0; `None` shows the tinted environment alone.
+    pub fresnel: Option<f32>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            kind: MaterialKind::Lit,
+            color: [0.8, 0.8, 0.8, 1.0],
+            texture: None,
+            specular: 0.0,
+            shininess: 32,
+            tint: [1.0; 3],
+            fresnel: None,
+        }
+    }
 }
 
 /// A vertex of a mesh.
@@ -23,60 +70,175 @@ pub enum MaterialKind {
 pub struct MeshVertex {
     pub position: Vec3,
     pub normal: Vec3,
+    pub uv: [f32; 2],
 }
 
-/// The shader of a solid-coloured object.
-#[derive(Clone, Copy, Debug)]
-pub struct SolidShader {
-    /// `projection * view * world`.
-    pub world_view_projection: Mat4,
+/// A light with its shadow map, as the fragment stage uses it.
+#[derive(Clone, Debug)]
+pub struct ShadedLight {
+    pub light: Light,
+    pub shadow: Option<Arc<ShadowCube>>,
+}
+
+/// The shader of every object: varyings are world position (3), world normal (3) and uv (2).
+#[derive(Clone, Debug)]
+pub struct MaterialShader<'a> {
+    pub world: Mat4,
+    pub view_projection: Mat4,
     /// Inverse-transpose of the world matrix's upper 3x3, as a `Mat4` (no translation).
     pub normal_matrix: Mat4,
-    /// Linear RGBA.
-    pub color: [f32; 4],
-    pub material: MaterialKind,
-    /// Unit vector towards the light, in world space.
-    pub light_dir: Vec3,
-    pub ambient: f32,
+    pub eye: Vec3,
+    pub material: &'a Material,
+    pub lights: &'a [ShadedLight],
+    /// Linear RGB ambient light.
+    pub ambient: [f32; 3],
+    /// The environment of reflective materials and its sampler.
+    pub env: Option<(&'a CubeTexture, Sampler)>,
 }
 
-impl SolidShader {
-    /// The default light: from above, in front and to the right.
-    pub const LIGHT_DIR: Vec3 = Vec3::new(0.4, 0.8, 0.45);
-    pub const AMBIENT: f32 = 0.25;
-
+impl<'a> MaterialShader<'a> {
     #[must_use]
-    pub fn new(world: Mat4, view_projection: Mat4, color: [f32; 4], material: MaterialKind) -> Self {
-        let normal_matrix = Mat4::from_mat3(Mat3::from_mat4(world).inverse().transpose());
+    pub fn new(world: Mat4, view_projection: Mat4, eye: Vec3, material: &'a Material) -> Self {
         Self {
-            world_view_projection: view_projection * world,
-            normal_matrix,
-            color,
+            world,
+            view_projection,
+            normal_matrix: Mat4::from_mat3(Mat3::from_mat4(world).inverse().transpose()),
+            eye,
             material,
-            light_dir: normalize3(Self::LIGHT_DIR),
-            ambient: Self::AMBIENT,
+            lights: &[],
+            ambient: [DEFAULT_AMBIENT; 3],
+            env: None,
         }
     }
 }
 
-impl Shader for SolidShader {
-    type Vertex = MeshVertex;
-    type Varyings = [f32; 3];
+/// `x^n` by repeated squaring (deterministic, no `powf`).
+fn powi(mut x: f32, mut n: u32) -> f32 {
+    let mut r = 1.0f32;
+    while n > 0 {
+        if n & 1 == 1 {
+            r *= x;
+        }
+        x *= x;
+        n >>= 1;
+    }
+    r
+}
 
-    fn vertex(&self, v: &MeshVertex) -> (Vec4, [f32; 3]) {
-        let clip = transform4(&self.world_view_projection, v.position.extend(1.0));
-        (clip, transform3(&self.normal_matrix, v.normal).to_array())
+impl MaterialShader<'_> {
+    /// Lambert plus Blinn-Phong at world position `p` with unit normal `n`.
+    fn lit(&self, base: [f32; 4], p: Vec3, n: Vec3) -> Vec4 {
+        let mut diffuse = self.ambient;
+        let mut spec = [0.0f32; 3];
+        for sl in self.lights {
+            let light = &sl.light;
+            let (l, strength) = match light.kind {
+                LightKind::Directional { direction } => (normalize3(-direction), light.intensity),
+                LightKind::Point { position } => {
+                    let d = Vec3::new(position.x - p.x, position.y - p.y, position.z - p.z);
+                    let dist2 = dot3(d, d);
+                    let inv = 1.0 / dist2.sqrt();
+                    (Vec3::new(d.x * inv, d.y * inv, d.z * inv), light.intensity / dist2)
+                }
+            };
+            let ndl = dot3(n, l).max(0.0);
+            if ndl <= 0.0 || sl.shadow.as_ref().is_some_and(|s| !s.is_lit(p)) {
+                continue;
+            }
+            for (d, lc) in diffuse.iter_mut().zip(light.color) {
+                *d += lc * strength * ndl;
+            }
+            if self.material.specular > 0.0 {
+                let v = normalize3(Vec3::new(self.eye.x - p.x, self.eye.y - p.y, self.eye.z - p.z));
+                let h = normalize3(Vec3::new(l.x + v.x, l.y + v.y, l.z + v.z));
+                let s = powi(dot3(n, h).max(0.0), self.material.shininess) * self.material.specular * strength;
+                for (sp, lc) in spec.iter_mut().zip(light.color) {
+                    *sp += lc * s;
+                }
+            }
+        }
+        Vec4::new(
+            base[0] * diffuse[0] + spec[0],
+            base[1] * diffuse[1] + spec[1],
+            base[2] * diffuse[2] + spec[2],
+            base[3],
+        )
+    }
+}
+
+impl Shader for MaterialShader<'_> {
+    type Vertex = MeshVertex;
+    type Varyings = [f32; 8];
+
+    fn vertex(&self, v: &MeshVertex) -> (Vec4, [f32; 8]) {
+        let world = transform4(&self.world, v.position.extend(1.0));
+        let clip = transform4(&self.view_projection, world);
+        let n = transform3(&self.normal_matrix, v.normal);
+        (clip, [world.x, world.y, world.z, n.x, n.y, n.z, v.uv[0], v.uv[1]])
     }
 
-    fn fragment(&self, quad: &Quad<[f32; 3]>) -> [Vec4; 4] {
-        let c = self.color;
-        quad.varyings.map(|n| match self.material {
-            MaterialKind::Unlit => Vec4::from_array(c),
-            MaterialKind::Lit => {
-                let n = normalize3(Vec3::from_array(n));
-                let k = self.ambient + (1.0 - self.ambient) * dot3(n, self.light_dir).max(0.0);
-                Vec4::new(c[0] * k, c[1] * k, c[2] * k, c[3])
+    fn fragment(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {
+        let m = self.material;
+        let vs = &quad.varyings;
+        let mut base = [m.color; 4];
+        if let Some((tex, sampler)) = &m.texture {
+            let lod = tex.lod_quad(vs.map(|v| v[6]), vs.map(|v| v[7]));
+            for i in 0..4 {
+                let t = tex.sample([vs[i][6], vs[i][7]], lod[i], sampler);
+                base[i] = std::array::from_fn(|c| m.color[c] * t[c]);
             }
-        })
+        }
+        let p = vs.map(|v| Vec3::new(v[0], v[1], v[2]));
+        let n = vs.map(|v| normalize3(Vec3::new(v[3], v[4], v[5])));
+        match m.kind {
+            MaterialKind::Unlit => base.map(Vec4::from_array),
+            MaterialKind::Lit => std::array::from_fn(|i| self.lit(base[i], p[i], n[i])),
+            MaterialKind::Reflective => {
+                let Some((env, sampler)) = &self.env else { return base.map(Vec4::from_array) };
+                // From the eye to the surface, reflected about the normal, in world space.
+                let incident = p.map(|p| normalize3(Vec3::new(p.x - self.eye.x, p.y - self.eye.y, p.z - self.eye.z)));
+                let r: [Vec3; 4] = std::array::from_fn(|i| reflect(incident[i], n[i]));
+                let lod = if env.level_count() > 1 { env.lod_quad(r) } else { [0.0; 4] };
+                std::array::from_fn(|i| {
+                    let e = env.sample(r[i], lod[i], sampler);
+                    let e = [e[0] * m.tint[0], e[1] * m.tint[1], e[2] * m.tint[2]];
+                    let b = base[i];
+                    match m.fresnel {
+                        None => Vec4::new(e[0], e[1], e[2], b[3]),
+                        Some(f0) => {
+                            // Schlick: F = F0 + (1 - F0) (1 - cos)^5, cos = dot(-i, n).
+                            let cos = (-dot3(incident[i], n[i])).max(0.0);
+                            let k = 1.0 - cos;
+                            let f = f0 + (1.0 - f0) * (k * k * k * k * k);
+                            Vec4::new(
+                                b[0] + (e[0] - b[0]) * f,
+                                b[1] + (e[1] - b[1]) * f,
+                                b[2] + (e[2] - b[2]) * f,
+                                b[3],
+                            )
+                        }
+                    }
+                })
+            }
+        }
+    }
+}
+
+/// A depth-only shader for shadow maps: position only, no colour.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthOnlyShader {
+    pub world_view_projection: Mat4,
+}
+
+impl Shader for DepthOnlyShader {
+    type Vertex = MeshVertex;
+    type Varyings = [f32; 1];
+
+    fn vertex(&self, v: &MeshVertex) -> (Vec4, [f32; 1]) {
+        (transform4(&self.world_view_projection, v.position.extend(1.0)), [0.0])
+    }
+
+    fn fragment(&self, _: &Quad<[f32; 1]>) -> [Vec4; 4] {
+        [Vec4::ZERO; 4]
     }
 }

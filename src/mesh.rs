@@ -3,7 +3,7 @@
 //! The sphere is a subdivided cube pushed onto the sphere with `sqrt`, not a latitude-longitude
 //! mesh, so building it needs no trigonometry and gives the same vertices on every platform.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use serde::Deserialize;
 
 use crate::math::{dot3, normalize3};
@@ -20,11 +20,13 @@ pub enum MeshKind {
     Plane,
 }
 
-/// An indexed triangle list with per-vertex normals.
+/// An indexed triangle list with per-vertex normals and texture coordinates (`uvs` is either empty
+/// or one per vertex; (0, 0) is a texture's top-left).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
     pub indices: Vec<u32>,
 }
 
@@ -82,6 +84,7 @@ impl Mesh {
                     let (pos, nrm) = map(p, normal);
                     mesh.positions.push(pos);
                     mesh.normals.push(nrm);
+                    mesh.uvs.push(Vec2::new(i as f32 / n as f32, 1.0 - j as f32 / n as f32));
                 }
             }
             for j in 0..n {
@@ -105,7 +108,21 @@ impl Mesh {
         ];
         let mut indices = Vec::new();
         push_quad(&mut indices, &positions, [0, 1, 2, 3], Vec3::Y);
-        Mesh { normals: vec![Vec3::Y; 4], positions, indices }
+        let uvs = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+        Mesh { normals: vec![Vec3::Y; 4], positions, uvs, indices }
+    }
+
+    /// The same surface seen from the other side: normals negated, every triangle's winding reversed
+    /// (an inward-facing room from a cube).
+    #[must_use]
+    pub fn flipped(mut self) -> Self {
+        for n in &mut self.normals {
+            *n = -*n;
+        }
+        for t in self.indices.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+        self
     }
 
     /// The lecture's sky box: the 8 corners of [-1, 1]^3 (they double as sampling directions) and
@@ -133,6 +150,6 @@ impl Mesh {
                 push_quad(&mut indices, &positions, quad, outward);
             }
         }
-        Mesh { normals: positions.clone(), positions, indices }
+        Mesh { normals: positions.clone(), positions, uvs: Vec::new(), indices }
     }
 }

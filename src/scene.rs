@@ -1,7 +1,8 @@
-//! Scene files (TOML) and rendering a scene into a frame.
+//! Scene files (TOML) and the validated scene model.
 //!
-//! There is one scene model: the CLI, the goldens and (later) the GPU path all render a [`Scene`].
-//! Unknown keys are errors that name the key and its line; paths are relative to the scene file.
+//! There is one scene model: the CLI, the goldens and (later) the GPU path all render a [`Scene`]
+//! (rendering is in `frame.rs`). Unknown keys are errors that name the key and its line; semantic
+//! errors name the table and key; paths are relative to the scene file.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -10,15 +11,16 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 
 use crate::camera::Camera;
-use crate::cube::{find_face_files, CubeLayout, CubeMap, FaceSource, FilterMode, ProceduralSky};
+use crate::cube::{find_face_files, CubeLayout, CubeMap, CubeTexture, FaceSource, FilterMode, ProceduralSky};
 use crate::error::{Error, Result};
-use crate::material::{MaterialKind, MeshVertex, SolidShader};
+use crate::light::{Light, LightKind};
+use crate::material::{Material, MaterialKind, MeshVertex, DEFAULT_AMBIENT};
 use crate::mesh::{Mesh, MeshKind};
-use crate::raster::{RasterConfig, RenderPass};
-use crate::sky::{draw_sky, SkyOrder, SkyShader};
-use crate::state::{CompareFunction, CullMode, DepthState, FrontFace, PipelineState, PrimitiveState};
-use crate::stats::PipelineStatistics;
-use crate::target::{ColorTarget, DepthTarget, TextureFormat};
+use crate::sampler::{AddressMode, MipmapFilterMode, Sampler};
+use crate::sky::SkyOrder;
+use crate::state::{BlendState, CompareFunction, CullMode, DepthState, FrontFace, PipelineState, PrimitiveState};
+use crate::target::TextureFormat;
+use crate::texture::Texture2D;
 
 /// The built-in default scene (what `skyrast render` draws without a scene file).
 pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
@@ -31,8 +33,81 @@ struct SceneFile {
     #[serde(default)]
     camera: CameraFile,
     sky: Option<SkyFile>,
+    #[serde(default)]
+    lighting: LightingFile,
+    #[serde(default, rename = "light")]
+    lights: Vec<LightFile>,
     #[serde(default, rename = "object")]
     objects: Vec<ObjectFile>,
+    bake: Option<BakeFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BakeFile {
+    at: [f32; 3],
+    #[serde(default = "default_env_size")]
+    size: u32,
+    #[serde(default = "default_bake_layout")]
+    layout: CubeLayout,
+}
+
+fn default_bake_layout() -> CubeLayout {
+    CubeLayout::Hcross
+}
+
+/// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BakeJob {
+    pub at: Vec3,
+    pub size: u32,
+    pub layout: CubeLayout,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct LightingFile {
+    ambient: ScalarOr3,
+}
+
+impl Default for LightingFile {
+    fn default() -> Self {
+        Self { ambient: ScalarOr3::Scalar(DEFAULT_AMBIENT) }
+    }
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+enum LightType {
+    Directional,
+    Point,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    #[serde(rename = "type")]
+    kind: LightType,
+    direction: Option<[f32; 3]>,
+    position: Option<[f32; 3]>,
+    #[serde(default = "default_white")]
+    color: [f32; 3],
+    #[serde(default = "default_one")]
+    intensity: f32,
+    #[serde(default)]
+    shadows: bool,
+    #[serde(default = "default_shadow_size")]
+    shadow_map_size: u32,
+}
+
+fn default_white() -> [f32; 3] {
+    [1.0; 3]
+}
+fn default_one() -> f32 {
+    1.0
+}
+fn default_shadow_size() -> u32 {
+    256
 }
 
 #[derive(Deserialize)]
@@ -105,6 +180,10 @@ struct SkyFile {
     format: TextureFormat,
     #[serde(default)]
     filter: FilterMode,
+    #[serde(default)]
+    mipmap_filter: MipmapFilterMode,
+    #[serde(default = "default_one_level")]
+    mip_levels: u32,
     #[serde(default = "default_sky_cull")]
     cull: CullMode,
     #[serde(default)]
@@ -117,11 +196,24 @@ struct SkyFile {
     order: SkyOrder,
 }
 
-#[derive(Deserialize)]
+fn default_one_level() -> u32 {
+    1
+}
+
+#[derive(Deserialize, Clone, Copy)]
 #[serde(untagged)]
-enum ScaleFile {
-    Uniform(f32),
-    Axes([f32; 3]),
+enum ScalarOr3 {
+    Scalar(f32),
+    Vector([f32; 3]),
+}
+
+impl ScalarOr3 {
+    fn to_array(self) -> [f32; 3] {
+        match self {
+            ScalarOr3::Scalar(s) => [s; 3],
+            ScalarOr3::Vector(v) => v,
+        }
+    }
 }
 
 fn default_object_cull() -> CullMode {
@@ -130,58 +222,132 @@ fn default_object_cull() -> CullMode {
 fn default_object_compare() -> CompareFunction {
     CompareFunction::Less
 }
-fn default_true() -> bool {
-    true
-}
-fn default_scale() -> ScaleFile {
-    ScaleFile::Uniform(1.0)
+fn default_scale() -> ScalarOr3 {
+    ScalarOr3::Scalar(1.0)
 }
 fn default_color() -> [f32; 4] {
     [0.8, 0.8, 0.8, 1.0]
+}
+fn default_shininess() -> u32 {
+    32
+}
+fn default_uv_scale() -> [f32; 2] {
+    [1.0, 1.0]
+}
+fn default_env_size() -> u32 {
+    128
+}
+
+/// Where a reflective object's environment comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvSource {
+    /// The scene's sky cube map.
+    #[default]
+    Sky,
+    /// A cube map rendered every frame from the object's centre, without the object.
+    Dynamic,
+}
+
+/// How a transparent object blends (wgpu's `BlendState` presets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BlendMode {
+    /// `BlendState::ALPHA_BLENDING`: straight alpha.
+    Alpha,
+    /// `BlendState::PREMULTIPLIED_ALPHA_BLENDING`.
+    Premultiplied,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObjectFile {
-    mesh: MeshKind,
+    mesh: Option<MeshKind>,
+    obj: Option<PathBuf>,
     #[serde(default)]
     position: [f32; 3],
     #[serde(default)]
     rotation_degrees: [f32; 3],
     #[serde(default = "default_scale")]
-    scale: ScaleFile,
+    scale: ScalarOr3,
+    #[serde(default)]
+    flip_normals: bool,
     #[serde(default = "default_color")]
     color: [f32; 4],
     #[serde(default)]
     material: MaterialKind,
+    texture: Option<PathBuf>,
+    #[serde(default = "default_srgb")]
+    texture_format: TextureFormat,
+    #[serde(default)]
+    address_mode: AddressMode,
+    #[serde(default = "default_uv_scale")]
+    uv_scale: [f32; 2],
+    #[serde(default)]
+    filter: FilterMode,
+    #[serde(default)]
+    mipmap_filter: MipmapFilterMode,
+    #[serde(default = "default_one_level")]
+    mip_levels: u32,
+    #[serde(default)]
+    specular: f32,
+    #[serde(default = "default_shininess")]
+    shininess: u32,
+    #[serde(default = "default_white")]
+    tint: [f32; 3],
+    fresnel: Option<f32>,
+    #[serde(default)]
+    env: EnvSource,
+    #[serde(default = "default_env_size")]
+    env_size: u32,
+    #[serde(default = "default_one_level")]
+    env_mip_levels: u32,
+    #[serde(default)]
+    env_mipmap_filter: MipmapFilterMode,
+    blend: Option<BlendMode>,
     #[serde(default = "default_object_cull")]
     cull: CullMode,
     #[serde(default)]
     front_face: FrontFace,
     #[serde(default = "default_object_compare")]
     depth_compare: CompareFunction,
-    #[serde(default = "default_true")]
-    depth_write: bool,
+    depth_write: Option<bool>,
 }
 
 /// The sky of a scene.
 #[derive(Clone, Debug)]
 pub struct Sky {
-    pub cube: Arc<CubeMap>,
-    pub filter: FilterMode,
+    pub cube: Arc<CubeTexture>,
+    pub sampler: Sampler,
     pub pipeline: PipelineState,
     pub order: SkyOrder,
 }
 
-/// An opaque object.
+/// A dynamic environment's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DynamicEnv {
+    pub size: u32,
+    pub mip_levels: u32,
+    pub sampler: Sampler,
+}
+
+/// An object.
 #[derive(Clone, Debug)]
 pub struct Object {
-    pub mesh: MeshKind,
+    /// `object N (mesh)`, as statistics name it.
+    pub name: String,
+    pub vertices: Arc<Vec<MeshVertex>>,
+    pub indices: Arc<Vec<u32>>,
     pub world: Mat4,
-    /// Linear RGBA.
-    pub color: [f32; 4],
-    pub material: MaterialKind,
+    /// The world-space origin of the object: where a dynamic environment is rendered from, and
+    /// what transparent objects sort by.
+    pub center: Vec3,
+    pub material: Material,
     pub pipeline: PipelineState,
+    /// `Some` for transparent objects, drawn after the sky, back to front.
+    pub blend: Option<BlendMode>,
+    /// `Some` when a reflective object renders its own environment.
+    pub dynamic_env: Option<DynamicEnv>,
 }
 
 /// A validated scene, ready to render.
@@ -195,36 +361,11 @@ pub struct Scene {
     pub depth_clear: f32,
     pub camera: Camera,
     pub sky: Option<Sky>,
+    /// Linear RGB ambient light of lit materials.
+    pub ambient: [f32; 3],
+    pub lights: Vec<Light>,
     pub objects: Vec<Object>,
-}
-
-/// One draw's statistics in a frame.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct DrawStats {
-    /// `sky`, or `object N (mesh)`.
-    pub name: String,
-    pub stats: PipelineStatistics,
-}
-
-/// A rendered frame.
-#[derive(Clone, Debug)]
-pub struct Frame {
-    pub color: ColorTarget,
-    pub depth: DepthTarget,
-    /// One entry per draw, in the order drawn.
-    pub draws: Vec<DrawStats>,
-}
-
-impl Frame {
-    /// The statistics of the draws whose name starts with `prefix`, summed.
-    #[must_use]
-    pub fn stats_of(&self, prefix: &str) -> PipelineStatistics {
-        let mut s = PipelineStatistics::default();
-        for d in self.draws.iter().filter(|d| d.name.starts_with(prefix)) {
-            s += d.stats;
-        }
-        s
-    }
+    pub bake: Option<BakeJob>,
 }
 
 fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
@@ -233,6 +374,16 @@ fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
     } else {
         Err(Error::scene(path, format!("{what} must be finite")))
     }
+}
+
+fn vertices_of(mesh: &Mesh, uv_scale: [f32; 2]) -> Vec<MeshVertex> {
+    (0..mesh.positions.len())
+        .map(|i| MeshVertex {
+            position: mesh.positions[i],
+            normal: mesh.normals[i],
+            uv: mesh.uvs.get(i).map_or([0.0, 0.0], |uv| [uv.x * uv_scale[0], uv.y * uv_scale[1]]),
+        })
+        .collect()
 }
 
 impl Scene {
@@ -278,37 +429,29 @@ impl Scene {
         camera.validate().map_err(|e| Error::scene(path, format!("[camera] {}", strip_invalid(&e))))?;
 
         let sky = file.sky.as_ref().map(|s| load_sky(s, path, base)).transpose()?;
+        let ambient = file.lighting.ambient.to_array();
+        finite(&ambient, "[lighting] ambient", path)?;
+        let lights = if file.lights.is_empty() {
+            vec![Light::default_directional()]
+        } else {
+            file.lights.iter().enumerate().map(|(i, l)| load_light(l, i, path)).collect::<Result<_>>()?
+        };
         let mut objects = Vec::with_capacity(file.objects.len());
         for (i, ob) in file.objects.iter().enumerate() {
-            let what = format!("[[object]] #{}", i + 1);
-            finite(&ob.position, &format!("{what} position"), path)?;
-            finite(&ob.rotation_degrees, &format!("{what} rotation_degrees"), path)?;
-            finite(&ob.color, &format!("{what} color"), path)?;
-            let scale = match ob.scale {
-                ScaleFile::Uniform(s) => Vec3::splat(s),
-                ScaleFile::Axes(a) => Vec3::from_array(a),
-            };
-            finite(&scale.to_array(), &format!("{what} scale"), path)?;
-            let r = ob.rotation_degrees.map(f32::to_radians);
-            let world = Mat4::from_scale_rotation_translation(
-                scale,
-                Quat::from_euler(EulerRot::XYZ, r[0], r[1], r[2]),
-                Vec3::from_array(ob.position),
-            );
-            objects.push(Object {
-                mesh: ob.mesh,
-                world,
-                color: ob.color,
-                material: ob.material,
-                pipeline: PipelineState {
-                    primitive: PrimitiveState { front_face: ob.front_face, cull_mode: ob.cull, unclipped_depth: false },
-                    depth: Some(DepthState { depth_compare: ob.depth_compare, depth_write_enabled: ob.depth_write }),
-                    blend: None,
-                    blend_constant: [0.0; 4],
-                },
-            });
+            objects.push(load_object(ob, i, sky.is_some(), path, base)?);
         }
+        let bake = match &file.bake {
+            None => None,
+            Some(b) => {
+                finite(&b.at, "[bake] at", path)?;
+                if !(1..=4096).contains(&b.size) {
+                    return Err(Error::scene(path, format!("[bake] size = {} must be within 1..=4096", b.size)));
+                }
+                Some(BakeJob { at: Vec3::from_array(b.at), size: b.size, layout: b.layout })
+            }
+        };
         Ok(Scene {
+            bake,
             width: o.width,
             height: o.height,
             format: o.format,
@@ -316,50 +459,10 @@ impl Scene {
             depth_clear: o.depth_clear,
             camera,
             sky,
+            ambient,
+            lights,
             objects,
         })
-    }
-
-    /// Renders the frame: opaque objects, with the sky before or after them as the scene says.
-    /// Runs on rayon's current thread pool.
-    pub fn render(&self, config: RasterConfig) -> Result<Frame> {
-        let mut color = ColorTarget::try_new(self.width, self.height, self.format)?;
-        color.clear(self.clear_color);
-        let mut depth = DepthTarget::try_new(self.width, self.height, self.depth_clear)?;
-        let mut draws = Vec::new();
-        {
-            let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
-            let aspect = self.width as f32 / self.height as f32;
-            let view_projection = self.camera.projection(aspect) * self.camera.view();
-            let sky_order = self.sky.as_ref().map(|s| s.order);
-            let draw_sky_now = |pass: &mut RenderPass<'_>, draws: &mut Vec<DrawStats>| -> Result<()> {
-                if let Some(sky) = &self.sky {
-                    let shader = SkyShader::new(&self.camera, aspect, &sky.cube, sky.filter);
-                    let stats = draw_sky(pass, &sky.pipeline, &shader)?;
-                    draws.push(DrawStats { name: "sky".into(), stats });
-                }
-                Ok(())
-            };
-            if sky_order == Some(SkyOrder::First) {
-                draw_sky_now(&mut pass, &mut draws)?;
-            }
-            for (i, ob) in self.objects.iter().enumerate() {
-                let mesh = Mesh::builtin(ob.mesh);
-                let vertices: Vec<MeshVertex> = mesh
-                    .positions
-                    .iter()
-                    .zip(&mesh.normals)
-                    .map(|(&position, &normal)| MeshVertex { position, normal })
-                    .collect();
-                let shader = SolidShader::new(ob.world, view_projection, ob.color, ob.material);
-                let stats = pass.draw(&ob.pipeline, &shader, &vertices, &mesh.indices)?;
-                draws.push(DrawStats { name: format!("object {} ({:?})", i + 1, ob.mesh).to_lowercase(), stats });
-            }
-            if sky_order == Some(SkyOrder::Last) {
-                draw_sky_now(&mut pass, &mut draws)?;
-            }
-        }
-        Ok(Frame { color, depth, draws })
     }
 }
 
@@ -368,6 +471,145 @@ fn strip_invalid(e: &Error) -> String {
         Error::InvalidArgument(m) => m.clone(),
         other => other.to_string(),
     }
+}
+
+fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
+    let what = format!("[[light]] #{}", i + 1);
+    finite(&l.color, &format!("{what} color"), path)?;
+    finite(&[l.intensity], &format!("{what} intensity"), path)?;
+    let kind = match (l.kind, l.direction, l.position) {
+        (LightType::Directional, Some(d), None) => {
+            finite(&d, &format!("{what} direction"), path)?;
+            if d == [0.0; 3] {
+                return Err(Error::scene(path, format!("{what} direction must not be zero")));
+            }
+            LightKind::Directional { direction: Vec3::from_array(d) }
+        }
+        (LightType::Point, None, Some(p)) => {
+            finite(&p, &format!("{what} position"), path)?;
+            LightKind::Point { position: Vec3::from_array(p) }
+        }
+        (LightType::Directional, _, _) => {
+            return Err(Error::scene(path, format!("{what}: a directional light needs `direction` and no `position`")))
+        }
+        (LightType::Point, _, _) => {
+            return Err(Error::scene(path, format!("{what}: a point light needs `position` and no `direction`")))
+        }
+    };
+    if l.shadows && l.kind != LightType::Point {
+        return Err(Error::scene(path, format!("{what}: only point lights cast shadows (cube shadow maps)")));
+    }
+    if l.shadows && !(1..=4096).contains(&l.shadow_map_size) {
+        return Err(Error::scene(
+            path,
+            format!("{what} shadow_map_size = {} must be within 1..=4096", l.shadow_map_size),
+        ));
+    }
+    Ok(Light {
+        kind,
+        color: l.color,
+        intensity: l.intensity,
+        shadow_map_size: if l.shadows { l.shadow_map_size } else { 0 },
+    })
+}
+
+fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Path) -> Result<Object> {
+    let what = format!("[[object]] #{}", i + 1);
+    finite(&ob.position, &format!("{what} position"), path)?;
+    finite(&ob.rotation_degrees, &format!("{what} rotation_degrees"), path)?;
+    finite(&ob.color, &format!("{what} color"), path)?;
+    finite(&ob.tint, &format!("{what} tint"), path)?;
+    finite(&[ob.specular], &format!("{what} specular"), path)?;
+    finite(&ob.uv_scale, &format!("{what} uv_scale"), path)?;
+    let scale = Vec3::from_array(ob.scale.to_array());
+    finite(&scale.to_array(), &format!("{what} scale"), path)?;
+    let (mesh, label) = match (ob.mesh, &ob.obj) {
+        (Some(kind), None) => (Mesh::builtin(kind), format!("{kind:?}").to_lowercase()),
+        (None, Some(obj)) => {
+            let file = base.join(obj);
+            let (mut mesh, uvs) = Mesh::load_obj(&file)?;
+            if let Some(uvs) = uvs {
+                mesh.uvs = uvs;
+            }
+            (mesh, file.file_name().map_or("obj".into(), |n| n.to_string_lossy().to_string()))
+        }
+        _ => return Err(Error::scene(path, format!("{what} needs exactly one of `mesh` or `obj`"))),
+    };
+    let mesh = if ob.flip_normals { mesh.flipped() } else { mesh };
+    let r = ob.rotation_degrees.map(f32::to_radians);
+    let world = Mat4::from_scale_rotation_translation(
+        scale,
+        Quat::from_euler(EulerRot::XYZ, r[0], r[1], r[2]),
+        Vec3::from_array(ob.position),
+    );
+    let texture = match &ob.texture {
+        None => None,
+        Some(t) => {
+            let file = base.join(t);
+            if !ob.texture_format.is_color() {
+                return Err(Error::scene(
+                    path,
+                    format!("{what} texture_format = \"{}\" is not a colour format", ob.texture_format),
+                ));
+            }
+            let tex = Texture2D::load(&file, ob.texture_format)?.with_mip_levels(ob.mip_levels);
+            let sampler = Sampler {
+                address_mode_u: ob.address_mode,
+                address_mode_v: ob.address_mode,
+                ..Sampler::new(ob.filter, ob.mipmap_filter)
+            };
+            Some((Arc::new(tex), sampler))
+        }
+    };
+    if let Some(f0) = ob.fresnel {
+        if !(0.0..=1.0).contains(&f0) {
+            return Err(Error::scene(path, format!("{what} fresnel = {f0} must be within [0, 1] (Schlick's F0)")));
+        }
+    }
+    if ob.material == MaterialKind::Reflective && ob.env == EnvSource::Sky && !has_sky {
+        return Err(Error::scene(path, format!("{what}: a reflective material with env = \"sky\" needs a [sky]")));
+    }
+    if ob.env == EnvSource::Dynamic && !(1..=2048).contains(&ob.env_size) {
+        return Err(Error::scene(path, format!("{what} env_size = {} must be within 1..=2048", ob.env_size)));
+    }
+    let transparent = ob.blend.is_some();
+    let pipeline = PipelineState {
+        primitive: PrimitiveState { front_face: ob.front_face, cull_mode: ob.cull, unclipped_depth: false },
+        depth: Some(DepthState {
+            depth_compare: ob.depth_compare,
+            // Transparent objects test against the opaque depth but never write it.
+            depth_write_enabled: ob.depth_write.unwrap_or(!transparent),
+        }),
+        blend: ob.blend.map(|b| match b {
+            BlendMode::Alpha => BlendState::ALPHA_BLENDING,
+            BlendMode::Premultiplied => BlendState::PREMULTIPLIED_ALPHA_BLENDING,
+        }),
+        blend_constant: [0.0; 4],
+    };
+    let dynamic_env = (ob.material == MaterialKind::Reflective && ob.env == EnvSource::Dynamic).then(|| DynamicEnv {
+        size: ob.env_size,
+        mip_levels: ob.env_mip_levels,
+        sampler: Sampler::new(FilterMode::Linear, ob.env_mipmap_filter),
+    });
+    Ok(Object {
+        name: format!("object {} ({label})", i + 1),
+        vertices: Arc::new(vertices_of(&mesh, ob.uv_scale)),
+        indices: Arc::new(mesh.indices),
+        world,
+        center: Vec3::from_array(ob.position),
+        material: Material {
+            kind: ob.material,
+            color: ob.color,
+            texture,
+            specular: ob.specular,
+            shininess: ob.shininess,
+            tint: ob.tint,
+            fresnel: ob.fresnel,
+        },
+        pipeline,
+        blend: ob.blend,
+        dynamic_env,
+    })
 }
 
 fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
@@ -411,8 +653,8 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
         s.procedural.expect("one source is set").build(size, s.format)?
     };
     Ok(Sky {
-        cube: Arc::new(cube),
-        filter: s.filter,
+        cube: Arc::new(CubeTexture::new(cube, s.mip_levels)),
+        sampler: Sampler::new(s.filter, s.mipmap_filter),
         pipeline: PipelineState {
             primitive: PrimitiveState { front_face: s.front_face, cull_mode: s.cull, unclipped_depth: false },
             depth: Some(DepthState { depth_compare: s.depth_compare, depth_write_enabled: s.depth_write }),

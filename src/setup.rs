@@ -15,6 +15,9 @@ const HALF: i64 = ONE / 2;
 /// (NaNs, overflowing arithmetic) is rejected so the i64 edge functions can never overflow.
 const MAX_FIXED: i64 = ((crate::target::MAX_TARGET_DIMENSION as i64) + 2 * GUARD_BAND_PX as i64) * ONE;
 
+/// The bound on a vertex's z / w: 2^100, exact, so the depth plane's deltas stay finite.
+const Z_LIMIT: f32 = (1u128 << 100) as f32;
+
 /// One edge function `e(X, Y) = a * X + b * Y + c` at the centre of pixel (X, Y), in units of
 /// 1/65536 px^2. The pixel is inside the edge when `e >= threshold` (0 on top and left edges, 1 else).
 #[derive(Clone, Copy, Debug)]
@@ -95,7 +98,9 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         // Division, not a multiply by 1/w: z / w is exactly 1.0 when z == w (the sky's depth).
         let xn = p[0] / p[3];
         let yn = p[1] / p[3];
-        z[i] = p[2] / p[3];
+        // Unclipped depth lets z / w be anything; bounding it keeps the depth plane's deltas finite
+        // (no 0 * inf = NaN on an edge). Depth clamps to [0, 1] per fragment anyway.
+        z[i] = (p[2] / p[3]).clamp(-Z_LIMIT, Z_LIMIT);
         inv_w[i] = 1.0 / p[3];
         // Viewport, DESIGN 1: x_w = (x_ndc + 1) / 2 * width, y_w = (1 - y_ndc) / 2 * height.
         let xw = (xn + 1.0) * 0.5 * w;
@@ -151,10 +156,6 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
 
     let zs = order.map(|i| z[i]);
     let (dz1, dz2) = (zs[1] - zs[0], zs[2] - zs[0]);
-    if !(dz1.is_finite() && dz2.is_finite()) {
-        // Only unclipped depth lets z / w grow this large; its plane would be NaN where a barycentric is 0.
-        return Setup::Rejected;
-    }
     let vs = order.map(|i| v[i].var);
     Setup::Triangle(Triangle {
         edges: [Edge::new(p[1], p[2]), Edge::new(p[2], p[0]), Edge::new(p[0], p[1])],

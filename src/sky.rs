@@ -11,11 +11,12 @@ use glam::{Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
 use crate::camera::Camera;
-use crate::cube::{CubeMap, FilterMode};
+use crate::cube::CubeTexture;
 use crate::error::Result;
 use crate::math::transform4;
 use crate::mesh::Mesh;
 use crate::raster::RenderPass;
+use crate::sampler::Sampler;
 use crate::shader::{Quad, Shader};
 use crate::state::PipelineState;
 use crate::stats::PipelineStatistics;
@@ -35,15 +36,21 @@ pub enum SkyOrder {
 pub struct SkyShader<'a> {
     /// `projection * view_without_translation`: no world matrix.
     pub view_projection: Mat4,
-    pub cube: &'a CubeMap,
-    pub filter: FilterMode,
+    pub cube: &'a CubeTexture,
+    pub sampler: Sampler,
 }
 
 impl<'a> SkyShader<'a> {
     /// The sky shader for `camera` on a target of aspect ratio `aspect`.
     #[must_use]
-    pub fn new(camera: &Camera, aspect: f32, cube: &'a CubeMap, filter: FilterMode) -> Self {
-        Self { view_projection: camera.projection(aspect) * camera.view_without_translation(), cube, filter }
+    pub fn new(camera: &Camera, aspect: f32, cube: &'a CubeTexture, sampler: Sampler) -> Self {
+        Self::from_view(camera.projection(aspect) * camera.view_without_translation(), cube, sampler)
+    }
+
+    /// The sky shader for a direction-to-clip matrix (a view without translation).
+    #[must_use]
+    pub fn from_view(view_projection: Mat4, cube: &'a CubeTexture, sampler: Sampler) -> Self {
+        Self { view_projection, cube, sampler }
     }
 }
 
@@ -58,7 +65,11 @@ impl Shader for SkyShader<'_> {
     }
 
     fn fragment(&self, quad: &Quad<[f32; 3]>) -> [Vec4; 4] {
-        quad.varyings.map(|d| Vec4::from_array(self.cube.sample(Vec3::from_array(d), self.filter)))
+        let dirs = quad.varyings.map(Vec3::from_array);
+        // With one level and one filter the level of detail cannot matter: skip the derivatives.
+        let single = self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter;
+        let lod = if single { [0.0; 4] } else { self.cube.lod_quad(dirs) };
+        std::array::from_fn(|i| Vec4::from_array(self.cube.sample(dirs[i], lod[i], &self.sampler)))
     }
 }
 

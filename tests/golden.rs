@@ -3,7 +3,8 @@
 //!
 //! `SKYRAST_BLESS=1 cargo test --test golden` rewrites the PNGs. A missing golden fails. A mismatch
 //! writes `<case>-actual.png` and `<case>-diff.png` (heat map) under `target/golden-failures/<area>/`.
-//! Scenes that must render identical bytes to another scene say so in `identical_pairs` below.
+//! Scenes that must render identical bytes to another scene say so in `identical_pairs` below. A scene
+//! with a `[bake]` table is baked into a cube map from that point and compared in the table's layout.
 
 use std::path::{Path, PathBuf};
 
@@ -31,9 +32,18 @@ fn scenes() -> Vec<PathBuf> {
     out
 }
 
+/// The frame a scene renders, or, for a scene with a `[bake]` table, its baked cube map in the
+/// table's layout.
 fn render(scene: &Path) -> image::DynamicImage {
     let s = Scene::load(scene).unwrap_or_else(|e| panic!("{e}"));
-    s.render(RasterConfig::default()).unwrap_or_else(|e| panic!("{}: {e}", scene.display())).color.to_image()
+    let fail = |e: skyrast::Error| -> ! { panic!("{}: {e}", scene.display()) };
+    match s.bake {
+        Some(job) => {
+            let (cube, _) = s.bake_cube(job.at, job.size, RasterConfig::default(), |_| {}).unwrap_or_else(|e| fail(e));
+            cube.to_layout_image(job.layout)
+        }
+        None => s.render(RasterConfig::default()).unwrap_or_else(|e| fail(e)).color.to_image(),
+    }
 }
 
 /// Compares one scene with its golden; returns a failure message instead of panicking so every

@@ -1,6 +1,10 @@
 //! Loading cube maps from files: six face images, or one image in a strip or cross layout, and
 //! writing them back out. Faces are placed unrotated except -Z in `vcross`, which hangs below -Y
 //! turned 180 degrees (so that every edge of the cross joins the faces that meet on the cube).
+//!
+//! Float images (Radiance `.hdr`, OpenEXR `.exr`) load at full precision into `rgba16float` and
+//! `rgba32float` cube maps, values above 1.0 included. Into an 8-bit format they would clamp, so that
+//! is an error naming the file rather than a silent loss.
 
 use std::path::{Path, PathBuf};
 
@@ -87,7 +91,7 @@ pub enum FaceSource {
     Layout(PathBuf, CubeLayout),
 }
 
-fn open_image(path: &Path) -> Result<image::DynamicImage> {
+pub(super) fn open_image(path: &Path) -> Result<image::DynamicImage> {
     let reader = image::ImageReader::open(path).map_err(|e| Error::io(path, e))?;
     let reader = reader.with_guessed_format().map_err(|e| Error::io(path, e))?;
     reader.decode().map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })
@@ -125,6 +129,24 @@ fn texels_of(
     }
 }
 
+/// True for images with float channels: what the HDR and OpenEXR decoders produce.
+pub(super) fn is_float_image(img: &image::DynamicImage) -> bool {
+    matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F)
+}
+
+/// A float image keeps its range only in a float format; into an 8-bit one it would clamp silently.
+pub(super) fn check_float_input(img: &image::DynamicImage, format: TextureFormat, path: &Path) -> Result<()> {
+    if is_float_image(img) && format.is_unorm() {
+        return Err(Error::cube(
+            path,
+            format!(
+                "a float image needs format rgba16float or rgba32float, not {format} (values above 1.0 would clamp)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_format(format: TextureFormat, path: &Path) -> Result<()> {
     if format.is_color() {
         Ok(())
@@ -149,6 +171,7 @@ impl CubeMap {
         let mut images = Vec::with_capacity(6);
         for path in paths {
             let img = open_image(path)?;
+            check_float_input(&img, format, path)?;
             if img.width() != img.height() {
                 return Err(Error::cube(path, format!("cube face is {}x{}, not square", img.width(), img.height())));
             }
@@ -195,6 +218,7 @@ impl CubeMap {
     pub fn load_layout(path: &Path, layout: CubeLayout, format: TextureFormat) -> Result<Self> {
         check_format(format, path)?;
         let img = open_image(path)?;
+        check_float_input(&img, format, path)?;
         let (cols, rows) = layout.grid();
         let (w, h) = (img.width(), img.height());
         if w % cols != 0 || h % rows != 0 || w / cols != h / rows || w == 0 {

@@ -1,12 +1,16 @@
 //! Cube maps: six square faces in layer order +X, -X, +Y, -Y, +Z, -Z, sampled by direction.
 
+mod equirect;
 mod face;
 mod layout;
+mod mip;
 mod procedural;
 mod sample;
 
+pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
+pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;
 pub use sample::{nearest_texel, FilterMode};
 
@@ -44,6 +48,11 @@ impl CubeMap {
             (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size))).collect()
         });
         Ok(Self { size, format, faces })
+    }
+
+    /// A cube map from six faces of linear texels already in `format`'s precision (mip levels).
+    pub(crate) fn from_face_texels(size: u32, format: TextureFormat, faces: [Vec<[f32; 4]>; 6]) -> Self {
+        Self { size, format, faces }
     }
 
     /// Face width and height in texels.

@@ -1,0 +1,78 @@
+//! Lights for `lit` materials, and the depth-only cube shadow maps of point lights.
+//!
+//! Shadow test (documented bias): a point p is lit by a shadowed point light when its distance along
+//! the shadow face's axis, `|ma|`, is at most `stored + 0.05 + 0.01 * |ma|`, where `stored` is the
+//! linear depth recovered from the face's depth32float texel nearest to p's direction
+//! (`w = b / (z - a)` for the face's `z = a + b / w`). The constant term covers depth quantization
+//! near the light, the proportional one the texel footprint growing with distance (acne).
+
+use glam::Vec3;
+
+use crate::cube::{nearest_texel, select_face, CubeFace};
+
+/// What kind of light, with its placement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Parallel light travelling along `direction` (so surfaces facing `-direction` are lit).
+    Directional { direction: Vec3 },
+    /// Light from `position`, falling off with the inverse square of the distance.
+    Point { position: Vec3 },
+}
+
+/// A light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Linear RGB.
+    pub color: [f32; 3],
+    pub intensity: f32,
+    /// Point lights only: cast shadows through a cube shadow map of this size (0 = none).
+    pub shadow_map_size: u32,
+}
+
+impl Light {
+    /// The light of scenes that define none: from above, in front and to the right, 0.75 strong
+    /// (with the default ambient of 0.25 a surface facing it gets exactly its base colour).
+    #[must_use]
+    pub fn default_directional() -> Self {
+        Self {
+            kind: LightKind::Directional { direction: -crate::material::DEFAULT_LIGHT_DIR },
+            color: [1.0; 3],
+            intensity: 0.75,
+            shadow_map_size: 0,
+        }
+    }
+}
+
+/// Near and far planes of shadow-map faces.
+pub const SHADOW_NEAR: f32 = 0.05;
+pub const SHADOW_FAR: f32 = 100.0;
+
+/// A point light's depth cube: six depth32float faces rendered from the light.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowCube {
+    pub center: Vec3,
+    pub size: u32,
+    /// Depth (z / w, 0 at [`SHADOW_NEAR`], 1 at [`SHADOW_FAR`]) per face, row-major.
+    pub faces: [Vec<f32>; 6],
+}
+
+impl ShadowCube {
+    /// Whether `p` receives light from the cube's centre (see the module docs for the bias).
+    #[must_use]
+    pub fn is_lit(&self, p: Vec3) -> bool {
+        let d = Vec3::new(p.x - self.center.x, p.y - self.center.y, p.z - self.center.z);
+        let (face, ma, _, _) = select_face(d);
+        if !(ma > 0.0) {
+            return true;
+        }
+        let (f, x, y) = nearest_texel(d, self.size);
+        debug_assert_eq!(f, face);
+        let z = self.faces[CubeFace::index(f)][(y * self.size + x) as usize];
+        let a = SHADOW_FAR / (SHADOW_FAR - SHADOW_NEAR);
+        let b = -SHADOW_FAR * SHADOW_NEAR / (SHADOW_FAR - SHADOW_NEAR);
+        // Cleared texels (1.0) are the far plane: lit.
+        let stored = b / (z - a);
+        !(ma > stored + 0.05 + 0.01 * ma)
+    }
+}

@@ -1,0 +1,194 @@
+//! Sampler state and level-of-detail selection, mirroring wgpu's `SamplerDescriptor` and the Vulkan
+//! spec's "Level-of-Detail Operation" and "Texel Selection" rules.
+//!
+//! The level of detail comes from a quad's fine derivatives: `rho = max(|d(u,v)/dx|, |d(u,v)/dy|)` in
+//! texels of level 0, `lambda = log2(rho)` (Vulkan's `rho_max`), then bias and clamp. `log2` is an
+//! IEEE-only series here (no libm), accurate to about 1e-6.
+
+use serde::Deserialize;
+
+use crate::cube::FilterMode;
+use crate::math::floor;
+
+/// How texture coordinates outside [0, 1) wrap (wgpu `AddressMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AddressMode {
+    #[default]
+    ClampToEdge,
+    Repeat,
+    MirrorRepeat,
+}
+
+impl AddressMode {
+    /// The texel index in `0..n` that integer coordinate `i` reads.
+    #[inline]
+    #[must_use]
+    pub fn wrap(self, i: i64, n: i64) -> i64 {
+        match self {
+            AddressMode::ClampToEdge => i.clamp(0, n - 1),
+            AddressMode::Repeat => i.rem_euclid(n),
+            AddressMode::MirrorRepeat => {
+                let m = i.rem_euclid(2 * n);
+                if m < n {
+                    m
+                } else {
+                    2 * n - 1 - m
+                }
+            }
+        }
+    }
+}
+
+/// Filtering between mip levels (wgpu `MipmapFilterMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MipmapFilterMode {
+    #[default]
+    Nearest,
+    Linear,
+}
+
+/// A sampler (wgpu `SamplerDescriptor`, without comparison and anisotropy).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampler {
+    pub address_mode_u: AddressMode,
+    pub address_mode_v: AddressMode,
+    pub mag_filter: FilterMode,
+    pub min_filter: FilterMode,
+    pub mipmap_filter: MipmapFilterMode,
+    pub lod_min_clamp: f32,
+    pub lod_max_clamp: f32,
+}
+
+impl Sampler {
+    /// One filter for magnification and minification, clamped addressing, no mip filtering.
+    #[must_use]
+    pub fn new(filter: FilterMode, mipmap_filter: MipmapFilterMode) -> Self {
+        Self {
+            address_mode_u: AddressMode::ClampToEdge,
+            address_mode_v: AddressMode::ClampToEdge,
+            mag_filter: filter,
+            min_filter: filter,
+            mipmap_filter,
+            lod_min_clamp: 0.0,
+            lod_max_clamp: 32.0,
+        }
+    }
+
+    /// Which levels to read and how: Vulkan's texel selection for `levels` mip levels. Returns the
+    /// filter (magnification when lambda <= 0) and up to two levels with the weight of the second.
+    #[must_use]
+    pub fn select(&self, lambda: f32, levels: usize) -> (FilterMode, usize, usize, f32) {
+        let filter = if lambda > 0.0 { self.min_filter } else { self.mag_filter };
+        let q = (levels.max(1) - 1) as f32;
+        // NaN lambda (degenerate derivatives) reads level 0.
+        let l = if lambda > self.lod_min_clamp { lambda.min(self.lod_max_clamp) } else { self.lod_min_clamp };
+        let l = if l > 0.0 { l.min(q) } else { 0.0 };
+        match self.mipmap_filter {
+            MipmapFilterMode::Nearest => {
+                // Vulkan: d = ceil(lambda + 1/2) - 1, i.e. round half down.
+                let d = -floor(-(l + 0.5)) - 1.0;
+                let d = if d > 0.0 { d.min(q) } else { 0.0 } as usize;
+                (filter, d, d, 0.0)
+            }
+            MipmapFilterMode::Linear => {
+                let lo = floor(l);
+                let hi = (lo + 1.0).min(q);
+                (filter, lo as usize, hi as usize, l - lo)
+            }
+        }
+    }
+}
+
+/// log2(x) for finite x > 0 without libm: exponent bits plus `2 atanh(z) / ln 2` on the mantissa,
+/// `z = (m - 1) / (m + 1)`, five terms of its series (|z| <= 0.172: truncation below 1e-8). Zero, negative
+/// and NaN inputs give -inf, infinity gives +inf.
+#[must_use]
+pub fn log2(x: f32) -> f32 {
+    if !(x > 0.0) {
+        return f32::NEG_INFINITY;
+    }
+    if x == f32::INFINITY {
+        return f32::INFINITY;
+    }
+    // Scale subnormals into the normal range.
+    let (x, bias) = if x < f32::MIN_POSITIVE { (x * 16_777_216.0, -24) } else { (x, 0) };
+    let bits = x.to_bits();
+    let mut e = ((bits >> 23) & 0xff) as i32 - 127 + bias;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    // Centre the mantissa on 1 (m in [sqrt(1/2), sqrt(2))) so |z| <= 0.172 and the series converges fast.
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    let series = z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0)))));
+    e as f32 + series * (2.0 / std::f32::consts::LN_2)
+}
+
+/// Vulkan's scale factor from texel-space derivatives: `log2(max(|(du, dv)/dx|, |(du, dv)/dy|))`.
+#[inline]
+#[must_use]
+pub fn lod_from_derivatives(dudx: f32, dvdx: f32, dudy: f32, dvdy: f32) -> f32 {
+    let rx = dudx * dudx + dvdx * dvdx;
+    let ry = dudy * dudy + dvdy * dvdy;
+    // log2(sqrt(r)) = log2(r) / 2: one log instead of two square roots.
+    0.5 * log2(rx.max(ry))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log2_is_accurate() {
+        for i in 1..20000 {
+            let x = i as f32 * 0.37;
+            assert!((log2(x) as f64 - (x as f64).log2()).abs() < 2e-6, "log2({x})");
+        }
+        for k in -140..=127 {
+            let x = if k >= -126 { f32::from_bits(((k + 127) as u32) << 23) } else { f32::from_bits(1 << (k + 149)) };
+            assert_eq!(log2(x), k as f32, "exact powers of two");
+        }
+        assert_eq!(log2(0.0), f32::NEG_INFINITY);
+        assert_eq!(log2(f32::NAN), f32::NEG_INFINITY);
+    }
+
+    #[test]
+    fn address_modes_wrap_like_wgpu() {
+        let n = 4;
+        let clamp: Vec<i64> = (-3..8).map(|i| AddressMode::ClampToEdge.wrap(i, n)).collect();
+        assert_eq!(clamp, [0, 0, 0, 0, 1, 2, 3, 3, 3, 3, 3]);
+        let repeat: Vec<i64> = (-3..8).map(|i| AddressMode::Repeat.wrap(i, n)).collect();
+        assert_eq!(repeat, [1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3]);
+        let mirror: Vec<i64> = (-3..8).map(|i| AddressMode::MirrorRepeat.wrap(i, n)).collect();
+        assert_eq!(mirror, [2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0]);
+    }
+
+    #[test]
+    fn level_selection_follows_vulkan() {
+        let s = Sampler::new(FilterMode::Linear, MipmapFilterMode::Nearest);
+        assert_eq!(s.select(-1.0, 5), (FilterMode::Linear, 0, 0, 0.0));
+        assert_eq!(s.select(0.5, 5).1, 0, "ceil(1.0) - 1 = 0: round half down");
+        assert_eq!(s.select(0.51, 5).1, 1);
+        assert_eq!(s.select(1.49, 5).1, 1);
+        assert_eq!(s.select(9.0, 5).1, 4, "clamped to the last level");
+        assert_eq!(s.select(f32::NAN, 5).1, 0);
+        let l = Sampler::new(FilterMode::Nearest, MipmapFilterMode::Linear);
+        assert_eq!(l.select(1.25, 5), (FilterMode::Nearest, 1, 2, 0.25));
+        assert_eq!(l.select(7.0, 3), (FilterMode::Nearest, 2, 2, 0.0));
+        let mag =
+            Sampler { mag_filter: FilterMode::Nearest, ..Sampler::new(FilterMode::Linear, MipmapFilterMode::Nearest) };
+        assert_eq!(mag.select(-0.5, 3).0, FilterMode::Nearest);
+        assert_eq!(mag.select(0.5, 3).0, FilterMode::Linear);
+    }
+
+    #[test]
+    fn lod_is_log2_of_the_larger_footprint() {
+        assert_eq!(lod_from_derivatives(1.0, 0.0, 0.0, 1.0), 0.0);
+        assert_eq!(lod_from_derivatives(4.0, 0.0, 0.0, 1.0), 2.0);
+        assert!((lod_from_derivatives(3.0, 4.0, 0.5, 0.0) - 5f32.log2()).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,204 @@
+//! 2D textures with mip chains, sampled with a [`Sampler`] at a level of detail from quad derivatives.
+//!
+//! Mip rule (shared with cube maps): level k+1 texel (x, y) is `((a + b) + (c + d)) * 0.25` of level k's
+//! texels (2x, 2y), (2x+1, 2y), (2x, 2y+1), (2x+1, 2y+1), indices clamped to the level (odd sizes
+//! repeat their last row or column), computed on linear values and stored as the format holds them:
+//! a 2x2 box filter, what GPU mip generators do. Level k has size `max(1, size >> k)`.
+
+use std::path::Path;
+
+use crate::cube::FilterMode;
+use crate::error::{Error, Result};
+use crate::math::floor;
+use crate::sampler::{lod_from_derivatives, Sampler};
+use crate::shader::{dpdx_fine, dpdy_fine};
+use crate::target::TextureFormat;
+
+/// One mip level's texels (linear values as the format holds them), row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Level {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<[f32; 4]>,
+}
+
+/// The next mip level of `l` by the 2x2 box rule, quantized to `format`.
+pub(crate) fn downsample(l: &Level, format: TextureFormat) -> Level {
+    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
+    let at = |x: u32, y: u32| l.texels[(y.min(l.height - 1) * l.width + x.min(l.width - 1)) as usize];
+    let texels = (0..w * h)
+        .map(|i| {
+            let (x, y) = (2 * (i % w), 2 * (i / w));
+            let (a, b, c, d) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
+            format.quantize(std::array::from_fn(|ch| ((a[ch] + b[ch]) + (c[ch] + d[ch])) * 0.25))
+        })
+        .collect();
+    Level { width: w, height: h, texels }
+}
+
+/// The number of levels of a full chain for a `w` x `h` base.
+#[must_use]
+pub fn full_mip_count(w: u32, h: u32) -> u32 {
+    32 - w.max(h).max(1).leading_zeros()
+}
+
+/// `requested` levels (0 = the full chain), capped at the full chain.
+pub(crate) fn mip_count(requested: u32, w: u32, h: u32) -> u32 {
+    let full = full_mip_count(w, h);
+    if requested == 0 {
+        full
+    } else {
+        requested.min(full)
+    }
+}
+
+/// A 2D texture.
+#[derive(Clone, PartialEq)]
+pub struct Texture2D {
+    format: TextureFormat,
+    levels: Vec<Level>,
+}
+
+impl std::fmt::Debug for Texture2D {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Texture2D")
+            .field("width", &self.width())
+            .field("height", &self.height())
+            .field("format", &self.format)
+            .field("levels", &self.levels.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Texture2D {
+    /// A one-level texture from a function of (x, y) giving linear RGBA.
+    pub fn try_from_fn(
+        width: u32,
+        height: u32,
+        format: TextureFormat,
+        texel: impl Fn(u32, u32) -> [f32; 4],
+    ) -> Result<Self> {
+        if width == 0 || height == 0 || width > 16384 || height > 16384 || !format.is_color() {
+            return Err(Error::InvalidArgument(format!(
+                "texture {width}x{height} {format} is not a valid colour texture"
+            )));
+        }
+        let texels = (0..width * height).map(|i| format.quantize(texel(i % width, i / width))).collect();
+        Ok(Self { format, levels: vec![Level { width, height, texels }] })
+    }
+
+    /// Loads an image file as a texture of `format` (8-bit codes decoded as the format says).
+    pub fn load(path: &Path, format: TextureFormat) -> Result<Self> {
+        let img = image::ImageReader::open(path)
+            .map_err(|e| Error::io(path, e))?
+            .with_guessed_format()
+            .map_err(|e| Error::io(path, e))?
+            .decode()
+            .map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
+        let (w, h) = (img.width(), img.height());
+        let eight_bit = matches!(format, TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb);
+        let texels: Vec<[f32; 4]> = if eight_bit {
+            img.to_rgba8().pixels().map(|p| format.decode8(p.0)).collect()
+        } else {
+            img.to_rgba32f().pixels().map(|p| format.quantize(p.0)).collect()
+        };
+        if w == 0 || h == 0 || w > 16384 || h > 16384 || !format.is_color() {
+            return Err(Error::Image {
+                path: path.to_path_buf(),
+                message: format!("{w}x{h} {format} is not a usable texture"),
+            });
+        }
+        Ok(Self { format, levels: vec![Level { width: w, height: h, texels }] })
+    }
+
+    /// Builds `levels` mip levels from level 0 (0 = the full chain); see the module docs for the rule.
+    #[must_use]
+    pub fn with_mip_levels(mut self, levels: u32) -> Self {
+        let n = mip_count(levels, self.width(), self.height()) as usize;
+        self.levels.truncate(1);
+        while self.levels.len() < n {
+            let next = downsample(self.levels.last().expect("level 0"), self.format);
+            self.levels.push(next);
+        }
+        self
+    }
+
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.levels[0].width
+    }
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.levels[0].height
+    }
+    #[must_use]
+    pub fn format(&self) -> TextureFormat {
+        self.format
+    }
+    #[must_use]
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Texel (x, y) of `level`.
+    ///
+    /// # Panics
+    /// When the level or texel does not exist.
+    #[must_use]
+    pub fn texel(&self, level: usize, x: u32, y: u32) -> [f32; 4] {
+        let l = &self.levels[level];
+        assert!(x < l.width && y < l.height, "texel ({x}, {y}) outside level {level}");
+        l.texels[(y * l.width + x) as usize]
+    }
+
+    /// Samples one level at (s, t) with `filter`, wrapping as the sampler says. Nearest reads texel
+    /// `floor(s * W)`; linear is `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)` around `s * W - 0.5`.
+    #[must_use]
+    pub fn sample_level(&self, uv: [f32; 2], level: usize, filter: FilterMode, sampler: &Sampler) -> [f32; 4] {
+        let l = &self.levels[level.min(self.levels.len() - 1)];
+        let (w, h) = (l.width as i64, l.height as i64);
+        let fetch = |i: i64, j: i64| {
+            let x = sampler.address_mode_u.wrap(i, w);
+            let y = sampler.address_mode_v.wrap(j, h);
+            l.texels[(y * w + x) as usize]
+        };
+        // Saturating casts: NaN reads texel 0, huge coordinates the clamped ends before wrapping.
+        let coord = |v: f32| (floor(v) as i64).clamp(-(1 << 40), 1 << 40);
+        match filter {
+            FilterMode::Nearest => fetch(coord(uv[0] * w as f32), coord(uv[1] * h as f32)),
+            FilterMode::Linear => {
+                let u = uv[0] * w as f32 - 0.5;
+                let v = uv[1] * h as f32 - 0.5;
+                let (fu, fv) = (floor(u), floor(v));
+                let (a, b) = (u - fu, v - fv);
+                let (i, j) = (coord(u), coord(v));
+                let (t00, t10, t01, t11) = (fetch(i, j), fetch(i + 1, j), fetch(i, j + 1), fetch(i + 1, j + 1));
+                std::array::from_fn(|c| {
+                    let top = t00[c] + (t10[c] - t00[c]) * a;
+                    let bottom = t01[c] + (t11[c] - t01[c]) * a;
+                    top + (bottom - top) * b
+                })
+            }
+        }
+    }
+
+    /// Samples at level of detail `lambda` (see [`Texture2D::lod_quad`]) with the sampler's filters.
+    #[must_use]
+    pub fn sample(&self, uv: [f32; 2], lambda: f32, sampler: &Sampler) -> [f32; 4] {
+        let (filter, lo, hi, frac) = sampler.select(lambda, self.levels.len());
+        let a = self.sample_level(uv, lo, filter, sampler);
+        if hi == lo || frac == 0.0 {
+            return a;
+        }
+        let b = self.sample_level(uv, hi, filter, sampler);
+        std::array::from_fn(|c| a[c] + (b[c] - a[c]) * frac)
+    }
+
+    /// Each lane's level of detail from the quad's fine derivatives of (s, t), in texels of level 0.
+    #[must_use]
+    pub fn lod_quad(&self, s: [f32; 4], t: [f32; 4]) -> [f32; 4] {
+        let (w, h) = (self.width() as f32, self.height() as f32);
+        let (dsdx, dtdx, dsdy, dtdy) = (dpdx_fine(s), dpdx_fine(t), dpdy_fine(s), dpdy_fine(t));
+        std::array::from_fn(|i| lod_from_derivatives(dsdx[i] * w, dtdx[i] * h, dsdy[i] * w, dtdy[i] * h))
+    }
+}

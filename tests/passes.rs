@@ -1,0 +1,131 @@
+//! The frame's passes: depth compare functions and cull modes on overlapping objects, transparent
+//! objects back to front, and the sky's place among them.
+
+use std::path::Path;
+
+use skyrast::{Frame, Pass, RasterConfig, Scene};
+
+fn golden(case: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/passes").join(format!("{case}.toml"))
+}
+
+fn render_file(case: &str) -> (Scene, Frame) {
+    let s = Scene::load(&golden(case)).unwrap();
+    let f = s.render(RasterConfig::default()).unwrap();
+    (s, f)
+}
+
+/// Pixels where the blue sphere (not the red wall) shows.
+fn sphere_pixels(f: &Frame) -> Vec<usize> {
+    (0..f.color.texels().len()).filter(|&i| f.color.texels()[i][2] > f.color.texels()[i][0]).collect()
+}
+
+/// What each compare function shows of a sphere poking through a wall drawn before it: never and
+/// equal nothing; less the cap in front; greater the rim behind; not-equal and always both, exactly
+/// the union of less and greater, which are disjoint.
+#[test]
+fn compare_functions_on_overlapping_objects() {
+    let count = |f: &str| sphere_pixels(&render_file(&format!("compare_{f}")).1);
+    let (never, equal) = (count("never"), count("equal"));
+    let (less, less_equal) = (count("less"), count("less_equal"));
+    let (greater, greater_equal) = (count("greater"), count("greater_equal"));
+    let (not_equal, always) = (count("not_equal"), count("always"));
+    assert!(never.is_empty() && equal.is_empty());
+    assert!(!less.is_empty() && !greater.is_empty());
+    assert_eq!(less, less_equal);
+    assert_eq!(greater, greater_equal);
+    assert_eq!(not_equal, always);
+    assert!(less.iter().all(|p| !greater.contains(p)), "in front and behind are disjoint");
+    let mut union = [less.clone(), greater.clone()].concat();
+    union.sort_unstable();
+    assert_eq!(union, always, "the whole sphere is the cap plus the rim");
+}
+
+/// Cull modes: back shows the outside, front the inside, none the outside (depth test resolves it).
+#[test]
+fn cull_modes_on_a_closed_mesh() {
+    let (_, back) = render_file("cull_back");
+    let (_, front) = render_file("cull_front");
+    let (_, none) = render_file("cull_none");
+    let cube = |f: &Frame| f.stats_of("object 2");
+    assert_eq!(cube(&back).primitives_culled, 6);
+    assert_eq!(cube(&front).primitives_culled, 6);
+    assert_eq!(cube(&none).primitives_culled, 0);
+    assert_ne!(back.color, front.color);
+    // Every pixel the cube covers is covered in all three; none and back differ at most on the
+    // silhouette, where a back face's depth can round below the front face's.
+    let covered = |f: &Frame| f.depth.texels().iter().filter(|&&d| d < 1.0).count();
+    assert_eq!(covered(&back), covered(&none));
+    let differ = back.color.texels().iter().zip(none.color.texels()).filter(|(a, b)| a != b).count();
+    assert!(differ * 50 < covered(&back), "{differ} pixels differ between cull none and back");
+}
+
+/// Transparent objects draw after the sky, back to front whatever their order in the file: every
+/// permutation of the three panes gives the same bytes, and the draws come farthest first.
+#[test]
+fn transparent_objects_draw_back_to_front() {
+    let text = std::fs::read_to_string(golden("transparent")).unwrap();
+    let (head, rest) = text.split_at(text.find("[[object]]").unwrap());
+    let objects: Vec<String> =
+        rest.split("[[object]]").filter(|s| !s.trim().is_empty()).map(|s| format!("[[object]]{s}")).collect();
+    assert_eq!(objects.len(), 4);
+    let render = |order: &[usize]| {
+        let body: String = order.iter().map(|&i| objects[i].clone()).collect();
+        Scene::from_toml(&format!("{head}{body}"), Path::new("t.toml"), Path::new("."))
+            .unwrap()
+            .render(RasterConfig::default())
+            .unwrap()
+    };
+    let reference = render(&[0, 1, 2, 3]);
+    for order in [[2, 1, 0, 3], [1, 3, 0, 2], [3, 2, 1, 0]] {
+        assert_eq!(render(&order).color, reference.color, "order {order:?}");
+    }
+    let passes: Vec<Pass> = reference.draws.iter().map(|d| d.pass).collect();
+    assert_eq!(passes, [Pass::Opaque, Pass::Sky, Pass::Transparent, Pass::Transparent, Pass::Transparent]);
+    // Farthest first: the panes are at z = -1 (object 3), 0 (object 2), 1 (object 1).
+    let names: Vec<&str> = reference.draws[2..].iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(names, ["object 3 (plane)", "object 2 (plane)", "object 1 (plane)"]);
+    // Drawn front to back instead (by forcing it with depth order reversed), the result differs:
+    // the order matters, so the sort is doing something.
+    let mut reversed = Scene::from_toml(&text, Path::new("t.toml"), Path::new(".")).unwrap();
+    for ob in &mut reversed.objects {
+        ob.center.z = -ob.center.z;
+    }
+    assert_ne!(reversed.render(RasterConfig::default()).unwrap().color, reference.color);
+}
+
+/// Transparent objects test depth against opaque ones but never write it.
+#[test]
+fn transparent_objects_do_not_write_depth() {
+    let (s, with) = render_file("transparent");
+    let mut opaque_only = s.clone();
+    opaque_only.objects.retain(|o| o.blend.is_none());
+    let without = opaque_only.render(RasterConfig::default()).unwrap();
+    assert_eq!(with.depth, without.depth);
+    assert!(with.pass_stats(Pass::Transparent).depth_failed > 0, "the sphere hides part of a pane");
+}
+
+/// The lecture's claim with every pass present: sky first and sky last give identical bytes; drawn
+/// last, the sky shades exactly the pixels no opaque object covers.
+#[test]
+fn sky_first_and_last_agree_with_transparent_objects_present() {
+    let text = std::fs::read_to_string(golden("transparent")).unwrap();
+    let last = Scene::from_toml(&text, Path::new("t.toml"), Path::new(".")).unwrap();
+    let first = Scene::from_toml(
+        &text.replace("size = 32\n", "size = 32\norder = \"first\"\n"),
+        Path::new("t.toml"),
+        Path::new("."),
+    )
+    .unwrap();
+    let (fl, ff) = (last.render(RasterConfig::default()).unwrap(), first.render(RasterConfig::default()).unwrap());
+    assert_eq!(fl.color, ff.color);
+    let mut opaque_only = last.clone();
+    opaque_only.objects.retain(|o| o.blend.is_none());
+    opaque_only.sky = None;
+    let uncovered =
+        opaque_only.render(RasterConfig::default()).unwrap().depth.texels().iter().filter(|&&d| d == 1.0).count()
+            as u64;
+    assert_eq!(fl.pass_stats(Pass::Sky).fragments_shaded, uncovered);
+    assert_eq!(ff.pass_stats(Pass::Sky).fragments_shaded, u64::from(last.width * last.height));
+    assert!(uncovered < u64::from(last.width * last.height));
+}
