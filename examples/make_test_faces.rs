@@ -1,5 +1,5 @@
 //! Writes the cube-map test data under `golden/sky/faces/` from the built-in procedural maps:
-//! six debug faces (px..nz), the same faces in every layout, and daylight faces with the lecture's
+//! six debug faces (px..nz), the same faces in every layout and as an equirectangular panorama, and daylight faces with the lecture's
 //! names (right..back), and `golden/textures/checker.png`. The goldens load these files; run this only to regenerate them
 //! (`cargo run --example make_test_faces`), then re-bless.
 
@@ -17,6 +17,8 @@ fn main() -> Result<(), skyrast::Error> {
     for layout in CubeLayout::ALL {
         save_png(&dir.join(format!("{}.png", layout.name())), &debug.to_layout_image(layout))?;
     }
+    // The debug sky as a 256x128 panorama (for the equirect import golden).
+    save_png(&dir.join("equirect.png"), &debug.to_equirect_image(256))?;
     let day = ProceduralSky::Daylight.build(64, TextureFormat::Rgba8UnormSrgb)?;
     for face in CubeFace::ALL {
         save_png(&dir.join("lecture").join(format!("{}.png", face.lecture_name())), &day.face_image(face))?;

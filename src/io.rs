@@ -8,6 +8,23 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 
+/// The OS's own error inside `e`: tempfile wraps errors with the name of its random file, while the
+/// user needs the reason and the path they gave (which the caller adds).
+#[must_use]
+pub fn os_error(e: std::io::Error) -> std::io::Error {
+    let code = e.raw_os_error().or_else(|| {
+        let inner = e.get_ref()?;
+        let source = std::error::Error::source(inner)?;
+        source.downcast_ref::<std::io::Error>()?.raw_os_error()
+    });
+    match code {
+        Some(c) => std::io::Error::from_raw_os_error(c),
+        // tempfile keeps the OS code out of reach: keep its kind, drop the temporary name.
+        None if e.get_ref().is_some() => std::io::Error::from(e.kind()),
+        None => e,
+    }
+}
+
 /// Writes what `fill` produces to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
     let dir = match path.parent() {
@@ -22,8 +39,9 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
-    // tempfile's error names its random file; the user needs the OS reason and the path they gave.
-    let plain = |e: std::io::Error| e.raw_os_error().map_or(e, std::io::Error::from_raw_os_error);
+    let plain = os_error;
+    // A missing or unusable folder, in the OS's own words, before tempfile wraps them.
+    std::fs::metadata(dir).map_err(|e| Error::io(path, e))?;
     let mut tmp = builder.tempfile_in(dir).map_err(|e| Error::io(path, plain(e)))?;
     {
         let mut buf = std::io::BufWriter::new(tmp.as_file_mut());

@@ -57,8 +57,8 @@ mod sky;
 mod state;
 mod stats;
 mod target;
-mod view;
 mod texture;
+mod view;
 
 pub use camera::Camera;
 pub use clip::GUARD_BAND_PX;
@@ -69,14 +69,17 @@ pub use cube::{
     MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
-pub use io::{save_png, write_atomic};
 pub use frame::{DrawStats, Frame, Pass};
+pub use io::{os_error, save_png, write_atomic};
 pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
-pub use material::{DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT, DEFAULT_LIGHT_DIR};
-pub use view::View;
+pub use material::{
+    DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
+    DEFAULT_LIGHT_DIR,
+};
 pub use mesh::{Mesh, MeshKind};
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use raster::{RasterConfig, RenderPass};
+pub use sampler::{lod_from_derivatives, log2, AddressMode, MipmapFilterMode, Sampler};
 pub use scene::{BakeJob, BlendMode, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};
 pub use setup::SUBPIXEL_BITS;
 pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
@@ -86,9 +89,9 @@ pub use state::{
     PipelineState, PrimitiveState,
 };
 pub use stats::PipelineStatistics;
-pub use sampler::{log2, lod_from_derivatives, AddressMode, MipmapFilterMode, Sampler};
-pub use texture::{full_mip_count, Texture2D};
 pub use target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
+pub use texture::{full_mip_count, Texture2D};
+pub use view::View;
 
 /// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {

@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use glam::Vec3;
 use skyrast::{
-    find_face_files, with_threads, write_atomic, CubeFace, CubeLayout, CubeMap, Error, RasterConfig, Scene,
-    TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
+    find_face_files, os_error, with_threads, write_atomic, CubeFace, CubeLayout, CubeMap, DrawStats, Error, Pass,
+    PipelineStatistics, RasterConfig, Scene, TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 
 #[derive(Parser)]
@@ -34,7 +35,34 @@ enum Command {
         /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
         #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
         tile_size: u32,
-        /// Print pipeline statistics per draw to stderr.
+        /// Print pipeline statistics per draw and per pass to stderr.
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Bake a cube map from a point of a scene: six 90-degree renders, oriented so that sampling the
+    /// result in direction d gives what a camera at that point sees in direction d.
+    BakeCube {
+        /// Scene file (TOML). Its optional [bake] table gives defaults for --at, --size and --layout.
+        scene: PathBuf,
+        /// Where to render from, as X,Y,Z.
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        at: Option<[f32; 3]>,
+        /// Face size in texels (default: the scene's [bake] size, else 256).
+        #[arg(long)]
+        size: Option<u32>,
+        /// Output image, or for `--layout faces` a folder receiving px..nz.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Output layout (default: the scene's [bake] layout, else hcross).
+        #[arg(long, value_enum)]
+        layout: Option<Layout>,
+        /// Worker threads (the bytes are the same for any count).
+        #[arg(long, default_value_t = default_threads())]
+        threads: usize,
+        /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
+        #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
+        tile_size: u32,
+        /// Print pipeline statistics per draw and per pass to stderr.
         #[arg(long)]
         stats: bool,
     },
@@ -131,9 +159,33 @@ fn run(cli: Cli) -> Result<(), Error> {
             let frame = with_threads(threads, || scene.render(config))??;
             frame.color.save_png(&output)?;
             if stats {
-                for d in &frame.draws {
-                    eprintln!("{:<20} {}", d.name, d.stats);
-                }
+                print_stats(&frame.draws);
+            }
+            Ok(())
+        }
+        Command::BakeCube { scene, at, size, output, layout, threads, tile_size, stats } => {
+            let config = RasterConfig::try_new(tile_size)?;
+            let path = scene;
+            let scene = Scene::load(&path)?;
+            let job = scene.bake;
+            let at = at.map(Vec3::from_array).or(job.map(|j| j.at)).ok_or_else(|| {
+                Error::InvalidArgument(format!("{}: no --at X,Y,Z and no [bake] at in the scene", path.display()))
+            })?;
+            let size = size.or(job.map(|j| j.size)).unwrap_or(256);
+            if !(1..=MAX_FACE_SIZE).contains(&size) {
+                return Err(Error::InvalidArgument(format!(
+                    "--size {size}: a face size must be in 1..={MAX_FACE_SIZE}"
+                )));
+            }
+            let layout = layout.or(job.map(|j| Layout::from(j.layout))).unwrap_or(Layout::Hcross);
+            check_cube_output(&output, layout, scene.format)?;
+            let progress = Progress::new(6, "baking faces");
+            let (cube, draws) =
+                with_threads(threads, || scene.bake_cube(at, size, config, |face| progress.step(face.short_name())))??;
+            progress.finish();
+            write_cube(&cube, layout, &output, None)?;
+            if stats {
+                print_stats(&draws);
             }
             Ok(())
         }
@@ -143,12 +195,6 @@ fn run(cli: Cli) -> Result<(), Error> {
 
 fn cube_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Cube { path: path.to_path_buf(), message: message.into() }
-}
-
-/// tempfile's errors name its random file (wrapped so that the OS code is out of reach); the user needs
-/// the reason and the path they gave.
-fn plain_io(e: std::io::Error) -> std::io::Error {
-    e.raw_os_error().map_or_else(|| std::io::Error::from(e.kind()), std::io::Error::from_raw_os_error)
 }
 
 /// An image file's size and whether it has float channels (HDR, EXR), from its header.
@@ -219,14 +265,7 @@ fn convert(
             )));
         }
     }
-    let out_format = if to == Layout::Faces {
-        if output.exists() && !output.is_dir() {
-            return Err(cube_error(output, "exists and is not a folder; --to faces writes a folder of six faces"));
-        }
-        None
-    } else {
-        Some(output_format(output, format)?)
-    };
+    check_cube_output(output, to, format)?;
 
     let cube = match (from, &faces) {
         (Layout::Faces, Some(paths)) => CubeMap::load_faces(paths, format)?,
@@ -236,17 +275,98 @@ fn convert(
         (layout, _) => CubeMap::load_layout(input, layout.cube().expect("a strip or cross"), format)?,
     };
 
-    match (to, out_format) {
-        (Layout::Faces, _) => write_faces(output, &cube),
-        (Layout::Equirect, Some(f)) => {
-            let img = cube.try_to_equirect_image(size.unwrap_or(4 * cube.size()))?;
-            write_image(output, encode(output, &img, f, format)?)
+    write_cube(&cube, to, output, if to == Layout::Equirect { size } else { None })
+}
+
+/// Checks before any work that `output` can receive a `format` cube map in `layout`.
+fn check_cube_output(output: &Path, layout: Layout, format: TextureFormat) -> Result<(), Error> {
+    if layout == Layout::Faces {
+        if output.exists() && !output.is_dir() {
+            return Err(cube_error(output, "exists and is not a folder; faces are written as a folder of six files"));
         }
-        (layout, Some(f)) => {
-            let img = cube.to_layout_image(layout.cube().expect("a strip or cross"));
-            write_image(output, encode(output, &img, f, format)?)
+        return Ok(());
+    }
+    output_format(output, format).map(|_| ())
+}
+
+/// Writes `cube` to `output` in `layout` (an equirect of `equirect_width`, default 4 faces wide),
+/// whole or not at all.
+fn write_cube(cube: &CubeMap, layout: Layout, output: &Path, equirect_width: Option<u32>) -> Result<(), Error> {
+    let img = match layout {
+        Layout::Faces => return write_faces(output, cube),
+        Layout::Equirect => cube.try_to_equirect_image(equirect_width.unwrap_or(4 * cube.size()))?,
+        other => cube.to_layout_image(other.cube().expect("a strip or cross")),
+    };
+    let file_format = output_format(output, cube.format())?;
+    write_image(output, encode(output, &img, file_format, cube.format())?)
+}
+
+/// Prints every draw's statistics with its pass, then each pass's totals.
+fn print_stats(draws: &[DrawStats]) {
+    for d in draws {
+        eprintln!("{:<12} {:<44} {}", d.pass.name(), d.name, d.stats);
+    }
+    let mut passes: Vec<Pass> = draws.iter().map(|d| d.pass).collect();
+    passes.sort();
+    passes.dedup();
+    for pass in passes {
+        let mut total = PipelineStatistics::default();
+        for d in draws.iter().filter(|d| d.pass == pass) {
+            total += d.stats;
         }
-        (_, None) => unreachable!("an output format is chosen for every image output"),
+        eprintln!("{:<12} {:<44} {}", pass.name(), "(pass total)", total);
+    }
+}
+
+/// A progress bar on stderr that appears only once the work has taken more than a moment (and only
+/// on a terminal, as indicatif decides).
+struct Progress {
+    bar: indicatif::ProgressBar,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    fn new(len: u64, what: &'static str) -> Self {
+        let bar = indicatif::ProgressBar::hidden();
+        bar.set_length(len);
+        bar.set_message(what);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {prefix} ({elapsed})")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        Self { bar, start: std::time::Instant::now() }
+    }
+
+    fn step(&self, done: &str) {
+        if self.bar.is_hidden() && self.start.elapsed() > std::time::Duration::from_millis(300) {
+            self.bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+        }
+        self.bar.set_prefix(done.to_string());
+        self.bar.inc(1);
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn parse_point(s: &str) -> Result<[f32; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let values: Vec<f32> = parts.iter().filter_map(|p| p.parse::<f32>().ok()).filter(|v| v.is_finite()).collect();
+    match <[f32; 3]>::try_from(values) {
+        Ok(v) if parts.len() == 3 => Ok(v),
+        _ => Err(format!("`{s}` is not a point X,Y,Z of three finite numbers")),
+    }
+}
+
+impl From<CubeLayout> for Layout {
+    fn from(l: CubeLayout) -> Self {
+        match l {
+            CubeLayout::Hstrip => Layout::Hstrip,
+            CubeLayout::Vstrip => Layout::Vstrip,
+            CubeLayout::Hcross => Layout::Hcross,
+            CubeLayout::Vcross => Layout::Vcross,
+        }
     }
 }
 
@@ -316,7 +436,7 @@ fn write_faces(dir: &Path, cube: &CubeMap) -> Result<(), Error> {
     };
     let io = |path: &Path| {
         let path = path.to_path_buf();
-        move |e: std::io::Error| Error::Io { path, source: plain_io(e) }
+        move |e: std::io::Error| Error::Io { path, source: os_error(e) }
     };
     // A missing parent folder, reported with the OS's own words before tempfile wraps them.
     std::fs::metadata(parent).map_err(io(dir))?;

@@ -173,7 +173,7 @@ struct SkyFile {
     faces: Option<Vec<PathBuf>>,
     faces_dir: Option<PathBuf>,
     image: Option<PathBuf>,
-    layout: Option<CubeLayout>,
+    layout: Option<SkyLayout>,
     procedural: Option<ProceduralSky>,
     size: Option<u32>,
     #[serde(default = "default_srgb")]
@@ -194,6 +194,17 @@ struct SkyFile {
     depth_write: bool,
     #[serde(default)]
     order: SkyOrder,
+}
+
+/// How a sky `image` holds its faces: a cube layout, or an equirectangular panorama.
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum SkyLayout {
+    Hstrip,
+    Vstrip,
+    Hcross,
+    Vcross,
+    Equirect,
 }
 
 fn default_one_level() -> u32 {
@@ -623,8 +634,9 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     if s.layout.is_some() != s.image.is_some() {
         return Err(Error::scene(path, "[sky] `image` and `layout` go together"));
     }
-    if s.size.is_some() && s.procedural.is_none() {
-        return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky"));
+    let equirect = matches!(s.layout, Some(SkyLayout::Equirect));
+    if s.size.is_some() && s.procedural.is_none() && !equirect {
+        return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image"));
     }
     if !s.format.is_color() {
         return Err(Error::scene(path, format!("[sky] format = \"{}\" is not a colour format", s.format)));
@@ -641,6 +653,23 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     } else if let Some(dir) = &s.faces_dir {
         CubeMap::load(&FaceSource::Files(find_face_files(&base.join(dir))?), s.format)?
     } else if let (Some(image), Some(layout)) = (&s.image, s.layout) {
+        let layout = match layout {
+            SkyLayout::Hstrip => CubeLayout::Hstrip,
+            SkyLayout::Vstrip => CubeLayout::Vstrip,
+            SkyLayout::Hcross => CubeLayout::Hcross,
+            SkyLayout::Vcross => CubeLayout::Vcross,
+            SkyLayout::Equirect => {
+                if let Some(size) = s.size {
+                    if size == 0 || size > crate::cube::MAX_FACE_SIZE {
+                        return Err(Error::scene(
+                            path,
+                            format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
+                        ));
+                    }
+                }
+                return finish_sky(s, CubeMap::load_equirect(&base.join(image), s.size, s.format)?);
+            }
+        };
         CubeMap::load(&FaceSource::Layout(base.join(image), layout), s.format)?
     } else {
         let size = s.size.unwrap_or(256);
@@ -652,6 +681,10 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
         }
         s.procedural.expect("one source is set").build(size, s.format)?
     };
+    finish_sky(s, cube)
+}
+
+fn finish_sky(s: &SkyFile, cube: CubeMap) -> Result<Sky> {
     Ok(Sky {
         cube: Arc::new(CubeTexture::new(cube, s.mip_levels)),
         sampler: Sampler::new(s.filter, s.mipmap_filter),

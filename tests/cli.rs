@@ -195,17 +195,26 @@ fn default_scene_renders_960x540_png() {
 }
 
 #[test]
-fn stats_prints_one_line_per_draw() {
+fn stats_prints_one_line_per_draw_and_per_pass() {
     let fx = Fixture::new();
     let run = fx.render(None, &["--stats"]);
     run.assert_ok();
     let err = run.stderr();
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    let sky: Vec<&&str> = lines.iter().filter(|l| l.starts_with("sky")).collect();
-    assert_eq!(sky.len(), 1, "expected one `sky` line:\n{err}");
-    assert!(sky[0].contains("fragments"), "sky line has no statistics: {}", sky[0]);
-    // The default scene has four objects.
-    assert_eq!(lines.iter().filter(|l| l.starts_with("object ")).count(), 4, "object lines:\n{err}");
+    // Each line: pass, draw name, statistics; then one total per pass.
+    let draws = |pass: &str| lines.iter().filter(|l| l.starts_with(pass) && !l.contains("(pass total)")).count();
+    assert_eq!(draws("sky "), 1, "expected one sky draw:\n{err}");
+    // The default scene has four opaque objects.
+    assert_eq!(draws("opaque "), 4, "object lines:\n{err}");
+    assert!(lines
+        .iter()
+        .filter(|l| l.starts_with("opaque ") && !l.contains("(pass total)"))
+        .all(|l| l.contains("object ")));
+    for pass in ["opaque ", "sky "] {
+        let total: Vec<&&str> = lines.iter().filter(|l| l.starts_with(pass) && l.contains("(pass total)")).collect();
+        assert_eq!(total.len(), 1, "{pass} total:\n{err}");
+        assert!(total[0].contains("fragments"), "no statistics: {}", total[0]);
+    }
     assert!(!err.contains("error"), "stats run reported an error:\n{err}");
 }
 
@@ -623,5 +632,86 @@ fn failed_render_leaves_existing_output_untouched() {
         assert_eq!(run.code(), Some(2), "{what}: stderr:\n{}", run.stderr());
         assert_eq!(std::fs::read(fx.out()).unwrap(), old, "{what}: the existing output was changed");
         run.assert_no_temp_files();
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// bake-cube
+// ---------------------------------------------------------------------------------------------------
+
+fn bake_scene(fx: &Fixture, bake_table: &str) -> PathBuf {
+    fx.write(
+        "b.toml",
+        &format!(
+            "[sky]\nprocedural = \"debug\"\nsize = 8\n[[object]]\nmesh = \"cube\"\nposition = [2.0, 0.0, 0.0]\n\
+             color = [1.0, 0.0, 0.0, 1.0]\nmaterial = \"unlit\"\n{bake_table}"
+        ),
+    )
+}
+
+fn bake(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyrast")).arg("bake-cube").args(args).output().unwrap()
+}
+
+#[test]
+fn bake_cube_writes_every_layout() {
+    let fx = Fixture::new();
+    let scene = bake_scene(&fx, "");
+    let s = scene.to_str().unwrap();
+    for (layout, w, h) in
+        [("hcross", 64, 48), ("vcross", 48, 64), ("hstrip", 96, 16), ("vstrip", 16, 96), ("equirect", 64, 32)]
+    {
+        let out = fx.dir.path().join(format!("{layout}.png"));
+        let o = bake(&[s, "--at", "0,0,0", "--size", "16", "--layout", layout, "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{layout}: {}", String::from_utf8_lossy(&o.stderr));
+        let img = image::open(&out).unwrap();
+        assert_eq!((img.width(), img.height()), (w, h), "{layout}");
+    }
+    let faces = fx.dir.path().join("faces");
+    let o = bake(&[s, "--at", "-0.5,0,0", "--size", "8", "--layout", "faces", "-o", faces.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["px", "nx", "py", "ny", "pz", "nz"] {
+        assert_eq!(image::open(faces.join(format!("{f}.png"))).unwrap().width(), 8);
+    }
+    // The red cube on +X is at the centre of the px face.
+    let px = image::open(faces.join("px.png")).unwrap().to_rgba8();
+    assert_eq!(px.get_pixel(4, 4).0, [255, 0, 0, 255]);
+}
+
+#[test]
+fn bake_cube_takes_defaults_from_the_bake_table() {
+    let fx = Fixture::new();
+    let scene = bake_scene(&fx, "[bake]\nat = [0.0, 0.0, 0.0]\nsize = 12\nlayout = \"vstrip\"\n");
+    let out = fx.dir.path().join("out.png");
+    let o = bake(&[scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--stats"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (12, 72));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.lines().any(|l| l.starts_with("sky") && l.contains("(pass total)")), "{stderr}");
+}
+
+#[test]
+fn bake_cube_rejects_bad_input() {
+    let fx = Fixture::new();
+    let scene = bake_scene(&fx, "");
+    let s = scene.to_str().unwrap();
+    let out = fx.dir.path().join("out.png");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (vec![s, "-o", o], "--at"),
+        (vec![s, "--at", "1,2", "-o", o], "X,Y,Z"),
+        (vec![s, "--at", "1,nan,2", "-o", o], "X,Y,Z"),
+        (vec![s, "--at", "0,0,0", "--size", "0", "-o", o], "--size 0"),
+        (vec![s, "--at", "0,0,0", "--layout", "sphere", "-o", o], "sphere"),
+        (vec![s, "--at", "0,0,0", "-o", fx.dir.path().join("out.jpg").to_str().unwrap()], "out.jpg"),
+        (vec!["missing.toml", "--at", "0,0,0", "-o", o], "missing.toml"),
+    ] {
+        let r = bake(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&r.stderr));
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert!(stderr.contains(needle), "{args:?}: `{stderr}` lacks `{needle}`");
+        assert!(!stderr.contains("panicked"));
+        assert!(!out.exists());
     }
 }

@@ -93,6 +93,28 @@ fn face_centres_pick_the_expected_panorama_pixels() {
 }
 
 #[test]
+fn sampling_wraps_horizontally_and_clamps_vertically() {
+    // R marks column 0 only, G row 0 only.
+    let pano = DynamicImage::ImageRgba32F(Rgba32FImage::from_fn(16, 8, |x, y| {
+        Rgba([if x == 0 { 1.0 } else { 0.0 }, if y == 0 { 1.0 } else { 0.0 }, 0.0, 1.0])
+    }));
+    // Face size 11: texel (5, 5) is the face centre; its neighbours on +Z sit at u = 0.0286 and 0.9714,
+    // less than half a column (1/32) from the seam on either side.
+    let cube = CubeMap::from_equirect_image(&pano, Some(11), TextureFormat::Rgba32Float, "w".as_ref()).unwrap();
+    // +Z centre: u = 1.0, x = 15.5, halfway between column 15 and (wrapped) column 0.
+    assert_eq!(cube.texel(CubeFace::PositiveZ, 5, 5), [0.5, 0.0, 0.0, 1.0]);
+    // Its s < 0.5 neighbour has x < 0, so it lies just past the seam (u near 0, x = -0.04) and reads
+    // mostly column 0 through the wrap; the s > 0.5 neighbour lies just before it and reads mostly
+    // column 15. Clamping instead of wrapping would read columns 0 and 1, or 15 only.
+    let [before, ..] = cube.texel(CubeFace::PositiveZ, 4, 5);
+    let [after, ..] = cube.texel(CubeFace::PositiveZ, 6, 5);
+    assert!(before > 0.9 && before < 1.0 && after > 0.0 && after < 0.1, "s < 0.5: {before}, s > 0.5: {after}");
+    // +Y centre: v = 0, y = -0.5: both rows clamp to row 0; -Y centre: both clamp to row 7.
+    assert_eq!(cube.texel(CubeFace::PositiveY, 5, 5)[1], 1.0);
+    assert_eq!(cube.texel(CubeFace::NegativeY, 5, 5)[1], 0.0);
+}
+
+#[test]
 fn default_face_size_is_half_the_height() {
     let pano = DynamicImage::ImageRgba8(RgbaImage::from_pixel(24, 12, Rgba([1, 2, 3, 255])));
     let cube = CubeMap::from_equirect_image(&pano, None, TextureFormat::Rgba8UnormSrgb, "p".as_ref()).unwrap();

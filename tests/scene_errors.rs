@@ -1,0 +1,104 @@
+//! Every scene key added for environment mapping, lights, textures, meshes and baking rejects bad
+//! values with an input error (exit code 2 in the CLI) whose message names the file and the key.
+
+use skyrast::Scene;
+
+fn err(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    let e = Scene::from_toml(text, &path, dir.path()).expect_err("the scene must be rejected");
+    assert!(e.is_input_error(), "{e} should be an input error");
+    let msg = e.to_string();
+    assert!(msg.contains("bad.toml") || msg.contains(&dir.path().display().to_string()), "{msg} names no file");
+    msg
+}
+
+fn assert_mentions(text: &str, words: &[&str]) {
+    let msg = err(text);
+    for w in words {
+        assert!(msg.contains(w), "`{msg}` does not mention `{w}`");
+    }
+}
+
+const SKY: &str = "[sky]\nprocedural = \"debug\"\nsize = 4\n";
+
+#[test]
+fn lights() {
+    assert_mentions("[[light]]\ntype = \"point\"\n", &["[[light]] #1", "position"]);
+    assert_mentions("[[light]]\ntype = \"directional\"\nposition = [0.0, 1.0, 0.0]\n", &["direction"]);
+    assert_mentions("[[light]]\ntype = \"directional\"\ndirection = [0.0, 0.0, 0.0]\n", &["direction", "zero"]);
+    assert_mentions(
+        "[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nshadows = true\n",
+        &["point lights"],
+    );
+    assert_mentions(
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nshadows = true\nshadow_map_size = 0\n",
+        &["shadow_map_size"],
+    );
+    assert_mentions("[[light]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\n", &["spot", "line 2"]);
+    assert_mentions("[[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\ncone = 30.0\n", &["cone", "line 4"]);
+    assert_mentions("[lighting]\nambient = [0.1, nan, 0.1]\n", &["[lighting] ambient"]);
+}
+
+#[test]
+fn materials() {
+    assert_mentions("[[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\n", &["[[object]] #1", "[sky]"]);
+    assert_mentions(
+        &format!("{SKY}[[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\nfresnel = 1.5\n"),
+        &["fresnel"],
+    );
+    assert_mentions(&format!("{SKY}[[object]]\nmesh = \"sphere\"\nmaterial = \"shiny\"\n"), &["shiny", "line 6"]);
+    assert_mentions(
+        &format!("{SKY}[[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\nenv = \"dynamic\"\nenv_size = 0\n"),
+        &["env_size"],
+    );
+    assert_mentions("[[object]]\nmesh = \"plane\"\ntexture = \"missing.png\"\n", &["missing.png"]);
+    assert_mentions(
+        "[[object]]\nmesh = \"plane\"\ntexture = \"t.png\"\ntexture_format = \"depth32float\"\n",
+        &["texture_format"],
+    );
+    assert_mentions("[[object]]\nmesh = \"plane\"\naddress_mode = \"wrap\"\n", &["wrap", "line 3"]);
+    assert_mentions("[[object]]\nmesh = \"plane\"\nuv_scale = [1.0, inf]\n", &["uv_scale"]);
+    assert_mentions("[[object]]\nmesh = \"plane\"\nblend = \"additive\"\n", &["additive"]);
+}
+
+#[test]
+fn meshes() {
+    assert_mentions("[[object]]\ncolor = [1.0, 0.0, 0.0, 1.0]\n", &["[[object]] #1", "mesh", "obj"]);
+    assert_mentions("[[object]]\nmesh = \"cube\"\nobj = \"x.obj\"\n", &["exactly one"]);
+    assert_mentions("[[object]]\nobj = \"nowhere.obj\"\n", &["nowhere.obj"]);
+    // An OBJ with a bad line: the error names the OBJ file and its line.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("broken.obj"), "v 0 0 0\nv 1 0 0\nv zero 1 0\nf 1 2 3\n").unwrap();
+    let e = Scene::from_toml("[[object]]\nobj = \"broken.obj\"\n", &dir.path().join("s.toml"), dir.path()).unwrap_err();
+    assert!(e.is_input_error());
+    assert!(e.to_string().contains("broken.obj") && e.to_string().contains("line 3"), "{e}");
+}
+
+#[test]
+fn sky_sources() {
+    assert_mentions("[sky]\nprocedural = \"debug\"\nmip_levels = 2\nmipmap_filter = \"cubic\"\n", &["cubic"]);
+    assert_mentions("[sky]\nimage = \"pano.png\"\nlayout = \"equirect\"\nsize = 0\n", &["size"]);
+    assert_mentions("[sky]\nimage = \"pano.png\"\nlayout = \"equirect\"\n", &["pano.png"]);
+    assert_mentions("[sky]\nimage = \"pano.png\"\nlayout = \"cylinder\"\n", &["cylinder"]);
+    assert_mentions("[sky]\nfaces_dir = \"f\"\nsize = 16\n", &["size"]);
+    // A panorama that is not 2:1 names the file and its size.
+    let dir = tempfile::tempdir().unwrap();
+    image::RgbaImage::new(30, 20).save(dir.path().join("pano.png")).unwrap();
+    let e = Scene::from_toml(
+        "[sky]\nimage = \"pano.png\"\nlayout = \"equirect\"\n",
+        &dir.path().join("s.toml"),
+        dir.path(),
+    )
+    .unwrap_err();
+    assert!(e.is_input_error());
+    assert!(e.to_string().contains("pano.png") && e.to_string().contains("30x20"), "{e}");
+}
+
+#[test]
+fn bake_table() {
+    assert_mentions("[bake]\nsize = 16\n", &["at"]);
+    assert_mentions("[bake]\nat = [0.0, 0.0, 0.0]\nsize = 0\n", &["[bake] size"]);
+    assert_mentions("[bake]\nat = [0.0, nan, 0.0]\n", &["[bake] at"]);
+    assert_mentions("[bake]\nat = [0.0, 0.0, 0.0]\nlayout = \"diagonal\"\n", &["diagonal"]);
+}
