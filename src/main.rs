@@ -20,6 +20,20 @@ struct Cli {
     command: Command,
 }
 
+/// How to run the rasterizer, shared by the commands that render.
+#[derive(clap::Args)]
+struct RunOptions {
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long, default_value_t = default_threads())]
+    threads: usize,
+    /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
+    #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
+    tile_size: u32,
+    /// Print pipeline statistics per draw and per pass to stderr.
+    #[arg(long)]
+    stats: bool,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene (or the built-in default scene) to a PNG.
@@ -29,15 +43,8 @@ enum Command {
         /// Output PNG.
         #[arg(short, long)]
         output: PathBuf,
-        /// Worker threads (the bytes are the same for any count).
-        #[arg(long, default_value_t = default_threads())]
-        threads: usize,
-        /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
-        #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
-        tile_size: u32,
-        /// Print pipeline statistics per draw and per pass to stderr.
-        #[arg(long)]
-        stats: bool,
+        #[command(flatten)]
+        run: RunOptions,
     },
     /// Bake a cube map from a point of a scene: six 90-degree renders, oriented so that sampling the
     /// result in direction d gives what a camera at that point sees in direction d.
@@ -56,15 +63,8 @@ enum Command {
         /// Output layout (default: the scene's [bake] layout, else hcross).
         #[arg(long, value_enum)]
         layout: Option<Layout>,
-        /// Worker threads (the bytes are the same for any count).
-        #[arg(long, default_value_t = default_threads())]
-        threads: usize,
-        /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
-        #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
-        tile_size: u32,
-        /// Print pipeline statistics per draw and per pass to stderr.
-        #[arg(long)]
-        stats: bool,
+        #[command(flatten)]
+        run: RunOptions,
     },
     /// Convert a cube map between layouts: six faces, strips, crosses and equirectangular panoramas.
     ///
@@ -150,21 +150,21 @@ fn default_threads() -> usize {
 
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
-        Command::Render { scene, output, threads, tile_size, stats } => {
-            let config = RasterConfig::try_new(tile_size)?;
+        Command::Render { scene, output, run } => {
+            let config = RasterConfig::try_new(run.tile_size)?;
             let scene = match &scene {
                 Some(path) => Scene::load(path)?,
                 None => Scene::default_scene()?,
             };
-            let frame = with_threads(threads, || scene.render(config))??;
+            let frame = with_threads(run.threads, || scene.render(config))??;
             frame.color.save_png(&output)?;
-            if stats {
+            if run.stats {
                 print_stats(&frame.draws);
             }
             Ok(())
         }
-        Command::BakeCube { scene, at, size, output, layout, threads, tile_size, stats } => {
-            let config = RasterConfig::try_new(tile_size)?;
+        Command::BakeCube { scene, at, size, output, layout, run } => {
+            let config = RasterConfig::try_new(run.tile_size)?;
             let path = scene;
             let scene = Scene::load(&path)?;
             let job = scene.bake;
@@ -180,11 +180,12 @@ fn run(cli: Cli) -> Result<(), Error> {
             let layout = layout.or(job.map(|j| Layout::from(j.layout))).unwrap_or(Layout::Hcross);
             check_cube_output(&output, layout, scene.format)?;
             let progress = Progress::new(6, "baking faces");
-            let (cube, draws) =
-                with_threads(threads, || scene.bake_cube(at, size, config, |face| progress.step(face.short_name())))??;
+            let (cube, draws) = with_threads(run.threads, || {
+                scene.bake_cube(at, size, config, |face| progress.step(face.short_name()))
+            })??;
             progress.finish();
             write_cube(&cube, layout, &output, None)?;
-            if stats {
+            if run.stats {
                 print_stats(&draws);
             }
             Ok(())
