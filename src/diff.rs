@@ -87,3 +87,136 @@ pub fn heatmap(a: &RgbaImage, b: &RgbaImage) -> RgbaImage {
         })
     })
 }
+
+/// How far two images may differ and still match, as the Khronos CTS states tolerances: a channel
+/// difference per pixel, a share of pixels allowed over it, and a position deviation at geometry
+/// edges (a pixel also matches when a pixel within this many pixels of it in the other image does,
+/// both ways).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerance {
+    pub max_diff: u8,
+    /// In [0, 1].
+    pub max_share: f64,
+    pub position_deviation: u32,
+}
+
+impl Tolerance {
+    /// Byte-exact.
+    pub const EXACT: Self = Self { max_diff: 0, max_share: 0.0, position_deviation: 0 };
+}
+
+/// The outcome of [`compare_with_tolerance`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Comparison {
+    /// Plain per-pixel statistics (no position deviation).
+    pub stats: DiffStats,
+    /// Pixels that fail even with the position deviation.
+    pub pixels_failed: u64,
+    /// `pixels_failed` as a share of all pixels.
+    pub share_failed: f64,
+    /// Pixels over `max_diff` in place that a neighbour within the deviation accepts: coverage (edge
+    /// position) differences rather than colour errors.
+    pub coverage_differences: u64,
+    pub within_tolerance: bool,
+}
+
+fn close(a: &Rgba<u8>, b: &Rgba<u8>, max: u8) -> bool {
+    (0..4).all(|c| a[c].abs_diff(b[c]) <= max)
+}
+
+/// Whether `img` has a pixel within `dev` of (x, y) matching `want` within `max`.
+fn near_match(img: &RgbaImage, x: u32, y: u32, dev: u32, want: &Rgba<u8>, max: u8) -> bool {
+    let (w, h) = img.dimensions();
+    let (x0, x1) = (x.saturating_sub(dev), (x + dev).min(w - 1));
+    let (y0, y1) = (y.saturating_sub(dev), (y + dev).min(h - 1));
+    (y0..=y1).any(|yy| (x0..=x1).any(|xx| close(img.get_pixel(xx, yy), want, max)))
+}
+
+/// Compares `actual` with `reference` under `tol`.
+pub fn compare_with_tolerance(reference: &RgbaImage, actual: &RgbaImage, tol: Tolerance) -> Result<Comparison> {
+    let stats = compare(reference, actual, tol.max_diff)?;
+    let (mut failed, mut coverage) = (0u64, 0u64);
+    for (x, y, a) in actual.enumerate_pixels() {
+        let r = reference.get_pixel(x, y);
+        if close(r, a, tol.max_diff) {
+            continue;
+        }
+        let d = tol.position_deviation;
+        if d > 0 && near_match(reference, x, y, d, a, tol.max_diff) && near_match(actual, x, y, d, r, tol.max_diff) {
+            coverage += 1;
+        } else {
+            failed += 1;
+        }
+    }
+    let pixels = (stats.width as u64 * stats.height as u64).max(1);
+    let share_failed = failed as f64 / pixels as f64;
+    Ok(Comparison {
+        stats,
+        pixels_failed: failed,
+        share_failed,
+        coverage_differences: coverage,
+        within_tolerance: share_failed <= tol.max_share,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn img(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> RgbaImage {
+        RgbaImage::from_fn(w, h, |x, y| Rgba(f(x, y)))
+    }
+
+    #[test]
+    fn identical_images_match_exactly() {
+        let a = img(8, 8, |x, y| [x as u8 * 30, y as u8 * 30, 7, 255]);
+        let c = compare_with_tolerance(&a, &a, Tolerance::EXACT).unwrap();
+        assert!(c.within_tolerance);
+        assert_eq!((c.stats.max_diff, c.pixels_failed, c.coverage_differences), (0, 0, 0));
+        assert!(c.stats.psnr.is_infinite());
+    }
+
+    #[test]
+    fn colour_noise_is_judged_by_max_diff_and_share() {
+        let a = img(10, 10, |_, _| [100, 100, 100, 255]);
+        let b = img(10, 10, |x, y| if (x, y) == (3, 3) { [140, 100, 100, 255] } else { [101, 100, 99, 255] });
+        let strict = compare_with_tolerance(&a, &b, Tolerance::EXACT).unwrap();
+        assert_eq!(strict.pixels_failed, 100);
+        assert!(!strict.within_tolerance);
+        let lsb = Tolerance { max_diff: 1, max_share: 0.0, position_deviation: 0 };
+        let c = compare_with_tolerance(&a, &b, lsb).unwrap();
+        assert_eq!((c.pixels_failed, c.stats.max_diff), (1, 40));
+        assert!(!c.within_tolerance);
+        let c = compare_with_tolerance(&a, &b, Tolerance { max_share: 0.01, ..lsb }).unwrap();
+        assert!(c.within_tolerance, "one pixel in a hundred is allowed");
+        // Position deviation cannot excuse a colour error: no neighbour has that colour.
+        let c = compare_with_tolerance(&a, &b, Tolerance { position_deviation: 1, ..lsb }).unwrap();
+        assert_eq!((c.pixels_failed, c.coverage_differences), (1, 0));
+    }
+
+    #[test]
+    fn an_edge_one_pixel_off_is_a_coverage_difference() {
+        // A vertical edge at x = 5 in one image and x = 6 in the other.
+        let a = img(12, 6, |x, _| if x < 5 { [255, 0, 0, 255] } else { [0, 0, 255, 255] });
+        let b = img(12, 6, |x, _| if x < 6 { [255, 0, 0, 255] } else { [0, 0, 255, 255] });
+        let exact = compare_with_tolerance(&a, &b, Tolerance::EXACT).unwrap();
+        assert_eq!(exact.pixels_failed, 6);
+        let c = compare_with_tolerance(&a, &b, Tolerance { position_deviation: 1, ..Tolerance::EXACT }).unwrap();
+        assert_eq!((c.pixels_failed, c.coverage_differences), (0, 6));
+        assert!(c.within_tolerance);
+        // Two pixels off needs a deviation of two.
+        let b2 = img(12, 6, |x, _| if x < 7 { [255, 0, 0, 255] } else { [0, 0, 255, 255] });
+        let c = compare_with_tolerance(&a, &b2, Tolerance { position_deviation: 1, ..Tolerance::EXACT }).unwrap();
+        assert_eq!(c.pixels_failed, 12, "both ways: a's blue at x = 5 has no blue within one pixel in b2");
+        let c = compare_with_tolerance(&a, &b2, Tolerance { position_deviation: 2, ..Tolerance::EXACT }).unwrap();
+        assert_eq!((c.pixels_failed, c.coverage_differences), (0, 12));
+        let missing = img(12, 6, |_, _| [0, 0, 255, 255]);
+        let c = compare_with_tolerance(&a, &missing, Tolerance { position_deviation: 1, ..Tolerance::EXACT }).unwrap();
+        assert!(c.pixels_failed >= 5 * 6 - 6, "missing geometry is not excused: {}", c.pixels_failed);
+    }
+
+    #[test]
+    fn sizes_must_agree() {
+        assert!(compare_with_tolerance(&img(2, 2, |_, _| [0; 4]), &img(3, 2, |_, _| [0; 4]), Tolerance::EXACT).is_err());
+    }
+}

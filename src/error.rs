@@ -25,6 +25,9 @@ pub enum Error {
     /// A scene file is malformed; the message carries the line where the parser knows it.
     #[error("{}: {message}", path.display())]
     Scene { path: PathBuf, message: String },
+    /// Any other problem with an input file (images that cannot be compared, ...).
+    #[error("{}: {message}", path.display())]
+    Input { path: PathBuf, message: String },
     /// An argument or parameter is out of its range (tile size, thread count, target size...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
@@ -46,7 +49,11 @@ impl Error {
                     | std::io::ErrorKind::IsADirectory
                     | std::io::ErrorKind::NotADirectory
             ),
-            Error::Image { .. } | Error::Cube { .. } | Error::Scene { .. } | Error::InvalidArgument(_) => true,
+            Error::Image { .. }
+            | Error::Cube { .. }
+            | Error::Scene { .. }
+            | Error::Input { .. }
+            | Error::InvalidArgument(_) => true,
             Error::Internal(_) => false,
         }
     }

@@ -42,6 +42,7 @@ mod cube;
 pub mod diff;
 mod error;
 mod frame;
+pub mod golden;
 mod io;
 mod light;
 mod material;

@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use skyrast::{
-    find_face_files, os_error, with_threads, write_atomic, CubeFace, CubeLayout, CubeMap, DrawStats, Error, Pass,
-    PipelineStatistics, RasterConfig, Scene, TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
+    diff, find_face_files, golden, os_error, save_png, with_threads, write_atomic, CubeFace, CubeLayout, CubeMap,
+    DrawStats, Error, Pass, PipelineStatistics, RasterConfig, Scene, TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 
 #[derive(Parser)]
@@ -66,6 +66,32 @@ enum Command {
         #[command(flatten)]
         run: RunOptions,
     },
+    /// Compare two images: statistics, a CTS-style tolerance verdict, and an optional heat map.
+    /// Exit 0 within tolerance, 1 outside, 2 on bad input.
+    Diff {
+        /// The reference image.
+        reference: PathBuf,
+        /// The image to judge.
+        actual: PathBuf,
+        /// Largest channel difference a pixel may have and still match.
+        #[arg(long, default_value_t = 0)]
+        max_diff: u8,
+        /// Share of pixels (0..=1) allowed to fail.
+        #[arg(long, default_value_t = 0.0)]
+        max_share: f64,
+        /// A pixel also matches when one within this many pixels matches, both ways (coverage
+        /// differences at geometry edges).
+        #[arg(long, default_value_t = 0)]
+        position_deviation: u32,
+        /// Write a false-colour heat map of the differences here.
+        #[arg(long)]
+        heatmap: Option<PathBuf>,
+    },
+    /// Golden images for your own scene folders: `<case>.toml` beside `<case>.png`.
+    Golden {
+        #[command(subcommand)]
+        action: GoldenAction,
+    },
     /// Convert a cube map between layouts: six faces, strips, crosses and equirectangular panoramas.
     ///
     /// Conversions between faces, strips and crosses are lossless. An equirectangular panorama's
@@ -92,6 +118,25 @@ enum Command {
         /// (default: 4 * face size).
         #[arg(long)]
         size: Option<u32>,
+    },
+}
+
+#[derive(Subcommand)]
+enum GoldenAction {
+    /// Render every scene under DIR and compare it byte for byte with its PNG (exit 1 on any
+    /// difference); failures leave `<case>-actual.png` and `<case>-diff.png` in --failures.
+    Verify {
+        dir: PathBuf,
+        #[arg(long, default_value = "golden-failures")]
+        failures: PathBuf,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// Render every scene under DIR and write its PNG beside it.
+    Bless {
+        dir: PathBuf,
+        #[command(flatten)]
+        run: RunOptions,
     },
 }
 
@@ -148,7 +193,13 @@ fn default_threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+/// How a command that ran to the end came out: `Failure` (exit 1) is a verdict, not an error.
+enum Outcome {
+    Success,
+    Failure,
+}
+
+fn run(cli: Cli) -> Result<Outcome, Error> {
     match cli.command {
         Command::Render { scene, output, run } => {
             let config = RasterConfig::try_new(run.tile_size)?;
@@ -161,7 +212,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             if run.stats {
                 print_stats(&frame.draws);
             }
-            Ok(())
+            Ok(Outcome::Success)
         }
         Command::BakeCube { scene, at, size, output, layout, run } => {
             let config = RasterConfig::try_new(run.tile_size)?;
@@ -188,9 +239,95 @@ fn run(cli: Cli) -> Result<(), Error> {
             if run.stats {
                 print_stats(&draws);
             }
-            Ok(())
+            Ok(Outcome::Success)
         }
-        Command::Convert { input, to, output, from, format, size } => convert(&input, to, &output, from, format, size),
+        Command::Convert { input, to, output, from, format, size } => {
+            convert(&input, to, &output, from, format, size)?;
+            Ok(Outcome::Success)
+        }
+        Command::Diff { reference, actual, max_diff, max_share, position_deviation, heatmap } => {
+            if !(0.0..=1.0).contains(&max_share) {
+                return Err(Error::InvalidArgument(format!("--max-share {max_share} must be within 0..=1")));
+            }
+            let open = |p: &Path| {
+                image::ImageReader::open(p)
+                    .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
+                    .with_guessed_format()
+                    .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
+                    .decode()
+                    .map_err(|e| Error::Image { path: p.to_path_buf(), message: e.to_string() })
+                    .map(|i| i.to_rgba8())
+            };
+            let (a, b) = (open(&reference)?, open(&actual)?);
+            if a.dimensions() != b.dimensions() {
+                let (wa, ha) = a.dimensions();
+                let (wb, hb) = b.dimensions();
+                return Err(Error::Input {
+                    path: actual.clone(),
+                    message: format!(
+                        "is {wb}x{hb} but {} is {wa}x{ha}: images of different sizes",
+                        reference.display()
+                    ),
+                });
+            }
+            let tol = diff::Tolerance { max_diff, max_share, position_deviation };
+            let c = diff::compare_with_tolerance(&a, &b, tol)?;
+            let st = c.stats;
+            println!("max diff      {}", st.max_diff);
+            println!("mean diff     {:.4}", st.mean_diff);
+            println!("psnr          {:.2} dB", st.psnr);
+            println!("over {:<8} {} pixels ({:.4}%)", max_diff, st.pixels_over, st.share_over * 100.0);
+            println!("coverage      {} pixels accepted within {} px", c.coverage_differences, position_deviation);
+            println!(
+                "failed        {} pixels ({:.4}%, allowed {:.4}%)",
+                c.pixels_failed,
+                c.share_failed * 100.0,
+                max_share * 100.0
+            );
+            println!("verdict       {}", if c.within_tolerance { "within tolerance" } else { "OUTSIDE tolerance" });
+            if let Some(h) = heatmap {
+                save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap(&a, &b)))?;
+            }
+            Ok(if c.within_tolerance { Outcome::Success } else { Outcome::Failure })
+        }
+        Command::Golden { action: GoldenAction::Bless { dir, run } } => {
+            let config = RasterConfig::try_new(run.tile_size)?;
+            let scenes = golden::find_scenes(&dir)?;
+            for scene in &scenes {
+                let png = with_threads(run.threads, || golden::bless(scene, config))??;
+                println!("blessed  {}", png.display());
+            }
+            println!("{} scenes blessed", scenes.len());
+            Ok(Outcome::Success)
+        }
+        Command::Golden { action: GoldenAction::Verify { dir, failures, run } } => {
+            let config = RasterConfig::try_new(run.tile_size)?;
+            let scenes = golden::find_scenes(&dir)?;
+            let progress = Progress::new(scenes.len() as u64, "verifying");
+            let (mut passed, mut failed) = (0, 0);
+            for scene in &scenes {
+                let outcome = with_threads(run.threads, || golden::verify(scene, &failures, config))??;
+                let line = match &outcome {
+                    golden::GoldenOutcome::Match => {
+                        passed += 1;
+                        format!("ok       {}", scene.display())
+                    }
+                    golden::GoldenOutcome::Missing { golden } => {
+                        failed += 1;
+                        format!("MISSING  {} (no {})", scene.display(), golden.display())
+                    }
+                    golden::GoldenOutcome::Mismatch { detail, actual, .. } => {
+                        failed += 1;
+                        format!("DIFFERS  {}: {detail}; actual {}", scene.display(), actual.display())
+                    }
+                };
+                progress.bar.suspend(|| println!("{line}"));
+                progress.step("");
+            }
+            progress.finish();
+            println!("{passed} passed, {failed} failed");
+            Ok(if failed == 0 { Outcome::Success } else { Outcome::Failure })
+        }
     }
 }
 
@@ -460,7 +597,8 @@ fn write_faces(dir: &Path, cube: &CubeMap) -> Result<(), Error> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::Failure) => ExitCode::from(1),
         Err(e) => {
             eprintln!("skyrast: error: {e}");
             ExitCode::from(if e.is_input_error() { 2 } else { 1 })

@@ -715,3 +715,87 @@ fn bake_cube_rejects_bad_input() {
         assert!(!out.exists());
     }
 }
+
+// ---------------------------------------------------------------------------------------------------
+// diff and golden
+// ---------------------------------------------------------------------------------------------------
+
+fn skyrast(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyrast")).args(args).output().unwrap()
+}
+
+#[test]
+fn diff_exit_codes_follow_the_tolerance() {
+    let fx = Fixture::new();
+    let a = fx.path("a.png");
+    let b = fx.path("b.png");
+    RgbaImage::from_fn(
+        20,
+        10,
+        |x, _| if x < 10 { image::Rgba([255, 0, 0, 255]) } else { image::Rgba([0, 0, 255, 255]) },
+    )
+    .save(&a)
+    .unwrap();
+    // The edge one pixel to the right, and one pixel of 3-level noise.
+    RgbaImage::from_fn(20, 10, |x, y| match (x, y) {
+        (15, 5) => image::Rgba([3, 0, 252, 255]),
+        (x, _) if x < 11 => image::Rgba([255, 0, 0, 255]),
+        _ => image::Rgba([0, 0, 255, 255]),
+    })
+    .save(&b)
+    .unwrap();
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let heat = fx.path("heat.png");
+    let o = skyrast(&["diff", a, b, "--heatmap", heat.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "exact: outside");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("OUTSIDE"));
+    let h = image::open(&heat).unwrap().to_rgba8();
+    assert_eq!(h.get_pixel(0, 0).0, [0, 0, 0, 255], "no difference is black");
+    assert_ne!(h.get_pixel(10, 0).0, [0, 0, 0, 255], "the moved edge shows");
+    let o = skyrast(&["diff", a, b, "--max-diff", "3", "--position-deviation", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("coverage      10 pixels"));
+    let o = skyrast(&["diff", a, b, "--max-diff", "3"]);
+    assert_eq!(o.status.code(), Some(1), "the edge is a failure without position deviation");
+    let o = skyrast(&["diff", a, b, "--max-diff", "3", "--max-share", "0.05"]);
+    assert_eq!(o.status.code(), Some(0), "10 of 200 pixels are allowed");
+    for args in [vec!["diff", a, "missing.png"], vec!["diff", a, b, "--max-share", "2"], vec!["diff", a]] {
+        let o = skyrast(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+    }
+    let small = fx.path("small.png");
+    RgbaImage::new(4, 4).save(&small).unwrap();
+    let o = skyrast(&["diff", a, small.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("small.png"));
+}
+
+#[test]
+fn golden_bless_then_verify_a_users_folder() {
+    let fx = Fixture::new();
+    let dir = fx.path("mine");
+    fx.write("mine/a/sky.toml", "[output]\nwidth = 16\nheight = 12\n[sky]\nprocedural = \"debug\"\nsize = 4\n");
+    fx.write(
+        "mine/b/bake.toml",
+        "[sky]\nprocedural = \"direction\"\nsize = 4\n[bake]\nat = [0.0, 0.0, 0.0]\nsize = 4\n",
+    );
+    let d = dir.to_str().unwrap();
+    let failures = fx.path("fails");
+    let f = failures.to_str().unwrap();
+    let o = skyrast(&["golden", "verify", d, "--failures", f]);
+    assert_eq!(o.status.code(), Some(1), "no goldens yet");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("MISSING"));
+    let o = skyrast(&["golden", "bless", d]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("a/sky.png").exists() && dir.join("b/bake.png").exists());
+    let o = skyrast(&["golden", "verify", d, "--failures", f, "--threads", "1", "--tile-size", "8"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 passed, 0 failed"));
+    // Change a golden: verify fails and leaves the actual image and a heat map.
+    RgbaImage::new(16, 12).save(dir.join("a/sky.png")).unwrap();
+    let o = skyrast(&["golden", "verify", d, "--failures", f]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(failures.join("a/sky-actual.png").exists() && failures.join("a/sky-diff.png").exists());
+    let o = skyrast(&["golden", "verify", fx.path("absent").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -1,5 +1,6 @@
 //! Golden images: every `golden/<area>/<case>.toml` is rendered and compared byte for byte with
-//! `golden/<area>/<case>.png` (decoded pixels, so PNG encoder versions don't matter).
+//! `golden/<area>/<case>.png` (decoded pixels, so PNG encoder versions don't matter), by the same
+//! code as `skyrast golden verify` (`skyrast::golden`).
 //!
 //! `SKYRAST_BLESS=1 cargo test --test golden` rewrites the PNGs. A missing golden fails. A mismatch
 //! writes `<case>-actual.png` and `<case>-diff.png` (heat map) under `target/golden-failures/<area>/`.
@@ -8,92 +9,51 @@
 
 use std::path::{Path, PathBuf};
 
-use skyrast::{diff, RasterConfig, Scene};
+use skyrast::golden::{self, GoldenOutcome};
+use skyrast::RasterConfig;
 
 fn golden_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("golden")
 }
 
-fn scenes() -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for area in std::fs::read_dir(golden_root()).expect("golden/ exists") {
-        let area = area.unwrap().path();
-        if !area.is_dir() {
-            continue;
-        }
-        for f in std::fs::read_dir(&area).unwrap() {
-            let f = f.unwrap().path();
-            if f.extension().is_some_and(|e| e == "toml") {
-                out.push(f);
-            }
-        }
-    }
-    out.sort();
-    out
+fn failures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures")
 }
 
-/// The frame a scene renders, or, for a scene with a `[bake]` table, its baked cube map in the
-/// table's layout.
 fn render(scene: &Path) -> image::DynamicImage {
-    let s = Scene::load(scene).unwrap_or_else(|e| panic!("{e}"));
-    let fail = |e: skyrast::Error| -> ! { panic!("{}: {e}", scene.display()) };
-    match s.bake {
-        Some(job) => {
-            let (cube, _) = s.bake_cube(job.at, job.size, RasterConfig::default(), |_| {}).unwrap_or_else(|e| fail(e));
-            cube.to_layout_image(job.layout)
-        }
-        None => s.render(RasterConfig::default()).unwrap_or_else(|e| fail(e)).color.to_image(),
-    }
-}
-
-/// Compares one scene with its golden; returns a failure message instead of panicking so every
-/// case is reported.
-fn check(scene: &Path, bless: bool) -> Result<(), String> {
-    let actual = render(scene);
-    let golden = scene.with_extension("png");
-    if bless {
-        skyrast::save_png(&golden, &actual).map_err(|e| e.to_string())?;
-        return Ok(());
-    }
-    if !golden.exists() {
-        return Err(format!("{}: no golden (run with SKYRAST_BLESS=1 to create it)", golden.display()));
-    }
-    let expected = image::open(&golden).map_err(|e| format!("{}: {e}", golden.display()))?;
-    if expected.color() == actual.color() && expected.as_bytes() == actual.as_bytes() {
-        return Ok(());
-    }
-    let area = scene.parent().unwrap().file_name().unwrap();
-    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures").join(area);
-    std::fs::create_dir_all(&out).unwrap();
-    let case = scene.file_stem().unwrap().to_string_lossy().to_string();
-    let actual_path = out.join(format!("{case}-actual.png"));
-    skyrast::save_png(&actual_path, &actual).unwrap();
-    let (a8, e8) = (actual.to_rgba8(), expected.to_rgba8());
-    let detail = if a8.dimensions() == e8.dimensions() {
-        let stats = diff::compare(&e8, &a8, 0).unwrap();
-        skyrast::save_png(
-            &out.join(format!("{case}-diff.png")),
-            &image::DynamicImage::ImageRgba8(diff::heatmap(&e8, &a8)),
-        )
-        .unwrap();
-        if stats.pixels_over == 0 {
-            "the 16-bit values differ below 8-bit precision".to_string()
-        } else {
-            format!("8-bit max diff {}, {} pixels differ", stats.max_diff, stats.pixels_over)
-        }
-    } else {
-        format!("size {:?} vs golden {:?}", a8.dimensions(), e8.dimensions())
-    };
-    Err(format!("{}: differs from its golden ({detail}); see {}", scene.display(), out.display()))
+    golden::render_scene_image(scene, RasterConfig::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
 fn goldens_match_byte_for_byte() {
     let bless = std::env::var_os("SKYRAST_BLESS").is_some_and(|v| v == "1");
-    let scenes = scenes();
+    let scenes = golden::find_scenes(&golden_root()).unwrap();
     assert!(scenes.len() >= 8, "expected the golden scenes, found {}", scenes.len());
-    let failures: Vec<String> = scenes.iter().filter_map(|s| check(s, bless).err()).collect();
-    assert!(failures.is_empty(), "{} of {} goldens failed:\n{}", failures.len(), scenes.len(), failures.join("\n"));
+    let mut failures_found = Vec::new();
+    for scene in &scenes {
+        if bless {
+            golden::bless(scene, RasterConfig::default()).unwrap();
+            continue;
+        }
+        match golden::verify(scene, &failures(), RasterConfig::default()).unwrap() {
+            GoldenOutcome::Match => {}
+            GoldenOutcome::Missing { golden } => {
+                failures_found.push(format!("{}: no golden (run with SKYRAST_BLESS=1 to create it)", golden.display()))
+            }
+            GoldenOutcome::Mismatch { detail, actual, .. } => failures_found.push(format!(
+                "{}: differs from its golden ({detail}); see {}",
+                scene.display(),
+                actual.display()
+            )),
+        }
+    }
+    assert!(
+        failures_found.is_empty(),
+        "{} of {} goldens failed:\n{}",
+        failures_found.len(),
+        scenes.len(),
+        failures_found.join("\n")
+    );
 }
 
 /// Scenes that describe the same image in two ways must give the same bytes.
@@ -115,12 +75,25 @@ fn equivalent_scenes_render_identical_bytes() {
     }
 }
 
-/// The harness itself: a scene without a golden is a failure, not a silent pass.
+/// The harness itself: a scene without a golden is reported missing, a wrong golden is a mismatch
+/// that leaves the actual image and a heat map behind, and bless makes it match.
 #[test]
-fn a_missing_golden_fails() {
+fn verify_reports_missing_and_mismatched_goldens() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("lonely.toml");
+    let scene = dir.path().join("area").join("lonely.toml");
+    std::fs::create_dir_all(scene.parent().unwrap()).unwrap();
     std::fs::write(&scene, "[output]\nwidth = 8\nheight = 8\n[sky]\nprocedural = \"debug\"\nsize = 4\n").unwrap();
-    let err = check(&scene, false).unwrap_err();
-    assert!(err.contains("no golden"), "{err}");
+    let fails = dir.path().join("failures");
+    let config = RasterConfig::default();
+    assert!(matches!(golden::verify(&scene, &fails, config).unwrap(), GoldenOutcome::Missing { .. }));
+    image::RgbaImage::new(8, 8).save(scene.with_extension("png")).unwrap();
+    match golden::verify(&scene, &fails, config).unwrap() {
+        GoldenOutcome::Mismatch { actual, heatmap, .. } => {
+            assert!(actual.exists() && heatmap.as_ref().is_some_and(|h| h.exists()));
+            assert!(actual.starts_with(fails.join("area")));
+        }
+        other => panic!("expected a mismatch, got {other:?}"),
+    }
+    golden::bless(&scene, config).unwrap();
+    assert_eq!(golden::verify(&scene, &fails, config).unwrap(), GoldenOutcome::Match);
 }

@@ -1,0 +1,90 @@
+//! Golden images for scene folders: `<case>.toml` is a scene, `<case>.png` beside it what the CPU
+//! renders. Verification compares decoded bytes exactly (so PNG encoder versions don't matter); a
+//! mismatch leaves `<case>-actual.png` and `<case>-diff.png` in a failures folder. A scene with a
+//! `[bake]` table is baked into a cube map from that point and compared in the table's layout.
+//! The crate's own goldens (`tests/golden.rs`) and `skyrast golden verify|bless` both use this.
+
+use std::path::{Path, PathBuf};
+
+use crate::diff;
+use crate::error::{Error, Result};
+use crate::raster::RasterConfig;
+use crate::scene::Scene;
+
+/// What checking one scene against its golden found.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GoldenOutcome {
+    /// Identical bytes.
+    Match,
+    /// No `<case>.png` beside the scene.
+    Missing { golden: PathBuf },
+    /// The bytes differ; the actual image and (for equal sizes) a heat map were written.
+    Mismatch { detail: String, actual: PathBuf, heatmap: Option<PathBuf> },
+}
+
+/// The image a scene renders: its frame, or its baked cube map for a scene with `[bake]`.
+pub fn render_scene_image(scene_path: &Path, config: RasterConfig) -> Result<image::DynamicImage> {
+    let scene = Scene::load(scene_path)?;
+    Ok(match scene.bake {
+        Some(job) => scene.bake_cube(job.at, job.size, config, |_| {})?.0.to_layout_image(job.layout),
+        None => scene.render(config)?.color.to_image(),
+    })
+}
+
+/// Every `.toml` scene under `dir`, recursively, sorted.
+pub fn find_scenes(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))? {
+            let path = entry.map_err(|e| Error::io(&d, e))?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Renders `scene` and writes its golden beside it.
+pub fn bless(scene: &Path, config: RasterConfig) -> Result<PathBuf> {
+    let golden = scene.with_extension("png");
+    crate::io::save_png(&golden, &render_scene_image(scene, config)?)?;
+    Ok(golden)
+}
+
+/// Renders `scene` and compares it with its golden; failures go to `failures/<folder>/`.
+pub fn verify(scene: &Path, failures: &Path, config: RasterConfig) -> Result<GoldenOutcome> {
+    let actual = render_scene_image(scene, config)?;
+    let golden = scene.with_extension("png");
+    if !golden.exists() {
+        return Ok(GoldenOutcome::Missing { golden });
+    }
+    let expected = image::open(&golden).map_err(|e| Error::Image { path: golden.clone(), message: e.to_string() })?;
+    if expected.color() == actual.color() && expected.as_bytes() == actual.as_bytes() {
+        return Ok(GoldenOutcome::Match);
+    }
+    let area = scene.parent().and_then(Path::file_name).map(PathBuf::from).unwrap_or_default();
+    let out = failures.join(area);
+    std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
+    let case = scene.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let actual_path = out.join(format!("{case}-actual.png"));
+    crate::io::save_png(&actual_path, &actual)?;
+    let (a8, e8) = (actual.to_rgba8(), expected.to_rgba8());
+    if a8.dimensions() != e8.dimensions() {
+        let detail = format!("size {:?}, golden {:?}", a8.dimensions(), e8.dimensions());
+        return Ok(GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: None });
+    }
+    let stats = diff::compare(&e8, &a8, 0)?;
+    let heatmap = out.join(format!("{case}-diff.png"));
+    crate::io::save_png(&heatmap, &image::DynamicImage::ImageRgba8(diff::heatmap(&e8, &a8)))?;
+    let detail = if stats.pixels_over == 0 {
+        "the 16-bit values differ below 8-bit precision".to_string()
+    } else {
+        format!("8-bit max diff {}, {} pixels differ", stats.max_diff, stats.pixels_over)
+    };
+    Ok(GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: Some(heatmap) })
+}
