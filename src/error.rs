@@ -31,6 +31,9 @@ pub enum Error {
     /// An argument or parameter is out of its range (tile size, thread count, target size...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// No GPU adapter or device, a driver error, or a scene feature the GPU path lacks.
+    #[error("gpu: {0}")]
+    Gpu(String),
     /// Anything else that is not the user's input (thread pool creation...).
     #[error("{0}")]
     Internal(String),
@@ -54,7 +57,7 @@ impl Error {
             | Error::Scene { .. }
             | Error::Input { .. }
             | Error::InvalidArgument(_) => true,
-            Error::Internal(_) => false,
+            Error::Internal(_) | Error::Gpu(_) => false,
         }
     }
 

@@ -86,6 +86,14 @@ fn sum<'a>(draws: impl Iterator<Item = &'a DrawStats>) -> PipelineStatistics {
     s
 }
 
+/// One draw of a frame, in [`Scene::draw_order`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DrawItem {
+    Sky,
+    /// An index into `Scene::objects`.
+    Object(usize),
+}
+
 /// What the passes of one view share: shadow maps per light and dynamic environments per object.
 struct Resources {
     lights: Vec<ShadedLight>,
@@ -132,6 +140,32 @@ impl Scene {
         let resources = self.resources(config, &mut draws)?;
         let cube = self.render_cube(at, size, self.format, &resources, None, config, &mut draws, &mut progress)?;
         Ok((cube, draws))
+    }
+
+    /// The colour passes' draws as `view` sees them, shared by every renderer: opaque objects in file
+    /// order, the sky after them (or before, for `order = "first"`), then transparent objects back to
+    /// front by view depth (a stable sort: ties keep file order). `exclude` leaves one object out.
+    #[must_use]
+    pub fn draw_order(&self, view: &View, exclude: Option<usize>) -> Vec<DrawItem> {
+        let visible = |i: &usize| Some(*i) != exclude;
+        let mut order = Vec::with_capacity(self.objects.len() + 1);
+        let sky_order = self.sky.as_ref().map(|s| s.order);
+        if sky_order == Some(SkyOrder::First) {
+            order.push(DrawItem::Sky);
+        }
+        order.extend(
+            (0..self.objects.len()).filter(|i| visible(i) && self.objects[*i].blend.is_none()).map(DrawItem::Object),
+        );
+        if sky_order == Some(SkyOrder::Last) {
+            order.push(DrawItem::Sky);
+        }
+        let mut transparent: Vec<(usize, f32)> = (0..self.objects.len())
+            .filter(|i| visible(i) && self.objects[*i].blend.is_some())
+            .map(|i| (i, view.depth_of(self.objects[i].center)))
+            .collect();
+        transparent.sort_by(|a, b| b.1.total_cmp(&a.1));
+        order.extend(transparent.into_iter().map(|(i, _)| DrawItem::Object(i)));
+        order
     }
 
     /// Shadow maps and dynamic environments.
@@ -273,25 +307,11 @@ impl Scene {
                 let kind = if ob.blend.is_some() { Pass::Transparent } else { Pass::Opaque };
                 Ok(DrawStats { pass: kind, name: ob.name.clone(), stats })
             };
-            let visible = |i: &usize| Some(*i) != exclude;
-            let sky_order = self.sky.as_ref().map(|s| s.order);
-            if sky_order == Some(SkyOrder::First) {
-                draw_sky_now(&mut pass, &mut draws)?;
-            }
-            for (i, ob) in self.objects.iter().enumerate().filter(|(i, o)| visible(i) && o.blend.is_none()) {
-                draws.push(draw_object(&mut pass, i, ob)?);
-            }
-            if sky_order == Some(SkyOrder::Last) {
-                draw_sky_now(&mut pass, &mut draws)?;
-            }
-            // Back to front by view depth; ties keep file order (a stable sort).
-            let mut transparent: Vec<(usize, f32)> = (0..self.objects.len())
-                .filter(|i| visible(i) && self.objects[*i].blend.is_some())
-                .map(|i| (i, view.depth_of(self.objects[i].center)))
-                .collect();
-            transparent.sort_by(|a, b| b.1.total_cmp(&a.1));
-            for (i, _) in transparent {
-                draws.push(draw_object(&mut pass, i, &self.objects[i])?);
+            for item in self.draw_order(view, exclude) {
+                match item {
+                    DrawItem::Sky => draw_sky_now(&mut pass, &mut draws)?,
+                    DrawItem::Object(i) => draws.push(draw_object(&mut pass, i, &self.objects[i])?),
+                }
             }
         }
         Ok(Frame { color, depth, draws })

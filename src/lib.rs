@@ -43,6 +43,8 @@ pub mod diff;
 mod error;
 mod frame;
 pub mod golden;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 mod io;
 mod light;
 mod material;
@@ -70,7 +72,7 @@ pub use cube::{
     MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
-pub use frame::{DrawStats, Frame, Pass};
+pub use frame::{DrawItem, DrawStats, Frame, Pass};
 pub use io::{os_error, save_png, write_atomic};
 pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{

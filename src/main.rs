@@ -43,6 +43,9 @@ enum Command {
         /// Output PNG.
         #[arg(short, long)]
         output: PathBuf,
+        /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
         #[command(flatten)]
         run: RunOptions,
     },
@@ -140,6 +143,12 @@ enum GoldenAction {
     },
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    Cpu,
+    Gpu,
+}
+
 /// The layouts `skyrast convert` reads and writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Layout {
@@ -201,12 +210,15 @@ enum Outcome {
 
 fn run(cli: Cli) -> Result<Outcome, Error> {
     match cli.command {
-        Command::Render { scene, output, run } => {
+        Command::Render { scene, output, backend, run } => {
             let config = RasterConfig::try_new(run.tile_size)?;
             let scene = match &scene {
                 Some(path) => Scene::load(path)?,
                 None => Scene::default_scene()?,
             };
+            if backend == Backend::Gpu {
+                return render_gpu(&scene, &output, run.stats);
+            }
             let frame = with_threads(run.threads, || scene.render(config))??;
             frame.color.save_png(&output)?;
             if run.stats {
@@ -414,6 +426,22 @@ fn convert(
     };
 
     write_cube(&cube, to, output, if to == Layout::Equirect { size } else { None })
+}
+
+#[cfg(feature = "gpu")]
+fn render_gpu(scene: &Scene, output: &Path, stats: bool) -> Result<Outcome, Error> {
+    let gpu = skyrast::gpu::GpuRenderer::new()?;
+    let target = gpu.render(scene)?;
+    target.save_png(output)?;
+    if stats {
+        eprintln!("{}: pipeline statistics queries are not read back yet on the GPU path", gpu.adapter_name());
+    }
+    Ok(Outcome::Success)
+}
+
+#[cfg(not(feature = "gpu"))]
+fn render_gpu(_: &Scene, _: &Path, _: bool) -> Result<Outcome, Error> {
+    Err(Error::InvalidArgument("--backend gpu: this skyrast was built without the `gpu` feature".into()))
 }
 
 /// Checks before any work that `output` can receive a `format` cube map in `layout`.

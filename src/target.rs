@@ -117,6 +117,19 @@ impl std::str::FromStr for TextureFormat {
     }
 }
 
+/// Texels as `format` stores them: 8-bit codes, or little-endian binary16 or binary32 per channel.
+pub(crate) fn texels_to_bytes(format: TextureFormat, texels: &[[f32; 4]]) -> Vec<u8> {
+    match format {
+        TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+            texels.iter().flat_map(|t| format.encode8(*t)).collect()
+        }
+        TextureFormat::Rgba16Float => {
+            texels.iter().flatten().flat_map(|c| half::f16::from_f32(*c).to_le_bytes()).collect()
+        }
+        _ => texels.iter().flatten().flat_map(|c| c.to_le_bytes()).collect(),
+    }
+}
+
 fn check_size(width: u32, height: u32) -> Result<()> {
     if width == 0 || height == 0 || width > MAX_TARGET_DIMENSION || height > MAX_TARGET_DIMENSION {
         return Err(Error::InvalidArgument(format!(
@@ -188,15 +201,35 @@ impl ColorTarget {
     /// binary16 or binary32 per channel for the float formats (what a GPU readback returns).
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {
-        match self.format {
-            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                self.texels.iter().flat_map(|t| self.format.encode8(*t)).collect()
-            }
-            TextureFormat::Rgba16Float => {
-                self.texels.iter().flatten().flat_map(|c| half::f16::from_f32(*c).to_le_bytes()).collect()
-            }
-            _ => self.texels.iter().flatten().flat_map(|c| c.to_le_bytes()).collect(),
+        texels_to_bytes(self.format, &self.texels)
+    }
+
+    /// A target from bytes laid out as [`to_bytes`](Self::to_bytes) gives them (a GPU readback);
+    /// each texel is what the format decodes those bytes to.
+    pub fn try_from_bytes(width: u32, height: u32, format: TextureFormat, bytes: &[u8]) -> Result<Self> {
+        let mut t = Self::try_new(width, height, format)?;
+        let per = match format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => 4,
+            TextureFormat::Rgba16Float => 8,
+            _ => 16,
+        };
+        if bytes.len() != t.texels.len() * per {
+            return Err(Error::InvalidArgument(format!(
+                "{} bytes for a {width}x{height} {format} target, expected {}",
+                bytes.len(),
+                t.texels.len() * per
+            )));
         }
+        for (texel, b) in t.texels.iter_mut().zip(bytes.chunks_exact(per)) {
+            *texel = match format {
+                TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => format.decode8([b[0], b[1], b[2], b[3]]),
+                TextureFormat::Rgba16Float => {
+                    std::array::from_fn(|c| half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32())
+                }
+                _ => std::array::from_fn(|c| f32::from_le_bytes([b[4 * c], b[4 * c + 1], b[4 * c + 2], b[4 * c + 3]])),
+            };
+        }
+        Ok(t)
     }
 
     /// The image a PNG of this target holds: 8-bit RGBA codes for the 8-bit formats; for float
