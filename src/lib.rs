@@ -76,7 +76,7 @@ pub use frame::{DrawItem, DrawStats, Frame, Pass};
 pub use io::{os_error, save_png, write_atomic};
 pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
-    DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
+    normal_matrix, DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
     DEFAULT_LIGHT_DIR,
 };
 pub use mesh::{Mesh, MeshKind};

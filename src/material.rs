@@ -102,7 +102,7 @@ impl<'a> MaterialShader<'a> {
         Self {
             world,
             view_projection,
-            normal_matrix: Mat4::from_mat3(Mat3::from_mat4(world).inverse().transpose()),
+            normal_matrix: normal_matrix(world),
             eye,
             material,
             lights: &[],
@@ -110,6 +110,13 @@ impl<'a> MaterialShader<'a> {
             env: None,
         }
     }
+}
+
+/// The matrix normals go through: the inverse-transpose of the world matrix's upper 3x3, as a `Mat4`
+/// without translation (every renderer uses this one).
+#[must_use]
+pub fn normal_matrix(world: Mat4) -> Mat4 {
+    Mat4::from_mat3(Mat3::from_mat4(world).inverse().transpose())
 }
 
 /// `x^n` by repeated squaring (deterministic, no `powf`).

@@ -453,7 +453,7 @@ fn check_supported(scene: &Scene) -> Result<()> {
 /// `object.wgsl`'s `Object` uniform block, as floats in declaration order.
 fn object_uniforms(scene: &Scene, view: &View, ob: &Object) -> Vec<f32> {
     let m = &ob.material;
-    let normal_matrix = glam::Mat4::from_mat3(glam::Mat3::from_mat4(ob.world).inverse().transpose());
+    let normal_matrix = crate::material::normal_matrix(ob.world);
     let mut u = Vec::with_capacity(64 * 3 / 4 + 24 + MAX_GPU_LIGHTS * 12);
     u.extend(ob.world.to_cols_array());
     u.extend(view.view_projection.to_cols_array());
