@@ -53,7 +53,9 @@ fn golden_scenes_match_the_oracle() {
         let name = path.strip_prefix(&root).unwrap().display().to_string();
         let actual = match gpu.render(&scene) {
             Ok(t) => t,
-            Err(skyrast::Error::Gpu(why)) if why.contains("not on the GPU path") => {
+            Err(skyrast::Error::Gpu(why))
+                if why.contains("not on the GPU path") || why.contains("not supported by this adapter") =>
+            {
                 rows.push(format!("{name:<32} {:<40} skipped: {why}", gpu.adapter_name()));
                 continue;
             }

@@ -72,7 +72,10 @@ impl GpuRenderer {
         if scene.sky.as_ref().is_some_and(|s| s.cube.base().format() == TextureFormat::Rgba32Float)
             && !self.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE)
         {
-            return Err(gpu_error(format!("{}: rgba32float cube maps need FLOAT32_FILTERABLE", self.adapter_name())));
+            return Err(gpu_error(format!(
+                "{}: rgba32float cube maps need FLOAT32_FILTERABLE, not supported by this adapter",
+                self.adapter_name()
+            )));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = self.render_unchecked(scene);
