@@ -10,8 +10,9 @@ use skyrast::diff::{self, Tolerance};
 use skyrast::gpu::GpuRenderer;
 use skyrast::{RasterConfig, Scene};
 
-fn gpu() -> Option<GpuRenderer> {
-    match GpuRenderer::new() {
+/// The adapter of `backends`, or `None` (printed) when there is none and the GPU is not required.
+fn gpu(backends: wgpu::Backends) -> Option<GpuRenderer> {
+    match GpuRenderer::with_backends(backends) {
         Ok(g) => Some(g),
         Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
             panic!("SKYRAST_REQUIRE_GPU=1 but {e}")
@@ -39,9 +40,25 @@ fn tolerance(scene: &Scene) -> Tolerance {
     }
 }
 
+/// Lavapipe, through wgpu's Vulkan backend.
 #[test]
-fn golden_scenes_match_the_oracle() {
-    let Some(gpu) = gpu() else { return };
+fn golden_scenes_match_the_oracle_on_vulkan() {
+    if let Some(gpu) = gpu(wgpu::Backends::VULKAN) {
+        golden_scenes_match_the_oracle(&gpu);
+    }
+}
+
+/// llvmpipe, through wgpu's GL backend: this is where the oracle found the missing
+/// `GL_TEXTURE_CUBE_MAP_SEAMLESS` (face-edge seams of ~90 levels on 1.5-3.7% of every sky); with the
+/// fix in `src/gpu/mod.rs` it meets the same tolerance as Vulkan.
+#[test]
+fn golden_scenes_match_the_oracle_on_gl() {
+    if let Some(gpu) = gpu(wgpu::Backends::GL) {
+        golden_scenes_match_the_oracle(&gpu);
+    }
+}
+
+fn golden_scenes_match_the_oracle(gpu: &GpuRenderer) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
     let mut rows = Vec::new();
     let mut failures = Vec::new();

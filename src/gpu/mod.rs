@@ -48,6 +48,20 @@ impl GpuRenderer {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
             .map_err(|e| gpu_error(format!("no GPU adapter: {e}")))?;
+        Self::open(adapter)
+    }
+
+    /// Opens the first adapter of `backends` (e.g. `wgpu::Backends::GL`).
+    pub fn with_backends(backends: wgpu::Backends) -> Result<Self> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .map_err(|e| gpu_error(format!("no {backends:?} adapter: {e}")))?;
+        Self::open(adapter)
+    }
+
+    fn open(adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
         let features = adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -57,6 +71,9 @@ impl GpuRenderer {
             ..Default::default()
         }))
         .map_err(|e| gpu_error(format!("{} ({:?}): cannot open a device: {e}", info.name, info.backend)))?;
+        if info.backend == wgpu::Backend::Gl {
+            enable_seamless_cube_maps(&device);
+        }
         Ok(Self { device, queue, info })
     }
 
@@ -429,6 +446,26 @@ impl GpuRenderer {
         Ok(out)
     }
 }
+
+/// wgpu 30's GL backend never enables `GL_TEXTURE_CUBE_MAP_SEAMLESS` on desktop GL, so drivers such
+/// as llvmpipe filter each cube face clamped to its own edge: seams of up to ~90 levels at face edges
+/// that the oracle (and Vulkan, where seamless filtering is the only behaviour) does not have. Found
+/// by diffing against the oracle; turned on here through wgpu-hal's GL context.
+#[cfg(all(unix, not(target_vendor = "apple")))]
+fn enable_seamless_cube_maps(device: &wgpu::Device) {
+    use glow::HasContext;
+    // SAFETY: the hal device is used only to reach its GL context, under the context's lock, to set
+    // one piece of global sampling state wgpu does not track; no wgpu object is touched.
+    unsafe {
+        if let Some(hal) = device.as_hal::<wgpu::hal::api::Gles>() {
+            let gl = hal.context().lock();
+            gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS);
+        }
+    }
+}
+
+#[cfg(not(all(unix, not(target_vendor = "apple"))))]
+fn enable_seamless_cube_maps(_: &wgpu::Device) {}
 
 const SKY_ATTRIBUTES: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![0 => Float32x3];
 const OBJECT_ATTRIBUTES: &[wgpu::VertexAttribute] =
