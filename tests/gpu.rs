@@ -102,3 +102,25 @@ fn golden_scenes_match_the_oracle(gpu: &GpuRenderer) {
     eprintln!("{}", rows.join("\n"));
     assert!(failures.is_empty(), "outside tolerance: {failures:?}\n{}", rows.join("\n"));
 }
+
+/// The lecture's depth flicker: the sky's depth is z / w with z == w. The oracle divides exactly (1.0,
+/// so `less` against a 1.0 clear draws nothing); a GPU may compute z * (1 / w) or interpolate with
+/// fused arithmetic, landing just below 1.0 on some pixels, which then pass `less`. This test states
+/// both counts; only the oracle's is a requirement.
+#[test]
+fn sky_with_less_draws_nothing_on_the_oracle_and_some_on_gpus() {
+    let text = "[output]\nwidth = 256\nheight = 256\nclear_color = [0.0, 0.0, 0.0, 1.0]\n\
+                [camera]\ntarget = [1.0, 0.7, -0.6]\nfov_y_degrees = 90.0\n\
+                [sky]\nprocedural = \"debug\"\nsize = 64\ndepth_compare = \"less\"\n";
+    let scene = Scene::from_toml(text, Path::new("flicker.toml"), Path::new(".")).unwrap();
+    let cpu = scene.render(RasterConfig::default()).unwrap();
+    assert_eq!(cpu.stats_of("sky").fragments_shaded, 0, "the oracle's sky depth is exactly 1.0");
+    let clear = cpu.color.pixel(0, 0);
+    assert!(cpu.color.texels().iter().all(|t| *t == clear));
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        let g = gpu.render(&scene).unwrap();
+        let drawn = g.texels().iter().filter(|t| **t != clear).count();
+        eprintln!("depth compare less: oracle 0 of 65536 sky pixels, {} {drawn}", gpu.adapter_name());
+    }
+}
