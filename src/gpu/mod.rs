@@ -106,26 +106,8 @@ impl GpuRenderer {
         let (w, h) = (scene.width, scene.height);
         let view = View::from_camera(&scene.camera, w, h);
         let format = scene.format;
-        let color = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("colour target"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: format.into(),
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let depth = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("depth"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Depth32Float,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
+        let color = self.target("colour target", w, h, format.into(), wgpu::TextureUsages::COPY_SRC);
+        let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
 
@@ -252,6 +234,27 @@ impl GpuRenderer {
         }
         let bytes = self.read_back(encoder, &color, w, h, format)?;
         ColorTarget::try_from_bytes(w, h, format, &bytes)
+    }
+
+    /// A `w` x `h` render attachment with `extra` usages.
+    fn target(
+        &self,
+        label: &str,
+        w: u32,
+        h: u32,
+        format: wgpu::TextureFormat,
+        extra: wgpu::TextureUsages,
+    ) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | extra,
+            view_formats: &[],
+        })
     }
 
     fn buffer(&self, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
