@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use crate::cube::{nearest_texel, select_face, CubeFace};
+use crate::cube::{nearest_texel, CubeFace};
 
 /// What kind of light, with its placement.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,12 +62,12 @@ impl ShadowCube {
     #[must_use]
     pub fn is_lit(&self, p: Vec3) -> bool {
         let d = Vec3::new(p.x - self.center.x, p.y - self.center.y, p.z - self.center.z);
-        let (face, ma, _, _) = select_face(d);
+        // One face selection: the texel's face names the major axis, and |ma| is that component.
+        let (f, x, y) = nearest_texel(d, self.size);
+        let ma = [d.x, d.x, d.y, d.y, d.z, d.z][f.index()].abs();
         if !(ma > 0.0) {
             return true;
         }
-        let (f, x, y) = nearest_texel(d, self.size);
-        debug_assert_eq!(f, face);
         let z = self.faces[CubeFace::index(f)][(y * self.size + x) as usize];
         let a = SHADOW_FAR / (SHADOW_FAR - SHADOW_NEAR);
         let b = -SHADOW_FAR * SHADOW_NEAR / (SHADOW_FAR - SHADOW_NEAR);
