@@ -74,10 +74,23 @@ pub fn compare(a: &RgbaImage, b: &RgbaImage, threshold: u8) -> Result<DiffStats>
 /// When the images differ in size.
 #[must_use]
 pub fn heatmap(a: &RgbaImage, b: &RgbaImage) -> RgbaImage {
+    heatmap_with_background(a, b, None)
+}
+
+/// [`heatmap`], with pixels drawn in only one image (the other shows `background`) in magenta: a
+/// coverage difference, not a colour error.
+///
+/// # Panics
+/// When the images differ in size.
+#[must_use]
+pub fn heatmap_with_background(a: &RgbaImage, b: &RgbaImage, background: Option<[u8; 4]>) -> RgbaImage {
     assert_eq!(a.dimensions(), b.dimensions(), "heat map of images of different sizes");
     RgbaImage::from_fn(a.width(), a.height(), |x, y| {
         let (pa, pb) = (a.get_pixel(x, y), b.get_pixel(x, y));
         let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
+        if d > 0 && background.is_some_and(|bg| drawn_in_one_only(pa, pb, bg)) {
+            return Rgba([255, 0, 255, 255]);
+        }
         Rgba(match d {
             0 => [0, 0, 0, 255],
             1..=3 => [0, 60, 255, 255],
@@ -117,7 +130,24 @@ pub struct Comparison {
     /// Pixels over `max_diff` in place that a neighbour within the deviation accepts: coverage (edge
     /// position) differences rather than colour errors.
     pub coverage_differences: u64,
+    /// Of `pixels_failed`, those drawn in one image only (the other shows the background, when one
+    /// is given): coverage failures, such as the sky drawn or not through depth rounding, rather
+    /// than wrong colours.
+    pub drawn_in_one_only: u64,
     pub within_tolerance: bool,
+}
+
+impl Comparison {
+    /// Failed pixels that are colour errors: drawn in both images, in colours too far apart.
+    #[must_use]
+    pub fn colour_errors(&self) -> u64 {
+        self.pixels_failed - self.drawn_in_one_only
+    }
+}
+
+/// Exactly one of the two pixels is the background.
+fn drawn_in_one_only(a: &Rgba<u8>, b: &Rgba<u8>, background: [u8; 4]) -> bool {
+    (a.0 == background) != (b.0 == background)
 }
 
 fn close(a: &Rgba<u8>, b: &Rgba<u8>, max: u8) -> bool {
@@ -134,8 +164,19 @@ fn near_match(img: &RgbaImage, x: u32, y: u32, dev: u32, want: &Rgba<u8>, max: u
 
 /// Compares `actual` with `reference` under `tol`.
 pub fn compare_with_tolerance(reference: &RgbaImage, actual: &RgbaImage, tol: Tolerance) -> Result<Comparison> {
+    compare_with_background(reference, actual, tol, None)
+}
+
+/// [`compare_with_tolerance`], also telling apart failed pixels drawn in one image only, where the
+/// other shows `background` (a renderer's clear colour, as 8-bit RGBA).
+pub fn compare_with_background(
+    reference: &RgbaImage,
+    actual: &RgbaImage,
+    tol: Tolerance,
+    background: Option<[u8; 4]>,
+) -> Result<Comparison> {
     let stats = compare(reference, actual, tol.max_diff)?;
-    let (mut failed, mut coverage) = (0u64, 0u64);
+    let (mut failed, mut coverage, mut one_only) = (0u64, 0u64, 0u64);
     for (x, y, a) in actual.enumerate_pixels() {
         let r = reference.get_pixel(x, y);
         if close(r, a, tol.max_diff) {
@@ -146,6 +187,9 @@ pub fn compare_with_tolerance(reference: &RgbaImage, actual: &RgbaImage, tol: To
             coverage += 1;
         } else {
             failed += 1;
+            if background.is_some_and(|bg| drawn_in_one_only(r, a, bg)) {
+                one_only += 1;
+            }
         }
     }
     let pixels = (stats.width as u64 * stats.height as u64).max(1);
@@ -155,6 +199,7 @@ pub fn compare_with_tolerance(reference: &RgbaImage, actual: &RgbaImage, tol: To
         pixels_failed: failed,
         share_failed,
         coverage_differences: coverage,
+        drawn_in_one_only: one_only,
         within_tolerance: share_failed <= tol.max_share,
     })
 }
@@ -213,6 +258,29 @@ mod tests {
         let missing = img(12, 6, |_, _| [0, 0, 255, 255]);
         let c = compare_with_tolerance(&a, &missing, Tolerance { position_deviation: 1, ..Tolerance::EXACT }).unwrap();
         assert!(c.pixels_failed >= 5 * 6 - 6, "missing geometry is not excused: {}", c.pixels_failed);
+    }
+
+    #[test]
+    fn pixels_drawn_in_one_image_only_are_told_apart_from_colour_errors() {
+        let bg = [0, 0, 0, 255];
+        let a = img(8, 8, |x, _| if x < 4 { [200, 10, 10, 255] } else { bg });
+        // Two columns drawn only in b (x = 4, 5 show the background in a), and one pixel in a wrong colour.
+        let b = img(8, 8, |x, y| match (x, y) {
+            (0, 0) => [10, 200, 10, 255],
+            (0..=3, _) => [200, 10, 10, 255],
+            (4 | 5, _) => [90, 90, 200, 255],
+            _ => bg,
+        });
+        let tol = Tolerance { max_diff: 1, max_share: 0.0, position_deviation: 1 };
+        let c = compare_with_background(&a, &b, tol, Some(bg)).unwrap();
+        assert_eq!((c.pixels_failed, c.drawn_in_one_only, c.colour_errors()), (17, 16, 1));
+        assert!(!c.within_tolerance, "coverage failures still fail");
+        let plain = compare_with_tolerance(&a, &b, tol).unwrap();
+        assert_eq!((plain.pixels_failed, plain.drawn_in_one_only), (17, 0));
+        let h = heatmap_with_background(&a, &b, Some(bg));
+        assert_eq!(h.get_pixel(4, 3).0, [255, 0, 255, 255]);
+        assert_eq!(h.get_pixel(0, 0).0, [255, 0, 0, 255]);
+        assert_eq!(h.get_pixel(7, 7).0, [0, 0, 0, 255]);
     }
 
     #[test]

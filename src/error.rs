@@ -31,9 +31,12 @@ pub enum Error {
     /// An argument or parameter is out of its range (tile size, thread count, target size...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
-    /// No GPU adapter or device, a driver error, or a scene feature the GPU path lacks.
+    /// No GPU adapter or device, or a driver error.
     #[error("gpu: {0}")]
     Gpu(String),
+    /// A scene needs something this adapter (or the GPU path) does not have: `skyrast check` skips it.
+    #[error("gpu: {0}")]
+    GpuUnsupported(String),
     /// Anything else that is not the user's input (thread pool creation...).
     #[error("{0}")]
     Internal(String),
@@ -57,7 +60,7 @@ impl Error {
             | Error::Scene { .. }
             | Error::Input { .. }
             | Error::InvalidArgument(_) => true,
-            Error::Internal(_) | Error::Gpu(_) => false,
+            Error::Internal(_) | Error::Gpu(_) | Error::GpuUnsupported(_) => false,
         }
     }
 

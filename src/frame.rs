@@ -103,7 +103,7 @@ struct Resources {
 
 /// A pipeline as seen through `view`: mirrored views flip the front face so culling keeps the same
 /// surfaces.
-fn through(view: &View, p: &PipelineState) -> PipelineState {
+pub(crate) fn through(view: &View, p: &PipelineState) -> PipelineState {
     let mut p = *p;
     if view.mirrored {
         p.primitive.front_face = match p.primitive.front_face {

@@ -36,6 +36,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod camera;
+#[cfg(feature = "gpu")]
+pub mod check;
 mod clip;
 mod color;
 mod cube;
@@ -83,7 +85,7 @@ pub use mesh::{Mesh, MeshKind};
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use raster::{RasterConfig, RenderPass};
 pub use sampler::{lod_from_derivatives, log2, AddressMode, MipmapFilterMode, Sampler};
-pub use scene::{BakeJob, BlendMode, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};
+pub use scene::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};
 pub use setup::SUBPIXEL_BITS;
 pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
 pub use sky::{draw_sky, SkyOrder, SkyShader};

@@ -86,6 +86,11 @@ enum Command {
         /// differences at geometry edges).
         #[arg(long, default_value_t = 0)]
         position_deviation: u32,
+        /// The clear colour as 8-bit R,G,B,A: failed pixels that show it in exactly one image are
+        /// reported as drawn in one image only (coverage), apart from colour errors, and are magenta
+        /// in the heat map.
+        #[arg(long, value_parser = parse_rgba8)]
+        background: Option<[u8; 4]>,
         /// Write a false-colour heat map of the differences here.
         #[arg(long)]
         heatmap: Option<PathBuf>,
@@ -257,7 +262,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             convert(&input, to, &output, from, format, size)?;
             Ok(Outcome::Success)
         }
-        Command::Diff { reference, actual, max_diff, max_share, position_deviation, heatmap } => {
+        Command::Diff { reference, actual, max_diff, max_share, position_deviation, background, heatmap } => {
             if !(0.0..=1.0).contains(&max_share) {
                 return Err(Error::InvalidArgument(format!("--max-share {max_share} must be within 0..=1")));
             }
@@ -283,7 +288,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 });
             }
             let tol = diff::Tolerance { max_diff, max_share, position_deviation };
-            let c = diff::compare_with_tolerance(&a, &b, tol)?;
+            let c = diff::compare_with_background(&a, &b, tol, background)?;
             let st = c.stats;
             println!("max diff      {}", st.max_diff);
             println!("mean diff     {:.4}", st.mean_diff);
@@ -296,9 +301,13 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 c.share_failed * 100.0,
                 max_share * 100.0
             );
+            if background.is_some() {
+                println!("  drawn in one image only  {}", c.drawn_in_one_only);
+                println!("  colour errors            {}", c.colour_errors());
+            }
             println!("verdict       {}", if c.within_tolerance { "within tolerance" } else { "OUTSIDE tolerance" });
             if let Some(h) = heatmap {
-                save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap(&a, &b)))?;
+                save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap_with_background(&a, &b, background)))?;
             }
             Ok(if c.within_tolerance { Outcome::Success } else { Outcome::Failure })
         }
@@ -514,6 +523,13 @@ impl Progress {
     fn finish(&self) {
         self.bar.finish_and_clear();
     }
+}
+
+fn parse_rgba8(s: &str) -> Result<[u8; 4], String> {
+    let values: Option<Vec<u8>> = s.split(',').map(|p| p.trim().parse::<u8>().ok()).collect();
+    values
+        .and_then(|v| <[u8; 4]>::try_from(v).ok())
+        .ok_or_else(|| format!("`{s}` is not a colour R,G,B,A of four numbers in 0..=255"))
 }
 
 fn parse_point(s: &str) -> Result<[f32; 3], String> {

@@ -40,6 +40,46 @@ struct SceneFile {
     #[serde(default, rename = "object")]
     objects: Vec<ObjectFile>,
     bake: Option<BakeFile>,
+    #[serde(default)]
+    check: CheckFile,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct CheckFile {
+    max_diff: u32,
+    max_share: f64,
+    position_deviation: u32,
+    why: Option<String>,
+}
+
+impl Default for CheckFile {
+    fn default() -> Self {
+        let t = CheckSpec::DEFAULT.tolerance;
+        Self {
+            max_diff: t.max_diff as u32,
+            max_share: t.max_share,
+            position_deviation: t.position_deviation,
+            why: None,
+        }
+    }
+}
+
+/// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
+/// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckSpec {
+    pub tolerance: crate::diff::Tolerance,
+    /// The scene's explanation of where and why GPUs legitimately differ.
+    pub why: Option<String>,
+}
+
+impl CheckSpec {
+    /// One level (the GPU's filter weights and sRGB conversion round differently from the oracle's
+    /// exact f32 arithmetic), one pixel of position deviation (coverage ties at geometry edges and
+    /// nearest-filter texel boundaries), on at most 0.1% of the pixels.
+    pub const DEFAULT: Self =
+        Self { tolerance: crate::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 }, why: None };
 }
 
 #[derive(Deserialize)]
@@ -377,6 +417,7 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub objects: Vec<Object>,
     pub bake: Option<BakeJob>,
+    pub check: CheckSpec,
 }
 
 fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
@@ -461,8 +502,30 @@ impl Scene {
                 Some(BakeJob { at: Vec3::from_array(b.at), size: b.size, layout: b.layout })
             }
         };
+        let ch = &file.check;
+        if ch.max_diff > 255 {
+            return Err(Error::scene(path, format!("[check] max_diff = {} must be within 0..=255", ch.max_diff)));
+        }
+        if !(0.0..=1.0).contains(&ch.max_share) {
+            return Err(Error::scene(path, format!("[check] max_share = {} must be within 0..=1", ch.max_share)));
+        }
+        if ch.position_deviation > 16 {
+            return Err(Error::scene(
+                path,
+                format!("[check] position_deviation = {} must be within 0..=16", ch.position_deviation),
+            ));
+        }
+        let check = CheckSpec {
+            tolerance: crate::diff::Tolerance {
+                max_diff: ch.max_diff as u8,
+                max_share: ch.max_share,
+                position_deviation: ch.position_deviation,
+            },
+            why: ch.why.clone(),
+        };
         Ok(Scene {
             bake,
+            check,
             width: o.width,
             height: o.height,
             format: o.format,

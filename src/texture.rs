@@ -140,6 +140,12 @@ impl Texture2D {
         self.levels.len()
     }
 
+    /// Level `k`'s width, height and texels (row-major), as uploads need them.
+    pub(crate) fn level_texels(&self, k: usize) -> (u32, u32, &[[f32; 4]]) {
+        let l = &self.levels[k];
+        (l.width, l.height, &l.texels)
+    }
+
     /// Texel (x, y) of `level`.
     ///
     /// # Panics

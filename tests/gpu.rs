@@ -1,11 +1,13 @@
-//! The GPU path against the oracle: every golden scene the GPU path renders, on the adapter wgpu
-//! finds (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`), diffed with the CPU frame under the tolerance below.
+//! The GPU path against the oracle: every golden scene, on lavapipe (Vulkan) and llvmpipe (GL), diffed
+//! with the CPU frame under the tolerance the scene declares (`[check]`; the default is one level and
+//! one pixel of position deviation on at most 0.1% of the pixels).
 //! Without an adapter the tests print that they skipped, unless `SKYRAST_REQUIRE_GPU=1` (CI, with
 //! Mesa's lavapipe) makes that a failure.
 #![cfg(feature = "gpu")]
 
 use std::path::Path;
 
+use skyrast::check::{self, Verdict};
 use skyrast::diff::{self, Tolerance};
 use skyrast::gpu::GpuRenderer;
 use skyrast::{RasterConfig, Scene};
@@ -21,22 +23,6 @@ fn gpu(backends: wgpu::Backends) -> Option<GpuRenderer> {
             eprintln!("skipped: {e}");
             None
         }
-    }
-}
-
-/// The tolerance model, measured on lavapipe (see the README's table): a sky pixel is one cube
-/// sample, and the GPU's filter weights and sRGB conversions differ from the oracle's exact f32
-/// arithmetic by rounding: one level. Geometry edges and nearest-filter texel boundaries may move by
-/// a pixel (coverage ties, FMA-fused interpolation): one pixel of position deviation. At most 0.1%
-/// of the pixels may fail even then. Reflections and mip selection add a level: the GPU's implicit
-/// derivatives and log2 pick a slightly different level of detail (measured: 2 levels on 0.13%).
-fn tolerance(scene: &Scene) -> Tolerance {
-    let reflective = scene.objects.iter().any(|o| o.material.kind == skyrast::MaterialKind::Reflective);
-    let mipmapped = scene.sky.as_ref().is_some_and(|s| s.cube.level_count() > 1);
-    if reflective || mipmapped {
-        Tolerance { max_diff: 2, max_share: 0.002, position_deviation: 1 }
-    } else {
-        Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 }
     }
 }
 
@@ -60,47 +46,27 @@ fn golden_scenes_match_the_oracle_on_gl() {
 
 fn golden_scenes_match_the_oracle(gpu: &GpuRenderer) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
-    let mut rows = Vec::new();
+    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/gpu-failures");
+    let mut rows = vec![check::table_header()];
     let mut failures = Vec::new();
+    let mut compared = 0;
     for path in skyrast::golden::find_scenes(&root).unwrap() {
-        let scene = Scene::load(&path).unwrap();
-        if scene.bake.is_some() {
-            continue;
-        }
         let name = path.strip_prefix(&root).unwrap().display().to_string();
-        let actual = match gpu.render(&scene) {
-            Ok(t) => t,
-            Err(skyrast::Error::Gpu(why))
-                if why.contains("not on the GPU path") || why.contains("not supported by this adapter") =>
-            {
-                rows.push(format!("{name:<32} {:<40} skipped: {why}", gpu.adapter_name()));
-                continue;
+        let result = check::check_scene(gpu, &path, RasterConfig::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        rows.push(result.row(&name));
+        match result.verdict {
+            Verdict::Pass => compared += 1,
+            Verdict::Fail => {
+                result.write_failure(&out, &name.replace(['/', '\\'], "_").replace(".toml", "")).unwrap();
+                failures.push(name);
             }
-            Err(e) => panic!("{name}: {e}"),
-        };
-        let cpu = scene.render(RasterConfig::default()).unwrap().color.to_image().to_rgba8();
-        let g = actual.to_image().to_rgba8();
-        let tol = tolerance(&scene);
-        let c = diff::compare_with_tolerance(&cpu, &g, tol).unwrap();
-        let verdict = if c.within_tolerance { "ok" } else { "FAIL" };
-        rows.push(format!(
-            "{name:<32} {:<40} max {:>3}  over {:>6.3}%  failed {:>6.3}%  {verdict}",
-            gpu.adapter_name(),
-            c.stats.max_diff,
-            c.stats.share_over * 100.0,
-            c.share_failed * 100.0
-        ));
-        if !c.within_tolerance {
-            let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/gpu-failures");
-            std::fs::create_dir_all(&out).unwrap();
-            let stem = name.replace(['/', '\\'], "_").replace(".toml", "");
-            g.save(out.join(format!("{stem}-gpu.png"))).unwrap();
-            diff::heatmap(&cpu, &g).save(out.join(format!("{stem}-diff.png"))).unwrap();
-            failures.push(name);
+            // Only what an adapter lacks may skip a scene; the GPU path itself renders every scene.
+            Verdict::Skipped(why) => assert!(why.contains("FLOAT32_FILTERABLE"), "{name} skipped: {why}"),
         }
     }
     eprintln!("{}", rows.join("\n"));
     assert!(failures.is_empty(), "outside tolerance: {failures:?}\n{}", rows.join("\n"));
+    assert!(compared >= 48, "only {compared} scenes compared:\n{}", rows.join("\n"));
 }
 
 /// The lecture's depth flicker: the sky's depth is z / w with z == w. The oracle divides exactly (1.0,
@@ -122,5 +88,12 @@ fn sky_with_less_draws_nothing_on_the_oracle_and_some_on_gpus() {
         let g = gpu.render(&scene).unwrap();
         let drawn = g.texels().iter().filter(|t| **t != clear).count();
         eprintln!("depth compare less: oracle 0 of 65536 sky pixels, {} {drawn}", gpu.adapter_name());
+        // Whatever the GPU drew is sky where the oracle shows the clear colour: the diff tool reports
+        // every such pixel as drawn in one image only, a coverage difference, never a colour error.
+        let (a, b) = (cpu.color.to_image().to_rgba8(), g.to_image().to_rgba8());
+        let bg = a.get_pixel(0, 0).0;
+        let c = diff::compare_with_background(&a, &b, Tolerance::EXACT, Some(bg)).unwrap();
+        assert_eq!(c.colour_errors(), 0, "{}", gpu.adapter_name());
+        assert_eq!(c.drawn_in_one_only as usize, drawn, "{}", gpu.adapter_name());
     }
 }

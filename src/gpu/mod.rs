@@ -1,29 +1,34 @@
 //! The wgpu renderer (feature `gpu`): the same [`Scene`]s on a GPU, so a driver can be diffed against
 //! the CPU oracle. One scene model: the draw order comes from [`Scene::draw_order`], the pipeline
 //! state converts into wgpu's one to one (`convert.rs`), and the WGSL beside this file mirrors the CPU
-//! shaders term for term (`sky.wgsl`, `object.wgsl`).
+//! shaders term for term (`sky.wgsl`, `object.wgsl`, `mip.wgsl`).
+//!
+//! A frame has the CPU's passes in the CPU's order (`frame.rs`): cube shadow maps of shadowed point
+//! lights (depth only, into one atlas), dynamic environments (six faces into a cube texture, then its
+//! mip chain by the CPU's box rule), the opaque objects, the sky, and the transparent objects.
 //!
 //! Headless: no window or surface. The adapter comes from `WGPU_BACKEND` (e.g. `vulkan`, `gl`) when
 //! set, any otherwise; `WGPU_ADAPTER_NAME` picks one by name. Readback removes wgpu's row padding
-//! for any width. Not yet on the GPU path: textures, dynamic environments, point-light shadows and
-//! cube baking; scenes using them are refused with an error saying which.
+//! for any width. Where the adapter has pipeline-statistics queries, each draw's counts are read back.
 
 mod convert;
 
 use std::borrow::Cow;
 
+use glam::Vec3;
 use wgpu::util::DeviceExt;
 
-use crate::cube::{CubeFace, CubeTexture};
+use crate::cube::{CubeFace, CubeMap, CubeTexture, FilterMode};
 use crate::error::{Error, Result};
-use crate::frame::DrawItem;
-use crate::light::LightKind;
+use crate::frame::{through, DrawItem, Pass};
+use crate::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
 use crate::material::MaterialKind;
 use crate::mesh::Mesh;
 use crate::sampler::Sampler;
 use crate::scene::{Object, Scene};
-use crate::state::PipelineState;
+use crate::state::{CompareFunction, DepthState, PipelineState};
 use crate::target::{ColorTarget, TextureFormat};
+use crate::texture::{mip_count, Texture2D};
 use crate::view::View;
 
 use convert::bytes_per_texel;
@@ -35,12 +40,99 @@ fn gpu_error(message: impl Into<String>) -> Error {
     Error::Gpu(message.into())
 }
 
+/// What a GPU's pipeline-statistics query counts for one draw (wgpu's `PipelineStatisticsTypes`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GpuPipelineStatistics {
+    pub vertex_shader_invocations: u64,
+    /// Triangles assembled (the oracle's `primitives_in`).
+    pub clipper_invocations: u64,
+    /// Triangles that left the clipper to be rasterized.
+    pub clipper_primitives_out: u64,
+    /// Fragment shader invocations, helper lanes included where the driver counts them.
+    pub fragment_shader_invocations: u64,
+}
+
+impl std::fmt::Display for GpuPipelineStatistics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "vertices {}, primitives in {}, primitives out {}, fragment invocations {}",
+            self.vertex_shader_invocations,
+            self.clipper_invocations,
+            self.clipper_primitives_out,
+            self.fragment_shader_invocations
+        )
+    }
+}
+
+/// One GPU draw's statistics, named as the oracle's [`crate::DrawStats`] are.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GpuDrawStats {
+    pub pass: Pass,
+    pub name: String,
+    pub stats: GpuPipelineStatistics,
+}
+
+/// A frame rendered on the GPU.
+#[derive(Clone, Debug)]
+pub struct GpuFrame {
+    pub color: ColorTarget,
+    /// Every draw's counts, in the order drawn; `None` where the adapter has no pipeline-statistics
+    /// queries or they were not asked for.
+    pub draws: Option<Vec<GpuDrawStats>>,
+}
+
+/// Bind group and pipeline layouts, made once per device.
+struct Layouts {
+    sky: wgpu::BindGroupLayout,
+    object: wgpu::BindGroupLayout,
+    depth: wgpu::BindGroupLayout,
+    mip: wgpu::BindGroupLayout,
+    sky_pipeline: wgpu::PipelineLayout,
+    object_pipeline: wgpu::PipelineLayout,
+    depth_pipeline: wgpu::PipelineLayout,
+    mip_pipeline: wgpu::PipelineLayout,
+}
+
 /// A headless wgpu device.
 pub struct GpuRenderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
+    sky_module: wgpu::ShaderModule,
+    object_module: wgpu::ShaderModule,
+    mip_module: wgpu::ShaderModule,
+    layouts: Layouts,
 }
+
+/// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
+#[derive(Clone)]
+struct Resources {
+    /// The sky's cube (the environment of reflective objects) or a 1x1 stand-in, with its sampler.
+    sky_env: (wgpu::TextureView, wgpu::Sampler),
+    has_sky: bool,
+    /// Per object: its dynamic environment, when it has one and it has been rendered.
+    envs: Vec<Option<(wgpu::TextureView, wgpu::Sampler)>>,
+    /// Per object: its base-colour texture, or a white 1x1 stand-in.
+    textures: Vec<(wgpu::TextureView, wgpu::Sampler, bool)>,
+    /// The shadow atlas (1x1 cleared to 1.0 without shadowed lights) and each light's `shadow` vec4.
+    shadow_atlas: wgpu::TextureView,
+    light_shadows: Vec<[f32; 4]>,
+}
+
+/// Pipeline-statistics queries of a frame: one query set per render pass, resolved after it.
+struct Recorder {
+    enabled: bool,
+    passes: Vec<(wgpu::Buffer, Vec<(Pass, String)>)>,
+}
+
+impl Recorder {
+    fn new(enabled: bool) -> Self {
+        Self { enabled, passes: Vec::new() }
+    }
+}
+
+const STAT_BYTES: u64 = 4 * 8;
 
 impl GpuRenderer {
     /// Opens the adapter `WGPU_BACKEND` / `WGPU_ADAPTER_NAME` select (any, without them).
@@ -63,7 +155,8 @@ impl GpuRenderer {
 
     fn open(adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
-        let features = adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
+        let features =
+            adapter.features() & (wgpu::Features::FLOAT32_FILTERABLE | wgpu::Features::PIPELINE_STATISTICS_QUERY);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("skyrast"),
             required_features: features,
@@ -74,7 +167,17 @@ impl GpuRenderer {
         if info.backend == wgpu::Backend::Gl {
             enable_seamless_cube_maps(&device);
         }
-        Ok(Self { device, queue, info })
+        let module = |label: &'static str, source: &'static str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+            })
+        };
+        let sky_module = module("sky.wgsl", include_str!("sky.wgsl"));
+        let object_module = module("object.wgsl", include_str!("object.wgsl"));
+        let mip_module = module("mip.wgsl", include_str!("mip.wgsl"));
+        let layouts = Layouts::new(&device);
+        Ok(Self { device, queue, info, sky_module, object_module, mip_module, layouts })
     }
 
     /// The adapter's name and backend, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)`.
@@ -83,123 +186,460 @@ impl GpuRenderer {
         format!("{} ({:?})", self.info.name, self.info.backend)
     }
 
+    /// Whether [`GpuRenderer::render_frame`] can read back pipeline statistics on this adapter.
+    #[must_use]
+    pub fn has_pipeline_statistics(&self) -> bool {
+        self.device.features().contains(wgpu::Features::PIPELINE_STATISTICS_QUERY)
+    }
+
     /// Renders the frame the scene's camera sees, and reads it back.
     pub fn render(&self, scene: &Scene) -> Result<ColorTarget> {
-        check_supported(scene)?;
-        if scene.sky.as_ref().is_some_and(|s| s.cube.base().format() == TextureFormat::Rgba32Float)
-            && !self.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE)
-        {
-            return Err(gpu_error(format!(
-                "{}: rgba32float cube maps need FLOAT32_FILTERABLE, not supported by this adapter",
-                self.adapter_name()
-            )));
-        }
+        Ok(self.render_frame(scene, false)?.color)
+    }
+
+    /// [`GpuRenderer::render`], with each draw's pipeline statistics when `stats` is set and the
+    /// adapter has the queries.
+    pub fn render_frame(&self, scene: &Scene, stats: bool) -> Result<GpuFrame> {
+        self.check_supported(scene)?;
+        self.scoped(|| {
+            let mut rec = Recorder::new(stats && self.has_pipeline_statistics());
+            let mut encoder = self.encoder("frame");
+            let res = self.resources(&mut encoder, scene, &mut rec)?;
+            let (w, h) = (scene.width, scene.height);
+            let view = View::from_camera(&scene.camera, w, h);
+            let color = self.target("colour target", w, h, scene.format.into(), wgpu::TextureUsages::COPY_SRC);
+            let target = color.create_view(&Default::default());
+            self.encode_view(&mut encoder, scene, &view, &target, (w, h, scene.format), &res, None, &mut rec, None, "");
+            let bytes = self.read_back(encoder, &[&color], w, h, scene.format)?;
+            let draws = self.read_stats(rec)?;
+            Ok(GpuFrame { color: ColorTarget::try_from_bytes(w, h, scene.format, &bytes[0])?, draws })
+        })
+    }
+
+    /// The GPU's [`Scene::bake_cube`]: six `size` x `size` faces seen from `at`, in the scene's format.
+    pub fn bake_cube(&self, scene: &Scene, at: Vec3, size: u32) -> Result<(CubeMap, Option<Vec<GpuDrawStats>>)> {
+        self.check_supported(scene)?;
+        self.scoped(|| {
+            let mut rec = Recorder::new(self.has_pipeline_statistics());
+            let mut encoder = self.encoder("bake");
+            let res = self.resources(&mut encoder, scene, &mut rec)?;
+            let faces: Vec<wgpu::Texture> = CubeFace::ALL
+                .iter()
+                .map(|f| {
+                    self.target(
+                        &format!("face {}", f.short_name()),
+                        size,
+                        size,
+                        scene.format.into(),
+                        wgpu::TextureUsages::COPY_SRC,
+                    )
+                })
+                .collect();
+            for (face, texture) in CubeFace::ALL.into_iter().zip(&faces) {
+                let view = View::cube_face(at, face, scene.camera.near, scene.camera.far);
+                let target = texture.create_view(&Default::default());
+                let suffix = format!(" (face {})", face.short_name());
+                self.encode_view(
+                    &mut encoder,
+                    scene,
+                    &view,
+                    &target,
+                    (size, size, scene.format),
+                    &res,
+                    None,
+                    &mut rec,
+                    None,
+                    &suffix,
+                );
+            }
+            let refs: Vec<&wgpu::Texture> = faces.iter().collect();
+            let bytes = self.read_back(encoder, &refs, size, size, scene.format)?;
+            let mut texels = Vec::with_capacity(6);
+            for b in &bytes {
+                texels.push(ColorTarget::try_from_bytes(size, size, scene.format, b)?.texels().to_vec());
+            }
+            let cube = CubeMap::from_face_texels(size, scene.format, texels.try_into().expect("six faces"));
+            Ok((cube, self.read_stats(rec)?))
+        })
+    }
+
+    /// Runs `f` under a validation error scope, so a wgpu validation error is an error, not a panic.
+    fn scoped<T>(&self, f: impl FnOnce() -> Result<T>) -> Result<T> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let result = self.render_unchecked(scene);
+        let result = f();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(gpu_error(format!("{}: {e}", self.adapter_name())));
         }
         result
     }
 
-    fn render_unchecked(&self, scene: &Scene) -> Result<ColorTarget> {
-        let (w, h) = (scene.width, scene.height);
-        let view = View::from_camera(&scene.camera, w, h);
-        let format = scene.format;
-        let color = self.target("colour target", w, h, format.into(), wgpu::TextureUsages::COPY_SRC);
-        let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
-        let color_view = color.create_view(&Default::default());
-        let depth_view = depth.create_view(&Default::default());
+    fn encoder(&self, label: &str) -> wgpu::CommandEncoder {
+        self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) })
+    }
 
-        // The sky's cube (also the environment of reflective objects), or a 1x1 stand-in.
-        let (env_view, env_sampler) = match &scene.sky {
+    /// Refuses, naming it, what this adapter or the GPU path cannot render.
+    fn check_supported(&self, scene: &Scene) -> Result<()> {
+        if scene.lights.len() > MAX_GPU_LIGHTS {
+            return Err(Error::GpuUnsupported(format!(
+                "{} lights: the GPU path takes at most {MAX_GPU_LIGHTS}",
+                scene.lights.len()
+            )));
+        }
+        let float32 = |f: TextureFormat| f == TextureFormat::Rgba32Float;
+        let sampled_float32 = scene.sky.as_ref().is_some_and(|s| float32(s.cube.base().format()))
+            || scene.objects.iter().any(|o| o.material.texture.as_ref().is_some_and(|(t, _)| float32(t.format())));
+        if sampled_float32 && !self.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
+            return Err(Error::GpuUnsupported(format!(
+                "{}: filtering rgba32float textures needs FLOAT32_FILTERABLE, which this adapter lacks",
+                self.adapter_name()
+            )));
+        }
+        let max = self.device.limits().max_texture_dimension_2d;
+        let shadowed = scene.lights.iter().filter(|l| l.shadow_map_size > 0);
+        let tile = shadowed.clone().map(|l| l.shadow_map_size).max().unwrap_or(1);
+        let rows = shadowed.count() as u32;
+        if 6 * tile > max || rows * tile > max {
+            return Err(Error::GpuUnsupported(format!(
+                "{}: a shadow atlas of {}x{} exceeds the adapter's {max}",
+                self.adapter_name(),
+                6 * tile,
+                rows * tile
+            )));
+        }
+        Ok(())
+    }
+
+    /// Shadow maps, textures and dynamic environments, encoded into `encoder` in the CPU's order.
+    fn resources(&self, encoder: &mut wgpu::CommandEncoder, scene: &Scene, rec: &mut Recorder) -> Result<Resources> {
+        let sky_env = match &scene.sky {
             Some(sky) => (self.upload_cube(&sky.cube), self.sampler(&sky.sampler)),
             None => {
-                let one = CubeTexture::new(
-                    crate::cube::CubeMap::try_from_fn(1, TextureFormat::Rgba8Unorm, |_, _, _| [0.0; 4])?,
-                    1,
-                );
-                (
-                    self.upload_cube(&one),
-                    self.sampler(&Sampler::new(crate::cube::FilterMode::Nearest, Default::default())),
-                )
+                let one = CubeTexture::new(CubeMap::try_from_fn(1, TextureFormat::Rgba8Unorm, |_, _, _| [0.0; 4])?, 1);
+                (self.upload_cube(&one), self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())))
             }
         };
+        let white = Texture2D::try_from_fn(1, 1, TextureFormat::Rgba8Unorm, |_, _| [1.0; 4])?;
+        let white_view = self.upload_texture(&white);
+        let textures = scene
+            .objects
+            .iter()
+            .map(|o| match &o.material.texture {
+                Some((t, s)) => (self.upload_texture(t), self.sampler(s), true),
+                None => {
+                    (white_view.clone(), self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())), false)
+                }
+            })
+            .collect();
+        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, rec);
+        let mut res = Resources {
+            sky_env,
+            has_sky: scene.sky.is_some(),
+            envs: vec![None; scene.objects.len()],
+            textures,
+            shadow_atlas,
+            light_shadows,
+        };
+        // Environments see the other objects with the sky as their own environment (no recursion).
+        let mut envs = vec![None; scene.objects.len()];
+        for (i, ob) in scene.objects.iter().enumerate() {
+            if let Some(env) = &ob.dynamic_env {
+                envs[i] =
+                    Some((self.encode_environment(encoder, scene, i, ob, env, &res, rec), self.sampler(&env.sampler)));
+            }
+        }
+        res.envs = envs;
+        Ok(res)
+    }
 
-        let sky_module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("sky.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(include_str!("sky.wgsl"))),
+    /// Every shadowed point light's depth cube, into one atlas: light k's face f at
+    /// (f * tile, k * tile). Returns the atlas and each light's `shadow` uniform.
+    fn encode_shadows(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        rec: &mut Recorder,
+    ) -> (wgpu::TextureView, Vec<[f32; 4]>) {
+        let shadowed: Vec<usize> = (0..scene.lights.len()).filter(|&k| scene.lights[k].shadow_map_size > 0).collect();
+        let tile = shadowed.iter().map(|&k| scene.lights[k].shadow_map_size).max().unwrap_or(1);
+        let (aw, ah) = if shadowed.is_empty() { (1, 1) } else { (6 * tile, shadowed.len() as u32 * tile) };
+        let atlas =
+            self.target("shadow atlas", aw, ah, wgpu::TextureFormat::R32Uint, wgpu::TextureUsages::TEXTURE_BINDING);
+        let atlas_view = atlas.create_view(&Default::default());
+        let depth =
+            self.target("shadow depth", aw, ah, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        let depth_view = depth.create_view(&Default::default());
+        let mut light_shadows = vec![[0.0; 4]; scene.lights.len()];
+        // Cleared once to the far plane; each face then draws into its own tile.
+        {
+            let _clear = self.depth_pass(encoder, &atlas_view, &depth_view, true);
+        }
+        let pipeline_state = |ob: &Object, view: &View| {
+            let mut p = through(view, &ob.pipeline);
+            p.depth = Some(DepthState { depth_compare: CompareFunction::Less, depth_write_enabled: true });
+            p.blend = None;
+            p
+        };
+        for (row, &k) in shadowed.iter().enumerate() {
+            let light = &scene.lights[k];
+            let LightKind::Point { position } = light.kind else { continue };
+            let size = light.shadow_map_size;
+            light_shadows[k] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
+            for face in CubeFace::ALL {
+                let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
+                let opaque: Vec<&Object> = scene.objects.iter().filter(|o| o.blend.is_none()).collect();
+                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &Object)> = opaque
+                    .iter()
+                    .map(|ob| {
+                        let pipeline = self.depth_only_pipeline(&pipeline_state(ob, &view));
+                        let uniforms = self.uniforms(&object_uniforms(scene, &view, ob, [0.0; 4]));
+                        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("depth only"),
+                            layout: &self.layouts.depth,
+                            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
+                        });
+                        (pipeline, bind_group, *ob)
+                    })
+                    .collect();
+                let names =
+                    opaque.iter().map(|ob| (Pass::Shadow, format!("{} into shadow {}", ob.name, face.short_name())));
+                let queries = self.query_set(rec, names.collect());
+                {
+                    let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, false);
+                    let (x, y) = (face.index() as u32 * tile, row as u32 * tile);
+                    pass.set_viewport(x as f32, y as f32, size as f32, size as f32, 0.0, 1.0);
+                    pass.set_scissor_rect(x, y, size, size);
+                    for (q, (pipeline, bind_group, ob)) in draws.iter().enumerate() {
+                        pass.set_pipeline(pipeline);
+                        pass.set_bind_group(0, bind_group, &[]);
+                        self.draw_object_mesh(&mut pass, ob, queries.as_ref().map(|(set, _)| (set, q as u32)));
+                    }
+                }
+                self.resolve(encoder, rec, queries);
+            }
+        }
+        (atlas_view, light_shadows)
+    }
+
+    /// A pass over the shadow atlas (its r32uint copy of depth and its depth buffer), cleared to
+    /// the far plane when `clear` is set.
+    fn depth_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        atlas: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        clear: bool,
+    ) -> wgpu::RenderPass<'e> {
+        let (color_load, depth_load) = if clear {
+            // 1.0's bits: the far plane.
+            let far = f64::from(1.0f32.to_bits());
+            (wgpu::LoadOp::Clear(wgpu::Color { r: far, g: 0.0, b: 0.0, a: 0.0 }), wgpu::LoadOp::Clear(1.0))
+        } else {
+            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
+        };
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow face"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: atlas,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: color_load, store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations { load: depth_load, store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        })
+    }
+
+    /// Object `i`'s dynamic environment: the scene without it from its centre, six faces into an
+    /// rgba16float cube texture, then the mip chain.
+    #[allow(clippy::too_many_arguments)]
+    fn encode_environment(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        i: usize,
+        ob: &Object,
+        env: &crate::scene::DynamicEnv,
+        res: &Resources,
+        rec: &mut Recorder,
+    ) -> wgpu::TextureView {
+        let format = TextureFormat::Rgba16Float;
+        let levels = mip_count(env.mip_levels, env.size, env.size);
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("dynamic environment"),
+            size: wgpu::Extent3d { width: env.size, height: env.size, depth_or_array_layers: 6 },
+            mip_level_count: levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: format.into(),
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
         });
-        let object_module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("object.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(include_str!("object.wgsl"))),
-        });
+        let face_view = |face: CubeFace, level: u32| {
+            texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("environment face"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_mip_level: level,
+                mip_level_count: Some(1),
+                base_array_layer: face.index() as u32,
+                array_layer_count: Some(1),
+                ..Default::default()
+            })
+        };
+        for face in CubeFace::ALL {
+            let view = View::cube_face(ob.center, face, scene.camera.near, scene.camera.far);
+            let suffix = format!(" (face {}) for {}", face.short_name(), ob.name);
+            let target = face_view(face, 0);
+            let dims = (env.size, env.size, format);
+            self.encode_view(encoder, scene, &view, &target, dims, res, Some(i), rec, Some(Pass::Environment), &suffix);
+        }
+        let pipeline = self.mip_pipeline(format);
+        for level in 1..levels {
+            for face in CubeFace::ALL {
+                let source = face_view(face, level - 1);
+                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("mip source"),
+                    layout: &self.layouts.mip,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&source),
+                    }],
+                });
+                let target = face_view(face, level);
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("mip level"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &target,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+        }
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        })
+    }
+
+    /// The colour passes of one view into `target` (`dims`: width, height, format), as the CPU's
+    /// `render_view`: draw names get `suffix`, and `pass` overrides their pass when set.
+    #[allow(clippy::too_many_arguments)]
+    fn encode_view(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        view: &View,
+        target: &wgpu::TextureView,
+        dims: (u32, u32, TextureFormat),
+        res: &Resources,
+        exclude: Option<usize>,
+        rec: &mut Recorder,
+        pass_override: Option<Pass>,
+        suffix: &str,
+    ) {
+        let (w, h, format) = dims;
+        let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        let depth_view = depth.create_view(&Default::default());
 
         // Everything a draw needs, created before the pass borrows it.
-        struct Draw {
+        struct Draw<'a> {
             pipeline: wgpu::RenderPipeline,
             bind_group: wgpu::BindGroup,
-            vertices: wgpu::Buffer,
-            indices: wgpu::Buffer,
-            index_count: u32,
+            object: Option<&'a Object>,
             blend_constant: [f32; 4],
         }
+        let sky_mesh = Mesh::sky_box();
+        let sky_vertices: Vec<f32> = sky_mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+        let sky_buffers = (
+            self.buffer(&floats_to_bytes(&sky_vertices), wgpu::BufferUsages::VERTEX),
+            self.buffer(&u32s_to_bytes(&sky_mesh.indices), wgpu::BufferUsages::INDEX),
+        );
         let mut draws = Vec::new();
-        for item in scene.draw_order(&view, None) {
-            let draw = match item {
+        let mut names = Vec::new();
+        for item in scene.draw_order(view, exclude) {
+            match item {
                 DrawItem::Sky => {
                     let sky = scene.sky.as_ref().expect("the draw order has a sky only when the scene does");
-                    let mesh = Mesh::sky_box();
-                    let pipeline = self.pipeline(&sky_module, &sky.pipeline, format, 12, SKY_ATTRIBUTES);
-                    let uniforms = self.buffer(
-                        &floats_to_bytes(&view.sky_view_projection.to_cols_array()),
-                        wgpu::BufferUsages::UNIFORM,
-                    );
-                    let bind_group = self.bind_group(&pipeline, &uniforms, &env_view, &env_sampler);
-                    let vertices: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
-                    Draw {
-                        pipeline,
-                        bind_group,
-                        vertices: self.buffer(&floats_to_bytes(&vertices), wgpu::BufferUsages::VERTEX),
-                        indices: self.buffer(&u32s_to_bytes(&mesh.indices), wgpu::BufferUsages::INDEX),
-                        index_count: mesh.indices.len() as u32,
-                        blend_constant: [0.0; 4],
-                    }
+                    let pipeline = self.pipeline(PipelineKind::Sky, &through(view, &sky.pipeline), format);
+                    let uniforms = self.uniforms(&view.sky_view_projection.to_cols_array());
+                    let (env, sampler) = &res.sky_env;
+                    let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("sky"),
+                        layout: &self.layouts.sky,
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
+                        ],
+                    });
+                    draws.push(Draw { pipeline, bind_group, object: None, blend_constant: [0.0; 4] });
+                    names.push((pass_override.unwrap_or(Pass::Sky), format!("sky{suffix}")));
                 }
                 DrawItem::Object(i) => {
                     let ob = &scene.objects[i];
-                    let pipeline = self.pipeline(&object_module, &ob.pipeline, format, 32, OBJECT_ATTRIBUTES);
-                    let uniforms =
-                        self.buffer(&floats_to_bytes(&object_uniforms(scene, &view, ob)), wgpu::BufferUsages::UNIFORM);
-                    let bind_group = self.bind_group(&pipeline, &uniforms, &env_view, &env_sampler);
-                    let vertices: Vec<f32> = ob
-                        .vertices
-                        .iter()
-                        .flat_map(|v| {
-                            let (p, n) = (v.position, v.normal);
-                            [p.x, p.y, p.z, n.x, n.y, n.z, v.uv[0], v.uv[1]]
-                        })
-                        .collect();
-                    Draw {
+                    let pipeline = self.pipeline(PipelineKind::Object, &through(view, &ob.pipeline), format);
+                    let (env, env_sampler, has_env) = match &res.envs[i] {
+                        Some((v, s)) if ob.dynamic_env.is_some() => (v, s, true),
+                        _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
+                    };
+                    let (texture, texture_sampler, textured) = &res.textures[i];
+                    let a = SHADOW_FAR / (SHADOW_FAR - SHADOW_NEAR);
+                    let b = -SHADOW_FAR * SHADOW_NEAR / (SHADOW_FAR - SHADOW_NEAR);
+                    let extra = [f32::from(u8::from(*textured)), a, b, f32::from(u8::from(has_env))];
+                    let mut u = object_uniforms(scene, view, ob, extra);
+                    for (k, shadow) in res.light_shadows.iter().enumerate() {
+                        let at = LIGHTS_OFFSET + k * 16 + 12;
+                        u[at..at + 4].copy_from_slice(shadow);
+                    }
+                    let uniforms = self.uniforms(&u);
+                    let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("object"),
+                        layout: &self.layouts.object,
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(env_sampler) },
+                            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(texture) },
+                            wgpu::BindGroupEntry {
+                                binding: 4,
+                                resource: wgpu::BindingResource::Sampler(texture_sampler),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 5,
+                                resource: wgpu::BindingResource::TextureView(&res.shadow_atlas),
+                            },
+                        ],
+                    });
+                    draws.push(Draw {
                         pipeline,
                         bind_group,
-                        vertices: self.buffer(&floats_to_bytes(&vertices), wgpu::BufferUsages::VERTEX),
-                        indices: self.buffer(&u32s_to_bytes(&ob.indices), wgpu::BufferUsages::INDEX),
-                        index_count: ob.indices.len() as u32,
+                        object: Some(ob),
                         blend_constant: ob.pipeline.blend_constant,
-                    }
+                    });
+                    let kind = if ob.blend.is_some() { Pass::Transparent } else { Pass::Opaque };
+                    names.push((pass_override.unwrap_or(kind), format!("{}{suffix}", ob.name)));
                 }
-            };
-            draws.push(draw);
+            }
         }
-
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let queries = self.query_set(rec, names);
         {
             let c = scene.clear_color;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("colour passes"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &color_view,
+                    view: target,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -222,18 +662,105 @@ impl GpuRenderer {
                 }),
                 ..Default::default()
             });
-            for d in &draws {
+            for (q, d) in draws.iter().enumerate() {
                 pass.set_pipeline(&d.pipeline);
                 pass.set_bind_group(0, &d.bind_group, &[]);
                 let k = d.blend_constant;
                 pass.set_blend_constant(wgpu::Color { r: k[0] as f64, g: k[1] as f64, b: k[2] as f64, a: k[3] as f64 });
-                pass.set_vertex_buffer(0, d.vertices.slice(..));
-                pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..d.index_count, 0, 0..1);
+                let query = queries.as_ref().map(|(set, _)| (set, q as u32));
+                match d.object {
+                    Some(ob) => self.draw_object_mesh(&mut pass, ob, query),
+                    None => {
+                        pass.set_vertex_buffer(0, sky_buffers.0.slice(..));
+                        pass.set_index_buffer(sky_buffers.1.slice(..), wgpu::IndexFormat::Uint32);
+                        draw_indexed(&mut pass, sky_mesh.indices.len() as u32, query);
+                    }
+                }
             }
         }
-        let bytes = self.read_back(encoder, &color, w, h, format)?;
-        ColorTarget::try_from_bytes(w, h, format, &bytes)
+        self.resolve(encoder, rec, queries);
+    }
+
+    fn draw_object_mesh(&self, pass: &mut wgpu::RenderPass<'_>, ob: &Object, query: Option<(&wgpu::QuerySet, u32)>) {
+        let vertices: Vec<f32> = ob
+            .vertices
+            .iter()
+            .flat_map(|v| {
+                let (p, n) = (v.position, v.normal);
+                [p.x, p.y, p.z, n.x, n.y, n.z, v.uv[0], v.uv[1]]
+            })
+            .collect();
+        let vb = self.buffer(&floats_to_bytes(&vertices), wgpu::BufferUsages::VERTEX);
+        let ib = self.buffer(&u32s_to_bytes(&ob.indices), wgpu::BufferUsages::INDEX);
+        pass.set_vertex_buffer(0, vb.slice(..));
+        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+        draw_indexed(pass, ob.indices.len() as u32, query);
+    }
+
+    /// A query set for a pass of `names.len()` draws, when statistics are recorded.
+    fn query_set(&self, rec: &mut Recorder, names: Vec<(Pass, String)>) -> Option<(wgpu::QuerySet, u32)> {
+        if !rec.enabled || names.is_empty() {
+            return None;
+        }
+        let count = names.len() as u32;
+        let set = self.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("pipeline statistics"),
+            ty: wgpu::QueryType::PipelineStatistics(
+                wgpu::PipelineStatisticsTypes::VERTEX_SHADER_INVOCATIONS
+                    | wgpu::PipelineStatisticsTypes::CLIPPER_INVOCATIONS
+                    | wgpu::PipelineStatisticsTypes::CLIPPER_PRIMITIVES_OUT
+                    | wgpu::PipelineStatisticsTypes::FRAGMENT_SHADER_INVOCATIONS,
+            ),
+            count,
+        });
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("statistics readback"),
+            size: STAT_BYTES * u64::from(count),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        rec.passes.push((readback, names));
+        Some((set, count))
+    }
+
+    /// Resolves a pass's queries into its readback buffer (the last one `query_set` made).
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder, rec: &Recorder, queries: Option<(wgpu::QuerySet, u32)>) {
+        let Some((set, count)) = queries else { return };
+        let size = STAT_BYTES * u64::from(count);
+        let resolved = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("statistics"),
+            size,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        encoder.resolve_query_set(&set, 0..count, &resolved, 0);
+        let (readback, _) = rec.passes.last().expect("query_set made the readback buffer");
+        encoder.copy_buffer_to_buffer(&resolved, 0, readback, 0, size);
+    }
+
+    /// Maps every pass's statistics (after the frame's submission and wait).
+    fn read_stats(&self, rec: Recorder) -> Result<Option<Vec<GpuDrawStats>>> {
+        if !rec.enabled {
+            return Ok(None);
+        }
+        let mut out = Vec::new();
+        for (buffer, names) in rec.passes {
+            let bytes = self.map(&buffer)?;
+            for (k, (pass, name)) in names.into_iter().enumerate() {
+                let v = |i: usize| {
+                    let at = k * STAT_BYTES as usize + i * 8;
+                    u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"))
+                };
+                let stats = GpuPipelineStatistics {
+                    vertex_shader_invocations: v(0),
+                    clipper_invocations: v(1),
+                    clipper_primitives_out: v(2),
+                    fragment_shader_invocations: v(3),
+                };
+                out.push(GpuDrawStats { pass, name, stats });
+            }
+        }
+        Ok(Some(out))
     }
 
     /// A `w` x `h` render attachment with `extra` usages.
@@ -261,6 +788,10 @@ impl GpuRenderer {
         self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage })
     }
 
+    fn uniforms(&self, floats: &[f32]) -> wgpu::Buffer {
+        self.buffer(&floats_to_bytes(floats), wgpu::BufferUsages::UNIFORM)
+    }
+
     fn sampler(&self, s: &Sampler) -> wgpu::Sampler {
         self.device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("sampler"),
@@ -276,41 +807,64 @@ impl GpuRenderer {
         })
     }
 
-    /// A cube texture with every mip level, uploaded as the format stores it.
-    fn upload_cube(&self, cube: &CubeTexture) -> wgpu::TextureView {
-        let base = cube.base();
-        let format = base.format();
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("cube"),
-            size: wgpu::Extent3d { width: base.size(), height: base.size(), depth_or_array_layers: 6 },
-            mip_level_count: cube.level_count() as u32,
+    /// Uploads mip level `level` of array layer `layer` (`w` x `h` texels, as `format` stores them).
+    fn write_level(
+        &self,
+        texture: &wgpu::Texture,
+        (level, layer): (usize, u32),
+        (w, h): (u32, u32),
+        format: TextureFormat,
+        texels: &[[f32; 4]],
+    ) {
+        let bytes = crate::target::texels_to_bytes(format, texels);
+        self.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: level as u32,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(w * bytes_per_texel(format)),
+                rows_per_image: Some(h),
+            },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+    }
+
+    fn sampled_texture(
+        &self,
+        label: &str,
+        w: u32,
+        h: u32,
+        layers: u32,
+        levels: u32,
+        format: TextureFormat,
+    ) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: layers },
+            mip_level_count: levels,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: format.into(),
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
-        });
+        })
+    }
+
+    /// A cube texture with every mip level, uploaded as the format stores it.
+    fn upload_cube(&self, cube: &CubeTexture) -> wgpu::TextureView {
+        let base = cube.base();
+        let format = base.format();
+        let texture = self.sampled_texture("cube", base.size(), base.size(), 6, cube.level_count() as u32, format);
         for level in 0..cube.level_count() {
             let map = cube.level(level);
             let n = map.size();
             for face in CubeFace::ALL {
-                let texels = map.face_texels(face);
-                let bytes = crate::target::texels_to_bytes(format, texels);
-                self.queue.write_texture(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &texture,
-                        mip_level: level as u32,
-                        origin: wgpu::Origin3d { x: 0, y: 0, z: face.index() as u32 },
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    &bytes,
-                    wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(n * bytes_per_texel(format)),
-                        rows_per_image: Some(n),
-                    },
-                    wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
-                );
+                self.write_level(&texture, (level, face.index() as u32), (n, n), format, map.face_texels(face));
             }
         }
         texture.create_view(&wgpu::TextureViewDescriptor {
@@ -319,51 +873,28 @@ impl GpuRenderer {
         })
     }
 
-    fn pipeline(
-        &self,
-        module: &wgpu::ShaderModule,
-        state: &PipelineState,
-        format: TextureFormat,
-        stride: u64,
-        attributes: &[wgpu::VertexAttribute],
-    ) -> wgpu::RenderPipeline {
+    /// A 2D texture with every mip level.
+    fn upload_texture(&self, t: &Texture2D) -> wgpu::TextureView {
+        let texture = self.sampled_texture("texture", t.width(), t.height(), 1, t.level_count() as u32, t.format());
+        for level in 0..t.level_count() {
+            let (w, h, texels) = t.level_texels(level);
+            self.write_level(&texture, (level, 0), (w, h), t.format(), texels);
+        }
+        texture.create_view(&Default::default())
+    }
+
+    fn pipeline(&self, kind: PipelineKind, state: &PipelineState, format: TextureFormat) -> wgpu::RenderPipeline {
+        let (module, layout, stride, attributes) = match kind {
+            PipelineKind::Sky => (&self.sky_module, &self.layouts.sky_pipeline, 12, SKY_ATTRIBUTES),
+            PipelineKind::Object => (&self.object_module, &self.layouts.object_pipeline, 32, OBJECT_ATTRIBUTES),
+        };
+        let buffers = [vertex_layout(stride, attributes)];
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("pipeline"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: stride,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: state.primitive.front_face.into(),
-                cull_mode: state.primitive.cull_mode.into(),
-                unclipped_depth: state.primitive.unclipped_depth,
-                ..Default::default()
-            },
-            depth_stencil: Some(match state.depth {
-                Some(d) => wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(d.depth_write_enabled),
-                    depth_compare: Some(d.depth_compare.into()),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                },
-                // No depth state: no test and no write, as on the CPU.
-                None => wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Always),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                },
-            }),
+            layout: Some(layout),
+            vertex: vertex_state(module, &buffers),
+            primitive: primitive_state(state),
+            depth_stencil: Some(depth_stencil_state(state)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module,
@@ -380,56 +911,116 @@ impl GpuRenderer {
         })
     }
 
-    fn bind_group(
-        &self,
-        pipeline: &wgpu::RenderPipeline,
-        uniforms: &wgpu::Buffer,
-        env: &wgpu::TextureView,
-        sampler: &wgpu::Sampler,
-    ) -> wgpu::BindGroup {
-        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
-            ],
+    /// Shadow maps: `object.wgsl`'s vertex stage, and a fragment stage writing depth's bits into r32uint.
+    fn depth_only_pipeline(&self, state: &PipelineState) -> wgpu::RenderPipeline {
+        let buffers = [vertex_layout(32, OBJECT_ATTRIBUTES)];
+        self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("depth only"),
+            layout: Some(&self.layouts.depth_pipeline),
+            vertex: vertex_state(&self.object_module, &buffers),
+            primitive: primitive_state(state),
+            depth_stencil: Some(depth_stencil_state(state)),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &self.object_module,
+                entry_point: Some("fs_depth"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: wgpu::TextureFormat::R32Uint,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
         })
     }
 
-    /// Copies the target into a buffer (rows padded to wgpu's 256-byte alignment), waits, and returns
-    /// the texels without the padding.
+    fn mip_pipeline(&self, format: TextureFormat) -> wgpu::RenderPipeline {
+        self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("mip level"),
+            layout: Some(&self.layouts.mip_pipeline),
+            vertex: wgpu::VertexState {
+                module: &self.mip_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &self.mip_module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: format.into(),
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// Copies each texture into a buffer (rows padded to wgpu's 256-byte alignment), submits the
+    /// encoder, waits, and returns each texture's texels without the padding.
     fn read_back(
         &self,
         mut encoder: wgpu::CommandEncoder,
-        texture: &wgpu::Texture,
+        textures: &[&wgpu::Texture],
         w: u32,
         h: u32,
         format: TextureFormat,
-    ) -> Result<Vec<u8>> {
+    ) -> Result<Vec<Vec<u8>>> {
         let row = w * bytes_per_texel(format);
         let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(padded) * u64::from(h),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) },
-            },
-            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        );
+        let buffers: Vec<wgpu::Buffer> = textures
+            .iter()
+            .map(|texture| {
+                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: u64::from(padded) * u64::from(h),
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                });
+                encoder.copy_texture_to_buffer(
+                    wgpu::TexelCopyTextureInfo {
+                        texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &buffer,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(padded),
+                            rows_per_image: Some(h),
+                        },
+                    },
+                    wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                );
+                buffer
+            })
+            .collect();
         self.queue.submit([encoder.finish()]);
+        let mut out = Vec::with_capacity(buffers.len());
+        for buffer in &buffers {
+            let mapped = self.map(buffer)?;
+            let mut texels = Vec::with_capacity((row * h) as usize);
+            for y in 0..h as usize {
+                let start = y * padded as usize;
+                texels.extend_from_slice(&mapped[start..start + row as usize]);
+            }
+            out.push(texels);
+        }
+        Ok(out)
+    }
+
+    /// Maps a MAP_READ buffer after the work writing it was submitted, and copies its bytes out.
+    fn map(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>> {
         let (tx, rx) = std::sync::mpsc::channel();
         buffer.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
@@ -439,14 +1030,135 @@ impl GpuRenderer {
             .map_err(|e| gpu_error(format!("{}: {e}", self.adapter_name())))?;
         rx.recv()
             .map_err(|e| gpu_error(e.to_string()))?
-            .map_err(|e| gpu_error(format!("{}: cannot map the readback buffer: {e}", self.adapter_name())))?;
-        let mapped = buffer.get_mapped_range(..).map_err(|e| gpu_error(format!("{e:?}")))?;
-        let mut out = Vec::with_capacity((row * h) as usize);
-        for y in 0..h as usize {
-            let start = y * padded as usize;
-            out.extend_from_slice(&mapped[start..start + row as usize]);
+            .map_err(|e| gpu_error(format!("{}: cannot map a readback buffer: {e}", self.adapter_name())))?;
+        let bytes = buffer.get_mapped_range(..).map_err(|e| gpu_error(format!("{e:?}")))?.to_vec();
+        buffer.unmap();
+        Ok(bytes)
+    }
+}
+
+#[derive(Clone, Copy)]
+enum PipelineKind {
+    Sky,
+    Object,
+}
+
+fn draw_indexed(pass: &mut wgpu::RenderPass<'_>, count: u32, query: Option<(&wgpu::QuerySet, u32)>) {
+    if let Some((set, index)) = query {
+        pass.begin_pipeline_statistics_query(set, index);
+    }
+    pass.draw_indexed(0..count, 0, 0..1);
+    if query.is_some() {
+        pass.end_pipeline_statistics_query();
+    }
+}
+
+fn vertex_state<'a>(
+    module: &'a wgpu::ShaderModule,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+) -> wgpu::VertexState<'a> {
+    wgpu::VertexState { module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers }
+}
+
+fn vertex_layout(stride: u64, attributes: &[wgpu::VertexAttribute]) -> Option<wgpu::VertexBufferLayout<'_>> {
+    Some(wgpu::VertexBufferLayout { array_stride: stride, step_mode: wgpu::VertexStepMode::Vertex, attributes })
+}
+
+fn primitive_state(state: &PipelineState) -> wgpu::PrimitiveState {
+    wgpu::PrimitiveState {
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        front_face: state.primitive.front_face.into(),
+        cull_mode: state.primitive.cull_mode.into(),
+        unclipped_depth: state.primitive.unclipped_depth,
+        ..Default::default()
+    }
+}
+
+fn depth_stencil_state(state: &PipelineState) -> wgpu::DepthStencilState {
+    // No depth state: no test and no write, as on the CPU.
+    let (write, compare) = match state.depth {
+        Some(d) => (d.depth_write_enabled, d.depth_compare.into()),
+        None => (false, wgpu::CompareFunction::Always),
+    };
+    wgpu::DepthStencilState {
+        format: wgpu::TextureFormat::Depth32Float,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+impl Layouts {
+    fn new(device: &wgpu::Device) -> Self {
+        let fragment = wgpu::ShaderStages::FRAGMENT;
+        let uniform = |binding, visibility| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let texture = |binding, view_dimension, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: fragment,
+            ty: wgpu::BindingType::Texture { sample_type, view_dimension, multisampled: false },
+            count: None,
+        };
+        let filterable = wgpu::TextureSampleType::Float { filterable: true };
+        let sampler = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: fragment,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        };
+        let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries })
+        };
+        let sky = layout(
+            "sky",
+            &[
+                uniform(0, wgpu::ShaderStages::VERTEX),
+                texture(1, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(2),
+            ],
+        );
+        let object = layout(
+            "object",
+            &[
+                uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                texture(1, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(2),
+                texture(3, wgpu::TextureViewDimension::D2, filterable),
+                sampler(4),
+                texture(5, wgpu::TextureViewDimension::D2, wgpu::TextureSampleType::Uint),
+            ],
+        );
+        let depth = layout("depth only", &[uniform(0, wgpu::ShaderStages::VERTEX)]);
+        let mip = layout(
+            "mip",
+            &[texture(0, wgpu::TextureViewDimension::D2, wgpu::TextureSampleType::Float { filterable: false })],
+        );
+        let pipeline_layout = |label, bgl: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(bgl)],
+                immediate_size: 0,
+            })
+        };
+        Self {
+            sky_pipeline: pipeline_layout("sky", &sky),
+            object_pipeline: pipeline_layout("object", &object),
+            depth_pipeline: pipeline_layout("depth only", &depth),
+            mip_pipeline: pipeline_layout("mip", &mip),
+            sky,
+            object,
+            depth,
+            mip,
         }
-        Ok(out)
     }
 }
 
@@ -474,30 +1186,14 @@ const SKY_ATTRIBUTES: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![0 => 
 const OBJECT_ATTRIBUTES: &[wgpu::VertexAttribute] =
     &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
 
-/// Refuses what the GPU path does not render yet, naming it.
-fn check_supported(scene: &Scene) -> Result<()> {
-    for ob in &scene.objects {
-        if ob.material.texture.is_some() {
-            return Err(gpu_error(format!("{}: textured materials are not on the GPU path yet", ob.name)));
-        }
-        if ob.dynamic_env.is_some() {
-            return Err(gpu_error(format!("{}: dynamic environments are not on the GPU path yet", ob.name)));
-        }
-    }
-    if scene.lights.iter().any(|l| l.shadow_map_size > 0) {
-        return Err(gpu_error("point-light shadows are not on the GPU path yet"));
-    }
-    if scene.lights.len() > MAX_GPU_LIGHTS {
-        return Err(gpu_error(format!("{} lights: the GPU path takes at most {MAX_GPU_LIGHTS}", scene.lights.len())));
-    }
-    Ok(())
-}
-
 /// `object.wgsl`'s `Object` uniform block, as floats in declaration order.
-fn object_uniforms(scene: &Scene, view: &View, ob: &Object) -> Vec<f32> {
+/// Where `lights` starts in the block, in floats (three mat4 and seven vec4 before it).
+const LIGHTS_OFFSET: usize = 3 * 16 + 7 * 4;
+
+fn object_uniforms(scene: &Scene, view: &View, ob: &Object, extra: [f32; 4]) -> Vec<f32> {
     let m = &ob.material;
     let normal_matrix = crate::material::normal_matrix(ob.world);
-    let mut u = Vec::with_capacity(64 * 3 / 4 + 24 + MAX_GPU_LIGHTS * 12);
+    let mut u = Vec::with_capacity(LIGHTS_OFFSET + MAX_GPU_LIGHTS * 16);
     u.extend(ob.world.to_cols_array());
     u.extend(view.view_projection.to_cols_array());
     u.extend(normal_matrix.to_cols_array());
@@ -512,6 +1208,8 @@ fn object_uniforms(scene: &Scene, view: &View, ob: &Object) -> Vec<f32> {
     };
     u.extend([kind, m.specular, m.shininess as f32, m.fresnel.unwrap_or(-1.0)]);
     u.extend([scene.lights.len() as f32, 0.0, 0.0, 0.0]);
+    u.extend(extra);
+    debug_assert_eq!(u.len(), LIGHTS_OFFSET);
     for k in 0..MAX_GPU_LIGHTS {
         match scene.lights.get(k) {
             Some(l) => {
@@ -522,8 +1220,9 @@ fn object_uniforms(scene: &Scene, view: &View, ob: &Object) -> Vec<f32> {
                 u.extend([kind, 0.0, 0.0, 0.0]);
                 u.extend([v.x, v.y, v.z, 0.0]);
                 u.extend([l.color[0], l.color[1], l.color[2], l.intensity]);
+                u.extend([0.0; 4]);
             }
-            None => u.extend([0.0; 12]),
+            None => u.extend([0.0; 16]),
         }
     }
     u

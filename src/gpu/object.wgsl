@@ -1,11 +1,13 @@
-// Objects on the GPU: unlit, lit (Lambert plus Blinn-Phong from directional and point lights) and
-// reflective (the sky sampled with reflect(i, n) in world space, tint, Schlick Fresnel). Mirrors
-// src/material.rs term for term.
+// Objects on the GPU: unlit, lit (Lambert plus Blinn-Phong from directional and point lights, with
+// cube shadow maps of point lights) and reflective (the environment sampled with reflect(i, n) in
+// world space, tint, Schlick Fresnel); the base colour optionally multiplied by a 2D texture.
+// Mirrors src/material.rs and src/light.rs term for term.
 
 struct Light {
     kind: vec4<f32>,    // x: 0 directional, 1 point
     vector: vec4<f32>,  // xyz: direction the light travels, or its position
     color: vec4<f32>,   // rgb: colour, w: intensity
+    shadow: vec4<f32>,  // x: 1 when shadowed, y: face size, z: atlas row (texels), w: atlas tile size
 };
 
 struct Object {
@@ -18,12 +20,19 @@ struct Object {
     tint: vec4<f32>,
     params: vec4<f32>,  // x: kind (0 unlit, 1 lit, 2 reflective), y: specular, z: shininess, w: fresnel F0 or -1
     counts: vec4<f32>,  // x: number of lights
+    extra: vec4<f32>,   // x: 1 when textured, y, z: the shadow faces' depth a, b (z = a + b / w), w: 1 with an environment
     lights: array<Light, 8>,
 };
 
 @group(0) @binding(0) var<uniform> object: Object;
 @group(0) @binding(1) var env_texture: texture_cube<f32>;
 @group(0) @binding(2) var env_sampler: sampler;
+@group(0) @binding(3) var base_texture: texture_2d<f32>;
+@group(0) @binding(4) var base_sampler: sampler;
+// Every shadowed light's six faces side by side (face f at column f * tile), one light per row: the
+// depth each texel kept, as the bits of the f32 in r32uint: naga's GLSL output cannot textureLoad a
+// depth texture, and GLES cannot render to r32float.
+@group(0) @binding(5) var shadow_atlas: texture_2d<u32>;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -57,6 +66,41 @@ fn powi(x: f32, n: u32) -> f32 {
     return r;
 }
 
+// ShadowCube::is_lit: the face and texel nearest to d (Vulkan's face table, ties z > y > x), then
+// lit unless |ma| > stored + 0.05 + 0.01 |ma|.
+fn is_lit(light: Light, p: vec3<f32>) -> bool {
+    let d = p - light.vector.xyz;
+    let a = abs(d);
+    var face = 0;
+    var ma = 0.0;
+    var sc = 0.0;
+    var tc = 0.0;
+    if (a.z >= a.x && a.z >= a.y) {
+        ma = a.z;
+        tc = -d.y;
+        if (d.z < 0.0) { face = 5; sc = -d.x; } else { face = 4; sc = d.x; }
+    } else if (a.y >= a.x) {
+        ma = a.y;
+        sc = d.x;
+        if (d.y < 0.0) { face = 3; tc = -d.z; } else { face = 2; tc = d.z; }
+    } else {
+        ma = a.x;
+        tc = -d.y;
+        if (d.x < 0.0) { face = 1; sc = d.z; } else { face = 0; sc = -d.z; }
+    }
+    if (!(ma > 0.0)) {
+        return true;
+    }
+    let n = light.shadow.y;
+    let last = i32(n) - 1;
+    let i = clamp(i32(floor(((sc / ma) * 0.5 + 0.5) * n)), 0, last);
+    let j = clamp(i32(floor(((tc / ma) * 0.5 + 0.5) * n)), 0, last);
+    let tile = i32(light.shadow.w);
+    let z = bitcast<f32>(textureLoad(shadow_atlas, vec2<i32>(face * tile + i, i32(light.shadow.z) + j), 0).r);
+    let stored = object.extra.z / (z - object.extra.y);
+    return !(ma > stored + 0.05 + 0.01 * ma);
+}
+
 fn lit(base: vec4<f32>, p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
     var diffuse = object.ambient.rgb;
     var spec = vec3<f32>(0.0);
@@ -78,6 +122,9 @@ fn lit(base: vec4<f32>, p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
         if (ndl <= 0.0) {
             continue;
         }
+        if (light.shadow.x > 0.0 && !is_lit(light, p)) {
+            continue;
+        }
         diffuse = diffuse + light.color.rgb * strength * ndl;
         if (object.params.y > 0.0) {
             let v = normalize(object.eye.xyz - p);
@@ -89,11 +136,21 @@ fn lit(base: vec4<f32>, p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(base.rgb * diffuse + spec, base.a);
 }
 
+// Shadow faces: the fragment's depth, which the depth test (less, written) keeps for the nearest.
+@fragment
+fn fs_depth(@builtin(position) p: vec4<f32>) -> @location(0) vec4<u32> {
+    return vec4<u32>(bitcast<u32>(p.z), 0u, 0u, 0u);
+}
+
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    let base = object.color;
+    // Both textures are sampled in uniform control flow (implicit derivatives), used where they apply.
+    let texel = textureSample(base_texture, base_sampler, in.uv);
+    var base = object.color;
+    if (object.extra.x > 0.0) {
+        base = object.color * texel;
+    }
     let n = normalize(in.normal);
-    // Sampled in uniform control flow (derivatives), used only by reflective materials.
     let incident = normalize(in.world - object.eye.xyz);
     let r = reflect(incident, n);
     let env = textureSample(env_texture, env_sampler, r).rgb * object.tint.rgb;
@@ -103,6 +160,9 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     }
     if (kind == 1.0) {
         return lit(base, in.world, n);
+    }
+    if (object.extra.w == 0.0) {
+        return base;
     }
     let f0 = object.params.w;
     if (f0 < 0.0) {

@@ -1,0 +1,152 @@
+//! CPU against GPU: render a scene on the oracle and on a wgpu adapter, and judge the difference by
+//! the tolerance the scene declares in its `[check]` table ([`crate::CheckSpec`]). `skyrast check`
+//! and `tests/gpu.rs` both use this, so the CLI's table and CI's verdicts are the same computation.
+
+use std::path::{Path, PathBuf};
+
+use image::RgbaImage;
+
+use crate::diff::{self, Comparison, Tolerance};
+use crate::error::{Error, Result};
+use crate::gpu::GpuRenderer;
+use crate::raster::RasterConfig;
+use crate::scene::Scene;
+use crate::target::ColorTarget;
+
+/// How one scene came out on one adapter.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// Within the scene's tolerance.
+    Pass,
+    /// Outside it.
+    Fail,
+    /// The adapter cannot render the scene (the reason says what it lacks).
+    Skipped(String),
+}
+
+/// One scene checked on one adapter.
+#[derive(Clone, Debug)]
+pub struct CheckResult {
+    pub scene: PathBuf,
+    pub adapter: String,
+    pub tolerance: Tolerance,
+    /// The scene's explanation of a looser tolerance.
+    pub why: Option<String>,
+    pub verdict: Verdict,
+    /// `None` when skipped.
+    pub comparison: Option<Comparison>,
+    /// The clear colour as 8-bit RGBA: pixels showing it in one image only are coverage differences.
+    pub background: [u8; 4],
+    /// The oracle's and the GPU's images (8-bit), `None` when skipped.
+    pub images: Option<(RgbaImage, RgbaImage)>,
+}
+
+/// Renders `path` on the CPU (with `config`) and on `gpu`, and compares them under the scene's
+/// tolerance. A scene with `[bake]` is baked on both and compared in its layout.
+pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Result<CheckResult> {
+    let scene = Scene::load(path)?;
+    let mut bg = ColorTarget::try_new(1, 1, scene.format)?;
+    bg.clear(scene.clear_color);
+    let background = bg.to_image().to_rgba8().get_pixel(0, 0).0;
+    let mut result = CheckResult {
+        scene: path.to_path_buf(),
+        adapter: gpu.adapter_name(),
+        tolerance: scene.check.tolerance,
+        why: scene.check.why.clone(),
+        verdict: Verdict::Skipped(String::new()),
+        comparison: None,
+        background,
+        images: None,
+    };
+    let rendered = match scene.bake {
+        Some(job) => gpu.bake_cube(&scene, job.at, job.size).map(|(cube, _)| cube.to_layout_image(job.layout)),
+        None => gpu.render(&scene).map(|t| t.to_image()),
+    };
+    let actual = match rendered {
+        Ok(image) => image.to_rgba8(),
+        Err(Error::GpuUnsupported(why)) => {
+            result.verdict = Verdict::Skipped(why);
+            return Ok(result);
+        }
+        Err(e) => return Err(e),
+    };
+    let reference = crate::golden::render_scene_image(path, config)?.to_rgba8();
+    let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(background))?;
+    result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
+    result.comparison = Some(c);
+    result.images = Some((reference, actual));
+    Ok(result)
+}
+
+impl CheckResult {
+    /// Writes the GPU image and a heat map (magenta: drawn in one image only) into `dir` as
+    /// `<stem>-gpu.png` and `<stem>-diff.png`; returns their paths.
+    pub fn write_failure(&self, dir: &Path, stem: &str) -> Result<Option<(PathBuf, PathBuf)>> {
+        let Some((reference, actual)) = &self.images else { return Ok(None) };
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let gpu = dir.join(format!("{stem}-gpu.png"));
+        let heat = dir.join(format!("{stem}-diff.png"));
+        crate::io::save_png(&gpu, &image::DynamicImage::ImageRgba8(actual.clone()))?;
+        let map = diff::heatmap_with_background(reference, actual, Some(self.background));
+        crate::io::save_png(&heat, &image::DynamicImage::ImageRgba8(map))?;
+        Ok(Some((gpu, heat)))
+    }
+
+    /// The verdict as the table prints it.
+    #[must_use]
+    pub fn verdict_text(&self) -> String {
+        match &self.verdict {
+            Verdict::Pass => "ok".into(),
+            Verdict::Fail => "FAIL".into(),
+            Verdict::Skipped(why) => format!("skipped: {why}"),
+        }
+    }
+
+    /// One row of `skyrast check`'s table: scene, adapter, max diff, share over the tolerance's
+    /// level, share failed after the position deviation, tolerance, verdict.
+    #[must_use]
+    pub fn row(&self, name: &str) -> String {
+        let t = self.tolerance;
+        let tol = format!("{}/{}px/{}%", t.max_diff, t.position_deviation, percent(t.max_share));
+        match &self.comparison {
+            Some(c) => format!(
+                "{name:<36} {:<44} {:>4} {:>9}% {:>9}% {:>14}  {}",
+                self.adapter,
+                c.stats.max_diff,
+                percent(c.stats.share_over),
+                percent(c.share_failed),
+                tol,
+                self.verdict_text()
+            ),
+            None => format!(
+                "{name:<36} {:<44} {:>4} {:>10} {:>10} {:>14}  {}",
+                self.adapter,
+                "-",
+                "-",
+                "-",
+                tol,
+                self.verdict_text()
+            ),
+        }
+    }
+}
+
+/// The header of [`CheckResult::row`].
+#[must_use]
+pub fn table_header() -> String {
+    format!(
+        "{:<36} {:<44} {:>4} {:>10} {:>10} {:>14}  verdict",
+        "scene", "adapter", "max", "over", "failed", "tolerance"
+    )
+}
+
+/// A share as a percentage with three decimals (`<0.001` for anything above zero that would round to 0).
+#[must_use]
+pub fn percent(share: f64) -> String {
+    let p = share * 100.0;
+    if p > 0.0 && p < 0.0005 {
+        "<0.001".into()
+    } else {
+        format!("{p:.3}")
+    }
+}
