@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+#[cfg(feature = "gpu")]
+mod cli_gpu;
+
 use clap::{Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use skyrast::{
@@ -66,8 +69,36 @@ enum Command {
         /// Output layout (default: the scene's [bake] layout, else hcross).
         #[arg(long, value_enum)]
         layout: Option<Layout>,
+        /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
         #[command(flatten)]
         run: RunOptions,
+    },
+    /// Render scenes on the CPU oracle and on GPU adapters and diff them under each scene's [check]
+    /// tolerance: a table (scene, adapter, max diff, share over, share failed, verdict), and for each
+    /// failure the GPU image and a heat map. Exit 0 when all are within tolerance, 1 when any is not,
+    /// 2 on bad input.
+    Check {
+        /// Scene files, or folders searched for .toml scenes.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// wgpu backend to check (repeat for several); default: the adapter WGPU_BACKEND /
+        /// WGPU_ADAPTER_NAME select.
+        #[arg(long = "backend", value_enum)]
+        backends: Vec<GpuBackendArg>,
+        /// Where failures' GPU images and heat maps go.
+        #[arg(long, default_value = "check-failures")]
+        failures: PathBuf,
+        /// Print the table as Markdown.
+        #[arg(long)]
+        markdown: bool,
+        /// Worker threads of the oracle.
+        #[arg(long, default_value_t = default_threads())]
+        threads: usize,
+        /// The oracle's tile size.
+        #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
+        tile_size: u32,
     },
     /// Compare two images: statistics, a CTS-style tolerance verdict, and an optional heat map.
     /// Exit 0 within tolerance, 1 outside, 2 on bad input.
@@ -148,6 +179,19 @@ enum GoldenAction {
     },
 }
 
+#[cfg(feature = "gpu")]
+use cli_gpu::GpuBackend as GpuBackendArg;
+
+/// Without the `gpu` feature `check --backend` still parses, to report that it is missing.
+#[cfg(not(feature = "gpu"))]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum GpuBackendArg {
+    Vulkan,
+    Gl,
+    Dx12,
+    Metal,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
     Cpu,
@@ -208,7 +252,7 @@ fn default_threads() -> usize {
 }
 
 /// How a command that ran to the end came out: `Failure` (exit 1) is a verdict, not an error.
-enum Outcome {
+pub(crate) enum Outcome {
     Success,
     Failure,
 }
@@ -222,7 +266,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 None => Scene::default_scene()?,
             };
             if backend == Backend::Gpu {
-                return render_gpu(&scene, &output, run.stats);
+                return render_gpu(&scene, &output, &run, config);
             }
             let frame = with_threads(run.threads, || scene.render(config))??;
             frame.color.save_png(&output)?;
@@ -231,7 +275,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             }
             Ok(Outcome::Success)
         }
-        Command::BakeCube { scene, at, size, output, layout, run } => {
+        Command::BakeCube { scene, at, size, output, layout, backend, run } => {
             let config = RasterConfig::try_new(run.tile_size)?;
             let path = scene;
             let scene = Scene::load(&path)?;
@@ -247,6 +291,11 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             }
             let layout = layout.or(job.map(|j| Layout::from(j.layout))).unwrap_or(Layout::Hcross);
             check_cube_output(&output, layout, scene.format)?;
+            if backend == Backend::Gpu {
+                let cube = bake_gpu(&scene, at, size, &run, config)?;
+                write_cube(&cube, layout, &output, None)?;
+                return Ok(Outcome::Success);
+            }
             let progress = Progress::new(6, "baking faces");
             let (cube, draws) = with_threads(run.threads, || {
                 scene.bake_cube(at, size, config, |face| progress.step(face.short_name()))
@@ -257,6 +306,10 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 print_stats(&draws);
             }
             Ok(Outcome::Success)
+        }
+        Command::Check { paths, backends, failures, markdown, threads, tile_size } => {
+            let config = RasterConfig::try_new(tile_size)?;
+            check_gpu(paths, backends, failures, markdown, threads, config)
         }
         Command::Convert { input, to, output, from, format, size } => {
             convert(&input, to, &output, from, format, size)?;
@@ -438,19 +491,52 @@ fn convert(
 }
 
 #[cfg(feature = "gpu")]
-fn render_gpu(scene: &Scene, output: &Path, stats: bool) -> Result<Outcome, Error> {
-    let gpu = skyrast::gpu::GpuRenderer::new()?;
-    let target = gpu.render(scene)?;
-    target.save_png(output)?;
-    if stats {
-        eprintln!("{}: pipeline statistics queries are not read back yet on the GPU path", gpu.adapter_name());
-    }
-    Ok(Outcome::Success)
+fn render_gpu(scene: &Scene, output: &Path, run: &RunOptions, config: RasterConfig) -> Result<Outcome, Error> {
+    cli_gpu::render(scene, output, run.stats, run.threads, config)
+}
+
+#[cfg(feature = "gpu")]
+fn bake_gpu(scene: &Scene, at: Vec3, size: u32, run: &RunOptions, config: RasterConfig) -> Result<CubeMap, Error> {
+    cli_gpu::bake(scene, at, size, run.stats, run.threads, config)
+}
+
+#[cfg(feature = "gpu")]
+fn check_gpu(
+    paths: Vec<PathBuf>,
+    backends: Vec<GpuBackendArg>,
+    failures: PathBuf,
+    markdown: bool,
+    threads: usize,
+    config: RasterConfig,
+) -> Result<Outcome, Error> {
+    cli_gpu::check(cli_gpu::CheckArgs { paths, backends, failures, markdown, threads, config })
 }
 
 #[cfg(not(feature = "gpu"))]
-fn render_gpu(_: &Scene, _: &Path, _: bool) -> Result<Outcome, Error> {
-    Err(Error::InvalidArgument("--backend gpu: this skyrast was built without the `gpu` feature".into()))
+fn no_gpu() -> Error {
+    Error::InvalidArgument("this skyrast was built without the `gpu` feature".into())
+}
+
+#[cfg(not(feature = "gpu"))]
+fn render_gpu(_: &Scene, _: &Path, _: &RunOptions, _: RasterConfig) -> Result<Outcome, Error> {
+    Err(no_gpu())
+}
+
+#[cfg(not(feature = "gpu"))]
+fn bake_gpu(_: &Scene, _: Vec3, _: u32, _: &RunOptions, _: RasterConfig) -> Result<CubeMap, Error> {
+    Err(no_gpu())
+}
+
+#[cfg(not(feature = "gpu"))]
+fn check_gpu(
+    _: Vec<PathBuf>,
+    _: Vec<GpuBackendArg>,
+    _: PathBuf,
+    _: bool,
+    _: usize,
+    _: RasterConfig,
+) -> Result<Outcome, Error> {
+    Err(no_gpu())
 }
 
 /// Checks before any work that `output` can receive a `format` cube map in `layout`.
@@ -477,7 +563,7 @@ fn write_cube(cube: &CubeMap, layout: Layout, output: &Path, equirect_width: Opt
 }
 
 /// Prints every draw's statistics with its pass, then each pass's totals.
-fn print_stats(draws: &[DrawStats]) {
+pub(crate) fn print_stats(draws: &[DrawStats]) {
     for d in draws {
         eprintln!("{:<12} {:<44} {}", d.pass.name(), d.name, d.stats);
     }
@@ -495,13 +581,13 @@ fn print_stats(draws: &[DrawStats]) {
 
 /// A progress bar on stderr that appears only once the work has taken more than a moment (and only
 /// on a terminal, as indicatif decides).
-struct Progress {
-    bar: indicatif::ProgressBar,
+pub(crate) struct Progress {
+    pub(crate) bar: indicatif::ProgressBar,
     start: std::time::Instant,
 }
 
 impl Progress {
-    fn new(len: u64, what: &'static str) -> Self {
+    pub(crate) fn new(len: u64, what: &'static str) -> Self {
         let bar = indicatif::ProgressBar::hidden();
         bar.set_length(len);
         bar.set_message(what);
@@ -512,7 +598,7 @@ impl Progress {
         Self { bar, start: std::time::Instant::now() }
     }
 
-    fn step(&self, done: &str) {
+    pub(crate) fn step(&self, done: &str) {
         if self.bar.is_hidden() && self.start.elapsed() > std::time::Duration::from_millis(300) {
             self.bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
         }
@@ -520,7 +606,7 @@ impl Progress {
         self.bar.inc(1);
     }
 
-    fn finish(&self) {
+    pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
     }
 }

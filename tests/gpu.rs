@@ -97,3 +97,40 @@ fn sky_with_less_draws_nothing_on_the_oracle_and_some_on_gpus() {
         assert_eq!(c.drawn_in_one_only as usize, drawn, "{}", gpu.adapter_name());
     }
 }
+
+/// Pipeline-statistics queries, where the adapter has them (lavapipe does; wgpu's GL backend does
+/// not): one entry per draw, named and ordered as the oracle's, every pass included (shadow faces,
+/// environment faces, opaque, sky, transparent), assembling the same triangles.
+#[test]
+fn pipeline_statistics_match_the_oracles_draws() {
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        for rel in ["shadows/sphere_on_floor.toml", "envmap/dynamic.toml", "passes/transparent.toml"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden").join(rel);
+            let scene = Scene::load(&path).unwrap();
+            let frame = gpu.render_frame(&scene, true).unwrap();
+            let Some(draws) = frame.draws else {
+                assert!(!gpu.has_pipeline_statistics(), "{}", gpu.adapter_name());
+                eprintln!("{}: no pipeline-statistics queries", gpu.adapter_name());
+                continue;
+            };
+            let oracle = scene.render(RasterConfig::default()).unwrap().draws;
+            let gpu_names: Vec<(skyrast::Pass, &str)> = draws.iter().map(|d| (d.pass, d.name.as_str())).collect();
+            let cpu_names: Vec<(skyrast::Pass, &str)> = oracle.iter().map(|d| (d.pass, d.name.as_str())).collect();
+            assert_eq!(gpu_names, cpu_names, "{rel}");
+            for (g, o) in draws.iter().zip(&oracle) {
+                assert_eq!(g.stats.clipper_invocations, o.stats.primitives_in, "{rel}: {}", o.name);
+                // A draw covering no pixel centre on the oracle runs no fragment on the GPU either.
+                // (llvmpipe tests depth inside the fragment shader, so its count is of covered
+                // fragments, not of those passing the depth test.)
+                if o.stats.fragments_rasterized == 0 {
+                    assert_eq!(g.stats.fragment_shader_invocations, 0, "{rel}: {}", o.name);
+                } else {
+                    assert!(g.stats.fragment_shader_invocations > 0, "{rel}: {}", o.name);
+                }
+            }
+            // Without the request, nothing is read back.
+            assert!(gpu.render_frame(&scene, false).unwrap().draws.is_none());
+        }
+    }
+}

@@ -102,3 +102,23 @@ fn bake_table() {
     assert_mentions("[bake]\nat = [0.0, nan, 0.0]\n", &["[bake] at"]);
     assert_mentions("[bake]\nat = [0.0, 0.0, 0.0]\nlayout = \"diagonal\"\n", &["diagonal"]);
 }
+
+#[test]
+fn check_tolerances() {
+    assert_mentions("[check]\nmax_diff = 256\n", &["[check] max_diff = 256"]);
+    assert_mentions("[check]\nmax_share = 1.5\n", &["[check] max_share = 1.5"]);
+    assert_mentions("[check]\nmax_share = -0.1\n", &["[check] max_share"]);
+    assert_mentions("[check]\nmax_share = nan\n", &["[check] max_share"]);
+    assert_mentions("[check]\nposition_deviation = 17\n", &["[check] position_deviation"]);
+    assert_mentions("[check]\nmax_diff = -1\n", &["max_diff", "line 2"]);
+    assert_mentions("[check]\ntolerance = 1\n", &["tolerance", "line 2"]);
+    // Declared values are kept; the rest default to one level, one pixel and 0.1%.
+    let dir = tempfile::tempdir().unwrap();
+    let s =
+        Scene::from_toml("[check]\nmax_diff = 4\nwhy = \"because\"\n", &dir.path().join("a.toml"), dir.path()).unwrap();
+    let t = s.check.tolerance;
+    assert_eq!((t.max_diff, t.max_share, t.position_deviation), (4, 0.001, 1));
+    assert_eq!(s.check.why.as_deref(), Some("because"));
+    let s = Scene::from_toml("", &dir.path().join("b.toml"), dir.path()).unwrap();
+    assert_eq!(s.check, skyrast::CheckSpec::DEFAULT);
+}

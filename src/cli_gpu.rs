@@ -1,0 +1,190 @@
+//! The GPU side of the command line (feature `gpu`): `render --backend gpu`, `bake-cube --backend
+//! gpu`, and `check`.
+
+use std::path::{Path, PathBuf};
+
+use skyrast::check::{self, CheckResult, Verdict};
+use skyrast::gpu::{GpuDrawStats, GpuRenderer};
+use skyrast::{with_threads, DrawStats, Error, RasterConfig, Scene};
+
+use crate::{Outcome, Progress};
+
+/// The wgpu backends `check --backend` can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GpuBackend {
+    Vulkan,
+    Gl,
+    Dx12,
+    Metal,
+}
+
+impl GpuBackend {
+    fn backends(self) -> wgpu::Backends {
+        match self {
+            GpuBackend::Vulkan => wgpu::Backends::VULKAN,
+            GpuBackend::Gl => wgpu::Backends::GL,
+            GpuBackend::Dx12 => wgpu::Backends::DX12,
+            GpuBackend::Metal => wgpu::Backends::METAL,
+        }
+    }
+}
+
+/// `render --backend gpu`: the frame on the adapter; with `stats`, the GPU's pipeline statistics per
+/// draw beside the oracle's (rendered for the purpose), or a line saying the adapter has none.
+pub fn render(
+    scene: &Scene,
+    output: &Path,
+    stats: bool,
+    threads: usize,
+    config: RasterConfig,
+) -> Result<Outcome, Error> {
+    let gpu = GpuRenderer::new()?;
+    let frame = gpu.render_frame(scene, stats)?;
+    frame.color.save_png(output)?;
+    if stats {
+        let oracle = with_threads(threads, || scene.render(config))??;
+        print_side_by_side(&gpu, &oracle.draws, frame.draws.as_deref());
+    }
+    Ok(Outcome::Success)
+}
+
+/// `bake-cube --backend gpu`.
+pub fn bake(
+    scene: &Scene,
+    at: glam::Vec3,
+    size: u32,
+    stats: bool,
+    threads: usize,
+    config: RasterConfig,
+) -> Result<skyrast::CubeMap, Error> {
+    let gpu = GpuRenderer::new()?;
+    let (cube, draws) = gpu.bake_cube(scene, at, size)?;
+    if stats {
+        let (_, oracle) = with_threads(threads, || scene.bake_cube(at, size, config, |_| {}))??;
+        print_side_by_side(&gpu, &oracle, draws.as_deref());
+    }
+    Ok(cube)
+}
+
+fn print_side_by_side(gpu: &GpuRenderer, oracle: &[DrawStats], draws: Option<&[GpuDrawStats]>) {
+    let Some(draws) = draws else {
+        eprintln!("{}: no pipeline-statistics queries on this adapter; the oracle's counts follow", gpu.adapter_name());
+        crate::print_stats(oracle);
+        return;
+    };
+    eprintln!("GPU counts from {}'s pipeline-statistics queries, beside the oracle's:", gpu.adapter_name());
+    for (o, g) in oracle.iter().zip(draws) {
+        debug_assert_eq!(o.name, g.name, "both renderers draw in Scene::draw_order");
+        let s = o.stats;
+        eprintln!("{:<12} {}", o.pass.name(), o.name);
+        eprintln!(
+            "    oracle: vertices {}, primitives in {}, rasterized {}, fragments shaded {} + helpers {}",
+            s.vertex_shader_invocations,
+            s.primitives_in,
+            s.primitives_rasterized,
+            s.fragments_shaded,
+            s.helper_invocations
+        );
+        eprintln!("    gpu:    {}", g.stats);
+    }
+}
+
+/// The arguments of `skyrast check`.
+pub struct CheckArgs {
+    pub paths: Vec<PathBuf>,
+    pub backends: Vec<GpuBackend>,
+    pub failures: PathBuf,
+    pub markdown: bool,
+    pub threads: usize,
+    pub config: RasterConfig,
+}
+
+/// `skyrast check`: every scene on the CPU and on each adapter, a table, and the GPU image and heat
+/// map of each failure.
+pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
+    let mut scenes: Vec<(PathBuf, String)> = Vec::new();
+    for p in &args.paths {
+        if p.is_dir() {
+            for s in skyrast::golden::find_scenes(p)? {
+                let name = s.strip_prefix(p).unwrap_or(&s).display().to_string();
+                scenes.push((s, name));
+            }
+        } else if p.exists() {
+            scenes.push((p.clone(), p.display().to_string()));
+        } else {
+            return Err(Error::Input { path: p.clone(), message: "no such scene file or folder".into() });
+        }
+    }
+    if scenes.is_empty() {
+        return Err(Error::InvalidArgument("no .toml scenes found in the paths given".into()));
+    }
+    let gpus = if args.backends.is_empty() {
+        vec![GpuRenderer::new()?]
+    } else {
+        args.backends.iter().map(|b| GpuRenderer::with_backends(b.backends())).collect::<Result<_, _>>()?
+    };
+    let progress = Progress::new((scenes.len() * gpus.len()) as u64, "checking");
+    let print = |line: String| progress.bar.suspend(|| println!("{line}"));
+    if args.markdown {
+        print("| scene | adapter | max diff | over | failed | tolerance | verdict |".into());
+        print("|---|---|--:|--:|--:|---|---|".into());
+    } else {
+        print(check::table_header());
+    }
+    let (mut passed, mut failed, mut skipped) = (0, 0, 0);
+    let mut notes = Vec::new();
+    for gpu in &gpus {
+        for (path, name) in &scenes {
+            let result = with_threads(args.threads, || check::check_scene(gpu, path, args.config))??;
+            print(if args.markdown { markdown_row(&result, name) } else { result.row(name) });
+            match result.verdict {
+                Verdict::Pass => passed += 1,
+                Verdict::Skipped(_) => skipped += 1,
+                Verdict::Fail => {
+                    failed += 1;
+                    let stem =
+                        format!("{}-{}", name.replace(['/', '\\'], "_").trim_end_matches(".toml"), gpu_backend(gpu));
+                    if let Some((g, h)) = result.write_failure(&args.failures, &stem)? {
+                        notes.push(format!("{name}: GPU image {}, heat map {}", g.display(), h.display()));
+                    }
+                    if let Some(c) = &result.comparison {
+                        notes.push(format!(
+                            "{name}: {} pixels failed: {} colour errors, {} drawn in one image only (coverage)",
+                            c.pixels_failed,
+                            c.colour_errors(),
+                            c.drawn_in_one_only
+                        ));
+                    }
+                }
+            }
+            progress.step(name);
+        }
+    }
+    progress.finish();
+    for n in notes {
+        println!("{n}");
+    }
+    println!("{passed} within tolerance, {failed} outside, {skipped} skipped");
+    Ok(if failed == 0 { Outcome::Success } else { Outcome::Failure })
+}
+
+fn gpu_backend(gpu: &GpuRenderer) -> String {
+    let name = gpu.adapter_name();
+    name.rsplit('(').next().unwrap_or("").trim_end_matches(')').to_lowercase()
+}
+
+fn markdown_row(r: &CheckResult, name: &str) -> String {
+    let t = r.tolerance;
+    let tol = format!("{} / {} px / {}%", t.max_diff, t.position_deviation, check::percent(t.max_share));
+    match &r.comparison {
+        Some(c) => format!(
+            "| {name} | {} | {} | {}% | {}% | {tol} | {} |",
+            r.adapter,
+            c.stats.max_diff,
+            check::percent(c.stats.share_over),
+            check::percent(c.share_failed),
+            r.verdict_text()
+        ),
+        None => format!("| {name} | {} | - | - | - | {tol} | {} |", r.adapter, r.verdict_text()),
+    }
+}
