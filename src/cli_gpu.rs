@@ -126,8 +126,8 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     let progress = Progress::new((scenes.len() * gpus.len()) as u64, "checking");
     let print = |line: String| progress.bar.suspend(|| println!("{line}"));
     if args.markdown {
-        print("| scene | adapter | max diff | over | failed | tolerance | verdict |".into());
-        print("|---|---|--:|--:|--:|---|---|".into());
+        print("| scene | adapter | max diff | over | failed | tolerance | verdict | why the scene allows it |".into());
+        print("|---|---|--:|--:|--:|---|---|---|".into());
     } else {
         print(check::table_header());
     }
@@ -176,15 +176,16 @@ fn gpu_backend(gpu: &GpuRenderer) -> String {
 fn markdown_row(r: &CheckResult, name: &str) -> String {
     let t = r.tolerance;
     let tol = format!("{} / {} px / {}%", t.max_diff, t.position_deviation, check::percent(t.max_share));
+    let why = r.why.as_deref().unwrap_or("").replace('|', "\\|");
     match &r.comparison {
         Some(c) => format!(
-            "| {name} | {} | {} | {}% | {}% | {tol} | {} |",
+            "| {name} | {} | {} | {}% | {}% | {tol} | {} | {why} |",
             r.adapter,
             c.stats.max_diff,
             check::percent(c.stats.share_over),
             check::percent(c.share_failed),
             r.verdict_text()
         ),
-        None => format!("| {name} | {} | - | - | - | {tol} | {} |", r.adapter, r.verdict_text()),
+        None => format!("| {name} | {} | - | - | - | {tol} | {} | {why} |", r.adapter, r.verdict_text()),
     }
 }
