@@ -1,6 +1,6 @@
 //! Scene files (TOML) and the validated scene model.
 //!
-//! There is one scene model: the CLI, the goldens and (later) the GPU path all render a [`Scene`]
+//! There is one scene model: the CLI, the goldens and the GPU path all render a [`Scene`]
 //! (rendering is in `frame.rs`). Unknown keys are errors that name the key and its line; semantic
 //! errors name the table and key; paths are relative to the scene file.
 

@@ -134,3 +134,31 @@ fn pipeline_statistics_match_the_oracles_draws() {
         }
     }
 }
+
+/// What an adapter or the GPU path cannot do is an error naming it, which `check` reports as a skip;
+/// a missing backend is an error, not a panic.
+#[test]
+fn unsupported_scenes_and_missing_adapters_are_clear_errors() {
+    let e = GpuRenderer::with_backends(wgpu::Backends::METAL).err().expect("no Metal adapter on this machine");
+    assert!(e.to_string().contains("no") && e.to_string().contains("adapter"), "{e}");
+    let Some(gpu) = gpu(wgpu::Backends::VULKAN) else { return };
+    let lights: String =
+        (0..9).map(|i| format!("[[light]]\ntype = \"point\"\nposition = [{i}.0, 1.0, 0.0]\n")).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nine.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[output]\nwidth = 16\nheight = 16\n{lights}[[object]]\nmesh = \"cube\"\nposition = [0.0, 0.0, -3.0]\n"
+        ),
+    )
+    .unwrap();
+    let scene = Scene::load(&path).unwrap();
+    match gpu.render(&scene) {
+        Err(skyrast::Error::GpuUnsupported(why)) => assert!(why.contains("9 lights"), "{why}"),
+        other => panic!("expected GpuUnsupported, got {other:?}"),
+    }
+    let r = check::check_scene(&gpu, &path, RasterConfig::default()).unwrap();
+    assert!(matches!(&r.verdict, Verdict::Skipped(why) if why.contains("at most 8")), "{:?}", r.verdict);
+    assert!(r.comparison.is_none() && r.write_failure(dir.path(), "x").unwrap().is_none());
+}
