@@ -26,7 +26,7 @@ use crate::material::MaterialKind;
 use crate::mesh::Mesh;
 use crate::sampler::Sampler;
 use crate::scene::{Object, Scene};
-use crate::state::{CompareFunction, DepthState, PipelineState};
+use crate::state::{BlendState, CompareFunction, DepthState, PipelineState, PrimitiveState};
 use crate::target::{ColorTarget, TextureFormat};
 use crate::texture::{mip_count, Texture2D};
 use crate::view::View;
@@ -103,11 +103,41 @@ pub struct GpuRenderer {
     object_module: wgpu::ShaderModule,
     mip_module: wgpu::ShaderModule,
     layouts: Layouts,
+    pipelines: std::sync::Mutex<std::collections::HashMap<PipelineKey, wgpu::RenderPipeline>>,
 }
+
+/// A mesh's vertex and index buffers, uploaded once per frame.
+#[derive(Clone)]
+struct MeshBuffers {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+impl MeshBuffers {
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, query: Option<(&wgpu::QuerySet, u32)>) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        if let Some((set, index)) = query {
+            pass.begin_pipeline_statistics_query(set, index);
+        }
+        pass.draw_indexed(0..self.count, 0, 0..1);
+        if query.is_some() {
+            pass.end_pipeline_statistics_query();
+        }
+    }
+}
+
+/// Render pipelines by what makes them differ: lavapipe compiles each one, so a frame drawing the
+/// same state many times (six faces of each shadow and environment) builds it once.
+type PipelineKey = (PipelineKind, TextureFormat, PrimitiveState, Option<DepthState>, Option<BlendState>);
 
 /// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
 #[derive(Clone)]
 struct Resources {
+    /// Per object, and the sky box.
+    meshes: Vec<MeshBuffers>,
+    sky_box: MeshBuffers,
     /// The sky's cube (the environment of reflective objects) or a 1x1 stand-in, with its sampler.
     sky_env: (wgpu::TextureView, wgpu::Sampler),
     has_sky: bool,
@@ -177,7 +207,8 @@ impl GpuRenderer {
         let object_module = module("object.wgsl", include_str!("object.wgsl"));
         let mip_module = module("mip.wgsl", include_str!("mip.wgsl"));
         let layouts = Layouts::new(&device);
-        Ok(Self { device, queue, info, sky_module, object_module, mip_module, layouts })
+        let pipelines = Default::default();
+        Ok(Self { device, queue, info, sky_module, object_module, mip_module, layouts, pipelines })
     }
 
     /// The adapter's name and backend, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)`.
@@ -330,8 +361,19 @@ impl GpuRenderer {
                 }
             })
             .collect();
-        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, rec);
+        let meshes: Vec<MeshBuffers> =
+            scene.objects.iter().map(|o| self.upload_mesh(&o.vertices, &o.indices)).collect();
+        let sky = Mesh::sky_box();
+        let sky_vertices: Vec<crate::material::MeshVertex> = sky
+            .positions
+            .iter()
+            .map(|&position| crate::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
+            .collect();
+        let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
+        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, &meshes, rec);
         let mut res = Resources {
+            meshes,
+            sky_box,
             sky_env,
             has_sky: scene.sky.is_some(),
             envs: vec![None; scene.objects.len()],
@@ -357,6 +399,7 @@ impl GpuRenderer {
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
+        meshes: &[MeshBuffers],
         rec: &mut Recorder,
     ) -> (wgpu::TextureView, Vec<[f32; 4]>) {
         let shadowed: Vec<usize> = (0..scene.lights.len()).filter(|&k| scene.lights[k].shadow_map_size > 0).collect();
@@ -386,10 +429,12 @@ impl GpuRenderer {
             light_shadows[k] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
             for face in CubeFace::ALL {
                 let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
-                let opaque: Vec<&Object> = scene.objects.iter().filter(|o| o.blend.is_none()).collect();
-                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &Object)> = opaque
+                let opaque: Vec<usize> =
+                    (0..scene.objects.len()).filter(|&i| scene.objects[i].blend.is_none()).collect();
+                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &MeshBuffers)> = opaque
                     .iter()
-                    .map(|ob| {
+                    .map(|&i| {
+                        let ob = &scene.objects[i];
                         let pipeline = self.depth_only_pipeline(&pipeline_state(ob, &view));
                         let uniforms = self.uniforms(&object_uniforms(scene, &view, ob, [0.0; 4]));
                         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -397,21 +442,22 @@ impl GpuRenderer {
                             layout: &self.layouts.depth,
                             entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
                         });
-                        (pipeline, bind_group, *ob)
+                        (pipeline, bind_group, &meshes[i])
                     })
                     .collect();
-                let names =
-                    opaque.iter().map(|ob| (Pass::Shadow, format!("{} into shadow {}", ob.name, face.short_name())));
+                let names = opaque
+                    .iter()
+                    .map(|&i| (Pass::Shadow, format!("{} into shadow {}", scene.objects[i].name, face.short_name())));
                 let queries = self.query_set(rec, names.collect());
                 {
                     let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, false);
                     let (x, y) = (face.index() as u32 * tile, row as u32 * tile);
                     pass.set_viewport(x as f32, y as f32, size as f32, size as f32, 0.0, 1.0);
                     pass.set_scissor_rect(x, y, size, size);
-                    for (q, (pipeline, bind_group, ob)) in draws.iter().enumerate() {
+                    for (q, (pipeline, bind_group, mesh)) in draws.iter().enumerate() {
                         pass.set_pipeline(pipeline);
                         pass.set_bind_group(0, bind_group, &[]);
-                        self.draw_object_mesh(&mut pass, ob, queries.as_ref().map(|(set, _)| (set, q as u32)));
+                        mesh.draw(&mut pass, queries.as_ref().map(|(set, _)| (set, q as u32)));
                     }
                 }
                 self.resolve(encoder, rec, queries);
@@ -557,15 +603,9 @@ impl GpuRenderer {
         struct Draw<'a> {
             pipeline: wgpu::RenderPipeline,
             bind_group: wgpu::BindGroup,
-            object: Option<&'a Object>,
+            mesh: &'a MeshBuffers,
             blend_constant: [f32; 4],
         }
-        let sky_mesh = Mesh::sky_box();
-        let sky_vertices: Vec<f32> = sky_mesh.positions.iter().flat_map(|p| p.to_array()).collect();
-        let sky_buffers = (
-            self.buffer(&floats_to_bytes(&sky_vertices), wgpu::BufferUsages::VERTEX),
-            self.buffer(&u32s_to_bytes(&sky_mesh.indices), wgpu::BufferUsages::INDEX),
-        );
         let mut draws = Vec::new();
         let mut names = Vec::new();
         for item in scene.draw_order(view, exclude) {
@@ -584,7 +624,7 @@ impl GpuRenderer {
                             wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
                         ],
                     });
-                    draws.push(Draw { pipeline, bind_group, object: None, blend_constant: [0.0; 4] });
+                    draws.push(Draw { pipeline, bind_group, mesh: &res.sky_box, blend_constant: [0.0; 4] });
                     names.push((pass_override.unwrap_or(Pass::Sky), format!("sky{suffix}")));
                 }
                 DrawItem::Object(i) => {
@@ -625,7 +665,7 @@ impl GpuRenderer {
                     draws.push(Draw {
                         pipeline,
                         bind_group,
-                        object: Some(ob),
+                        mesh: &res.meshes[i],
                         blend_constant: ob.pipeline.blend_constant,
                     });
                     let kind = if ob.blend.is_some() { Pass::Transparent } else { Pass::Opaque };
@@ -667,34 +707,27 @@ impl GpuRenderer {
                 pass.set_bind_group(0, &d.bind_group, &[]);
                 let k = d.blend_constant;
                 pass.set_blend_constant(wgpu::Color { r: k[0] as f64, g: k[1] as f64, b: k[2] as f64, a: k[3] as f64 });
-                let query = queries.as_ref().map(|(set, _)| (set, q as u32));
-                match d.object {
-                    Some(ob) => self.draw_object_mesh(&mut pass, ob, query),
-                    None => {
-                        pass.set_vertex_buffer(0, sky_buffers.0.slice(..));
-                        pass.set_index_buffer(sky_buffers.1.slice(..), wgpu::IndexFormat::Uint32);
-                        draw_indexed(&mut pass, sky_mesh.indices.len() as u32, query);
-                    }
-                }
+                d.mesh.draw(&mut pass, queries.as_ref().map(|(set, _)| (set, q as u32)));
             }
         }
         self.resolve(encoder, rec, queries);
     }
 
-    fn draw_object_mesh(&self, pass: &mut wgpu::RenderPass<'_>, ob: &Object, query: Option<(&wgpu::QuerySet, u32)>) {
-        let vertices: Vec<f32> = ob
-            .vertices
+    /// A mesh as `object.wgsl` reads it (position, normal, uv; 32 bytes a vertex). The sky's shader
+    /// reads the first 12 bytes only, through its own stride.
+    fn upload_mesh(&self, vertices: &[crate::material::MeshVertex], indices: &[u32]) -> MeshBuffers {
+        let floats: Vec<f32> = vertices
             .iter()
             .flat_map(|v| {
                 let (p, n) = (v.position, v.normal);
                 [p.x, p.y, p.z, n.x, n.y, n.z, v.uv[0], v.uv[1]]
             })
             .collect();
-        let vb = self.buffer(&floats_to_bytes(&vertices), wgpu::BufferUsages::VERTEX);
-        let ib = self.buffer(&u32s_to_bytes(&ob.indices), wgpu::BufferUsages::INDEX);
-        pass.set_vertex_buffer(0, vb.slice(..));
-        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
-        draw_indexed(pass, ob.indices.len() as u32, query);
+        MeshBuffers {
+            vertices: self.buffer(&floats_to_bytes(&floats), wgpu::BufferUsages::VERTEX),
+            indices: self.buffer(&u32s_to_bytes(indices), wgpu::BufferUsages::INDEX),
+            count: indices.len() as u32,
+        }
     }
 
     /// A query set for a pass of `names.len()` draws, when statistics are recorded.
@@ -883,10 +916,22 @@ impl GpuRenderer {
         texture.create_view(&Default::default())
     }
 
+    /// The pipeline of `key`, built by `make` the first time it is asked for.
+    fn cached(&self, key: PipelineKey, make: impl FnOnce() -> wgpu::RenderPipeline) -> wgpu::RenderPipeline {
+        let mut cache = self.pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        cache.entry(key).or_insert_with(make).clone()
+    }
+
     fn pipeline(&self, kind: PipelineKind, state: &PipelineState, format: TextureFormat) -> wgpu::RenderPipeline {
+        let key = (kind, format, state.primitive, state.depth, state.blend);
+        self.cached(key, || self.make_pipeline(kind, state, format))
+    }
+
+    fn make_pipeline(&self, kind: PipelineKind, state: &PipelineState, format: TextureFormat) -> wgpu::RenderPipeline {
         let (module, layout, stride, attributes) = match kind {
-            PipelineKind::Sky => (&self.sky_module, &self.layouts.sky_pipeline, 12, SKY_ATTRIBUTES),
+            PipelineKind::Sky => (&self.sky_module, &self.layouts.sky_pipeline, 32, SKY_ATTRIBUTES),
             PipelineKind::Object => (&self.object_module, &self.layouts.object_pipeline, 32, OBJECT_ATTRIBUTES),
+            PipelineKind::DepthOnly | PipelineKind::Mip => unreachable!("built by their own functions"),
         };
         let buffers = [vertex_layout(stride, attributes)];
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -913,6 +958,11 @@ impl GpuRenderer {
 
     /// Shadow maps: `object.wgsl`'s vertex stage, and a fragment stage writing depth's bits into r32uint.
     fn depth_only_pipeline(&self, state: &PipelineState) -> wgpu::RenderPipeline {
+        let key = (PipelineKind::DepthOnly, TextureFormat::Depth32Float, state.primitive, state.depth, state.blend);
+        self.cached(key, || self.make_depth_only_pipeline(state))
+    }
+
+    fn make_depth_only_pipeline(&self, state: &PipelineState) -> wgpu::RenderPipeline {
         let buffers = [vertex_layout(32, OBJECT_ATTRIBUTES)];
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("depth only"),
@@ -937,6 +987,11 @@ impl GpuRenderer {
     }
 
     fn mip_pipeline(&self, format: TextureFormat) -> wgpu::RenderPipeline {
+        let key = (PipelineKind::Mip, format, PrimitiveState::default(), None, None);
+        self.cached(key, || self.make_mip_pipeline(format))
+    }
+
+    fn make_mip_pipeline(&self, format: TextureFormat) -> wgpu::RenderPipeline {
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("mip level"),
             layout: Some(&self.layouts.mip_pipeline),
@@ -1037,20 +1092,12 @@ impl GpuRenderer {
     }
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum PipelineKind {
     Sky,
     Object,
-}
-
-fn draw_indexed(pass: &mut wgpu::RenderPass<'_>, count: u32, query: Option<(&wgpu::QuerySet, u32)>) {
-    if let Some((set, index)) = query {
-        pass.begin_pipeline_statistics_query(set, index);
-    }
-    pass.draw_indexed(0..count, 0, 0..1);
-    if query.is_some() {
-        pass.end_pipeline_statistics_query();
-    }
+    DepthOnly,
+    Mip,
 }
 
 fn vertex_state<'a>(
