@@ -140,8 +140,13 @@ impl Texture2D {
         self.levels.len()
     }
 
-    /// Level `k`'s width, height and texels (row-major), as uploads need them.
-    pub(crate) fn level_texels(&self, k: usize) -> (u32, u32, &[[f32; 4]]) {
+    /// Level `k`'s width, height and texels (row-major, linear values as the format holds them), as
+    /// uploads to a GPU need them.
+    ///
+    /// # Panics
+    /// When the level does not exist.
+    #[must_use]
+    pub fn level_texels(&self, k: usize) -> (u32, u32, &[[f32; 4]]) {
         let l = &self.levels[k];
         (l.width, l.height, &l.texels)
     }
