@@ -66,9 +66,13 @@ impl Shader for SkyShader<'_> {
 
     fn fragment(&self, quad: &Quad<[f32; 3]>) -> [Vec4; 4] {
         let dirs = quad.varyings.map(Vec3::from_array);
-        // With one level and one filter the level of detail cannot matter: skip the derivatives.
-        let single = self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter;
-        let lod = if single { [0.0; 4] } else { self.cube.lod_quad(dirs) };
+        // With one level and one filter the level of detail cannot matter: skip the derivatives and
+        // the level selection (which would pick level 0 with that filter).
+        if self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter {
+            let (base, filter) = (self.cube.base(), self.sampler.mag_filter);
+            return std::array::from_fn(|i| Vec4::from_array(base.sample(dirs[i], filter)));
+        }
+        let lod = self.cube.lod_quad(dirs);
         std::array::from_fn(|i| Vec4::from_array(self.cube.sample(dirs[i], lod[i], &self.sampler)))
     }
 }
