@@ -162,3 +162,72 @@ fn unsupported_scenes_and_missing_adapters_are_clear_errors() {
     assert!(matches!(&r.verdict, Verdict::Skipped(why) if why.contains("at most 8")), "{:?}", r.verdict);
     assert!(r.comparison.is_none() && r.write_failure(dir.path(), "x").unwrap().is_none());
 }
+
+/// `mip.wgsl`, which builds dynamic environments' mip chains on the GPU, against the CPU's box rule:
+/// each GPU level is the CPU's box rule applied to the GPU's level above it, up to how the target
+/// stores the f32 average: one binary16 step for rgba16float (measured: lavapipe stores some
+/// averages one step toward zero where the oracle rounds to nearest even; Vulkan allows either), one
+/// code for sRGB (the driver's encoding). Steps compound down a chain, so each level is checked
+/// against its own parent. (wgpu's GL backend cannot read cube textures back; there the chains are
+/// checked by the `dynamic_mipmapped` golden, which reads coarse levels.)
+#[test]
+fn gpu_mip_chains_follow_the_cpu_box_rule() {
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        for (format, size) in [
+            (skyrast::TextureFormat::Rgba16Float, 37u32),
+            (skyrast::TextureFormat::Rgba16Float, 64),
+            (skyrast::TextureFormat::Rgba8UnormSrgb, 24),
+        ] {
+            let base = skyrast::ProceduralSky::Daylight.build(size, format).unwrap();
+            let cpu = skyrast::CubeTexture::new(base.clone(), 0);
+            let g = match gpu.cube_mips(&base, 0) {
+                Err(skyrast::Error::GpuUnsupported(why)) if backends == wgpu::Backends::GL => {
+                    // GL's chains are checked through golden/envmap/dynamic_mipmapped.toml instead.
+                    eprintln!("{why}");
+                    break;
+                }
+                other => other.unwrap(),
+            };
+            assert_eq!(g.level_count(), cpu.level_count());
+            let (mut exact, mut toward_zero, mut away) = (0u64, 0u64, 0u64);
+            assert_eq!(cpu.level(0), g.level(0), "the base is uploaded as it is");
+            for level in 1..cpu.level_count() {
+                let expected = skyrast::CubeTexture::new(g.level(level - 1).clone(), 2);
+                let (a, b) = (expected.level(1), g.level(level));
+                assert_eq!((a.size(), b.size()), (cpu.level(level).size(), cpu.level(level).size()));
+                for face in skyrast::CubeFace::ALL {
+                    for (ta, tb) in a.face_texels(face).iter().zip(b.face_texels(face)) {
+                        let step = |x: f32| match format {
+                            skyrast::TextureFormat::Rgba16Float => i32::from(half::f16::from_f32(x).to_bits()),
+                            _ => i32::from(format.encode8([x, x, x, 1.0])[0]),
+                        };
+                        for c in 0..3 {
+                            let (sa, sb) = (step(ta[c]), step(tb[c]));
+                            assert!(
+                                (sa - sb).abs() <= 1,
+                                "{} {format} level {level} {face:?}: {ta:?} vs {tb:?}",
+                                gpu.adapter_name()
+                            );
+                            match sb.cmp(&sa) {
+                                std::cmp::Ordering::Equal => exact += 1,
+                                std::cmp::Ordering::Less => toward_zero += 1,
+                                std::cmp::Ordering::Greater => away += 1,
+                            }
+                        }
+                    }
+                }
+            }
+            eprintln!(
+                "{} {format} {size}: {} levels; channels equal {exact}, one step lower {toward_zero}, one step higher {away}",
+                gpu.adapter_name(),
+                cpu.level_count()
+            );
+            if format == skyrast::TextureFormat::Rgba16Float {
+                // Rounding to nearest or toward zero never lands above the nearest binary16.
+                assert_eq!(away, 0, "{} {format}", gpu.adapter_name());
+            }
+            assert!(exact > toward_zero + away, "{} {format}: mostly identical", gpu.adapter_name());
+        }
+    }
+}

@@ -514,27 +514,9 @@ impl GpuRenderer {
     ) -> wgpu::TextureView {
         let format = TextureFormat::Rgba16Float;
         let levels = mip_count(env.mip_levels, env.size, env.size);
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("dynamic environment"),
-            size: wgpu::Extent3d { width: env.size, height: env.size, depth_or_array_layers: 6 },
-            mip_level_count: levels,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: format.into(),
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let face_view = |face: CubeFace, level: u32| {
-            texture.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("environment face"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_mip_level: level,
-                mip_level_count: Some(1),
-                base_array_layer: face.index() as u32,
-                array_layer_count: Some(1),
-                ..Default::default()
-            })
-        };
+        let texture =
+            self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
+        let face_view = |face: CubeFace, level: u32| face_view(&texture, face, level);
         for face in CubeFace::ALL {
             let view = View::cube_face(ob.center, face, scene.camera.near, scene.camera.far);
             let suffix = format!(" (face {}) for {}", face.short_name(), ob.name);
@@ -542,19 +524,66 @@ impl GpuRenderer {
             let dims = (env.size, env.size, format);
             self.encode_view(encoder, scene, &view, &target, dims, res, Some(i), rec, Some(Pass::Environment), &suffix);
         }
+        self.encode_mips(encoder, &texture, levels, format);
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        })
+    }
+
+    /// A cube texture of `levels` levels that can be rendered into, face by face and level by level.
+    fn renderable_cube(
+        &self,
+        label: &str,
+        size: u32,
+        levels: u32,
+        format: TextureFormat,
+        extra: wgpu::TextureUsages,
+    ) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+            mip_level_count: levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: format.into(),
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | extra,
+            view_formats: &[],
+        })
+    }
+
+    /// Levels 1..`levels` of every face from the level above, by `mip.wgsl` (the CPU's box rule).
+    fn encode_mips(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        levels: u32,
+        format: TextureFormat,
+    ) {
         let pipeline = self.mip_pipeline(format);
+        let nearest = self.sampler(&Sampler::new(FilterMode::Nearest, Default::default()));
         for level in 1..levels {
+            // The level above as a cube of its own: no overlap with the level being written.
+            let source = texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("mip source"),
+                dimension: Some(wgpu::TextureViewDimension::Cube),
+                base_mip_level: level - 1,
+                mip_level_count: Some(1),
+                ..Default::default()
+            });
             for face in CubeFace::ALL {
-                let source = face_view(face, level - 1);
+                let uniforms =
+                    self.buffer(&u32s_to_bytes(&[face.index() as u32, 0, 0, 0]), wgpu::BufferUsages::UNIFORM);
                 let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("mip source"),
                     layout: &self.layouts.mip,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&source),
-                    }],
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&source) },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&nearest) },
+                        wgpu::BindGroupEntry { binding: 2, resource: uniforms.as_entire_binding() },
+                    ],
                 });
-                let target = face_view(face, level);
+                let target = face_view(texture, face, level);
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("mip level"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -573,9 +602,87 @@ impl GpuRenderer {
                 pass.draw(0..3, 0..1);
             }
         }
-        texture.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::Cube),
-            ..Default::default()
+    }
+
+    /// The mip chain the GPU builds for a cube map (as dynamic environments get theirs): `base`
+    /// uploaded, levels 1.. rendered by `mip.wgsl`, every level read back. `levels` counts as in
+    /// [`CubeTexture::new`] (0 = the full chain), whose CPU chain this must equal. `base` must be in a
+    /// renderable format (`rgba8unorm`, `rgba8unorm-srgb` or `rgba16float`).
+    ///
+    /// Not on wgpu's GL backend, which cannot copy out of a cube texture (wgpu-hal 30 logs "Not
+    /// implemented yet: cubemap texture copy to buffer" and copies nothing); there the chains are
+    /// checked through the frames that sample them.
+    pub fn cube_mips(&self, base: &CubeMap, levels: u32) -> Result<CubeTexture> {
+        let format = base.format();
+        if format == TextureFormat::Rgba32Float {
+            return Err(Error::GpuUnsupported("rgba32float cube maps cannot be rendered into here".into()));
+        }
+        if self.info.backend == wgpu::Backend::Gl {
+            return Err(Error::GpuUnsupported(format!(
+                "{}: wgpu's GL backend cannot copy out of cube textures",
+                self.adapter_name()
+            )));
+        }
+        self.scoped(|| {
+            let size = base.size();
+            let levels = mip_count(levels, size, size);
+            let usage = wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC;
+            let texture = self.renderable_cube("mip chain", size, levels, format, usage);
+            for face in CubeFace::ALL {
+                self.write_level(&texture, (0, face.index() as u32), (size, size), format, base.face_texels(face));
+            }
+            let mut encoder = self.encoder("mip chain");
+            self.encode_mips(&mut encoder, &texture, levels, format);
+            let bpt = bytes_per_texel(format);
+            let mut reads = Vec::new();
+            for level in 0..levels {
+                let n = (size >> level).max(1);
+                let padded =
+                    (n * bpt).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("mip readback"),
+                    size: u64::from(padded) * u64::from(n) * 6,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                });
+                for face in 0..6u32 {
+                    encoder.copy_texture_to_buffer(
+                        wgpu::TexelCopyTextureInfo {
+                            texture: &texture,
+                            mip_level: level,
+                            origin: wgpu::Origin3d { x: 0, y: 0, z: face },
+                            aspect: wgpu::TextureAspect::All,
+                        },
+                        wgpu::TexelCopyBufferInfo {
+                            buffer: &buffer,
+                            layout: wgpu::TexelCopyBufferLayout {
+                                offset: u64::from(face) * u64::from(padded) * u64::from(n),
+                                bytes_per_row: Some(padded),
+                                rows_per_image: Some(n),
+                            },
+                        },
+                        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+                    );
+                }
+                reads.push((n, padded, buffer));
+            }
+            self.queue.submit([encoder.finish()]);
+            let mut maps = Vec::with_capacity(reads.len());
+            for (n, padded, buffer) in &reads {
+                let bytes = self.map(buffer)?;
+                let faces: Vec<Vec<[f32; 4]>> = (0..6)
+                    .map(|f| {
+                        let mut tight = Vec::with_capacity((n * n * bpt) as usize);
+                        for y in 0..*n as usize {
+                            let start = (f * *n as usize + y) * *padded as usize;
+                            tight.extend_from_slice(&bytes[start..start + (*n * bpt) as usize]);
+                        }
+                        ColorTarget::try_from_bytes(*n, *n, format, &tight).map(|t| t.texels().to_vec())
+                    })
+                    .collect::<Result<_>>()?;
+                maps.push(CubeMap::from_face_texels(*n, format, faces.try_into().expect("six faces")));
+            }
+            CubeTexture::from_levels(maps)
         })
     }
 
@@ -1092,6 +1199,19 @@ impl GpuRenderer {
     }
 }
 
+/// A 2D view of one face at one mip level.
+fn face_view(texture: &wgpu::Texture, face: CubeFace, level: u32) -> wgpu::TextureView {
+    texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some("cube face"),
+        dimension: Some(wgpu::TextureViewDimension::D2),
+        base_mip_level: level,
+        mip_level_count: Some(1),
+        base_array_layer: face.index() as u32,
+        array_layer_count: Some(1),
+        ..Default::default()
+    })
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum PipelineKind {
     Sky,
@@ -1187,7 +1307,7 @@ impl Layouts {
         let depth = layout("depth only", &[uniform(0, wgpu::ShaderStages::VERTEX)]);
         let mip = layout(
             "mip",
-            &[texture(0, wgpu::TextureViewDimension::D2, wgpu::TextureSampleType::Float { filterable: false })],
+            &[texture(0, wgpu::TextureViewDimension::Cube, filterable), sampler(1), uniform(2, fragment)],
         );
         let pipeline_layout = |label, bgl: &wgpu::BindGroupLayout| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
