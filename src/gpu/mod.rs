@@ -386,7 +386,7 @@ impl GpuRenderer {
         for (i, ob) in scene.objects.iter().enumerate() {
             if let Some(env) = &ob.dynamic_env {
                 envs[i] =
-                    Some((self.encode_environment(encoder, scene, i, ob, env, &res, rec), self.sampler(&env.sampler)));
+                    Some((self.encode_environment(encoder, scene, (i, env), &res, rec), self.sampler(&env.sampler)));
             }
         }
         res.envs = envs;
@@ -501,26 +501,23 @@ impl GpuRenderer {
 
     /// Object `i`'s dynamic environment: the scene without it from its centre, six faces into an
     /// rgba16float cube texture, then the mip chain.
-    #[allow(clippy::too_many_arguments)]
     fn encode_environment(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
-        i: usize,
-        ob: &Object,
-        env: &crate::scene::DynamicEnv,
+        (i, env): (usize, &crate::scene::DynamicEnv),
         res: &Resources,
         rec: &mut Recorder,
     ) -> wgpu::TextureView {
+        let ob = &scene.objects[i];
         let format = TextureFormat::Rgba16Float;
         let levels = mip_count(env.mip_levels, env.size, env.size);
         let texture =
             self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
-        let face_view = |face: CubeFace, level: u32| face_view(&texture, face, level);
         for face in CubeFace::ALL {
             let view = View::cube_face(ob.center, face, scene.camera.near, scene.camera.far);
             let suffix = format!(" (face {}) for {}", face.short_name(), ob.name);
-            let target = face_view(face, 0);
+            let target = face_view(&texture, face, 0);
             let dims = (env.size, env.size, format);
             self.encode_view(encoder, scene, &view, &target, dims, res, Some(i), rec, Some(Pass::Environment), &suffix);
         }
