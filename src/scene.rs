@@ -18,7 +18,10 @@ use crate::material::{Material, MaterialKind, MeshVertex, DEFAULT_AMBIENT};
 use crate::mesh::{Mesh, MeshKind};
 use crate::sampler::{AddressMode, MipmapFilterMode, Sampler};
 use crate::sky::SkyOrder;
-use crate::state::{BlendState, CompareFunction, CullMode, DepthState, FrontFace, PipelineState, PrimitiveState};
+use crate::state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
+    PipelineState, PrimitiveState,
+};
 use crate::target::TextureFormat;
 use crate::texture::Texture2D;
 
@@ -308,6 +311,44 @@ pub enum BlendMode {
     Alpha,
     /// `BlendState::PREMULTIPLIED_ALPHA_BLENDING`.
     Premultiplied,
+    /// The object's own `blend_color`, `blend_alpha` and `blend_constant`, in wgpu's terms.
+    Custom,
+}
+
+/// A blend component as a scene writes it: wgpu's (WebGPU's) factor and operation names.
+#[derive(Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct BlendComponentFile {
+    #[serde(default = "default_src_factor")]
+    src_factor: BlendFactor,
+    #[serde(default = "default_dst_factor")]
+    dst_factor: BlendFactor,
+    #[serde(default = "default_operation")]
+    operation: BlendOperation,
+}
+
+fn default_src_factor() -> BlendFactor {
+    BlendFactor::One
+}
+fn default_dst_factor() -> BlendFactor {
+    BlendFactor::Zero
+}
+fn default_operation() -> BlendOperation {
+    BlendOperation::Add
+}
+
+impl BlendComponentFile {
+    /// wgpu refuses min and max with factors other than one: so does the scene, naming the key.
+    fn to_component(self, key: &str, path: &Path) -> Result<BlendComponent> {
+        let minmax = matches!(self.operation, BlendOperation::Min | BlendOperation::Max);
+        if minmax && (self.src_factor != BlendFactor::One || self.dst_factor != BlendFactor::One) {
+            return Err(Error::scene(
+                path,
+                format!("{key}: operation min and max need src_factor and dst_factor \"one\" (as in wgpu)"),
+            ));
+        }
+        Ok(BlendComponent { src_factor: self.src_factor, dst_factor: self.dst_factor, operation: self.operation })
+    }
 }
 
 #[derive(Deserialize)]
@@ -356,6 +397,9 @@ struct ObjectFile {
     #[serde(default)]
     env_mipmap_filter: MipmapFilterMode,
     blend: Option<BlendMode>,
+    blend_color: Option<BlendComponentFile>,
+    blend_alpha: Option<BlendComponentFile>,
+    blend_constant: Option<[f32; 4]>,
     #[serde(default = "default_object_cull")]
     cull: CullMode,
     #[serde(default)]
@@ -646,6 +690,27 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
     if ob.env == EnvSource::Dynamic && !(1..=2048).contains(&ob.env_size) {
         return Err(Error::scene(path, format!("{what} env_size = {} must be within 1..=2048", ob.env_size)));
     }
+    let custom = ob.blend == Some(BlendMode::Custom);
+    for (key, given) in [
+        ("blend_color", ob.blend_color.is_some()),
+        ("blend_alpha", ob.blend_alpha.is_some()),
+        ("blend_constant", ob.blend_constant.is_some()),
+    ] {
+        if given && !custom {
+            return Err(Error::scene(path, format!("{what} {key} is used only with blend = \"custom\"")));
+        }
+    }
+    let blend_constant = ob.blend_constant.unwrap_or([0.0; 4]);
+    finite(&blend_constant, &format!("{what} blend_constant"), path)?;
+    let replace = BlendComponentFile {
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::Zero,
+        operation: BlendOperation::Add,
+    };
+    let custom_state = BlendState {
+        color: ob.blend_color.unwrap_or(replace).to_component(&format!("{what} blend_color"), path)?,
+        alpha: ob.blend_alpha.unwrap_or(replace).to_component(&format!("{what} blend_alpha"), path)?,
+    };
     let transparent = ob.blend.is_some();
     let pipeline = PipelineState {
         primitive: PrimitiveState { front_face: ob.front_face, cull_mode: ob.cull, unclipped_depth: false },
@@ -657,8 +722,9 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
         blend: ob.blend.map(|b| match b {
             BlendMode::Alpha => BlendState::ALPHA_BLENDING,
             BlendMode::Premultiplied => BlendState::PREMULTIPLIED_ALPHA_BLENDING,
+            BlendMode::Custom => custom_state,
         }),
-        blend_constant: [0.0; 4],
+        blend_constant,
     };
     let dynamic_env = (ob.material == MaterialKind::Reflective && ob.env == EnvSource::Dynamic).then(|| DynamicEnv {
         size: ob.env_size,

@@ -97,3 +97,36 @@ fn no_blend_replaces_and_quantizes() {
     assert_eq!(t.pixel(5, 3), [0.1, 0.2, 0.3, 0.4].map(skyrast::round_to_f16));
     assert_eq!(t.to_bytes().len(), 6 * 4 * 8);
 }
+
+/// The blend constant is a factor: fixed-point targets clamp it to [0, 1] (what lavapipe and
+/// llvmpipe do too: `golden/passes/blend_custom.toml` fails on both without this clamp); float
+/// targets take it as given.
+#[test]
+fn the_blend_constant_clamps_on_unorm_targets_only() {
+    use skyrast::{BlendComponent, BlendFactor, BlendOperation};
+    let by_constant = BlendComponent {
+        src_factor: BlendFactor::Constant,
+        dst_factor: BlendFactor::Zero,
+        operation: BlendOperation::Add,
+    };
+    let blend = BlendState { color: by_constant, alpha: BlendComponent::REPLACE };
+    let draw = |format: TextureFormat| {
+        let mut target = ColorTarget::try_new(4, 4, format).unwrap();
+        target.clear([0.0, 0.0, 0.0, 1.0]);
+        {
+            let mut pass = RenderPass::try_new(&mut target, None, RasterConfig::default()).unwrap();
+            let pipe = PipelineState {
+                primitive: PrimitiveState::DEFAULT,
+                depth: None,
+                blend: Some(blend),
+                blend_constant: [3.0, 0.5, -1.0, 1.0],
+            };
+            pass.draw(&pipe, &Solid([0.2, 0.4, 0.6, 1.0]), &SCREEN, &[0, 1, 2, 0, 2, 3]).unwrap();
+        }
+        target.pixel(1, 1)
+    };
+    let unorm = draw(TextureFormat::Rgba8Unorm);
+    assert_eq!(unorm, TextureFormat::Rgba8Unorm.quantize([0.2, 0.2, 0.0, 1.0]), "3.0 -> 1.0, -1.0 -> 0.0");
+    let float = draw(TextureFormat::Rgba32Float);
+    assert_eq!(float, [0.6, 0.2, -0.6, 1.0], "unclamped on float targets");
+}

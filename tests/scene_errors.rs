@@ -122,3 +122,33 @@ fn check_tolerances() {
     let s = Scene::from_toml("", &dir.path().join("b.toml"), dir.path()).unwrap();
     assert_eq!(s.check, skyrast::CheckSpec::DEFAULT);
 }
+
+#[test]
+fn custom_blending() {
+    let ob = "[[object]]\nmesh = \"plane\"\n";
+    assert_mentions(&format!("{ob}blend_constant = [1.0, 1.0, 1.0, 1.0]\n"), &["blend_constant", "custom"]);
+    assert_mentions(&format!("{ob}blend = \"alpha\"\nblend_color = {{ src_factor = \"one\" }}\n"), &["blend_color"]);
+    assert_mentions(
+        &format!("{ob}blend = \"custom\"\nblend_alpha = {{ operation = \"max\" }}\n"),
+        &["blend_alpha", "min and max", "one"],
+    );
+    assert_mentions(&format!("{ob}blend = \"custom\"\nblend_color = {{ src_factor = \"two\" }}\n"), &["two", "line 4"]);
+    assert_mentions(&format!("{ob}blend = \"custom\"\nblend_color = {{ factor = \"one\" }}\n"), &["factor", "line 4"]);
+    assert_mentions(&format!("{ob}blend = \"custom\"\nblend_constant = [1.0, nan, 0.0, 1.0]\n"), &["blend_constant"]);
+    assert_mentions(&format!("{ob}blend = \"mix\"\n"), &["mix", "line 3"]);
+    // A valid one keeps the names as wgpu's.
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{ob}blend = \"custom\"\nblend_color = {{ src_factor = \"one-minus-dst\", dst_factor = \"constant\", operation = \"reverse-subtract\" }}\nblend_constant = [0.1, 0.2, 0.3, 0.4]\n"
+    );
+    let s = Scene::from_toml(&text, &dir.path().join("a.toml"), dir.path()).unwrap();
+    let p = s.objects[0].pipeline;
+    let b = p.blend.unwrap();
+    assert_eq!(
+        format!("{:?}", b.color),
+        "BlendComponent { src_factor: OneMinusDst, dst_factor: Constant, operation: ReverseSubtract }"
+    );
+    assert_eq!(b.alpha, skyrast::BlendComponent::REPLACE);
+    assert_eq!(p.blend_constant, [0.1, 0.2, 0.3, 0.4]);
+    assert!(p.depth.is_some_and(|d| !d.depth_write_enabled), "custom blending is transparent: no depth writes");
+}
