@@ -95,6 +95,13 @@ impl<'a> RenderPass<'a> {
         if let Some(&bad) = indices.iter().find(|&&i| i as usize >= vertices.len()) {
             return Err(Error::InvalidArgument(format!("index {bad} is out of range for {} vertices", vertices.len())));
         }
+        // Vulkan clamps blend factors of fixed-point attachments to [0, 1]; the only one that can
+        // leave that range is the constant, so it is clamped once here, not per fragment.
+        let mut pipeline = *pipeline;
+        if self.color.format().is_unorm() {
+            pipeline.blend_constant = pipeline.blend_constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+        }
+        let pipeline = &pipeline;
         let (width, height) = (self.color.width(), self.color.height());
         let mut stats = PipelineStatistics {
             vertex_shader_invocations: vertices.len() as u64,
@@ -340,13 +347,6 @@ fn shade_quad<S: Shader>(
     stats.helper_invocations += 4 - passed;
 
     let format = band.format;
-    // Vulkan clamps blend factors of fixed-point attachments to [0, 1]: the only one that can leave
-    // that range here is the constant.
-    let constant = if format.is_unorm() {
-        pipeline.blend_constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 })
-    } else {
-        pipeline.blend_constant
-    };
     for (i, color) in out.iter().enumerate() {
         if live & (1 << i) == 0 {
             continue;
@@ -358,7 +358,7 @@ fn shade_quad<S: Shader>(
             src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
         }
         let value = match pipeline.blend {
-            Some(blend) => blend.blend(src, band.color[idx], constant),
+            Some(blend) => blend.blend(src, band.color[idx], pipeline.blend_constant),
             None => src,
         };
         band.color[idx] = format.quantize(value);
