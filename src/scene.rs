@@ -315,26 +315,21 @@ pub enum BlendMode {
     Custom,
 }
 
-/// A blend component as a scene writes it: wgpu's (WebGPU's) factor and operation names.
+/// A blend component as a scene writes it: wgpu's (WebGPU's) factor and operation names; what it
+/// leaves out is `BlendComponent::REPLACE`'s.
 #[derive(Deserialize, Clone, Copy)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 struct BlendComponentFile {
-    #[serde(default = "default_src_factor")]
     src_factor: BlendFactor,
-    #[serde(default = "default_dst_factor")]
     dst_factor: BlendFactor,
-    #[serde(default = "default_operation")]
     operation: BlendOperation,
 }
 
-fn default_src_factor() -> BlendFactor {
-    BlendFactor::One
-}
-fn default_dst_factor() -> BlendFactor {
-    BlendFactor::Zero
-}
-fn default_operation() -> BlendOperation {
-    BlendOperation::Add
+impl Default for BlendComponentFile {
+    fn default() -> Self {
+        let r = BlendComponent::REPLACE;
+        Self { src_factor: r.src_factor, dst_factor: r.dst_factor, operation: r.operation }
+    }
 }
 
 impl BlendComponentFile {
@@ -702,14 +697,9 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
     }
     let blend_constant = ob.blend_constant.unwrap_or([0.0; 4]);
     finite(&blend_constant, &format!("{what} blend_constant"), path)?;
-    let replace = BlendComponentFile {
-        src_factor: BlendFactor::One,
-        dst_factor: BlendFactor::Zero,
-        operation: BlendOperation::Add,
-    };
     let custom_state = BlendState {
-        color: ob.blend_color.unwrap_or(replace).to_component(&format!("{what} blend_color"), path)?,
-        alpha: ob.blend_alpha.unwrap_or(replace).to_component(&format!("{what} blend_alpha"), path)?,
+        color: ob.blend_color.unwrap_or_default().to_component(&format!("{what} blend_color"), path)?,
+        alpha: ob.blend_alpha.unwrap_or_default().to_component(&format!("{what} blend_alpha"), path)?,
     };
     let transparent = ob.blend.is_some();
     let pipeline = PipelineState {
