@@ -69,8 +69,7 @@ impl ShadowCube {
             return true;
         }
         let z = self.faces[CubeFace::index(f)][(y * self.size + x) as usize];
-        let a = SHADOW_FAR / (SHADOW_FAR - SHADOW_NEAR);
-        let b = -SHADOW_FAR * SHADOW_NEAR / (SHADOW_FAR - SHADOW_NEAR);
+        let (a, b) = crate::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
         // Cleared texels (1.0) are the far plane: lit.
         let stored = b / (z - a);
         !(ma > stored + 0.05 + 0.01 * ma)

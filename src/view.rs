@@ -33,6 +33,13 @@ fn face_rows(face: CubeFace) -> [Vec3; 3] {
     }
 }
 
+/// The depth of a cube-face view (`View::cube_face`) as `z / w = a + b / w`: `(a, b)` for `near` and
+/// `far`. Shadow lookups invert it to recover the linear depth a texel stores.
+#[must_use]
+pub fn cube_face_depth(near: f32, far: f32) -> (f32, f32) {
+    (far / (far - near), -far * near / (far - near))
+}
+
 impl View {
     /// The view of `camera` on a `width` x `height` target.
     #[must_use]
@@ -53,8 +60,7 @@ impl View {
     #[must_use]
     pub fn cube_face(center: Vec3, face: CubeFace, near: f32, far: f32) -> Self {
         let [rx, ry, rw] = face_rows(face);
-        let a = far / (far - near);
-        let b = -far * near / (far - near);
+        let (a, b) = cube_face_depth(near, far);
         // Rows of the direction part; z = a * w + b (b sits in the translation column).
         let dir_rows = [rx.extend(0.0), ry.extend(0.0), (rw * a).extend(b), rw.extend(0.0)];
         let sky_rows = [rx.extend(0.0), ry.extend(0.0), (rw * a).extend(0.0), rw.extend(0.0)];

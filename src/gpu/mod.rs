@@ -162,6 +162,21 @@ impl Recorder {
     }
 }
 
+/// A texture copy on its way back: the buffer, the tight and padded row sizes in bytes, the rows.
+struct Readback {
+    buffer: wgpu::Buffer,
+    row: u32,
+    padded: u32,
+    height: u32,
+}
+
+/// One render pass's pipeline-statistics queries and the buffer their results are copied to.
+struct Queries {
+    set: wgpu::QuerySet,
+    count: u32,
+    readback: wgpu::Buffer,
+}
+
 const STAT_BYTES: u64 = 4 * 8;
 
 impl GpuRenderer {
@@ -326,9 +341,8 @@ impl GpuRenderer {
             )));
         }
         let max = self.device.limits().max_texture_dimension_2d;
-        let shadowed = scene.lights.iter().filter(|l| l.shadow_map_size > 0);
-        let tile = shadowed.clone().map(|l| l.shadow_map_size).max().unwrap_or(1);
-        let rows = shadowed.count() as u32;
+        let (shadowed, tile) = shadow_atlas_layout(scene);
+        let rows = shadowed.len() as u32;
         if 6 * tile > max || rows * tile > max {
             return Err(Error::GpuUnsupported(format!(
                 "{}: a shadow atlas of {}x{} exceeds the adapter's {max}",
@@ -402,8 +416,7 @@ impl GpuRenderer {
         meshes: &[MeshBuffers],
         rec: &mut Recorder,
     ) -> (wgpu::TextureView, Vec<[f32; 4]>) {
-        let shadowed: Vec<usize> = (0..scene.lights.len()).filter(|&k| scene.lights[k].shadow_map_size > 0).collect();
-        let tile = shadowed.iter().map(|&k| scene.lights[k].shadow_map_size).max().unwrap_or(1);
+        let (shadowed, tile) = shadow_atlas_layout(scene);
         let (aw, ah) = if shadowed.is_empty() { (1, 1) } else { (6 * tile, shadowed.len() as u32 * tile) };
         let atlas =
             self.target("shadow atlas", aw, ah, wgpu::TextureFormat::R32Uint, wgpu::TextureUsages::TEXTURE_BINDING);
@@ -422,6 +435,7 @@ impl GpuRenderer {
             p.blend = None;
             p
         };
+        let opaque: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].blend.is_none()).collect();
         for (row, &k) in shadowed.iter().enumerate() {
             let light = &scene.lights[k];
             let LightKind::Point { position } = light.kind else { continue };
@@ -429,14 +443,12 @@ impl GpuRenderer {
             light_shadows[k] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
             for face in CubeFace::ALL {
                 let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
-                let opaque: Vec<usize> =
-                    (0..scene.objects.len()).filter(|&i| scene.objects[i].blend.is_none()).collect();
                 let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &MeshBuffers)> = opaque
                     .iter()
                     .map(|&i| {
                         let ob = &scene.objects[i];
                         let pipeline = self.depth_only_pipeline(&pipeline_state(ob, &view));
-                        let uniforms = self.uniforms(&object_uniforms(scene, &view, ob, [0.0; 4]));
+                        let uniforms = self.uniforms(&object_uniforms(scene, &view, ob, [0.0; 4], &[]));
                         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                             label: Some("depth only"),
                             layout: &self.layouts.depth,
@@ -457,10 +469,10 @@ impl GpuRenderer {
                     for (q, (pipeline, bind_group, mesh)) in draws.iter().enumerate() {
                         pass.set_pipeline(pipeline);
                         pass.set_bind_group(0, bind_group, &[]);
-                        mesh.draw(&mut pass, queries.as_ref().map(|(set, _)| (set, q as u32)));
+                        mesh.draw(&mut pass, queries.as_ref().map(|qs| (&qs.set, q as u32)));
                     }
                 }
-                self.resolve(encoder, rec, queries);
+                self.resolve(encoder, queries);
             }
         }
         (atlas_view, light_shadows)
@@ -630,54 +642,21 @@ impl GpuRenderer {
             }
             let mut encoder = self.encoder("mip chain");
             self.encode_mips(&mut encoder, &texture, levels, format);
-            let bpt = bytes_per_texel(format);
-            let mut reads = Vec::new();
-            for level in 0..levels {
-                let n = (size >> level).max(1);
-                let padded =
-                    (n * bpt).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("mip readback"),
-                    size: u64::from(padded) * u64::from(n) * 6,
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                });
-                for face in 0..6u32 {
-                    encoder.copy_texture_to_buffer(
-                        wgpu::TexelCopyTextureInfo {
-                            texture: &texture,
-                            mip_level: level,
-                            origin: wgpu::Origin3d { x: 0, y: 0, z: face },
-                            aspect: wgpu::TextureAspect::All,
-                        },
-                        wgpu::TexelCopyBufferInfo {
-                            buffer: &buffer,
-                            layout: wgpu::TexelCopyBufferLayout {
-                                offset: u64::from(face) * u64::from(padded) * u64::from(n),
-                                bytes_per_row: Some(padded),
-                                rows_per_image: Some(n),
-                            },
-                        },
-                        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
-                    );
-                }
-                reads.push((n, padded, buffer));
-            }
+            let copies: Vec<Vec<Readback>> = (0..levels)
+                .map(|level| {
+                    let n = (size >> level).max(1);
+                    (0..6).map(|face| self.copy_out(&mut encoder, &texture, (level, face), (n, n), format)).collect()
+                })
+                .collect();
             self.queue.submit([encoder.finish()]);
-            let mut maps = Vec::with_capacity(reads.len());
-            for (n, padded, buffer) in &reads {
-                let bytes = self.map(buffer)?;
-                let faces: Vec<Vec<[f32; 4]>> = (0..6)
-                    .map(|f| {
-                        let mut tight = Vec::with_capacity((n * n * bpt) as usize);
-                        for y in 0..*n as usize {
-                            let start = (f * *n as usize + y) * *padded as usize;
-                            tight.extend_from_slice(&bytes[start..start + (*n * bpt) as usize]);
-                        }
-                        ColorTarget::try_from_bytes(*n, *n, format, &tight).map(|t| t.texels().to_vec())
-                    })
+            let mut maps = Vec::with_capacity(copies.len());
+            for faces in &copies {
+                let n = faces[0].height;
+                let texels: Vec<Vec<[f32; 4]>> = faces
+                    .iter()
+                    .map(|c| ColorTarget::try_from_bytes(n, n, format, &self.take(c)?).map(|t| t.texels().to_vec()))
                     .collect::<Result<_>>()?;
-                maps.push(CubeMap::from_face_texels(*n, format, faces.try_into().expect("six faces")));
+                maps.push(CubeMap::from_face_texels(n, format, texels.try_into().expect("six faces")));
             }
             CubeTexture::from_levels(maps)
         })
@@ -739,15 +718,9 @@ impl GpuRenderer {
                         _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
-                    let a = SHADOW_FAR / (SHADOW_FAR - SHADOW_NEAR);
-                    let b = -SHADOW_FAR * SHADOW_NEAR / (SHADOW_FAR - SHADOW_NEAR);
+                    let (a, b) = crate::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
                     let extra = [f32::from(u8::from(*textured)), a, b, f32::from(u8::from(has_env))];
-                    let mut u = object_uniforms(scene, view, ob, extra);
-                    for (k, shadow) in res.light_shadows.iter().enumerate() {
-                        let at = LIGHTS_OFFSET + k * 16 + 12;
-                        u[at..at + 4].copy_from_slice(shadow);
-                    }
-                    let uniforms = self.uniforms(&u);
+                    let uniforms = self.uniforms(&object_uniforms(scene, view, ob, extra, &res.light_shadows));
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("object"),
                         layout: &self.layouts.object,
@@ -811,10 +784,10 @@ impl GpuRenderer {
                 pass.set_bind_group(0, &d.bind_group, &[]);
                 let k = d.blend_constant;
                 pass.set_blend_constant(wgpu::Color { r: k[0] as f64, g: k[1] as f64, b: k[2] as f64, a: k[3] as f64 });
-                d.mesh.draw(&mut pass, queries.as_ref().map(|(set, _)| (set, q as u32)));
+                d.mesh.draw(&mut pass, queries.as_ref().map(|qs| (&qs.set, q as u32)));
             }
         }
-        self.resolve(encoder, rec, queries);
+        self.resolve(encoder, queries);
     }
 
     /// A mesh as `object.wgsl` reads it (position, normal, uv; 32 bytes a vertex). The sky's shader
@@ -835,7 +808,7 @@ impl GpuRenderer {
     }
 
     /// A query set for a pass of `names.len()` draws, when statistics are recorded.
-    fn query_set(&self, rec: &mut Recorder, names: Vec<(Pass, String)>) -> Option<(wgpu::QuerySet, u32)> {
+    fn query_set(&self, rec: &mut Recorder, names: Vec<(Pass, String)>) -> Option<Queries> {
         if !rec.enabled || names.is_empty() {
             return None;
         }
@@ -856,13 +829,13 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        rec.passes.push((readback, names));
-        Some((set, count))
+        rec.passes.push((readback.clone(), names));
+        Some(Queries { set, count, readback })
     }
 
-    /// Resolves a pass's queries into its readback buffer (the last one `query_set` made).
-    fn resolve(&self, encoder: &mut wgpu::CommandEncoder, rec: &Recorder, queries: Option<(wgpu::QuerySet, u32)>) {
-        let Some((set, count)) = queries else { return };
+    /// Resolves a pass's queries into their readback buffer, which `read_stats` maps.
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder, queries: Option<Queries>) {
+        let Some(Queries { set, count, readback }) = queries else { return };
         let size = STAT_BYTES * u64::from(count);
         let resolved = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("statistics"),
@@ -871,8 +844,7 @@ impl GpuRenderer {
             mapped_at_creation: false,
         });
         encoder.resolve_query_set(&set, 0..count, &resolved, 0);
-        let (readback, _) = rec.passes.last().expect("query_set made the readback buffer");
-        encoder.copy_buffer_to_buffer(&resolved, 0, readback, 0, size);
+        encoder.copy_buffer_to_buffer(&resolved, 0, &readback, 0, size);
     }
 
     /// Maps every pass's statistics (after the frame's submission and wait).
@@ -1123,8 +1095,8 @@ impl GpuRenderer {
         })
     }
 
-    /// Copies each texture into a buffer (rows padded to wgpu's 256-byte alignment), submits the
-    /// encoder, waits, and returns each texture's texels without the padding.
+    /// Copies mip level 0 of each texture out, submits the encoder, waits, and returns each
+    /// texture's texels without wgpu's row padding.
     fn read_back(
         &self,
         mut encoder: wgpu::CommandEncoder,
@@ -1133,49 +1105,55 @@ impl GpuRenderer {
         h: u32,
         format: TextureFormat,
     ) -> Result<Vec<Vec<u8>>> {
+        let copies: Vec<Readback> =
+            textures.iter().map(|t| self.copy_out(&mut encoder, t, (0, 0), (w, h), format)).collect();
+        self.queue.submit([encoder.finish()]);
+        copies.iter().map(|c| self.take(c)).collect()
+    }
+
+    /// Encodes a copy of `(level, layer)` of `texture` (`w` x `h` texels) into a buffer whose rows
+    /// are padded to wgpu's 256-byte alignment.
+    fn copy_out(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        (level, layer): (u32, u32),
+        (w, h): (u32, u32),
+        format: TextureFormat,
+    ) -> Readback {
         let row = w * bytes_per_texel(format);
         let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffers: Vec<wgpu::Buffer> = textures
-            .iter()
-            .map(|texture| {
-                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("readback"),
-                    size: u64::from(padded) * u64::from(h),
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                });
-                encoder.copy_texture_to_buffer(
-                    wgpu::TexelCopyTextureInfo {
-                        texture,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d::ZERO,
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    wgpu::TexelCopyBufferInfo {
-                        buffer: &buffer,
-                        layout: wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(padded),
-                            rows_per_image: Some(h),
-                        },
-                    },
-                    wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                );
-                buffer
-            })
-            .collect();
-        self.queue.submit([encoder.finish()]);
-        let mut out = Vec::with_capacity(buffers.len());
-        for buffer in &buffers {
-            let mapped = self.map(buffer)?;
-            let mut texels = Vec::with_capacity((row * h) as usize);
-            for y in 0..h as usize {
-                let start = y * padded as usize;
-                texels.extend_from_slice(&mapped[start..start + row as usize]);
-            }
-            out.push(texels);
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded) * u64::from(h),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: level,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) },
+            },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+        Readback { buffer, row, padded, height: h }
+    }
+
+    /// A copy's texels without the row padding, once the work writing it was submitted.
+    fn take(&self, c: &Readback) -> Result<Vec<u8>> {
+        let mapped = self.map(&c.buffer)?;
+        let mut texels = Vec::with_capacity((c.row * c.height) as usize);
+        for y in 0..c.height as usize {
+            let start = y * c.padded as usize;
+            texels.extend_from_slice(&mapped[start..start + c.row as usize]);
         }
-        Ok(out)
+        Ok(texels)
     }
 
     /// Maps a MAP_READ buffer after the work writing it was submitted, and copies its bytes out.
@@ -1207,6 +1185,14 @@ fn face_view(texture: &wgpu::Texture, face: CubeFace, level: u32) -> wgpu::Textu
         array_layer_count: Some(1),
         ..Default::default()
     })
+}
+
+/// The shadowed lights (indices into `Scene::lights`, one atlas row each) and the atlas tile: the
+/// largest shadow map, so every face fits its tile (1 without shadowed lights).
+fn shadow_atlas_layout(scene: &Scene) -> (Vec<usize>, u32) {
+    let shadowed: Vec<usize> = (0..scene.lights.len()).filter(|&k| scene.lights[k].shadow_map_size > 0).collect();
+    let tile = shadowed.iter().map(|&k| scene.lights[k].shadow_map_size).max().unwrap_or(1);
+    (shadowed, tile)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -1350,11 +1336,12 @@ const SKY_ATTRIBUTES: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![0 => 
 const OBJECT_ATTRIBUTES: &[wgpu::VertexAttribute] =
     &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
 
-/// `object.wgsl`'s `Object` uniform block, as floats in declaration order.
 /// Where `lights` starts in the block, in floats (three mat4 and seven vec4 before it).
 const LIGHTS_OFFSET: usize = 3 * 16 + 7 * 4;
 
-fn object_uniforms(scene: &Scene, view: &View, ob: &Object, extra: [f32; 4]) -> Vec<f32> {
+/// `object.wgsl`'s `Object` uniform block, as floats in declaration order; `light_shadows` holds
+/// each light's `shadow` vec4 (none for the depth-only shadow passes, which read only matrices).
+fn object_uniforms(scene: &Scene, view: &View, ob: &Object, extra: [f32; 4], light_shadows: &[[f32; 4]]) -> Vec<f32> {
     let m = &ob.material;
     let normal_matrix = crate::material::normal_matrix(ob.world);
     let mut u = Vec::with_capacity(LIGHTS_OFFSET + MAX_GPU_LIGHTS * 16);
@@ -1384,7 +1371,7 @@ fn object_uniforms(scene: &Scene, view: &View, ob: &Object, extra: [f32; 4]) -> 
                 u.extend([kind, 0.0, 0.0, 0.0]);
                 u.extend([v.x, v.y, v.z, 0.0]);
                 u.extend([l.color[0], l.color[1], l.color[2], l.intensity]);
-                u.extend([0.0; 4]);
+                u.extend(light_shadows.get(k).copied().unwrap_or([0.0; 4]));
             }
             None => u.extend([0.0; 16]),
         }
