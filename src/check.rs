@@ -102,32 +102,36 @@ impl CheckResult {
         }
     }
 
-    /// One row of `skyrast check`'s table: scene, adapter, max diff, share over the tolerance's
-    /// level, share failed after the position deviation, tolerance, verdict.
-    #[must_use]
-    pub fn row(&self, name: &str) -> String {
+    /// Max diff, share over the tolerance's level, share failed after the position deviation
+    /// (`-` when skipped), and the tolerance, as both tables print them.
+    fn figures(&self) -> [String; 4] {
         let t = self.tolerance;
         let tol = format!("{}/{}px/{}%", t.max_diff, t.position_deviation, percent(t.max_share));
         match &self.comparison {
-            Some(c) => format!(
-                "{name:<36} {:<44} {:>4} {:>9}% {:>9}% {:>14}  {}",
-                self.adapter,
-                c.stats.max_diff,
-                percent(c.stats.share_over),
-                percent(c.share_failed),
+            Some(c) => [
+                c.stats.max_diff.to_string(),
+                format!("{}%", percent(c.stats.share_over)),
+                format!("{}%", percent(c.share_failed)),
                 tol,
-                self.verdict_text()
-            ),
-            None => format!(
-                "{name:<36} {:<44} {:>4} {:>10} {:>10} {:>14}  {}",
-                self.adapter,
-                "-",
-                "-",
-                "-",
-                tol,
-                self.verdict_text()
-            ),
+            ],
+            None => ["-".into(), "-".into(), "-".into(), tol],
         }
+    }
+
+    /// One row of `skyrast check`'s table (under [`table_header`]): scene, adapter, the figures,
+    /// verdict.
+    #[must_use]
+    pub fn row(&self, name: &str) -> String {
+        let [max, over, failed, tol] = self.figures();
+        format!("{name:<36} {:<44} {max:>4} {over:>10} {failed:>10} {tol:>14}  {}", self.adapter, self.verdict_text())
+    }
+
+    /// The same row in Markdown (under [`MARKDOWN_HEADER`]), with the scene's `why`.
+    #[must_use]
+    pub fn markdown_row(&self, name: &str) -> String {
+        let [max, over, failed, tol] = self.figures();
+        let why = self.why.as_deref().unwrap_or("").replace('|', "\\|");
+        format!("| {name} | {} | {max} | {over} | {failed} | {tol} | {} | {why} |", self.adapter, self.verdict_text())
     }
 }
 
@@ -139,6 +143,11 @@ pub fn table_header() -> String {
         "scene", "adapter", "max", "over", "failed", "tolerance"
     )
 }
+
+/// The header of [`CheckResult::markdown_row`].
+pub const MARKDOWN_HEADER: &str =
+    "| scene | adapter | max diff | over | failed | tolerance | verdict | why the scene allows it |\n\
+                                   |---|---|--:|--:|--:|---|---|---|";
 
 /// A share as a percentage with three decimals (`<0.001` for anything above zero that would round to 0).
 #[must_use]

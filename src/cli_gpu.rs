@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use skyrast::check::{self, CheckResult, Verdict};
+use skyrast::check::{self, Verdict};
 use skyrast::gpu::{GpuDrawStats, GpuRenderer};
 use skyrast::{with_threads, DrawStats, Error, RasterConfig, Scene};
 
@@ -125,25 +125,20 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     };
     let progress = Progress::new((scenes.len() * gpus.len()) as u64, "checking");
     let print = |line: String| progress.bar.suspend(|| println!("{line}"));
-    if args.markdown {
-        print("| scene | adapter | max diff | over | failed | tolerance | verdict | why the scene allows it |".into());
-        print("|---|---|--:|--:|--:|---|---|---|".into());
-    } else {
-        print(check::table_header());
-    }
+    print(if args.markdown { check::MARKDOWN_HEADER.to_string() } else { check::table_header() });
     let (mut passed, mut failed, mut skipped) = (0, 0, 0);
     let mut notes = Vec::new();
     for gpu in &gpus {
         for (path, name) in &scenes {
             let result = with_threads(args.threads, || check::check_scene(gpu, path, args.config))??;
-            print(if args.markdown { markdown_row(&result, name) } else { result.row(name) });
+            print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
             match result.verdict {
                 Verdict::Pass => passed += 1,
                 Verdict::Skipped(_) => skipped += 1,
                 Verdict::Fail => {
                     failed += 1;
                     let stem =
-                        format!("{}-{}", name.replace(['/', '\\'], "_").trim_end_matches(".toml"), gpu_backend(gpu));
+                        format!("{}-{}", name.replace(['/', '\\'], "_").trim_end_matches(".toml"), gpu.backend_name());
                     if let Some((g, h)) = result.write_failure(&args.failures, &stem)? {
                         notes.push(format!("{name}: GPU image {}, heat map {}", g.display(), h.display()));
                     }
@@ -166,26 +161,4 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     }
     println!("{passed} within tolerance, {failed} outside, {skipped} skipped");
     Ok(if failed == 0 { Outcome::Success } else { Outcome::Failure })
-}
-
-fn gpu_backend(gpu: &GpuRenderer) -> String {
-    let name = gpu.adapter_name();
-    name.rsplit('(').next().unwrap_or("").trim_end_matches(')').to_lowercase()
-}
-
-fn markdown_row(r: &CheckResult, name: &str) -> String {
-    let t = r.tolerance;
-    let tol = format!("{} / {} px / {}%", t.max_diff, t.position_deviation, check::percent(t.max_share));
-    let why = r.why.as_deref().unwrap_or("").replace('|', "\\|");
-    match &r.comparison {
-        Some(c) => format!(
-            "| {name} | {} | {} | {}% | {}% | {tol} | {} | {why} |",
-            r.adapter,
-            c.stats.max_diff,
-            check::percent(c.stats.share_over),
-            check::percent(c.share_failed),
-            r.verdict_text()
-        ),
-        None => format!("| {name} | {} | - | - | - | {tol} | {} | {why} |", r.adapter, r.verdict_text()),
-    }
 }

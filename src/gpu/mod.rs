@@ -232,6 +232,12 @@ impl GpuRenderer {
         format!("{} ({:?})", self.info.name, self.info.backend)
     }
 
+    /// The backend in lower case, e.g. `vulkan` or `gl`.
+    #[must_use]
+    pub fn backend_name(&self) -> String {
+        format!("{:?}", self.info.backend).to_lowercase()
+    }
+
     /// Whether [`GpuRenderer::render_frame`] can read back pipeline statistics on this adapter.
     #[must_use]
     pub fn has_pipeline_statistics(&self) -> bool {
