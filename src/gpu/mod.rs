@@ -107,7 +107,6 @@ pub struct GpuRenderer {
 }
 
 /// A mesh's vertex and index buffers, uploaded once per frame.
-#[derive(Clone)]
 struct MeshBuffers {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
@@ -133,7 +132,6 @@ impl MeshBuffers {
 type PipelineKey = (PipelineKind, TextureFormat, PrimitiveState, Option<DepthState>, Option<BlendState>);
 
 /// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
-#[derive(Clone)]
 struct Resources {
     /// Per object, and the sky box.
     meshes: Vec<MeshBuffers>,
@@ -720,7 +718,7 @@ impl GpuRenderer {
                     let ob = &scene.objects[i];
                     let pipeline = self.pipeline(PipelineKind::Object, &through(view, &ob.pipeline), format);
                     let (env, env_sampler, has_env) = match &res.envs[i] {
-                        Some((v, s)) if ob.dynamic_env.is_some() => (v, s, true),
+                        Some((v, s)) => (v, s, true),
                         _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
