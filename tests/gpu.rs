@@ -231,3 +231,37 @@ fn gpu_mip_chains_follow_the_cpu_box_rule() {
         }
     }
 }
+
+/// The WGSL shadow lookup's face and texel choice (`shadow_texel` in object.wgsl, run as a compute
+/// probe) equals the CPU's `nearest_texel` on exact ties between axes (ties go z > y > x), on face
+/// edges and on texel boundaries, where a frame rarely lands exactly.
+#[test]
+fn gpu_shadow_texel_choice_matches_the_cpu_on_ties_and_edges() {
+    let mut dirs = Vec::new();
+    for s in [1.0f32, -1.0] {
+        for t in [1.0f32, -1.0] {
+            for u in [1.0f32, -1.0] {
+                // Exact 45-degree ties between every pair of axes, and the three-way tie.
+                dirs.push(glam::Vec3::new(s, t * 0.5, u));
+                dirs.push(glam::Vec3::new(s * 0.5, t, u));
+                dirs.push(glam::Vec3::new(s, t, u * 0.5));
+                dirs.push(glam::Vec3::new(s, t, u));
+                dirs.push(glam::Vec3::new(s * 3.0, t * 3.0, u * 2.0));
+                // Texel boundaries: sc / ma = k / 8 exactly.
+                for k in -8..=8 {
+                    dirs.push(glam::Vec3::new(s * 2.0, t * k as f32 / 4.0, u * 1.5));
+                    dirs.push(glam::Vec3::new(s * k as f32 / 8.0, t * 1.0, u * 0.25));
+                }
+            }
+        }
+    }
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        for size in [1u32, 8, 16] {
+            let got = gpu.shadow_texels(&dirs, size).unwrap();
+            for (d, g) in dirs.iter().zip(&got) {
+                assert_eq!(*g, skyrast::nearest_texel(*d, size), "{}: {d}, size {size}", gpu.adapter_name());
+            }
+        }
+    }
+}

@@ -736,3 +736,50 @@ proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------------
+// Nearest mip selection at exact half levels (Vulkan 16.6.5: d = ceil(lambda + 1/2) - 1)
+// ---------------------------------------------------------------------------------------------------
+
+/// A cube texture whose level k is the constant colour k / 8 in red: a sample names its level.
+fn level_coded_cube(levels: u32) -> skyrast::CubeTexture {
+    let chain = (0..levels)
+        .map(|k| {
+            CubeMap::try_from_fn(1 << (levels - 1 - k), TextureFormat::Rgba32Float, |_, _, _| {
+                [k as f32 / 8.0, 0.0, 0.0, 1.0]
+            })
+            .unwrap()
+        })
+        .collect();
+    skyrast::CubeTexture::from_levels(chain).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    /// With mipmap filter nearest, lambda exactly k + 1/2 rounds down to level k (Vulkan's
+    /// `ceil(lambda + 1/2) - 1`, not round-half-up), a little above it reads level k + 1, and
+    /// lambda exactly k reads level k; through the cube texture's sampling, with either filter.
+    #[test]
+    fn nearest_mip_selection_rounds_half_levels_down(
+        levels in 2u32..=7,
+        k_raw in 0u32..6,
+        linear in any::<bool>(),
+        d in [-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0],
+    ) {
+        let dir = Vec3::from_array(d);
+        prop_assume!(dir.abs().max_element() > 1e-3);
+        let k = k_raw % (levels - 1);
+        let cube = level_coded_cube(levels);
+        let filter = if linear { FilterMode::Linear } else { FilterMode::Nearest };
+        let sampler = skyrast::Sampler::new(filter, skyrast::MipmapFilterMode::Nearest);
+        let level_of = |lambda: f32| (cube.sample(dir, lambda, &sampler)[0] * 8.0) as u32;
+        let half = k as f32 + 0.5;
+        prop_assert_eq!(level_of(half), k, "lambda = {} reads level {}", half, k);
+        // Just above (by more than the rounding of lambda + 1/2 in f32) reads the next level.
+        prop_assert_eq!(level_of(half + 1.0 / 1024.0), k + 1);
+        prop_assert_eq!(level_of(half - 1.0 / 1024.0), k);
+        prop_assert_eq!(level_of(k as f32), k);
+        prop_assert_eq!(sampler.select(half, levels as usize).1, k as usize);
+    }
+}

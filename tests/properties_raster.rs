@@ -465,7 +465,7 @@ fn cull_modes() -> impl Strategy<Value = CullMode> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1500))]
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
 
     /// Any f32 clip coordinates (NaN, infinities, huge, subnormal, w of any sign) with every cull
     /// mode, clipped or unclipped depth and a depth test: the draw returns (never panics) and its
@@ -508,8 +508,8 @@ proptest! {
         prop_assert_eq!(stats.depth_passed + stats.depth_failed, stats.fragments_rasterized);
         prop_assert_eq!(stats.fragments_shaded, stats.depth_passed);
         prop_assert!(stats.primitives_clipped <= tris);
-        // A clipped triangle is at most a 9-gon: 7 triangles.
-        prop_assert!(stats.primitives_rasterized + stats.primitives_culled <= 7 * tris);
+        // A clipped triangle is at most a 28-gon under rounding (clip.rs, MAX_POLY): 26 triangles.
+        prop_assert!(stats.primitives_rasterized + stats.primitives_culled <= 26 * tris);
         prop_assert!(stats.fragments_rasterized <= stats.primitives_rasterized * (w * h) as u64);
         prop_assert_eq!((stats.fragments_shaded + stats.helper_invocations) % 4, 0);
     }
@@ -546,6 +546,42 @@ proptest! {
         for t in color.texels() {
             prop_assert!(*t == [0.0; 4] || *t == [0.5, 0.25, 1.0, 0.75]);
         }
+    }
+}
+
+/// The two properties above on one input, as a fixed test: the draw returns, depth stays in [0, 1].
+fn draw_extreme(vertices: &[[f32; 4]], unclipped_depth: bool) -> (PipelineStatistics, DepthTarget) {
+    let (w, h) = (23, 17);
+    let mut color = ColorTarget::try_new(w, h, TextureFormat::Rgba32Float).unwrap();
+    let mut depth = DepthTarget::try_new(w, h, 1.0).unwrap();
+    let pipeline = PipelineState {
+        primitive: PrimitiveState { front_face: FrontFace::Ccw, cull_mode: CullMode::None, unclipped_depth },
+        depth: Some(DepthState { depth_compare: CompareFunction::Always, depth_write_enabled: true }),
+        blend: None,
+        blend_constant: [0.0; 4],
+    };
+    let indices: Vec<u32> = (0..vertices.len() as u32).collect();
+    let stats = {
+        let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), RasterConfig::default()).unwrap();
+        pass.draw(&pipeline, &Flat { color: [0.5, 0.25, 1.0, 0.75] }, vertices, &indices).unwrap()
+    };
+    assert!(depth.texels().iter().all(|d| (0.0..=1.0).contains(d)));
+    (stats, depth)
+}
+
+/// Issue 13's shrunk input (found by both properties above, about 4 runs in 100 before the fix):
+/// rounding in the new vertices made the clipped polygon outgrow a nine-vertex buffer and panic.
+#[test]
+fn clipper_regression_polygon_outgrowing_the_exact_bound() {
+    let v = [
+        [-2.1477203e-7, -8.204986e33, 3.4028235e38, 1e-45],
+        [0.0, 0.0, -2.5612442, 2.5986462],
+        [1e-45, -5.9742225e-15, 1.0, 0.0],
+    ];
+    for unclipped in [false, true] {
+        let (stats, _) = draw_extreme(&v, unclipped);
+        assert_eq!(stats.primitives_in, 1);
+        assert!(stats.primitives_rasterized + stats.primitives_culled <= 26);
     }
 }
 
@@ -757,4 +793,80 @@ proptest! {
             prop_assert_eq!((frags, culled), (0, 1), "{:?} {:?} {:?}", ff, cm, t);
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// 7. Perspective-correct varyings (DESIGN 2.6)
+// ---------------------------------------------------------------------------------------------------
+
+/// The vertex input is a clip position and one attribute; the fragment writes the attribute to red.
+struct Attribute;
+
+impl Shader for Attribute {
+    type Vertex = ([f32; 4], f32);
+    type Varyings = [f32; 1];
+
+    fn vertex(&self, v: &([f32; 4], f32)) -> (Vec4, [f32; 1]) {
+        (Vec4::from_array(v.0), [v.1])
+    }
+
+    fn fragment(&self, quad: &Quad<[f32; 1]>) -> [Vec4; 4] {
+        quad.varyings.map(|v| Vec4::new(v[0], 0.0, 0.0, 1.0))
+    }
+}
+
+/// A triangle whose vertices have w = 1, 2 and 4: at every covered pixel the attribute is the
+/// perspective-correct value `sum(b_i u_i / w_i) / sum(b_i / w_i)` (b_i the screen barycentrics),
+/// computed here in f64 from the window positions, not the screen-linear `sum(b_i u_i)`.
+#[test]
+fn varyings_are_perspective_correct_for_unequal_w() {
+    let (w, h) = (64u32, 48u32);
+    // Window positions, attribute values and w; clip = ndc * w.
+    let verts: [((f64, f64), f32, f32); 3] =
+        [((4.0, 3.0), 0.0, 1.0), ((60.0, 10.0), 1.0, 2.0), ((20.0, 45.0), 0.5, 4.0)];
+    let input: Vec<([f32; 4], f32)> = verts
+        .iter()
+        .map(|&((x, y), u, cw)| {
+            let ndc_x = (x / (w as f64 * 0.5) - 1.0) as f32;
+            let ndc_y = (1.0 - y / (h as f64 * 0.5)) as f32;
+            ([ndc_x * cw, ndc_y * cw, 0.5 * cw, cw], u)
+        })
+        .collect();
+    let mut color = ColorTarget::try_new(w, h, TextureFormat::Rgba32Float).unwrap();
+    {
+        let mut pass = RenderPass::try_new(&mut color, None, RasterConfig::default()).unwrap();
+        let pipeline = PipelineState {
+            primitive: PrimitiveState { cull_mode: CullMode::None, ..PrimitiveState::DEFAULT },
+            depth: None,
+            blend: None,
+            blend_constant: [0.0; 4],
+        };
+        let stats = pass.draw(&pipeline, &Attribute, &input, &[0, 1, 2]).unwrap();
+        assert!(stats.fragments_shaded > 500, "the triangle covers a good part of the target");
+    }
+    let area = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1);
+    let (p0, p1, p2) = (verts[0].0, verts[1].0, verts[2].0);
+    let total = area(p0, p1, p2);
+    let (mut worst, mut linear_worst, mut checked) = (0.0f64, 0.0f64, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let c = (x as f64 + 0.5, y as f64 + 0.5);
+            let b = [area(c, p1, p2) / total, area(p0, c, p2) / total, area(p0, p1, c) / total];
+            // Away from the edges, where snapping to 1/256 px cannot change coverage.
+            if b.iter().any(|&b| b < 0.02) {
+                continue;
+            }
+            let num: f64 = (0..3).map(|i| b[i] * verts[i].1 as f64 / verts[i].2 as f64).sum();
+            let den: f64 = (0..3).map(|i| b[i] / verts[i].2 as f64).sum();
+            let linear: f64 = (0..3).map(|i| b[i] * verts[i].1 as f64).sum();
+            let got = color.texels()[(y * w + x) as usize][0] as f64;
+            worst = worst.max((got - num / den).abs());
+            linear_worst = linear_worst.max((linear - num / den).abs());
+            checked += 1;
+        }
+    }
+    assert!(checked > 500);
+    // Snapping moves vertices by at most 1/512 px: the value moves by far less than 1e-3.
+    assert!(worst < 1e-3, "perspective-correct within 1e-3, worst {worst}");
+    assert!(linear_worst > 0.1, "the test distinguishes screen-linear interpolation ({linear_worst})");
 }

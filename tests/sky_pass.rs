@@ -152,6 +152,38 @@ fn the_sky_follows_the_camera() {
     assert_ne!(origin, at("[0.0, 0.0, 0.0]", "[-0.5, 0.25, -1.0]"));
 }
 
+/// `SkyShader::new`, the library's entry for users who draw a sky in their own passes, removes the
+/// view's translation itself: from a moved camera it draws the same bytes as the scene path and as a
+/// camera at the origin looking the same way.
+#[test]
+fn sky_shader_new_ignores_the_camera_position() {
+    let text = |pos: &str, target: &str| {
+        format!(
+            "[output]\nwidth = 64\nheight = 48\n[camera]\nposition = {pos}\ntarget = {target}\n\
+             [sky]\nprocedural = \"direction\"\nsize = 16\n"
+        )
+    };
+    let moved = scene(&text("[40.0, -7.0, 12.5]", "[41.0, -6.5, 11.75]"));
+    let at_origin = scene(&text("[0.0, 0.0, 0.0]", "[1.0, 0.5, -0.75]"));
+    let by_hand = |s: &Scene| {
+        let sky = s.sky.as_ref().unwrap();
+        let mut color = skyrast::ColorTarget::try_new(s.width, s.height, s.format).unwrap();
+        color.clear(s.clear_color);
+        let mut depth = skyrast::DepthTarget::try_new(s.width, s.height, s.depth_clear).unwrap();
+        {
+            let mut pass = skyrast::RenderPass::try_new(&mut color, Some(&mut depth), RasterConfig::default()).unwrap();
+            let aspect = s.width as f32 / s.height as f32;
+            let shader = skyrast::SkyShader::new(&s.camera, aspect, &sky.cube, sky.sampler);
+            skyrast::draw_sky(&mut pass, &sky.pipeline, &shader).unwrap();
+        }
+        color
+    };
+    let frame = moved.render(RasterConfig::default()).unwrap();
+    let hand = by_hand(&moved);
+    assert_eq!(hand, frame.color, "SkyShader::new from a moved camera draws what the scene path draws");
+    assert_eq!(hand, by_hand(&at_origin), "the camera's position does not move the sky");
+}
+
 /// Thread counts and tile sizes never change the bytes (the property suite checks more cases).
 #[test]
 fn sky_bytes_are_independent_of_threads_and_tiles() {

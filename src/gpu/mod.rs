@@ -12,6 +12,7 @@
 //! for any width. Where the adapter has pipeline-statistics queries, each draw's counts are read back.
 
 mod convert;
+mod probe;
 
 use std::borrow::Cow;
 

@@ -66,10 +66,17 @@ fn powi(x: f32, n: u32) -> f32 {
     return r;
 }
 
-// ShadowCube::is_lit: the face and texel nearest to d (Vulkan's face table, ties z > y > x), then
-// lit unless |ma| > stored + 0.05 + 0.01 |ma|.
-fn is_lit(light: Light, p: vec3<f32>) -> bool {
-    let d = p - light.vector.xyz;
+// nearest_texel (src/cube/sample.rs) for a shadow cube of n x n faces: the face and texel nearest
+// to d (Vulkan's face table, ties z > y > x) and |ma|. `GpuRenderer::shadow_texels` runs this very
+// function on chosen directions, so its ties are tested against the CPU's.
+struct ShadowTexel {
+    face: i32,
+    i: i32,
+    j: i32,
+    ma: f32,
+}
+
+fn shadow_texel(d: vec3<f32>, n: f32) -> ShadowTexel {
     let a = abs(d);
     var face = 0;
     var ma = 0.0;
@@ -88,17 +95,23 @@ fn is_lit(light: Light, p: vec3<f32>) -> bool {
         tc = -d.y;
         if (d.x < 0.0) { face = 1; sc = d.z; } else { face = 0; sc = -d.z; }
     }
-    if (!(ma > 0.0)) {
-        return true;
-    }
-    let n = light.shadow.y;
     let last = i32(n) - 1;
+    // Only meaningful when ma > 0; callers test that first.
     let i = clamp(i32(floor(((sc / ma) * 0.5 + 0.5) * n)), 0, last);
     let j = clamp(i32(floor(((tc / ma) * 0.5 + 0.5) * n)), 0, last);
+    return ShadowTexel(face, i, j, ma);
+}
+
+// ShadowCube::is_lit: the texel nearest to d, then lit unless |ma| > stored + 0.05 + 0.01 |ma|.
+fn is_lit(light: Light, p: vec3<f32>) -> bool {
+    let t = shadow_texel(p - light.vector.xyz, light.shadow.y);
+    if (!(t.ma > 0.0)) {
+        return true;
+    }
     let tile = i32(light.shadow.w);
-    let z = bitcast<f32>(textureLoad(shadow_atlas, vec2<i32>(face * tile + i, i32(light.shadow.z) + j), 0).r);
+    let z = bitcast<f32>(textureLoad(shadow_atlas, vec2<i32>(t.face * tile + t.i, i32(light.shadow.z) + t.j), 0).r);
     let stored = object.extra.z / (z - object.extra.y);
-    return !(ma > stored + 0.05 + 0.01 * ma);
+    return !(t.ma > stored + 0.05 + 0.01 * t.ma);
 }
 
 fn lit(base: vec4<f32>, p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
