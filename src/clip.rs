@@ -1,4 +1,4 @@
-//! Homogeneous clipping, before the perspective divide (DESIGN 2.2).
+//! Homogeneous clipping, before the perspective divide (docs/DESIGN.md §2.2).
 //!
 //! Near (z >= 0) and far (z <= w) always, unless the pipeline asks for unclipped depth; x and y only
 //! against a guard band [`GUARD_BAND_PX`] pixels beyond each viewport edge, wide enough that almost
@@ -27,7 +27,7 @@ pub(crate) struct ClipVolume {
     clip_depth: bool,
 }
 
-/// Largest polygon the loop below can build, whatever the rounding (DESIGN 2.2).
+/// Largest polygon the loop below can build, whatever the rounding (docs/DESIGN.md §2.2).
 ///
 /// In exact arithmetic a convex polygon gains at most one vertex per plane (3 + 6 = 9). In f32 a new
 /// vertex can land on the wrong side of a later plane, the polygon stops being convex, and that count

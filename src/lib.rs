@@ -4,7 +4,8 @@
 //! Determinism is a promise: the same scene gives the same bytes for every thread count and tile size,
 //! on every run. Per-pixel code uses only IEEE `+ - * /`, `sqrt`, `floor`, min/max and comparisons in a
 //! fixed order (no FMA, no libm); rasterization is n.8 fixed point with i64 edge functions. The rules
-//! (coordinate contract, rasterization, cube sampling) are in `DESIGN.md` and each is implemented once.
+//! (coordinate contract, rasterization, cube sampling) are in the repository's `docs/DESIGN.md`,
+//! which the code's comments cite by section (`docs/DESIGN.md §2.2`); each is implemented once.
 //!
 //! ```
 //! use skyrast::{ProceduralSky, RasterConfig, Scene, TextureFormat};

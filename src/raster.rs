@@ -1,5 +1,5 @@
 //! The draw call: vertex stage, clipping, setup, binning into tiles, and rasterizing tiles in
-//! parallel in 2x2 quads (DESIGN 2).
+//! parallel in 2x2 quads (docs/DESIGN.md §2).
 //!
 //! Tiles are square, `tile_size` pixels (even, so quads never straddle tiles); each row of tiles is a
 //! contiguous band of the targets, handed to one rayon task. Within a tile the triangles that touch it
@@ -333,7 +333,7 @@ fn shade_quad<S: Shader>(
         return;
     }
 
-    // Perspective-correct barycentrics (DESIGN 2.6) and the varyings' plane equation.
+    // Perspective-correct barycentrics (docs/DESIGN.md §2.6) and the varyings' plane equation.
     let varyings = std::array::from_fn(|i| {
         let p0 = b[i][0] * tri.inv_w[0];
         let p1 = b[i][1] * tri.inv_w[1];

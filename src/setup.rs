@@ -1,4 +1,4 @@
-//! Triangle setup (DESIGN 2.3): divide, viewport, snap to n.8 fixed point, facing and culling from the
+//! Triangle setup (docs/DESIGN.md §2.3): divide, viewport, snap to n.8 fixed point, facing and culling from the
 //! snapped area, edge functions in i64 with the top-left rule, and the plane equations of depth and
 //! varyings.
 
@@ -102,7 +102,7 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         // (no 0 * inf = NaN on an edge). Depth clamps to [0, 1] per fragment anyway.
         z[i] = (p[2] / p[3]).clamp(-Z_LIMIT, Z_LIMIT);
         inv_w[i] = 1.0 / p[3];
-        // Viewport, DESIGN 1: x_w = (x_ndc + 1) / 2 * width, y_w = (1 - y_ndc) / 2 * height.
+        // Viewport, docs/DESIGN.md §1: x_w = (x_ndc + 1) / 2 * width, y_w = (1 - y_ndc) / 2 * height.
         let xw = (xn + 1.0) * 0.5 * w;
         let yw = (1.0 - yn) * 0.5 * h;
         // Snap to n.8, round to nearest.

@@ -20,7 +20,7 @@ pub struct View {
     pub mirrored: bool,
 }
 
-/// The face table (DESIGN 3) as rows: (sc, -tc, |ma|) as linear functions of the direction.
+/// The face table (docs/DESIGN.md §3) as rows: (sc, -tc, |ma|) as linear functions of the direction.
 fn face_rows(face: CubeFace) -> [Vec3; 3] {
     let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
     match face {

@@ -1,4 +1,4 @@
-//! Homogeneous clipping and the guard band (DESIGN 2.2), with geometry whose exact coverage is known.
+//! Homogeneous clipping and the guard band (docs/DESIGN.md §2.2), with geometry whose exact coverage is known.
 
 use glam::Vec4;
 use skyrast::{

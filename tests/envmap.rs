@@ -178,7 +178,7 @@ fn baked_face_matches_a_90_degree_camera() {
     let frame = s.render(RasterConfig::default()).unwrap();
     let (cube, _) = s.bake_cube(Vec3::ZERO, 32, RasterConfig::default(), |_| {}).unwrap();
     // The camera looks down -Z with +Y up; the -Z face's s runs along -x: the camera image is the face
-    // mirrored left to right (DESIGN 1: no implicit handedness flip).
+    // mirrored left to right (docs/DESIGN.md §1: no implicit handedness flip).
     let mut mismatches = 0;
     for y in 0..32 {
         for x in 0..32 {

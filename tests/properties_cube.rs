@@ -1,4 +1,4 @@
-//! Property tests of the cube-map math (DESIGN 3): face selection and its inverse, constant maps,
+//! Property tests of the cube-map math (docs/DESIGN.md §3): face selection and its inverse, constant maps,
 //! bilinear continuity across face edges and corners, nearest sampling against an independent
 //! reference of the Vulkan face table, `resolve_texel`'s edge adjacency, and no panics on any f32.
 
@@ -13,7 +13,7 @@ const FORMATS: [TextureFormat; 4] =
     [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float, TextureFormat::Rgba32Float];
 
 // ---------------------------------------------------------------------------------------------------
-// Independent reference of DESIGN 3's table, written from the text, not from src/cube/face.rs.
+// Independent reference of docs/DESIGN.md §3's table, written from the text, not from src/cube/face.rs.
 // ---------------------------------------------------------------------------------------------------
 
 /// Layer index (+X -X +Y -Y +Z -Z = 0..6), sc, tc and |ma| per the Vulkan table, ties z over y over x.
@@ -40,7 +40,7 @@ fn reference_face(d: [f32; 3]) -> (usize, f32, f32, f32) {
     }
 }
 
-/// The texel DESIGN 3's nearest rule names: (layer, x, y).
+/// The texel docs/DESIGN.md §3's nearest rule names: (layer, x, y).
 fn reference_nearest(d: [f32; 3], n: u32) -> (usize, u32, u32) {
     let (face, sc, tc, ma) = reference_face(d);
     let s = (sc / ma) * 0.5 + 0.5;

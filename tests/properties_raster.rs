@@ -1,4 +1,4 @@
-//! Property tests of the rasterizer (DESIGN 2): watertight shared edges, coverage against tiny-skia's
+//! Property tests of the rasterizer (docs/DESIGN.md §2): watertight shared edges, coverage against tiny-skia's
 //! non-antialiased fill, identical bytes for every thread count and tile size, no panics on any f32
 //! vertex, the top-left rule, and culling.
 
@@ -51,7 +51,7 @@ fn additive(cull_mode: CullMode, front_face: FrontFace) -> PipelineState {
 /// A point in window pixel coordinates (x right, y down).
 type P = (f32, f32);
 
-/// Clip position (w = 1) of a window point on a `w` x `h` target: the inverse of DESIGN 1's viewport.
+/// Clip position (w = 1) of a window point on a `w` x `h` target: the inverse of docs/DESIGN.md §1's viewport.
 fn clip_of(p: P, w: u32, h: u32) -> [f32; 4] {
     [p.0 / (w as f32 * 0.5) - 1.0, 1.0 - p.1 / (h as f32 * 0.5), 0.5, 1.0]
 }
@@ -514,7 +514,7 @@ proptest! {
         prop_assert_eq!((stats.fragments_shaded + stats.helper_invocations) % 4, 0);
     }
 
-    /// Whatever the vertices, the depth buffer only ever holds values in [0, 1] (DESIGN 2.2: depth is
+    /// Whatever the vertices, the depth buffer only ever holds values in [0, 1] (docs/DESIGN.md §2.2: depth is
     /// clamped to [0, 1]), and colour stays what the shader can produce.
     #[test]
     fn depth_stays_in_range_for_any_vertex(
@@ -796,7 +796,7 @@ proptest! {
 }
 
 // ---------------------------------------------------------------------------------------------------
-// 7. Perspective-correct varyings (DESIGN 2.6)
+// 7. Perspective-correct varyings (docs/DESIGN.md §2.6)
 // ---------------------------------------------------------------------------------------------------
 
 /// The vertex input is a clip position and one attribute; the fragment writes the attribute to red.

@@ -12,15 +12,15 @@
 //! so the centre column of the panorama looks down -Z (the camera's default view), +X is a quarter
 //! to the right of it (u = 0.75), -X a quarter to the left (u = 0.25), +Z is on the wrap seam
 //! (u = 0 and u = 1), the top row is +Y and the bottom row -Y. Pixel (i, j) of a `W`x`H` panorama has
-//! its centre at `((i + 0.5) / W, (j + 0.5) / H)`, as DESIGN 1 puts pixel centres.
+//! its centre at `((i + 0.5) / W, (j + 0.5) / H)`, as docs/DESIGN.md §1 puts pixel centres.
 //!
 //! # Filtering
 //! Import: each face texel's centre direction (`face_to_direction`, normalised with
 //! [`normalize3`](crate::math::normalize3)) is mapped to (u, v) and the panorama is sampled there
 //! bilinearly, `x = u * W - 0.5`, `i0 = floor(x)`, `a = x - i0` (likewise y), wrapping horizontally
 //! and clamping vertically, with the cube sampler's lerp order, so a constant panorama gives exactly a
-//! constant cube map. Texels are decoded as the format holds them first (sRGB codes to linear, DESIGN
-//! 1), and the filtered values are quantized into the cube map.
+//! constant cube map. Texels are decoded as the format holds them first (sRGB codes to linear,
+//! docs/DESIGN.md §1), and the filtered values are quantized into the cube map.
 //! Export: each output pixel's centre direction is sampled from the cube map with
 //! [`CubeMap::sample_linear`], whose cross-face filtering makes the result seamless.
 //!

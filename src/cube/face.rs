@@ -1,4 +1,4 @@
-//! Direction <-> (face, s, t), DESIGN 3, after the Vulkan spec's "Cube Map Face Selection".
+//! Direction <-> (face, s, t), docs/DESIGN.md §3, after the Vulkan spec's "Cube Map Face Selection".
 //!
 //! Face selection is by major axis with ties going z over y over x (Vulkan's recommendation, and what
 //! llvmpipe does). A negative-zero major component selects the positive face: comparisons, not sign

@@ -21,7 +21,7 @@ use crate::target::TextureFormat;
 pub const MAX_FACE_SIZE: u32 = 8192;
 
 /// A cube map. Texels are kept as the linear values their format represents (sRGB codes decoded,
-/// binary16 values widened), so filtering works on linear values as DESIGN 1 requires.
+/// binary16 values widened), so filtering works on linear values as docs/DESIGN.md §1 requires.
 #[derive(Clone, PartialEq)]
 pub struct CubeMap {
     size: u32,

@@ -1,4 +1,4 @@
-//! Filtering a cube map by direction (DESIGN 3): nearest, and bilinear across face edges with the
+//! Filtering a cube map by direction (docs/DESIGN.md §3): nearest, and bilinear across face edges with the
 //! corner rule.
 
 use glam::{Vec3, Vec4};
