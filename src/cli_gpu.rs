@@ -43,7 +43,7 @@ pub fn render(
     frame.color.save_png(output)?;
     if stats {
         let oracle = with_threads(threads, || scene.render(config))??;
-        print_side_by_side(&gpu, &oracle.draws, frame.draws.as_deref());
+        print_side_by_side(&gpu, scene, &oracle.draws, frame.draws.as_deref());
     }
     Ok(Outcome::Success)
 }
@@ -61,22 +61,22 @@ pub fn bake(
     let (cube, draws) = gpu.bake_cube(scene, at, size)?;
     if stats {
         let (_, oracle) = with_threads(threads, || scene.bake_cube(at, size, config, |_| {}))??;
-        print_side_by_side(&gpu, &oracle, draws.as_deref());
+        print_side_by_side(&gpu, scene, &oracle, draws.as_deref());
     }
     Ok(cube)
 }
 
-fn print_side_by_side(gpu: &GpuRenderer, oracle: &[DrawStats], draws: Option<&[GpuDrawStats]>) {
+fn print_side_by_side(gpu: &GpuRenderer, scene: &Scene, oracle: &[DrawStats], draws: Option<&[GpuDrawStats]>) {
     let Some(draws) = draws else {
         eprintln!("{}: no pipeline-statistics queries on this adapter; the oracle's counts follow", gpu.adapter_name());
-        crate::print_stats(oracle);
+        crate::print_stats(scene, oracle);
         return;
     };
     eprintln!("GPU counts from {}'s pipeline-statistics queries, beside the oracle's:", gpu.adapter_name());
-    for (o, g) in oracle.iter().zip(draws) {
-        debug_assert_eq!(o.name, g.name, "both renderers draw in Scene::draw_order");
+    // Both renderers execute the same plan, so every oracle draw has its GPU twin under the same id.
+    for o in oracle {
         let s = o.stats;
-        eprintln!("{:<12} {}", o.pass.name(), o.name);
+        eprintln!("{:<12} {}", o.id.pass.name(), o.id.label(scene));
         eprintln!(
             "    oracle: vertices {}, primitives in {}, rasterized {}, fragments shaded {} + helpers {}",
             s.vertex_shader_invocations,
@@ -85,7 +85,10 @@ fn print_side_by_side(gpu: &GpuRenderer, oracle: &[DrawStats], draws: Option<&[G
             s.fragments_shaded,
             s.helper_invocations
         );
-        eprintln!("    gpu:    {}", g.stats);
+        match draws.iter().find(|g| g.id == o.id) {
+            Some(g) => eprintln!("    gpu:    {}", g.stats),
+            None => eprintln!("    gpu:    not recorded"),
+        }
     }
 }
 

@@ -1,9 +1,5 @@
-//! Rendering a scene: the passes of a frame, in the lecture's order, from a camera or from a point.
-//!
-//! A frame is: shadow maps of shadowed point lights (depth only), dynamic environment maps of
-//! reflective objects that ask for one, then the opaque objects, the sky after them (`order =
-//! "last"`, the default) or before them, and last the transparent objects sorted back to front by
-//! view depth, blended, testing depth without writing it. Each draw's statistics are kept with its pass.
+//! The CPU executor of a [`FramePlan`]: shadow cubes, dynamic environments, then the planned views,
+//! each view's draws in the plan's order with the plan's pipeline state (docs/DESIGN.md §6).
 
 use std::sync::Arc;
 
@@ -11,47 +7,19 @@ use glam::Vec3;
 
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
-use crate::light::{ShadowCube, SHADOW_FAR, SHADOW_NEAR};
+use crate::light::ShadowCube;
 use crate::material::{DepthOnlyShader, MaterialShader, ShadedLight};
+use crate::plan::{DrawId, DrawItem, FramePlan, Pass, Target, ViewPlan};
 use crate::raster::{RasterConfig, RenderPass};
-use crate::scene::{Object, Scene};
-use crate::sky::{draw_sky, SkyOrder, SkyShader};
-use crate::state::{CompareFunction, DepthState, FrontFace, PipelineState};
+use crate::scene::Scene;
+use crate::sky::{draw_sky, SkyShader};
 use crate::stats::PipelineStatistics;
 use crate::target::{ColorTarget, DepthTarget, TextureFormat};
-use crate::view::View;
-
-/// The pass a draw belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Pass {
-    /// Depth-only cube shadow maps of point lights.
-    Shadow,
-    /// Cube maps rendered from reflective objects (`env = "dynamic"`).
-    Environment,
-    Opaque,
-    Sky,
-    Transparent,
-}
-
-impl Pass {
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Pass::Shadow => "shadow",
-            Pass::Environment => "environment",
-            Pass::Opaque => "opaque",
-            Pass::Sky => "sky",
-            Pass::Transparent => "transparent",
-        }
-    }
-}
 
 /// One draw's statistics in a frame.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DrawStats {
-    pub pass: Pass,
-    /// `sky`, or `object N (mesh)`.
-    pub name: String,
+    pub id: DrawId,
     pub stats: PipelineStatistics,
 }
 
@@ -60,21 +28,28 @@ pub struct DrawStats {
 pub struct Frame {
     pub color: ColorTarget,
     pub depth: DepthTarget,
-    /// One entry per draw, in the order drawn.
+    /// One entry per draw, in the order drawn (shadows, environments, then the camera's view).
     pub draws: Vec<DrawStats>,
 }
 
 impl Frame {
-    /// The statistics of the draws whose name starts with `prefix`, summed.
+    /// The statistics of one draw, by id.
     #[must_use]
-    pub fn stats_of(&self, prefix: &str) -> PipelineStatistics {
-        sum(self.draws.iter().filter(|d| d.name.starts_with(prefix)))
+    pub fn stats(&self, id: DrawId) -> Option<PipelineStatistics> {
+        self.draws.iter().find(|d| d.id == id).map(|d| d.stats)
     }
 
-    /// The statistics of one pass, summed over its draws.
+    /// The statistics of the sky's or an object's draw in the camera's view (not in shadow or
+    /// environment faces); zero when it was not drawn there.
+    #[must_use]
+    pub fn stats_of(&self, item: DrawItem) -> PipelineStatistics {
+        sum(self.draws.iter().filter(|d| d.id.target == Target::Camera && d.id.item == item))
+    }
+
+    /// The statistics of one pass, summed over its draws in every view.
     #[must_use]
     pub fn pass_stats(&self, pass: Pass) -> PipelineStatistics {
-        sum(self.draws.iter().filter(|d| d.pass == pass))
+        sum(self.draws.iter().filter(|d| d.id.pass == pass))
     }
 }
 
@@ -86,14 +61,6 @@ fn sum<'a>(draws: impl Iterator<Item = &'a DrawStats>) -> PipelineStatistics {
     s
 }
 
-/// One draw of a frame, in [`Scene::draw_order`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DrawItem {
-    Sky,
-    /// An index into `Scene::objects`.
-    Object(usize),
-}
-
 /// What the passes of one view share: shadow maps per light and dynamic environments per object.
 struct Resources {
     lights: Vec<ShadedLight>,
@@ -101,29 +68,14 @@ struct Resources {
     envs: Vec<Option<Arc<CubeTexture>>>,
 }
 
-/// A pipeline as seen through `view`: mirrored views flip the front face so culling keeps the same
-/// surfaces.
-pub(crate) fn through(view: &View, p: &PipelineState) -> PipelineState {
-    let mut p = *p;
-    if view.mirrored {
-        p.primitive.front_face = match p.primitive.front_face {
-            FrontFace::Ccw => FrontFace::Cw,
-            FrontFace::Cw => FrontFace::Ccw,
-        };
-    }
-    p
-}
-
 impl Scene {
     /// Renders the frame the camera sees. Runs on rayon's current thread pool.
     pub fn render(&self, config: RasterConfig) -> Result<Frame> {
+        let plan = self.plan();
         let mut draws = Vec::new();
-        let resources = self.resources(config, &mut draws)?;
-        let view = View::from_camera(&self.camera, self.width, self.height);
-        let mut frame = self.render_view(&view, self.width, self.height, self.format, &resources, None, config)?;
-        draws.append(&mut frame.draws);
-        frame.draws = draws;
-        Ok(frame)
+        let resources = self.resources(&plan, config, &mut draws)?;
+        let (color, depth) = self.render_view(&plan.views[0], self.format, &resources, config, &mut draws)?;
+        Ok(Frame { color, depth, draws })
     }
 
     /// Renders the six faces of a cube map seen from `at` (each `size` x `size`, in the scene's
@@ -136,184 +88,113 @@ impl Scene {
         config: RasterConfig,
         mut progress: impl FnMut(CubeFace),
     ) -> Result<(CubeMap, Vec<DrawStats>)> {
+        let plan = self.plan_bake(at, size);
         let mut draws = Vec::new();
-        let resources = self.resources(config, &mut draws)?;
-        let cube = self.render_cube(at, size, self.format, &resources, None, config, &mut draws, &mut progress)?;
+        let resources = self.resources(&plan, config, &mut draws)?;
+        let cube = self.render_cube(&plan.views, size, self.format, &resources, config, &mut draws, &mut progress)?;
         Ok((cube, draws))
     }
 
-    /// The colour passes' draws as `view` sees them, shared by every renderer: opaque objects in file
-    /// order, the sky after them (or before, for `order = "first"`), then transparent objects back to
-    /// front by view depth (a stable sort: ties keep file order). `exclude` leaves one object out.
-    #[must_use]
-    pub fn draw_order(&self, view: &View, exclude: Option<usize>) -> Vec<DrawItem> {
-        let visible = |i: &usize| Some(*i) != exclude;
-        let mut order = Vec::with_capacity(self.objects.len() + 1);
-        let sky_order = self.sky.as_ref().map(|s| s.order);
-        if sky_order == Some(SkyOrder::First) {
-            order.push(DrawItem::Sky);
-        }
-        order.extend(
-            (0..self.objects.len()).filter(|i| visible(i) && self.objects[*i].blend.is_none()).map(DrawItem::Object),
-        );
-        if sky_order == Some(SkyOrder::Last) {
-            order.push(DrawItem::Sky);
-        }
-        let mut transparent: Vec<(usize, f32)> = (0..self.objects.len())
-            .filter(|i| visible(i) && self.objects[*i].blend.is_some())
-            .map(|i| (i, view.depth_of(self.objects[i].center)))
-            .collect();
-        transparent.sort_by(|a, b| b.1.total_cmp(&a.1));
-        order.extend(transparent.into_iter().map(|(i, _)| DrawItem::Object(i)));
-        order
-    }
-
     /// Shadow maps and dynamic environments.
-    fn resources(&self, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<Resources> {
-        let mut lights = Vec::with_capacity(self.lights.len());
-        for light in &self.lights {
-            let shadow = match light.kind {
-                crate::light::LightKind::Point { position } if light.shadow_map_size > 0 => {
-                    Some(Arc::new(self.render_shadow(position, light.shadow_map_size, config, draws)?))
-                }
-                _ => None,
-            };
-            lights.push(ShadedLight { light: *light, shadow });
+    fn resources(&self, plan: &FramePlan, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<Resources> {
+        let mut lights: Vec<ShadedLight> =
+            self.lights.iter().map(|l| ShadedLight { light: *l, shadow: None }).collect();
+        for shadow in &plan.shadows {
+            let mut faces: [Vec<f32>; 6] = Default::default();
+            for (face, view) in CubeFace::ALL.into_iter().zip(&shadow.faces) {
+                faces[face.index()] = self.render_depth(view, config, draws)?;
+            }
+            lights[shadow.light].shadow = Some(Arc::new(ShadowCube { center: shadow.at, size: shadow.size, faces }));
         }
         let mut resources = Resources { lights, envs: vec![None; self.objects.len()] };
-        // Environments see the other objects with the sky as their own environment (no recursion).
+        // Every environment sees the others' objects with the sky as their environment (the plan
+        // leaves the object itself out), so they are rendered against `resources` without any.
         let mut envs = vec![None; self.objects.len()];
-        for (i, ob) in self.objects.iter().enumerate() {
-            if let Some(env) = &ob.dynamic_env {
-                let mut env_draws = Vec::new();
-                let cube = self.render_cube(
-                    ob.center,
-                    env.size,
-                    TextureFormat::Rgba16Float,
-                    &resources,
-                    Some(i),
-                    config,
-                    &mut env_draws,
-                    &mut |_| {},
-                )?;
-                for mut d in env_draws {
-                    d.pass = Pass::Environment;
-                    d.name = format!("{} for {}", d.name, ob.name);
-                    draws.push(d);
-                }
-                envs[i] = Some(Arc::new(CubeTexture::new(cube, env.mip_levels)));
-            }
+        for env in &plan.environments {
+            let format = TextureFormat::Rgba16Float;
+            let cube = self.render_cube(&env.faces, env.size, format, &resources, config, draws, &mut |_| {})?;
+            envs[env.object] = Some(Arc::new(CubeTexture::new(cube, env.mip_levels)));
         }
         resources.envs = envs;
         Ok(resources)
     }
 
-    /// A point light's depth cube: the opaque objects from `at`, depth only.
-    fn render_shadow(
-        &self,
-        at: Vec3,
-        size: u32,
-        config: RasterConfig,
-        draws: &mut Vec<DrawStats>,
-    ) -> Result<ShadowCube> {
-        let mut faces: [Vec<f32>; 6] = Default::default();
-        let mut color = ColorTarget::try_new(size, size, TextureFormat::Rgba8Unorm)?;
-        for face in CubeFace::ALL {
-            let view = View::cube_face(at, face, SHADOW_NEAR, SHADOW_FAR);
-            let mut depth = DepthTarget::try_new(size, size, 1.0)?;
-            {
-                let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
-                for ob in self.objects.iter().filter(|o| o.blend.is_none()) {
-                    let shader = DepthOnlyShader { world_view_projection: view.view_projection * ob.world };
-                    let mut p = through(&view, &ob.pipeline);
-                    p.depth = Some(DepthState { depth_compare: CompareFunction::Less, depth_write_enabled: true });
-                    let stats = pass.draw(&p, &shader, &ob.vertices, &ob.indices)?;
-                    draws.push(DrawStats {
-                        pass: Pass::Shadow,
-                        name: format!("{} into shadow {}", ob.name, face.short_name()),
-                        stats,
-                    });
-                }
+    /// One shadow face: its draws, depth only. Returns the depth texels.
+    fn render_depth(&self, view: &ViewPlan, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<Vec<f32>> {
+        let mut color = ColorTarget::try_new(view.width, view.height, TextureFormat::Rgba8Unorm)?;
+        let mut depth = DepthTarget::try_new(view.width, view.height, 1.0)?;
+        {
+            let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
+            for d in &view.draws {
+                let DrawItem::Object(i) = d.id.item else { continue };
+                let ob = &self.objects[i];
+                let shader = DepthOnlyShader { world_view_projection: view.view.view_projection * ob.world };
+                let stats = pass.draw(&d.pipeline, &shader, &ob.vertices, &ob.indices)?;
+                draws.push(DrawStats { id: d.id, stats });
             }
-            faces[face.index()] = depth.texels().to_vec();
         }
-        Ok(ShadowCube { center: at, size, faces })
+        Ok(depth.texels().to_vec())
     }
 
+    /// Six colour views, +X -X +Y -Y +Z -Z, into one cube map.
     #[allow(clippy::too_many_arguments)]
     fn render_cube(
         &self,
-        at: Vec3,
+        views: &[ViewPlan],
         size: u32,
         format: TextureFormat,
         resources: &Resources,
-        exclude: Option<usize>,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
         progress: &mut dyn FnMut(CubeFace),
     ) -> Result<CubeMap> {
-        let near = self.camera.near;
-        let far = self.camera.far;
         let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
-        for face in CubeFace::ALL {
-            let view = View::cube_face(at, face, near, far);
-            let frame = self.render_view(&view, size, size, format, resources, exclude, config)?;
-            for mut d in frame.draws {
-                d.name = format!("{} (face {})", d.name, face.short_name());
-                draws.push(d);
-            }
-            faces.push(frame.color.texels().to_vec());
+        for (face, view) in CubeFace::ALL.into_iter().zip(views) {
+            let (color, _) = self.render_view(view, format, resources, config, draws)?;
+            faces.push(color.texels().to_vec());
             progress(face);
         }
         Ok(CubeMap::from_face_texels(size, format, faces.try_into().expect("six faces")))
     }
 
     /// The colour passes of one view.
-    #[allow(clippy::too_many_arguments)]
     fn render_view(
         &self,
-        view: &View,
-        width: u32,
-        height: u32,
+        plan: &ViewPlan,
         format: TextureFormat,
         resources: &Resources,
-        exclude: Option<usize>,
         config: RasterConfig,
-    ) -> Result<Frame> {
-        let mut color = ColorTarget::try_new(width, height, format)?;
+        draws: &mut Vec<DrawStats>,
+    ) -> Result<(ColorTarget, DepthTarget)> {
+        let view = &plan.view;
+        let mut color = ColorTarget::try_new(plan.width, plan.height, format)?;
         color.clear(self.clear_color);
-        let mut depth = DepthTarget::try_new(width, height, self.depth_clear)?;
-        let mut draws = Vec::new();
+        let mut depth = DepthTarget::try_new(plan.width, plan.height, self.depth_clear)?;
         {
             let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
-            let draw_sky_now = |pass: &mut RenderPass<'_>, draws: &mut Vec<DrawStats>| -> Result<()> {
-                if let Some(sky) = &self.sky {
-                    let shader = SkyShader::from_view(view.sky_view_projection, &sky.cube, sky.sampler);
-                    let stats = draw_sky(pass, &through(view, &sky.pipeline), &shader)?;
-                    draws.push(DrawStats { pass: Pass::Sky, name: "sky".into(), stats });
-                }
-                Ok(())
-            };
-            let draw_object = |pass: &mut RenderPass<'_>, i: usize, ob: &Object| -> Result<DrawStats> {
-                let mut shader = MaterialShader::new(ob.world, view.view_projection, view.eye, &ob.material);
-                shader.lights = &resources.lights;
-                shader.ambient = self.ambient;
-                shader.env = match (&resources.envs[i], &ob.dynamic_env, &self.sky) {
-                    (Some(env), Some(d), _) => Some((env.as_ref(), d.sampler)),
-                    (_, _, Some(sky)) => Some((sky.cube.as_ref(), sky.sampler)),
-                    _ => None,
+            for d in &plan.draws {
+                let stats = match d.id.item {
+                    DrawItem::Sky => {
+                        let sky = self.sky.as_ref().expect("the plan draws a sky only when the scene has one");
+                        let shader = SkyShader::from_view(view.sky_view_projection, &sky.cube, sky.sampler);
+                        draw_sky(&mut pass, &d.pipeline, &shader)?
+                    }
+                    DrawItem::Object(i) => {
+                        let ob = &self.objects[i];
+                        let mut shader = MaterialShader::new(ob.world, view.view_projection, view.eye, &ob.material);
+                        shader.lights = &resources.lights;
+                        shader.ambient = self.ambient;
+                        shader.env = match (&resources.envs[i], &ob.dynamic_env, &self.sky) {
+                            (Some(env), Some(d), _) => Some((env.as_ref(), d.sampler)),
+                            (_, _, Some(sky)) => Some((sky.cube.as_ref(), sky.sampler)),
+                            _ => None,
+                        };
+                        pass.draw(&d.pipeline, &shader, &ob.vertices, &ob.indices)?
+                    }
                 };
-                let stats = pass.draw(&through(view, &ob.pipeline), &shader, &ob.vertices, &ob.indices)?;
-                let kind = if ob.blend.is_some() { Pass::Transparent } else { Pass::Opaque };
-                Ok(DrawStats { pass: kind, name: ob.name.clone(), stats })
-            };
-            for item in self.draw_order(view, exclude) {
-                match item {
-                    DrawItem::Sky => draw_sky_now(&mut pass, &mut draws)?,
-                    DrawItem::Object(i) => draws.push(draw_object(&mut pass, i, &self.objects[i])?),
-                }
+                draws.push(DrawStats { id: d.id, stats });
             }
         }
-        Ok(Frame { color, depth, draws })
+        Ok((color, depth))
     }
 }

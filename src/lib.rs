@@ -8,7 +8,7 @@
 //! which the code's comments cite by section (`docs/DESIGN.md §2.2`); each is implemented once.
 //!
 //! ```
-//! use skyrast::{ProceduralSky, RasterConfig, Scene, TextureFormat};
+//! use skyrast::{DrawItem, ProceduralSky, RasterConfig, Scene, TextureFormat};
 //!
 //! // A 64x64 view of the built-in debug sky, straight down -Z.
 //! let scene = Scene::from_toml(
@@ -25,7 +25,7 @@
 //! )?;
 //! let frame = scene.render(RasterConfig::default())?;
 //! // With depth compare less-equal the sky (depth exactly 1.0) covers every pixel once.
-//! assert_eq!(frame.stats_of("sky").fragments_shaded, 64 * 64);
+//! assert_eq!(frame.stats_of(DrawItem::Sky).fragments_shaded, 64 * 64);
 //! // Looking down -Z the centre pixel shows the -Z face, which the debug sky paints yellow.
 //! let [r, g, b, _] = frame.color.pixel(32, 32);
 //! assert!(r > 0.5 && g > 0.5 && b < 0.3);
@@ -54,6 +54,7 @@ mod material;
 pub mod math;
 mod mesh;
 mod obj;
+pub mod plan;
 mod raster;
 mod sampler;
 mod scene;
@@ -75,7 +76,7 @@ pub use cube::{
     MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
-pub use frame::{DrawItem, DrawStats, Frame, Pass};
+pub use frame::{DrawStats, Frame};
 pub use io::{os_error, save_png, write_atomic};
 pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
@@ -84,6 +85,7 @@ pub use material::{
 };
 pub use mesh::{Mesh, MeshKind};
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
+pub use plan::{DrawId, DrawItem, FramePlan, Pass, Target};
 pub use raster::{RasterConfig, RenderPass};
 pub use sampler::{lod_from_derivatives, log2, AddressMode, MipmapFilterMode, Sampler};
 pub use scene::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};

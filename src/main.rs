@@ -271,7 +271,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let frame = with_threads(run.threads, || scene.render(config))??;
             frame.color.save_png(&output)?;
             if run.stats {
-                print_stats(&frame.draws);
+                print_stats(&scene, &frame.draws);
             }
             Ok(Outcome::Success)
         }
@@ -303,7 +303,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             progress.finish();
             write_cube(&cube, layout, &output, None)?;
             if run.stats {
-                print_stats(&draws);
+                print_stats(&scene, &draws);
             }
             Ok(Outcome::Success)
         }
@@ -563,16 +563,16 @@ fn write_cube(cube: &CubeMap, layout: Layout, output: &Path, equirect_width: Opt
 }
 
 /// Prints every draw's statistics with its pass, then each pass's totals.
-pub(crate) fn print_stats(draws: &[DrawStats]) {
+pub(crate) fn print_stats(scene: &Scene, draws: &[DrawStats]) {
     for d in draws {
-        eprintln!("{:<12} {:<44} {}", d.pass.name(), d.name, d.stats);
+        eprintln!("{:<12} {:<44} {}", d.id.pass.name(), d.id.label(scene), d.stats);
     }
-    let mut passes: Vec<Pass> = draws.iter().map(|d| d.pass).collect();
+    let mut passes: Vec<Pass> = draws.iter().map(|d| d.id.pass).collect();
     passes.sort();
     passes.dedup();
     for pass in passes {
         let mut total = PipelineStatistics::default();
-        for d in draws.iter().filter(|d| d.pass == pass) {
+        for d in draws.iter().filter(|d| d.id.pass == pass) {
             total += d.stats;
         }
         eprintln!("{:<12} {:<44} {}", pass.name(), "(pass total)", total);

@@ -80,7 +80,7 @@ fn sky_with_less_draws_nothing_on_the_oracle_and_some_on_gpus() {
                 [sky]\nprocedural = \"debug\"\nsize = 64\ndepth_compare = \"less\"\n";
     let scene = Scene::from_toml(text, Path::new("flicker.toml"), Path::new(".")).unwrap();
     let cpu = scene.render(RasterConfig::default()).unwrap();
-    assert_eq!(cpu.stats_of("sky").fragments_shaded, 0, "the oracle's sky depth is exactly 1.0");
+    assert_eq!(cpu.stats_of(skyrast::DrawItem::Sky).fragments_shaded, 0, "the oracle's sky depth is exactly 1.0");
     let clear = cpu.color.pixel(0, 0);
     assert!(cpu.color.texels().iter().all(|t| *t == clear));
     for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
@@ -99,7 +99,7 @@ fn sky_with_less_draws_nothing_on_the_oracle_and_some_on_gpus() {
 }
 
 /// Pipeline-statistics queries, where the adapter has them (lavapipe does; wgpu's GL backend does
-/// not): one entry per draw, named and ordered as the oracle's, every pass included (shadow faces,
+/// not): one entry per draw, with the oracle's ids in its order, every pass included (shadow faces,
 /// environment faces, opaque, sky, transparent), assembling the same triangles.
 #[test]
 fn pipeline_statistics_match_the_oracles_draws() {
@@ -115,18 +115,19 @@ fn pipeline_statistics_match_the_oracles_draws() {
                 continue;
             };
             let oracle = scene.render(RasterConfig::default()).unwrap().draws;
-            let gpu_names: Vec<(skyrast::Pass, &str)> = draws.iter().map(|d| (d.pass, d.name.as_str())).collect();
-            let cpu_names: Vec<(skyrast::Pass, &str)> = oracle.iter().map(|d| (d.pass, d.name.as_str())).collect();
-            assert_eq!(gpu_names, cpu_names, "{rel}");
+            let gpu_ids: Vec<skyrast::DrawId> = draws.iter().map(|d| d.id).collect();
+            let cpu_ids: Vec<skyrast::DrawId> = oracle.iter().map(|d| d.id).collect();
+            assert_eq!(gpu_ids, cpu_ids, "{rel}");
+            assert_eq!(cpu_ids, scene.plan().draw_ids().collect::<Vec<_>>(), "{rel}: both follow the plan");
             for (g, o) in draws.iter().zip(&oracle) {
-                assert_eq!(g.stats.clipper_invocations, o.stats.primitives_in, "{rel}: {}", o.name);
+                assert_eq!(g.stats.clipper_invocations, o.stats.primitives_in, "{rel}: {}", o.id.label(&scene));
                 // A draw covering no pixel centre on the oracle runs no fragment on the GPU either.
                 // (llvmpipe tests depth inside the fragment shader, so its count is of covered
                 // fragments, not of those passing the depth test.)
                 if o.stats.fragments_rasterized == 0 {
-                    assert_eq!(g.stats.fragment_shader_invocations, 0, "{rel}: {}", o.name);
+                    assert_eq!(g.stats.fragment_shader_invocations, 0, "{rel}: {}", o.id.label(&scene));
                 } else {
-                    assert!(g.stats.fragment_shader_invocations > 0, "{rel}: {}", o.name);
+                    assert!(g.stats.fragment_shader_invocations > 0, "{rel}: {}", o.id.label(&scene));
                 }
             }
             // Without the request, nothing is read back.

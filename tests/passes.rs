@@ -47,7 +47,7 @@ fn cull_modes_on_a_closed_mesh() {
     let (_, back) = render_file("cull_back");
     let (_, front) = render_file("cull_front");
     let (_, none) = render_file("cull_none");
-    let cube = |f: &Frame| f.stats_of("object 2");
+    let cube = |f: &Frame| f.stats_of(skyrast::DrawItem::Object(1));
     assert_eq!(cube(&back).primitives_culled, 6);
     assert_eq!(cube(&front).primitives_culled, 6);
     assert_eq!(cube(&none).primitives_culled, 0);
@@ -80,11 +80,11 @@ fn transparent_objects_draw_back_to_front() {
     for order in [[2, 1, 0, 3], [1, 3, 0, 2], [3, 2, 1, 0]] {
         assert_eq!(render(&order).color, reference.color, "order {order:?}");
     }
-    let passes: Vec<Pass> = reference.draws.iter().map(|d| d.pass).collect();
+    let passes: Vec<Pass> = reference.draws.iter().map(|d| d.id.pass).collect();
     assert_eq!(passes, [Pass::Opaque, Pass::Sky, Pass::Transparent, Pass::Transparent, Pass::Transparent]);
     // Farthest first: the panes are at z = -1 (object 3), 0 (object 2), 1 (object 1).
-    let names: Vec<&str> = reference.draws[2..].iter().map(|d| d.name.as_str()).collect();
-    assert_eq!(names, ["object 3 (plane)", "object 2 (plane)", "object 1 (plane)"]);
+    let items: Vec<skyrast::DrawItem> = reference.draws[2..].iter().map(|d| d.id.item).collect();
+    assert_eq!(items, [2, 1, 0].map(skyrast::DrawItem::Object));
     // Drawn front to back instead (by forcing it with depth order reversed), the result differs:
     // the order matters, so the sort is doing something.
     let mut reversed = Scene::from_toml(&text, Path::new("t.toml"), Path::new(".")).unwrap();
@@ -128,4 +128,90 @@ fn sky_first_and_last_agree_with_transparent_objects_present() {
     assert_eq!(fl.pass_stats(Pass::Sky).fragments_shaded, uncovered);
     assert_eq!(ff.pass_stats(Pass::Sky).fragments_shaded, u64::from(last.width * last.height));
     assert!(uncovered < u64::from(last.width * last.height));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The frame plan: one list of passes, views and typed draw ids for both renderers
+// ---------------------------------------------------------------------------------------------------
+
+fn scene_file(rel: &str) -> Scene {
+    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("golden").join(rel)).unwrap()
+}
+
+/// The plan of a shadowed scene with a dynamic environment: shadows first (six depth-only faces of
+/// the opaque objects), then the environment's six faces without its own object, then the camera's
+/// view in the lecture's order; the frame reports its statistics under exactly the plan's ids.
+#[test]
+fn the_plan_orders_shadows_environments_and_the_camera() {
+    use skyrast::{DrawItem, Target};
+    let mut scene = scene_file("envmap/dynamic.toml");
+    let lit = scene_file("shadows/sphere_on_floor.toml");
+    scene.lights = lit.lights.clone();
+    let plan = scene.plan();
+    assert_eq!(plan.shadows.len(), 1);
+    assert_eq!(plan.environments.len(), 1);
+    assert_eq!(plan.views.len(), 1);
+    for (k, face) in plan.shadows[0].faces.iter().enumerate() {
+        assert_eq!(face.target, Target::ShadowFace { light: 0, face: skyrast::CubeFace::ALL[k] });
+        let items: Vec<DrawItem> = face.draws.iter().map(|d| d.id.item).collect();
+        assert_eq!(items, (0..5).map(DrawItem::Object).collect::<Vec<_>>(), "every opaque object, no sky");
+        for d in &face.draws {
+            assert_eq!(d.id.pass, Pass::Shadow);
+            assert!(d.pipeline.blend.is_none() && d.pipeline.depth.unwrap().depth_write_enabled);
+            // Cube faces are mirrored views: the front face is flipped so culling keeps the same
+            // surfaces.
+            assert_ne!(d.pipeline.primitive.front_face, scene.objects[0].pipeline.primitive.front_face);
+        }
+    }
+    for face in &plan.environments[0].faces {
+        assert!(face.draws.iter().all(|d| d.id.pass == Pass::Environment));
+        assert!(face.draws.iter().all(|d| d.id.item != DrawItem::Object(0)), "the sphere does not see itself");
+        assert_eq!(face.draws.len(), 5, "four objects and the sky");
+    }
+    let camera: Vec<DrawItem> = plan.views[0].draws.iter().map(|d| d.id.item).collect();
+    assert_eq!(camera, [0, 1, 2, 3, 4].map(DrawItem::Object).into_iter().chain([DrawItem::Sky]).collect::<Vec<_>>());
+    let frame = scene.render(RasterConfig::default()).unwrap();
+    let ids: Vec<skyrast::DrawId> = frame.draws.iter().map(|d| d.id).collect();
+    assert_eq!(ids, plan.draw_ids().collect::<Vec<_>>());
+    assert_eq!(ids.len(), 6 * 5 + 6 * 5 + 6);
+}
+
+/// Statistics are found by id: the sky's are the camera view's sky draw only (not the environment
+/// faces' sky draws), and object 1's are object 1's only (not objects 10 to 19, as a name prefix
+/// "object 1" would also match).
+#[test]
+fn statistics_are_found_by_id_not_by_name() {
+    use skyrast::{DrawId, DrawItem, Target};
+    let mut text = String::from(
+        "[output]\nwidth = 64\nheight = 48\n[camera]\nposition = [0.0, 0.0, 6.0]\n\
+         [sky]\nprocedural = \"debug\"\nsize = 8\n\
+         [[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\nenv = \"dynamic\"\nenv_size = 8\n",
+    );
+    for k in 1..12 {
+        text += &format!("[[object]]\nmesh = \"cube\"\nscale = 0.3\nposition = [{}.0, 1.5, 0.0]\n", k - 6);
+    }
+    let scene = Scene::from_toml(&text, Path::new("ids.toml"), Path::new(".")).unwrap();
+    let frame = scene.render(RasterConfig::default()).unwrap();
+    let camera_sky = frame.stats(DrawId { pass: Pass::Sky, target: Target::Camera, item: DrawItem::Sky }).unwrap();
+    assert_eq!(frame.stats_of(DrawItem::Sky), camera_sky);
+    assert_eq!(frame.pass_stats(Pass::Sky), camera_sky, "environment faces' sky draws are in their own pass");
+    let env_sky: u64 = frame
+        .draws
+        .iter()
+        .filter(|d| d.id.item == DrawItem::Sky && d.id.target != Target::Camera)
+        .map(|d| d.stats.fragments_shaded)
+        .sum();
+    assert!(env_sky > 0, "the environment faces draw the sky too, so a lookup by the name \"sky\" would add them");
+    let first = DrawId { pass: Pass::Opaque, target: Target::Camera, item: DrawItem::Object(0) };
+    assert_eq!(frame.stats_of(DrawItem::Object(0)), frame.stats(first).unwrap());
+    assert_eq!(scene.objects[0].name, "object 1 (sphere)");
+    assert_eq!(scene.objects[10].name, "object 11 (cube)");
+    assert_eq!(first.label(&scene), "object 1 (sphere)");
+    let in_env = DrawId {
+        pass: Pass::Environment,
+        target: Target::EnvironmentFace { object: 0, face: skyrast::CubeFace::NegativeZ },
+        item: DrawItem::Sky,
+    };
+    assert_eq!(in_env.label(&scene), "sky (face nz) for object 1 (sphere)");
+    assert!(frame.stats(in_env).is_some());
 }

@@ -404,8 +404,8 @@ fn check_deterministic(text: &str, real: bool) -> Result<(), TestCaseError> {
             match &reference {
                 None => {
                     if real {
-                        prop_assert!(frame.stats_of("sky").fragments_shaded > 0);
-                        prop_assert!(frame.stats_of("object").fragments_shaded > 0);
+                        prop_assert!(frame.stats_of(skyrast::DrawItem::Sky).fragments_shaded > 0);
+                        prop_assert!(frame.pass_stats(skyrast::Pass::Opaque).fragments_shaded > 0);
                     }
                     reference = Some(got);
                 }

@@ -43,7 +43,7 @@ fn kebab(f: CompareFunction) -> &'static str {
 fn sky_depth_is_exactly_one() {
     for f in CompareFunction::ALL {
         let frame = render(&sky_only(kebab(f), "front"));
-        let s = frame.stats_of("sky");
+        let s = frame.stats_of(skyrast::DrawItem::Sky);
         assert_eq!(s.fragments_rasterized, W * H, "{f:?}: the sky box covers every pixel once");
         let expected = if matches!(
             f,
@@ -66,7 +66,7 @@ fn sky_depth_is_exactly_one() {
 #[test]
 fn with_less_the_sky_draws_nothing() {
     let frame = render(&sky_only("less", "front"));
-    assert_eq!(frame.stats_of("sky").fragments_shaded, 0);
+    assert_eq!(frame.stats_of(skyrast::DrawItem::Sky).fragments_shaded, 0);
     assert!(frame.color.texels().iter().all(|t| *t == [0.0, 0.0, 0.0, 1.0]), "only the clear colour remains");
 }
 
@@ -77,10 +77,10 @@ fn the_box_is_seen_from_inside() {
     let front = render(&sky_only("less-equal", "front"));
     let back = render(&sky_only("less-equal", "back"));
     let none = render(&sky_only("less-equal", "none"));
-    assert_eq!(front.stats_of("sky").fragments_shaded, W * H);
-    assert_eq!(back.stats_of("sky").fragments_shaded, 0);
-    assert_eq!(back.stats_of("sky").primitives_rasterized, 0);
-    assert!(back.stats_of("sky").primitives_culled > 0);
+    assert_eq!(front.stats_of(skyrast::DrawItem::Sky).fragments_shaded, W * H);
+    assert_eq!(back.stats_of(skyrast::DrawItem::Sky).fragments_shaded, 0);
+    assert_eq!(back.stats_of(skyrast::DrawItem::Sky).primitives_rasterized, 0);
+    assert!(back.stats_of(skyrast::DrawItem::Sky).primitives_culled > 0);
     assert_eq!(none.color, front.color);
 }
 
@@ -104,9 +104,12 @@ fn less_equal_fills_exactly_the_uncovered_pixels() {
     assert_eq!(last.color.to_bytes(), first.color.to_bytes(), "sky first and sky last give identical bytes");
     let uncovered = last.depth.texels().iter().filter(|&&d| d == 1.0).count() as u64;
     assert!(uncovered > 0 && uncovered < W * H, "the objects must hide part of the sky ({uncovered})");
-    assert_eq!(last.stats_of("sky").fragments_shaded, uncovered);
-    assert_eq!(first.stats_of("sky").fragments_shaded, W * H);
-    assert!(first.stats_of("sky").fragments_shaded > last.stats_of("sky").fragments_shaded);
+    assert_eq!(last.stats_of(skyrast::DrawItem::Sky).fragments_shaded, uncovered);
+    assert_eq!(first.stats_of(skyrast::DrawItem::Sky).fragments_shaded, W * H);
+    assert!(
+        first.stats_of(skyrast::DrawItem::Sky).fragments_shaded
+            > last.stats_of(skyrast::DrawItem::Sky).fragments_shaded
+    );
 
     // Without a sky the uncovered pixels keep the clear colour; with it, they are exactly the pixels
     // that changed.
@@ -114,7 +117,7 @@ fn less_equal_fills_exactly_the_uncovered_pixels() {
     let no_sky_text = no_sky_text
         .replace("[sky]\nprocedural = \"daylight\"\nsize = 32\norder = \"last\"\ndepth_compare = \"less-equal\"\n", "");
     let no_sky = render(&no_sky_text);
-    assert!(no_sky.draws.iter().all(|d| d.name != "sky"));
+    assert!(no_sky.draws.iter().all(|d| d.id.item != skyrast::DrawItem::Sky));
     for (i, d) in last.depth.texels().iter().enumerate() {
         let changed = last.color.texels()[i] != no_sky.color.texels()[i];
         if *d == 1.0 {
@@ -129,7 +132,7 @@ fn less_equal_fills_exactly_the_uncovered_pixels() {
 #[test]
 fn sky_last_with_less_leaves_the_clear_colour() {
     let frame = render(&with_objects("last", "less"));
-    assert_eq!(frame.stats_of("sky").fragments_shaded, 0);
+    assert_eq!(frame.stats_of(skyrast::DrawItem::Sky).fragments_shaded, 0);
     let uncovered: Vec<usize> = (0..frame.depth.texels().len()).filter(|&i| frame.depth.texels()[i] == 1.0).collect();
     assert!(!uncovered.is_empty());
     assert!(uncovered.iter().all(|&i| frame.color.texels()[i] == [0.0, 0.0, 0.0, 1.0]));

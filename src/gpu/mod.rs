@@ -1,9 +1,9 @@
 //! The wgpu renderer (feature `gpu`): the same [`Scene`]s on a GPU, so a driver can be diffed against
-//! the CPU oracle. One scene model: the draw order comes from [`Scene::draw_order`], the pipeline
-//! state converts into wgpu's one to one (`convert.rs`), and the WGSL beside this file mirrors the CPU
-//! shaders term for term (`sky.wgsl`, `object.wgsl`, `mip.wgsl`).
+//! the CPU oracle. One scene model: the GPU executes the oracle's [`crate::FramePlan`], the pipeline
+//! state converts into wgpu's one to one (`convert.rs`), and the WGSL beside this file mirrors the
+//! CPU shaders term for term (`sky.wgsl`, `object.wgsl`, `mip.wgsl`).
 //!
-//! A frame has the CPU's passes in the CPU's order (`frame.rs`): cube shadow maps of shadowed point
+//! A frame has the plan's passes in the plan's order (`plan.rs`): cube shadow maps of shadowed point
 //! lights (depth only, into one atlas), dynamic environments (six faces into a cube texture, then its
 //! mip chain by the CPU's box rule), the opaque objects, the sky, and the transparent objects.
 //!
@@ -21,13 +21,13 @@ use wgpu::util::DeviceExt;
 
 use crate::cube::{CubeFace, CubeMap, CubeTexture, FilterMode};
 use crate::error::{Error, Result};
-use crate::frame::{through, DrawItem, Pass};
 use crate::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
 use crate::material::MaterialKind;
 use crate::mesh::Mesh;
+use crate::plan::{DrawId, DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
 use crate::sampler::Sampler;
 use crate::scene::{Object, Scene};
-use crate::state::{BlendState, CompareFunction, DepthState, PipelineState, PrimitiveState};
+use crate::state::{BlendState, DepthState, PipelineState, PrimitiveState};
 use crate::target::{ColorTarget, TextureFormat};
 use crate::texture::{mip_count, Texture2D};
 use crate::view::View;
@@ -66,11 +66,10 @@ impl std::fmt::Display for GpuPipelineStatistics {
     }
 }
 
-/// One GPU draw's statistics, named as the oracle's [`crate::DrawStats`] are.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// One GPU draw's statistics, under the same id as the oracle's [`crate::DrawStats`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GpuDrawStats {
-    pub pass: Pass,
-    pub name: String,
+    pub id: DrawId,
     pub stats: GpuPipelineStatistics,
 }
 
@@ -152,7 +151,7 @@ struct Resources {
 /// Pipeline-statistics queries of a frame: one query set per render pass, resolved after it.
 struct Recorder {
     enabled: bool,
-    passes: Vec<(wgpu::Buffer, Vec<(Pass, String)>)>,
+    passes: Vec<(wgpu::Buffer, Vec<DrawId>)>,
 }
 
 impl Recorder {
@@ -251,16 +250,16 @@ impl GpuRenderer {
     /// [`GpuRenderer::render`], with each draw's pipeline statistics when `stats` is set and the
     /// adapter has the queries.
     pub fn render_frame(&self, scene: &Scene, stats: bool) -> Result<GpuFrame> {
-        self.check_supported(scene)?;
+        let plan = scene.plan();
+        self.check_supported(scene, &plan)?;
         self.scoped(|| {
             let mut rec = Recorder::new(stats && self.has_pipeline_statistics());
             let mut encoder = self.encoder("frame");
-            let res = self.resources(&mut encoder, scene, &mut rec)?;
+            let res = self.resources(&mut encoder, scene, &plan, &mut rec)?;
             let (w, h) = (scene.width, scene.height);
-            let view = View::from_camera(&scene.camera, w, h);
             let color = self.target("colour target", w, h, scene.format.into(), wgpu::TextureUsages::COPY_SRC);
             let target = color.create_view(&Default::default());
-            self.encode_view(&mut encoder, scene, &view, &target, (w, h, scene.format), &res, None, &mut rec, None, "");
+            self.encode_view(&mut encoder, scene, &plan.views[0], &target, scene.format, &res, &mut rec);
             let bytes = self.read_back(encoder, &[&color], w, h, scene.format)?;
             let draws = self.read_stats(rec)?;
             Ok(GpuFrame { color: ColorTarget::try_from_bytes(w, h, scene.format, &bytes[0])?, draws })
@@ -269,11 +268,12 @@ impl GpuRenderer {
 
     /// The GPU's [`Scene::bake_cube`]: six `size` x `size` faces seen from `at`, in the scene's format.
     pub fn bake_cube(&self, scene: &Scene, at: Vec3, size: u32) -> Result<(CubeMap, Option<Vec<GpuDrawStats>>)> {
-        self.check_supported(scene)?;
+        let plan = scene.plan_bake(at, size);
+        self.check_supported(scene, &plan)?;
         self.scoped(|| {
             let mut rec = Recorder::new(self.has_pipeline_statistics());
             let mut encoder = self.encoder("bake");
-            let res = self.resources(&mut encoder, scene, &mut rec)?;
+            let res = self.resources(&mut encoder, scene, &plan, &mut rec)?;
             let faces: Vec<wgpu::Texture> = CubeFace::ALL
                 .iter()
                 .map(|f| {
@@ -286,22 +286,9 @@ impl GpuRenderer {
                     )
                 })
                 .collect();
-            for (face, texture) in CubeFace::ALL.into_iter().zip(&faces) {
-                let view = View::cube_face(at, face, scene.camera.near, scene.camera.far);
+            for (view, texture) in plan.views.iter().zip(&faces) {
                 let target = texture.create_view(&Default::default());
-                let suffix = format!(" (face {})", face.short_name());
-                self.encode_view(
-                    &mut encoder,
-                    scene,
-                    &view,
-                    &target,
-                    (size, size, scene.format),
-                    &res,
-                    None,
-                    &mut rec,
-                    None,
-                    &suffix,
-                );
+                self.encode_view(&mut encoder, scene, view, &target, scene.format, &res, &mut rec);
             }
             let refs: Vec<&wgpu::Texture> = faces.iter().collect();
             let bytes = self.read_back(encoder, &refs, size, size, scene.format)?;
@@ -329,7 +316,7 @@ impl GpuRenderer {
     }
 
     /// Refuses, naming it, what this adapter or the GPU path cannot render.
-    fn check_supported(&self, scene: &Scene) -> Result<()> {
+    fn check_supported(&self, scene: &Scene, plan: &FramePlan) -> Result<()> {
         if scene.lights.len() > MAX_GPU_LIGHTS {
             return Err(Error::GpuUnsupported(format!(
                 "{} lights: the GPU path takes at most {MAX_GPU_LIGHTS}",
@@ -346,8 +333,7 @@ impl GpuRenderer {
             )));
         }
         let max = self.device.limits().max_texture_dimension_2d;
-        let (shadowed, tile) = shadow_atlas_layout(scene);
-        let rows = shadowed.len() as u32;
+        let (rows, tile) = shadow_atlas_layout(plan);
         if 6 * tile > max || rows * tile > max {
             return Err(Error::GpuUnsupported(format!(
                 "{}: a shadow atlas of {}x{} exceeds the adapter's {max}",
@@ -360,7 +346,13 @@ impl GpuRenderer {
     }
 
     /// Shadow maps, textures and dynamic environments, encoded into `encoder` in the CPU's order.
-    fn resources(&self, encoder: &mut wgpu::CommandEncoder, scene: &Scene, rec: &mut Recorder) -> Result<Resources> {
+    fn resources(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        plan: &FramePlan,
+        rec: &mut Recorder,
+    ) -> Result<Resources> {
         let sky_env = match &scene.sky {
             Some(sky) => (self.upload_cube(&sky.cube), self.sampler(&sky.sampler)),
             None => {
@@ -389,7 +381,7 @@ impl GpuRenderer {
             .map(|&position| crate::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
             .collect();
         let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
-        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, &meshes, rec);
+        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
         let mut res = Resources {
             meshes,
             sky_box,
@@ -402,27 +394,27 @@ impl GpuRenderer {
         };
         // Environments see the other objects with the sky as their own environment (no recursion).
         let mut envs = vec![None; scene.objects.len()];
-        for (i, ob) in scene.objects.iter().enumerate() {
-            if let Some(env) = &ob.dynamic_env {
-                envs[i] =
-                    Some((self.encode_environment(encoder, scene, (i, env), &res, rec), self.sampler(&env.sampler)));
-            }
+        for env in &plan.environments {
+            let dynamic = scene.objects[env.object].dynamic_env.as_ref().expect("planned for an object that has one");
+            let sampler = self.sampler(&dynamic.sampler);
+            envs[env.object] = Some((self.encode_environment(encoder, scene, env, &res, rec), sampler));
         }
         res.envs = envs;
         Ok(res)
     }
 
-    /// Every shadowed point light's depth cube, into one atlas: light k's face f at
+    /// Every shadowed point light's depth cube, into one atlas: the plan's shadow k, face f at
     /// (f * tile, k * tile). Returns the atlas and each light's `shadow` uniform.
     fn encode_shadows(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
+        plan: &FramePlan,
         meshes: &[MeshBuffers],
         rec: &mut Recorder,
     ) -> (wgpu::TextureView, Vec<[f32; 4]>) {
-        let (shadowed, tile) = shadow_atlas_layout(scene);
-        let (aw, ah) = if shadowed.is_empty() { (1, 1) } else { (6 * tile, shadowed.len() as u32 * tile) };
+        let (rows, tile) = shadow_atlas_layout(plan);
+        let (aw, ah) = if rows == 0 { (1, 1) } else { (6 * tile, rows * tile) };
         let atlas =
             self.target("shadow atlas", aw, ah, wgpu::TextureFormat::R32Uint, wgpu::TextureUsages::TEXTURE_BINDING);
         let atlas_view = atlas.create_view(&Default::default());
@@ -434,26 +426,21 @@ impl GpuRenderer {
         {
             let _clear = self.depth_pass(encoder, &atlas_view, &depth_view, true);
         }
-        let pipeline_state = |ob: &Object, view: &View| {
-            let mut p = through(view, &ob.pipeline);
-            p.depth = Some(DepthState { depth_compare: CompareFunction::Less, depth_write_enabled: true });
-            p.blend = None;
-            p
-        };
-        let opaque: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].blend.is_none()).collect();
-        for (row, &k) in shadowed.iter().enumerate() {
-            let light = &scene.lights[k];
-            let LightKind::Point { position } = light.kind else { continue };
-            let size = light.shadow_map_size;
-            light_shadows[k] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
-            for face in CubeFace::ALL {
-                let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
-                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &MeshBuffers)> = opaque
+        for (row, shadow) in plan.shadows.iter().enumerate() {
+            let size = shadow.size;
+            light_shadows[shadow.light] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
+            for (face, view) in CubeFace::ALL.into_iter().zip(&shadow.faces) {
+                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &MeshBuffers)> = view
+                    .draws
                     .iter()
-                    .map(|&i| {
+                    .filter_map(|d| match d.id.item {
+                        DrawItem::Object(i) => Some((d, i)),
+                        DrawItem::Sky => None,
+                    })
+                    .map(|(d, i)| {
                         let ob = &scene.objects[i];
-                        let pipeline = self.depth_only_pipeline(&pipeline_state(ob, &view));
-                        let uniforms = self.uniforms(&object_uniforms(scene, &view, ob, [0.0; 4], &[]));
+                        let pipeline = self.depth_only_pipeline(&d.pipeline);
+                        let uniforms = self.uniforms(&object_uniforms(scene, &view.view, ob, [0.0; 4], &[]));
                         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                             label: Some("depth only"),
                             layout: &self.layouts.depth,
@@ -462,10 +449,7 @@ impl GpuRenderer {
                         (pipeline, bind_group, &meshes[i])
                     })
                     .collect();
-                let names = opaque
-                    .iter()
-                    .map(|&i| (Pass::Shadow, format!("{} into shadow {}", scene.objects[i].name, face.short_name())));
-                let queries = self.query_set(rec, names.collect());
+                let queries = self.query_set(rec, view.draws.iter().map(|d| d.id).collect());
                 {
                     let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, false);
                     let (x, y) = (face.index() as u32 * tile, row as u32 * tile);
@@ -516,27 +500,23 @@ impl GpuRenderer {
         })
     }
 
-    /// Object `i`'s dynamic environment: the scene without it from its centre, six faces into an
-    /// rgba16float cube texture, then the mip chain.
+    /// A dynamic environment as the plan has it: six faces into an rgba16float cube texture, then
+    /// the mip chain.
     fn encode_environment(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
-        (i, env): (usize, &crate::scene::DynamicEnv),
+        env: &EnvironmentPlan,
         res: &Resources,
         rec: &mut Recorder,
     ) -> wgpu::TextureView {
-        let ob = &scene.objects[i];
         let format = TextureFormat::Rgba16Float;
         let levels = mip_count(env.mip_levels, env.size, env.size);
         let texture =
             self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
-        for face in CubeFace::ALL {
-            let view = View::cube_face(ob.center, face, scene.camera.near, scene.camera.far);
-            let suffix = format!(" (face {}) for {}", face.short_name(), ob.name);
+        for (face, view) in CubeFace::ALL.into_iter().zip(&env.faces) {
             let target = face_view(&texture, face, 0);
-            let dims = (env.size, env.size, format);
-            self.encode_view(encoder, scene, &view, &target, dims, res, Some(i), rec, Some(Pass::Environment), &suffix);
+            self.encode_view(encoder, scene, view, &target, format, res, rec);
         }
         self.encode_mips(encoder, &texture, levels, format);
         texture.create_view(&wgpu::TextureViewDescriptor {
@@ -667,23 +647,19 @@ impl GpuRenderer {
         })
     }
 
-    /// The colour passes of one view into `target` (`dims`: width, height, format), as the CPU's
-    /// `render_view`: draw names get `suffix`, and `pass` overrides their pass when set.
+    /// The colour passes of one planned view into `target` (of `format`), as the CPU's `render_view`.
     #[allow(clippy::too_many_arguments)]
     fn encode_view(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
-        view: &View,
+        plan: &ViewPlan,
         target: &wgpu::TextureView,
-        dims: (u32, u32, TextureFormat),
+        format: TextureFormat,
         res: &Resources,
-        exclude: Option<usize>,
         rec: &mut Recorder,
-        pass_override: Option<Pass>,
-        suffix: &str,
     ) {
-        let (w, h, format) = dims;
+        let (w, h, view) = (plan.width, plan.height, &plan.view);
         let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
         let depth_view = depth.create_view(&Default::default());
 
@@ -695,12 +671,10 @@ impl GpuRenderer {
             blend_constant: [f32; 4],
         }
         let mut draws = Vec::new();
-        let mut names = Vec::new();
-        for item in scene.draw_order(view, exclude) {
-            match item {
+        for d in &plan.draws {
+            match d.id.item {
                 DrawItem::Sky => {
-                    let sky = scene.sky.as_ref().expect("the draw order has a sky only when the scene does");
-                    let pipeline = self.pipeline(PipelineKind::Sky, &through(view, &sky.pipeline), format);
+                    let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format);
                     let uniforms = self.uniforms(&view.sky_view_projection.to_cols_array());
                     let (env, sampler) = &res.sky_env;
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -713,11 +687,10 @@ impl GpuRenderer {
                         ],
                     });
                     draws.push(Draw { pipeline, bind_group, mesh: &res.sky_box, blend_constant: [0.0; 4] });
-                    names.push((pass_override.unwrap_or(Pass::Sky), format!("sky{suffix}")));
                 }
                 DrawItem::Object(i) => {
                     let ob = &scene.objects[i];
-                    let pipeline = self.pipeline(PipelineKind::Object, &through(view, &ob.pipeline), format);
+                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format);
                     let (env, env_sampler, has_env) = match &res.envs[i] {
                         Some((v, s)) => (v, s, true),
                         _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
@@ -748,14 +721,12 @@ impl GpuRenderer {
                         pipeline,
                         bind_group,
                         mesh: &res.meshes[i],
-                        blend_constant: ob.pipeline.blend_constant,
+                        blend_constant: d.pipeline.blend_constant,
                     });
-                    let kind = if ob.blend.is_some() { Pass::Transparent } else { Pass::Opaque };
-                    names.push((pass_override.unwrap_or(kind), format!("{}{suffix}", ob.name)));
                 }
             }
         }
-        let queries = self.query_set(rec, names);
+        let queries = self.query_set(rec, plan.draws.iter().map(|d| d.id).collect());
         {
             let c = scene.clear_color;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -812,12 +783,12 @@ impl GpuRenderer {
         }
     }
 
-    /// A query set for a pass of `names.len()` draws, when statistics are recorded.
-    fn query_set(&self, rec: &mut Recorder, names: Vec<(Pass, String)>) -> Option<Queries> {
-        if !rec.enabled || names.is_empty() {
+    /// A query set for a pass of `ids.len()` draws, when statistics are recorded.
+    fn query_set(&self, rec: &mut Recorder, ids: Vec<DrawId>) -> Option<Queries> {
+        if !rec.enabled || ids.is_empty() {
             return None;
         }
-        let count = names.len() as u32;
+        let count = ids.len() as u32;
         let set = self.device.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("pipeline statistics"),
             ty: wgpu::QueryType::PipelineStatistics(
@@ -834,7 +805,7 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        rec.passes.push((readback.clone(), names));
+        rec.passes.push((readback.clone(), ids));
         Some(Queries { set, count, readback })
     }
 
@@ -858,9 +829,9 @@ impl GpuRenderer {
             return Ok(None);
         }
         let mut out = Vec::new();
-        for (buffer, names) in rec.passes {
+        for (buffer, ids) in rec.passes {
             let bytes = self.map(&buffer)?;
-            for (k, (pass, name)) in names.into_iter().enumerate() {
+            for (k, id) in ids.into_iter().enumerate() {
                 let v = |i: usize| {
                     let at = k * STAT_BYTES as usize + i * 8;
                     u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"))
@@ -871,7 +842,7 @@ impl GpuRenderer {
                     clipper_primitives_out: v(2),
                     fragment_shader_invocations: v(3),
                 };
-                out.push(GpuDrawStats { pass, name, stats });
+                out.push(GpuDrawStats { id, stats });
             }
         }
         Ok(Some(out))
@@ -1194,10 +1165,9 @@ fn face_view(texture: &wgpu::Texture, face: CubeFace, level: u32) -> wgpu::Textu
 
 /// The shadowed lights (indices into `Scene::lights`, one atlas row each) and the atlas tile: the
 /// largest shadow map, so every face fits its tile (1 without shadowed lights).
-fn shadow_atlas_layout(scene: &Scene) -> (Vec<usize>, u32) {
-    let shadowed: Vec<usize> = (0..scene.lights.len()).filter(|&k| scene.lights[k].shadow_map_size > 0).collect();
-    let tile = shadowed.iter().map(|&k| scene.lights[k].shadow_map_size).max().unwrap_or(1);
-    (shadowed, tile)
+fn shadow_atlas_layout(plan: &FramePlan) -> (u32, u32) {
+    let tile = plan.shadows.iter().map(|s| s.size).max().unwrap_or(1);
+    (plan.shadows.len() as u32, tile)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,0 +1,305 @@
+//! The frame plan: what a frame draws and in which order, worked out once from a [`Scene`] for every
+//! renderer (docs/DESIGN.md §6). The CPU oracle (`frame.rs`) and the GPU path (`gpu/`) only execute
+//! a plan, so they cannot disagree about passes, views, draw order or pipeline state, and every draw
+//! has a typed [`DrawId`] by which its statistics are found.
+//!
+//! A plan is: the shadow cubes of shadowed point lights (six depth-only views each), the dynamic
+//! environments of reflective objects that ask for one (six colour views each, then a mip chain),
+//! and the views the caller asked for (the camera's, or six faces baked from a point). Execute them
+//! in that order: environments read the shadow cubes, the final views read both.
+
+use glam::Vec3;
+
+use crate::cube::CubeFace;
+use crate::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
+use crate::scene::Scene;
+use crate::sky::SkyOrder;
+use crate::state::{CompareFunction, DepthState, FrontFace, PipelineState};
+use crate::target::TextureFormat;
+use crate::view::View;
+
+/// The pass a draw belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pass {
+    /// Depth-only cube shadow maps of point lights.
+    Shadow,
+    /// Cube maps rendered from reflective objects (`env = "dynamic"`).
+    Environment,
+    /// Objects without blending, in file order.
+    Opaque,
+    /// The sky box.
+    Sky,
+    /// Blended objects, back to front.
+    Transparent,
+}
+
+impl Pass {
+    /// The pass's name in statistics tables.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Shadow => "shadow",
+            Pass::Environment => "environment",
+            Pass::Opaque => "opaque",
+            Pass::Sky => "sky",
+            Pass::Transparent => "transparent",
+        }
+    }
+}
+
+/// What one draw draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DrawItem {
+    /// The sky box.
+    Sky,
+    /// An index into `Scene::objects`.
+    Object(usize),
+}
+
+/// Where a view's draws go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// The frame the camera sees.
+    Camera,
+    /// One face of a cube map baked from a point ([`Scene::bake_cube`]).
+    BakeFace(CubeFace),
+    /// One face of a point light's shadow cube; `light` indexes `Scene::lights`.
+    ShadowFace { light: usize, face: CubeFace },
+    /// One face of a reflective object's dynamic environment; `object` indexes `Scene::objects`.
+    EnvironmentFace { object: usize, face: CubeFace },
+}
+
+impl Target {
+    /// The colour format the view renders into, or `None` for depth-only shadow faces.
+    /// Dynamic environments are `rgba16float` whatever the scene's output format.
+    #[must_use]
+    pub fn color_format(self, scene: &Scene) -> Option<TextureFormat> {
+        match self {
+            Target::Camera | Target::BakeFace(_) => Some(scene.format),
+            Target::EnvironmentFace { .. } => Some(TextureFormat::Rgba16Float),
+            Target::ShadowFace { .. } => None,
+        }
+    }
+}
+
+/// A draw's identity in a frame: which pass, which view, what is drawn. Both renderers report their
+/// statistics under these ids, so they can be matched one to one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DrawId {
+    pub pass: Pass,
+    pub target: Target,
+    pub item: DrawItem,
+}
+
+impl DrawId {
+    /// A person's name for the draw, e.g. `sky`, `object 1 (sphere)`, `object 2 (cube) into shadow
+    /// px`, `sky (face nz) for object 1 (sphere)`.
+    #[must_use]
+    pub fn label(&self, scene: &Scene) -> String {
+        let item = match self.item {
+            DrawItem::Sky => "sky".to_string(),
+            DrawItem::Object(i) => scene.objects.get(i).map_or_else(|| format!("object {}", i + 1), |o| o.name.clone()),
+        };
+        match self.target {
+            Target::Camera => item,
+            Target::BakeFace(face) => format!("{item} (face {})", face.short_name()),
+            Target::ShadowFace { face, .. } => format!("{item} into shadow {}", face.short_name()),
+            Target::EnvironmentFace { object, face } => {
+                let owner = DrawItem::Object(object);
+                let owner = DrawId { pass: self.pass, target: Target::Camera, item: owner }.label(scene);
+                format!("{item} (face {}) for {owner}", face.short_name())
+            }
+        }
+    }
+}
+
+/// One draw of a view: its id and the pipeline state it runs with, already as the view needs it
+/// (front face flipped in mirrored cube-face views; depth-only state in shadow faces).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlannedDraw {
+    pub id: DrawId,
+    pub pipeline: PipelineState,
+}
+
+/// One view: a point of view, a target of `width` x `height`, and its draws in order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewPlan {
+    pub target: Target,
+    pub view: View,
+    pub width: u32,
+    pub height: u32,
+    pub draws: Vec<PlannedDraw>,
+}
+
+/// A shadowed point light's depth cube.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowPlan {
+    /// Index into `Scene::lights`.
+    pub light: usize,
+    pub at: Vec3,
+    pub size: u32,
+    /// The six faces, +X -X +Y -Y +Z -Z.
+    pub faces: Vec<ViewPlan>,
+}
+
+/// A reflective object's dynamic environment: six faces from its centre without the object itself
+/// (the other objects see the sky as their environment: no recursion), then its mip chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentPlan {
+    /// Index into `Scene::objects`.
+    pub object: usize,
+    pub size: u32,
+    /// As the scene says (0 = the full chain).
+    pub mip_levels: u32,
+    pub faces: Vec<ViewPlan>,
+}
+
+/// Everything one frame draws, in execution order: shadows, environments, views.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FramePlan {
+    pub shadows: Vec<ShadowPlan>,
+    pub environments: Vec<EnvironmentPlan>,
+    pub views: Vec<ViewPlan>,
+}
+
+impl FramePlan {
+    /// Every draw's id, in the order a renderer executes them.
+    pub fn draw_ids(&self) -> impl Iterator<Item = DrawId> + '_ {
+        let shadow = self.shadows.iter().flat_map(|s| &s.faces);
+        let env = self.environments.iter().flat_map(|e| &e.faces);
+        shadow.chain(env).chain(&self.views).flat_map(|v| v.draws.iter().map(|d| d.id))
+    }
+}
+
+/// A pipeline as seen through `view`: mirrored views flip the front face so culling keeps the same
+/// surfaces.
+fn through(view: &View, p: &PipelineState) -> PipelineState {
+    let mut p = *p;
+    if view.mirrored {
+        p.primitive.front_face = match p.primitive.front_face {
+            FrontFace::Ccw => FrontFace::Cw,
+            FrontFace::Cw => FrontFace::Ccw,
+        };
+    }
+    p
+}
+
+impl Scene {
+    /// The plan of the frame the camera sees.
+    #[must_use]
+    pub fn plan(&self) -> FramePlan {
+        let view = View::from_camera(&self.camera, self.width, self.height);
+        let main = self.color_view(Target::Camera, view, self.width, self.height, None);
+        FramePlan { shadows: self.shadow_plans(), environments: self.environment_plans(), views: vec![main] }
+    }
+
+    /// The plan of a cube map baked from `at`: six `size` x `size` faces, +X -X +Y -Y +Z -Z, each
+    /// oriented so that sampling the result in direction d gives what `at` sees in direction d.
+    #[must_use]
+    pub fn plan_bake(&self, at: Vec3, size: u32) -> FramePlan {
+        let views = CubeFace::ALL
+            .into_iter()
+            .map(|face| {
+                let view = View::cube_face(at, face, self.camera.near, self.camera.far);
+                self.color_view(Target::BakeFace(face), view, size, size, None)
+            })
+            .collect();
+        FramePlan { shadows: self.shadow_plans(), environments: self.environment_plans(), views }
+    }
+
+    /// The colour passes' draws as `view` sees them: opaque objects in file order, the sky after
+    /// them (or before, for `order = "first"`), then transparent objects back to front by view depth
+    /// (a stable sort: ties keep file order). `exclude` leaves one object out.
+    fn draw_order(&self, view: &View, exclude: Option<usize>) -> Vec<(Pass, DrawItem)> {
+        let visible = |i: &usize| Some(*i) != exclude;
+        let mut order = Vec::with_capacity(self.objects.len() + 1);
+        let sky_order = self.sky.as_ref().map(|s| s.order);
+        if sky_order == Some(SkyOrder::First) {
+            order.push((Pass::Sky, DrawItem::Sky));
+        }
+        order.extend(
+            (0..self.objects.len())
+                .filter(|i| visible(i) && self.objects[*i].blend.is_none())
+                .map(|i| (Pass::Opaque, DrawItem::Object(i))),
+        );
+        if sky_order == Some(SkyOrder::Last) {
+            order.push((Pass::Sky, DrawItem::Sky));
+        }
+        let mut transparent: Vec<(usize, f32)> = (0..self.objects.len())
+            .filter(|i| visible(i) && self.objects[*i].blend.is_some())
+            .map(|i| (i, view.depth_of(self.objects[i].center)))
+            .collect();
+        transparent.sort_by(|a, b| b.1.total_cmp(&a.1));
+        order.extend(transparent.into_iter().map(|(i, _)| (Pass::Transparent, DrawItem::Object(i))));
+        order
+    }
+
+    /// A colour view; draws of an environment face belong to the environment pass.
+    fn color_view(&self, target: Target, view: View, width: u32, height: u32, exclude: Option<usize>) -> ViewPlan {
+        let draws = self
+            .draw_order(&view, exclude)
+            .into_iter()
+            .map(|(pass, item)| {
+                let state = match item {
+                    DrawItem::Sky => &self.sky.as_ref().expect("a sky draw only when the scene has a sky").pipeline,
+                    DrawItem::Object(i) => &self.objects[i].pipeline,
+                };
+                let pass = if matches!(target, Target::EnvironmentFace { .. }) { Pass::Environment } else { pass };
+                PlannedDraw { id: DrawId { pass, target, item }, pipeline: through(&view, state) }
+            })
+            .collect();
+        ViewPlan { target, view, width, height, draws }
+    }
+
+    /// Shadow cubes of shadowed point lights, in light order: the opaque objects, depth only.
+    fn shadow_plans(&self) -> Vec<ShadowPlan> {
+        let mut plans = Vec::new();
+        for (light, l) in self.lights.iter().enumerate() {
+            let LightKind::Point { position } = l.kind else { continue };
+            if l.shadow_map_size == 0 {
+                continue;
+            }
+            let size = l.shadow_map_size;
+            let faces = CubeFace::ALL
+                .into_iter()
+                .map(|face| {
+                    let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
+                    let target = Target::ShadowFace { light, face };
+                    let draws = (0..self.objects.len())
+                        .filter(|&i| self.objects[i].blend.is_none())
+                        .map(|i| {
+                            let mut pipeline = through(&view, &self.objects[i].pipeline);
+                            pipeline.depth =
+                                Some(DepthState { depth_compare: CompareFunction::Less, depth_write_enabled: true });
+                            pipeline.blend = None;
+                            PlannedDraw {
+                                id: DrawId { pass: Pass::Shadow, target, item: DrawItem::Object(i) },
+                                pipeline,
+                            }
+                        })
+                        .collect();
+                    ViewPlan { target, view, width: size, height: size, draws }
+                })
+                .collect();
+            plans.push(ShadowPlan { light, at: position, size, faces });
+        }
+        plans
+    }
+
+    /// Dynamic environments, in object order.
+    fn environment_plans(&self) -> Vec<EnvironmentPlan> {
+        let mut plans = Vec::new();
+        for (object, ob) in self.objects.iter().enumerate() {
+            let Some(env) = &ob.dynamic_env else { continue };
+            let faces = CubeFace::ALL
+                .into_iter()
+                .map(|face| {
+                    let view = View::cube_face(ob.center, face, self.camera.near, self.camera.far);
+                    self.color_view(Target::EnvironmentFace { object, face }, view, env.size, env.size, Some(object))
+                })
+                .collect();
+            plans.push(EnvironmentPlan { object, size: env.size, mip_levels: env.mip_levels, faces });
+        }
+        plans
+    }
+}
