@@ -154,3 +154,25 @@ fn draw_rejects_bad_index_lists() {
     assert!(pass.draw(&pipeline(None, false), &Count, &v, &[0, 1, 3]).is_err(), "index out of range");
     assert!(pass.draw(&pipeline(Some(DepthState::LESS), false), &Count, &v, &[0, 1, 2]).is_err(), "no depth buffer");
 }
+
+/// `primitives_clipped` counts triangles that cross a plane (Vulkan's clipper statistics), not those
+/// inside or only touching one: a triangle inside, one with a vertex exactly on the far plane
+/// (`z = w`, the sky's depth) and one with a vertex exactly on the near plane (`z = 0`) are drawn
+/// whole and not counted; one crossing the near plane is.
+#[test]
+fn only_triangles_crossing_a_plane_count_as_clipped() {
+    let always = Some(DepthState { depth_compare: CompareFunction::Always, depth_write_enabled: true });
+    let inside = [[-0.5, -0.5, 0.5, 1.0], [0.5, -0.5, 0.5, 1.0], [0.0, 0.5, 0.5, 1.0]];
+    let on_far = [[-0.5, -0.5, 1.0, 1.0], [0.5, -0.5, 0.5, 1.0], [0.0, 0.5, 2.0, 2.0]];
+    let on_near = [[-0.5, -0.5, 0.0, 1.0], [0.5, -0.5, 0.5, 1.0], [0.0, 0.5, 0.25, 1.0]];
+    let crossing = [[-0.5, -0.5, -0.5, 1.0], [0.5, -0.5, 0.5, 1.0], [0.0, 0.5, 0.5, 1.0]];
+    let cases =
+        [("inside", inside, 0, 1), ("on far", on_far, 0, 1), ("on near", on_near, 0, 1), ("crossing", crossing, 1, 2)];
+    for (what, tri, clipped, rasterized) in cases {
+        let (cov, stats, _) = draw(32, 32, &tri, pipeline(always, false));
+        assert_eq!(stats.primitives_clipped, clipped, "{what}");
+        // The crossing triangle's visible part is a quadrilateral: two triangles.
+        assert_eq!(stats.primitives_rasterized, rasterized, "{what}");
+        assert!(cov.iter().any(|&c| c == 1), "{what}");
+    }
+}
