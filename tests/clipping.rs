@@ -173,6 +173,6 @@ fn only_triangles_crossing_a_plane_count_as_clipped() {
         assert_eq!(stats.primitives_clipped, clipped, "{what}");
         // The crossing triangle's visible part is a quadrilateral: two triangles.
         assert_eq!(stats.primitives_rasterized, rasterized, "{what}");
-        assert!(cov.iter().any(|&c| c == 1), "{what}");
+        assert!(cov.contains(&1), "{what}");
     }
 }

@@ -6,7 +6,8 @@ use std::borrow::Cow;
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
-use super::{floats_to_bytes, gpu_error, GpuRenderer};
+use super::upload::floats_to_bytes;
+use super::{gpu_error, GpuRenderer};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
 

@@ -1,0 +1,345 @@
+//! Encoding a [`FramePlan`](crate::FramePlan): the frame's shared resources, shadow cubes into one
+//! atlas, dynamic environments, and each planned view's draws, in the plan's order.
+
+use glam::Vec3;
+
+use super::mips::face_view;
+use super::pipelines::PipelineKind;
+use super::queries::Recorder;
+use super::uniforms::object_uniforms;
+use super::upload::MeshBuffers;
+use super::GpuRenderer;
+use crate::cube::{CubeFace, CubeMap, CubeTexture, FilterMode};
+use crate::error::Result;
+use crate::light::{SHADOW_FAR, SHADOW_NEAR};
+use crate::mesh::Mesh;
+use crate::plan::{DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+use crate::target::TextureFormat;
+use crate::texture::{mip_count, Texture2D};
+
+/// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
+pub(super) struct Resources {
+    /// Per object, and the sky box.
+    pub(super) meshes: Vec<MeshBuffers>,
+    pub(super) sky_box: MeshBuffers,
+    /// The sky's cube (the environment of reflective objects) or a 1x1 stand-in, with its sampler.
+    pub(super) sky_env: (wgpu::TextureView, wgpu::Sampler),
+    pub(super) has_sky: bool,
+    /// Per object: its dynamic environment, when it has one and it has been rendered.
+    pub(super) envs: Vec<Option<(wgpu::TextureView, wgpu::Sampler)>>,
+    /// Per object: its base-colour texture, or a white 1x1 stand-in.
+    pub(super) textures: Vec<(wgpu::TextureView, wgpu::Sampler, bool)>,
+    /// The shadow atlas (1x1 cleared to 1.0 without shadowed lights) and each light's `shadow` vec4.
+    pub(super) shadow_atlas: wgpu::TextureView,
+    pub(super) light_shadows: Vec<[f32; 4]>,
+}
+
+/// The shadowed lights (indices into `Scene::lights`, one atlas row each) and the atlas tile: the
+/// largest shadow map, so every face fits its tile (1 without shadowed lights).
+pub(super) fn shadow_atlas_layout(plan: &FramePlan) -> (u32, u32) {
+    let tile = plan.shadows.iter().map(|s| s.size).max().unwrap_or(1);
+    (plan.shadows.len() as u32, tile)
+}
+
+impl GpuRenderer {
+    /// Shadow maps, textures and dynamic environments, encoded into `encoder` in the CPU's order.
+    pub(super) fn resources(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        plan: &FramePlan,
+        rec: &mut Recorder,
+    ) -> Result<Resources> {
+        let sky_env = match &scene.sky {
+            Some(sky) => (self.upload_cube(&sky.cube), self.sampler(&sky.sampler)),
+            None => {
+                let one = CubeTexture::new(CubeMap::try_from_fn(1, TextureFormat::Rgba8Unorm, |_, _, _| [0.0; 4])?, 1);
+                (self.upload_cube(&one), self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())))
+            }
+        };
+        let white = Texture2D::try_from_fn(1, 1, TextureFormat::Rgba8Unorm, |_, _| [1.0; 4])?;
+        let white_view = self.upload_texture(&white);
+        let textures = scene
+            .objects
+            .iter()
+            .map(|o| match &o.material.texture {
+                Some((t, s)) => (self.upload_texture(t), self.sampler(s), true),
+                None => {
+                    (white_view.clone(), self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())), false)
+                }
+            })
+            .collect();
+        let meshes: Vec<MeshBuffers> =
+            scene.objects.iter().map(|o| self.upload_mesh(&o.vertices, &o.indices)).collect();
+        let sky = Mesh::sky_box();
+        let sky_vertices: Vec<crate::material::MeshVertex> = sky
+            .positions
+            .iter()
+            .map(|&position| crate::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
+            .collect();
+        let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
+        let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
+        let mut res = Resources {
+            meshes,
+            sky_box,
+            sky_env,
+            has_sky: scene.sky.is_some(),
+            envs: vec![None; scene.objects.len()],
+            textures,
+            shadow_atlas,
+            light_shadows,
+        };
+        // Environments see the other objects with the sky as their own environment (no recursion).
+        let mut envs = vec![None; scene.objects.len()];
+        for env in &plan.environments {
+            let dynamic = scene.objects[env.object].dynamic_env.as_ref().expect("planned for an object that has one");
+            let sampler = self.sampler(&dynamic.sampler);
+            envs[env.object] = Some((self.encode_environment(encoder, scene, env, &res, rec), sampler));
+        }
+        res.envs = envs;
+        Ok(res)
+    }
+
+    /// Every shadowed point light's depth cube, into one atlas: the plan's shadow k, face f at
+    /// (f * tile, k * tile). Returns the atlas and each light's `shadow` uniform.
+    pub(super) fn encode_shadows(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        plan: &FramePlan,
+        meshes: &[MeshBuffers],
+        rec: &mut Recorder,
+    ) -> (wgpu::TextureView, Vec<[f32; 4]>) {
+        let (rows, tile) = shadow_atlas_layout(plan);
+        let (aw, ah) = if rows == 0 { (1, 1) } else { (6 * tile, rows * tile) };
+        let atlas =
+            self.target("shadow atlas", aw, ah, wgpu::TextureFormat::R32Uint, wgpu::TextureUsages::TEXTURE_BINDING);
+        let atlas_view = atlas.create_view(&Default::default());
+        let depth =
+            self.target("shadow depth", aw, ah, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        let depth_view = depth.create_view(&Default::default());
+        let mut light_shadows = vec![[0.0; 4]; scene.lights.len()];
+        // Cleared once to the far plane; each face then draws into its own tile.
+        {
+            let _clear = self.depth_pass(encoder, &atlas_view, &depth_view, true);
+        }
+        for (row, shadow) in plan.shadows.iter().enumerate() {
+            let size = shadow.size;
+            light_shadows[shadow.light] = [1.0, size as f32, (row as u32 * tile) as f32, tile as f32];
+            for (face, view) in CubeFace::ALL.into_iter().zip(&shadow.faces) {
+                let draws: Vec<(wgpu::RenderPipeline, wgpu::BindGroup, &MeshBuffers)> = view
+                    .draws
+                    .iter()
+                    .filter_map(|d| match d.id.item {
+                        DrawItem::Object(i) => Some((d, i)),
+                        DrawItem::Sky => None,
+                    })
+                    .map(|(d, i)| {
+                        let ob = &scene.objects[i];
+                        let pipeline = self.depth_only_pipeline(&d.pipeline);
+                        let uniforms = self.uniforms(&object_uniforms(scene, &view.view, ob, [0.0; 4], &[]));
+                        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("depth only"),
+                            layout: &self.layouts.depth,
+                            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
+                        });
+                        (pipeline, bind_group, &meshes[i])
+                    })
+                    .collect();
+                let queries = self.query_set(rec, view.draws.iter().map(|d| d.id).collect());
+                {
+                    let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, false);
+                    let (x, y) = (face.index() as u32 * tile, row as u32 * tile);
+                    pass.set_viewport(x as f32, y as f32, size as f32, size as f32, 0.0, 1.0);
+                    pass.set_scissor_rect(x, y, size, size);
+                    for (q, (pipeline, bind_group, mesh)) in draws.iter().enumerate() {
+                        pass.set_pipeline(pipeline);
+                        pass.set_bind_group(0, bind_group, &[]);
+                        mesh.draw(&mut pass, queries.as_ref().map(|qs| (&qs.set, q as u32)));
+                    }
+                }
+                self.resolve(encoder, queries);
+            }
+        }
+        (atlas_view, light_shadows)
+    }
+
+    /// A pass over the shadow atlas (its r32uint copy of depth and its depth buffer), cleared to
+    /// the far plane when `clear` is set.
+    pub(super) fn depth_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        atlas: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        clear: bool,
+    ) -> wgpu::RenderPass<'e> {
+        let (color_load, depth_load) = if clear {
+            // 1.0's bits: the far plane.
+            let far = f64::from(1.0f32.to_bits());
+            (wgpu::LoadOp::Clear(wgpu::Color { r: far, g: 0.0, b: 0.0, a: 0.0 }), wgpu::LoadOp::Clear(1.0))
+        } else {
+            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
+        };
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow face"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: atlas,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: color_load, store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations { load: depth_load, store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        })
+    }
+
+    /// A dynamic environment as the plan has it: six faces into an rgba16float cube texture, then
+    /// the mip chain.
+    pub(super) fn encode_environment(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        env: &EnvironmentPlan,
+        res: &Resources,
+        rec: &mut Recorder,
+    ) -> wgpu::TextureView {
+        let format = TextureFormat::Rgba16Float;
+        let levels = mip_count(env.mip_levels, env.size, env.size);
+        let texture =
+            self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
+        for (face, view) in CubeFace::ALL.into_iter().zip(&env.faces) {
+            let target = face_view(&texture, face, 0);
+            self.encode_view(encoder, scene, view, &target, format, res, rec);
+        }
+        self.encode_mips(encoder, &texture, levels, format);
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        })
+    }
+
+    /// The colour passes of one planned view into `target` (of `format`), as the CPU's `render_view`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn encode_view(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        plan: &ViewPlan,
+        target: &wgpu::TextureView,
+        format: TextureFormat,
+        res: &Resources,
+        rec: &mut Recorder,
+    ) {
+        let (w, h, view) = (plan.width, plan.height, &plan.view);
+        let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        let depth_view = depth.create_view(&Default::default());
+
+        // Everything a draw needs, created before the pass borrows it.
+        struct Draw<'a> {
+            pipeline: wgpu::RenderPipeline,
+            bind_group: wgpu::BindGroup,
+            mesh: &'a MeshBuffers,
+            blend_constant: [f32; 4],
+        }
+        let mut draws = Vec::new();
+        for d in &plan.draws {
+            match d.id.item {
+                DrawItem::Sky => {
+                    let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format);
+                    let uniforms = self.uniforms(&view.sky_view_projection.to_cols_array());
+                    let (env, sampler) = &res.sky_env;
+                    let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("sky"),
+                        layout: &self.layouts.sky,
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
+                        ],
+                    });
+                    draws.push(Draw { pipeline, bind_group, mesh: &res.sky_box, blend_constant: [0.0; 4] });
+                }
+                DrawItem::Object(i) => {
+                    let ob = &scene.objects[i];
+                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format);
+                    let (env, env_sampler, has_env) = match &res.envs[i] {
+                        Some((v, s)) => (v, s, true),
+                        _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
+                    };
+                    let (texture, texture_sampler, textured) = &res.textures[i];
+                    let (a, b) = crate::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
+                    let extra = [f32::from(u8::from(*textured)), a, b, f32::from(u8::from(has_env))];
+                    let uniforms = self.uniforms(&object_uniforms(scene, view, ob, extra, &res.light_shadows));
+                    let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("object"),
+                        layout: &self.layouts.object,
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(env_sampler) },
+                            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(texture) },
+                            wgpu::BindGroupEntry {
+                                binding: 4,
+                                resource: wgpu::BindingResource::Sampler(texture_sampler),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 5,
+                                resource: wgpu::BindingResource::TextureView(&res.shadow_atlas),
+                            },
+                        ],
+                    });
+                    draws.push(Draw {
+                        pipeline,
+                        bind_group,
+                        mesh: &res.meshes[i],
+                        blend_constant: d.pipeline.blend_constant,
+                    });
+                }
+            }
+        }
+        let queries = self.query_set(rec, plan.draws.iter().map(|d| d.id).collect());
+        {
+            let c = scene.clear_color;
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("colour passes"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: c[0] as f64,
+                            g: c[1] as f64,
+                            b: c[2] as f64,
+                            a: c[3] as f64,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(scene.depth_clear),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            for (q, d) in draws.iter().enumerate() {
+                pass.set_pipeline(&d.pipeline);
+                pass.set_bind_group(0, &d.bind_group, &[]);
+                let k = d.blend_constant;
+                pass.set_blend_constant(wgpu::Color { r: k[0] as f64, g: k[1] as f64, b: k[2] as f64, a: k[3] as f64 });
+                d.mesh.draw(&mut pass, queries.as_ref().map(|qs| (&qs.set, q as u32)));
+            }
+        }
+        self.resolve(encoder, queries);
+    }
+}
