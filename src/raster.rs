@@ -142,20 +142,7 @@ impl<'a> RenderPass<'a> {
         let ts = self.config.tile_size;
         let tiles_x = width.div_ceil(ts) as usize;
         let tiles_y = height.div_ceil(ts) as usize;
-        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); tiles_x * tiles_y];
-        for (i, t) in triangles.iter().enumerate() {
-            for ty in (t.min_y / ts)..=(t.max_y / ts) {
-                for tx in (t.min_x / ts)..=(t.max_x / ts) {
-                    let (x0, y0) = (tx * ts, ty * ts);
-                    let (x1, y1) = ((x0 + ts).min(width) - 1, (y0 + ts).min(height) - 1);
-                    match classify_tile(t, x0, y0, x1, y1) {
-                        TileCoverage::None => {}
-                        TileCoverage::Partial => bins[ty as usize * tiles_x + tx as usize].push(i as u32),
-                        TileCoverage::Full => bins[ty as usize * tiles_x + tx as usize].push(i as u32 | FULL_TILE),
-                    }
-                }
-            }
-        }
+        let bins = bin(&triangles, width, height, ts);
 
         // 5. Rasterize bands of tiles in parallel.
         let band_len = width as usize * ts as usize;
@@ -208,6 +195,28 @@ enum TileCoverage {
     None,
     Partial,
     Full,
+}
+
+/// Each tile's list of the triangles that may cover one of its pixels, in submission order, flagged
+/// with [`FULL_TILE`] when the triangle covers all of it. Tiles are `ts` pixels square, row-major.
+fn bin<V>(triangles: &[Triangle<V>], width: u32, height: u32, ts: u32) -> Vec<Vec<u32>> {
+    let tiles_x = width.div_ceil(ts) as usize;
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); tiles_x * height.div_ceil(ts) as usize];
+    for (i, t) in triangles.iter().enumerate() {
+        for ty in (t.min_y / ts)..=(t.max_y / ts) {
+            for tx in (t.min_x / ts)..=(t.max_x / ts) {
+                let (x0, y0) = (tx * ts, ty * ts);
+                let (x1, y1) = ((x0 + ts).min(width) - 1, (y0 + ts).min(height) - 1);
+                let bin = &mut bins[ty as usize * tiles_x + tx as usize];
+                match classify_tile(t, x0, y0, x1, y1) {
+                    TileCoverage::None => {}
+                    TileCoverage::Partial => bin.push(i as u32),
+                    TileCoverage::Full => bin.push(i as u32 | FULL_TILE),
+                }
+            }
+        }
+    }
+    bins
 }
 
 /// Where a triangle stands relative to the pixel centres of the tile with corner pixels (x0, y0) and
@@ -367,5 +376,52 @@ fn shade_quad<S: Shader>(
                 buf[idx] = depth[i];
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clip::ClipVertex;
+    use crate::state::PrimitiveState;
+
+    #[test]
+    fn tile_sizes_are_checked_and_kept() {
+        for ok in [2, 16, 64, 4096] {
+            assert_eq!(RasterConfig::try_new(ok).unwrap().tile_size, ok);
+        }
+        for bad in [0, 1, 3, 15, 4097, 4098] {
+            assert!(RasterConfig::try_new(bad).is_err(), "{bad}");
+        }
+    }
+
+    /// A triangle set up from window coordinates on a `w` x `h` target.
+    fn triangle(p: [(f32, f32); 3], w: u32, h: u32) -> Triangle<[f32; 0]> {
+        let v = p.map(|(x, y)| ClipVertex {
+            pos: [x / (w as f32 * 0.5) - 1.0, 1.0 - y / (h as f32 * 0.5), 0.5, 1.0],
+            var: [],
+        });
+        let prim = PrimitiveState { cull_mode: crate::state::CullMode::None, ..PrimitiveState::DEFAULT };
+        match setup(v, &prim, w, h) {
+            Setup::Triangle(t) => t,
+            _ => panic!("not a visible triangle"),
+        }
+    }
+
+    /// A tile is full exactly when every pixel centre in it is covered: a triangle whose right edge
+    /// is the vertical x = 16 covers all of tile 0 (centres up to 15.5), so no edge test runs there,
+    /// and only part of tile 1 (nothing), while a tile it crosses is partial.
+    #[test]
+    fn binning_flags_exactly_the_fully_covered_tiles() {
+        let (w, h) = (48, 32);
+        let t = triangle([(-100.0, -100.0), (16.0, -100.0), (16.0, 200.0)], w, h);
+        let bins = bin(&[t], w, h, 16);
+        assert_eq!(bins.len(), 3 * 2);
+        assert_eq!(bins[0], [FULL_TILE], "tile (0, 0) is covered to its last column");
+        assert_eq!(bins[3], [FULL_TILE], "and so is tile (0, 1)");
+        assert!(bins[1].is_empty() && bins[2].is_empty() && bins[4].is_empty() && bins[5].is_empty());
+        // Shifted half a pixel left, the edge passes through column 15's centres: partial.
+        let t = triangle([(-100.0, -100.0), (15.5, -100.0), (15.5, 200.0)], w, h);
+        assert_eq!(bin(&[t], w, h, 16)[0], [0]);
     }
 }
