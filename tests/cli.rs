@@ -799,3 +799,28 @@ fn golden_bless_then_verify_a_users_folder() {
     let o = skyrast(&["golden", "verify", fx.path("absent").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// A crate that depends on skyrast with `default-features = false` gets the CPU oracle alone: no
+/// wgpu (feature `gpu`) and no clap or indicatif (feature `cli`, which the binary requires).
+#[test]
+fn the_library_without_default_features_needs_no_gpu_or_cli_crates() {
+    let tree = |features: &[&str]| {
+        let out = Command::new(env!("CARGO"))
+            .args(["tree", "--offline", "--locked", "-e", "normal", "--prefix", "none", "--format", "{p}"])
+            .args(features)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("cargo tree runs");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let crates = |text: &str, name: &str| text.lines().any(|l| l.split(' ').next() == Some(name));
+    let bare = tree(&["--no-default-features"]);
+    for name in ["wgpu", "clap", "indicatif", "pollster", "glow"] {
+        assert!(!crates(&bare, name), "{name} is in the tree without default features:\n{bare}");
+    }
+    assert!(crates(&bare, "glam") && crates(&bare, "image"), "{bare}");
+    // ...and the defaults still bring both in.
+    let full = tree(&[]);
+    assert!(crates(&full, "wgpu") && crates(&full, "clap"), "{full}");
+}
