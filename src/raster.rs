@@ -420,8 +420,14 @@ mod tests {
         assert_eq!(bins[0], [FULL_TILE], "tile (0, 0) is covered to its last column");
         assert_eq!(bins[3], [FULL_TILE], "and so is tile (0, 1)");
         assert!(bins[1].is_empty() && bins[2].is_empty() && bins[4].is_empty() && bins[5].is_empty());
+        assert_ne!(bins[0][0] & FULL_TILE, 0, "the flag is a bit of its own");
         // Shifted half a pixel left, the edge passes through column 15's centres: partial.
         let t = triangle([(-100.0, -100.0), (15.5, -100.0), (15.5, 200.0)], w, h);
         assert_eq!(bin(&[t], w, h, 16)[0], [0]);
+        // The same in y: a bottom edge along y = 16 covers the first row of tiles to its last row.
+        let t = triangle([(-100.0, 16.0), (200.0, 16.0), (-100.0, -300.0)], w, h);
+        let bins = bin(&[t], w, h, 16);
+        assert_eq!(bins[..3], [[FULL_TILE]; 3].map(|b| b.to_vec()));
+        assert!(bins[3..].iter().all(Vec::is_empty));
     }
 }
