@@ -59,7 +59,7 @@ pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Resu
         images: None,
     };
     let rendered = match scene.bake {
-        Some(job) => gpu.bake_cube(&scene, job.at, job.size).map(|(cube, _)| cube.to_layout_image(job.layout)),
+        Some(job) => gpu.bake_cube(&scene, job.at, job.size).and_then(|(cube, _)| cube.to_image(job.layout, None)),
         None => gpu.render(&scene).map(|t| t.to_image()),
     };
     let actual = match rendered {

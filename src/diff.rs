@@ -2,6 +2,8 @@
 //!
 //! Used by the golden tests to explain a failure; the GPU comparison tools build on the same numbers.
 
+use std::path::Path;
+
 use image::{Rgba, RgbaImage};
 
 use crate::error::{Error, Result};
@@ -143,6 +145,62 @@ impl Comparison {
     pub fn colour_errors(&self) -> u64 {
         self.pixels_failed - self.drawn_in_one_only
     }
+
+    /// The report `skyrast diff` prints, one figure a line, for a comparison made under `tol`;
+    /// `with_background` adds the split of failures into coverage and colour errors.
+    #[must_use]
+    pub fn report(&self, tol: Tolerance, with_background: bool) -> String {
+        let st = &self.stats;
+        let mut r = String::new();
+        let mut line = |s: String| {
+            r.push_str(&s);
+            r.push('\n');
+        };
+        line(format!("max diff      {}", st.max_diff));
+        line(format!("mean diff     {:.4}", st.mean_diff));
+        line(format!("psnr          {:.2} dB", st.psnr));
+        line(format!("over {:<8} {} pixels ({:.4}%)", tol.max_diff, st.pixels_over, st.share_over * 100.0));
+        line(format!(
+            "coverage      {} pixels accepted within {} px",
+            self.coverage_differences, tol.position_deviation
+        ));
+        line(format!(
+            "failed        {} pixels ({:.4}%, allowed {:.4}%)",
+            self.pixels_failed,
+            self.share_failed * 100.0,
+            tol.max_share * 100.0
+        ));
+        if with_background {
+            line(format!("  drawn in one image only  {}", self.drawn_in_one_only));
+            line(format!("  colour errors            {}", self.colour_errors()));
+        }
+        line(format!("verdict       {}", if self.within_tolerance { "within tolerance" } else { "OUTSIDE tolerance" }));
+        r
+    }
+}
+
+/// Loads two image files to compare as 8-bit RGBA; images of different sizes are an input error
+/// naming both.
+pub fn load_pair(reference: &Path, actual: &Path) -> Result<(RgbaImage, RgbaImage)> {
+    let open = |p: &Path| {
+        image::ImageReader::open(p)
+            .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
+            .with_guessed_format()
+            .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
+            .decode()
+            .map_err(|e| Error::Image { path: p.to_path_buf(), message: e.to_string() })
+            .map(|i| i.to_rgba8())
+    };
+    let (a, b) = (open(reference)?, open(actual)?);
+    if a.dimensions() != b.dimensions() {
+        let (wa, ha) = a.dimensions();
+        let (wb, hb) = b.dimensions();
+        return Err(Error::Input {
+            path: actual.to_path_buf(),
+            message: format!("is {wb}x{hb} but {} is {wa}x{ha}: images of different sizes", reference.display()),
+        });
+    }
+    Ok((a, b))
 }
 
 /// Exactly one of the two pixels is the background.

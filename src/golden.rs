@@ -26,7 +26,7 @@ pub enum GoldenOutcome {
 pub fn render_scene_image(scene_path: &Path, config: RasterConfig) -> Result<image::DynamicImage> {
     let scene = Scene::load(scene_path)?;
     Ok(match scene.bake {
-        Some(job) => scene.bake_cube(job.at, job.size, config, |_| {})?.0.to_layout_image(job.layout),
+        Some(job) => scene.bake_cube(job.at, job.size, config, |_| {})?.0.to_image(job.layout, None)?,
         None => scene.render(config)?.color.to_image(),
     })
 }

@@ -72,8 +72,8 @@ pub use clip::GUARD_BAND_PX;
 pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
 pub use cube::{
     direction_to_equirect, direction_to_face, equirect_to_direction, face_to_direction, find_face_files, nearest_texel,
-    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FilterMode, ProceduralSky,
-    MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
+    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FileLayout, FilterMode,
+    ProceduralSky, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
 pub use frame::{DrawStats, Frame};

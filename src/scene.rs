@@ -11,7 +11,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 
 use crate::camera::Camera;
-use crate::cube::{find_face_files, CubeLayout, CubeMap, CubeTexture, FaceSource, FilterMode, ProceduralSky};
+use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout, FilterMode, ProceduralSky};
 use crate::error::{Error, Result};
 use crate::light::{Light, LightKind};
 use crate::material::{Material, MaterialKind, MeshVertex, DEFAULT_AMBIENT};
@@ -92,11 +92,11 @@ struct BakeFile {
     #[serde(default = "default_env_size")]
     size: u32,
     #[serde(default = "default_bake_layout")]
-    layout: CubeLayout,
+    layout: FileLayout,
 }
 
-fn default_bake_layout() -> CubeLayout {
-    CubeLayout::Hcross
+fn default_bake_layout() -> FileLayout {
+    FileLayout::Hcross
 }
 
 /// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
@@ -104,7 +104,8 @@ fn default_bake_layout() -> CubeLayout {
 pub struct BakeJob {
     pub at: Vec3,
     pub size: u32,
-    pub layout: CubeLayout,
+    /// How `bake-cube` writes the result: any [`FileLayout`], faces and panoramas included.
+    pub layout: FileLayout,
 }
 
 #[derive(Deserialize)]
@@ -216,7 +217,7 @@ struct SkyFile {
     faces: Option<Vec<PathBuf>>,
     faces_dir: Option<PathBuf>,
     image: Option<PathBuf>,
-    layout: Option<SkyLayout>,
+    layout: Option<FileLayout>,
     procedural: Option<ProceduralSky>,
     size: Option<u32>,
     #[serde(default = "default_srgb")]
@@ -237,17 +238,6 @@ struct SkyFile {
     depth_write: bool,
     #[serde(default)]
     order: SkyOrder,
-}
-
-/// How a sky `image` holds its faces: a cube layout, or an equirectangular panorama.
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "kebab-case")]
-enum SkyLayout {
-    Hstrip,
-    Vstrip,
-    Hcross,
-    Vcross,
-    Equirect,
 }
 
 fn default_one_level() -> u32 {
@@ -753,7 +743,10 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     if s.layout.is_some() != s.image.is_some() {
         return Err(Error::scene(path, "[sky] `image` and `layout` go together"));
     }
-    let equirect = matches!(s.layout, Some(SkyLayout::Equirect));
+    if s.layout == Some(FileLayout::Faces) {
+        return Err(Error::scene(path, "[sky] layout = \"faces\" is not an image layout; use `faces` or `faces_dir`"));
+    }
+    let equirect = s.layout == Some(FileLayout::Equirect);
     if s.size.is_some() && s.procedural.is_none() && !equirect {
         return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image"));
     }
@@ -772,12 +765,9 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     } else if let Some(dir) = &s.faces_dir {
         CubeMap::load(&FaceSource::Files(find_face_files(&base.join(dir))?), s.format)?
     } else if let (Some(image), Some(layout)) = (&s.image, s.layout) {
-        let layout = match layout {
-            SkyLayout::Hstrip => CubeLayout::Hstrip,
-            SkyLayout::Vstrip => CubeLayout::Vstrip,
-            SkyLayout::Hcross => CubeLayout::Hcross,
-            SkyLayout::Vcross => CubeLayout::Vcross,
-            SkyLayout::Equirect => {
+        let layout = match layout.image_layout() {
+            Some(layout) => layout,
+            None => {
                 if let Some(size) = s.size {
                     if size == 0 || size > crate::cube::MAX_FACE_SIZE {
                         return Err(Error::scene(

@@ -152,3 +152,19 @@ fn custom_blending() {
     assert_eq!(p.blend_constant, [0.1, 0.2, 0.3, 0.4]);
     assert!(p.depth.is_some_and(|d| !d.depth_write_enabled), "custom blending is transparent: no depth writes");
 }
+
+/// One layout concept for scenes and the command line: `[bake] layout` takes every layout
+/// `bake-cube --layout` does, while `[sky] layout` names how an `image` holds its faces, so
+/// `faces` there is an error that says what to use instead.
+#[test]
+fn layouts_are_one_concept_in_scenes() {
+    for name in ["faces", "hstrip", "vstrip", "hcross", "vcross", "equirect"] {
+        let text = format!("[bake]\nat = [0.0, 0.0, 0.0]\nlayout = \"{name}\"\n");
+        let scene =
+            skyrast::Scene::from_toml(&text, std::path::Path::new("b.toml"), std::path::Path::new(".")).unwrap();
+        assert_eq!(scene.bake.unwrap().layout.name(), name);
+    }
+    let text = "[sky]\nimage = \"x.png\"\nlayout = \"faces\"\n";
+    let err = skyrast::Scene::from_toml(text, std::path::Path::new("s.toml"), std::path::Path::new(".")).unwrap_err();
+    assert!(err.to_string().contains("use `faces` or `faces_dir`"), "{err}");
+}

@@ -6,6 +6,7 @@ mod layout;
 mod mip;
 mod procedural;
 mod sample;
+mod save;
 
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
@@ -13,6 +14,7 @@ pub use layout::{find_face_files, CubeLayout, FaceSource};
 pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;
 pub use sample::{nearest_texel, FilterMode};
+pub use save::FileLayout;
 
 use crate::error::{Error, Result};
 use crate::target::TextureFormat;

@@ -7,7 +7,9 @@ use skyrast::check::{self, Verdict};
 use skyrast::gpu::{GpuDrawStats, GpuRenderer};
 use skyrast::{with_threads, DrawStats, Error, RasterConfig, Scene};
 
-use crate::{Outcome, Progress};
+use crate::progress::Progress;
+use crate::stats::print_stats;
+use crate::Outcome;
 
 /// The wgpu backends `check --backend` can name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -69,7 +71,7 @@ pub fn bake(
 fn print_side_by_side(gpu: &GpuRenderer, scene: &Scene, oracle: &[DrawStats], draws: Option<&[GpuDrawStats]>) {
     let Some(draws) = draws else {
         eprintln!("{}: no pipeline-statistics queries on this adapter; the oracle's counts follow", gpu.adapter_name());
-        crate::print_stats(scene, oracle);
+        print_stats(scene, oracle);
         return;
     };
     eprintln!("GPU counts from {}'s pipeline-statistics queries, beside the oracle's:", gpu.adapter_name());

@@ -1,0 +1,34 @@
+//! `skyrast diff`: two images compared under a CTS-style tolerance, with an optional heat map.
+
+use std::path::{Path, PathBuf};
+
+use skyrast::{diff, save_png, Error};
+
+use crate::Outcome;
+
+/// The arguments of `skyrast diff`.
+pub(crate) struct DiffArgs {
+    pub(crate) reference: PathBuf,
+    pub(crate) actual: PathBuf,
+    pub(crate) max_diff: u8,
+    pub(crate) max_share: f64,
+    pub(crate) position_deviation: u32,
+    pub(crate) background: Option<[u8; 4]>,
+    pub(crate) heatmap: Option<PathBuf>,
+}
+
+pub(crate) fn diff(args: DiffArgs) -> Result<Outcome, Error> {
+    let DiffArgs { reference, actual, max_diff, max_share, position_deviation, background, heatmap } = args;
+    let (reference, actual): (&Path, &Path) = (&reference, &actual);
+    if !(0.0..=1.0).contains(&max_share) {
+        return Err(Error::InvalidArgument(format!("--max-share {max_share} must be within 0..=1")));
+    }
+    let (a, b) = diff::load_pair(reference, actual)?;
+    let tol = diff::Tolerance { max_diff, max_share, position_deviation };
+    let c = diff::compare_with_background(&a, &b, tol, background)?;
+    print!("{}", c.report(tol, background.is_some()));
+    if let Some(h) = heatmap {
+        save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap_with_background(&a, &b, background)))?;
+    }
+    Ok(if c.within_tolerance { Outcome::Success } else { Outcome::Failure })
+}

@@ -1,0 +1,271 @@
+//! The `skyrast` command line.
+//!
+//! Exit codes: 0 success, 2 usage or input errors (the message names the file and the problem),
+//! 1 anything else. Output files are written whole or not at all.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+mod convert;
+mod diff;
+mod golden;
+// The GPU commands, or stand-ins that say the binary was built without the `gpu` feature.
+#[cfg_attr(feature = "gpu", path = "gpu.rs")]
+#[cfg_attr(not(feature = "gpu"), path = "nogpu.rs")]
+mod gpu;
+mod progress;
+mod render;
+mod stats;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use skyrast::{Error, FileLayout, RasterConfig, TextureFormat};
+
+#[derive(Parser)]
+#[command(name = "skyrast", version, about = "Bit-exact CPU rasterizer for skyboxes and cube-map environment mapping")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// How to run the rasterizer, shared by the commands that render.
+#[derive(clap::Args)]
+struct RunOptions {
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long, default_value_t = default_threads())]
+    threads: usize,
+    /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
+    #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
+    tile_size: u32,
+    /// Print pipeline statistics per draw and per pass to stderr.
+    #[arg(long)]
+    stats: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (or the built-in default scene) to a PNG.
+    Render {
+        /// Scene file (TOML); without it, the built-in default scene.
+        scene: Option<PathBuf>,
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// Bake a cube map from a point of a scene: six 90-degree renders, oriented so that sampling the
+    /// result in direction d gives what a camera at that point sees in direction d.
+    BakeCube {
+        /// Scene file (TOML). Its optional [bake] table gives defaults for --at, --size and --layout.
+        scene: PathBuf,
+        /// Where to render from, as X,Y,Z.
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        at: Option<[f32; 3]>,
+        /// Face size in texels (default: the scene's [bake] size, else 256).
+        #[arg(long)]
+        size: Option<u32>,
+        /// Output image, or for `--layout faces` a folder receiving px..nz.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Output layout (default: the scene's [bake] layout, else hcross).
+        #[arg(long, value_parser = layout_parser())]
+        layout: Option<FileLayout>,
+        /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// Render scenes on the CPU oracle and on GPU adapters and diff them under each scene's [check]
+    /// tolerance: a table (scene, adapter, max diff, share over, share failed, verdict), and for each
+    /// failure the GPU image and a heat map. Exit 0 when all are within tolerance, 1 when any is not,
+    /// 2 on bad input.
+    Check {
+        /// Scene files, or folders searched for .toml scenes.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// wgpu backend to check (repeat for several); default: the adapter WGPU_BACKEND /
+        /// WGPU_ADAPTER_NAME select.
+        #[arg(long = "backend", value_enum)]
+        backends: Vec<gpu::GpuBackend>,
+        /// Where failures' GPU images and heat maps go.
+        #[arg(long, default_value = "check-failures")]
+        failures: PathBuf,
+        /// Print the table as Markdown.
+        #[arg(long)]
+        markdown: bool,
+        /// Worker threads of the oracle.
+        #[arg(long, default_value_t = default_threads())]
+        threads: usize,
+        /// The oracle's tile size.
+        #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
+        tile_size: u32,
+    },
+    /// Compare two images: statistics, a CTS-style tolerance verdict, and an optional heat map.
+    /// Exit 0 within tolerance, 1 outside, 2 on bad input.
+    Diff {
+        /// The reference image.
+        reference: PathBuf,
+        /// The image to judge.
+        actual: PathBuf,
+        /// Largest channel difference a pixel may have and still match.
+        #[arg(long, default_value_t = 0)]
+        max_diff: u8,
+        /// Share of pixels (0..=1) allowed to fail.
+        #[arg(long, default_value_t = 0.0)]
+        max_share: f64,
+        /// A pixel also matches when one within this many pixels matches, both ways (coverage
+        /// differences at geometry edges).
+        #[arg(long, default_value_t = 0)]
+        position_deviation: u32,
+        /// The clear colour as 8-bit R,G,B,A: failed pixels that show it in exactly one image are
+        /// reported as drawn in one image only (coverage), apart from colour errors, and are magenta
+        /// in the heat map.
+        #[arg(long, value_parser = parse_rgba8)]
+        background: Option<[u8; 4]>,
+        /// Write a false-colour heat map of the differences here.
+        #[arg(long)]
+        heatmap: Option<PathBuf>,
+    },
+    /// Golden images for your own scene folders: `<case>.toml` beside `<case>.png`.
+    Golden {
+        #[command(subcommand)]
+        action: GoldenAction,
+    },
+    /// Convert a cube map between layouts: six faces, strips, crosses and equirectangular panoramas.
+    ///
+    /// Conversions between faces, strips and crosses are lossless. An equirectangular panorama's
+    /// centre column looks down -Z and its top row is +Y: u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi.
+    Convert {
+        /// A layout image (PNG, JPEG, HDR, EXR), or a folder of six faces (px nx py ny pz nz, or right left
+        /// up down front back).
+        input: PathBuf,
+        /// Output layout.
+        #[arg(long, value_parser = layout_parser())]
+        to: FileLayout,
+        /// Output image (.png for 8-bit formats, .exr for any); for `--to faces` a folder, created if
+        /// missing, that receives px..nz (.png, or .exr for float formats).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Input layout. Default: faces for a folder; for an image, from its aspect ratio (6:1 hstrip,
+        /// 1:6 vstrip, 4:3 hcross, 3:4 vcross, 2:1 equirect).
+        #[arg(long, value_parser = layout_parser())]
+        from: Option<FileLayout>,
+        /// Cube-map texture format. Default: rgba8unorm-srgb, or rgba32float for HDR and EXR inputs.
+        #[arg(long, value_parser = parse_format)]
+        format: Option<TextureFormat>,
+        /// From equirect: the face size (default: panorama height / 2). To equirect: the panorama width
+        /// (default: 4 * face size).
+        #[arg(long)]
+        size: Option<u32>,
+    },
+}
+
+#[derive(Subcommand)]
+enum GoldenAction {
+    /// Render every scene under DIR and compare it byte for byte with its PNG (exit 1 on any
+    /// difference); failures leave `<case>-actual.png` and `<case>-diff.png` in --failures.
+    Verify {
+        dir: PathBuf,
+        #[arg(long, default_value = "golden-failures")]
+        failures: PathBuf,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+    /// Render every scene under DIR and write its PNG beside it.
+    Bless {
+        dir: PathBuf,
+        #[command(flatten)]
+        run: RunOptions,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    Cpu,
+    Gpu,
+}
+
+/// A cube layout by name, with the names listed in `--help` and in errors.
+fn layout_parser() -> impl clap::builder::TypedValueParser<Value = FileLayout> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(FileLayout::ALL.map(FileLayout::name))
+        .map(|name| name.parse::<FileLayout>().expect("one of FileLayout::ALL's names"))
+}
+
+fn parse_format(s: &str) -> Result<TextureFormat, String> {
+    s.parse().map_err(|e: Error| e.to_string())
+}
+
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
+
+/// How a command that ran to the end came out: `Failure` (exit 1) is a verdict, not an error.
+pub(crate) enum Outcome {
+    Success,
+    Failure,
+}
+
+fn run(cli: Cli) -> Result<Outcome, Error> {
+    match cli.command {
+        Command::Render { scene, output, backend, run } => render::render(scene.as_ref(), &output, backend, &run),
+        Command::BakeCube { scene, at, size, output, layout, backend, run } => {
+            render::bake_cube(&scene, at, size, &output, layout, backend, &run)
+        }
+        Command::Check { paths, backends, failures, markdown, threads, tile_size } => {
+            let config = RasterConfig::try_new(tile_size)?;
+            gpu::check(gpu::CheckArgs { paths, backends, failures, markdown, threads, config })
+        }
+        Command::Convert { input, to, output, from, format, size } => {
+            convert::convert(&input, to, &output, from, format, size)?;
+            Ok(Outcome::Success)
+        }
+        Command::Diff { reference, actual, max_diff, max_share, position_deviation, background, heatmap } => {
+            diff::diff(diff::DiffArgs {
+                reference,
+                actual,
+                max_diff,
+                max_share,
+                position_deviation,
+                background,
+                heatmap,
+            })
+        }
+        Command::Golden { action: GoldenAction::Bless { dir, run } } => golden::bless(&dir, &run),
+        Command::Golden { action: GoldenAction::Verify { dir, failures, run } } => {
+            golden::verify(&dir, &failures, &run)
+        }
+    }
+}
+
+fn parse_rgba8(s: &str) -> Result<[u8; 4], String> {
+    let values: Option<Vec<u8>> = s.split(',').map(|p| p.trim().parse::<u8>().ok()).collect();
+    values
+        .and_then(|v| <[u8; 4]>::try_from(v).ok())
+        .ok_or_else(|| format!("`{s}` is not a colour R,G,B,A of four numbers in 0..=255"))
+}
+
+fn parse_point(s: &str) -> Result<[f32; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let values: Vec<f32> = parts.iter().filter_map(|p| p.parse::<f32>().ok()).filter(|v| v.is_finite()).collect();
+    match <[f32; 3]>::try_from(values) {
+        Ok(v) if parts.len() == 3 => Ok(v),
+        _ => Err(format!("`{s}` is not a point X,Y,Z of three finite numbers")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::Failure) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("skyrast: error: {e}");
+            ExitCode::from(if e.is_input_error() { 2 } else { 1 })
+        }
+    }
+}

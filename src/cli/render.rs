@@ -1,0 +1,73 @@
+//! `skyrast render` and `skyrast bake-cube`.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use skyrast::{with_threads, Error, FileLayout, RasterConfig, Scene, MAX_FACE_SIZE};
+
+use crate::progress::Progress;
+use crate::stats::print_stats;
+use crate::{gpu, Backend, Outcome, RunOptions};
+
+/// `skyrast render [SCENE]`: the scene (or the built-in default scene) to a PNG.
+pub(crate) fn render(
+    scene: Option<&PathBuf>,
+    output: &Path,
+    backend: Backend,
+    run: &RunOptions,
+) -> Result<Outcome, Error> {
+    let config = RasterConfig::try_new(run.tile_size)?;
+    let scene = match scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::default_scene()?,
+    };
+    if backend == Backend::Gpu {
+        return gpu::render(&scene, output, run.stats, run.threads, config);
+    }
+    let frame = with_threads(run.threads, || scene.render(config))??;
+    frame.color.save_png(output)?;
+    if run.stats {
+        print_stats(&scene, &frame.draws);
+    }
+    Ok(Outcome::Success)
+}
+
+/// `skyrast bake-cube SCENE`: six faces from a point, written in a layout.
+pub(crate) fn bake_cube(
+    path: &Path,
+    at: Option<[f32; 3]>,
+    size: Option<u32>,
+    output: &Path,
+    layout: Option<FileLayout>,
+    backend: Backend,
+    run: &RunOptions,
+) -> Result<Outcome, Error> {
+    let config = RasterConfig::try_new(run.tile_size)?;
+
+    let scene = Scene::load(path)?;
+    let job = scene.bake;
+    let at = at.map(Vec3::from_array).or(job.map(|j| j.at)).ok_or_else(|| {
+        Error::InvalidArgument(format!("{}: no --at X,Y,Z and no [bake] at in the scene", path.display()))
+    })?;
+    let size = size.or(job.map(|j| j.size)).unwrap_or(256);
+    if !(1..=MAX_FACE_SIZE).contains(&size) {
+        return Err(Error::InvalidArgument(format!("--size {size}: a face size must be in 1..={MAX_FACE_SIZE}")));
+    }
+    let layout = layout.or(job.map(|j| j.layout)).unwrap_or(FileLayout::Hcross);
+
+    layout.check_output(output, scene.format)?;
+    if backend == Backend::Gpu {
+        let cube = gpu::bake(&scene, at, size, run.stats, run.threads, config)?;
+        cube.save(output, layout, None)?;
+        return Ok(Outcome::Success);
+    }
+    let progress = Progress::new(6, "baking faces");
+    let (cube, draws) =
+        with_threads(run.threads, || scene.bake_cube(at, size, config, |face| progress.step(face.short_name())))??;
+    progress.finish();
+    cube.save(output, layout, None)?;
+    if run.stats {
+        print_stats(&scene, &draws);
+    }
+    Ok(Outcome::Success)
+}
