@@ -262,6 +262,29 @@ pub fn compare_with_background(
     })
 }
 
+/// Compares `actual` with `expected` under `tol`, as wgpu's test harness does: when the images differ
+/// beyond the tolerance, writes `<name>-expected.png`, `<name>-actual.png` and `<name>-difference.png`
+/// (the heat map) into `failures` (created if missing) and says so in `Comparison::within_tolerance`.
+/// Within tolerance nothing is written.
+pub fn compare_and_save(
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: Tolerance,
+    failures: &Path,
+    name: &str,
+) -> Result<Comparison> {
+    let c = compare_with_tolerance(expected, actual, tol)?;
+    if !c.within_tolerance {
+        std::fs::create_dir_all(failures).map_err(|e| Error::io(failures, e))?;
+        for (suffix, img) in
+            [("expected", expected.clone()), ("actual", actual.clone()), ("difference", heatmap(expected, actual))]
+        {
+            crate::io::save_png(&failures.join(format!("{name}-{suffix}.png")), &image::DynamicImage::ImageRgba8(img))?;
+        }
+    }
+    Ok(c)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

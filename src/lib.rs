@@ -77,6 +77,10 @@ pub use cube::{
 };
 pub use error::{Error, Result};
 pub use frame::{DrawStats, Frame};
+/// The math types of skyrast's signatures (`Vec3`, `Mat4`), at the version skyrast uses.
+pub use glam;
+/// The image types of skyrast's signatures (`RgbaImage`, `DynamicImage`), at the version skyrast uses.
+pub use image;
 pub use io::{os_error, save_png, write_atomic};
 pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
@@ -88,7 +92,10 @@ pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use plan::{DrawId, DrawItem, FramePlan, Pass, Target};
 pub use raster::{RasterConfig, RenderPass};
 pub use sampler::{lod_from_derivatives, log2, AddressMode, MipmapFilterMode, Sampler};
-pub use scene::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky, DEFAULT_SCENE};
+pub use scene::{
+    BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, ObjectBuilder, Scene, SceneBuilder, Sky,
+    DEFAULT_SCENE,
+};
 pub use setup::SUBPIXEL_BITS;
 pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
 pub use sky::{draw_sky, SkyOrder, SkyShader};
@@ -112,3 +119,8 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Re
         .map_err(|e| Error::Internal(format!("cannot start {threads} threads: {e}")))?;
     Ok(pool.install(f))
 }
+
+/// The README's Rust examples, compiled and run as doc tests so they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -31,6 +31,31 @@ pub struct Light {
 }
 
 impl Light {
+    /// A white point light at `position`, `intensity` strong, without shadows.
+    #[must_use]
+    pub fn point(position: Vec3, intensity: f32) -> Self {
+        Self { kind: LightKind::Point { position }, color: [1.0; 3], intensity, shadow_map_size: 0 }
+    }
+
+    /// A white directional light travelling along `direction`, `intensity` strong.
+    #[must_use]
+    pub fn directional(direction: Vec3, intensity: f32) -> Self {
+        Self { kind: LightKind::Directional { direction }, color: [1.0; 3], intensity, shadow_map_size: 0 }
+    }
+
+    /// The same light in linear RGB `color`.
+    #[must_use]
+    pub fn with_color(self, color: [f32; 3]) -> Self {
+        Self { color, ..self }
+    }
+
+    /// The same light casting shadows through a cube shadow map of `size` texels a face (point
+    /// lights only; a scene with a shadowed directional light does not build).
+    #[must_use]
+    pub fn with_shadows(self, size: u32) -> Self {
+        Self { shadow_map_size: size, ..self }
+    }
+
     /// The light of scenes that define none: from above, in front and to the right, 0.75 strong
     /// (with the default ambient of 0.25 a surface facing it gets exactly its base colour).
     #[must_use]

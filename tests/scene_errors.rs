@@ -168,3 +168,95 @@ fn layouts_are_one_concept_in_scenes() {
     let err = skyrast::Scene::from_toml(text, std::path::Path::new("s.toml"), std::path::Path::new(".")).unwrap_err();
     assert!(err.to_string().contains("use `faces` or `faces_dir`"), "{err}");
 }
+
+// ---------------------------------------------------------------------------------------------------
+// Scenes built in code: the same schema, defaults and checks as scene files
+// ---------------------------------------------------------------------------------------------------
+
+use skyrast::glam::Vec3;
+use std::path::Path;
+
+use skyrast::{BlendMode, Camera, Light, MaterialKind, MeshKind, ObjectBuilder, ProceduralSky, RasterConfig};
+
+/// A scene built in code is the scene of the TOML that says the same: same bytes, same draws.
+#[test]
+fn a_built_scene_is_the_scene_of_the_same_toml() {
+    let built = Scene::builder(96, 64)
+        .camera(Camera { position: Vec3::new(0.0, 1.0, 4.0), target: Vec3::ZERO, ..Camera::default() })
+        .procedural_sky(ProceduralSky::Daylight, 16)
+        .ambient([0.2, 0.2, 0.25])
+        .light(Light::point(Vec3::new(1.0, 3.0, 1.0), 8.0).with_shadows(32))
+        .object(ObjectBuilder::new(MeshKind::Sphere).material(MaterialKind::Reflective).dynamic_env(16))
+        .object(ObjectBuilder::new(MeshKind::Cube).position(Vec3::new(1.5, 0.0, 0.0)).color([0.9, 0.2, 0.2, 1.0]))
+        .object(ObjectBuilder::new(MeshKind::Plane).position(Vec3::new(0.0, -0.6, 0.0)).scale(8.0))
+        .object(
+            ObjectBuilder::new(MeshKind::Cube)
+                .position(Vec3::new(-1.0, 0.0, 1.0))
+                .color([0.2, 0.4, 0.9, 0.5])
+                .blend(BlendMode::Alpha),
+        )
+        .build()
+        .unwrap();
+    let text = "[output]\nwidth = 96\nheight = 64\n\
+                [camera]\nposition = [0.0, 1.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\n\
+                [sky]\nprocedural = \"daylight\"\nsize = 16\n\
+                [lighting]\nambient = [0.2, 0.2, 0.25]\n\
+                [[light]]\ntype = \"point\"\nposition = [1.0, 3.0, 1.0]\nintensity = 8.0\nshadows = true\nshadow_map_size = 32\n\
+                [[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\nenv = \"dynamic\"\nenv_size = 16\n\
+                [[object]]\nmesh = \"cube\"\nposition = [1.5, 0.0, 0.0]\ncolor = [0.9, 0.2, 0.2, 1.0]\n\
+                [[object]]\nmesh = \"plane\"\nposition = [0.0, -0.6, 0.0]\nscale = 8.0\n\
+                [[object]]\nmesh = \"cube\"\nposition = [-1.0, 0.0, 1.0]\ncolor = [0.2, 0.4, 0.9, 0.5]\nblend = \"alpha\"\n";
+    let file = Scene::from_toml(text, Path::new("same.toml"), Path::new(".")).unwrap();
+    assert_eq!(built.plan(), file.plan(), "the same passes, views, draws and pipeline states");
+    let (a, b) = (built.render(RasterConfig::default()).unwrap(), file.render(RasterConfig::default()).unwrap());
+    assert_eq!(a.color, b.color);
+    assert_eq!(a.draws, b.draws);
+    assert_eq!(built.objects[3].blend, Some(BlendMode::Alpha));
+}
+
+/// A sky from a cube map made in code draws what the same procedural sky draws.
+#[test]
+fn a_built_sky_from_a_cube_map_matches_the_procedural_one() {
+    let format = skyrast::TextureFormat::Rgba8UnormSrgb;
+    let cube = ProceduralSky::Debug.build(8, format).unwrap();
+    let a = Scene::builder(32, 32).sky_cube(cube).build().unwrap();
+    let b = Scene::builder(32, 32).procedural_sky(ProceduralSky::Debug, 8).build().unwrap();
+    assert_eq!(a.render(RasterConfig::default()).unwrap().color, b.render(RasterConfig::default()).unwrap().color);
+}
+
+/// Built scenes get the checks scene files get, with the same messages.
+#[test]
+fn built_scenes_are_checked_like_scene_files() {
+    let err = |b: skyrast::SceneBuilder| b.build().unwrap_err().to_string();
+    let e = err(Scene::builder(0, 10));
+    assert!(e.contains("[output] width = 0 must be within"), "{e}");
+    let e = err(Scene::builder(8, 8).object(ObjectBuilder::new(MeshKind::Sphere).fresnel(2.0)));
+    assert!(e.contains("[[object]] #1 fresnel = 2 must be within [0, 1]"), "{e}");
+    let e = err(Scene::builder(8, 8).light(Light::directional(Vec3::NEG_Y, 1.0).with_shadows(64)));
+    assert!(e.contains("only point lights cast shadows"), "{e}");
+    let e = err(Scene::builder(8, 8).object(ObjectBuilder::new(MeshKind::Sphere).material(MaterialKind::Reflective)));
+    assert!(e.contains("needs a [sky]"), "{e}");
+    let e =
+        err(Scene::builder(8, 8).object(ObjectBuilder::new(MeshKind::Cube).position(Vec3::new(f32::NAN, 0.0, 0.0))));
+    assert!(e.contains("position must be finite"), "{e}");
+    assert!(e.starts_with("<scene built in code>"), "errors name the scene as built in code: {e}");
+}
+
+/// Meshes and textures made in code take the place of `mesh`/`obj` and `texture` files.
+#[test]
+fn built_objects_take_meshes_and_textures_from_code() {
+    let scene = |ob: ObjectBuilder| {
+        let camera = Camera { position: Vec3::new(0.0, 2.0, 0.01), target: Vec3::ZERO, ..Camera::default() };
+        let s = Scene::builder(16, 16).camera(camera).object(ob.material(MaterialKind::Unlit)).build().unwrap();
+        s.render(RasterConfig::default()).unwrap()
+    };
+    let from_kind = scene(ObjectBuilder::new(MeshKind::Plane).scale(4.0));
+    let from_code = scene(ObjectBuilder::mesh(skyrast::Mesh::builtin(MeshKind::Plane), "plane").scale(4.0));
+    assert_eq!(from_kind.color, from_code.color);
+    assert_eq!(from_kind.draws, from_code.draws);
+    let red =
+        skyrast::Texture2D::try_from_fn(1, 1, skyrast::TextureFormat::Rgba8Unorm, |_, _| [1.0, 0.0, 0.0, 1.0]).unwrap();
+    let sampler = skyrast::Sampler::new(skyrast::FilterMode::Nearest, skyrast::MipmapFilterMode::Nearest);
+    let textured = scene(ObjectBuilder::new(MeshKind::Plane).scale(4.0).color([1.0; 4]).texture(red, sampler));
+    assert_eq!(textured.color.pixel(8, 8), [1.0, 0.0, 0.0, 1.0], "the plane shows its code texture");
+}

@@ -1,8 +1,7 @@
-//! Scene files (TOML) and the validated scene model.
-//!
-//! There is one scene model: the CLI, the goldens and the GPU path all render a [`Scene`]
-//! (rendering is in `frame.rs`). Unknown keys are errors that name the key and its line; semantic
-//! errors name the table and key; paths are relative to the scene file.
+//! Scene files: the TOML schema and its translation into the scene model. Unknown keys are errors
+//! that name the key and its line; semantic errors name the table and key; paths are relative to the
+//! scene file. What the model itself requires is checked once more by [`Scene::validate`], as for
+//! scenes built in code.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -10,6 +9,7 @@ use std::sync::Arc;
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 
+use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky};
 use crate::camera::Camera;
 use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout, FilterMode, ProceduralSky};
 use crate::error::{Error, Result};
@@ -25,35 +25,32 @@ use crate::state::{
 use crate::target::TextureFormat;
 use crate::texture::Texture2D;
 
-/// The built-in default scene (what `skyrast render` draws without a scene file).
-pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
-
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SceneFile {
+pub(super) struct SceneFile {
     #[serde(default)]
-    output: OutputFile,
+    pub(super) output: OutputFile,
     #[serde(default)]
-    camera: CameraFile,
-    sky: Option<SkyFile>,
+    pub(super) camera: CameraFile,
+    pub(super) sky: Option<SkyFile>,
     #[serde(default)]
-    lighting: LightingFile,
+    pub(super) lighting: LightingFile,
     #[serde(default, rename = "light")]
-    lights: Vec<LightFile>,
+    pub(super) lights: Vec<LightFile>,
     #[serde(default, rename = "object")]
-    objects: Vec<ObjectFile>,
-    bake: Option<BakeFile>,
+    pub(super) objects: Vec<ObjectFile>,
+    pub(super) bake: Option<BakeFile>,
     #[serde(default)]
-    check: CheckFile,
+    pub(super) check: CheckFile,
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-struct CheckFile {
-    max_diff: u32,
-    max_share: f64,
-    position_deviation: u32,
-    why: Option<String>,
+pub(super) struct CheckFile {
+    pub(super) max_diff: u32,
+    pub(super) max_share: f64,
+    pub(super) position_deviation: u32,
+    pub(super) why: Option<String>,
 }
 
 impl Default for CheckFile {
@@ -68,50 +65,24 @@ impl Default for CheckFile {
     }
 }
 
-/// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
-/// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CheckSpec {
-    pub tolerance: crate::diff::Tolerance,
-    /// The scene's explanation of where and why GPUs legitimately differ.
-    pub why: Option<String>,
-}
-
-impl CheckSpec {
-    /// One level (the GPU's filter weights and sRGB conversion round differently from the oracle's
-    /// exact f32 arithmetic), one pixel of position deviation (coverage ties at geometry edges and
-    /// nearest-filter texel boundaries), on at most 0.1% of the pixels.
-    pub const DEFAULT: Self =
-        Self { tolerance: crate::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 }, why: None };
-}
-
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct BakeFile {
-    at: [f32; 3],
+pub(super) struct BakeFile {
+    pub(super) at: [f32; 3],
     #[serde(default = "default_env_size")]
-    size: u32,
+    pub(super) size: u32,
     #[serde(default = "default_bake_layout")]
-    layout: FileLayout,
+    pub(super) layout: FileLayout,
 }
 
 fn default_bake_layout() -> FileLayout {
     FileLayout::Hcross
 }
 
-/// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BakeJob {
-    pub at: Vec3,
-    pub size: u32,
-    /// How `bake-cube` writes the result: any [`FileLayout`], faces and panoramas included.
-    pub layout: FileLayout,
-}
-
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-struct LightingFile {
-    ambient: ScalarOr3,
+pub(super) struct LightingFile {
+    pub(super) ambient: ScalarOr3,
 }
 
 impl Default for LightingFile {
@@ -120,28 +91,28 @@ impl Default for LightingFile {
     }
 }
 
-#[derive(Deserialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
-enum LightType {
+pub(super) enum LightType {
     Directional,
     Point,
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct LightFile {
+pub(super) struct LightFile {
     #[serde(rename = "type")]
-    kind: LightType,
-    direction: Option<[f32; 3]>,
-    position: Option<[f32; 3]>,
+    pub(super) kind: LightType,
+    pub(super) direction: Option<[f32; 3]>,
+    pub(super) position: Option<[f32; 3]>,
     #[serde(default = "default_white")]
-    color: [f32; 3],
+    pub(super) color: [f32; 3],
     #[serde(default = "default_one")]
-    intensity: f32,
+    pub(super) intensity: f32,
     #[serde(default)]
-    shadows: bool,
+    pub(super) shadows: bool,
     #[serde(default = "default_shadow_size")]
-    shadow_map_size: u32,
+    pub(super) shadow_map_size: u32,
 }
 
 fn default_white() -> [f32; 3] {
@@ -154,14 +125,37 @@ fn default_shadow_size() -> u32 {
     256
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-struct OutputFile {
-    width: u32,
-    height: u32,
-    format: TextureFormat,
-    clear_color: [f32; 4],
-    depth_clear: f32,
+pub(super) struct OutputFile {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) format: TextureFormat,
+    pub(super) clear_color: [f32; 4],
+    pub(super) depth_clear: f32,
+}
+
+/// The schema's own defaults (its serde attributes) are the defaults of scenes built in code too.
+fn schema_default<T: serde::de::DeserializeOwned>() -> T {
+    toml::from_str("").expect("every key of this table has a default")
+}
+
+impl Default for SkyFile {
+    fn default() -> Self {
+        schema_default()
+    }
+}
+
+impl Default for ObjectFile {
+    fn default() -> Self {
+        schema_default()
+    }
+}
+
+impl Default for SceneFile {
+    fn default() -> Self {
+        schema_default()
+    }
 }
 
 impl Default for OutputFile {
@@ -176,15 +170,15 @@ impl Default for OutputFile {
     }
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-struct CameraFile {
-    position: [f32; 3],
-    target: [f32; 3],
-    up: [f32; 3],
-    fov_y_degrees: f32,
-    near: f32,
-    far: f32,
+pub(super) struct CameraFile {
+    pub(super) position: [f32; 3],
+    pub(super) target: [f32; 3],
+    pub(super) up: [f32; 3],
+    pub(super) fov_y_degrees: f32,
+    pub(super) near: f32,
+    pub(super) far: f32,
 }
 
 impl Default for CameraFile {
@@ -211,42 +205,45 @@ fn default_srgb() -> TextureFormat {
     TextureFormat::Rgba8UnormSrgb
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SkyFile {
-    faces: Option<Vec<PathBuf>>,
-    faces_dir: Option<PathBuf>,
-    image: Option<PathBuf>,
-    layout: Option<FileLayout>,
-    procedural: Option<ProceduralSky>,
-    size: Option<u32>,
+pub(super) struct SkyFile {
+    pub(super) faces: Option<Vec<PathBuf>>,
+    pub(super) faces_dir: Option<PathBuf>,
+    pub(super) image: Option<PathBuf>,
+    pub(super) layout: Option<FileLayout>,
+    pub(super) procedural: Option<ProceduralSky>,
+    pub(super) size: Option<u32>,
     #[serde(default = "default_srgb")]
-    format: TextureFormat,
+    pub(super) format: TextureFormat,
     #[serde(default)]
-    filter: FilterMode,
+    pub(super) filter: FilterMode,
     #[serde(default)]
-    mipmap_filter: MipmapFilterMode,
+    pub(super) mipmap_filter: MipmapFilterMode,
     #[serde(default = "default_one_level")]
-    mip_levels: u32,
+    pub(super) mip_levels: u32,
     #[serde(default = "default_sky_cull")]
-    cull: CullMode,
+    pub(super) cull: CullMode,
     #[serde(default)]
-    front_face: FrontFace,
+    pub(super) front_face: FrontFace,
     #[serde(default = "default_sky_compare")]
-    depth_compare: CompareFunction,
+    pub(super) depth_compare: CompareFunction,
     #[serde(default)]
-    depth_write: bool,
+    pub(super) depth_write: bool,
     #[serde(default)]
-    order: SkyOrder,
+    pub(super) order: SkyOrder,
+    /// Set by [`super::SceneBuilder`] only: a cube map given in code.
+    #[serde(skip)]
+    pub(super) code_cube: Option<CubeMap>,
 }
 
 fn default_one_level() -> u32 {
     1
 }
 
-#[derive(Deserialize, Clone, Copy)]
+#[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(untagged)]
-enum ScalarOr3 {
+pub(super) enum ScalarOr3 {
     Scalar(f32),
     Vector([f32; 3]),
 }
@@ -282,37 +279,14 @@ fn default_env_size() -> u32 {
     128
 }
 
-/// Where a reflective object's environment comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EnvSource {
-    /// The scene's sky cube map.
-    #[default]
-    Sky,
-    /// A cube map rendered every frame from the object's centre, without the object.
-    Dynamic,
-}
-
-/// How a transparent object blends (wgpu's `BlendState` presets).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BlendMode {
-    /// `BlendState::ALPHA_BLENDING`: straight alpha.
-    Alpha,
-    /// `BlendState::PREMULTIPLIED_ALPHA_BLENDING`.
-    Premultiplied,
-    /// The object's own `blend_color`, `blend_alpha` and `blend_constant`, in wgpu's terms.
-    Custom,
-}
-
 /// A blend component as a scene writes it: wgpu's (WebGPU's) factor and operation names; what it
 /// leaves out is `BlendComponent::REPLACE`'s.
-#[derive(Deserialize, Clone, Copy)]
+#[derive(Debug, Deserialize, Clone, Copy)]
 #[serde(deny_unknown_fields, default)]
-struct BlendComponentFile {
-    src_factor: BlendFactor,
-    dst_factor: BlendFactor,
-    operation: BlendOperation,
+pub(super) struct BlendComponentFile {
+    pub(super) src_factor: BlendFactor,
+    pub(super) dst_factor: BlendFactor,
+    pub(super) operation: BlendOperation,
 }
 
 impl Default for BlendComponentFile {
@@ -336,117 +310,67 @@ impl BlendComponentFile {
     }
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ObjectFile {
-    mesh: Option<MeshKind>,
-    obj: Option<PathBuf>,
+pub(super) struct ObjectFile {
+    pub(super) mesh: Option<MeshKind>,
+    pub(super) obj: Option<PathBuf>,
     #[serde(default)]
-    position: [f32; 3],
+    pub(super) position: [f32; 3],
     #[serde(default)]
-    rotation_degrees: [f32; 3],
+    pub(super) rotation_degrees: [f32; 3],
     #[serde(default = "default_scale")]
-    scale: ScalarOr3,
+    pub(super) scale: ScalarOr3,
     #[serde(default)]
-    flip_normals: bool,
+    pub(super) flip_normals: bool,
     #[serde(default = "default_color")]
-    color: [f32; 4],
+    pub(super) color: [f32; 4],
     #[serde(default)]
-    material: MaterialKind,
-    texture: Option<PathBuf>,
+    pub(super) material: MaterialKind,
+    pub(super) texture: Option<PathBuf>,
     #[serde(default = "default_srgb")]
-    texture_format: TextureFormat,
+    pub(super) texture_format: TextureFormat,
     #[serde(default)]
-    address_mode: AddressMode,
+    pub(super) address_mode: AddressMode,
     #[serde(default = "default_uv_scale")]
-    uv_scale: [f32; 2],
+    pub(super) uv_scale: [f32; 2],
     #[serde(default)]
-    filter: FilterMode,
+    pub(super) filter: FilterMode,
     #[serde(default)]
-    mipmap_filter: MipmapFilterMode,
+    pub(super) mipmap_filter: MipmapFilterMode,
     #[serde(default = "default_one_level")]
-    mip_levels: u32,
+    pub(super) mip_levels: u32,
     #[serde(default)]
-    specular: f32,
+    pub(super) specular: f32,
     #[serde(default = "default_shininess")]
-    shininess: u32,
+    pub(super) shininess: u32,
     #[serde(default = "default_white")]
-    tint: [f32; 3],
-    fresnel: Option<f32>,
+    pub(super) tint: [f32; 3],
+    pub(super) fresnel: Option<f32>,
     #[serde(default)]
-    env: EnvSource,
+    pub(super) env: EnvSource,
     #[serde(default = "default_env_size")]
-    env_size: u32,
+    pub(super) env_size: u32,
     #[serde(default = "default_one_level")]
-    env_mip_levels: u32,
+    pub(super) env_mip_levels: u32,
     #[serde(default)]
-    env_mipmap_filter: MipmapFilterMode,
-    blend: Option<BlendMode>,
-    blend_color: Option<BlendComponentFile>,
-    blend_alpha: Option<BlendComponentFile>,
-    blend_constant: Option<[f32; 4]>,
+    pub(super) env_mipmap_filter: MipmapFilterMode,
+    pub(super) blend: Option<BlendMode>,
+    pub(super) blend_color: Option<BlendComponentFile>,
+    pub(super) blend_alpha: Option<BlendComponentFile>,
+    pub(super) blend_constant: Option<[f32; 4]>,
     #[serde(default = "default_object_cull")]
-    cull: CullMode,
+    pub(super) cull: CullMode,
     #[serde(default)]
-    front_face: FrontFace,
+    pub(super) front_face: FrontFace,
     #[serde(default = "default_object_compare")]
-    depth_compare: CompareFunction,
-    depth_write: Option<bool>,
-}
-
-/// The sky of a scene.
-#[derive(Clone, Debug)]
-pub struct Sky {
-    pub cube: Arc<CubeTexture>,
-    pub sampler: Sampler,
-    pub pipeline: PipelineState,
-    pub order: SkyOrder,
-}
-
-/// A dynamic environment's settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DynamicEnv {
-    pub size: u32,
-    pub mip_levels: u32,
-    pub sampler: Sampler,
-}
-
-/// An object.
-#[derive(Clone, Debug)]
-pub struct Object {
-    /// `object N (mesh)`, as statistics name it.
-    pub name: String,
-    pub vertices: Arc<Vec<MeshVertex>>,
-    pub indices: Arc<Vec<u32>>,
-    pub world: Mat4,
-    /// The world-space origin of the object: where a dynamic environment is rendered from, and
-    /// what transparent objects sort by.
-    pub center: Vec3,
-    pub material: Material,
-    pub pipeline: PipelineState,
-    /// `Some` for transparent objects, drawn after the sky, back to front.
-    pub blend: Option<BlendMode>,
-    /// `Some` when a reflective object renders its own environment.
-    pub dynamic_env: Option<DynamicEnv>,
-}
-
-/// A validated scene, ready to render.
-#[derive(Clone, Debug)]
-pub struct Scene {
-    pub width: u32,
-    pub height: u32,
-    pub format: TextureFormat,
-    /// Linear RGBA the colour target is cleared to.
-    pub clear_color: [f32; 4],
-    pub depth_clear: f32,
-    pub camera: Camera,
-    pub sky: Option<Sky>,
-    /// Linear RGB ambient light of lit materials.
-    pub ambient: [f32; 3],
-    pub lights: Vec<Light>,
-    pub objects: Vec<Object>,
-    pub bake: Option<BakeJob>,
-    pub check: CheckSpec,
+    pub(super) depth_compare: CompareFunction,
+    pub(super) depth_write: Option<bool>,
+    /// Set by [`super::ObjectBuilder`] only: a mesh (and its label) and a texture given in code.
+    #[serde(skip)]
+    pub(super) code_mesh: Option<(Mesh, String)>,
+    #[serde(skip)]
+    pub(super) code_texture: Option<(Arc<Texture2D>, Sampler)>,
 }
 
 fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
@@ -468,22 +392,15 @@ fn vertices_of(mesh: &Mesh, uv_scale: [f32; 2]) -> Vec<MeshVertex> {
 }
 
 impl Scene {
-    /// Loads and validates a scene file.
-    pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let base = path.parent().unwrap_or(Path::new(""));
-        Self::from_toml(&text, path, base)
-    }
-
-    /// The built-in default scene.
-    pub fn default_scene() -> Result<Self> {
-        Self::from_toml(DEFAULT_SCENE, Path::new("<default scene>"), Path::new("."))
-    }
-
     /// Parses scene TOML; `path` names it in errors and `base` resolves relative file names.
     pub fn from_toml(text: &str, path: &Path, base: &Path) -> Result<Self> {
         let file: SceneFile =
             toml::from_str(text).map_err(|e| Error::scene(path, e.to_string().trim_end().to_string()))?;
+        Self::from_file(&file, path, base)
+    }
+
+    /// The scene a parsed (or built) schema describes: every check a scene gets, in one place.
+    pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path) -> Result<Self> {
         let o = &file.output;
         if !o.format.is_color() {
             return Err(Error::scene(path, format!("[output] format = \"{}\" is not a colour format", o.format)));
@@ -626,9 +543,10 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
     finite(&ob.uv_scale, &format!("{what} uv_scale"), path)?;
     let scale = Vec3::from_array(ob.scale.to_array());
     finite(&scale.to_array(), &format!("{what} scale"), path)?;
-    let (mesh, label) = match (ob.mesh, &ob.obj) {
-        (Some(kind), None) => (Mesh::builtin(kind), format!("{kind:?}").to_lowercase()),
-        (None, Some(obj)) => {
+    let (mesh, label) = match (ob.mesh, &ob.obj, &ob.code_mesh) {
+        (None, None, Some((mesh, label))) => (mesh.clone(), label.clone()),
+        (Some(kind), None, None) => (Mesh::builtin(kind), format!("{kind:?}").to_lowercase()),
+        (None, Some(obj), None) => {
             let file = base.join(obj);
             let (mut mesh, uvs) = Mesh::load_obj(&file)?;
             if let Some(uvs) = uvs {
@@ -645,8 +563,11 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
         Quat::from_euler(EulerRot::XYZ, r[0], r[1], r[2]),
         Vec3::from_array(ob.position),
     );
+    if ob.texture.is_some() && ob.code_texture.is_some() {
+        return Err(Error::scene(path, format!("{what} has a texture file and a texture given in code")));
+    }
     let texture = match &ob.texture {
-        None => None,
+        None => ob.code_texture.clone(),
         Some(t) => {
             let file = base.join(t);
             if !ob.texture_format.is_color() {
@@ -733,7 +654,8 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
 }
 
 fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
-    let sources = [s.faces.is_some(), s.faces_dir.is_some(), s.image.is_some(), s.procedural.is_some()];
+    let sources =
+        [s.faces.is_some(), s.faces_dir.is_some(), s.image.is_some(), s.procedural.is_some(), s.code_cube.is_some()];
     if sources.iter().filter(|&&b| b).count() != 1 {
         return Err(Error::scene(
             path,
@@ -753,7 +675,9 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     if !s.format.is_color() {
         return Err(Error::scene(path, format!("[sky] format = \"{}\" is not a colour format", s.format)));
     }
-    let cube = if let Some(faces) = &s.faces {
+    let cube = if let Some(cube) = &s.code_cube {
+        cube.clone()
+    } else if let Some(faces) = &s.faces {
         let faces: [PathBuf; 6] =
             faces.iter().map(|f| base.join(f)).collect::<Vec<_>>().try_into().map_err(|v: Vec<PathBuf>| {
                 Error::scene(

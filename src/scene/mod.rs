@@ -1,0 +1,152 @@
+//! The scene model: everything a frame needs, validated. There is one model: the CLI, the goldens,
+//! the GPU path and users' own code all render a [`Scene`], loaded from TOML (`file.rs`) or built in
+//! code ([`SceneBuilder`], `builder.rs`), which fills in the same schema and so gets the same defaults
+//! and the same checks.
+
+mod builder;
+mod file;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+use serde::Deserialize;
+
+use crate::camera::Camera;
+use crate::cube::{CubeTexture, FileLayout};
+use crate::error::Result;
+use crate::light::Light;
+use crate::material::{Material, MeshVertex};
+use crate::sampler::Sampler;
+use crate::sky::SkyOrder;
+use crate::state::PipelineState;
+use crate::target::TextureFormat;
+
+pub use builder::{ObjectBuilder, SceneBuilder};
+
+/// The built-in default scene (what `skyrast render` draws without a scene file).
+pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
+
+/// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
+/// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckSpec {
+    pub tolerance: crate::diff::Tolerance,
+    /// The scene's explanation of where and why GPUs legitimately differ.
+    pub why: Option<String>,
+}
+
+impl CheckSpec {
+    /// One level (the GPU's filter weights and sRGB conversion round differently from the oracle's
+    /// exact f32 arithmetic), one pixel of position deviation (coverage ties at geometry edges and
+    /// nearest-filter texel boundaries), on at most 0.1% of the pixels.
+    pub const DEFAULT: Self =
+        Self { tolerance: crate::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 }, why: None };
+}
+
+/// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BakeJob {
+    pub at: Vec3,
+    pub size: u32,
+    /// How `bake-cube` writes the result: any [`FileLayout`], faces and panoramas included.
+    pub layout: FileLayout,
+}
+
+/// Where a reflective object's environment comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvSource {
+    /// The scene's sky cube map.
+    #[default]
+    Sky,
+    /// A cube map rendered every frame from the object's centre, without the object.
+    Dynamic,
+}
+
+/// How a transparent object blends (wgpu's `BlendState` presets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BlendMode {
+    /// `BlendState::ALPHA_BLENDING`: straight alpha.
+    Alpha,
+    /// `BlendState::PREMULTIPLIED_ALPHA_BLENDING`.
+    Premultiplied,
+    /// The object's own `blend_color`, `blend_alpha` and `blend_constant`, in wgpu's terms.
+    Custom,
+}
+
+/// The sky of a scene.
+#[derive(Clone, Debug)]
+pub struct Sky {
+    pub cube: Arc<CubeTexture>,
+    pub sampler: Sampler,
+    pub pipeline: PipelineState,
+    pub order: SkyOrder,
+}
+
+/// A dynamic environment's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DynamicEnv {
+    pub size: u32,
+    pub mip_levels: u32,
+    pub sampler: Sampler,
+}
+
+/// An object.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// `object N (mesh)`, as statistics name it.
+    pub name: String,
+    pub vertices: Arc<Vec<MeshVertex>>,
+    pub indices: Arc<Vec<u32>>,
+    pub world: Mat4,
+    /// The world-space origin of the object: where a dynamic environment is rendered from, and
+    /// what transparent objects sort by.
+    pub center: Vec3,
+    pub material: Material,
+    pub pipeline: PipelineState,
+    /// `Some` for transparent objects, drawn after the sky, back to front.
+    pub blend: Option<BlendMode>,
+    /// `Some` when a reflective object renders its own environment.
+    pub dynamic_env: Option<DynamicEnv>,
+}
+
+/// A validated scene, ready to render.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub width: u32,
+    pub height: u32,
+    pub format: TextureFormat,
+    /// Linear RGBA the colour target is cleared to.
+    pub clear_color: [f32; 4],
+    pub depth_clear: f32,
+    pub camera: Camera,
+    pub sky: Option<Sky>,
+    /// Linear RGB ambient light of lit materials.
+    pub ambient: [f32; 3],
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+    pub bake: Option<BakeJob>,
+    pub check: CheckSpec,
+}
+
+impl Scene {
+    /// Loads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        Self::from_toml(&text, path, base)
+    }
+
+    /// The built-in default scene.
+    pub fn default_scene() -> Result<Self> {
+        Self::from_toml(DEFAULT_SCENE, Path::new("<default scene>"), Path::new("."))
+    }
+
+    /// A scene built in code: `width` x `height`, with the defaults of a TOML scene that sets
+    /// nothing else (see [`SceneBuilder`]).
+    pub fn builder(width: u32, height: u32) -> SceneBuilder {
+        SceneBuilder::new(width, height)
+    }
+}
