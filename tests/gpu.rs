@@ -266,3 +266,73 @@ fn gpu_shadow_texel_choice_matches_the_cpu_on_ties_and_edges() {
         }
     }
 }
+
+/// A user's own device: `GpuRenderer::from_device` renders on it, and `read_texture` reads back any
+/// texture of it (here one the "application" filled with the oracle's frame), bytes unchanged.
+#[test]
+fn a_users_device_renders_and_reads_back_their_textures() {
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())) {
+            Ok(a) => a,
+            Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
+                panic!("SKYRAST_REQUIRE_GPU=1 but no {backends:?} adapter: {e}")
+            }
+            Err(e) => {
+                eprintln!("skipped: {e}");
+                continue;
+            }
+        };
+        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+        let (device, queue) = pollster::block_on(
+            adapter.request_device(&wgpu::DeviceDescriptor { required_limits: limits, ..Default::default() }),
+        )
+        .unwrap();
+        let gpu = GpuRenderer::from_device(device.clone(), queue.clone());
+        let scene = Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/sky/corner.toml")).unwrap();
+        let oracle = scene.render(RasterConfig::default()).unwrap().color;
+        // The application's texture, 256-byte rows or not, filled with the oracle's bytes.
+        let size = wgpu::Extent3d { width: scene.width, height: scene.height, depth_or_array_layers: 1 };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("application frame"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        queue.write_texture(
+            texture.as_image_copy(),
+            &oracle.to_bytes(),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * scene.width), rows_per_image: None },
+            size,
+        );
+        assert_eq!(gpu.read_texture(&texture, 0).unwrap(), oracle, "{}", gpu.adapter_name());
+        // And the renderer on that device draws the scene within its tolerance.
+        let drawn = gpu.render(&scene).unwrap();
+        let c = diff::compare_with_tolerance(
+            &oracle.to_image().to_rgba8(),
+            &drawn.to_image().to_rgba8(),
+            scene.check.tolerance,
+        )
+        .unwrap();
+        assert!(c.within_tolerance, "{}: {c:?}", gpu.adapter_name());
+        // What it cannot read is an error, not a panic.
+        assert!(gpu.read_texture(&texture, 1).is_err(), "no layer 1");
+        let no_copy = device.create_texture(&wgpu::TextureDescriptor {
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            label: None,
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            view_formats: &[],
+        });
+        assert!(gpu.read_texture(&no_copy, 0).unwrap_err().to_string().contains("COPY_SRC"));
+    }
+}

@@ -123,6 +123,17 @@ impl GpuRenderer {
             ..Default::default()
         }))
         .map_err(|e| gpu_error(format!("{} ({:?}): cannot open a device: {e}", info.name, info.backend)))?;
+        Ok(Self::from_device(device, queue))
+    }
+
+    /// A renderer on a device the caller already has, such as their own application's, so its
+    /// frames and the oracle's can be diffed on it ([`GpuRenderer::read_texture`] reads any of its
+    /// textures back). Uses the features the device was created with: rgba32float skies need
+    /// `FLOAT32_FILTERABLE`, statistics need `PIPELINE_STATISTICS_QUERY`. On wgpu's GL backend this
+    /// turns on `GL_TEXTURE_CUBE_MAP_SEAMLESS`, which wgpu leaves off (see `enable_seamless_cube_maps`).
+    #[must_use]
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        let info = device.adapter_info();
         if info.backend == wgpu::Backend::Gl {
             enable_seamless_cube_maps(&device);
         }
@@ -137,6 +148,6 @@ impl GpuRenderer {
         let mip_module = module("mip.wgsl", include_str!("mip.wgsl"));
         let layouts = Layouts::new(&device);
         let pipelines = Default::default();
-        Ok(Self { device, queue, info, sky_module, object_module, mip_module, layouts, pipelines })
+        Self { device, queue, info, sky_module, object_module, mip_module, layouts, pipelines }
     }
 }

@@ -2,8 +2,8 @@
 
 use super::convert::bytes_per_texel;
 use super::{gpu_error, GpuRenderer};
-use crate::error::Result;
-use crate::target::TextureFormat;
+use crate::error::{Error, Result};
+use crate::target::{ColorTarget, TextureFormat};
 
 /// A texture copy on its way back: the buffer, the tight and padded row sizes in bytes, the rows.
 pub(super) struct Readback {
@@ -14,6 +14,40 @@ pub(super) struct Readback {
 }
 
 impl GpuRenderer {
+    /// Reads mip level 0 of layer `layer` of any 2D texture of this renderer's device back into a
+    /// [`ColorTarget`], to diff it with the oracle: the texture needs `COPY_SRC` and one of
+    /// skyrast's colour formats (`rgba8unorm`, `rgba8unorm-srgb`, `rgba16float`, `rgba32float`).
+    pub fn read_texture(&self, texture: &wgpu::Texture, layer: u32) -> Result<ColorTarget> {
+        let format = match texture.format() {
+            wgpu::TextureFormat::Rgba8Unorm => TextureFormat::Rgba8Unorm,
+            wgpu::TextureFormat::Rgba8UnormSrgb => TextureFormat::Rgba8UnormSrgb,
+            wgpu::TextureFormat::Rgba16Float => TextureFormat::Rgba16Float,
+            wgpu::TextureFormat::Rgba32Float => TextureFormat::Rgba32Float,
+            other => {
+                return Err(Error::InvalidArgument(format!(
+                    "read_texture: {other:?} is not one of skyrast's colour formats"
+                )))
+            }
+        };
+        if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
+            return Err(Error::InvalidArgument("read_texture: the texture needs TextureUsages::COPY_SRC".into()));
+        }
+        if texture.dimension() != wgpu::TextureDimension::D2 || layer >= texture.depth_or_array_layers() {
+            return Err(Error::InvalidArgument(format!(
+                "read_texture: layer {layer} of a {:?} texture with {} layers",
+                texture.dimension(),
+                texture.depth_or_array_layers()
+            )));
+        }
+        let (w, h) = (texture.width(), texture.height());
+        self.scoped(|| {
+            let mut encoder = self.encoder("read texture");
+            let copy = self.copy_out(&mut encoder, texture, (0, layer), (w, h), format);
+            self.queue.submit([encoder.finish()]);
+            ColorTarget::try_from_bytes(w, h, format, &self.take(&copy)?)
+        })
+    }
+
     /// Copies mip level 0 of each texture out, submits the encoder, waits, and returns each
     /// texture's texels without wgpu's row padding.
     pub(super) fn read_back(
