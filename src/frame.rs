@@ -69,13 +69,15 @@ struct Resources {
 }
 
 impl Scene {
-    /// Renders the frame the camera sees. Runs on rayon's current thread pool.
+    /// Renders the frame the camera sees, on `config.threads` threads (0: rayon's current pool).
     pub fn render(&self, config: RasterConfig) -> Result<Frame> {
-        let plan = self.plan();
-        let mut draws = Vec::new();
-        let resources = self.resources(&plan, config, &mut draws)?;
-        let (color, depth) = self.render_view(&plan.views[0], self.format, &resources, config, &mut draws)?;
-        Ok(Frame { color, depth, draws })
+        config.install(|| {
+            let plan = self.plan();
+            let mut draws = Vec::new();
+            let resources = self.resources(&plan, config, &mut draws)?;
+            let (color, depth) = self.render_view(&plan.views[0], self.format, &resources, config, &mut draws)?;
+            Ok(Frame { color, depth, draws })
+        })
     }
 
     /// Renders the six faces of a cube map seen from `at` (each `size` x `size`, in the scene's
@@ -86,13 +88,16 @@ impl Scene {
         at: Vec3,
         size: u32,
         config: RasterConfig,
-        mut progress: impl FnMut(CubeFace),
+        mut progress: impl FnMut(CubeFace) + Send,
     ) -> Result<(CubeMap, Vec<DrawStats>)> {
-        let plan = self.plan_bake(at, size);
-        let mut draws = Vec::new();
-        let resources = self.resources(&plan, config, &mut draws)?;
-        let cube = self.render_cube(&plan.views, size, self.format, &resources, config, &mut draws, &mut progress)?;
-        Ok((cube, draws))
+        config.install(|| {
+            let plan = self.plan_bake(at, size);
+            let mut draws = Vec::new();
+            let resources = self.resources(&plan, config, &mut draws)?;
+            let cube =
+                self.render_cube(&plan.views, size, self.format, &resources, config, &mut draws, &mut progress)?;
+            Ok((cube, draws))
+        })
     }
 
     /// Shadow maps and dynamic environments.

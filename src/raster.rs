@@ -18,11 +18,14 @@ use crate::state::PipelineState;
 use crate::stats::PipelineStatistics;
 use crate::target::{ColorTarget, DepthTarget, TextureFormat};
 
-/// How a pass splits its targets into tiles.
+/// How a frame is rasterized: the tile size, and how many threads (neither changes the bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RasterConfig {
     /// Tile width and height in pixels: even, in `2..=4096`.
     pub tile_size: u32,
+    /// Worker threads for [`Scene::render`](crate::Scene::render) and
+    /// [`Scene::bake_cube`](crate::Scene::bake_cube); 0 (the default) runs on rayon's current pool.
+    pub threads: usize,
 }
 
 impl RasterConfig {
@@ -35,13 +38,27 @@ impl RasterConfig {
                 "tile size {tile_size} must be even and within 2..=4096 (tiles hold whole 2x2 quads)"
             )));
         }
-        Ok(Self { tile_size })
+        Ok(Self { tile_size, threads: 0 })
+    }
+
+    /// The same configuration on `threads` worker threads (0: rayon's current pool).
+    #[must_use]
+    pub fn with_threads(self, threads: usize) -> Self {
+        Self { threads, ..self }
+    }
+
+    /// Runs `f` on this configuration's threads.
+    pub(crate) fn install<T: Send>(&self, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+        match self.threads {
+            0 => f(),
+            n => crate::with_threads(n, f)?,
+        }
     }
 }
 
 impl Default for RasterConfig {
     fn default() -> Self {
-        Self { tile_size: Self::DEFAULT_TILE_SIZE }
+        Self { tile_size: Self::DEFAULT_TILE_SIZE, threads: 0 }
     }
 }
 

@@ -198,6 +198,9 @@ fn sky_bytes_are_independent_of_threads_and_tiles() {
             assert_eq!(f.color, reference.color, "threads {threads}, tile {tile}");
             assert_eq!(f.depth, reference.depth, "threads {threads}, tile {tile}");
             assert_eq!(f.draws, reference.draws, "statistics, threads {threads}, tile {tile}");
+            // The same through the configuration's own thread count.
+            let g = s.render(RasterConfig::try_new(tile).unwrap().with_threads(threads)).unwrap();
+            assert_eq!((&g.color, &g.depth, &g.draws), (&f.color, &f.depth, &f.draws));
         }
     }
 }

@@ -2,17 +2,17 @@
 
 use std::path::Path;
 
-use skyrast::{golden, with_threads, Error, RasterConfig};
+use skyrast::{golden, Error, RasterConfig};
 
 use crate::progress::Progress;
 use crate::{Outcome, RunOptions};
 
 /// Renders every scene under `dir` and writes its PNG beside it.
 pub(crate) fn bless(dir: &Path, run: &RunOptions) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?;
+    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
     let scenes = golden::find_scenes(dir)?;
     for scene in &scenes {
-        let png = with_threads(run.threads, || golden::bless(scene, config))??;
+        let png = golden::bless(scene, config)?;
         println!("blessed  {}", png.display());
     }
     println!("{} scenes blessed", scenes.len());
@@ -21,12 +21,12 @@ pub(crate) fn bless(dir: &Path, run: &RunOptions) -> Result<Outcome, Error> {
 
 /// Renders every scene under `dir` and compares it byte for byte with its PNG.
 pub(crate) fn verify(dir: &Path, failures: &Path, run: &RunOptions) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?;
+    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
     let scenes = golden::find_scenes(dir)?;
     let progress = Progress::new(scenes.len() as u64, "verifying");
     let (mut passed, mut failed) = (0, 0);
     for scene in &scenes {
-        let outcome = with_threads(run.threads, || golden::verify(scene, failures, config))??;
+        let outcome = golden::verify(scene, failures, config)?;
         let line = match &outcome {
             golden::GoldenOutcome::Match => {
                 passed += 1;

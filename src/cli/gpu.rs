@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use skyrast::check::{self, Verdict};
 use skyrast::gpu::{GpuDrawStats, GpuRenderer};
-use skyrast::{with_threads, DrawStats, Error, RasterConfig, Scene};
+use skyrast::{DrawStats, Error, RasterConfig, Scene};
 
 use crate::progress::Progress;
 use crate::stats::print_stats;
@@ -44,7 +44,7 @@ pub fn render(
     let frame = gpu.render_frame(scene, stats)?;
     frame.color.save_png(output)?;
     if stats {
-        let oracle = with_threads(threads, || scene.render(config))??;
+        let oracle = scene.render(config.with_threads(threads))?;
         print_side_by_side(&gpu, scene, &oracle.draws, frame.draws.as_deref());
     }
     Ok(Outcome::Success)
@@ -62,7 +62,7 @@ pub fn bake(
     let gpu = GpuRenderer::new()?;
     let (cube, draws) = gpu.bake_cube(scene, at, size)?;
     if stats {
-        let (_, oracle) = with_threads(threads, || scene.bake_cube(at, size, config, |_| {}))??;
+        let (_, oracle) = scene.bake_cube(at, size, config.with_threads(threads), |_| {})?;
         print_side_by_side(&gpu, scene, &oracle, draws.as_deref());
     }
     Ok(cube)
@@ -135,7 +135,7 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     let mut notes = Vec::new();
     for gpu in &gpus {
         for (path, name) in &scenes {
-            let result = with_threads(args.threads, || check::check_scene(gpu, path, args.config))??;
+            let result = check::check_scene(gpu, path, args.config.with_threads(args.threads))?;
             print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
             match result.verdict {
                 Verdict::Pass => passed += 1,

@@ -31,7 +31,7 @@ struct Cli {
 #[derive(clap::Args)]
 struct RunOptions {
     /// Worker threads (the bytes are the same for any count).
-    #[arg(long, default_value_t = default_threads())]
+    #[arg(long, default_value_t = default_threads(), value_parser = parse_threads)]
     threads: usize,
     /// Tile size in pixels, even, 2..=4096 (the bytes are the same for any size).
     #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
@@ -98,7 +98,7 @@ enum Command {
         #[arg(long)]
         markdown: bool,
         /// Worker threads of the oracle.
-        #[arg(long, default_value_t = default_threads())]
+        #[arg(long, default_value_t = default_threads(), value_parser = parse_threads)]
         threads: usize,
         /// The oracle's tile size.
         #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
@@ -198,6 +198,14 @@ fn layout_parser() -> impl clap::builder::TypedValueParser<Value = FileLayout> {
 
 fn parse_format(s: &str) -> Result<TextureFormat, String> {
     s.parse().map_err(|e: Error| e.to_string())
+}
+
+/// A worker-thread count of at least 1 (the library's 0, rayon's current pool, is no count to ask for).
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("`{s}` is not a thread count of at least 1")),
+    }
 }
 
 fn default_threads() -> usize {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use skyrast::{with_threads, Error, FileLayout, RasterConfig, Scene, MAX_FACE_SIZE};
+use skyrast::{Error, FileLayout, RasterConfig, Scene, MAX_FACE_SIZE};
 
 use crate::progress::Progress;
 use crate::stats::print_stats;
@@ -16,7 +16,7 @@ pub(crate) fn render(
     backend: Backend,
     run: &RunOptions,
 ) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?;
+    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
     let scene = match scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default_scene()?,
@@ -24,7 +24,7 @@ pub(crate) fn render(
     if backend == Backend::Gpu {
         return gpu::render(&scene, output, run.stats, run.threads, config);
     }
-    let frame = with_threads(run.threads, || scene.render(config))??;
+    let frame = scene.render(config)?;
     frame.color.save_png(output)?;
     if run.stats {
         print_stats(&scene, &frame.draws);
@@ -42,7 +42,7 @@ pub(crate) fn bake_cube(
     backend: Backend,
     run: &RunOptions,
 ) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?;
+    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
 
     let scene = Scene::load(path)?;
     let job = scene.bake;
@@ -62,8 +62,7 @@ pub(crate) fn bake_cube(
         return Ok(Outcome::Success);
     }
     let progress = Progress::new(6, "baking faces");
-    let (cube, draws) =
-        with_threads(run.threads, || scene.bake_cube(at, size, config, |face| progress.step(face.short_name())))??;
+    let (cube, draws) = scene.bake_cube(at, size, config, |face| progress.step(face.short_name()))?;
     progress.finish();
     cube.save(output, layout, None)?;
     if run.stats {
