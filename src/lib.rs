@@ -36,77 +36,64 @@
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN handling is deliberate everywhere.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-mod camera;
-#[cfg(feature = "gpu")]
-pub mod check;
-mod clip;
-mod color;
+mod compare;
 mod cube;
-pub mod diff;
 mod error;
-mod frame;
-pub mod golden;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 mod io;
-mod light;
-mod material;
 pub mod math;
-mod mesh;
-mod obj;
-pub mod plan;
-mod raster;
-mod sampler;
+mod pipeline;
+mod render;
 mod scene;
-mod setup;
-mod shader;
-mod sky;
-mod state;
-mod stats;
-mod target;
 mod texture;
-mod view;
 
-pub use camera::Camera;
-pub use clip::GUARD_BAND_PX;
-pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
+#[cfg(test)]
+mod layout_tests;
+
+#[cfg(feature = "gpu")]
+pub use compare::check;
+pub use compare::{diff, golden};
 pub use cube::{
     direction_to_equirect, direction_to_face, equirect_to_direction, face_to_direction, find_face_files, nearest_texel,
-    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FileLayout, FilterMode,
-    ProceduralSky, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
+    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FileLayout, ProceduralSky,
+    MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
 };
 pub use error::{Error, Result};
-pub use frame::{DrawStats, Frame};
 /// The math types of skyrast's signatures (`Vec3`, `Mat4`), at the version skyrast uses.
 pub use glam;
 /// The image types of skyrast's signatures (`RgbaImage`, `DynamicImage`), at the version skyrast uses.
 pub use image;
 pub use io::{os_error, save_png, write_atomic};
-pub use light::{Light, LightKind, ShadowCube, SHADOW_FAR, SHADOW_NEAR};
-pub use material::{
-    normal_matrix, DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
-    DEFAULT_LIGHT_DIR,
+pub use pipeline::clip::GUARD_BAND_PX;
+pub use pipeline::raster::{RasterConfig, RenderPass};
+pub use pipeline::setup::SUBPIXEL_BITS;
+pub use pipeline::shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
+pub use pipeline::state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
+    PipelineState, PrimitiveState,
 };
-pub use mesh::{Mesh, MeshKind};
-pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
-pub use plan::{DrawId, DrawItem, FramePlan, Pass, Target};
-pub use raster::{RasterConfig, RenderPass};
-pub use sampler::{lod_from_derivatives, log2, AddressMode, MipmapFilterMode, Sampler};
+pub use pipeline::stats::PipelineStatistics;
+pub use pipeline::target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
+pub use render::camera::Camera;
+pub use render::frame::{DrawStats, Frame};
+pub use render::light::{Light, LightKind, ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
+pub use render::material::{
+    normal_matrix, DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
+};
+pub use render::mesh::{Mesh, MeshKind};
+pub use render::obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
+pub use render::plan;
+pub use render::plan::{DrawId, DrawItem, FramePlan, Pass, Target};
+pub use render::sky::{draw_sky, SkyOrder, SkyShader};
+pub use render::view::View;
 pub use scene::{
     BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, ObjectBuilder, Scene, SceneBuilder, Sky,
     DEFAULT_SCENE,
 };
-pub use setup::SUBPIXEL_BITS;
-pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
-pub use sky::{draw_sky, SkyOrder, SkyShader};
-pub use state::{
-    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
-    PipelineState, PrimitiveState,
-};
-pub use stats::PipelineStatistics;
-pub use target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
+pub use texture::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
+pub use texture::sampler::{lod_from_derivatives, log2, AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub use texture::{full_mip_count, Texture2D};
-pub use view::View;
 
 /// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {

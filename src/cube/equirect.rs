@@ -43,7 +43,7 @@ use super::layout::{check_float_input, open_image};
 use super::{CubeFace, CubeMap, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
 use crate::math::{floor, normalize3};
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
 
 /// The widest equirectangular export: four faces of the largest face size around the horizon.
 pub const MAX_EQUIRECT_WIDTH: u32 = 4 * MAX_FACE_SIZE;

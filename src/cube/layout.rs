@@ -12,7 +12,7 @@ use serde::Deserialize;
 
 use super::{CubeFace, CubeMap, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
 
 /// How six faces sit in one image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]

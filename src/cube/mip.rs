@@ -10,8 +10,8 @@ use glam::Vec3;
 
 use super::face::{select_face, CubeFace};
 use super::CubeMap;
-use crate::sampler::{lod_from_derivatives, Sampler};
-use crate::shader::{dpdx_fine, dpdy_fine};
+use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
+use crate::texture::sampler::{lod_from_derivatives, Sampler};
 use crate::texture::{downsample, mip_count, Level};
 
 /// A cube map with mip levels.

@@ -13,11 +13,11 @@ pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face,
 pub use layout::{find_face_files, CubeLayout, FaceSource};
 pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;
-pub use sample::{nearest_texel, FilterMode};
+pub use sample::nearest_texel;
 pub use save::FileLayout;
 
 use crate::error::{Error, Result};
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
 
 /// The largest face size accepted.
 pub const MAX_FACE_SIZE: u32 = 8192;

@@ -7,7 +7,7 @@ use super::face::face_to_direction;
 use super::{CubeFace, CubeMap};
 use crate::error::Result;
 use crate::math::{dot3, floor, normalize3};
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
 
 /// A built-in cube map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]

@@ -2,20 +2,11 @@
 //! corner rule.
 
 use glam::{Vec3, Vec4};
-use serde::Deserialize;
 
 use super::face::{direction_to_face, resolve_texel, CubeFace};
 use super::CubeMap;
 use crate::math::floor;
-
-/// Texture filter (wgpu `FilterMode`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FilterMode {
-    Nearest,
-    #[default]
-    Linear,
-}
+use crate::texture::sampler::FilterMode;
 
 impl CubeMap {
     /// Samples the map in direction `dir` (any length) with `filter`.

@@ -10,7 +10,7 @@ use super::layout::CubeLayout;
 use super::{CubeFace, CubeMap};
 use crate::error::{Error, Result};
 use crate::io::{os_error, write_atomic};
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
 
 /// How a cube map is stored in files: the one layout concept of scenes (`[sky] layout`, `[bake]
 /// layout`) and of the command line (`--layout`, `--from`, `--to`).

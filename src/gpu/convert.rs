@@ -1,9 +1,11 @@
 //! skyrast's pipeline state and formats into wgpu's, one to one (the names are wgpu's already).
 
-use crate::cube::FilterMode;
-use crate::sampler::{AddressMode, MipmapFilterMode};
-use crate::state::{BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, FrontFace};
-use crate::target::TextureFormat;
+use crate::pipeline::state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, FrontFace,
+};
+use crate::pipeline::target::TextureFormat;
+use crate::texture::sampler::FilterMode;
+use crate::texture::sampler::{AddressMode, MipmapFilterMode};
 
 impl From<CullMode> for Option<wgpu::Face> {
     fn from(c: CullMode) -> Self {

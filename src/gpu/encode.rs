@@ -9,14 +9,15 @@ use super::queries::Recorder;
 use super::uniforms::object_uniforms;
 use super::upload::MeshBuffers;
 use super::GpuRenderer;
-use crate::cube::{CubeFace, CubeMap, CubeTexture, FilterMode};
+use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
-use crate::light::{SHADOW_FAR, SHADOW_NEAR};
-use crate::mesh::Mesh;
-use crate::plan::{DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
-use crate::sampler::Sampler;
+use crate::pipeline::target::TextureFormat;
+use crate::render::light::{SHADOW_FAR, SHADOW_NEAR};
+use crate::render::mesh::Mesh;
+use crate::render::plan::{DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
 use crate::scene::Scene;
-use crate::target::TextureFormat;
+use crate::texture::sampler::FilterMode;
+use crate::texture::sampler::Sampler;
 use crate::texture::{mip_count, Texture2D};
 
 /// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
@@ -74,10 +75,10 @@ impl GpuRenderer {
         let meshes: Vec<MeshBuffers> =
             scene.objects.iter().map(|o| self.upload_mesh(&o.vertices, &o.indices)).collect();
         let sky = Mesh::sky_box();
-        let sky_vertices: Vec<crate::material::MeshVertex> = sky
+        let sky_vertices: Vec<crate::render::material::MeshVertex> = sky
             .positions
             .iter()
-            .map(|&position| crate::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
+            .map(|&position| crate::render::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
             .collect();
         let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
         let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
@@ -273,7 +274,7 @@ impl GpuRenderer {
                         _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
-                    let (a, b) = crate::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
+                    let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
                     let extra = [f32::from(u8::from(*textured)), a, b, f32::from(u8::from(has_env))];
                     let uniforms = self.uniforms(&object_uniforms(scene, view, ob, extra, &res.light_shadows));
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {

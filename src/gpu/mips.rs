@@ -4,11 +4,12 @@
 use super::readback::Readback;
 use super::upload::u32s_to_bytes;
 use super::GpuRenderer;
-use crate::cube::{CubeFace, CubeMap, CubeTexture, FilterMode};
+use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::{Error, Result};
-use crate::sampler::Sampler;
-use crate::target::{ColorTarget, TextureFormat};
+use crate::pipeline::target::{ColorTarget, TextureFormat};
 use crate::texture::mip_count;
+use crate::texture::sampler::FilterMode;
+use crate::texture::sampler::Sampler;
 
 /// A 2D view of one face at one mip level.
 pub(super) fn face_view(texture: &wgpu::Texture, face: CubeFace, level: u32) -> wgpu::TextureView {

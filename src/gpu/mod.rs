@@ -36,9 +36,9 @@ use queries::Recorder;
 
 use crate::cube::{CubeFace, CubeMap};
 use crate::error::{Error, Result};
-use crate::plan::{DrawId, FramePlan};
+use crate::pipeline::target::{ColorTarget, TextureFormat};
+use crate::render::plan::{DrawId, FramePlan};
 use crate::scene::Scene;
-use crate::target::{ColorTarget, TextureFormat};
 
 /// The most lights `object.wgsl` takes.
 pub const MAX_GPU_LIGHTS: usize = 8;

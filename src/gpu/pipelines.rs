@@ -2,8 +2,8 @@
 //! what makes them differ.
 
 use super::GpuRenderer;
-use crate::state::{BlendState, DepthState, PipelineState, PrimitiveState};
-use crate::target::TextureFormat;
+use crate::pipeline::state::{BlendState, DepthState, PipelineState, PrimitiveState};
+use crate::pipeline::target::TextureFormat;
 
 /// Render pipelines by what makes them differ: lavapipe compiles each one, so a frame drawing the
 /// same state many times (six faces of each shadow and environment) builds it once.

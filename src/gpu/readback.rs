@@ -3,7 +3,7 @@
 use super::convert::bytes_per_texel;
 use super::{gpu_error, GpuRenderer};
 use crate::error::{Error, Result};
-use crate::target::{ColorTarget, TextureFormat};
+use crate::pipeline::target::{ColorTarget, TextureFormat};
 
 /// A texture copy on its way back: the buffer, the tight and padded row sizes in bytes, the rows.
 pub(super) struct Readback {

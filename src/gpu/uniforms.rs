@@ -5,10 +5,10 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::MAX_GPU_LIGHTS;
-use crate::light::LightKind;
-use crate::material::MaterialKind;
+use crate::render::light::LightKind;
+use crate::render::material::MaterialKind;
+use crate::render::view::View;
 use crate::scene::{Object, Scene};
-use crate::view::View;
 
 /// `struct Light` in `object.wgsl`.
 #[repr(C)]
@@ -81,7 +81,7 @@ pub(super) fn object_uniforms(
     ObjectBlock {
         world: ob.world.to_cols_array(),
         view_proj: view.view_projection.to_cols_array(),
-        normal_matrix: crate::material::normal_matrix(ob.world).to_cols_array(),
+        normal_matrix: crate::render::material::normal_matrix(ob.world).to_cols_array(),
         color: m.color,
         eye: [view.eye.x, view.eye.y, view.eye.z, 1.0],
         ambient: [scene.ambient[0], scene.ambient[1], scene.ambient[2], 0.0],

@@ -6,8 +6,8 @@ use wgpu::util::DeviceExt;
 use super::convert::bytes_per_texel;
 use super::GpuRenderer;
 use crate::cube::{CubeFace, CubeTexture};
-use crate::sampler::Sampler;
-use crate::target::TextureFormat;
+use crate::pipeline::target::TextureFormat;
+use crate::texture::sampler::Sampler;
 use crate::texture::Texture2D;
 
 /// A mesh's vertex and index buffers, uploaded once per frame.
@@ -42,7 +42,7 @@ pub(super) fn u32s_to_bytes(v: &[u32]) -> Vec<u8> {
 impl GpuRenderer {
     /// A mesh as `object.wgsl` reads it (position, normal, uv; 32 bytes a vertex). The sky's shader
     /// reads the first 12 bytes only, through its own stride.
-    pub(super) fn upload_mesh(&self, vertices: &[crate::material::MeshVertex], indices: &[u32]) -> MeshBuffers {
+    pub(super) fn upload_mesh(&self, vertices: &[crate::render::material::MeshVertex], indices: &[u32]) -> MeshBuffers {
         let floats: Vec<f32> = vertices
             .iter()
             .flat_map(|v| {
@@ -110,7 +110,7 @@ impl GpuRenderer {
         format: TextureFormat,
         texels: &[[f32; 4]],
     ) {
-        let bytes = crate::target::texels_to_bytes(format, texels);
+        let bytes = crate::pipeline::target::texels_to_bytes(format, texels);
         self.queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture,

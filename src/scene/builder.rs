@@ -9,16 +9,16 @@ use glam::Vec3;
 
 use super::file::{LightFile, LightType, ObjectFile, ScalarOr3, SceneFile, SkyFile};
 use super::{BlendMode, EnvSource, Scene};
-use crate::camera::Camera;
-use crate::cube::{CubeMap, FilterMode, ProceduralSky};
+use crate::cube::{CubeMap, ProceduralSky};
 use crate::error::Result;
-use crate::light::{Light, LightKind};
-use crate::material::MaterialKind;
-use crate::mesh::{Mesh, MeshKind};
-use crate::sampler::{MipmapFilterMode, Sampler};
-use crate::sky::SkyOrder;
-use crate::state::{CompareFunction, CullMode};
-use crate::target::TextureFormat;
+use crate::pipeline::state::{CompareFunction, CullMode};
+use crate::pipeline::target::TextureFormat;
+use crate::render::camera::Camera;
+use crate::render::light::{Light, LightKind};
+use crate::render::material::MaterialKind;
+use crate::render::mesh::{Mesh, MeshKind};
+use crate::render::sky::SkyOrder;
+use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
 use crate::texture::Texture2D;
 
 /// What errors from a built scene name as its file.

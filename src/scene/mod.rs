@@ -5,6 +5,7 @@
 
 mod builder;
 mod file;
+mod load;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -12,15 +13,15 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 
-use crate::camera::Camera;
 use crate::cube::{CubeTexture, FileLayout};
 use crate::error::Result;
-use crate::light::Light;
-use crate::material::{Material, MeshVertex};
-use crate::sampler::Sampler;
-use crate::sky::SkyOrder;
-use crate::state::PipelineState;
-use crate::target::TextureFormat;
+use crate::pipeline::state::PipelineState;
+use crate::pipeline::target::TextureFormat;
+use crate::render::camera::Camera;
+use crate::render::light::Light;
+use crate::render::material::{Material, MeshVertex};
+use crate::render::sky::SkyOrder;
+use crate::texture::sampler::Sampler;
 
 pub use builder::{ObjectBuilder, SceneBuilder};
 
@@ -31,7 +32,7 @@ pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
 /// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckSpec {
-    pub tolerance: crate::diff::Tolerance,
+    pub tolerance: crate::compare::diff::Tolerance,
     /// The scene's explanation of where and why GPUs legitimately differ.
     pub why: Option<String>,
 }
@@ -40,8 +41,10 @@ impl CheckSpec {
     /// One level (the GPU's filter weights and sRGB conversion round differently from the oracle's
     /// exact f32 arithmetic), one pixel of position deviation (coverage ties at geometry edges and
     /// nearest-filter texel boundaries), on at most 0.1% of the pixels.
-    pub const DEFAULT: Self =
-        Self { tolerance: crate::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 }, why: None };
+    pub const DEFAULT: Self = Self {
+        tolerance: crate::compare::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 },
+        why: None,
+    };
 }
 
 /// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.

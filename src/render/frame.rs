@@ -7,14 +7,14 @@ use glam::Vec3;
 
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
-use crate::light::ShadowCube;
-use crate::material::{DepthOnlyShader, MaterialShader, ShadedLight};
-use crate::plan::{DrawId, DrawItem, FramePlan, Pass, Target, ViewPlan};
-use crate::raster::{RasterConfig, RenderPass};
+use crate::pipeline::raster::{RasterConfig, RenderPass};
+use crate::pipeline::stats::PipelineStatistics;
+use crate::pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
+use crate::render::light::ShadowCube;
+use crate::render::material::{DepthOnlyShader, MaterialShader, ShadedLight};
+use crate::render::plan::{DrawId, DrawItem, FramePlan, Pass, Target, ViewPlan};
+use crate::render::sky::{draw_sky, SkyShader};
 use crate::scene::Scene;
-use crate::sky::{draw_sky, SkyShader};
-use crate::stats::PipelineStatistics;
-use crate::target::{ColorTarget, DepthTarget, TextureFormat};
 
 /// One draw's statistics in a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

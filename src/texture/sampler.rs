@@ -7,7 +7,6 @@
 
 use serde::Deserialize;
 
-use crate::cube::FilterMode;
 use crate::math::floor;
 
 /// How texture coordinates outside [0, 1) wrap (wgpu `AddressMode`).
@@ -38,6 +37,15 @@ impl AddressMode {
             }
         }
     }
+}
+
+/// Texture filter (wgpu `FilterMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FilterMode {
+    Nearest,
+    #[default]
+    Linear,
 }
 
 /// Filtering between mip levels (wgpu `MipmapFilterMode`).

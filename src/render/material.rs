@@ -10,14 +10,12 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
 use crate::cube::CubeTexture;
-use crate::light::{Light, LightKind, ShadowCube};
 use crate::math::{dot3, normalize3, reflect, transform3, transform4};
-use crate::sampler::Sampler;
-use crate::shader::{Quad, Shader};
+use crate::pipeline::shader::{Quad, Shader};
+use crate::render::light::{Light, LightKind, ShadowCube};
+use crate::texture::sampler::Sampler;
 use crate::texture::Texture2D;
 
-/// Towards the default light: from above, in front and to the right.
-pub const DEFAULT_LIGHT_DIR: Vec3 = Vec3::new(0.4, 0.8, 0.45);
 /// The ambient term of scenes that set none.
 pub const DEFAULT_AMBIENT: f32 = 0.25;
 

@@ -11,12 +11,12 @@
 use glam::Vec3;
 
 use crate::cube::CubeFace;
-use crate::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
+use crate::pipeline::state::{CompareFunction, DepthState, FrontFace, PipelineState};
+use crate::pipeline::target::TextureFormat;
+use crate::render::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
+use crate::render::sky::SkyOrder;
+use crate::render::view::View;
 use crate::scene::Scene;
-use crate::sky::SkyOrder;
-use crate::state::{CompareFunction, DepthState, FrontFace, PipelineState};
-use crate::target::TextureFormat;
-use crate::view::View;
 
 /// The pass a draw belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -10,13 +10,13 @@
 use glam::Vec4;
 use rayon::prelude::*;
 
-use crate::clip::{ClipVertex, ClipVolume};
 use crate::error::{Error, Result};
-use crate::setup::{setup, Setup, Triangle};
-use crate::shader::{Quad, Shader, Varyings};
-use crate::state::PipelineState;
-use crate::stats::PipelineStatistics;
-use crate::target::{ColorTarget, DepthTarget, TextureFormat};
+use crate::pipeline::clip::{ClipVertex, ClipVolume};
+use crate::pipeline::setup::{setup, Setup, Triangle};
+use crate::pipeline::shader::{Quad, Shader, Varyings};
+use crate::pipeline::state::PipelineState;
+use crate::pipeline::stats::PipelineStatistics;
+use crate::pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
 
 /// How a frame is rasterized: the tile size, and how many threads (neither changes the bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -286,7 +286,7 @@ fn raster_triangle<S: Shader>(
         let mut r = [e0.at(qx0 as i64, qy as i64), e1.at(qx0 as i64, qy as i64), e2.at(qx0 as i64, qy as i64)];
         let mut qx = qx0;
         while qx <= qx1 {
-            let lane_e = |e: &crate::setup::Edge, base: i64| [base, base + e.a, base + e.b, base + e.a + e.b];
+            let lane_e = |e: &crate::pipeline::setup::Edge, base: i64| [base, base + e.a, base + e.b, base + e.a + e.b];
             let l0 = lane_e(&e0, r[0]);
             let l1 = lane_e(&e1, r[1]);
             let l2 = lane_e(&e2, r[2]);
@@ -399,8 +399,8 @@ fn shade_quad<S: Shader>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::clip::ClipVertex;
-    use crate::state::PrimitiveState;
+    use crate::pipeline::clip::ClipVertex;
+    use crate::pipeline::state::PrimitiveState;
 
     #[test]
     fn tile_sizes_are_checked_and_kept() {
@@ -418,7 +418,7 @@ mod tests {
             pos: [x / (w as f32 * 0.5) - 1.0, 1.0 - y / (h as f32 * 0.5), 0.5, 1.0],
             var: [],
         });
-        let prim = PrimitiveState { cull_mode: crate::state::CullMode::None, ..PrimitiveState::DEFAULT };
+        let prim = PrimitiveState { cull_mode: crate::pipeline::state::CullMode::None, ..PrimitiveState::DEFAULT };
         match setup(v, &prim, w, h) {
             Setup::Triangle(t) => t,
             _ => panic!("not a visible triangle"),

@@ -2,10 +2,10 @@
 //! snapped area, edge functions in i64 with the top-left rule, and the plane equations of depth and
 //! varyings.
 
-use crate::clip::{ClipVertex, GUARD_BAND_PX};
 use crate::math::floor;
-use crate::shader::Varyings;
-use crate::state::{CullMode, FrontFace, PrimitiveState};
+use crate::pipeline::clip::{ClipVertex, GUARD_BAND_PX};
+use crate::pipeline::shader::Varyings;
+use crate::pipeline::state::{CullMode, FrontFace, PrimitiveState};
 
 /// Sub-pixel precision: 8 fractional bits (D3D11's n.8; Vulkan `subPixelPrecisionBits = 8`).
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -13,7 +13,7 @@ const ONE: i64 = 1 << SUBPIXEL_BITS;
 const HALF: i64 = ONE / 2;
 /// Snapped coordinates beyond this magnitude cannot come out of the clipper; a triangle that has one
 /// (NaNs, overflowing arithmetic) is rejected so the i64 edge functions can never overflow.
-const MAX_FIXED: i64 = ((crate::target::MAX_TARGET_DIMENSION as i64) + 2 * GUARD_BAND_PX as i64) * ONE;
+const MAX_FIXED: i64 = ((crate::pipeline::target::MAX_TARGET_DIMENSION as i64) + 2 * GUARD_BAND_PX as i64) * ONE;
 
 /// The bound on a vertex's z / w: 2^100, exact, so the depth plane's deltas stay finite.
 const Z_LIMIT: f32 = (1u128 << 100) as f32;

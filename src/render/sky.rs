@@ -10,16 +10,16 @@
 use glam::{Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use crate::camera::Camera;
 use crate::cube::CubeTexture;
 use crate::error::Result;
 use crate::math::transform4;
-use crate::mesh::Mesh;
-use crate::raster::RenderPass;
-use crate::sampler::Sampler;
-use crate::shader::{Quad, Shader};
-use crate::state::PipelineState;
-use crate::stats::PipelineStatistics;
+use crate::pipeline::raster::RenderPass;
+use crate::pipeline::shader::{Quad, Shader};
+use crate::pipeline::state::PipelineState;
+use crate::pipeline::stats::PipelineStatistics;
+use crate::render::camera::Camera;
+use crate::render::mesh::Mesh;
+use crate::texture::sampler::Sampler;
 
 /// When the sky is drawn relative to the opaque objects.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]

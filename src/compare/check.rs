@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 
 use image::RgbaImage;
 
-use crate::diff::{self, Comparison, Tolerance};
+use crate::compare::diff::{self, Comparison, Tolerance};
 use crate::error::{Error, Result};
 use crate::gpu::GpuRenderer;
-use crate::raster::RasterConfig;
+use crate::pipeline::raster::RasterConfig;
+use crate::pipeline::target::ColorTarget;
 use crate::scene::Scene;
-use crate::target::ColorTarget;
 
 /// How one scene came out on one adapter.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,7 +70,7 @@ pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Resu
         }
         Err(e) => return Err(e),
     };
-    let reference = crate::golden::render_scene_image(path, config)?.to_rgba8();
+    let reference = crate::compare::golden::render_scene_image(path, config)?.to_rgba8();
     let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(background))?;
     result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
     result.comparison = Some(c);

@@ -19,6 +19,9 @@ pub enum LightKind {
     Point { position: Vec3 },
 }
 
+/// Towards the default light: from above, in front and to the right.
+pub const DEFAULT_LIGHT_DIR: Vec3 = Vec3::new(0.4, 0.8, 0.45);
+
 /// A light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
@@ -61,7 +64,7 @@ impl Light {
     #[must_use]
     pub fn default_directional() -> Self {
         Self {
-            kind: LightKind::Directional { direction: -crate::material::DEFAULT_LIGHT_DIR },
+            kind: LightKind::Directional { direction: -DEFAULT_LIGHT_DIR },
             color: [1.0; 3],
             intensity: 0.75,
             shadow_map_size: 0,
@@ -94,7 +97,7 @@ impl ShadowCube {
             return true;
         }
         let z = self.faces[CubeFace::index(f)][(y * self.size + x) as usize];
-        let (a, b) = crate::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
+        let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
         // Cleared texels (1.0) are the far plane: lit.
         let stored = b / (z - a);
         !(ma > stored + 0.05 + 0.01 * ma)

@@ -7,12 +7,11 @@
 
 use std::path::Path;
 
-use crate::cube::FilterMode;
 use crate::error::{Error, Result};
 use crate::math::floor;
-use crate::sampler::{lod_from_derivatives, Sampler};
-use crate::shader::{dpdx_fine, dpdy_fine};
-use crate::target::TextureFormat;
+use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
+use crate::pipeline::target::TextureFormat;
+use crate::texture::sampler::{lod_from_derivatives, FilterMode, Sampler};
 
 /// One mip level's texels (linear values as the format holds them), row-major.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,7 +7,7 @@
 //! two triangles that share an edge compute bit-identical new vertices on it (watertightness), and a
 //! vertex with z = w keeps z = w exactly.
 
-use crate::shader::Varyings;
+use crate::pipeline::shader::Varyings;
 
 /// How far beyond each viewport edge the guard band reaches, in pixels.
 pub const GUARD_BAND_PX: f32 = 16384.0;

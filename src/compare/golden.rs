@@ -6,9 +6,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::diff;
+use crate::compare::diff;
 use crate::error::{Error, Result};
-use crate::raster::RasterConfig;
+use crate::pipeline::raster::RasterConfig;
 use crate::scene::Scene;
 
 /// What checking one scene against its golden found.

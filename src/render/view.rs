@@ -4,8 +4,8 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use crate::camera::Camera;
 use crate::cube::CubeFace;
+use crate::render::camera::Camera;
 
 /// Everything the passes need to know about the point of view.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -19,7 +19,7 @@ use glam::{Vec2, Vec3};
 
 use crate::error::{Error, Result};
 use crate::math::{dot3, normalize3};
-use crate::mesh::Mesh;
+use crate::render::mesh::Mesh;
 
 /// The most vertices [`Mesh::load_obj`] accepts: per kind of statement (`v`, `vt`, `vn`) in the file,
 /// and in the returned mesh (after splitting vertices whose corners have different `vt` or `vn`).

@@ -1,0 +1,103 @@
+//! The source tree keeps the shape docs/DESIGN.md and the module docs describe: one concept a file
+//! (no file over 600 lines) and no import cycle between the library's modules.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// `pipeline::clip` for `src/pipeline/clip.rs`, `cube` for `src/cube/mod.rs`, `` for `lib.rs`.
+fn module_of(src: &Path, file: &Path) -> String {
+    let rel = file.strip_prefix(src).unwrap().with_extension("");
+    let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+    if parts.last().is_some_and(|p| p == "mod" || p == "lib") {
+        parts.pop();
+    }
+    parts.join("::")
+}
+
+/// The library's modules (the `cli` binary and this test aside) and what each uses through
+/// `crate::` and `super::` paths outside its unit tests.
+fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let files: Vec<(String, String)> = files
+        .iter()
+        .filter(|f| !f.starts_with(src.join("cli")) && !f.ends_with("layout_tests.rs"))
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let text = text.split("#[cfg(test)]\nmod tests").next().unwrap().to_string();
+            (module_of(&src, f), text)
+        })
+        .collect();
+    let modules: BTreeSet<String> = files.iter().map(|(m, _)| m.clone()).collect();
+    let longest_module = |path: &str| {
+        let parts: Vec<&str> = path.split("::").collect();
+        (1..=parts.len()).rev().map(|k| parts[..k].join("::")).find(|c| modules.contains(c))
+    };
+    let mut graph = BTreeMap::new();
+    for (module, text) in &files {
+        let parent = module.rsplit_once("::").map_or("", |(p, _)| p);
+        let mut uses = BTreeSet::new();
+        for (prefix, base) in [("crate::", String::new()), ("super::", parent.to_string())] {
+            for (i, _) in text.match_indices(prefix) {
+                let rest: String = text[i + prefix.len()..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                    .collect();
+                let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
+                if let Some(m) = longest_module(path.trim_end_matches(':')).filter(|m| m != module && !m.is_empty()) {
+                    uses.insert(m);
+                }
+            }
+        }
+        graph.insert(module.clone(), uses);
+    }
+    graph
+}
+
+/// A cycle through `start`, if there is one.
+fn cycle_from(graph: &BTreeMap<String, BTreeSet<String>>, start: &str) -> Option<Vec<String>> {
+    let mut stack = vec![(start.to_string(), vec![start.to_string()])];
+    let mut seen = BTreeSet::new();
+    while let Some((m, path)) = stack.pop() {
+        for next in graph.get(&m).into_iter().flatten() {
+            if next == start {
+                return Some([path.clone(), vec![start.to_string()]].concat());
+            }
+            if seen.insert(next.clone()) {
+                stack.push((next.clone(), [path.clone(), vec![next.clone()]].concat()));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn no_module_imports_itself_through_others() {
+    let graph = module_graph();
+    assert!(graph.contains_key("pipeline::clip") && graph["render::frame"].contains("render::plan"), "{graph:?}");
+    for module in graph.keys() {
+        assert!(cycle_from(&graph, module).is_none(), "import cycle: {:?}", cycle_from(&graph, module));
+    }
+}
+
+#[test]
+fn no_source_file_is_over_600_lines() {
+    let mut files = Vec::new();
+    rust_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut files);
+    for f in files {
+        let lines = std::fs::read_to_string(&f).unwrap().lines().count();
+        assert!(lines <= 600, "{} has {lines} lines: split it by concept", f.display());
+    }
+}

@@ -1,0 +1,12 @@
+//! The rasterizer, as a GPU's fixed-function pipeline has it (docs/DESIGN.md §2): pipeline state with
+//! wgpu's names (`state.rs`), programmable stages (`shader.rs`), clipping (`clip.rs`), triangle setup
+//! in fixed point (`setup.rs`), tiles, quads, depth and blending (`raster.rs`), render targets
+//! (`target.rs`) and pipeline statistics (`stats.rs`).
+
+pub(crate) mod clip;
+pub(crate) mod raster;
+pub(crate) mod setup;
+pub(crate) mod shader;
+pub(crate) mod state;
+pub(crate) mod stats;
+pub(crate) mod target;

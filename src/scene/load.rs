@@ -1,0 +1,371 @@
+//! From the scene-file schema to the model: lights, objects and skies, each checked with messages
+//! that name the table and key.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+
+use super::file::SceneFile;
+use super::file::{LightFile, LightType, ObjectFile, SkyFile};
+use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky};
+use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout};
+use crate::error::{Error, Result};
+use crate::pipeline::state::{BlendState, DepthState, PipelineState, PrimitiveState};
+use crate::render::camera::Camera;
+use crate::render::light::{Light, LightKind};
+use crate::render::material::{Material, MaterialKind, MeshVertex};
+use crate::render::mesh::Mesh;
+use crate::texture::sampler::{FilterMode, Sampler};
+use crate::texture::Texture2D;
+
+impl Scene {
+    /// The scene a parsed (or built) schema describes: every check a scene gets, in one place.
+    pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path) -> Result<Self> {
+        let o = &file.output;
+        if !o.format.is_color() {
+            return Err(Error::scene(path, format!("[output] format = \"{}\" is not a colour format", o.format)));
+        }
+        for (key, v) in [("width", o.width), ("height", o.height)] {
+            if v == 0 || v > crate::MAX_TARGET_DIMENSION {
+                return Err(Error::scene(
+                    path,
+                    format!("[output] {key} = {v} must be within 1..={}", crate::MAX_TARGET_DIMENSION),
+                ));
+            }
+        }
+        finite(&o.clear_color, "[output] clear_color", path)?;
+        finite(&[o.depth_clear], "[output] depth_clear", path)?;
+        let c = &file.camera;
+        let camera = Camera {
+            position: Vec3::from_array(c.position),
+            target: Vec3::from_array(c.target),
+            up: Vec3::from_array(c.up),
+            fov_y_degrees: c.fov_y_degrees,
+            near: c.near,
+            far: c.far,
+        };
+        camera.validate().map_err(|e| Error::scene(path, format!("[camera] {}", strip_invalid(&e))))?;
+
+        let sky = file.sky.as_ref().map(|s| load_sky(s, path, base)).transpose()?;
+        let ambient = file.lighting.ambient.to_array();
+        finite(&ambient, "[lighting] ambient", path)?;
+        let lights = if file.lights.is_empty() {
+            vec![Light::default_directional()]
+        } else {
+            file.lights.iter().enumerate().map(|(i, l)| load_light(l, i, path)).collect::<Result<_>>()?
+        };
+        let mut objects = Vec::with_capacity(file.objects.len());
+        for (i, ob) in file.objects.iter().enumerate() {
+            objects.push(load_object(ob, i, sky.is_some(), path, base)?);
+        }
+        let bake = match &file.bake {
+            None => None,
+            Some(b) => {
+                finite(&b.at, "[bake] at", path)?;
+                if !(1..=4096).contains(&b.size) {
+                    return Err(Error::scene(path, format!("[bake] size = {} must be within 1..=4096", b.size)));
+                }
+                Some(BakeJob { at: Vec3::from_array(b.at), size: b.size, layout: b.layout })
+            }
+        };
+        let ch = &file.check;
+        if ch.max_diff > 255 {
+            return Err(Error::scene(path, format!("[check] max_diff = {} must be within 0..=255", ch.max_diff)));
+        }
+        if !(0.0..=1.0).contains(&ch.max_share) {
+            return Err(Error::scene(path, format!("[check] max_share = {} must be within 0..=1", ch.max_share)));
+        }
+        if ch.position_deviation > 16 {
+            return Err(Error::scene(
+                path,
+                format!("[check] position_deviation = {} must be within 0..=16", ch.position_deviation),
+            ));
+        }
+        let check = CheckSpec {
+            tolerance: crate::compare::diff::Tolerance {
+                max_diff: ch.max_diff as u8,
+                max_share: ch.max_share,
+                position_deviation: ch.position_deviation,
+            },
+            why: ch.why.clone(),
+        };
+        Ok(Scene {
+            bake,
+            check,
+            width: o.width,
+            height: o.height,
+            format: o.format,
+            clear_color: o.clear_color,
+            depth_clear: o.depth_clear,
+            camera,
+            sky,
+            ambient,
+            lights,
+            objects,
+        })
+    }
+}
+
+fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::scene(path, format!("{what} must be finite")))
+    }
+}
+
+fn vertices_of(mesh: &Mesh, uv_scale: [f32; 2]) -> Vec<MeshVertex> {
+    (0..mesh.positions.len())
+        .map(|i| MeshVertex {
+            position: mesh.positions[i],
+            normal: mesh.normals[i],
+            uv: mesh.uvs.get(i).map_or([0.0, 0.0], |uv| [uv.x * uv_scale[0], uv.y * uv_scale[1]]),
+        })
+        .collect()
+}
+
+fn strip_invalid(e: &Error) -> String {
+    match e {
+        Error::InvalidArgument(m) => m.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
+    let what = format!("[[light]] #{}", i + 1);
+    finite(&l.color, &format!("{what} color"), path)?;
+    finite(&[l.intensity], &format!("{what} intensity"), path)?;
+    let kind = match (l.kind, l.direction, l.position) {
+        (LightType::Directional, Some(d), None) => {
+            finite(&d, &format!("{what} direction"), path)?;
+            if d == [0.0; 3] {
+                return Err(Error::scene(path, format!("{what} direction must not be zero")));
+            }
+            LightKind::Directional { direction: Vec3::from_array(d) }
+        }
+        (LightType::Point, None, Some(p)) => {
+            finite(&p, &format!("{what} position"), path)?;
+            LightKind::Point { position: Vec3::from_array(p) }
+        }
+        (LightType::Directional, _, _) => {
+            return Err(Error::scene(path, format!("{what}: a directional light needs `direction` and no `position`")))
+        }
+        (LightType::Point, _, _) => {
+            return Err(Error::scene(path, format!("{what}: a point light needs `position` and no `direction`")))
+        }
+    };
+    if l.shadows && l.kind != LightType::Point {
+        return Err(Error::scene(path, format!("{what}: only point lights cast shadows (cube shadow maps)")));
+    }
+    if l.shadows && !(1..=4096).contains(&l.shadow_map_size) {
+        return Err(Error::scene(
+            path,
+            format!("{what} shadow_map_size = {} must be within 1..=4096", l.shadow_map_size),
+        ));
+    }
+    Ok(Light {
+        kind,
+        color: l.color,
+        intensity: l.intensity,
+        shadow_map_size: if l.shadows { l.shadow_map_size } else { 0 },
+    })
+}
+
+fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Path) -> Result<Object> {
+    let what = format!("[[object]] #{}", i + 1);
+    finite(&ob.position, &format!("{what} position"), path)?;
+    finite(&ob.rotation_degrees, &format!("{what} rotation_degrees"), path)?;
+    finite(&ob.color, &format!("{what} color"), path)?;
+    finite(&ob.tint, &format!("{what} tint"), path)?;
+    finite(&[ob.specular], &format!("{what} specular"), path)?;
+    finite(&ob.uv_scale, &format!("{what} uv_scale"), path)?;
+    let scale = Vec3::from_array(ob.scale.to_array());
+    finite(&scale.to_array(), &format!("{what} scale"), path)?;
+    let (mesh, label) = match (ob.mesh, &ob.obj, &ob.code_mesh) {
+        (None, None, Some((mesh, label))) => (mesh.clone(), label.clone()),
+        (Some(kind), None, None) => (Mesh::builtin(kind), format!("{kind:?}").to_lowercase()),
+        (None, Some(obj), None) => {
+            let file = base.join(obj);
+            let (mut mesh, uvs) = Mesh::load_obj(&file)?;
+            if let Some(uvs) = uvs {
+                mesh.uvs = uvs;
+            }
+            (mesh, file.file_name().map_or("obj".into(), |n| n.to_string_lossy().to_string()))
+        }
+        _ => return Err(Error::scene(path, format!("{what} needs exactly one of `mesh` or `obj`"))),
+    };
+    let mesh = if ob.flip_normals { mesh.flipped() } else { mesh };
+    let r = ob.rotation_degrees.map(f32::to_radians);
+    let world = Mat4::from_scale_rotation_translation(
+        scale,
+        Quat::from_euler(EulerRot::XYZ, r[0], r[1], r[2]),
+        Vec3::from_array(ob.position),
+    );
+    if ob.texture.is_some() && ob.code_texture.is_some() {
+        return Err(Error::scene(path, format!("{what} has a texture file and a texture given in code")));
+    }
+    let texture = match &ob.texture {
+        None => ob.code_texture.clone(),
+        Some(t) => {
+            let file = base.join(t);
+            if !ob.texture_format.is_color() {
+                return Err(Error::scene(
+                    path,
+                    format!("{what} texture_format = \"{}\" is not a colour format", ob.texture_format),
+                ));
+            }
+            let tex = Texture2D::load(&file, ob.texture_format)?.with_mip_levels(ob.mip_levels);
+            let sampler = Sampler {
+                address_mode_u: ob.address_mode,
+                address_mode_v: ob.address_mode,
+                ..Sampler::new(ob.filter, ob.mipmap_filter)
+            };
+            Some((Arc::new(tex), sampler))
+        }
+    };
+    if let Some(f0) = ob.fresnel {
+        if !(0.0..=1.0).contains(&f0) {
+            return Err(Error::scene(path, format!("{what} fresnel = {f0} must be within [0, 1] (Schlick's F0)")));
+        }
+    }
+    if ob.material == MaterialKind::Reflective && ob.env == EnvSource::Sky && !has_sky {
+        return Err(Error::scene(path, format!("{what}: a reflective material with env = \"sky\" needs a [sky]")));
+    }
+    if ob.env == EnvSource::Dynamic && !(1..=2048).contains(&ob.env_size) {
+        return Err(Error::scene(path, format!("{what} env_size = {} must be within 1..=2048", ob.env_size)));
+    }
+    let custom = ob.blend == Some(BlendMode::Custom);
+    for (key, given) in [
+        ("blend_color", ob.blend_color.is_some()),
+        ("blend_alpha", ob.blend_alpha.is_some()),
+        ("blend_constant", ob.blend_constant.is_some()),
+    ] {
+        if given && !custom {
+            return Err(Error::scene(path, format!("{what} {key} is used only with blend = \"custom\"")));
+        }
+    }
+    let blend_constant = ob.blend_constant.unwrap_or([0.0; 4]);
+    finite(&blend_constant, &format!("{what} blend_constant"), path)?;
+    let custom_state = BlendState {
+        color: ob.blend_color.unwrap_or_default().to_component(&format!("{what} blend_color"), path)?,
+        alpha: ob.blend_alpha.unwrap_or_default().to_component(&format!("{what} blend_alpha"), path)?,
+    };
+    let transparent = ob.blend.is_some();
+    let pipeline = PipelineState {
+        primitive: PrimitiveState { front_face: ob.front_face, cull_mode: ob.cull, unclipped_depth: false },
+        depth: Some(DepthState {
+            depth_compare: ob.depth_compare,
+            // Transparent objects test against the opaque depth but never write it.
+            depth_write_enabled: ob.depth_write.unwrap_or(!transparent),
+        }),
+        blend: ob.blend.map(|b| match b {
+            BlendMode::Alpha => BlendState::ALPHA_BLENDING,
+            BlendMode::Premultiplied => BlendState::PREMULTIPLIED_ALPHA_BLENDING,
+            BlendMode::Custom => custom_state,
+        }),
+        blend_constant,
+    };
+    let dynamic_env = (ob.material == MaterialKind::Reflective && ob.env == EnvSource::Dynamic).then(|| DynamicEnv {
+        size: ob.env_size,
+        mip_levels: ob.env_mip_levels,
+        sampler: Sampler::new(FilterMode::Linear, ob.env_mipmap_filter),
+    });
+    Ok(Object {
+        name: format!("object {} ({label})", i + 1),
+        vertices: Arc::new(vertices_of(&mesh, ob.uv_scale)),
+        indices: Arc::new(mesh.indices),
+        world,
+        center: Vec3::from_array(ob.position),
+        material: Material {
+            kind: ob.material,
+            color: ob.color,
+            texture,
+            specular: ob.specular,
+            shininess: ob.shininess,
+            tint: ob.tint,
+            fresnel: ob.fresnel,
+        },
+        pipeline,
+        blend: ob.blend,
+        dynamic_env,
+    })
+}
+
+fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
+    let sources =
+        [s.faces.is_some(), s.faces_dir.is_some(), s.image.is_some(), s.procedural.is_some(), s.code_cube.is_some()];
+    if sources.iter().filter(|&&b| b).count() != 1 {
+        return Err(Error::scene(
+            path,
+            "[sky] needs exactly one of `faces`, `faces_dir`, `image` (with `layout`) or `procedural`",
+        ));
+    }
+    if s.layout.is_some() != s.image.is_some() {
+        return Err(Error::scene(path, "[sky] `image` and `layout` go together"));
+    }
+    if s.layout == Some(FileLayout::Faces) {
+        return Err(Error::scene(path, "[sky] layout = \"faces\" is not an image layout; use `faces` or `faces_dir`"));
+    }
+    let equirect = s.layout == Some(FileLayout::Equirect);
+    if s.size.is_some() && s.procedural.is_none() && !equirect {
+        return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image"));
+    }
+    if !s.format.is_color() {
+        return Err(Error::scene(path, format!("[sky] format = \"{}\" is not a colour format", s.format)));
+    }
+    let cube = if let Some(cube) = &s.code_cube {
+        cube.clone()
+    } else if let Some(faces) = &s.faces {
+        let faces: [PathBuf; 6] =
+            faces.iter().map(|f| base.join(f)).collect::<Vec<_>>().try_into().map_err(|v: Vec<PathBuf>| {
+                Error::scene(
+                    path,
+                    format!("[sky] faces lists {} files; a cube map needs 6 (+X -X +Y -Y +Z -Z)", v.len()),
+                )
+            })?;
+        CubeMap::load(&FaceSource::Files(faces), s.format)?
+    } else if let Some(dir) = &s.faces_dir {
+        CubeMap::load(&FaceSource::Files(find_face_files(&base.join(dir))?), s.format)?
+    } else if let (Some(image), Some(layout)) = (&s.image, s.layout) {
+        let layout = match layout.image_layout() {
+            Some(layout) => layout,
+            None => {
+                if let Some(size) = s.size {
+                    if size == 0 || size > crate::cube::MAX_FACE_SIZE {
+                        return Err(Error::scene(
+                            path,
+                            format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
+                        ));
+                    }
+                }
+                return finish_sky(s, CubeMap::load_equirect(&base.join(image), s.size, s.format)?);
+            }
+        };
+        CubeMap::load(&FaceSource::Layout(base.join(image), layout), s.format)?
+    } else {
+        let size = s.size.unwrap_or(256);
+        if size == 0 || size > crate::cube::MAX_FACE_SIZE {
+            return Err(Error::scene(
+                path,
+                format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
+            ));
+        }
+        s.procedural.expect("one source is set").build(size, s.format)?
+    };
+    finish_sky(s, cube)
+}
+
+fn finish_sky(s: &SkyFile, cube: CubeMap) -> Result<Sky> {
+    Ok(Sky {
+        cube: Arc::new(CubeTexture::new(cube, s.mip_levels)),
+        sampler: Sampler::new(s.filter, s.mipmap_filter),
+        pipeline: PipelineState {
+            primitive: PrimitiveState { front_face: s.front_face, cull_mode: s.cull, unclipped_depth: false },
+            depth: Some(DepthState { depth_compare: s.depth_compare, depth_write_enabled: s.depth_write }),
+            blend: None,
+            blend_constant: [0.0; 4],
+        },
+        order: s.order,
+    })
+}
