@@ -173,3 +173,29 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         dv2: V::sub(&vs[2], &vs[0]),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::state::CullMode;
+
+    /// Setup's fixed-point range is sized for what the clipper can hand it: the largest target plus
+    /// the guard band on both sides. A vertex inside that range sets up (here 40,000 px right of a
+    /// 64-pixel target's origin, which only the largest targets reach), one past it is rejected so
+    /// the i64 edge functions cannot overflow.
+    #[test]
+    fn the_fixed_point_range_is_the_largest_target_plus_the_guard_band() {
+        let (w, h) = (64u32, 64u32);
+        let at = |x_w: f32| {
+            let x_ndc = x_w / (w as f32 * 0.5) - 1.0;
+            let v = [[x_ndc, 0.5, 0.5, 1.0], [-0.5, -0.5, 0.5, 1.0], [0.5, 0.9, 0.5, 1.0]];
+            let prim = PrimitiveState { cull_mode: CullMode::None, ..PrimitiveState::DEFAULT };
+            setup(v.map(|pos| ClipVertex { pos, var: [0.0f32; 0] }), &prim, w, h)
+        };
+        let limit = (crate::pipeline::target::MAX_TARGET_DIMENSION as f32 + 2.0 * GUARD_BAND_PX) as i64;
+        assert!(matches!(at(40_000.0), Setup::Triangle(_)), "inside the range");
+        assert!(matches!(at(limit as f32 - 1.0), Setup::Triangle(_)), "just inside");
+        assert!(matches!(at(limit as f32 + 2.0), Setup::Rejected), "just outside");
+        assert!(matches!(at(60_000.0), Setup::Rejected));
+    }
+}
