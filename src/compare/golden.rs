@@ -2,7 +2,7 @@
 //! renders. Verification compares decoded bytes exactly (so PNG encoder versions don't matter); a
 //! mismatch leaves `<case>-actual.png` and `<case>-diff.png` in a failures folder. A scene with a
 //! `[bake]` table is baked into a cube map from that point and compared in the table's layout.
-//! The crate's own goldens (`tests/golden.rs`) and `skyrast golden verify|bless` both use this.
+//! The crate's own goldens (`tests/oracle/golden.rs`) and `skyrast golden verify|bless` both use this.
 
 use std::path::{Path, PathBuf};
 

@@ -6,15 +6,8 @@
 use std::path::Path;
 
 use image::GenericImageView;
-use std::process::{Command, Output};
 
-fn skyrast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyrast")).args(args).output().unwrap()
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
+use super::harness::{skyrast, skyrast_on, text};
 
 /// Whether a Vulkan adapter is there (printing why not, or failing under SKYRAST_REQUIRE_GPU=1).
 fn have_vulkan() -> bool {
@@ -131,11 +124,10 @@ fn gpu_stats_are_printed_beside_the_oracles() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("f.png");
-    let o = Command::new(env!("CARGO_BIN_EXE_skyrast"))
-        .args(["render", "--backend", "gpu", &golden("passes/cull_back.toml"), "-o", out.to_str().unwrap(), "--stats"])
-        .env("WGPU_BACKEND", "vulkan")
-        .output()
-        .unwrap();
+    let o = skyrast_on(
+        "vulkan",
+        &["render", "--backend", "gpu", &golden("passes/cull_back.toml"), "-o", out.to_str().unwrap(), "--stats"],
+    );
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert!(err.contains("pipeline-statistics queries, beside the oracle's"), "{err}");
@@ -163,11 +155,8 @@ fn bake_cube_on_the_gpu_matches_the_oracle() {
     let scene = golden("bake/six_axes.toml");
     let o = skyrast(&["bake-cube", &scene, "-o", cpu.to_str().unwrap(), "--size", "32"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
-    let o = Command::new(env!("CARGO_BIN_EXE_skyrast"))
-        .args(["bake-cube", &scene, "-o", gpu.to_str().unwrap(), "--size", "32", "--backend", "gpu"])
-        .env("WGPU_BACKEND", "vulkan")
-        .output()
-        .unwrap();
+    let o =
+        skyrast_on("vulkan", &["bake-cube", &scene, "-o", gpu.to_str().unwrap(), "--size", "32", "--backend", "gpu"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let o = skyrast(&[
         "diff",

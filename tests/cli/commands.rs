@@ -9,6 +9,8 @@ use std::process::{Command, Output};
 
 use image::{DynamicImage, GenericImageView, RgbImage, RgbaImage};
 
+use super::harness::{skyrast, skyrast_in, stray_temp_files};
+
 /// A scratch folder holding scenes, face images and the output.
 struct Fixture {
     dir: tempfile::TempDir,
@@ -71,11 +73,7 @@ impl Fixture {
 
     /// Runs `skyrast` with `args` in the fixture folder; `out` is the output file the run may write.
     fn run_to(&self, out: &Path, args: &[&str]) -> Run {
-        let output = Command::new(env!("CARGO_BIN_EXE_skyrast"))
-            .args(args)
-            .current_dir(self.dir.path())
-            .output()
-            .expect("run skyrast");
+        let output = skyrast_in(self.dir.path(), args);
         Run { output, out_dir: out.parent().unwrap().to_path_buf(), out_file: out.to_path_buf() }
     }
 
@@ -115,15 +113,6 @@ fn faces_list() -> Vec<String> {
 fn faces_toml(names: &[String]) -> String {
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     format!("faces = {}", toml_list(&refs))
-}
-
-/// Names of `.skyrast-*.tmp` files left in `dir`.
-fn stray_temp_files(dir: &Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
-    entries
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with(".skyrast-") && n.ends_with(".tmp"))
-        .collect()
 }
 
 fn shown(p: &Path) -> String {
@@ -650,7 +639,7 @@ fn bake_scene(fx: &Fixture, bake_table: &str) -> PathBuf {
 }
 
 fn bake(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyrast")).arg("bake-cube").args(args).output().unwrap()
+    skyrast(&[&["bake-cube"], args].concat())
 }
 
 #[test]
@@ -719,10 +708,6 @@ fn bake_cube_rejects_bad_input() {
 // ---------------------------------------------------------------------------------------------------
 // diff and golden
 // ---------------------------------------------------------------------------------------------------
-
-fn skyrast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyrast")).args(args).output().unwrap()
-}
 
 #[test]
 fn diff_exit_codes_follow_the_tolerance() {

@@ -3,10 +3,12 @@
 //! 2 naming the file while leaving no output and no temporary file behind.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use image::{DynamicImage, GenericImageView, Rgb, Rgb32FImage, Rgba, Rgba32FImage, RgbaImage};
 use skyrast::{CubeFace, CubeLayout, CubeMap, ProceduralSky, TextureFormat};
+
+use super::harness::{assert_no_temp_files, skyrast_in};
 
 const FACES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 const CUBE_LAYOUTS: [&str; 5] = ["faces", "hstrip", "vstrip", "hcross", "vcross"];
@@ -36,11 +38,7 @@ impl Fixture {
     }
 
     fn run(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_skyrast"))
-            .args(args)
-            .current_dir(self.dir.path())
-            .output()
-            .expect("run skyrast")
+        skyrast_in(self.dir.path(), args)
     }
 
     /// `skyrast convert <input> --to <to> -o <out> [extra]`, asserting success; returns the output path.
@@ -71,16 +69,6 @@ impl Fixture {
             assert_no_temp_files(parent);
         }
     }
-}
-
-fn assert_no_temp_files(dir: &Path) {
-    let stray: Vec<String> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with(".skyrast-") && n.ends_with(".tmp"))
-        .collect();
-    assert!(stray.is_empty(), "stray temp files {stray:?} in {}", dir.display());
 }
 
 /// The bytes of an output: the file, or for a faces folder its six files in order.

@@ -1,0 +1,7 @@
+//! The `skyrast` command line, run as a user runs it: one test binary, one harness (`harness.rs`)
+//! for running the binary, its exit codes, messages and output files.
+
+mod check;
+mod commands;
+mod convert;
+mod harness;

@@ -1,0 +1,14 @@
+//! The CPU oracle, in process: one test binary for every rule of docs/DESIGN.md, the goldens, the
+//! property suites and the scene model (fewer binaries link faster; each module is one concern).
+
+mod blending;
+mod clipping;
+mod envmap;
+mod equirect;
+mod golden;
+mod obj;
+mod passes;
+mod properties_cube;
+mod properties_raster;
+mod scene_errors;
+mod sky_pass;
