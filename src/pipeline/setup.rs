@@ -179,6 +179,28 @@ mod tests {
     use super::*;
     use crate::pipeline::state::CullMode;
 
+    /// The pixel bounds are exactly the pixel centres the triangle's snapped box contains: a box
+    /// edge on a centre includes that pixel, one just past it does not (these bounds decide which
+    /// pixels are tested at all, so they must be tight, not merely conservative).
+    #[test]
+    fn pixel_bounds_are_the_centres_inside_the_snapped_box() {
+        let (w, h) = (16u32, 16u32);
+        let bounds = |p: [(f32, f32); 3]| {
+            let v = p.map(|(x, y)| ClipVertex {
+                pos: [x / (w as f32 * 0.5) - 1.0, 1.0 - y / (h as f32 * 0.5), 0.5, 1.0],
+                var: [0.0f32; 0],
+            });
+            let prim = PrimitiveState { cull_mode: CullMode::None, ..PrimitiveState::DEFAULT };
+            match setup(v, &prim, w, h) {
+                Setup::Triangle(t) => (t.min_x, t.min_y, t.max_x, t.max_y),
+                _ => panic!("a visible triangle"),
+            }
+        };
+        assert_eq!(bounds([(2.5, 2.5), (5.5, 2.5), (2.5, 5.5)]), (2, 2, 5, 5), "box edges on centres");
+        assert_eq!(bounds([(2.6, 2.6), (5.4, 2.6), (2.6, 5.4)]), (3, 3, 4, 4), "just inside them");
+        assert_eq!(bounds([(-4.0, -4.0), (40.0, -4.0), (-4.0, 40.0)]), (0, 0, 15, 15), "clamped to the viewport");
+    }
+
     /// Setup's fixed-point range is sized for what the clipper can hand it: the largest target plus
     /// the guard band on both sides. A vertex inside that range sets up (here 40,000 px right of a
     /// 64-pixel target's origin, which only the largest targets reach), one past it is rejected so
