@@ -50,12 +50,6 @@ pub(crate) fn convert(
         (from, None, float)
     };
     let format = format.unwrap_or(if float_input { TextureFormat::Rgba32Float } else { TextureFormat::Rgba8UnormSrgb });
-    if !format.is_color() {
-        return Err(cube_error(
-            faces.as_ref().map_or(input, |f| &f[0]),
-            format!("{format} is not a colour format for a cube map"),
-        ));
-    }
 
     if let Some(n) = size {
         if to == FileLayout::Equirect {

@@ -127,7 +127,6 @@ impl CubeMap {
     /// each face texel takes the bilinear sample (wrapping horizontally, clamping vertically) at its
     /// centre's direction. Float images need a float `format`. Errors name the file.
     pub fn load_equirect(path: &Path, face_size: Option<u32>, format: TextureFormat) -> Result<Self> {
-        check_color(format, path)?;
         let img = open_image(path)?;
         Self::from_equirect_image(&img, face_size, format, path)
     }
@@ -139,7 +138,6 @@ impl CubeMap {
         format: TextureFormat,
         path: &Path,
     ) -> Result<Self> {
-        check_color(format, path)?;
         check_float_input(img, format, path)?;
         let (w, h) = (img.width(), img.height());
         if h == 0 || u64::from(w) != 2 * u64::from(h) {
@@ -215,13 +213,5 @@ impl CubeMap {
             let img = image::Rgba32FImage::from_raw(width, height, buf).expect("buffer size matches dimensions");
             Ok(image::DynamicImage::ImageRgba32F(img))
         }
-    }
-}
-
-fn check_color(format: TextureFormat, path: &Path) -> Result<()> {
-    if format.is_color() {
-        Ok(())
-    } else {
-        Err(Error::cube(path, format!("{format} is not a colour format for a cube map")))
     }
 }

@@ -147,14 +147,6 @@ pub(super) fn check_float_input(img: &image::DynamicImage, format: TextureFormat
     Ok(())
 }
 
-fn check_format(format: TextureFormat, path: &Path) -> Result<()> {
-    if format.is_color() {
-        Ok(())
-    } else {
-        Err(Error::cube(path, format!("{format} is not a colour format for a cube map")))
-    }
-}
-
 impl CubeMap {
     /// Loads a cube map from six files or a layout image.
     pub fn load(source: &FaceSource, format: TextureFormat) -> Result<Self> {
@@ -167,7 +159,6 @@ impl CubeMap {
     /// Loads six face images (+X -X +Y -Y +Z -Z). Each must be square, and all of one size and one
     /// pixel format; errors name the offending files.
     pub fn load_faces(paths: &[PathBuf; 6], format: TextureFormat) -> Result<Self> {
-        check_format(format, &paths[0])?;
         let mut images = Vec::with_capacity(6);
         for path in paths {
             let img = open_image(path)?;
@@ -216,7 +207,6 @@ impl CubeMap {
 
     /// Loads one image holding six faces in `layout`.
     pub fn load_layout(path: &Path, layout: CubeLayout, format: TextureFormat) -> Result<Self> {
-        check_format(format, path)?;
         let img = open_image(path)?;
         check_float_input(&img, format, path)?;
         let (cols, rows) = layout.grid();

@@ -42,9 +42,6 @@ impl CubeMap {
         if size == 0 || size > MAX_FACE_SIZE {
             return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
         }
-        if !format.is_color() {
-            return Err(Error::InvalidArgument(format!("{format} is not a colour format")));
-        }
         let faces = std::array::from_fn(|f| {
             let face = CubeFace::from_index(f);
             (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size))).collect()

@@ -124,7 +124,6 @@ impl From<TextureFormat> for wgpu::TextureFormat {
             TextureFormat::Rgba8UnormSrgb => wgpu::TextureFormat::Rgba8UnormSrgb,
             TextureFormat::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
             TextureFormat::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
-            TextureFormat::Depth32Float => wgpu::TextureFormat::Depth32Float,
         }
     }
 }
@@ -132,7 +131,7 @@ impl From<TextureFormat> for wgpu::TextureFormat {
 /// Bytes per texel of a colour format, as `ColorTarget::to_bytes` and wgpu lay them out.
 pub(crate) fn bytes_per_texel(f: TextureFormat) -> u32 {
     match f {
-        TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb | TextureFormat::Depth32Float => 4,
+        TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => 4,
         TextureFormat::Rgba16Float => 8,
         TextureFormat::Rgba32Float => 16,
     }

@@ -7,7 +7,9 @@ use crate::pipeline::target::TextureFormat;
 
 /// Render pipelines by what makes them differ: lavapipe compiles each one, so a frame drawing the
 /// same state many times (six faces of each shadow and environment) builds it once.
-pub(super) type PipelineKey = (PipelineKind, TextureFormat, PrimitiveState, Option<DepthState>, Option<BlendState>);
+/// The colour format is `None` for depth-only pipelines (shadow faces).
+pub(super) type PipelineKey =
+    (PipelineKind, Option<TextureFormat>, PrimitiveState, Option<DepthState>, Option<BlendState>);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum PipelineKind {
@@ -71,7 +73,7 @@ impl GpuRenderer {
         state: &PipelineState,
         format: TextureFormat,
     ) -> wgpu::RenderPipeline {
-        let key = (kind, format, state.primitive, state.depth, state.blend);
+        let key = (kind, Some(format), state.primitive, state.depth, state.blend);
         self.cached(key, || self.make_pipeline(kind, state, format))
     }
 
@@ -111,7 +113,7 @@ impl GpuRenderer {
 
     /// Shadow maps: `object.wgsl`'s vertex stage, and a fragment stage writing depth's bits into r32uint.
     pub(super) fn depth_only_pipeline(&self, state: &PipelineState) -> wgpu::RenderPipeline {
-        let key = (PipelineKind::DepthOnly, TextureFormat::Depth32Float, state.primitive, state.depth, state.blend);
+        let key = (PipelineKind::DepthOnly, None, state.primitive, state.depth, state.blend);
         self.cached(key, || self.make_depth_only_pipeline(state))
     }
 
@@ -140,7 +142,7 @@ impl GpuRenderer {
     }
 
     pub(super) fn mip_pipeline(&self, format: TextureFormat) -> wgpu::RenderPipeline {
-        let key = (PipelineKind::Mip, format, PrimitiveState::default(), None, None);
+        let key = (PipelineKind::Mip, Some(format), PrimitiveState::default(), None, None);
         self.cached(key, || self.make_mip_pipeline(format))
     }
 

@@ -13,19 +13,19 @@ use crate::texture::color;
 /// and i64 edge functions far from overflow.
 pub const MAX_TARGET_DIMENSION: u32 = 16384;
 
-/// Texture and target formats, with wgpu's names.
+/// The colour formats of textures and colour targets, with wgpu's names. Depth is not among them:
+/// a [`DepthTarget`] is always `depth32float`, so no colour format check is ever needed at run time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(try_from = "String")]
 pub enum TextureFormat {
-    #[serde(rename = "rgba8unorm")]
+    /// `rgba8unorm`: 8-bit codes `k / 255`.
     Rgba8Unorm,
-    #[serde(rename = "rgba8unorm-srgb")]
+    /// `rgba8unorm-srgb`: 8-bit sRGB codes for colour, linear alpha.
     Rgba8UnormSrgb,
-    #[serde(rename = "rgba16float")]
+    /// `rgba16float`: binary16 per channel.
     Rgba16Float,
-    #[serde(rename = "rgba32float")]
+    /// `rgba32float`: binary32 per channel.
     Rgba32Float,
-    #[serde(rename = "depth32float")]
-    Depth32Float,
 }
 
 impl TextureFormat {
@@ -37,14 +37,7 @@ impl TextureFormat {
             TextureFormat::Rgba8UnormSrgb => "rgba8unorm-srgb",
             TextureFormat::Rgba16Float => "rgba16float",
             TextureFormat::Rgba32Float => "rgba32float",
-            TextureFormat::Depth32Float => "depth32float",
         }
-    }
-
-    /// True for the formats a colour target or colour texture may have.
-    #[must_use]
-    pub fn is_color(self) -> bool {
-        self != TextureFormat::Depth32Float
     }
 
     /// True for fixed-point formats, whose blend inputs Vulkan clamps to [0, 1].
@@ -60,7 +53,7 @@ impl TextureFormat {
         match self {
             TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => self.decode8(self.encode8(v)),
             TextureFormat::Rgba16Float => v.map(color::round_to_f16),
-            TextureFormat::Rgba32Float | TextureFormat::Depth32Float => v,
+            TextureFormat::Rgba32Float => v,
         }
     }
 
@@ -101,19 +94,37 @@ impl std::fmt::Display for TextureFormat {
     }
 }
 
+impl TextureFormat {
+    /// Every colour format.
+    pub const ALL: [TextureFormat; 4] = [
+        TextureFormat::Rgba8Unorm,
+        TextureFormat::Rgba8UnormSrgb,
+        TextureFormat::Rgba16Float,
+        TextureFormat::Rgba32Float,
+    ];
+}
+
 impl std::str::FromStr for TextureFormat {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        [
-            TextureFormat::Rgba8Unorm,
-            TextureFormat::Rgba8UnormSrgb,
-            TextureFormat::Rgba16Float,
-            TextureFormat::Rgba32Float,
-            TextureFormat::Depth32Float,
-        ]
-        .into_iter()
-        .find(|f| f.name() == s)
-        .ok_or_else(|| Error::InvalidArgument(format!("unknown texture format `{s}`")))
+        let names = "rgba8unorm, rgba8unorm-srgb, rgba16float or rgba32float";
+        if s == "depth32float" {
+            return Err(Error::InvalidArgument(format!("`{s}` is a depth format, not a colour format ({names})")));
+        }
+        Self::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| Error::InvalidArgument(format!("unknown texture format `{s}` ({names})")))
+    }
+}
+
+impl TryFrom<String> for TextureFormat {
+    type Error = String;
+    fn try_from(s: String) -> std::result::Result<Self, String> {
+        s.parse().map_err(|e: Error| match e {
+            Error::InvalidArgument(m) => m,
+            other => other.to_string(),
+        })
     }
 }
 
@@ -152,9 +163,6 @@ impl ColorTarget {
     /// A target cleared to transparent black.
     pub fn try_new(width: u32, height: u32, format: TextureFormat) -> Result<Self> {
         check_size(width, height)?;
-        if !format.is_color() {
-            return Err(Error::InvalidArgument(format!("{format} is not a colour format")));
-        }
         Ok(Self { width, height, format, texels: vec![[0.0; 4]; width as usize * height as usize] })
     }
 

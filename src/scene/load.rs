@@ -23,9 +23,6 @@ impl Scene {
     /// The scene a parsed (or built) schema describes: every check a scene gets, in one place.
     pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path) -> Result<Self> {
         let o = &file.output;
-        if !o.format.is_color() {
-            return Err(Error::scene(path, format!("[output] format = \"{}\" is not a colour format", o.format)));
-        }
         for (key, v) in [("width", o.width), ("height", o.height)] {
             if v == 0 || v > crate::MAX_TARGET_DIMENSION {
                 return Err(Error::scene(
@@ -209,12 +206,6 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
         None => ob.code_texture.clone(),
         Some(t) => {
             let file = base.join(t);
-            if !ob.texture_format.is_color() {
-                return Err(Error::scene(
-                    path,
-                    format!("{what} texture_format = \"{}\" is not a colour format", ob.texture_format),
-                ));
-            }
             let tex = Texture2D::load(&file, ob.texture_format)?.with_mip_levels(ob.mip_levels);
             let sampler = Sampler {
                 address_mode_u: ob.address_mode,
@@ -310,9 +301,6 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
     let equirect = s.layout == Some(FileLayout::Equirect);
     if s.size.is_some() && s.procedural.is_none() && !equirect {
         return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image"));
-    }
-    if !s.format.is_color() {
-        return Err(Error::scene(path, format!("[sky] format = \"{}\" is not a colour format", s.format)));
     }
     let cube = if let Some(cube) = &s.code_cube {
         cube.clone()

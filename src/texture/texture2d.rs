@@ -77,7 +77,7 @@ impl Texture2D {
         format: TextureFormat,
         texel: impl Fn(u32, u32) -> [f32; 4],
     ) -> Result<Self> {
-        if width == 0 || height == 0 || width > 16384 || height > 16384 || !format.is_color() {
+        if width == 0 || height == 0 || width > 16384 || height > 16384 {
             return Err(Error::InvalidArgument(format!(
                 "texture {width}x{height} {format} is not a valid colour texture"
             )));
@@ -101,7 +101,7 @@ impl Texture2D {
         } else {
             img.to_rgba32f().pixels().map(|p| format.quantize(p.0)).collect()
         };
-        if w == 0 || h == 0 || w > 16384 || h > 16384 || !format.is_color() {
+        if w == 0 || h == 0 || w > 16384 || h > 16384 {
             return Err(Error::Image {
                 path: path.to_path_buf(),
                 message: format!("{w}x{h} {format} is not a usable texture"),

@@ -275,7 +275,7 @@ fn bad_inputs_exit_2_naming_the_file_and_write_nothing() {
     conv(strip, "vstrip", &["--size", "4"], &["--size"]);
     conv(strip, "equirect", &["--size", "31"], &["--size 31", "even"]);
     conv(strip, "hcross", &["--format", "rgba9"], &["rgba9"]);
-    conv(strip, "hcross", &["--format", "depth32float"], &["strip.png", "depth32float"]);
+    conv(strip, "hcross", &["--format", "depth32float"], &["depth32float", "not a colour format"]);
     conv(strip, "hcross", &["--from", "faces"], &["strip.png"]);
     conv("src", "hcross", &["--from", "vcross"], &["src", "folder"]);
     std::fs::remove_file(src.join("nz.png")).unwrap();

@@ -211,7 +211,9 @@ fn panorama_not_two_to_one_is_an_error_naming_file_and_size() {
     let ok = dir.path().join("ok.png");
     RgbaImage::from_pixel(8, 4, Rgba([0, 0, 0, 255])).save(&ok).unwrap();
     assert_err_mentions(CubeMap::load_equirect(&ok, Some(0), TextureFormat::Rgba8UnormSrgb), &["ok.png", "size 0"]);
-    assert_err_mentions(CubeMap::load_equirect(&ok, None, TextureFormat::Depth32Float), &["ok.png", "depth32float"]);
+    // A depth format is no colour format at all: it does not parse, and the message says why.
+    let e = "depth32float".parse::<TextureFormat>().unwrap_err().to_string();
+    assert!(e.contains("depth32float") && e.contains("depth format"), "{e}");
 }
 
 fn hdr_files(dir: &Path) -> (PathBuf, PathBuf) {
