@@ -6,28 +6,52 @@
 
 use std::path::{Path, PathBuf};
 
-/// Everything that can go wrong in skyrast.
+/// Everything that can go wrong in skyrast. New kinds of failure may be added, so match it with a
+/// wildcard arm (or use [`Error::is_input_error`] and the message).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What the operating system said.
         #[source]
         source: std::io::Error,
     },
     /// An image file exists but could not be decoded (or encoded).
     #[error("{}: cannot decode image: {message}", path.display())]
-    Image { path: PathBuf, message: String },
+    Image {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong with it, naming the key or value where there is one.
+        message: String,
+    },
     /// A cube map's faces or layout image are inconsistent.
     #[error("{}: {message}", path.display())]
-    Cube { path: PathBuf, message: String },
+    Cube {
+        /// The face, layout image or output that is wrong.
+        path: PathBuf,
+        /// What is wrong with it, naming the key or value where there is one.
+        message: String,
+    },
     /// A scene file is malformed; the message carries the line where the parser knows it.
     #[error("{}: {message}", path.display())]
-    Scene { path: PathBuf, message: String },
+    Scene {
+        /// The scene file (or `<scene built in code>`).
+        path: PathBuf,
+        /// What is wrong with it, naming the key or value where there is one.
+        message: String,
+    },
     /// Any other problem with an input file (images that cannot be compared, ...).
     #[error("{}: {message}", path.display())]
-    Input { path: PathBuf, message: String },
+    Input {
+        /// The input file.
+        path: PathBuf,
+        /// What is wrong with it, naming the key or value where there is one.
+        message: String,
+    },
     /// An argument or parameter is out of its range (tile size, thread count, target size...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
