@@ -14,9 +14,11 @@ use std::time::Duration;
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, SamplingMode};
 use glam::Vec3;
+use skyrast::pipeline::{PipelineState, RenderPass};
+use skyrast::render::{draw_sky, SkyShader};
 use skyrast::{
-    draw_sky, Camera, ColorTarget, CubeTexture, DepthTarget, FilterMode, MipmapFilterMode, PipelineState,
-    ProceduralSky, RasterConfig, RenderPass, Sampler, Scene, SkyShader, TextureFormat,
+    Camera, ColorTarget, CubeTexture, DepthTarget, FilterMode, MipmapFilterMode, ProceduralSky, RasterConfig, Sampler,
+    Scene, TextureFormat,
 };
 
 const WIDTH: u32 = 1920;

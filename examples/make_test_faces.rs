@@ -5,7 +5,9 @@
 
 use std::path::Path;
 
-use skyrast::{save_png, CubeFace, CubeLayout, ProceduralSky, TextureFormat};
+use skyrast::cube::CubeLayout;
+use skyrast::io::save_png;
+use skyrast::{CubeFace, ProceduralSky, TextureFormat};
 
 fn main() -> Result<(), skyrast::Error> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/sky/faces");

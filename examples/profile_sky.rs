@@ -3,6 +3,8 @@
 //! `ITERS=N` for the frame count; e.g. `ITERS=1 valgrind --tool=callgrind target/release/examples/profile_sky 1`
 //! counts instructions (run ITERS=1 and ITERS=2 and subtract to remove the cube-map build).
 
+use skyrast::pipeline::{PipelineState, RenderPass};
+use skyrast::render::{draw_sky, SkyShader};
 use skyrast::*;
 fn main() {
     let cube = CubeTexture::new(ProceduralSky::Daylight.build(512, TextureFormat::Rgba8UnormSrgb).unwrap(), 1);

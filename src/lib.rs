@@ -37,63 +37,45 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod compare;
-mod cube;
+pub mod cube;
 mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
-mod io;
+pub mod io;
 pub mod math;
-mod pipeline;
-mod render;
-mod scene;
-mod texture;
+pub mod pipeline;
+pub mod render;
+pub mod scene;
+pub mod texture;
 
 #[cfg(test)]
 mod layout_tests;
 
+// The curated root: scenes, frames and their plans, the renderers' settings, the formats and maps a
+// user hands in, and the comparison modules. The pipeline's parts, cube-map math, colour
+// conversions and the shaders are in their modules (`pipeline`, `cube`, `texture`, `render`).
 #[cfg(feature = "gpu")]
 pub use compare::check;
 pub use compare::{diff, golden};
-pub use cube::{
-    direction_to_equirect, direction_to_face, equirect_to_direction, face_to_direction, find_face_files, nearest_texel,
-    resolve_texel, select_face, CubeFace, CubeLayout, CubeMap, CubeTexture, FaceSource, FileLayout, ProceduralSky,
-    MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE,
-};
+pub use cube::{CubeFace, CubeMap, CubeTexture, FileLayout, ProceduralSky};
 pub use error::{Error, Result};
 /// The math types of skyrast's signatures (`Vec3`, `Mat4`), at the version skyrast uses.
 pub use glam;
 /// The image types of skyrast's signatures (`RgbaImage`, `DynamicImage`), at the version skyrast uses.
 pub use image;
-pub use io::{os_error, save_png, write_atomic};
-pub use pipeline::clip::GUARD_BAND_PX;
-pub use pipeline::raster::{RasterConfig, RenderPass};
-pub use pipeline::setup::SUBPIXEL_BITS;
-pub use pipeline::shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
-pub use pipeline::state::{
-    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
-    PipelineState, PrimitiveState,
-};
+pub use pipeline::raster::RasterConfig;
 pub use pipeline::stats::PipelineStatistics;
-pub use pipeline::target::{ColorTarget, DepthTarget, TextureFormat, MAX_TARGET_DIMENSION};
+pub use pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
 pub use render::camera::Camera;
 pub use render::frame::{DrawStats, Frame};
-pub use render::light::{Light, LightKind, ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
-pub use render::material::{
-    normal_matrix, DepthOnlyShader, Material, MaterialKind, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
-};
+pub use render::light::{Light, LightKind};
+pub use render::material::MaterialKind;
 pub use render::mesh::{Mesh, MeshKind};
-pub use render::obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use render::plan;
 pub use render::plan::{DrawId, DrawItem, FramePlan, Pass, Target};
-pub use render::sky::{draw_sky, SkyOrder, SkyShader};
-pub use render::view::View;
-pub use scene::{
-    BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, ObjectBuilder, Scene, SceneBuilder, Sky,
-    DEFAULT_SCENE,
-};
-pub use texture::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
-pub use texture::sampler::{lod_from_derivatives, log2, AddressMode, FilterMode, MipmapFilterMode, Sampler};
-pub use texture::{full_mip_count, Texture2D};
+pub use scene::{BlendMode, EnvSource, ObjectBuilder, Scene, SceneBuilder};
+pub use texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
+pub use texture::Texture2D;
 
 /// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {

@@ -261,7 +261,7 @@ fn gpu_shadow_texel_choice_matches_the_cpu_on_ties_and_edges() {
         for size in [1u32, 8, 16] {
             let got = gpu.shadow_texels(&dirs, size).unwrap();
             for (d, g) in dirs.iter().zip(&got) {
-                assert_eq!(*g, skyrast::nearest_texel(*d, size), "{}: {d}, size {size}", gpu.adapter_name());
+                assert_eq!(*g, skyrast::cube::nearest_texel(*d, size), "{}: {d}, size {size}", gpu.adapter_name());
             }
         }
     }

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use skyrast::{find_face_files, CubeMap, Error, FileLayout, TextureFormat, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE};
+use skyrast::cube::{find_face_files, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE};
+use skyrast::{CubeMap, Error, FileLayout, TextureFormat};
 
 fn cube_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Cube { path: path.to_path_buf(), message: message.into() }

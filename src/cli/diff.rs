@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use skyrast::{diff, save_png, Error};
+use skyrast::io::save_png;
+use skyrast::{diff, Error};
 
 use crate::Outcome;
 

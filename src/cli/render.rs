@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use skyrast::{Error, FileLayout, RasterConfig, Scene, MAX_FACE_SIZE};
+use skyrast::cube::MAX_FACE_SIZE;
+use skyrast::{Error, FileLayout, RasterConfig, Scene};
 
 use crate::progress::Progress;
 use crate::stats::print_stats;

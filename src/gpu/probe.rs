@@ -28,7 +28,7 @@ fn probe_shadow_texels(@builtin(global_invocation_id) id: vec3<u32>) {
 
 impl GpuRenderer {
     /// The shadow-cube texel `object.wgsl` reads for each direction from the light, on faces of
-    /// `size` texels: what [`crate::nearest_texel`] returns on the CPU. Directions whose major-axis
+    /// `size` texels: what [`crate::cube::nearest_texel`] returns on the CPU. Directions whose major-axis
     /// component is zero have no texel; they may be given but their result means nothing.
     pub fn shadow_texels(&self, dirs: &[Vec3], size: u32) -> Result<Vec<(CubeFace, u32, u32)>> {
         if dirs.is_empty() || dirs.len() > 65_535 || size == 0 || size > 1 << 24 {

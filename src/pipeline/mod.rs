@@ -10,3 +10,13 @@ pub(crate) mod shader;
 pub(crate) mod state;
 pub(crate) mod stats;
 pub(crate) mod target;
+
+pub use clip::GUARD_BAND_PX;
+pub use raster::RenderPass;
+pub use setup::SUBPIXEL_BITS;
+pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
+pub use state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
+    PipelineState, PrimitiveState,
+};
+pub use target::MAX_TARGET_DIMENSION;

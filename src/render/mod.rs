@@ -11,3 +11,11 @@ pub(crate) mod obj;
 pub mod plan;
 pub(crate) mod sky;
 pub(crate) mod view;
+
+pub use light::{ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
+pub use material::{
+    normal_matrix, DepthOnlyShader, Material, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
+};
+pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
+pub use sky::{draw_sky, SkyOrder, SkyShader};
+pub use view::View;

@@ -24,10 +24,10 @@ impl Scene {
     pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path) -> Result<Self> {
         let o = &file.output;
         for (key, v) in [("width", o.width), ("height", o.height)] {
-            if v == 0 || v > crate::MAX_TARGET_DIMENSION {
+            if v == 0 || v > crate::pipeline::MAX_TARGET_DIMENSION {
                 return Err(Error::scene(
                     path,
-                    format!("[output] {key} = {v} must be within 1..={}", crate::MAX_TARGET_DIMENSION),
+                    format!("[output] {key} = {v} must be within 1..={}", crate::pipeline::MAX_TARGET_DIMENSION),
                 ));
             }
         }

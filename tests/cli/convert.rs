@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use image::{DynamicImage, GenericImageView, Rgb, Rgb32FImage, Rgba, Rgba32FImage, RgbaImage};
-use skyrast::{CubeFace, CubeLayout, CubeMap, ProceduralSky, TextureFormat};
+use skyrast::cube::CubeLayout;
+use skyrast::{CubeFace, CubeMap, ProceduralSky, TextureFormat};
 
 use super::harness::{assert_no_temp_files, skyrast_in};
 
@@ -86,7 +87,7 @@ fn output_bytes(path: &Path) -> Vec<Vec<u8>> {
 
 fn load(path: &Path, layout: &str, format: TextureFormat) -> CubeMap {
     if layout == "faces" {
-        CubeMap::load_faces(&skyrast::find_face_files(path).unwrap(), format).unwrap()
+        CubeMap::load_faces(&skyrast::cube::find_face_files(path).unwrap(), format).unwrap()
     } else {
         CubeMap::load_layout(path, layout.parse::<CubeLayout>().unwrap(), format).unwrap()
     }

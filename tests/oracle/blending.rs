@@ -2,9 +2,8 @@
 //! "Blending": fixed-point attachments clamp source, destination and factors to [0, 1]).
 
 use glam::Vec4;
-use skyrast::{
-    BlendState, ColorTarget, PipelineState, PrimitiveState, Quad, RasterConfig, RenderPass, Shader, TextureFormat,
-};
+use skyrast::pipeline::{BlendState, PipelineState, PrimitiveState, Quad, RenderPass, Shader};
+use skyrast::{ColorTarget, RasterConfig, TextureFormat};
 
 struct Solid([f32; 4]);
 
@@ -76,12 +75,12 @@ fn repeated_blending_accumulates_in_format_precision() {
 #[test]
 fn fixed_point_targets_clamp_the_source_before_blending() {
     let add = BlendState {
-        color: skyrast::BlendComponent {
-            src_factor: skyrast::BlendFactor::One,
-            dst_factor: skyrast::BlendFactor::One,
-            operation: skyrast::BlendOperation::Add,
+        color: skyrast::pipeline::BlendComponent {
+            src_factor: skyrast::pipeline::BlendFactor::One,
+            dst_factor: skyrast::pipeline::BlendFactor::One,
+            operation: skyrast::pipeline::BlendOperation::Add,
         },
-        alpha: skyrast::BlendComponent::REPLACE,
+        alpha: skyrast::pipeline::BlendComponent::REPLACE,
     };
     // -1 clamps to 0 on unorm, so dst survives; on a float target it subtracts.
     let unorm = fill(TextureFormat::Rgba8Unorm, [0.6, 0.6, 0.6, 1.0], Some(add), [-1.0, -1.0, -1.0, 1.0], 1);
@@ -94,7 +93,7 @@ fn fixed_point_targets_clamp_the_source_before_blending() {
 fn no_blend_replaces_and_quantizes() {
     let f = TextureFormat::Rgba16Float;
     let t = fill(f, [0.0; 4], None, [0.1, 0.2, 0.3, 0.4], 1);
-    assert_eq!(t.pixel(5, 3), [0.1, 0.2, 0.3, 0.4].map(skyrast::round_to_f16));
+    assert_eq!(t.pixel(5, 3), [0.1, 0.2, 0.3, 0.4].map(skyrast::texture::round_to_f16));
     assert_eq!(t.to_bytes().len(), 6 * 4 * 8);
 }
 
@@ -103,7 +102,7 @@ fn no_blend_replaces_and_quantizes() {
 /// targets take it as given.
 #[test]
 fn the_blend_constant_clamps_on_unorm_targets_only() {
-    use skyrast::{BlendComponent, BlendFactor, BlendOperation};
+    use skyrast::pipeline::{BlendComponent, BlendFactor, BlendOperation};
     let by_constant = BlendComponent {
         src_factor: BlendFactor::Constant,
         dst_factor: BlendFactor::Zero,

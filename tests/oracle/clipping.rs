@@ -1,10 +1,11 @@
 //! Homogeneous clipping and the guard band (docs/DESIGN.md §2.2), with geometry whose exact coverage is known.
 
 use glam::Vec4;
-use skyrast::{
-    BlendComponent, BlendFactor, BlendOperation, BlendState, ColorTarget, CompareFunction, DepthState, DepthTarget,
-    PipelineState, PrimitiveState, Quad, RasterConfig, RenderPass, Shader, TextureFormat,
+use skyrast::pipeline::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, DepthState, PipelineState,
+    PrimitiveState, Quad, RenderPass, Shader,
 };
+use skyrast::{ColorTarget, DepthTarget, RasterConfig, TextureFormat};
 
 /// Vertices are clip positions; every fragment adds 1 to red, so red counts coverage.
 struct Count;

@@ -5,9 +5,11 @@ use std::path::Path;
 
 use glam::{Mat4, Vec3};
 use proptest::prelude::*;
+use skyrast::pipeline::{PipelineState, RenderPass};
+use skyrast::render::{Material, MaterialShader, MeshVertex, View};
 use skyrast::{
-    math, ColorTarget, CubeFace, CubeMap, CubeTexture, DepthTarget, FilterMode, Material, MaterialKind, MaterialShader,
-    Mesh, MeshVertex, MipmapFilterMode, PipelineState, RasterConfig, RenderPass, Sampler, Scene, TextureFormat, View,
+    math, ColorTarget, CubeFace, CubeMap, CubeTexture, DepthTarget, FilterMode, MaterialKind, Mesh, MipmapFilterMode,
+    RasterConfig, Sampler, Scene, TextureFormat,
 };
 
 fn golden(area: &str, case: &str) -> std::path::PathBuf {

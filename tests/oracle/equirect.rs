@@ -5,9 +5,8 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use image::{DynamicImage, Rgb, Rgb32FImage, Rgba, Rgba32FImage, RgbaImage};
-use skyrast::{
-    direction_to_equirect, equirect_to_direction, CubeFace, CubeLayout, CubeMap, Error, ProceduralSky, TextureFormat,
-};
+use skyrast::cube::{direction_to_equirect, equirect_to_direction, CubeLayout};
+use skyrast::{CubeFace, CubeMap, Error, ProceduralSky, TextureFormat};
 
 /// A panorama of 2x2-pixel blocks whose corners sit where the face centres land: columns 2k-1 and 2k
 /// (wrapping) form longitude block k, rows 2k-1 and 2k latitude block k. A bilinear sample at u = k/8

@@ -4,10 +4,8 @@
 
 use glam::Vec3;
 use proptest::prelude::*;
-use skyrast::{
-    direction_to_face, face_to_direction, nearest_texel, resolve_texel, select_face, CubeFace, CubeMap, FilterMode,
-    ProceduralSky, TextureFormat,
-};
+use skyrast::cube::{direction_to_face, face_to_direction, nearest_texel, resolve_texel, select_face};
+use skyrast::{CubeFace, CubeMap, FilterMode, ProceduralSky, TextureFormat};
 
 const FORMATS: [TextureFormat; 4] =
     [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float, TextureFormat::Rgba32Float];

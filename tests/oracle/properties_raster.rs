@@ -6,11 +6,11 @@ use std::path::Path;
 
 use glam::Vec4;
 use proptest::prelude::*;
-use skyrast::{
-    with_threads, BlendComponent, BlendFactor, BlendOperation, BlendState, ColorTarget, CompareFunction, CullMode,
-    DepthState, DepthTarget, FrontFace, PipelineState, PipelineStatistics, PrimitiveState, Quad, RasterConfig,
-    RenderPass, Scene, Shader, TextureFormat,
+use skyrast::pipeline::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
+    PipelineState, PrimitiveState, Quad, RenderPass, Shader,
 };
+use skyrast::{with_threads, ColorTarget, DepthTarget, PipelineStatistics, RasterConfig, Scene, TextureFormat};
 
 // ---------------------------------------------------------------------------------------------------
 // Harness

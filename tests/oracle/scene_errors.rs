@@ -120,7 +120,7 @@ fn check_tolerances() {
     assert_eq!((t.max_diff, t.max_share, t.position_deviation), (4, 0.001, 1));
     assert_eq!(s.check.why.as_deref(), Some("because"));
     let s = Scene::from_toml("", &dir.path().join("b.toml"), dir.path()).unwrap();
-    assert_eq!(s.check, skyrast::CheckSpec::DEFAULT);
+    assert_eq!(s.check, skyrast::scene::CheckSpec::DEFAULT);
 }
 
 #[test]
@@ -148,7 +148,7 @@ fn custom_blending() {
         format!("{:?}", b.color),
         "BlendComponent { src_factor: OneMinusDst, dst_factor: Constant, operation: ReverseSubtract }"
     );
-    assert_eq!(b.alpha, skyrast::BlendComponent::REPLACE);
+    assert_eq!(b.alpha, skyrast::pipeline::BlendComponent::REPLACE);
     assert_eq!(p.blend_constant, [0.1, 0.2, 0.3, 0.4]);
     assert!(p.depth.is_some_and(|d| !d.depth_write_enabled), "custom blending is transparent: no depth writes");
 }

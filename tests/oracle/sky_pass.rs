@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use skyrast::{CompareFunction, CullMode, Frame, RasterConfig, Scene};
+use skyrast::pipeline::{CompareFunction, CullMode};
+use skyrast::{Frame, RasterConfig, Scene};
 
 fn scene(text: &str) -> Scene {
     Scene::from_toml(text, Path::new("test.toml"), Path::new(".")).unwrap()
@@ -174,10 +175,11 @@ fn sky_shader_new_ignores_the_camera_position() {
         color.clear(s.clear_color);
         let mut depth = skyrast::DepthTarget::try_new(s.width, s.height, s.depth_clear).unwrap();
         {
-            let mut pass = skyrast::RenderPass::try_new(&mut color, Some(&mut depth), RasterConfig::default()).unwrap();
+            let mut pass =
+                skyrast::pipeline::RenderPass::try_new(&mut color, Some(&mut depth), RasterConfig::default()).unwrap();
             let aspect = s.width as f32 / s.height as f32;
-            let shader = skyrast::SkyShader::new(&s.camera, aspect, &sky.cube, sky.sampler);
-            skyrast::draw_sky(&mut pass, &sky.pipeline, &shader).unwrap();
+            let shader = skyrast::render::SkyShader::new(&s.camera, aspect, &sky.cube, sky.sampler);
+            skyrast::render::draw_sky(&mut pass, &sky.pipeline, &shader).unwrap();
         }
         color
     };
@@ -211,5 +213,5 @@ fn cull_mode_reaches_the_pipeline() {
     assert_eq!(s.sky.as_ref().unwrap().pipeline.primitive.cull_mode, CullMode::Back);
     // A scene's [sky] with no state keys is the lecture's preset.
     let s = scene("[sky]\nprocedural = \"debug\"\nsize = 4\n");
-    assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::PipelineState::SKY);
+    assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::pipeline::PipelineState::SKY);
 }
