@@ -9,7 +9,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use super::file::SceneFile;
 use super::file::{LightFile, LightType, ObjectFile, SkyFile};
 use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky};
-use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout};
+use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
 use crate::pipeline::state::{BlendState, DepthState, PipelineState, PrimitiveState};
 use crate::render::camera::Camera;
@@ -60,8 +60,12 @@ impl Scene {
             None => None,
             Some(b) => {
                 finite(&b.at, "[bake] at", path)?;
-                if !(1..=4096).contains(&b.size) {
-                    return Err(Error::scene(path, format!("[bake] size = {} must be within 1..=4096", b.size)));
+                // The same limit as `bake-cube --size` and every other cube face.
+                if !(1..=MAX_FACE_SIZE).contains(&b.size) {
+                    return Err(Error::scene(
+                        path,
+                        format!("[bake] size = {} must be within 1..={MAX_FACE_SIZE}", b.size),
+                    ));
                 }
                 Some(BakeJob { at: Vec3::from_array(b.at), size: b.size, layout: b.layout })
             }

@@ -10,4 +10,4 @@ pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, u
 pub use sampler::{lod_from_derivatives, log2};
 pub use sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub(crate) use texture2d::{downsample, mip_count, Level};
-pub use texture2d::{full_mip_count, Texture2D};
+pub use texture2d::{full_mip_count, Texture2D, MAX_TEXTURE_DIMENSION};

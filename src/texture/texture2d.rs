@@ -13,6 +13,9 @@ use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::pipeline::target::TextureFormat;
 use crate::texture::sampler::{lod_from_derivatives, FilterMode, Sampler};
 
+/// The largest 2D texture side: the largest render target's, as on the GPUs skyrast is compared with.
+pub const MAX_TEXTURE_DIMENSION: u32 = crate::pipeline::target::MAX_TARGET_DIMENSION;
+
 /// One mip level's texels (linear values as the format holds them), row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Level {
@@ -77,7 +80,7 @@ impl Texture2D {
         format: TextureFormat,
         texel: impl Fn(u32, u32) -> [f32; 4],
     ) -> Result<Self> {
-        if width == 0 || height == 0 || width > 16384 || height > 16384 {
+        if width == 0 || height == 0 || width > MAX_TEXTURE_DIMENSION || height > MAX_TEXTURE_DIMENSION {
             return Err(Error::InvalidArgument(format!(
                 "texture {width}x{height} {format} is not a valid colour texture"
             )));
@@ -101,7 +104,7 @@ impl Texture2D {
         } else {
             img.to_rgba32f().pixels().map(|p| format.quantize(p.0)).collect()
         };
-        if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        if w == 0 || h == 0 || w > MAX_TEXTURE_DIMENSION || h > MAX_TEXTURE_DIMENSION {
             return Err(Error::Image {
                 path: path.to_path_buf(),
                 message: format!("{w}x{h} {format} is not a usable texture"),

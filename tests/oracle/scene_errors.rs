@@ -101,6 +101,11 @@ fn bake_table() {
     assert_mentions("[bake]\nat = [0.0, 0.0, 0.0]\nsize = 0\n", &["[bake] size"]);
     assert_mentions("[bake]\nat = [0.0, nan, 0.0]\n", &["[bake] at"]);
     assert_mentions("[bake]\nat = [0.0, 0.0, 0.0]\nlayout = \"diagonal\"\n", &["diagonal"]);
+    // One limit for a baked face, in scenes and on the command line (`bake-cube --size`).
+    let max = skyrast::cube::MAX_FACE_SIZE;
+    assert_mentions(&format!("[bake]\nat = [0.0, 0.0, 0.0]\nsize = {}\n", max + 1), &[&format!("1..={max}")]);
+    let ok = format!("[bake]\nat = [0.0, 0.0, 0.0]\nsize = {max}\n");
+    assert_eq!(Scene::from_toml(&ok, Path::new("b.toml"), Path::new(".")).unwrap().bake.unwrap().size, max);
 }
 
 #[test]
