@@ -11,7 +11,9 @@ use serde::Deserialize;
 use super::{BlendMode, CheckSpec, EnvSource, Scene};
 use crate::cube::{CubeMap, FileLayout, ProceduralSky};
 use crate::error::{Error, Result};
-use crate::pipeline::state::{BlendComponent, BlendFactor, BlendOperation, CompareFunction, CullMode, FrontFace};
+use crate::pipeline::state::{
+    BlendComponent, BlendFactor, BlendOperation, CompareFunction, CullMode, DepthState, FrontFace, PipelineState,
+};
 use crate::pipeline::target::TextureFormat;
 use crate::render::camera::Camera;
 use crate::render::material::{MaterialKind, DEFAULT_AMBIENT};
@@ -190,11 +192,21 @@ impl Default for CameraFile {
     }
 }
 
+// A [sky] or [[object]] that sets no state gets the lecture's presets, read from them, not restated.
 fn default_sky_cull() -> CullMode {
-    CullMode::Front
+    PipelineState::SKY.primitive.cull_mode
+}
+fn default_sky_front_face() -> FrontFace {
+    PipelineState::SKY.primitive.front_face
 }
 fn default_sky_compare() -> CompareFunction {
-    CompareFunction::LessEqual
+    sky_depth().depth_compare
+}
+fn default_sky_depth_write() -> bool {
+    sky_depth().depth_write_enabled
+}
+fn sky_depth() -> DepthState {
+    PipelineState::SKY.depth.expect("the sky preset tests depth")
 }
 fn default_srgb() -> TextureFormat {
     TextureFormat::Rgba8UnormSrgb
@@ -219,11 +231,11 @@ pub(super) struct SkyFile {
     pub(super) mip_levels: u32,
     #[serde(default = "default_sky_cull")]
     pub(super) cull: CullMode,
-    #[serde(default)]
+    #[serde(default = "default_sky_front_face")]
     pub(super) front_face: FrontFace,
     #[serde(default = "default_sky_compare")]
     pub(super) depth_compare: CompareFunction,
-    #[serde(default)]
+    #[serde(default = "default_sky_depth_write")]
     pub(super) depth_write: bool,
     #[serde(default)]
     pub(super) order: SkyOrder,
@@ -253,10 +265,13 @@ impl ScalarOr3 {
 }
 
 fn default_object_cull() -> CullMode {
-    CullMode::Back
+    PipelineState::OPAQUE.primitive.cull_mode
+}
+fn default_object_front_face() -> FrontFace {
+    PipelineState::OPAQUE.primitive.front_face
 }
 fn default_object_compare() -> CompareFunction {
-    CompareFunction::Less
+    PipelineState::OPAQUE.depth.expect("the opaque preset tests depth").depth_compare
 }
 fn default_scale() -> ScalarOr3 {
     ScalarOr3::Scalar(1.0)
@@ -356,7 +371,7 @@ pub(super) struct ObjectFile {
     pub(super) blend_constant: Option<[f32; 4]>,
     #[serde(default = "default_object_cull")]
     pub(super) cull: CullMode,
-    #[serde(default)]
+    #[serde(default = "default_object_front_face")]
     pub(super) front_face: FrontFace,
     #[serde(default = "default_object_compare")]
     pub(super) depth_compare: CompareFunction,

@@ -265,3 +265,13 @@ fn built_objects_take_meshes_and_textures_from_code() {
     let textured = scene(ObjectBuilder::new(MeshKind::Plane).scale(4.0).color([1.0; 4]).texture(red, sampler));
     assert_eq!(textured.color.pixel(8, 8), [1.0, 0.0, 0.0, 1.0], "the plane shows its code texture");
 }
+
+/// A [[object]] or [sky] that sets no state runs with the lecture's presets exactly.
+#[test]
+fn unset_state_is_the_lectures_presets() {
+    let s =
+        Scene::builder(8, 8).procedural_sky(ProceduralSky::Debug, 4).object(ObjectBuilder::new(MeshKind::Cube)).build();
+    let s = s.unwrap();
+    assert_eq!(s.objects[0].pipeline, skyrast::pipeline::PipelineState::OPAQUE);
+    assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::pipeline::PipelineState::SKY);
+}
