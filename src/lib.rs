@@ -33,6 +33,7 @@
 //! # Ok::<(), skyrast::Error>(())
 //! ```
 
+#![warn(missing_docs)]
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN handling is deliberate everywhere.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

@@ -27,11 +27,15 @@ pub enum Verdict {
 /// One scene checked on one adapter.
 #[derive(Clone, Debug)]
 pub struct CheckResult {
+    /// The scene file.
     pub scene: PathBuf,
+    /// The adapter, as `GpuRenderer::adapter_name` names it.
     pub adapter: String,
+    /// The tolerance the scene declares.
     pub tolerance: Tolerance,
     /// The scene's explanation of a looser tolerance.
     pub why: Option<String>,
+    /// Within tolerance, outside it, or skipped (and why).
     pub verdict: Verdict,
     /// `None` when skipped.
     pub comparison: Option<Comparison>,

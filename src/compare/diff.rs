@@ -11,7 +11,9 @@ use crate::error::{Error, Result};
 /// How two images of one size differ, over their 8-bit RGBA channels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiffStats {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// Largest difference of any channel of any pixel.
     pub max_diff: u8,
@@ -109,9 +111,11 @@ pub fn heatmap_with_background(a: &RgbaImage, b: &RgbaImage, background: Option<
 /// both ways).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
+    /// The largest channel difference (8-bit levels) a pixel may have and still match.
     pub max_diff: u8,
     /// In [0, 1].
     pub max_share: f64,
+    /// Pixels: a pixel also matches a neighbour within this distance in the other image.
     pub position_deviation: u32,
 }
 
@@ -136,6 +140,7 @@ pub struct Comparison {
     /// is given): coverage failures, such as the sky drawn or not through depth rounding, rather
     /// than wrong colours.
     pub drawn_in_one_only: u64,
+    /// True when the share of failed pixels is at most `max_share`.
     pub within_tolerance: bool,
 }
 

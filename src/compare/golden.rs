@@ -17,9 +17,19 @@ pub enum GoldenOutcome {
     /// Identical bytes.
     Match,
     /// No `<case>.png` beside the scene.
-    Missing { golden: PathBuf },
+    Missing {
+        /// The golden image that should be there.
+        golden: PathBuf,
+    },
     /// The bytes differ; the actual image and (for equal sizes) a heat map were written.
-    Mismatch { detail: String, actual: PathBuf, heatmap: Option<PathBuf> },
+    Mismatch {
+        /// How they differ.
+        detail: String,
+        /// Where the actual image was written.
+        actual: PathBuf,
+        /// Where the heat map was written, for images of one size.
+        heatmap: Option<PathBuf>,
+    },
 }
 
 /// The image a scene renders: its frame, or its baked cube map for a scene with `[bake]`.

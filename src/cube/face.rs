@@ -9,11 +9,17 @@ use glam::Vec3;
 /// A cube face; its discriminant is its layer index in wgpu, Vulkan and D3D.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum CubeFace {
+    /// Layer 0, +X.
     PositiveX = 0,
+    /// Layer 1, -X.
     NegativeX = 1,
+    /// Layer 2, +Y.
     PositiveY = 2,
+    /// Layer 3, -Y.
     NegativeY = 3,
+    /// Layer 4, +Z.
     PositiveZ = 4,
+    /// Layer 5, -Z.
     NegativeZ = 5,
 }
 

@@ -29,6 +29,7 @@ pub enum CubeLayout {
 }
 
 impl CubeLayout {
+    /// Every single-image layout.
     pub const ALL: [CubeLayout; 4] = [CubeLayout::Hstrip, CubeLayout::Vstrip, CubeLayout::Hcross, CubeLayout::Vcross];
 
     /// The scene-file name.

@@ -78,11 +78,13 @@ impl CubeTexture {
         &self.levels[0]
     }
 
+    /// Level `k` (0 is the base).
     #[must_use]
     pub fn level(&self, k: usize) -> &CubeMap {
         &self.levels[k]
     }
 
+    /// How many levels the chain has.
     #[must_use]
     pub fn level_count(&self) -> usize {
         self.levels.len()

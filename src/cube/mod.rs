@@ -60,6 +60,7 @@ impl CubeMap {
         self.size
     }
 
+    /// The format its texels are held in.
     #[must_use]
     pub fn format(&self) -> TextureFormat {
         self.format

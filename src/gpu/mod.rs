@@ -50,6 +50,7 @@ fn gpu_error(message: impl Into<String>) -> Error {
 /// What a GPU's pipeline-statistics query counts for one draw (wgpu's `PipelineStatisticsTypes`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct GpuPipelineStatistics {
+    /// Vertex shader invocations.
     pub vertex_shader_invocations: u64,
     /// Triangles assembled (the oracle's `primitives_in`).
     pub clipper_invocations: u64,
@@ -75,13 +76,16 @@ impl std::fmt::Display for GpuPipelineStatistics {
 /// One GPU draw's statistics, under the same id as the oracle's [`crate::DrawStats`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GpuDrawStats {
+    /// The draw, as the oracle and the frame plan name it.
     pub id: DrawId,
+    /// The GPU's counts for it.
     pub stats: GpuPipelineStatistics,
 }
 
 /// A frame rendered on the GPU.
 #[derive(Clone, Debug)]
 pub struct GpuFrame {
+    /// The frame, read back.
     pub color: ColorTarget,
     /// Every draw's counts, in the order drawn; `None` where the adapter has no pipeline-statistics
     /// queries or they were not asked for.

@@ -29,6 +29,7 @@ pub struct RasterConfig {
 }
 
 impl RasterConfig {
+    /// The tile size of `RasterConfig::default()`.
     pub const DEFAULT_TILE_SIZE: u32 = 64;
 
     /// Checks the tile size.

@@ -37,10 +37,13 @@ impl<const N: usize> Varyings for [f32; N] {
 /// extrapolated from the same plane equations and they exist only for derivatives.
 #[derive(Clone, Copy, Debug)]
 pub struct Quad<V> {
+    /// Column of lane 0 (even).
     pub x: u32,
+    /// Row of lane 0 (even).
     pub y: u32,
     /// Bit i set: lane i is covered, passed the depth test, and its output is written.
     pub live: u8,
+    /// Each lane's interpolated varyings (helpers' extrapolated).
     pub varyings: [V; 4],
     /// Each lane's depth (z/w interpolated in screen space, clamped to [0, 1]).
     pub depth: [f32; 4],

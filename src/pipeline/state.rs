@@ -12,9 +12,12 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CullMode {
+    /// Nothing is culled.
     #[default]
     None,
+    /// Front faces are culled.
     Front,
+    /// Back faces are culled.
     Back,
 }
 
@@ -22,8 +25,10 @@ pub enum CullMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrontFace {
+    /// Counter-clockwise on screen is front.
     #[default]
     Ccw,
+    /// Clockwise on screen is front.
     Cw,
 }
 
@@ -31,13 +36,21 @@ pub enum FrontFace {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CompareFunction {
+    /// Never passes.
     Never,
+    /// Passes when the new value is less than the stored one.
     Less,
+    /// Passes when they are equal.
     Equal,
+    /// Passes when the new value is less than or equal to the stored one.
     LessEqual,
+    /// Passes when the new value is greater.
     Greater,
+    /// Passes when they differ.
     NotEqual,
+    /// Passes when the new value is greater or equal.
     GreaterEqual,
+    /// Always passes.
     Always,
 }
 
@@ -75,7 +88,9 @@ impl CompareFunction {
 /// The primitive stage's state (wgpu `PrimitiveState`, triangle lists only).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PrimitiveState {
+    /// Which winding is the front.
     pub front_face: FrontFace,
+    /// Which faces are culled.
     pub cull_mode: CullMode,
     /// Skip near/far clipping and clamp depth to [0, 1] instead (wgpu `unclipped_depth`).
     pub unclipped_depth: bool,
@@ -96,7 +111,9 @@ impl Default for PrimitiveState {
 /// `depth32float`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct DepthState {
+    /// How a fragment's depth is compared with the stored depth.
     pub depth_compare: CompareFunction,
+    /// Whether passing fragments write their depth.
     pub depth_write_enabled: bool,
 }
 
@@ -114,18 +131,31 @@ impl DepthState {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BlendFactor {
+    /// 0.
     Zero,
+    /// 1.
     One,
+    /// The source colour.
     Src,
+    /// 1 - the source colour.
     OneMinusSrc,
+    /// The source alpha.
     SrcAlpha,
+    /// 1 - the source alpha.
     OneMinusSrcAlpha,
+    /// The destination colour.
     Dst,
+    /// 1 - the destination colour.
     OneMinusDst,
+    /// The destination alpha.
     DstAlpha,
+    /// 1 - the destination alpha.
     OneMinusDstAlpha,
+    /// min(source alpha, 1 - destination alpha) for colour, 1 for alpha.
     SrcAlphaSaturated,
+    /// The blend constant.
     Constant,
+    /// 1 - the blend constant.
     OneMinusConstant,
 }
 
@@ -133,24 +163,34 @@ pub enum BlendFactor {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BlendOperation {
+    /// src * src_factor + dst * dst_factor.
     Add,
+    /// src * src_factor - dst * dst_factor.
     Subtract,
+    /// dst * dst_factor - src * src_factor.
     ReverseSubtract,
+    /// min(src, dst), factors one.
     Min,
+    /// max(src, dst), factors one.
     Max,
 }
 
 /// One channel group's blend equation (wgpu `BlendComponent`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BlendComponent {
+    /// The source's factor.
     pub src_factor: BlendFactor,
+    /// The destination's factor.
     pub dst_factor: BlendFactor,
+    /// How the two are combined.
     pub operation: BlendOperation,
 }
 
 impl BlendComponent {
+    /// The source replaces the destination.
     pub const REPLACE: Self =
         Self { src_factor: BlendFactor::One, dst_factor: BlendFactor::Zero, operation: BlendOperation::Add };
+    /// Premultiplied "over": src + dst * (1 - src alpha).
     pub const OVER: Self = Self {
         src_factor: BlendFactor::One,
         dst_factor: BlendFactor::OneMinusSrcAlpha,
@@ -161,12 +201,16 @@ impl BlendComponent {
 /// Colour and alpha blend equations (wgpu `BlendState`), on linear values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BlendState {
+    /// How colour channels blend.
     pub color: BlendComponent,
+    /// How alpha blends.
     pub alpha: BlendComponent,
 }
 
 impl BlendState {
+    /// No blending: the source replaces the destination.
     pub const REPLACE: Self = Self { color: BlendComponent::REPLACE, alpha: BlendComponent::REPLACE };
+    /// Straight alpha blending, as wgpu's `ALPHA_BLENDING`.
     pub const ALPHA_BLENDING: Self = Self {
         color: BlendComponent {
             src_factor: BlendFactor::SrcAlpha,
@@ -175,6 +219,7 @@ impl BlendState {
         },
         alpha: BlendComponent::OVER,
     };
+    /// Premultiplied alpha blending, as wgpu's `PREMULTIPLIED_ALPHA_BLENDING`.
     pub const PREMULTIPLIED_ALPHA_BLENDING: Self = Self { color: BlendComponent::OVER, alpha: BlendComponent::OVER };
 
     /// Blends `src` (the fragment's output) over `dst` (the stored value), per the Vulkan spec's
@@ -230,6 +275,7 @@ fn factor(f: BlendFactor, c: usize, src: [f32; 4], dst: [f32; 4], k: [f32; 4]) -
 /// target and an optional depth attachment, plus the pass's blend constant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PipelineState {
+    /// Winding, culling and unclipped depth.
     pub primitive: PrimitiveState,
     /// `None`: no depth test and no depth write, as a wgpu pipeline without `depth_stencil`.
     pub depth: Option<DepthState>,

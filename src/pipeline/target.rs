@@ -172,14 +172,17 @@ impl ColorTarget {
         self.texels.fill(q);
     }
 
+    /// Width in pixels.
     #[must_use]
     pub fn width(&self) -> u32 {
         self.width
     }
+    /// Height in pixels.
     #[must_use]
     pub fn height(&self) -> u32 {
         self.height
     }
+    /// The format texels are held in.
     #[must_use]
     pub fn format(&self) -> TextureFormat {
         self.format
@@ -290,14 +293,17 @@ impl DepthTarget {
         Ok(Self { width, height, texels: vec![clear_value; width as usize * height as usize] })
     }
 
+    /// Sets every texel to `value`.
     pub fn clear(&mut self, value: f32) {
         self.texels.fill(value);
     }
 
+    /// Width in pixels.
     #[must_use]
     pub fn width(&self) -> u32 {
         self.width
     }
+    /// Height in pixels.
     #[must_use]
     pub fn height(&self) -> u32 {
         self.height
@@ -313,6 +319,7 @@ impl DepthTarget {
         self.texels[y as usize * self.width as usize + x as usize]
     }
 
+    /// The depth values, row-major.
     #[must_use]
     pub fn texels(&self) -> &[f32] {
         &self.texels

@@ -10,11 +10,17 @@ use crate::error::{Error, Result};
 /// A perspective camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Where the camera is.
     pub position: Vec3,
+    /// The point it looks at.
     pub target: Vec3,
+    /// Which way is up.
     pub up: Vec3,
+    /// Vertical field of view, in degrees.
     pub fov_y_degrees: f32,
+    /// Near plane distance (depth 0).
     pub near: f32,
+    /// Far plane distance (depth 1).
     pub far: f32,
 }
 

@@ -19,14 +19,18 @@ use crate::scene::Scene;
 /// One draw's statistics in a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DrawStats {
+    /// Which draw, in the frame plan's terms.
     pub id: DrawId,
+    /// What the oracle counted for it.
     pub stats: PipelineStatistics,
 }
 
 /// A rendered frame.
 #[derive(Clone, Debug)]
 pub struct Frame {
+    /// The camera's colour target.
     pub color: ColorTarget,
+    /// Its depth buffer.
     pub depth: DepthTarget,
     /// One entry per draw, in the order drawn (shadows, environments, then the camera's view).
     pub draws: Vec<DrawStats>,

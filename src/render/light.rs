@@ -14,9 +14,15 @@ use crate::cube::{nearest_texel, CubeFace};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
     /// Parallel light travelling along `direction` (so surfaces facing `-direction` are lit).
-    Directional { direction: Vec3 },
+    Directional {
+        /// The way the light travels.
+        direction: Vec3,
+    },
     /// Light from `position`, falling off with the inverse square of the distance.
-    Point { position: Vec3 },
+    Point {
+        /// Where the light is.
+        position: Vec3,
+    },
 }
 
 /// Towards the default light: from above, in front and to the right.
@@ -25,9 +31,11 @@ pub const DEFAULT_LIGHT_DIR: Vec3 = Vec3::new(0.4, 0.8, 0.45);
 /// A light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// Directional or point, and where it points or stands.
     pub kind: LightKind,
     /// Linear RGB.
     pub color: [f32; 3],
+    /// Strength; point lights fall off with 1 / distance^2.
     pub intensity: f32,
     /// Point lights only: cast shadows through a cube shadow map of this size (0 = none).
     pub shadow_map_size: u32,
@@ -74,12 +82,15 @@ impl Light {
 
 /// Near and far planes of shadow-map faces.
 pub const SHADOW_NEAR: f32 = 0.05;
+/// The far plane of shadow cube faces.
 pub const SHADOW_FAR: f32 = 100.0;
 
 /// A point light's depth cube: six depth32float faces rendered from the light.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShadowCube {
+    /// The light's position.
     pub center: Vec3,
+    /// Face size in texels.
     pub size: u32,
     /// Depth (z / w, 0 at [`SHADOW_NEAR`], 1 at [`SHADOW_FAR`]) per face, row-major.
     pub faces: [Vec<f32>; 6],

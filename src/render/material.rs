@@ -35,6 +35,7 @@ pub enum MaterialKind {
 /// A material's parameters (shared by every kind; each uses what applies).
 #[derive(Clone, Debug)]
 pub struct Material {
+    /// Unlit, lit or reflective.
     pub kind: MaterialKind,
     /// Linear RGBA; alpha is the coverage of transparent objects.
     pub color: [f32; 4],
@@ -42,6 +43,7 @@ pub struct Material {
     pub texture: Option<(Arc<Texture2D>, Sampler)>,
     /// Blinn-Phong strength (0 = none) and exponent.
     pub specular: f32,
+    /// The Blinn-Phong exponent.
     pub shininess: u32,
     /// Reflective: multiplies the environment colour.
     pub tint: [f32; 3],
@@ -66,27 +68,37 @@ impl Default for Material {
 /// A vertex of a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeshVertex {
+    /// Object-space position.
     pub position: Vec3,
+    /// Object-space normal.
     pub normal: Vec3,
+    /// Texture coordinates (already scaled).
     pub uv: [f32; 2],
 }
 
 /// A light with its shadow map, as the fragment stage uses it.
 #[derive(Clone, Debug)]
 pub struct ShadedLight {
+    /// The light.
     pub light: Light,
+    /// Its shadow cube, when it casts shadows.
     pub shadow: Option<Arc<ShadowCube>>,
 }
 
 /// The shader of every object: varyings are world position (3), world normal (3) and uv (2).
 #[derive(Clone, Debug)]
 pub struct MaterialShader<'a> {
+    /// Object to world.
     pub world: Mat4,
+    /// World to clip.
     pub view_projection: Mat4,
     /// Inverse-transpose of the world matrix's upper 3x3, as a `Mat4` (no translation).
     pub normal_matrix: Mat4,
+    /// The eye, for reflections and highlights.
     pub eye: Vec3,
+    /// What the surface is.
     pub material: &'a Material,
+    /// The lights of lit materials.
     pub lights: &'a [ShadedLight],
     /// Linear RGB ambient light.
     pub ambient: [f32; 3],
@@ -95,6 +107,7 @@ pub struct MaterialShader<'a> {
 }
 
 impl<'a> MaterialShader<'a> {
+    /// A shader for `material` seen through `view_projection` from `eye`, with no lights or environment yet.
     #[must_use]
     pub fn new(world: Mat4, view_projection: Mat4, eye: Vec3, material: &'a Material) -> Self {
         Self {
@@ -232,6 +245,7 @@ impl Shader for MaterialShader<'_> {
 /// A depth-only shader for shadow maps: position only, no colour.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthOnlyShader {
+    /// Object to clip.
     pub world_view_projection: Mat4,
 }
 

@@ -24,9 +24,13 @@ pub enum MeshKind {
 /// or one per vertex; (0, 0) is a texture's top-left).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertex positions.
     pub positions: Vec<Vec3>,
+    /// Vertex normals.
     pub normals: Vec<Vec3>,
+    /// Vertex texture coordinates (may be empty).
     pub uvs: Vec<Vec2>,
+    /// Triangles, three indices each.
     pub indices: Vec<u32>,
 }
 

@@ -64,9 +64,19 @@ pub enum Target {
     /// One face of a cube map baked from a point ([`Scene::bake_cube`]).
     BakeFace(CubeFace),
     /// One face of a point light's shadow cube; `light` indexes `Scene::lights`.
-    ShadowFace { light: usize, face: CubeFace },
+    ShadowFace {
+        /// The light.
+        light: usize,
+        /// The face.
+        face: CubeFace,
+    },
     /// One face of a reflective object's dynamic environment; `object` indexes `Scene::objects`.
-    EnvironmentFace { object: usize, face: CubeFace },
+    EnvironmentFace {
+        /// The reflective object.
+        object: usize,
+        /// The face.
+        face: CubeFace,
+    },
 }
 
 impl Target {
@@ -86,8 +96,11 @@ impl Target {
 /// statistics under these ids, so they can be matched one to one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct DrawId {
+    /// The pass it belongs to.
     pub pass: Pass,
+    /// The view it draws into.
     pub target: Target,
+    /// What it draws.
     pub item: DrawItem,
 }
 
@@ -117,17 +130,24 @@ impl DrawId {
 /// (front face flipped in mirrored cube-face views; depth-only state in shadow faces).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlannedDraw {
+    /// The draw.
     pub id: DrawId,
+    /// Its pipeline state, as the view needs it.
     pub pipeline: PipelineState,
 }
 
 /// One view: a point of view, a target of `width` x `height`, and its draws in order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewPlan {
+    /// Where it draws.
     pub target: Target,
+    /// The point of view.
     pub view: View,
+    /// Target width in pixels.
     pub width: u32,
+    /// Target height in pixels.
     pub height: u32,
+    /// Its draws, in order.
     pub draws: Vec<PlannedDraw>,
 }
 
@@ -136,7 +156,9 @@ pub struct ViewPlan {
 pub struct ShadowPlan {
     /// Index into `Scene::lights`.
     pub light: usize,
+    /// The light's position.
     pub at: Vec3,
+    /// Face size in texels.
     pub size: u32,
     /// The six faces, +X -X +Y -Y +Z -Z.
     pub faces: Vec<ViewPlan>,
@@ -148,17 +170,22 @@ pub struct ShadowPlan {
 pub struct EnvironmentPlan {
     /// Index into `Scene::objects`.
     pub object: usize,
+    /// Face size in texels.
     pub size: u32,
     /// As the scene says (0 = the full chain).
     pub mip_levels: u32,
+    /// The six faces, +X -X +Y -Y +Z -Z.
     pub faces: Vec<ViewPlan>,
 }
 
 /// Everything one frame draws, in execution order: shadows, environments, views.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FramePlan {
+    /// Shadow cubes, first.
     pub shadows: Vec<ShadowPlan>,
+    /// Dynamic environments, next.
     pub environments: Vec<EnvironmentPlan>,
+    /// The final views, last.
     pub views: Vec<ViewPlan>,
 }
 

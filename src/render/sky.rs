@@ -36,7 +36,9 @@ pub enum SkyOrder {
 pub struct SkyShader<'a> {
     /// `projection * view_without_translation`: no world matrix.
     pub view_projection: Mat4,
+    /// The sky's cube map.
     pub cube: &'a CubeTexture,
+    /// How it is sampled.
     pub sampler: Sampler,
 }
 

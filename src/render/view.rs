@@ -10,6 +10,7 @@ use crate::render::camera::Camera;
 /// Everything the passes need to know about the point of view.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
+    /// Where the view is seen from.
     pub eye: Vec3,
     /// World to clip.
     pub view_projection: Mat4,

@@ -32,6 +32,7 @@ pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
 /// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckSpec {
+    /// How far a GPU's image may differ from the oracle's.
     pub tolerance: crate::compare::diff::Tolerance,
     /// The scene's explanation of where and why GPUs legitimately differ.
     pub why: Option<String>,
@@ -50,7 +51,9 @@ impl CheckSpec {
 /// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BakeJob {
+    /// Where the cube is rendered from.
     pub at: Vec3,
+    /// Face size in texels.
     pub size: u32,
     /// How `bake-cube` writes the result: any [`FileLayout`], faces and panoramas included.
     pub layout: FileLayout,
@@ -82,17 +85,24 @@ pub enum BlendMode {
 /// The sky of a scene.
 #[derive(Clone, Debug)]
 pub struct Sky {
+    /// The cube map and its mip chain.
     pub cube: Arc<CubeTexture>,
+    /// How it is sampled.
     pub sampler: Sampler,
+    /// How the box is drawn (the lecture's `PipelineState::SKY` by default).
     pub pipeline: PipelineState,
+    /// Before or after the opaque objects.
     pub order: SkyOrder,
 }
 
 /// A dynamic environment's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DynamicEnv {
+    /// Face size in texels.
     pub size: u32,
+    /// Mip levels (0: the full chain).
     pub mip_levels: u32,
+    /// How the reflection samples it.
     pub sampler: Sampler,
 }
 
@@ -101,13 +111,18 @@ pub struct DynamicEnv {
 pub struct Object {
     /// `object N (mesh)`, as statistics name it.
     pub name: String,
+    /// The mesh's vertices.
     pub vertices: Arc<Vec<MeshVertex>>,
+    /// Its triangles.
     pub indices: Arc<Vec<u32>>,
+    /// Object to world.
     pub world: Mat4,
     /// The world-space origin of the object: where a dynamic environment is rendered from, and
     /// what transparent objects sort by.
     pub center: Vec3,
+    /// What the surface is.
     pub material: Material,
+    /// How it is drawn.
     pub pipeline: PipelineState,
     /// `Some` for transparent objects, drawn after the sky, back to front.
     pub blend: Option<BlendMode>,
@@ -118,19 +133,29 @@ pub struct Object {
 /// A validated scene, ready to render.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// Target width in pixels.
     pub width: u32,
+    /// Target height in pixels.
     pub height: u32,
+    /// The colour target's format.
     pub format: TextureFormat,
     /// Linear RGBA the colour target is cleared to.
     pub clear_color: [f32; 4],
+    /// The value the depth buffer is cleared to.
     pub depth_clear: f32,
+    /// The camera.
     pub camera: Camera,
+    /// The sky, if any.
     pub sky: Option<Sky>,
     /// Linear RGB ambient light of lit materials.
     pub ambient: [f32; 3],
+    /// The lights (one default directional light when the file names none).
     pub lights: Vec<Light>,
+    /// The objects, in file order.
     pub objects: Vec<Object>,
+    /// What `bake-cube` renders by default.
     pub bake: Option<BakeJob>,
+    /// How GPUs are judged against the oracle on it.
     pub check: CheckSpec,
 }
 

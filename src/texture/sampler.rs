@@ -13,9 +13,12 @@ use crate::math::floor;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AddressMode {
+    /// Coordinates outside [0, 1] read the edge texel.
     #[default]
     ClampToEdge,
+    /// The texture repeats.
     Repeat,
+    /// The texture repeats, mirrored every other time.
     MirrorRepeat,
 }
 
@@ -43,7 +46,9 @@ impl AddressMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FilterMode {
+    /// The nearest texel.
     Nearest,
+    /// Bilinear between the four nearest texels.
     #[default]
     Linear,
 }
@@ -52,20 +57,29 @@ pub enum FilterMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MipmapFilterMode {
+    /// The nearest mip level.
     #[default]
     Nearest,
+    /// Linear between the two nearest levels.
     Linear,
 }
 
 /// A sampler (wgpu `SamplerDescriptor`, without comparison and anisotropy).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sampler {
+    /// Addressing along u.
     pub address_mode_u: AddressMode,
+    /// Addressing along v.
     pub address_mode_v: AddressMode,
+    /// The filter when magnifying (lambda <= 0).
     pub mag_filter: FilterMode,
+    /// The filter when minifying.
     pub min_filter: FilterMode,
+    /// How levels are chosen.
     pub mipmap_filter: MipmapFilterMode,
+    /// The smallest level of detail used.
     pub lod_min_clamp: f32,
+    /// The largest level of detail used.
     pub lod_max_clamp: f32,
 }
 

@@ -125,18 +125,22 @@ impl Texture2D {
         self
     }
 
+    /// Width of level 0.
     #[must_use]
     pub fn width(&self) -> u32 {
         self.levels[0].width
     }
+    /// Height of level 0.
     #[must_use]
     pub fn height(&self) -> u32 {
         self.levels[0].height
     }
+    /// The format texels are held in.
     #[must_use]
     pub fn format(&self) -> TextureFormat {
         self.format
     }
+    /// How many mip levels it has.
     #[must_use]
     pub fn level_count(&self) -> usize {
         self.levels.len()
