@@ -78,7 +78,8 @@ pub use scene::{BlendMode, EnvSource, ObjectBuilder, Scene, SceneBuilder};
 pub use texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub use texture::Texture2D;
 
-/// Runs `f` on a rayon pool of `threads` threads (>= 1): how the CLI and tests pick a thread count.
+/// Runs `f` on a rayon pool of `threads` threads (>= 1), for work other than renders; a render takes
+/// its thread count from [`RasterConfig::with_threads`].
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
     if threads == 0 {
         return Err(Error::InvalidArgument("thread count must be at least 1".into()));
