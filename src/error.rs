@@ -41,6 +41,9 @@ pub enum Error {
     Scene {
         /// The scene file (or `<scene built in code>`).
         path: PathBuf,
+        /// The 1-based line the problem is on, where the parser knows it (syntax, unknown keys,
+        /// values of the wrong type); semantic errors name their table and key in the message.
+        line: Option<usize>,
         /// What is wrong with it, naming the key or value where there is one.
         message: String,
     },
@@ -97,7 +100,7 @@ impl Error {
     }
 
     pub(crate) fn scene(path: &Path, message: impl Into<String>) -> Self {
-        Error::Scene { path: path.to_path_buf(), message: message.into() }
+        Error::Scene { path: path.to_path_buf(), line: None, message: message.into() }
     }
 }
 

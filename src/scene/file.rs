@@ -386,8 +386,13 @@ pub(super) struct ObjectFile {
 impl Scene {
     /// Parses scene TOML; `path` names it in errors and `base` resolves relative file names.
     pub fn from_toml(text: &str, path: &Path, base: &Path) -> Result<Self> {
-        let file: SceneFile =
-            toml::from_str(text).map_err(|e| Error::scene(path, e.to_string().trim_end().to_string()))?;
+        let file: SceneFile = toml::from_str(text).map_err(|e: toml::de::Error| Error::Scene {
+            path: path.to_path_buf(),
+            line: e
+                .span()
+                .map(|s| text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1),
+            message: e.to_string().trim_end().to_string(),
+        })?;
         Self::from_file(&file, path, base)
     }
 }

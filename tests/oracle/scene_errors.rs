@@ -275,3 +275,14 @@ fn unset_state_is_the_lectures_presets() {
     assert_eq!(s.objects[0].pipeline, skyrast::pipeline::PipelineState::OPAQUE);
     assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::pipeline::PipelineState::SKY);
 }
+
+/// Parse errors carry their line as a field, for tools, as well as in the message.
+#[test]
+fn parse_errors_carry_their_line() {
+    let e = Scene::from_toml("[output]\nwidth = 8\nwidht = 9\n", Path::new("l.toml"), Path::new(".")).unwrap_err();
+    assert!(matches!(e, skyrast::Error::Scene { line: Some(3), .. }), "{e:?}");
+    assert!(e.to_string().contains("widht"), "{e}");
+    // Semantic errors have no parser line; the message names the table and key.
+    let e = Scene::from_toml("[output]\nwidth = 0\n", Path::new("l.toml"), Path::new(".")).unwrap_err();
+    assert!(matches!(e, skyrast::Error::Scene { line: None, .. }), "{e:?}");
+}
