@@ -781,3 +781,18 @@ proptest! {
         prop_assert_eq!(sampler.select(half, levels as usize).1, k as usize);
     }
 }
+
+/// An explicit mip chain must halve its size at every level and keep one format: either mistake
+/// alone is refused, naming the level.
+#[test]
+fn explicit_mip_chains_are_checked() {
+    let map = |size: u32, format: TextureFormat| CubeMap::try_from_fn(size, format, |_, _, _| [0.5; 4]).unwrap();
+    let f = TextureFormat::Rgba8Unorm;
+    assert!(skyrast::CubeTexture::from_levels(vec![map(8, f), map(4, f), map(2, f), map(1, f)]).is_ok());
+    assert!(skyrast::CubeTexture::from_levels(vec![]).is_err(), "no level");
+    let wrong_size = skyrast::CubeTexture::from_levels(vec![map(8, f), map(2, f)]).unwrap_err().to_string();
+    assert!(wrong_size.contains("cube level 1 is 2"), "{wrong_size}");
+    let wrong_format =
+        skyrast::CubeTexture::from_levels(vec![map(8, f), map(4, TextureFormat::Rgba16Float)]).unwrap_err().to_string();
+    assert!(wrong_format.contains("rgba16float"), "{wrong_format}");
+}
