@@ -177,6 +177,9 @@ mod tests {
         }
         assert_eq!(linear_to_srgb8(-1.0), 0);
         assert_eq!(linear_to_srgb8(2.0), 255);
+        // Both zeros encode to 0: -0.0's bits are no bucket index, so it must never reach the table.
+        assert_eq!(linear_to_srgb8(0.0), 0);
+        assert_eq!(linear_to_srgb8(-0.0), 0);
         assert_eq!(linear_to_srgb8(f32::NAN), 0);
     }
 

@@ -204,6 +204,9 @@ mod tests {
         let mag =
             Sampler { mag_filter: FilterMode::Nearest, ..Sampler::new(FilterMode::Linear, MipmapFilterMode::Nearest) };
         assert_eq!(mag.select(-0.5, 3).0, FilterMode::Nearest);
+        // Vulkan magnifies when lambda <= 0: exactly 0 is still magnification.
+        assert_eq!(mag.select(0.0, 3).0, FilterMode::Nearest);
+        assert_eq!(mag.select(f32::MIN_POSITIVE, 3).0, FilterMode::Linear);
         assert_eq!(mag.select(0.5, 3).0, FilterMode::Linear);
     }
 
