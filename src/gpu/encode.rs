@@ -210,13 +210,13 @@ impl GpuRenderer {
         res: &Resources,
         rec: &mut Recorder,
     ) -> wgpu::TextureView {
-        let format = TextureFormat::Rgba16Float;
+        let format = env.faces[0].target.color_format(scene).expect("an environment face is a colour view");
         let levels = mip_count(env.mip_levels, env.size, env.size);
         let texture =
             self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
         for (face, view) in CubeFace::ALL.into_iter().zip(&env.faces) {
             let target = face_view(&texture, face, 0);
-            self.encode_view(encoder, scene, view, &target, format, res, rec);
+            self.encode_view(encoder, scene, view, &target, res, rec);
         }
         self.encode_mips(encoder, &texture, levels, format);
         texture.create_view(&wgpu::TextureViewDescriptor {
@@ -233,10 +233,10 @@ impl GpuRenderer {
         scene: &Scene,
         plan: &ViewPlan,
         target: &wgpu::TextureView,
-        format: TextureFormat,
         res: &Resources,
         rec: &mut Recorder,
     ) {
+        let format = plan.target.color_format(scene).expect("colour passes draw only into colour views");
         let (w, h, view) = (plan.width, plan.height, &plan.view);
         let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
         let depth_view = depth.create_view(&Default::default());

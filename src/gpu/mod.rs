@@ -158,7 +158,7 @@ impl GpuRenderer {
             let (w, h) = (scene.width, scene.height);
             let color = self.target("colour target", w, h, scene.format.into(), wgpu::TextureUsages::COPY_SRC);
             let target = color.create_view(&Default::default());
-            self.encode_view(&mut encoder, scene, &plan.views[0], &target, scene.format, &res, &mut rec);
+            self.encode_view(&mut encoder, scene, &plan.views[0], &target, &res, &mut rec);
             let bytes = self.read_back(encoder, &[&color], w, h, scene.format)?;
             let draws = self.read_stats(rec)?;
             Ok(GpuFrame { color: ColorTarget::try_from_bytes(w, h, scene.format, &bytes[0])?, draws })
@@ -187,7 +187,7 @@ impl GpuRenderer {
                 .collect();
             for (view, texture) in plan.views.iter().zip(&faces) {
                 let target = texture.create_view(&Default::default());
-                self.encode_view(&mut encoder, scene, view, &target, scene.format, &res, &mut rec);
+                self.encode_view(&mut encoder, scene, view, &target, &res, &mut rec);
             }
             let refs: Vec<&wgpu::Texture> = faces.iter().collect();
             let bytes = self.read_back(encoder, &refs, size, size, scene.format)?;

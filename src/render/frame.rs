@@ -79,7 +79,7 @@ impl Scene {
             let plan = self.plan();
             let mut draws = Vec::new();
             let resources = self.resources(&plan, config, &mut draws)?;
-            let (color, depth) = self.render_view(&plan.views[0], self.format, &resources, config, &mut draws)?;
+            let (color, depth) = self.render_view(&plan.views[0], &resources, config, &mut draws)?;
             Ok(Frame { color, depth, draws })
         })
     }
@@ -98,10 +98,14 @@ impl Scene {
             let plan = self.plan_bake(at, size);
             let mut draws = Vec::new();
             let resources = self.resources(&plan, config, &mut draws)?;
-            let cube =
-                self.render_cube(&plan.views, size, self.format, &resources, config, &mut draws, &mut progress)?;
+            let cube = self.render_cube(&plan.views, size, &resources, config, &mut draws, &mut progress)?;
             Ok((cube, draws))
         })
+    }
+
+    /// The colour format the plan gives a view (dynamic environments are rgba16float).
+    fn color_format(&self, view: &ViewPlan) -> TextureFormat {
+        view.target.color_format(self).expect("colour passes draw only into colour views")
     }
 
     /// Shadow maps and dynamic environments.
@@ -120,8 +124,7 @@ impl Scene {
         // leaves the object itself out), so they are rendered against `resources` without any.
         let mut envs = vec![None; self.objects.len()];
         for env in &plan.environments {
-            let format = TextureFormat::Rgba16Float;
-            let cube = self.render_cube(&env.faces, env.size, format, &resources, config, draws, &mut |_| {})?;
+            let cube = self.render_cube(&env.faces, env.size, &resources, config, draws, &mut |_| {})?;
             envs[env.object] = Some(Arc::new(CubeTexture::new(cube, env.mip_levels)));
         }
         resources.envs = envs;
@@ -151,7 +154,6 @@ impl Scene {
         &self,
         views: &[ViewPlan],
         size: u32,
-        format: TextureFormat,
         resources: &Resources,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
@@ -159,10 +161,11 @@ impl Scene {
     ) -> Result<CubeMap> {
         let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
         for (face, view) in CubeFace::ALL.into_iter().zip(views) {
-            let (color, _) = self.render_view(view, format, resources, config, draws)?;
+            let (color, _) = self.render_view(view, resources, config, draws)?;
             faces.push(color.texels().to_vec());
             progress(face);
         }
+        let format = self.color_format(&views[0]);
         Ok(CubeMap::from_face_texels(size, format, faces.try_into().expect("six faces")))
     }
 
@@ -170,13 +173,12 @@ impl Scene {
     fn render_view(
         &self,
         plan: &ViewPlan,
-        format: TextureFormat,
         resources: &Resources,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
     ) -> Result<(ColorTarget, DepthTarget)> {
         let view = &plan.view;
-        let mut color = ColorTarget::try_new(plan.width, plan.height, format)?;
+        let mut color = ColorTarget::try_new(plan.width, plan.height, self.color_format(plan))?;
         color.clear(self.clear_color);
         let mut depth = DepthTarget::try_new(plan.width, plan.height, self.depth_clear)?;
         {
