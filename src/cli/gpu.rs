@@ -9,16 +9,7 @@ use skyrast::{DrawStats, Error, RasterConfig, Scene};
 
 use crate::progress::Progress;
 use crate::stats::print_stats;
-use crate::Outcome;
-
-/// The wgpu backends `check --backend` can name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum GpuBackend {
-    Vulkan,
-    Gl,
-    Dx12,
-    Metal,
-}
+use crate::{CheckArgs, GpuBackend, Outcome};
 
 impl GpuBackend {
     fn backends(self) -> wgpu::Backends {
@@ -92,16 +83,6 @@ fn print_side_by_side(gpu: &GpuRenderer, scene: &Scene, oracle: &[DrawStats], dr
             None => eprintln!("    gpu:    not recorded"),
         }
     }
-}
-
-/// The arguments of `skyrast check`.
-pub struct CheckArgs {
-    pub paths: Vec<PathBuf>,
-    pub backends: Vec<GpuBackend>,
-    pub failures: PathBuf,
-    pub markdown: bool,
-    pub threads: usize,
-    pub config: RasterConfig,
 }
 
 /// `skyrast check`: every scene on the CPU and on each adapter, a table, and the GPU image and heat

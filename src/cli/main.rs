@@ -90,7 +90,7 @@ enum Command {
         /// wgpu backend to check (repeat for several); default: the adapter WGPU_BACKEND /
         /// WGPU_ADAPTER_NAME select.
         #[arg(long = "backend", value_enum)]
-        backends: Vec<gpu::GpuBackend>,
+        backends: Vec<GpuBackend>,
         /// Where failures' GPU images and heat maps go.
         #[arg(long, default_value = "check-failures")]
         failures: PathBuf,
@@ -212,6 +212,26 @@ fn default_threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
+/// The wgpu backends `check --backend` can name (parsed with or without the `gpu` feature).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum GpuBackend {
+    Vulkan,
+    Gl,
+    Dx12,
+    Metal,
+}
+
+/// The arguments of `skyrast check`.
+#[cfg_attr(not(feature = "gpu"), allow(dead_code))] // parsed, then refused unread
+pub struct CheckArgs {
+    pub paths: Vec<PathBuf>,
+    pub backends: Vec<GpuBackend>,
+    pub failures: PathBuf,
+    pub markdown: bool,
+    pub threads: usize,
+    pub config: RasterConfig,
+}
+
 /// How a command that ran to the end came out: `Failure` (exit 1) is a verdict, not an error.
 pub(crate) enum Outcome {
     Success,
@@ -226,7 +246,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         }
         Command::Check { paths, backends, failures, markdown, threads, tile_size } => {
             let config = RasterConfig::try_new(tile_size)?;
-            gpu::check(gpu::CheckArgs { paths, backends, failures, markdown, threads, config })
+            gpu::check(CheckArgs { paths, backends, failures, markdown, threads, config })
         }
         Command::Convert { input, to, output, from, format, size } => {
             convert::convert(&input, to, &output, from, format, size)?;
