@@ -20,13 +20,55 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
-    /// An image file exists but could not be decoded (or encoded).
+    /// An input file could not be read: absent, not permitted, a symlink loop, a name too long...
+    /// Always the user's input (exit 2), whatever the operating system's reason.
+    #[error("{}: cannot read: {source}", path.display())]
+    Unreadable {
+        /// The file or folder the run was given.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An image file exists but could not be decoded.
     #[error("{}: cannot decode image: {message}", path.display())]
     Image {
         /// The image file.
         path: PathBuf,
         /// What is wrong with it, naming the key or value where there is one.
         message: String,
+    },
+    /// An output image could not be encoded (exit 1: the input was fine).
+    #[error("{}: cannot encode image: {message}", path.display())]
+    Encode {
+        /// The output file.
+        path: PathBuf,
+        /// What the encoder said.
+        message: String,
+    },
+    /// A run would need more memory than its budget (see the `limits` module): refused before allocating.
+    #[error(
+        "{}: needs about {} (largest: {largest}), over the memory budget of {}; raise it with --max-memory \
+         (RasterConfig::max_memory)",
+        path.display(), format_bytes(*needed), format_bytes(*budget)
+    )]
+    OverBudget {
+        /// The scene or input the run is for.
+        path: PathBuf,
+        /// The estimate, in bytes.
+        needed: u64,
+        /// The budget, in bytes.
+        budget: u64,
+        /// The largest item of the estimate and its size.
+        largest: String,
+    },
+    /// The allocator refused a buffer within the budget (the machine has less free memory).
+    #[error("out of memory: cannot allocate {} for {what}", format_bytes(*bytes))]
+    OutOfMemory {
+        /// What the buffer was for.
+        what: String,
+        /// Its size in bytes.
+        bytes: u64,
     },
     /// A cube map's faces or layout image are inconsistent.
     #[error("{}: {message}", path.display())]
@@ -82,17 +124,28 @@ impl Error {
                     | std::io::ErrorKind::IsADirectory
                     | std::io::ErrorKind::NotADirectory
             ),
-            Error::Image { .. }
+            Error::Unreadable { .. }
+            | Error::OverBudget { .. }
+            | Error::Image { .. }
             | Error::Cube { .. }
             | Error::Scene { .. }
             | Error::Input { .. }
             | Error::InvalidArgument(_) => true,
-            Error::Internal(_) | Error::Gpu(_) | Error::GpuUnsupported(_) => false,
+            Error::Encode { .. }
+            | Error::OutOfMemory { .. }
+            | Error::Internal(_)
+            | Error::Gpu(_)
+            | Error::GpuUnsupported(_) => false,
         }
     }
 
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
         Error::Io { path: path.to_path_buf(), source }
+    }
+
+    /// An input that cannot be read (exit 2).
+    pub(crate) fn unreadable(path: &Path, source: std::io::Error) -> Self {
+        Error::Unreadable { path: path.to_path_buf(), source }
     }
 
     pub(crate) fn cube(path: &Path, message: impl Into<String>) -> Self {
@@ -102,6 +155,22 @@ impl Error {
     pub(crate) fn scene(path: &Path, message: impl Into<String>) -> Self {
         Error::Scene { path: path.to_path_buf(), line: None, message: message.into() }
     }
+}
+
+/// `bytes` for people: `6.3 GiB`, `512.0 MiB`, `900 B`.
+#[must_use]
+pub fn format_bytes(bytes: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if bytes < 1024 {
+        return format!("{bytes} B");
+    }
+    let mut v = bytes as f64 / 1024.0;
+    let mut unit = 0;
+    while v >= 1024.0 && unit + 1 < UNITS.len() {
+        v /= 1024.0;
+        unit += 1;
+    }
+    format!("{v:.1} {}", UNITS[unit])
 }
 
 /// `Result` with [`Error`].

@@ -43,6 +43,7 @@ mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod io;
+pub mod limits;
 pub mod math;
 pub mod pipeline;
 pub mod render;
@@ -81,9 +82,7 @@ pub use texture::Texture2D;
 /// Runs `f` on a rayon pool of `threads` threads (>= 1), for work other than renders; a render takes
 /// its thread count from [`RasterConfig::with_threads`].
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
-    if threads == 0 {
-        return Err(Error::InvalidArgument("thread count must be at least 1".into()));
-    }
+    let threads = limits::check_threads(threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -1,9 +1,12 @@
 //! `skyrast convert`: a cube map between layouts (faces, strips, crosses, panoramas).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use skyrast::cube::{find_face_files, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE};
-use skyrast::{CubeMap, Error, FileLayout, TextureFormat};
+use skyrast::io::check_not_input;
+use skyrast::limits::Budget;
+use skyrast::render::image_output_bytes;
+use skyrast::{CubeFace, CubeMap, Error, FileLayout, TextureFormat};
 
 fn cube_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Cube { path: path.to_path_buf(), message: message.into() }
@@ -11,13 +14,8 @@ fn cube_error(path: &Path, message: impl Into<String>) -> Error {
 
 /// An image file's size and whether it has float channels (HDR, EXR), from its header.
 fn probe(path: &Path) -> Result<((u32, u32), bool), Error> {
-    use image::ImageDecoder;
-    let io = |e| Error::Io { path: path.to_path_buf(), source: e };
-    let reader = image::ImageReader::open(path).map_err(io)?.with_guessed_format().map_err(io)?;
-    let decoder =
-        reader.into_decoder().map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
-    let float = matches!(decoder.color_type(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
-    Ok((decoder.dimensions(), float))
+    let info = skyrast::io::probe_image(path)?;
+    Ok(((info.width, info.height), info.float))
 }
 
 /// `skyrast convert`: checks everything it can before loading, loads, then writes every output whole.
@@ -28,6 +26,7 @@ pub(crate) fn convert(
     from: Option<FileLayout>,
     format: Option<TextureFormat>,
     size: Option<u32>,
+    max_memory: u64,
 ) -> Result<(), Error> {
     // What the input is, and whether it holds floats.
     let (from, faces, float_input) = if from == Some(FileLayout::Faces) || (from.is_none() && input.is_dir()) {
@@ -72,13 +71,46 @@ pub(crate) fn convert(
         }
     }
     to.check_output(output, format)?;
+    let inputs: Vec<PathBuf> = faces.as_ref().map_or_else(|| vec![input.to_path_buf()], |f| f.to_vec());
+    check_not_input(output, &inputs)?;
+    if to == FileLayout::Faces {
+        for face in CubeFace::ALL {
+            let name = format!("{}.{}", face.short_name(), if format.is_unorm() { "png" } else { "exr" });
+            check_not_input(&output.join(name), &inputs)?;
+        }
+    }
+
+    // The output's share of the budget is set aside first: the face size it needs is known from the
+    // input's header (or --size), before anything is decoded.
+    let mut budget = Budget::new(max_memory);
+    let face_size = match (from, faces.as_ref()) {
+        (FileLayout::Equirect, _) => {
+            size.filter(|_| to != FileLayout::Equirect).unwrap_or((probe(input)?.0 .1 / 2).max(1))
+        }
+        (FileLayout::Faces, Some(paths)) => probe(&paths[0])?.0 .0,
+        (layout, _) => probe(input)?.0 .0 / layout.image_layout().expect("a strip or cross").grid().0,
+    };
+    let (w, h) = match (to, size) {
+        (FileLayout::Equirect, Some(width)) => (width, width / 2),
+        _ => to.image_size(face_size),
+    };
+    budget.charge(
+        format!("the {} output", to.name()),
+        image_output_bytes(w, h, if format.is_unorm() { 4 } else { 16 }),
+        output,
+    )?;
 
     let cube = match (from, &faces) {
-        (FileLayout::Faces, Some(paths)) => CubeMap::load_faces(paths, format)?,
-        (FileLayout::Equirect, _) => {
-            CubeMap::load_equirect(input, if to == FileLayout::Equirect { None } else { size }, format)?
+        (FileLayout::Faces, Some(paths)) => CubeMap::load_faces_within(paths, format, &mut budget)?,
+        (FileLayout::Equirect, _) => CubeMap::load_equirect_within(
+            input,
+            if to == FileLayout::Equirect { None } else { size },
+            format,
+            &mut budget,
+        )?,
+        (layout, _) => {
+            CubeMap::load_layout_within(input, layout.image_layout().expect("a strip or cross"), format, &mut budget)?
         }
-        (layout, _) => CubeMap::load_layout(input, layout.image_layout().expect("a strip or cross"), format)?,
     };
 
     cube.save(output, to, if to == FileLayout::Equirect { size } else { None })

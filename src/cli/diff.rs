@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use skyrast::io::save_png;
+use skyrast::io::{check_not_input, check_output_extension, save_png};
 use skyrast::{diff, Error};
 
 use crate::Outcome;
@@ -16,15 +16,26 @@ pub(crate) struct DiffArgs {
     pub(crate) position_deviation: u32,
     pub(crate) background: Option<[u8; 4]>,
     pub(crate) heatmap: Option<PathBuf>,
+    pub(crate) max_memory: u64,
 }
 
 pub(crate) fn diff(args: DiffArgs) -> Result<Outcome, Error> {
-    let DiffArgs { reference, actual, max_diff, max_share, position_deviation, background, heatmap } = args;
+    let DiffArgs { reference, actual, max_diff, max_share, position_deviation, background, heatmap, max_memory } = args;
     let (reference, actual): (&Path, &Path) = (&reference, &actual);
     if !(0.0..=1.0).contains(&max_share) {
         return Err(Error::InvalidArgument(format!("--max-share {max_share} must be within 0..=1")));
     }
-    let (a, b) = diff::load_pair(reference, actual)?;
+    let max = skyrast::limits::MAX_POSITION_DEVIATION;
+    if position_deviation > max {
+        return Err(Error::InvalidArgument(format!(
+            "--position-deviation {position_deviation} must be within 0..={max}"
+        )));
+    }
+    if let Some(h) = &heatmap {
+        check_output_extension(h, &["png"], "PNG")?;
+        check_not_input(h, &[reference.to_path_buf(), actual.to_path_buf()])?;
+    }
+    let (a, b) = diff::load_pair_within(reference, actual, max_memory)?;
     let tol = diff::Tolerance { max_diff, max_share, position_deviation };
     let c = diff::compare_with_background(&a, &b, tol, background)?;
     print!("{}", c.report(tol, background.is_some()));

@@ -2,14 +2,14 @@
 
 use std::path::Path;
 
-use skyrast::{golden, Error, RasterConfig};
+use skyrast::{golden, Error};
 
 use crate::progress::Progress;
 use crate::{Outcome, RunOptions};
 
 /// Renders every scene under `dir` and writes its PNG beside it.
 pub(crate) fn bless(dir: &Path, run: &RunOptions) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
+    let config = run.config()?;
     let scenes = golden::find_scenes(dir)?;
     for scene in &scenes {
         let png = golden::bless(scene, config)?;
@@ -21,7 +21,7 @@ pub(crate) fn bless(dir: &Path, run: &RunOptions) -> Result<Outcome, Error> {
 
 /// Renders every scene under `dir` and compares it byte for byte with its PNG.
 pub(crate) fn verify(dir: &Path, failures: &Path, run: &RunOptions) -> Result<Outcome, Error> {
-    let config = RasterConfig::try_new(run.tile_size)?.with_threads(run.threads);
+    let config = run.config()?;
     let scenes = golden::find_scenes(dir)?;
     let progress = Progress::new(scenes.len() as u64, "verifying");
     let (mut passed, mut failed) = (0, 0);

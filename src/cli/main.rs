@@ -39,6 +39,24 @@ struct RunOptions {
     /// Print pipeline statistics per draw and per pass to stderr.
     #[arg(long)]
     stats: bool,
+    #[command(flatten)]
+    memory: MemoryOption,
+}
+
+/// The memory budget of a command that renders or converts (docs/DESIGN.md §10).
+#[derive(clap::Args, Clone, Copy)]
+struct MemoryOption {
+    /// Memory budget: a run whose estimate is over it is refused (exit 2) before allocating. Bytes
+    /// with an optional K, M or G suffix (powers of 1024), such as 512M or 8G.
+    #[arg(long = "max-memory", value_name = "SIZE", default_value = "4G", value_parser = parse_memory)]
+    max_memory: u64,
+}
+
+impl RunOptions {
+    /// The rasterizer's settings these options give.
+    fn config(&self) -> Result<RasterConfig, Error> {
+        Ok(RasterConfig::try_new(self.tile_size)?.with_threads(self.threads).with_max_memory(self.memory.max_memory))
+    }
 }
 
 #[derive(Subcommand)]
@@ -103,6 +121,8 @@ enum Command {
         /// The oracle's tile size.
         #[arg(long, default_value_t = RasterConfig::DEFAULT_TILE_SIZE)]
         tile_size: u32,
+        #[command(flatten)]
+        memory: MemoryOption,
     },
     /// Compare two images: statistics, a CTS-style tolerance verdict, and an optional heat map.
     /// Exit 0 within tolerance, 1 outside, 2 on bad input.
@@ -129,6 +149,8 @@ enum Command {
         /// Write a false-colour heat map of the differences here.
         #[arg(long)]
         heatmap: Option<PathBuf>,
+        #[command(flatten)]
+        memory: MemoryOption,
     },
     /// Golden images for your own scene folders: `<case>.toml` beside `<case>.png`.
     Golden {
@@ -161,6 +183,8 @@ enum Command {
         /// (default: 4 * face size).
         #[arg(long)]
         size: Option<u32>,
+        #[command(flatten)]
+        memory: MemoryOption,
     },
 }
 
@@ -200,12 +224,18 @@ fn parse_format(s: &str) -> Result<TextureFormat, String> {
     s.parse().map_err(|e: Error| e.to_string())
 }
 
-/// A worker-thread count of at least 1 (the library's 0, rayon's current pool, is no count to ask for).
+/// A worker-thread count in 1..=MAX_THREADS (the library's 0, rayon's current pool, is no count to
+/// ask for).
 fn parse_threads(s: &str) -> Result<usize, String> {
+    let max = skyrast::limits::MAX_THREADS;
     match s.parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(format!("`{s}` is not a thread count of at least 1")),
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}` is not a thread count within 1..={max}")),
     }
+}
+
+fn parse_memory(s: &str) -> Result<u64, String> {
+    skyrast::limits::parse_size(s)
 }
 
 fn default_threads() -> usize {
@@ -244,15 +274,15 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::BakeCube { scene, at, size, output, layout, backend, run } => {
             render::bake_cube(&scene, at, size, &output, layout, backend, &run)
         }
-        Command::Check { paths, backends, failures, markdown, threads, tile_size } => {
-            let config = RasterConfig::try_new(tile_size)?;
+        Command::Check { paths, backends, failures, markdown, threads, tile_size, memory } => {
+            let config = RasterConfig::try_new(tile_size)?.with_max_memory(memory.max_memory);
             gpu::check(CheckArgs { paths, backends, failures, markdown, threads, config })
         }
-        Command::Convert { input, to, output, from, format, size } => {
-            convert::convert(&input, to, &output, from, format, size)?;
+        Command::Convert { input, to, output, from, format, size, memory } => {
+            convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;
             Ok(Outcome::Success)
         }
-        Command::Diff { reference, actual, max_diff, max_share, position_deviation, background, heatmap } => {
+        Command::Diff { reference, actual, max_diff, max_share, position_deviation, background, heatmap, memory } => {
             diff::diff(diff::DiffArgs {
                 reference,
                 actual,
@@ -261,6 +291,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 position_deviation,
                 background,
                 heatmap,
+                max_memory: memory.max_memory,
             })
         }
         Command::Golden { action: GoldenAction::Bless { dir, run } } => golden::bless(&dir, &run),
@@ -286,7 +317,27 @@ fn parse_point(s: &str) -> Result<[f32; 3], String> {
     }
 }
 
+/// On SIGINT or SIGTERM: removes the temporaries of writes in flight, then dies of the signal as if
+/// it were unhandled (the shell sees 130 or 143). Outputs are renamed into place only when complete,
+/// so an interrupted run leaves the old file and nothing else (docs/DESIGN.md §10).
+#[cfg(unix)]
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            skyrast::io::remove_temporaries_before_exit();
+            let _ = signal_hook::low_level::emulate_default_handler(signal);
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn clean_up_on_signals() {}
+
 fn main() -> ExitCode {
+    clean_up_on_signals();
     let cli = Cli::parse();
     match run(cli) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

@@ -187,14 +187,17 @@ impl Comparison {
 /// Loads two image files to compare as 8-bit RGBA; images of different sizes are an input error
 /// naming both.
 pub fn load_pair(reference: &Path, actual: &Path) -> Result<(RgbaImage, RgbaImage)> {
-    let open = |p: &Path| {
-        image::ImageReader::open(p)
-            .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
-            .with_guessed_format()
-            .map_err(|e| Error::Io { path: p.to_path_buf(), source: e })?
-            .decode()
-            .map_err(|e| Error::Image { path: p.to_path_buf(), message: e.to_string() })
-            .map(|i| i.to_rgba8())
+    load_pair_within(reference, actual, crate::limits::DEFAULT_MAX_MEMORY)
+}
+
+/// [`load_pair`] within a memory budget of `max_memory` bytes for both images, decoded and converted.
+pub fn load_pair_within(reference: &Path, actual: &Path, max_memory: u64) -> Result<(RgbaImage, RgbaImage)> {
+    let mut budget = crate::limits::Budget::new(max_memory);
+    let mut open = |p: &Path| {
+        let info = crate::io::probe_image(p)?;
+        // The 8-bit copy compared stays; the decoder's own buffer is transient.
+        budget.charge("the 8-bit copy", u64::from(info.width) * u64::from(info.height) * 4, p)?;
+        crate::io::open_image(p, budget.remaining()).map(|i| i.to_rgba8())
     };
     let (a, b) = (open(reference)?, open(actual)?);
     if a.dimensions() != b.dimensions() {
@@ -238,6 +241,13 @@ pub fn compare_with_background(
     tol: Tolerance,
     background: Option<[u8; 4]>,
 ) -> Result<Comparison> {
+    if tol.position_deviation > crate::limits::MAX_POSITION_DEVIATION {
+        return Err(Error::InvalidArgument(format!(
+            "position deviation {} must be within 0..={} (the search is (2r + 1)^2 pixels per failed pixel)",
+            tol.position_deviation,
+            crate::limits::MAX_POSITION_DEVIATION
+        )));
+    }
     let stats = compare(reference, actual, tol.max_diff)?;
     let (mut failed, mut coverage, mut one_only) = (0u64, 0u64, 0u64);
     for (x, y, a) in actual.enumerate_pixels() {

@@ -34,26 +34,55 @@ pub enum GoldenOutcome {
 
 /// The image a scene renders: its frame, or its baked cube map for a scene with `[bake]`.
 pub fn render_scene_image(scene_path: &Path, config: RasterConfig) -> Result<image::DynamicImage> {
-    let scene = Scene::load(scene_path)?;
+    let scene = Scene::load_within(scene_path, config.max_memory)?;
+    let mut need = match scene.bake {
+        Some(job) => {
+            let mut m = scene.bake_memory_estimate(job.at, job.size);
+            let (w, h) = job.layout.image_size(job.size);
+            m.add("the golden image", crate::render::image_output_bytes(w, h, 16));
+            m
+        }
+        None => {
+            let mut m = scene.memory_estimate();
+            m.add("the golden image", crate::render::image_output_bytes(scene.width, scene.height, 8));
+            m
+        }
+    };
+    // The golden read back for comparison, as large as the image written.
+    need.add("the golden read back", need.parts().last().map_or(0, |(_, b)| *b));
+    need.check(config.max_memory, scene_path)?;
     Ok(match scene.bake {
         Some(job) => scene.bake_cube(job.at, job.size, config, |_| {})?.0.to_image(job.layout, None)?,
         None => scene.render(config)?.color.to_image(),
     })
 }
 
-/// Every `.toml` scene under `dir`, recursively, sorted.
+/// Every `.toml` scene under `dir`, recursively, sorted. Symbolic links to folders are followed once:
+/// a folder reached again (a link loop, or two links to one folder) is not walked again. A folder
+/// with no scene at all is an input error (exit 2), as a run that checks nothing must not pass.
 pub fn find_scenes(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))? {
-            let path = entry.map_err(|e| Error::io(&d, e))?.path();
+        let real = std::fs::canonicalize(&d).map_err(|e| Error::unreadable(&d, e))?;
+        if !seen.insert(real) {
+            continue;
+        }
+        for entry in std::fs::read_dir(&d).map_err(|e| Error::unreadable(&d, e))? {
+            let path = entry.map_err(|e| Error::unreadable(&d, e))?.path();
             if path.is_dir() {
                 stack.push(path);
             } else if path.extension().is_some_and(|e| e == "toml") {
                 out.push(path);
             }
         }
+    }
+    if out.is_empty() {
+        return Err(Error::Input {
+            path: dir.to_path_buf(),
+            message: "no .toml scenes in this folder or below".into(),
+        });
     }
     out.sort();
     Ok(out)
@@ -73,7 +102,7 @@ pub fn verify(scene: &Path, failures: &Path, config: RasterConfig) -> Result<Gol
     if !golden.exists() {
         return Ok(GoldenOutcome::Missing { golden });
     }
-    let expected = image::open(&golden).map_err(|e| Error::Image { path: golden.clone(), message: e.to_string() })?;
+    let expected = crate::io::open_image(&golden, config.max_memory)?;
     if expected.color() == actual.color() && expected.as_bytes() == actual.as_bytes() {
         return Ok(GoldenOutcome::Match);
     }

@@ -39,9 +39,11 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::face::face_to_direction;
-use super::layout::{check_float_input, open_image};
+use super::layout::{charge_faces, check_float_header, check_float_input, decode_within};
 use super::{CubeFace, CubeMap, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
+use crate::io::probe_image;
+use crate::limits::{texels_bytes, try_collect, Budget};
 use crate::math::{floor, normalize3};
 use crate::pipeline::target::TextureFormat;
 
@@ -84,13 +86,15 @@ struct Panorama {
 }
 
 impl Panorama {
-    fn decode(img: &image::DynamicImage, format: TextureFormat) -> Self {
+    fn decode(img: &image::DynamicImage, format: TextureFormat) -> Result<Self> {
+        let n = img.width() as usize * img.height() as usize;
+        let what = "panorama texels";
         let texels = if format.is_unorm() {
-            img.to_rgba8().pixels().map(|p| format.decode8(p.0)).collect()
+            try_collect(n, img.to_rgba8().pixels().map(|p| format.decode8(p.0)), what)?
         } else {
-            img.to_rgba32f().pixels().map(|p| format.quantize(p.0)).collect()
+            try_collect(n, img.to_rgba32f().pixels().map(|p| format.quantize(p.0)), what)?
         };
-        Self { width: img.width(), height: img.height(), texels }
+        Ok(Self { width: img.width(), height: img.height(), texels })
     }
 
     /// Bilinear at (u, v): wraps in x, clamps in y; `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)`
@@ -118,6 +122,23 @@ impl Panorama {
     }
 }
 
+fn check_panorama_size(w: u32, h: u32, path: &Path) -> Result<()> {
+    if h == 0 || u64::from(w) != 2 * u64::from(h) {
+        return Err(Error::cube(
+            path,
+            format!("an equirectangular panorama must be 2:1 (width = 2 * height); got {w}x{h}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_face_size(n: u32, path: &Path) -> Result<()> {
+    if n == 0 || n > MAX_FACE_SIZE {
+        return Err(Error::cube(path, format!("cube face size {n} is outside 1..={MAX_FACE_SIZE}")));
+    }
+    Ok(())
+}
+
 impl CubeMap {
     /// Loads an equirectangular panorama (PNG, JPEG, Radiance HDR or OpenEXR) as a cube map of faces
     /// `face_size` texels wide (default: the panorama's height / 2, at least 1).
@@ -127,7 +148,27 @@ impl CubeMap {
     /// each face texel takes the bilinear sample (wrapping horizontally, clamping vertically) at its
     /// centre's direction. Float images need a float `format`. Errors name the file.
     pub fn load_equirect(path: &Path, face_size: Option<u32>, format: TextureFormat) -> Result<Self> {
-        let img = open_image(path)?;
+        Self::load_equirect_within(path, face_size, format, &mut Budget::default())
+    }
+
+    /// [`load_equirect`](Self::load_equirect), charging what it allocates to `budget` (the faces, the
+    /// faces' working copy and the decoded panorama) before decoding.
+    pub fn load_equirect_within(
+        path: &Path,
+        face_size: Option<u32>,
+        format: TextureFormat,
+        budget: &mut Budget,
+    ) -> Result<Self> {
+        let info = probe_image(path)?;
+        check_float_header(info.float, format, path)?;
+        let (w, h) = (info.width, info.height);
+        check_panorama_size(w, h, path)?;
+        let n = face_size.unwrap_or((h / 2).max(1));
+        check_face_size(n, path)?;
+        charge_faces(budget, n, format, path)?;
+        budget.charge("the faces' working copy", 6 * texels_bytes(n, n, 1), path)?;
+        budget.charge(format!("the {w}x{h} panorama's texels"), texels_bytes(w, h, 1), path)?;
+        let img = decode_within(path, &info, budget)?;
         Self::from_equirect_image(&img, face_size, format, path)
     }
 
@@ -140,17 +181,10 @@ impl CubeMap {
     ) -> Result<Self> {
         check_float_input(img, format, path)?;
         let (w, h) = (img.width(), img.height());
-        if h == 0 || u64::from(w) != 2 * u64::from(h) {
-            return Err(Error::cube(
-                path,
-                format!("an equirectangular panorama must be 2:1 (width = 2 * height); got {w}x{h}"),
-            ));
-        }
+        check_panorama_size(w, h, path)?;
         let n = face_size.unwrap_or((h / 2).max(1));
-        if n == 0 || n > MAX_FACE_SIZE {
-            return Err(Error::cube(path, format!("cube face size {n} is outside 1..={MAX_FACE_SIZE}")));
-        }
-        let pano = Panorama::decode(img, format);
+        check_face_size(n, path)?;
+        let pano = Panorama::decode(img, format)?;
         let nf = n as f32;
         let faces: Vec<Vec<[f32; 4]>> = CubeFace::ALL
             .iter()

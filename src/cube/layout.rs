@@ -12,6 +12,8 @@ use serde::Deserialize;
 
 use super::{CubeFace, CubeMap, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
+use crate::io::{probe_image, ImageInfo};
+use crate::limits::{texels_bytes, try_collect, Budget};
 use crate::pipeline::target::TextureFormat;
 
 /// How six faces sit in one image.
@@ -92,41 +94,63 @@ pub enum FaceSource {
     Layout(PathBuf, CubeLayout),
 }
 
-pub(super) fn open_image(path: &Path) -> Result<image::DynamicImage> {
-    let reader = image::ImageReader::open(path).map_err(|e| Error::io(path, e))?;
-    let reader = reader.with_guessed_format().map_err(|e| Error::io(path, e))?;
-    reader.decode().map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })
+/// Decodes `path` once its cube faces are charged to `budget`: the decoder's buffer and one converted
+/// copy of the image (four f32 a pixel) must fit in what is left.
+pub(super) fn decode_within(path: &Path, info: &ImageInfo, budget: &Budget) -> Result<image::DynamicImage> {
+    let converted = texels_bytes(info.width, info.height, 1);
+    crate::io::open_image(path, budget.remaining().saturating_sub(converted))
+}
+
+/// Charges six `n` x `n` faces of `format` to `budget`.
+pub(super) fn charge_faces(budget: &mut Budget, n: u32, format: TextureFormat, path: &Path) -> Result<()> {
+    budget.charge(format!("cube faces {n}x{n} {format}"), 6 * texels_bytes(n, n, 1), path)
+}
+
+/// An image converted once to the channel type a cube map of some format reads.
+enum Converted {
+    Eight(image::RgbaImage),
+    Float(image::Rgba32FImage),
+}
+
+impl Converted {
+    fn of(img: &image::DynamicImage, format: TextureFormat) -> Self {
+        if format.is_unorm() {
+            Converted::Eight(img.to_rgba8())
+        } else {
+            Converted::Float(img.to_rgba32f())
+        }
+    }
 }
 
 /// Linear texels of a region of `img`, as `format` holds them; `rotate` turns the region 180 degrees.
-fn texels_of(
-    img: &image::DynamicImage,
-    format: TextureFormat,
-    x0: u32,
-    y0: u32,
-    n: u32,
-    rotate: bool,
-) -> Vec<[f32; 4]> {
-    let at = |x: u32, y: u32| if rotate { (x0 + n - 1 - x, y0 + n - 1 - y) } else { (x0 + x, y0 + y) };
-    match format {
-        TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-            let rgba = img.to_rgba8();
-            (0..n * n)
-                .map(|i| {
-                    let (x, y) = at(i % n, i / n);
-                    format.decode8(rgba.get_pixel(x, y).0)
-                })
-                .collect()
+fn texels_of(img: &Converted, format: TextureFormat, x0: u32, y0: u32, n: u32, rotate: bool) -> Result<Vec<[f32; 4]>> {
+    let at = |i: u32| {
+        let (x, y) = (i % n, i / n);
+        if rotate {
+            (x0 + n - 1 - x, y0 + n - 1 - y)
+        } else {
+            (x0 + x, y0 + y)
         }
-        _ => {
-            let rgba = img.to_rgba32f();
-            (0..n * n)
-                .map(|i| {
-                    let (x, y) = at(i % n, i / n);
-                    format.quantize(rgba.get_pixel(x, y).0)
-                })
-                .collect()
-        }
+    };
+    let count = n as usize * n as usize;
+    let what = "cube face texels";
+    match img {
+        Converted::Eight(rgba) => try_collect(
+            count,
+            (0..n * n).map(|i| {
+                let (x, y) = at(i);
+                format.decode8(rgba.get_pixel(x, y).0)
+            }),
+            what,
+        ),
+        Converted::Float(rgba) => try_collect(
+            count,
+            (0..n * n).map(|i| {
+                let (x, y) = at(i);
+                format.quantize(rgba.get_pixel(x, y).0)
+            }),
+            what,
+        ),
     }
 }
 
@@ -137,7 +161,11 @@ pub(super) fn is_float_image(img: &image::DynamicImage) -> bool {
 
 /// A float image keeps its range only in a float format; into an 8-bit one it would clamp silently.
 pub(super) fn check_float_input(img: &image::DynamicImage, format: TextureFormat, path: &Path) -> Result<()> {
-    if is_float_image(img) && format.is_unorm() {
+    check_float_header(is_float_image(img), format, path)
+}
+
+pub(super) fn check_float_header(float: bool, format: TextureFormat, path: &Path) -> Result<()> {
+    if float && format.is_unorm() {
         return Err(Error::cube(
             path,
             format!(
@@ -151,67 +179,96 @@ pub(super) fn check_float_input(img: &image::DynamicImage, format: TextureFormat
 impl CubeMap {
     /// Loads a cube map from six files or a layout image.
     pub fn load(source: &FaceSource, format: TextureFormat) -> Result<Self> {
+        Self::load_within(source, format, &mut Budget::default())
+    }
+
+    /// [`load`](Self::load), charging what it allocates to `budget` before allocating it.
+    pub fn load_within(source: &FaceSource, format: TextureFormat, budget: &mut Budget) -> Result<Self> {
         match source {
-            FaceSource::Files(paths) => Self::load_faces(paths, format),
-            FaceSource::Layout(path, layout) => Self::load_layout(path, *layout, format),
+            FaceSource::Files(paths) => Self::load_faces_within(paths, format, budget),
+            FaceSource::Layout(path, layout) => Self::load_layout_within(path, *layout, format, budget),
         }
     }
 
     /// Loads six face images (+X -X +Y -Y +Z -Z). Each must be square, and all of one size and one
     /// pixel format; errors name the offending files.
     pub fn load_faces(paths: &[PathBuf; 6], format: TextureFormat) -> Result<Self> {
-        let mut images = Vec::with_capacity(6);
+        Self::load_faces_within(paths, format, &mut Budget::default())
+    }
+
+    /// [`load_faces`](Self::load_faces), charging what it allocates to `budget`: every face's header is
+    /// read and checked before any face is decoded.
+    pub fn load_faces_within(paths: &[PathBuf; 6], format: TextureFormat, budget: &mut Budget) -> Result<Self> {
+        let mut infos: Vec<ImageInfo> = Vec::with_capacity(6);
         for path in paths {
-            let img = open_image(path)?;
-            check_float_input(&img, format, path)?;
-            if img.width() != img.height() {
-                return Err(Error::cube(path, format!("cube face is {}x{}, not square", img.width(), img.height())));
+            let info = probe_image(path)?;
+            check_float_header(info.float, format, path)?;
+            if info.width != info.height {
+                return Err(Error::cube(path, format!("cube face is {}x{}, not square", info.width, info.height)));
             }
-            if img.width() > MAX_FACE_SIZE {
+            if info.width > MAX_FACE_SIZE {
                 return Err(Error::cube(
                     path,
-                    format!("cube face is {0}x{0}, larger than {MAX_FACE_SIZE}", img.width()),
+                    format!("cube face is {0}x{0}, larger than {MAX_FACE_SIZE}", info.width),
                 ));
             }
-            if let Some((first, first_img)) = paths.iter().zip(&images).next() {
-                let first_img: &image::DynamicImage = first_img;
-                if first_img.width() != img.width() {
+            if let Some(first) = infos.first() {
+                if first.width != info.width {
                     return Err(Error::cube(
                         path,
                         format!(
                             "cube face is {0}x{0} but {1} is {2}x{2}: faces must have one size",
-                            img.width(),
-                            first.display(),
-                            first_img.width()
+                            info.width,
+                            paths[0].display(),
+                            first.width
                         ),
                     ));
                 }
-                if first_img.color() != img.color() {
+                if first.color != info.color {
                     return Err(Error::cube(
                         path,
                         format!(
                             "cube face has pixel format {:?} but {} has {:?}: faces must have one format",
-                            img.color(),
-                            first.display(),
-                            first_img.color()
+                            info.color,
+                            paths[0].display(),
+                            first.color
                         ),
                     ));
                 }
             }
-            images.push(img);
+            infos.push(info);
         }
-        let n = images[0].width();
-        let faces: Vec<Vec<[f32; 4]>> = images.iter().map(|img| texels_of(img, format, 0, 0, n, false)).collect();
+        let n = infos[0].width;
+        charge_faces(budget, n, format, &paths[0])?;
+        let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
+        for (path, info) in paths.iter().zip(&infos) {
+            let img = decode_within(path, info, budget)?;
+            // The header promised this; a decoder that disagrees is a malformed file.
+            if (img.width(), img.height(), img.color()) != (info.width, info.height, info.color) {
+                return Err(Error::cube(path, "decoded image differs from its header"));
+            }
+            faces.push(texels_of(&Converted::of(&img, format), format, 0, 0, n, false)?);
+        }
         let faces: [Vec<[f32; 4]>; 6] = faces.try_into().expect("six faces");
         Ok(Self { size: n, format, faces })
     }
 
     /// Loads one image holding six faces in `layout`.
     pub fn load_layout(path: &Path, layout: CubeLayout, format: TextureFormat) -> Result<Self> {
-        let img = open_image(path)?;
-        check_float_input(&img, format, path)?;
+        Self::load_layout_within(path, layout, format, &mut Budget::default())
+    }
+
+    /// [`load_layout`](Self::load_layout), charging what it allocates to `budget`.
+    pub fn load_layout_within(
+        path: &Path,
+        layout: CubeLayout,
+        format: TextureFormat,
+        budget: &mut Budget,
+    ) -> Result<Self> {
+        let info = probe_image(path)?;
+        check_float_header(info.float, format, path)?;
         let (cols, rows) = layout.grid();
-        let (w, h) = (img.width(), img.height());
+        let (w, h) = (info.width, info.height);
         if w % cols != 0 || h % rows != 0 || w / cols != h / rows || w == 0 {
             return Err(Error::cube(
                 path,
@@ -225,10 +282,19 @@ impl CubeMap {
         if n > MAX_FACE_SIZE {
             return Err(Error::cube(path, format!("cube faces would be {n}x{n}, larger than {MAX_FACE_SIZE}")));
         }
-        let faces = std::array::from_fn(|f| {
-            let (c, r, rot) = layout.placement(CubeFace::from_index(f));
-            texels_of(&img, format, c * n, r * n, n, rot)
-        });
+        charge_faces(budget, n, format, path)?;
+        let img = decode_within(path, &info, budget)?;
+        if (img.width(), img.height()) != (w, h) {
+            return Err(Error::cube(path, "decoded image differs from its header"));
+        }
+        let converted = Converted::of(&img, format);
+        drop(img);
+        let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
+        for face in CubeFace::ALL {
+            let (c, r, rot) = layout.placement(face);
+            faces.push(texels_of(&converted, format, c * n, r * n, n, rot)?);
+        }
+        let faces: [Vec<[f32; 4]>; 6] = faces.try_into().expect("six faces");
         Ok(Self { size: n, format, faces })
     }
 

@@ -42,11 +42,13 @@ impl CubeMap {
         if size == 0 || size > MAX_FACE_SIZE {
             return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
         }
-        let faces = std::array::from_fn(|f| {
-            let face = CubeFace::from_index(f);
-            (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size))).collect()
-        });
-        Ok(Self { size, format, faces })
+        let n = size as usize * size as usize;
+        let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
+        for face in CubeFace::ALL {
+            let texels = (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size)));
+            faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
+        }
+        Ok(Self { size, format, faces: faces.try_into().expect("six faces") })
     }
 
     /// A cube map from six faces of linear texels already in `format`'s precision (mip levels).

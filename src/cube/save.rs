@@ -9,7 +9,7 @@ use serde::Deserialize;
 use super::layout::CubeLayout;
 use super::{CubeFace, CubeMap};
 use crate::error::{Error, Result};
-use crate::io::{os_error, write_atomic};
+use crate::io::{os_error, temp_dir_beside, write_all_atomic, write_atomic};
 use crate::pipeline::target::TextureFormat;
 
 /// How a cube map is stored in files: the one layout concept of scenes (`[sky] layout`, `[bake]
@@ -81,6 +81,21 @@ impl FileLayout {
         .into_iter()
         .find(|&(_, cols, rows)| w > 0 && w * rows == h * cols)
         .map(|(l, _, _)| l)
+    }
+
+    /// The size of the image(s) this layout writes for faces of `size` texels: a strip's or cross's
+    /// grid, a panorama 4 faces wide, and for `Faces` the six faces stacked (all are encoded before
+    /// any is written). For memory estimates.
+    #[must_use]
+    pub fn image_size(self, size: u32) -> (u32, u32) {
+        match self {
+            FileLayout::Faces => (size, 6 * size),
+            FileLayout::Equirect => (4 * size, 2 * size),
+            other => {
+                let (c, r) = other.image_layout().expect("a strip or cross").grid();
+                (c * size, r * size)
+            }
+        }
     }
 
     /// Checks, before any work, that `output` can receive a `format` cube map in this layout: a
@@ -156,6 +171,10 @@ impl CubeMap {
 
 /// The file format for `path`, by extension: PNG (8-bit cube maps only) or OpenEXR (any).
 fn output_format(path: &Path, format: TextureFormat) -> Result<image::ImageFormat> {
+    // A device or pipe has no extension to go by: the format's own file type.
+    if let crate::io::Destination::InPlace(_) = crate::io::destination(path)? {
+        return Ok(if format.is_unorm() { image::ImageFormat::Png } else { image::ImageFormat::OpenExr });
+    }
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("png") if format.is_unorm() => Ok(image::ImageFormat::Png),
@@ -188,7 +207,7 @@ fn encode(
     };
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), file_format)
-        .map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
+        .map_err(|e| Error::Encode { path: path.to_path_buf(), message: e.to_string() })?;
     Ok(bytes)
 }
 
@@ -198,35 +217,28 @@ fn write_image(path: &Path, bytes: Vec<u8>) -> Result<()> {
 
 /// Writes px..nz into the folder `dir`. Every face is encoded before anything is written. A missing
 /// folder is filled under a temporary name beside it and renamed into place, so it appears complete or
-/// not at all; into an existing folder each face is written atomically.
+/// not at all; into an existing folder all six are written beside the old faces before any is renamed
+/// over its old one (docs/DESIGN.md §10).
 fn write_faces(dir: &Path, cube: &CubeMap) -> Result<()> {
     let (ext, file_format) =
         if cube.format().is_unorm() { ("png", image::ImageFormat::Png) } else { ("exr", image::ImageFormat::OpenExr) };
     let mut files = Vec::with_capacity(6);
     for face in CubeFace::ALL {
-        let name = format!("{}.{ext}", face.short_name());
-        let bytes = encode(&dir.join(&name), &cube.face_image(face), file_format, cube.format())?;
-        files.push((name, bytes));
+        let path = dir.join(format!("{}.{ext}", face.short_name()));
+        let bytes = encode(&path, &cube.face_image(face), file_format, cube.format())?;
+        files.push((path, bytes));
     }
     if dir.is_dir() {
-        for (name, bytes) in files {
-            write_image(&dir.join(name), bytes)?;
-        }
-        return Ok(());
+        return write_all_atomic(&files);
     }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| Error::Io { path, source: os_error(e) }
     };
-    // A missing parent folder, reported with the OS's own words before tempfile wraps them.
-    std::fs::metadata(parent).map_err(io(dir))?;
-    let tmp = tempfile::Builder::new().prefix(".skyrast-").suffix(".tmp").tempdir_in(parent).map_err(io(dir))?;
-    for (name, bytes) in &files {
-        std::fs::write(tmp.path().join(name), bytes).map_err(io(&dir.join(name)))?;
+    let (tmp, _listed) = temp_dir_beside(dir)?;
+    for (path, bytes) in &files {
+        let name = path.file_name().expect("a face name");
+        std::fs::write(tmp.path().join(name), bytes).map_err(io(path))?;
     }
     // tempfile creates folders readable by their owner only; an output folder is an ordinary one.
     #[cfg(unix)]

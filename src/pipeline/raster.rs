@@ -24,8 +24,12 @@ pub struct RasterConfig {
     /// Tile width and height in pixels: even, in `2..=4096`.
     pub tile_size: u32,
     /// Worker threads for [`Scene::render`](crate::Scene::render) and
-    /// [`Scene::bake_cube`](crate::Scene::bake_cube); 0 (the default) runs on rayon's current pool.
+    /// [`Scene::bake_cube`](crate::Scene::bake_cube); 0 (the default) runs on rayon's current pool,
+    /// otherwise at most [`MAX_THREADS`](crate::limits::MAX_THREADS).
     pub threads: usize,
+    /// The memory budget in bytes: a render whose estimate ([`Scene::memory_estimate`](crate::Scene::memory_estimate))
+    /// is over it is refused before it allocates. Default [`DEFAULT_MAX_MEMORY`](crate::limits::DEFAULT_MAX_MEMORY).
+    pub max_memory: u64,
 }
 
 impl RasterConfig {
@@ -39,7 +43,7 @@ impl RasterConfig {
                 "tile size {tile_size} must be even and within 2..=4096 (tiles hold whole 2x2 quads)"
             )));
         }
-        Ok(Self { tile_size, threads: 0 })
+        Ok(Self { tile_size, threads: 0, max_memory: crate::limits::DEFAULT_MAX_MEMORY })
     }
 
     /// The same configuration on `threads` worker threads (0: rayon's current pool).
@@ -48,18 +52,24 @@ impl RasterConfig {
         Self { threads, ..self }
     }
 
+    /// The same configuration with a memory budget of `bytes`.
+    #[must_use]
+    pub fn with_max_memory(self, bytes: u64) -> Self {
+        Self { max_memory: bytes, ..self }
+    }
+
     /// Runs `f` on this configuration's threads.
     pub(crate) fn install<T: Send>(&self, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
         match self.threads {
             0 => f(),
-            n => crate::with_threads(n, f)?,
+            n => crate::with_threads(crate::limits::check_threads(n)?, f)?,
         }
     }
 }
 
 impl Default for RasterConfig {
     fn default() -> Self {
-        Self { tile_size: Self::DEFAULT_TILE_SIZE, threads: 0 }
+        Self { tile_size: Self::DEFAULT_TILE_SIZE, threads: 0, max_memory: crate::limits::DEFAULT_MAX_MEMORY }
     }
 }
 

@@ -163,7 +163,8 @@ impl ColorTarget {
     /// A target cleared to transparent black.
     pub fn try_new(width: u32, height: u32, format: TextureFormat) -> Result<Self> {
         check_size(width, height)?;
-        Ok(Self { width, height, format, texels: vec![[0.0; 4]; width as usize * height as usize] })
+        let texels = crate::limits::try_filled(width as usize * height as usize, [0.0; 4], "a colour target")?;
+        Ok(Self { width, height, format, texels })
     }
 
     /// Fills the target with `color` (linear), as a render pass's clear load op.
@@ -290,7 +291,8 @@ impl DepthTarget {
     /// A depth buffer cleared to `clear_value` (wgpu's usual clear is 1.0).
     pub fn try_new(width: u32, height: u32, clear_value: f32) -> Result<Self> {
         check_size(width, height)?;
-        Ok(Self { width, height, texels: vec![clear_value; width as usize * height as usize] })
+        let texels = crate::limits::try_filled(width as usize * height as usize, clear_value, "a depth buffer")?;
+        Ok(Self { width, height, texels })
     }
 
     /// Sets every texel to `value`.

@@ -43,6 +43,12 @@ impl Camera {
         if !finite {
             return Err(Error::InvalidArgument("camera values must be finite".into()));
         }
+        let max = crate::limits::MAX_COORDINATE;
+        if self.position.abs().max_element() > max || self.target.abs().max_element() > max {
+            return Err(Error::InvalidArgument(format!(
+                "camera position and target must be within -{max:e}..={max:e} in each coordinate"
+            )));
+        }
         if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
             return Err(Error::InvalidArgument(format!(
                 "camera fov_y_degrees = {} must be within (0, 180)",

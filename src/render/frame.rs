@@ -75,8 +75,11 @@ struct Resources {
 impl Scene {
     /// Renders the frame the camera sees, on `config.threads` threads (0: rayon's current pool).
     pub fn render(&self, config: RasterConfig) -> Result<Frame> {
+        let plan = self.plan();
+        let mut need = self.resident_memory();
+        need.extend(self.plan_memory(&plan));
+        need.check(config.max_memory, self.files.first().map_or(std::path::Path::new("<scene>"), |p| p))?;
         config.install(|| {
-            let plan = self.plan();
             let mut draws = Vec::new();
             let resources = self.resources(&plan, config, &mut draws)?;
             let (color, depth) = self.render_view(&plan.views[0], &resources, config, &mut draws)?;
@@ -94,6 +97,8 @@ impl Scene {
         config: RasterConfig,
         mut progress: impl FnMut(CubeFace) + Send,
     ) -> Result<(CubeMap, Vec<DrawStats>)> {
+        self.bake_memory_estimate(at, size)
+            .check(config.max_memory, self.files.first().map_or(std::path::Path::new("<scene>"), |p| p))?;
         config.install(|| {
             let plan = self.plan_bake(at, size);
             let mut draws = Vec::new();

@@ -6,6 +6,7 @@ pub(crate) mod camera;
 pub(crate) mod frame;
 pub(crate) mod light;
 pub(crate) mod material;
+pub(crate) mod memory;
 pub(crate) mod mesh;
 pub(crate) mod obj;
 pub mod plan;
@@ -16,6 +17,7 @@ pub use light::{ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
     normal_matrix, DepthOnlyShader, Material, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
 };
+pub use memory::image_output_bytes;
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use sky::{draw_sky, SkyOrder, SkyShader};
 pub use view::View;

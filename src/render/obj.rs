@@ -71,9 +71,9 @@ impl Mesh {
     ///
     /// Both are input errors ([`Error::is_input_error`]). No input panics.
     pub fn load_obj(path: &Path) -> Result<(Mesh, Option<Vec<Vec2>>)> {
-        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let file = std::fs::File::open(path).map_err(|e| Error::unreadable(path, e))?;
         let mut bytes = Vec::new();
-        file.take(MAX_OBJ_BYTES + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
+        file.take(MAX_OBJ_BYTES + 1).read_to_end(&mut bytes).map_err(|e| Error::unreadable(path, e))?;
         if bytes.len() as u64 > MAX_OBJ_BYTES {
             return Err(Error::scene(path, format!("larger than {} MiB: not loading it", MAX_OBJ_BYTES >> 20)));
         }

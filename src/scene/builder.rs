@@ -140,7 +140,7 @@ impl SceneBuilder {
 
     /// Checks and builds the scene, exactly as a scene file is.
     pub fn build(self) -> Result<Scene> {
-        Scene::from_file(&self.file, Path::new(BUILT), Path::new("."))
+        Scene::from_file(&self.file, Path::new(BUILT), Path::new("."), &mut crate::limits::Budget::default())
     }
 }
 

@@ -11,6 +11,7 @@ use serde::Deserialize;
 use super::{BlendMode, CheckSpec, EnvSource, Scene};
 use crate::cube::{CubeMap, FileLayout, ProceduralSky};
 use crate::error::{Error, Result};
+use crate::limits::Budget;
 use crate::pipeline::state::{
     BlendComponent, BlendFactor, BlendOperation, CompareFunction, CullMode, DepthState, FrontFace, PipelineState,
 };
@@ -386,13 +387,42 @@ pub(super) struct ObjectFile {
 impl Scene {
     /// Parses scene TOML; `path` names it in errors and `base` resolves relative file names.
     pub fn from_toml(text: &str, path: &Path, base: &Path) -> Result<Self> {
-        let file: SceneFile = toml::from_str(text).map_err(|e: toml::de::Error| Error::Scene {
-            path: path.to_path_buf(),
-            line: e
-                .span()
-                .map(|s| text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-        Self::from_file(&file, path, base)
+        Self::from_toml_within(text, path, base, &mut Budget::default())
     }
+
+    /// [`from_toml`](Self::from_toml), charging the files it loads to `budget` before loading them.
+    pub fn from_toml_within(text: &str, path: &Path, base: &Path, budget: &mut Budget) -> Result<Self> {
+        let file: SceneFile = toml::from_str(text).map_err(|e: toml::de::Error| {
+            let (line, message) = toml_error(text, &e);
+            Error::Scene { path: path.to_path_buf(), line, message }
+        })?;
+        Self::from_file(&file, path, base, budget)
+    }
+}
+
+/// The parser's message with the line it points at, cut to a window around the column: a 50 MB
+/// one-line file with an error gives a message of a few lines, not the file twice.
+fn toml_error(text: &str, e: &toml::de::Error) -> (Option<usize>, String) {
+    const WINDOW: usize = 60;
+    let Some(span) = e.span() else { return (None, e.message().to_string()) };
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line = text[..start].matches('\n').count() + 1;
+    let column = text[line_start..start].chars().count() + 1;
+    // Characters of the line before and after the column, at most WINDOW each way.
+    let before: Vec<char> = text[line_start..start].chars().rev().take(WINDOW + 1).collect();
+    let after: String = text[start..line_end].chars().take(WINDOW).collect();
+    let cut_before = before.len() > WINDOW;
+    let before: String = before.into_iter().take(WINDOW).collect::<Vec<_>>().into_iter().rev().collect();
+    let cut_after = text[start..line_end].chars().nth(WINDOW).is_some();
+    let lead = if cut_before { "..." } else { "" };
+    let snippet = format!("{lead}{before}{after}{}", if cut_after { "..." } else { "" });
+    let caret = " ".repeat(lead.len() + before.chars().count());
+    let gutter = " ".repeat(line.to_string().len());
+    let message = format!(
+        "TOML parse error at line {line}, column {column}\n{gutter} |\n{line} | {snippet}\n{gutter} | {caret}^\n{}",
+        e.message().trim_end()
+    );
+    (Some(line), message)
 }

@@ -1,6 +1,7 @@
 //! From the scene-file schema to the model: lights, objects and skies, each checked with messages
 //! that name the table and key.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -11,6 +12,7 @@ use super::file::{LightFile, LightType, ObjectFile, SkyFile};
 use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Sky};
 use crate::cube::{find_face_files, CubeMap, CubeTexture, FaceSource, FileLayout, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
+use crate::limits::{Budget, MAX_COORDINATE, MAX_DYNAMIC_ENVIRONMENTS, MAX_LIGHTS, MAX_OBJECTS, MAX_SCALE};
 use crate::pipeline::state::{BlendState, DepthState, PipelineState, PrimitiveState};
 use crate::render::camera::Camera;
 use crate::render::light::{Light, LightKind};
@@ -19,9 +21,28 @@ use crate::render::mesh::Mesh;
 use crate::texture::sampler::{FilterMode, Sampler};
 use crate::texture::Texture2D;
 
+/// What loading a scene's files shares: the memory budget, one parse per OBJ path, and the list of
+/// files read (outputs are checked against it).
+struct Inputs<'a> {
+    path: &'a Path,
+    base: &'a Path,
+    budget: &'a mut Budget,
+    objs: HashMap<PathBuf, (Mesh, Option<Vec<glam::Vec2>>)>,
+    files: Vec<PathBuf>,
+}
+
+impl Inputs<'_> {
+    fn file(&mut self, name: &Path) -> PathBuf {
+        let f = self.base.join(name);
+        self.files.push(f.clone());
+        f
+    }
+}
+
 impl Scene {
     /// The scene a parsed (or built) schema describes: every check a scene gets, in one place.
-    pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path) -> Result<Self> {
+    pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path, budget: &mut Budget) -> Result<Self> {
+        let mut inputs = Inputs { path, base, budget, objs: HashMap::new(), files: Vec::new() };
         let o = &file.output;
         for (key, v) in [("width", o.width), ("height", o.height)] {
             if v == 0 || v > crate::pipeline::MAX_TARGET_DIMENSION {
@@ -31,6 +52,8 @@ impl Scene {
                 ));
             }
         }
+        let target = crate::limits::texels_bytes(o.width, o.height, 1);
+        inputs.budget.charge(format!("the {}x{} colour target", o.width, o.height), target, path)?;
         finite(&o.clear_color, "[output] clear_color", path)?;
         finite(&[o.depth_clear], "[output] depth_clear", path)?;
         let c = &file.camera;
@@ -44,7 +67,30 @@ impl Scene {
         };
         camera.validate().map_err(|e| Error::scene(path, format!("[camera] {}", strip_invalid(&e))))?;
 
-        let sky = file.sky.as_ref().map(|s| load_sky(s, path, base)).transpose()?;
+        if file.lights.len() > MAX_LIGHTS {
+            return Err(Error::scene(
+                path,
+                format!("{} lights; a scene may have at most {MAX_LIGHTS}", file.lights.len()),
+            ));
+        }
+        if file.objects.len() > MAX_OBJECTS {
+            return Err(Error::scene(
+                path,
+                format!("{} objects; a scene may have at most {MAX_OBJECTS}", file.objects.len()),
+            ));
+        }
+        let dynamic =
+            file.objects.iter().filter(|o| o.material == MaterialKind::Reflective && o.env == EnvSource::Dynamic);
+        if dynamic.count() > MAX_DYNAMIC_ENVIRONMENTS {
+            return Err(Error::scene(
+                path,
+                format!(
+                    "more than {MAX_DYNAMIC_ENVIRONMENTS} objects with env = \"dynamic\": each renders the whole scene \
+                     six times"
+                ),
+            ));
+        }
+        let sky = file.sky.as_ref().map(|s| load_sky(s, &mut inputs)).transpose()?;
         let ambient = file.lighting.ambient.to_array();
         finite(&ambient, "[lighting] ambient", path)?;
         let lights = if file.lights.is_empty() {
@@ -54,12 +100,12 @@ impl Scene {
         };
         let mut objects = Vec::with_capacity(file.objects.len());
         for (i, ob) in file.objects.iter().enumerate() {
-            objects.push(load_object(ob, i, sky.is_some(), path, base)?);
+            objects.push(load_object(ob, i, sky.is_some(), &mut inputs)?);
         }
         let bake = match &file.bake {
             None => None,
             Some(b) => {
-                finite(&b.at, "[bake] at", path)?;
+                bounded(&b.at, MAX_COORDINATE, "[bake] at", path)?;
                 // The same limit as `bake-cube --size` and every other cube face.
                 if !(1..=MAX_FACE_SIZE).contains(&b.size) {
                     return Err(Error::scene(
@@ -77,10 +123,14 @@ impl Scene {
         if !(0.0..=1.0).contains(&ch.max_share) {
             return Err(Error::scene(path, format!("[check] max_share = {} must be within 0..=1", ch.max_share)));
         }
-        if ch.position_deviation > 16 {
+        if ch.position_deviation > crate::limits::MAX_POSITION_DEVIATION {
             return Err(Error::scene(
                 path,
-                format!("[check] position_deviation = {} must be within 0..=16", ch.position_deviation),
+                format!(
+                    "[check] position_deviation = {} must be within 0..={}",
+                    ch.position_deviation,
+                    crate::limits::MAX_POSITION_DEVIATION
+                ),
             ));
         }
         let check = CheckSpec {
@@ -104,6 +154,7 @@ impl Scene {
             ambient,
             lights,
             objects,
+            files: inputs.files,
         })
     }
 }
@@ -113,6 +164,16 @@ fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
         Ok(())
     } else {
         Err(Error::scene(path, format!("{what} must be finite")))
+    }
+}
+
+/// Finite, and no component larger than `max` in magnitude (docs/DESIGN.md §10).
+fn bounded(v: &[f32], max: f32, what: &str, path: &Path) -> Result<()> {
+    finite(v, what, path)?;
+    if v.iter().all(|c| c.abs() <= max) {
+        Ok(())
+    } else {
+        Err(Error::scene(path, format!("{what} must be within -{max:e}..={max:e}")))
     }
 }
 
@@ -139,14 +200,14 @@ fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
     finite(&[l.intensity], &format!("{what} intensity"), path)?;
     let kind = match (l.kind, l.direction, l.position) {
         (LightType::Directional, Some(d), None) => {
-            finite(&d, &format!("{what} direction"), path)?;
+            bounded(&d, MAX_COORDINATE, &format!("{what} direction"), path)?;
             if d == [0.0; 3] {
                 return Err(Error::scene(path, format!("{what} direction must not be zero")));
             }
             LightKind::Directional { direction: Vec3::from_array(d) }
         }
         (LightType::Point, None, Some(p)) => {
-            finite(&p, &format!("{what} position"), path)?;
+            bounded(&p, MAX_COORDINATE, &format!("{what} position"), path)?;
             LightKind::Point { position: Vec3::from_array(p) }
         }
         (LightType::Directional, _, _) => {
@@ -173,22 +234,31 @@ fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
     })
 }
 
-fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Path) -> Result<Object> {
+fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) -> Result<Object> {
+    let path = inputs.path;
     let what = format!("[[object]] #{}", i + 1);
-    finite(&ob.position, &format!("{what} position"), path)?;
+    bounded(&ob.position, MAX_COORDINATE, &format!("{what} position"), path)?;
     finite(&ob.rotation_degrees, &format!("{what} rotation_degrees"), path)?;
     finite(&ob.color, &format!("{what} color"), path)?;
     finite(&ob.tint, &format!("{what} tint"), path)?;
     finite(&[ob.specular], &format!("{what} specular"), path)?;
-    finite(&ob.uv_scale, &format!("{what} uv_scale"), path)?;
+    bounded(&ob.uv_scale, MAX_SCALE, &format!("{what} uv_scale"), path)?;
     let scale = Vec3::from_array(ob.scale.to_array());
-    finite(&scale.to_array(), &format!("{what} scale"), path)?;
+    bounded(&scale.to_array(), MAX_SCALE, &format!("{what} scale"), path)?;
     let (mesh, label) = match (ob.mesh, &ob.obj, &ob.code_mesh) {
         (None, None, Some((mesh, label))) => (mesh.clone(), label.clone()),
         (Some(kind), None, None) => (Mesh::builtin(kind), format!("{kind:?}").to_lowercase()),
         (None, Some(obj), None) => {
-            let file = base.join(obj);
-            let (mut mesh, uvs) = Mesh::load_obj(&file)?;
+            let file = inputs.file(obj);
+            // One parse per path, however many objects share the file.
+            let (mut mesh, uvs) = match inputs.objs.get(&file) {
+                Some(parsed) => parsed.clone(),
+                None => {
+                    let parsed = Mesh::load_obj(&file)?;
+                    inputs.objs.insert(file.clone(), parsed.clone());
+                    parsed
+                }
+            };
             if let Some(uvs) = uvs {
                 mesh.uvs = uvs;
             }
@@ -209,8 +279,8 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
     let texture = match &ob.texture {
         None => ob.code_texture.clone(),
         Some(t) => {
-            let file = base.join(t);
-            let tex = Texture2D::load(&file, ob.texture_format)?.with_mip_levels(ob.mip_levels);
+            let file = inputs.file(t);
+            let tex = Texture2D::load_within(&file, ob.texture_format, ob.mip_levels, inputs.budget)?;
             let sampler = Sampler {
                 address_mode_u: ob.address_mode,
                 address_mode_v: ob.address_mode,
@@ -266,6 +336,9 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
         mip_levels: ob.env_mip_levels,
         sampler: Sampler::new(FilterMode::Linear, ob.env_mipmap_filter),
     });
+    let mesh_bytes =
+        mesh.positions.len() as u64 * std::mem::size_of::<MeshVertex>() as u64 + mesh.indices.len() as u64 * 4;
+    inputs.budget.charge(format!("{what}'s mesh"), mesh_bytes, path)?;
     Ok(Object {
         name: format!("object {} ({label})", i + 1),
         vertices: Arc::new(vertices_of(&mesh, ob.uv_scale)),
@@ -287,7 +360,8 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, path: &Path, base: &Pat
     })
 }
 
-fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
+fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
+    let path = inputs.path;
     let sources =
         [s.faces.is_some(), s.faces_dir.is_some(), s.image.is_some(), s.procedural.is_some(), s.code_cube.is_some()];
     if sources.iter().filter(|&&b| b).count() != 1 {
@@ -310,15 +384,19 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
         cube.clone()
     } else if let Some(faces) = &s.faces {
         let faces: [PathBuf; 6] =
-            faces.iter().map(|f| base.join(f)).collect::<Vec<_>>().try_into().map_err(|v: Vec<PathBuf>| {
-                Error::scene(
-                    path,
-                    format!("[sky] faces lists {} files; a cube map needs 6 (+X -X +Y -Y +Z -Z)", v.len()),
-                )
-            })?;
-        CubeMap::load(&FaceSource::Files(faces), s.format)?
+            faces.iter().map(|f| inputs.file(Path::new(f))).collect::<Vec<_>>().try_into().map_err(
+                |v: Vec<PathBuf>| {
+                    Error::scene(
+                        path,
+                        format!("[sky] faces lists {} files; a cube map needs 6 (+X -X +Y -Y +Z -Z)", v.len()),
+                    )
+                },
+            )?;
+        CubeMap::load_within(&FaceSource::Files(faces), s.format, inputs.budget)?
     } else if let Some(dir) = &s.faces_dir {
-        CubeMap::load(&FaceSource::Files(find_face_files(&base.join(dir))?), s.format)?
+        let faces = find_face_files(&inputs.base.join(dir))?;
+        inputs.files.extend(faces.iter().cloned());
+        CubeMap::load_within(&FaceSource::Files(faces), s.format, inputs.budget)?
     } else if let (Some(image), Some(layout)) = (&s.image, s.layout) {
         let layout = match layout.image_layout() {
             Some(layout) => layout,
@@ -331,10 +409,13 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
                         ));
                     }
                 }
-                return finish_sky(s, CubeMap::load_equirect(&base.join(image), s.size, s.format)?);
+                let file = inputs.file(Path::new(image));
+                let cube = CubeMap::load_equirect_within(&file, s.size, s.format, inputs.budget)?;
+                return finish_sky(s, cube, inputs);
             }
         };
-        CubeMap::load(&FaceSource::Layout(base.join(image), layout), s.format)?
+        let file = inputs.file(Path::new(image));
+        CubeMap::load_within(&FaceSource::Layout(file, layout), s.format, inputs.budget)?
     } else {
         let size = s.size.unwrap_or(256);
         if size == 0 || size > crate::cube::MAX_FACE_SIZE {
@@ -343,12 +424,19 @@ fn load_sky(s: &SkyFile, path: &Path, base: &Path) -> Result<Sky> {
                 format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
             ));
         }
+        let bytes = 6 * crate::limits::texels_bytes(size, size, 1);
+        inputs.budget.charge(format!("procedural sky faces {size}x{size}"), bytes, path)?;
         s.procedural.expect("one source is set").build(size, s.format)?
     };
-    finish_sky(s, cube)
+    finish_sky(s, cube, inputs)
 }
 
-fn finish_sky(s: &SkyFile, cube: CubeMap) -> Result<Sky> {
+/// The sky's mip chain, charged beyond the base level the loaders charged.
+fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
+    let n = cube.size();
+    let levels = crate::texture::mip_count(s.mip_levels, n, n);
+    let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));
+    inputs.budget.charge(format!("the sky's {levels} mip levels"), mips, inputs.path)?;
     Ok(Sky {
         cube: Arc::new(CubeTexture::new(cube, s.mip_levels)),
         sampler: Sampler::new(s.filter, s.mipmap_filter),

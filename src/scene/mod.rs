@@ -7,7 +7,7 @@ mod builder;
 mod file;
 mod load;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
@@ -157,14 +157,25 @@ pub struct Scene {
     pub bake: Option<BakeJob>,
     /// How GPUs are judged against the oracle on it.
     pub check: CheckSpec,
+    /// Every file the scene was read from, the scene file first: a run never writes over one.
+    pub files: Vec<PathBuf>,
 }
 
 impl Scene {
     /// Loads and validates a scene file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
+        Self::load_within(path, crate::limits::DEFAULT_MAX_MEMORY)
+    }
+
+    /// Loads and validates a scene file, refusing ([`Error::OverBudget`](crate::Error::OverBudget))
+    /// before decoding any image or mesh that would take its inputs over `max_memory` bytes.
+    pub fn load_within(path: &Path, max_memory: u64) -> Result<Self> {
+        let text = crate::io::read_text(path, crate::limits::MAX_SCENE_FILE_BYTES)?;
         let base = path.parent().unwrap_or(Path::new(""));
-        Self::from_toml(&text, path, base)
+        let mut budget = crate::limits::Budget::new(max_memory);
+        let mut scene = Self::from_toml_within(&text, path, base, &mut budget)?;
+        scene.files.insert(0, path.to_path_buf());
+        Ok(scene)
     }
 
     /// The built-in default scene.

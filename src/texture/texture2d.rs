@@ -8,6 +8,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::limits::{texels_bytes, try_collect, Budget};
 use crate::math::floor;
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::pipeline::target::TextureFormat;
@@ -85,32 +86,46 @@ impl Texture2D {
                 "texture {width}x{height} {format} is not a valid colour texture"
             )));
         }
-        let texels = (0..width * height).map(|i| format.quantize(texel(i % width, i / width))).collect();
+        let texels = (0..width * height).map(|i| format.quantize(texel(i % width, i / width)));
+        let texels = try_collect(width as usize * height as usize, texels, "texture texels")?;
         Ok(Self { format, levels: vec![Level { width, height, texels }] })
     }
 
     /// Loads an image file as a texture of `format` (8-bit codes decoded as the format says).
     pub fn load(path: &Path, format: TextureFormat) -> Result<Self> {
-        let img = image::ImageReader::open(path)
-            .map_err(|e| Error::io(path, e))?
-            .with_guessed_format()
-            .map_err(|e| Error::io(path, e))?
-            .decode()
-            .map_err(|e| Error::Image { path: path.to_path_buf(), message: e.to_string() })?;
-        let (w, h) = (img.width(), img.height());
-        let eight_bit = matches!(format, TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb);
-        let texels: Vec<[f32; 4]> = if eight_bit {
-            img.to_rgba8().pixels().map(|p| format.decode8(p.0)).collect()
-        } else {
-            img.to_rgba32f().pixels().map(|p| format.quantize(p.0)).collect()
-        };
+        Self::load_within(path, format, 1, &mut Budget::default())
+    }
+
+    /// Loads an image file as a texture of `format` with `mip_levels` levels (0: the full chain; see
+    /// [`with_mip_levels`](Self::with_mip_levels)), charging the texels of every level to `budget`
+    /// from the file's header, before decoding it.
+    pub fn load_within(path: &Path, format: TextureFormat, mip_levels: u32, budget: &mut Budget) -> Result<Self> {
+        let info = crate::io::probe_image(path)?;
+        let (w, h) = (info.width, info.height);
         if w == 0 || h == 0 || w > MAX_TEXTURE_DIMENSION || h > MAX_TEXTURE_DIMENSION {
             return Err(Error::Image {
                 path: path.to_path_buf(),
                 message: format!("{w}x{h} {format} is not a usable texture"),
             });
         }
-        Ok(Self { format, levels: vec![Level { width: w, height: h, texels }] })
+        let levels = mip_count(mip_levels, w, h);
+        budget.charge(format!("texture {w}x{h} {format}, {levels} levels"), texels_bytes(w, h, levels), path)?;
+        // The decoder's buffer and one converted copy (four f32 a pixel) are transient.
+        let img = crate::io::open_image(path, budget.remaining().saturating_sub(texels_bytes(w, h, 1)))?;
+        if (img.width(), img.height()) != (w, h) {
+            return Err(Error::Image {
+                path: path.to_path_buf(),
+                message: "decoded image differs from its header".into(),
+            });
+        }
+        let n = w as usize * h as usize;
+        let what = "texture texels";
+        let texels = if format.is_unorm() {
+            try_collect(n, img.to_rgba8().pixels().map(|p| format.decode8(p.0)), what)?
+        } else {
+            try_collect(n, img.to_rgba32f().pixels().map(|p| format.quantize(p.0)), what)?
+        };
+        Ok(Self { format, levels: vec![Level { width: w, height: h, texels }] }.with_mip_levels(mip_levels))
     }
 
     /// Builds `levels` mip levels from level 0 (0 = the full chain); see the module docs for the rule.

@@ -209,10 +209,13 @@ fn loading_is_deterministic() {
 }
 
 #[test]
-fn a_missing_file_is_an_io_error_naming_it() {
+fn a_missing_file_is_unreadable_naming_it() {
     let path = fixture("no-such-mesh.obj");
     let err = Mesh::load_obj(&path).unwrap_err();
-    assert!(matches!(&err, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound), "{err:?}");
+    assert!(
+        matches!(&err, Error::Unreadable { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
+        "{err:?}"
+    );
     assert!(err.to_string().contains("no-such-mesh.obj"), "{err}");
     assert!(err.is_input_error());
 
