@@ -22,7 +22,7 @@ pub const MAX_THREADS: usize = 256;
 
 /// The largest scene file read (TOML): far above any real scene, and a bound on what a path such as
 /// `/dev/zero` can make skyrast read.
-pub const MAX_SCENE_FILE_BYTES: u64 = 4 << 20;
+pub const MAX_SCENE_FILE_BYTES: u64 = 1 << 20;
 
 /// The most objects with `env = "dynamic"` in one scene: each renders the whole scene six times,
 /// so the frame's cost grows with the square of this count.
@@ -52,7 +52,8 @@ pub(crate) const TEXEL_BYTES: u64 = 16;
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 #[must_use]
 pub struct MemoryEstimate {
-    parts: Vec<(String, u64)>,
+    /// (what, bytes in all, how many were added under that name).
+    parts: Vec<(String, u64, u32)>,
 }
 
 impl MemoryEstimate {
@@ -61,9 +62,17 @@ impl MemoryEstimate {
         Self::default()
     }
 
-    /// Adds `bytes` for `what`.
+    /// Adds `bytes` for `what`; items of one name add up (twenty shadow cubes of one size are one
+    /// line of a refusal, with their count).
     pub fn add(&mut self, what: impl Into<String>, bytes: u64) {
-        self.parts.push((what.into(), bytes));
+        let what = what.into();
+        match self.parts.iter_mut().find(|(w, _, _)| *w == what) {
+            Some((_, b, n)) => {
+                *b = b.saturating_add(bytes);
+                *n += 1;
+            }
+            None => self.parts.push((what, bytes, 1)),
+        }
     }
 
     /// Adds every item of `other`.
@@ -71,16 +80,16 @@ impl MemoryEstimate {
         self.parts.extend(other.parts);
     }
 
-    /// The items, in the order added.
+    /// The items as (what, bytes in all, count), in the order first added.
     #[must_use]
-    pub fn parts(&self) -> &[(String, u64)] {
+    pub fn parts(&self) -> &[(String, u64, u32)] {
         &self.parts
     }
 
     /// The sum of the items (saturating: an estimate this large is refused anyway).
     #[must_use]
     pub fn total(&self) -> u64 {
-        self.parts.iter().fold(0u64, |a, (_, b)| a.saturating_add(*b))
+        self.parts.iter().fold(0u64, |a, (_, b, _)| a.saturating_add(*b))
     }
 
     /// `Ok` when the total fits `budget`; otherwise [`Error::OverBudget`] naming `path` (the scene or
@@ -93,8 +102,11 @@ impl MemoryEstimate {
         let largest = self
             .parts
             .iter()
-            .max_by_key(|(_, b)| *b)
-            .map(|(what, b)| format!("{what}: {}", format_bytes(*b)))
+            .max_by_key(|(_, b, _)| *b)
+            .map(|(what, b, n)| match n {
+                1 => format!("{what}: {}", format_bytes(*b)),
+                n => format!("{n} x {what}: {}", format_bytes(*b)),
+            })
             .unwrap_or_default();
         Err(Error::OverBudget { path: path.to_path_buf(), needed, budget, largest })
     }
@@ -138,7 +150,13 @@ impl Budget {
         self.spent.add(what, bytes);
         let checked = self.spent.check(self.limit, path);
         if checked.is_err() {
-            self.spent.parts.pop();
+            let last = self.spent.parts.last_mut().expect("just added");
+            if last.2 == 1 {
+                self.spent.parts.pop();
+            } else {
+                last.1 -= bytes;
+                last.2 -= 1;
+            }
         }
         checked
     }
@@ -243,10 +261,11 @@ mod tests {
     fn an_estimate_over_budget_names_the_total_and_the_largest_item() {
         let mut m = MemoryEstimate::new();
         m.add("target", 100);
-        m.add("sky", 300);
+        m.add("sky", 150);
+        m.add("sky", 150);
         assert!(m.check(400, Path::new("s.toml")).is_ok());
         let e = m.check(399, Path::new("s.toml")).unwrap_err().to_string();
-        assert!(e.contains("s.toml") && e.contains("400 B") && e.contains("sky: 300 B"), "{e}");
+        assert!(e.contains("s.toml") && e.contains("400 B") && e.contains("2 x sky: 300 B"), "{e}");
     }
 
     #[test]

@@ -47,6 +47,21 @@ pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
     Vec3::new(i.x - d * n.x, i.y - d * n.y, i.z - d * n.z)
 }
 
+/// The filter weight `x - floor(x)` of a coordinate `x` with `fx = floor(x)`: in `[0, 1)` for every
+/// finite `x`, and 0 where `x` is infinite or NaN, so a non-finite texture coordinate reads a texel, as
+/// a GPU's does, instead of spreading NaN into the colour (docs/DESIGN.md §10). Finite inputs give
+/// exactly `x - fx`: the bytes of every finite sample are unchanged.
+#[inline]
+#[must_use]
+pub fn filter_weight(x: f32, fx: f32) -> f32 {
+    let a = x - fx;
+    if a >= 0.0 {
+        a
+    } else {
+        0.0
+    }
+}
+
 /// IEEE `floor`, bit for bit (including -0.0 and NaN), without a libm call: on baseline x86_64 (no
 /// SSE4.1 `roundss`) `f32::floor` is a function call, too slow for per-texel code.
 #[inline]

@@ -3,7 +3,7 @@
 //! Exit codes: 0 success, 2 usage or input errors (the message names the file and the problem),
 //! 1 anything else. Output files are written whole or not at all.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod convert;
@@ -336,7 +336,21 @@ fn clean_up_on_signals() {
 #[cfg(not(unix))]
 fn clean_up_on_signals() {}
 
+/// Mesa's Vulkan device-select layer and wgpu's EGL probe both connect to Wayland on every GPU run;
+/// with no session (no absolute XDG_RUNTIME_DIR, as on CI machines and servers) libwayland prints
+/// "XDG_RUNTIME_DIR is invalid" although the run succeeds. Without a runtime folder no Wayland
+/// connection can be made, so the probe is pointed at a socket path that cannot exist: it fails
+/// silently, as it would have failed anyway. Runs before any thread starts.
+fn quiet_wayland_probe() {
+    let has_runtime_dir = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_absolute());
+    let names_display = std::env::var_os("WAYLAND_DISPLAY").is_some() || std::env::var_os("WAYLAND_SOCKET").is_some();
+    if !has_runtime_dir && !names_display {
+        std::env::set_var("WAYLAND_DISPLAY", "/nonexistent/skyrast-no-wayland-session");
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_wayland_probe();
     clean_up_on_signals();
     let cli = Cli::parse();
     match run(cli) {

@@ -35,21 +35,15 @@ pub enum GoldenOutcome {
 /// The image a scene renders: its frame, or its baked cube map for a scene with `[bake]`.
 pub fn render_scene_image(scene_path: &Path, config: RasterConfig) -> Result<image::DynamicImage> {
     let scene = Scene::load_within(scene_path, config.max_memory)?;
-    let mut need = match scene.bake {
+    let (mut need, image) = match scene.bake {
         Some(job) => {
-            let mut m = scene.bake_memory_estimate(job.at, job.size);
             let (w, h) = job.layout.image_size(job.size);
-            m.add("the golden image", crate::render::image_output_bytes(w, h, 16));
-            m
+            (scene.bake_memory_estimate(job.at, job.size), crate::render::image_output_bytes(w, h, 16))
         }
-        None => {
-            let mut m = scene.memory_estimate();
-            m.add("the golden image", crate::render::image_output_bytes(scene.width, scene.height, 8));
-            m
-        }
+        None => (scene.memory_estimate(), crate::render::image_output_bytes(scene.width, scene.height, 8)),
     };
-    // The golden read back for comparison, as large as the image written.
-    need.add("the golden read back", need.parts().last().map_or(0, |(_, b)| *b));
+    // The image written, or the golden read back beside it for comparison.
+    need.add("the golden image and the one read back", 2 * image);
     need.check(config.max_memory, scene_path)?;
     Ok(match scene.bake {
         Some(job) => scene.bake_cube(job.at, job.size, config, |_| {})?.0.to_image(job.layout, None)?,

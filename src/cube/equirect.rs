@@ -44,7 +44,7 @@ use super::{CubeFace, CubeMap, MAX_FACE_SIZE};
 use crate::error::{Error, Result};
 use crate::io::probe_image;
 use crate::limits::{texels_bytes, try_collect, Budget};
-use crate::math::{floor, normalize3};
+use crate::math::{filter_weight, floor, normalize3};
 use crate::pipeline::target::TextureFormat;
 
 /// The widest equirectangular export: four faces of the largest face size around the horizon.
@@ -105,8 +105,8 @@ impl Panorama {
         let y = v * self.height as f32 - 0.5;
         let fx = floor(x);
         let fy = floor(y);
-        let a = x - fx;
-        let b = y - fy;
+        let a = filter_weight(x, fx);
+        let b = filter_weight(y, fy);
         // NaN converts to 0 and a huge value saturates: the indices stay in range either way.
         let i0 = (fx as i64).rem_euclid(w);
         let i1 = (i0 + 1) % w;

@@ -5,7 +5,7 @@ use glam::{Vec3, Vec4};
 
 use super::face::{direction_to_face, resolve_texel, CubeFace};
 use super::CubeMap;
-use crate::math::floor;
+use crate::math::{filter_weight, floor};
 use crate::texture::sampler::FilterMode;
 
 impl CubeMap {
@@ -39,8 +39,8 @@ impl CubeMap {
         let v = t * n - 0.5;
         let fu = floor(u);
         let fv = floor(v);
-        let a = u - fu;
-        let b = v - fv;
+        let a = filter_weight(u, fu);
+        let b = filter_weight(v, fv);
         // s, t in [0, 1] put i0 in [-1, N - 1]; the clamp only matters for NaN and rounding.
         let i0 = (fu as i64).clamp(-1, size - 1);
         let j0 = (fv as i64).clamp(-1, size - 1);

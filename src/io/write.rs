@@ -257,13 +257,16 @@ pub(crate) fn temp_dir_beside(dir: &Path) -> Result<(tempfile::TempDir, Listed)>
     .map_err(|e| Error::io(dir, os_error(e)))
 }
 
-/// Encodes `image` as PNG into `path` whole or not at all; an encoder failure is [`Error::Encode`].
+/// Encodes `image` as PNG into `path` whole or not at all, streaming into the temporary (a large
+/// frame's encode takes seconds: a signal then removes the temporary, the old file stays). A failure to
+/// write is [`Error::Io`], any other encoder failure [`Error::Encode`].
 pub fn save_png(path: &Path, image: &image::DynamicImage) -> Result<()> {
-    let mut bytes = Vec::new();
-    image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| Error::Encode { path: path.to_path_buf(), message: e.to_string() })?;
-    write_atomic(path, |w| w.write_all(&bytes).map_err(|e| Error::io(path, e)))
+    write_atomic(path, |w| {
+        image.write_with_encoder(image::codecs::png::PngEncoder::new(w)).map_err(|e| match e {
+            image::ImageError::IoError(e) => Error::io(path, e),
+            other => Error::Encode { path: path.to_path_buf(), message: other.to_string() },
+        })
+    })
 }
 
 #[cfg(all(test, unix))]

@@ -35,13 +35,13 @@ impl Scene {
                             texels_bytes(w, h, 1)
                         })
                         .sum();
-                    m.add(format!("{}'s texture", ob.name), bytes);
+                    m.add(format!("texture {}x{}", tex.width(), tex.height()), bytes);
                 }
             }
             if seen.insert(std::sync::Arc::as_ptr(&ob.vertices) as usize) {
                 let bytes =
                     ob.vertices.len() as u64 * std::mem::size_of::<MeshVertex>() as u64 + ob.indices.len() as u64 * 4;
-                m.add(format!("{}'s mesh", ob.name), bytes);
+                m.add("meshes", bytes);
             }
         }
         m
@@ -52,15 +52,12 @@ impl Scene {
     pub fn plan_memory(&self, plan: &FramePlan) -> MemoryEstimate {
         let mut m = MemoryEstimate::new();
         for s in &plan.shadows {
-            m.add(format!("light {}'s shadow cube {}x{}", s.light + 1, s.size, s.size), 6 * 4 * face(s.size));
+            m.add(format!("shadow cube {}x{}", s.size, s.size), 6 * 4 * face(s.size));
         }
         for e in &plan.environments {
             let n = e.size;
             let levels = crate::texture::mip_count(e.mip_levels, n, n);
-            m.add(
-                format!("{}'s dynamic environment {n}x{n}", self.objects[e.object].name),
-                6 * texels_bytes(n, n, levels),
-            );
+            m.add(format!("dynamic environment {n}x{n}, {levels} levels"), 6 * texels_bytes(n, n, levels));
         }
         let shadow_views = plan.shadows.iter().flat_map(|s| &s.faces);
         let views = shadow_views.chain(plan.environments.iter().flat_map(|e| &e.faces)).chain(&plan.views);

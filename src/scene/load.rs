@@ -28,6 +28,8 @@ struct Inputs<'a> {
     base: &'a Path,
     budget: &'a mut Budget,
     objs: HashMap<PathBuf, (Mesh, Option<Vec<glam::Vec2>>)>,
+    /// One decoded texture per (file, format, mip levels), shared by the objects that use it.
+    textures: HashMap<(PathBuf, crate::pipeline::target::TextureFormat, u32), Arc<Texture2D>>,
     files: Vec<PathBuf>,
 }
 
@@ -42,7 +44,8 @@ impl Inputs<'_> {
 impl Scene {
     /// The scene a parsed (or built) schema describes: every check a scene gets, in one place.
     pub(super) fn from_file(file: &SceneFile, path: &Path, base: &Path, budget: &mut Budget) -> Result<Self> {
-        let mut inputs = Inputs { path, base, budget, objs: HashMap::new(), files: Vec::new() };
+        let mut inputs =
+            Inputs { path, base, budget, objs: HashMap::new(), textures: HashMap::new(), files: Vec::new() };
         let o = &file.output;
         for (key, v) in [("width", o.width), ("height", o.height)] {
             if v == 0 || v > crate::pipeline::MAX_TARGET_DIMENSION {
@@ -280,13 +283,21 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
         None => ob.code_texture.clone(),
         Some(t) => {
             let file = inputs.file(t);
-            let tex = Texture2D::load_within(&file, ob.texture_format, ob.mip_levels, inputs.budget)?;
+            let key = (file.clone(), ob.texture_format, ob.mip_levels);
+            let tex = match inputs.textures.get(&key) {
+                Some(tex) => tex.clone(),
+                None => {
+                    let tex = Arc::new(Texture2D::load_within(&file, ob.texture_format, ob.mip_levels, inputs.budget)?);
+                    inputs.textures.insert(key, tex.clone());
+                    tex
+                }
+            };
             let sampler = Sampler {
                 address_mode_u: ob.address_mode,
                 address_mode_v: ob.address_mode,
                 ..Sampler::new(ob.filter, ob.mipmap_filter)
             };
-            Some((Arc::new(tex), sampler))
+            Some((tex, sampler))
         }
     };
     if let Some(f0) = ob.fresnel {

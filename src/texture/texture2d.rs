@@ -9,7 +9,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::limits::{texels_bytes, try_collect, Budget};
-use crate::math::floor;
+use crate::math::{filter_weight, floor};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::pipeline::target::TextureFormat;
 use crate::texture::sampler::{lod_from_derivatives, FilterMode, Sampler};
@@ -202,7 +202,7 @@ impl Texture2D {
                 let u = uv[0] * w as f32 - 0.5;
                 let v = uv[1] * h as f32 - 0.5;
                 let (fu, fv) = (floor(u), floor(v));
-                let (a, b) = (u - fu, v - fv);
+                let (a, b) = (filter_weight(u, fu), filter_weight(v, fv));
                 let (i, j) = (coord(u), coord(v));
                 let (t00, t10, t01, t11) = (fetch(i, j), fetch(i + 1, j), fetch(i, j + 1), fetch(i + 1, j + 1));
                 std::array::from_fn(|c| {

@@ -5,3 +5,4 @@ mod check;
 mod commands;
 mod convert;
 mod harness;
+mod hostile;

@@ -6,6 +6,7 @@ mod clipping;
 mod envmap;
 mod equirect;
 mod golden;
+mod hostile;
 mod obj;
 mod passes;
 mod properties_cube;
