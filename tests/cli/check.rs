@@ -203,3 +203,24 @@ fn diff_background_counts_pixels_drawn_in_one_image_only() {
         assert!(text(&o.stderr).contains("R,G,B,A"), "{bad}: {}", text(&o.stderr));
     }
 }
+
+#[test]
+fn a_gpu_run_without_a_wayland_session_prints_nothing() {
+    if !have_vulkan() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for backend in ["vulkan", "gl"] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_skyrast"))
+            .args(["render", "--backend", "gpu", "-o", "g.png"])
+            .current_dir(dir.path())
+            .env("WGPU_BACKEND", backend)
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{backend}: {}", text(&o.stderr));
+        assert_eq!(text(&o.stderr), "", "{backend} printed on success");
+    }
+}

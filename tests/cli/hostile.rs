@@ -192,7 +192,9 @@ fn outputs_on_devices_are_written_in_place() {
     use std::os::unix::fs::FileTypeExt;
     assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
     if Path::new("/dev/full").exists() {
-        refused(dir.path(), &["render", "-o", "/dev/full"], 1, &["/dev/full", "No space left on device"], 1 << 30);
+        let err =
+            refused(dir.path(), &["render", "-o", "/dev/full"], 1, &["/dev/full", "No space left on device"], 1 << 30);
+        assert!(!err.contains("decode"), "a write failure reported as a decode failure: {err}");
         assert!(std::fs::metadata("/dev/full").unwrap().file_type().is_char_device());
     }
 }
