@@ -48,7 +48,14 @@ pub struct CheckResult {
 /// Renders `path` on the CPU (with `config`) and on `gpu`, and compares them under the scene's
 /// tolerance. A scene with `[bake]` is baked on both and compared in its layout.
 pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Result<CheckResult> {
-    let scene = Scene::load(path)?;
+    let scene = Scene::load_within(path, config.max_memory)?;
+    // The GPU's frame is read back beside the oracle's: the oracle's estimate, twice.
+    let mut need = match scene.bake {
+        Some(job) => scene.bake_memory_estimate(job.at, job.size),
+        None => scene.memory_estimate(),
+    };
+    need.extend(need.clone());
+    need.check(config.max_memory, path)?;
     let mut bg = ColorTarget::try_new(1, 1, scene.format)?;
     bg.clear(scene.clear_color);
     let background = bg.to_image().to_rgba8().get_pixel(0, 0).0;

@@ -12,7 +12,7 @@ use super::face::{select_face, CubeFace};
 use super::CubeMap;
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::texture::sampler::{lod_from_derivatives, Sampler};
-use crate::texture::{downsample, mip_count, Level};
+use crate::texture::{downsample, mip_count};
 
 /// A cube map with mip levels.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,19 +36,24 @@ impl CubeTexture {
     /// A chain of `levels` levels (0 = full chain) built from `base`.
     #[must_use]
     pub fn new(base: CubeMap, levels: u32) -> Self {
+        Self::try_new(base, levels).expect("memory for the mip chain")
+    }
+
+    /// [`new`](Self::new), with the levels allocated fallibly ([`Error::OutOfMemory`](crate::Error::OutOfMemory)).
+    pub fn try_new(base: CubeMap, levels: u32) -> crate::error::Result<Self> {
         let n = mip_count(levels, base.size(), base.size()) as usize;
         let mut chain = vec![base];
         while chain.len() < n {
             let prev = chain.last().expect("level 0");
             let format = prev.format();
-            let faces = CubeFace::ALL.map(|f| {
-                let l = Level { width: prev.size(), height: prev.size(), texels: prev.face_texels(f).to_vec() };
-                downsample(&l, format).texels
-            });
+            let mut faces = Vec::with_capacity(6);
+            for f in CubeFace::ALL {
+                faces.push(downsample(prev.size(), prev.size(), prev.face_texels(f), format)?.texels);
+            }
             let size = (prev.size() / 2).max(1);
-            chain.push(CubeMap::from_face_texels(size, format, faces));
+            chain.push(CubeMap::from_face_texels(size, format, faces.try_into().expect("six faces")));
         }
-        Self { levels: chain }
+        Ok(Self { levels: chain })
     }
 
     /// A chain from explicit levels: each must be half the size of the one before (at least 1) and of

@@ -7,6 +7,7 @@
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
+use crate::limits::try_collect;
 use crate::texture::color;
 
 /// The largest width or height of a target; with the guard band this keeps snapped n.8 coordinates
@@ -205,6 +206,11 @@ impl ColorTarget {
         &self.texels
     }
 
+    /// The texels, without a copy.
+    pub(crate) fn into_texels(self) -> Vec<[f32; 4]> {
+        self.texels
+    }
+
     pub(crate) fn texels_mut(&mut self) -> &mut [[f32; 4]] {
         &mut self.texels
     }
@@ -248,24 +254,35 @@ impl ColorTarget {
     /// formats, 16-bit RGBA of the linear values clamped to [0, 1] (no transfer curve applied).
     #[must_use]
     pub fn to_image(&self) -> image::DynamicImage {
-        match self.format {
+        self.try_to_image().expect("memory for the image")
+    }
+
+    /// [`to_image`](Self::to_image), with its buffer allocated fallibly ([`Error::OutOfMemory`]).
+    pub fn try_to_image(&self) -> Result<image::DynamicImage> {
+        let n = self.texels.len() * 4;
+        Ok(match self.format {
             TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                let buf = image::RgbaImage::from_raw(self.width, self.height, self.to_bytes())
+                let bytes = self.texels.iter().flat_map(|t| self.format.encode8(*t));
+                let buf = image::RgbaImage::from_raw(self.width, self.height, try_collect(n, bytes, "an image")?)
                     .expect("buffer size matches dimensions");
                 image::DynamicImage::ImageRgba8(buf)
             }
             _ => {
-                let data: Vec<u16> = self.texels.iter().flatten().map(|c| color::f32_to_unorm16(*c)).collect();
-                let buf = image::ImageBuffer::<image::Rgba<u16>, _>::from_raw(self.width, self.height, data)
-                    .expect("buffer size matches dimensions");
+                let data = self.texels.iter().flatten().map(|c| color::f32_to_unorm16(*c));
+                let buf = image::ImageBuffer::<image::Rgba<u16>, _>::from_raw(
+                    self.width,
+                    self.height,
+                    try_collect(n, data, "an image")?,
+                )
+                .expect("buffer size matches dimensions");
                 image::DynamicImage::ImageRgba16(buf)
             }
-        }
+        })
     }
 
     /// Saves [`to_image`](Self::to_image) as a PNG, atomically.
     pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
-        crate::io::save_png(path, &self.to_image())
+        crate::io::save_png(path, &self.try_to_image()?)
     }
 }
 
@@ -325,6 +342,11 @@ impl DepthTarget {
     #[must_use]
     pub fn texels(&self) -> &[f32] {
         &self.texels
+    }
+
+    /// The texels, without a copy.
+    pub(crate) fn into_texels(self) -> Vec<f32> {
+        self.texels
     }
 
     pub(crate) fn texels_mut(&mut self) -> &mut [f32] {

@@ -130,7 +130,7 @@ impl Scene {
         let mut envs = vec![None; self.objects.len()];
         for env in &plan.environments {
             let cube = self.render_cube(&env.faces, env.size, &resources, config, draws, &mut |_| {})?;
-            envs[env.object] = Some(Arc::new(CubeTexture::new(cube, env.mip_levels)));
+            envs[env.object] = Some(Arc::new(CubeTexture::try_new(cube, env.mip_levels)?));
         }
         resources.envs = envs;
         Ok(resources)
@@ -150,7 +150,7 @@ impl Scene {
                 draws.push(DrawStats { id: d.id, stats });
             }
         }
-        Ok(depth.texels().to_vec())
+        Ok(depth.into_texels())
     }
 
     /// Six colour views, +X -X +Y -Y +Z -Z, into one cube map.
@@ -167,7 +167,7 @@ impl Scene {
         let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
         for (face, view) in CubeFace::ALL.into_iter().zip(views) {
             let (color, _) = self.render_view(view, resources, config, draws)?;
-            faces.push(color.texels().to_vec());
+            faces.push(color.into_texels());
             progress(face);
         }
         let format = self.color_format(&views[0]);

@@ -452,7 +452,7 @@ fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
     let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));
     inputs.budget.charge(format!("the sky's {levels} mip levels"), mips, inputs.path)?;
     Ok(Sky {
-        cube: Arc::new(CubeTexture::new(cube, s.mip_levels)),
+        cube: Arc::new(CubeTexture::try_new(cube, s.mip_levels)?),
         sampler: Sampler::new(s.filter, s.mipmap_filter),
         pipeline: PipelineState {
             primitive: PrimitiveState { front_face: s.front_face, cull_mode: s.cull, unclipped_depth: false },

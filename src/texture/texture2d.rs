@@ -25,18 +25,17 @@ pub(crate) struct Level {
     pub texels: Vec<[f32; 4]>,
 }
 
-/// The next mip level of `l` by the 2x2 box rule, quantized to `format`.
-pub(crate) fn downsample(l: &Level, format: TextureFormat) -> Level {
-    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
-    let at = |x: u32, y: u32| l.texels[(y.min(l.height - 1) * l.width + x.min(l.width - 1)) as usize];
-    let texels = (0..w * h)
-        .map(|i| {
-            let (x, y) = (2 * (i % w), 2 * (i / w));
-            let (a, b, c, d) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
-            format.quantize(std::array::from_fn(|ch| ((a[ch] + b[ch]) + (c[ch] + d[ch])) * 0.25))
-        })
-        .collect();
-    Level { width: w, height: h, texels }
+/// The next mip level of a `width` x `height` level's `texels` by the 2x2 box rule, quantized to
+/// `format`, allocated fallibly.
+pub(crate) fn downsample(width: u32, height: u32, texels: &[[f32; 4]], format: TextureFormat) -> Result<Level> {
+    let (w, h) = ((width / 2).max(1), (height / 2).max(1));
+    let at = |x: u32, y: u32| texels[(y.min(height - 1) * width + x.min(width - 1)) as usize];
+    let next = (0..w * h).map(|i| {
+        let (x, y) = (2 * (i % w), 2 * (i / w));
+        let (a, b, c, d) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
+        format.quantize(std::array::from_fn(|ch| ((a[ch] + b[ch]) + (c[ch] + d[ch])) * 0.25))
+    });
+    Ok(Level { width: w, height: h, texels: try_collect(w as usize * h as usize, next, "mip level texels")? })
 }
 
 /// The number of levels of a full chain for a `w` x `h` base.
@@ -125,19 +124,26 @@ impl Texture2D {
         } else {
             try_collect(n, img.to_rgba32f().pixels().map(|p| format.quantize(p.0)), what)?
         };
-        Ok(Self { format, levels: vec![Level { width: w, height: h, texels }] }.with_mip_levels(mip_levels))
+        Self { format, levels: vec![Level { width: w, height: h, texels }] }.try_with_mip_levels(mip_levels)
     }
 
     /// Builds `levels` mip levels from level 0 (0 = the full chain); see the module docs for the rule.
     #[must_use]
-    pub fn with_mip_levels(mut self, levels: u32) -> Self {
+    pub fn with_mip_levels(self, levels: u32) -> Self {
+        self.try_with_mip_levels(levels).expect("memory for the mip chain")
+    }
+
+    /// [`with_mip_levels`](Self::with_mip_levels), with the levels allocated fallibly
+    /// ([`Error::OutOfMemory`]).
+    pub fn try_with_mip_levels(mut self, levels: u32) -> Result<Self> {
         let n = mip_count(levels, self.width(), self.height()) as usize;
         self.levels.truncate(1);
         while self.levels.len() < n {
-            let next = downsample(self.levels.last().expect("level 0"), self.format);
+            let l = self.levels.last().expect("level 0");
+            let next = downsample(l.width, l.height, &l.texels, self.format)?;
             self.levels.push(next);
         }
-        self
+        Ok(self)
     }
 
     /// Width of level 0.

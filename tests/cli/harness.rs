@@ -57,10 +57,18 @@ const GNU_TIME: &str = "/usr/bin/time";
 /// is small: the binary, forked from it, reports only its own.
 #[cfg(unix)]
 pub fn skyrast_measured(dir: &Path, args: &[&str]) -> Measured {
+    skyrast_limited(dir, args, None)
+}
+
+/// [`skyrast_measured`] with the address space limited to `address_space` bytes (RLIMIT_AS), as on
+/// a machine with less free memory than the run's budget.
+#[cfg(unix)]
+pub fn skyrast_limited(dir: &Path, args: &[&str], address_space: Option<u64>) -> Measured {
     use std::os::unix::process::CommandExt;
     assert!(Path::new(GNU_TIME).exists(), "the resource tests need GNU time at {GNU_TIME} (Debian package `time`)");
     let report = tempfile::NamedTempFile::new().unwrap();
-    let child = Command::new(GNU_TIME)
+    let mut command = Command::new(GNU_TIME);
+    command
         .args(["-f", "%M", "-o"])
         .arg(report.path())
         .arg(env!("CARGO_BIN_EXE_skyrast"))
@@ -69,9 +77,22 @@ pub fn skyrast_measured(dir: &Path, args: &[&str]) -> Measured {
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         // Its own process group, so the watchdog can kill time and the binary together.
-        .process_group(0)
-        .spawn()
-        .expect("run skyrast under GNU time");
+        .process_group(0);
+    if let Some(limit) = address_space {
+        let limit = limit as libc::rlim_t;
+        // SAFETY: setrlimit is async-signal-safe; it runs in the child between fork and exec.
+        unsafe {
+            command.pre_exec(move || {
+                let r = libc::rlimit { rlim_cur: limit, rlim_max: limit };
+                if libc::setrlimit(libc::RLIMIT_AS, &r) == 0 {
+                    Ok(())
+                } else {
+                    Err(std::io::Error::last_os_error())
+                }
+            });
+        }
+    }
+    let child = command.spawn().expect("run skyrast under GNU time");
     // A run that does not end is a failure, not a hung test.
     let group = child.id() as libc::pid_t;
     let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));

@@ -5,7 +5,9 @@
 
 use std::path::Path;
 
-use super::harness::{assert_no_temp_files, assert_only_changed, skyrast_measured, snapshot, text, Measured};
+use super::harness::{
+    assert_no_temp_files, assert_only_changed, skyrast_limited, skyrast_measured, snapshot, text, Measured,
+};
 
 /// What a refused run may take: the binary itself and the file headers it read, not the input's
 /// claimed size (the cases below claim gigabytes).
@@ -138,6 +140,28 @@ fn memory_over_the_budget_is_refused_before_allocating() {
     let m = run(d, &["bake-cube", "bake.toml", "-o", "cube2.png", "--max-memory", "16M"]);
     assert_eq!(m.output.status.code(), Some(2), "{}", text(&m.output.stderr));
     assert!(!d.join("cube2.png").exists());
+}
+
+#[test]
+fn less_free_memory_than_the_budget_is_an_error_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut lights = format!("{SMALL}[[object]]\nmesh = \"cube\"\n");
+    for i in 0..20 {
+        lights +=
+            &format!("[[light]]\ntype = \"point\"\nposition = [{i}, 2, 0]\nshadows = true\nshadow_map_size = 4096\n");
+    }
+    write(d, "lights.toml", &lights);
+    write(d, "target.toml", "[output]\nwidth = 16384\nheight = 16384\n");
+    // A budget far above what the address space allows: the allocator refuses a bulk buffer.
+    for scene in ["lights.toml", "target.toml"] {
+        let before = snapshot(d);
+        let m = skyrast_limited(d, &["render", scene, "-o", "o.png", "--max-memory", "64G"], Some(1536 << 20));
+        let err = text(&m.output.stderr);
+        assert_eq!(m.output.status.code(), Some(1), "{scene}: {err}");
+        assert!(err.contains("out of memory: cannot allocate"), "{scene}: {err}");
+        assert_only_changed(&before, &snapshot(d), &[]);
+    }
 }
 
 #[test]
