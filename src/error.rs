@@ -84,8 +84,11 @@ pub enum Error {
         /// The scene file (or `<scene built in code>`).
         path: PathBuf,
         /// The 1-based line the problem is on, where the parser knows it (syntax, unknown keys,
-        /// values of the wrong type); semantic errors name their table and key in the message.
+        /// values of the wrong type).
         line: Option<usize>,
+        /// The table and key the problem is in, as the message names them (`[output] width`,
+        /// `[[object]] #2 uv_scale`, `[sky]`), where there is one.
+        key: Option<String>,
         /// What is wrong with it, naming the key or value where there is one.
         message: String,
     },
@@ -153,7 +156,16 @@ impl Error {
     }
 
     pub(crate) fn scene(path: &Path, message: impl Into<String>) -> Self {
-        Error::Scene { path: path.to_path_buf(), line: None, message: message.into() }
+        Error::Scene { path: path.to_path_buf(), line: None, key: None, message: message.into() }
+    }
+
+    /// The same error with its table and key recorded (scene errors only; the message is unchanged).
+    #[must_use]
+    pub(crate) fn with_key(mut self, table_key: impl Into<String>) -> Self {
+        if let Error::Scene { key, .. } = &mut self {
+            *key = Some(table_key.into());
+        }
+        self
     }
 }
 

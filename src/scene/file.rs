@@ -394,9 +394,38 @@ impl Scene {
     pub fn from_toml_within(text: &str, path: &Path, base: &Path, budget: &mut Budget) -> Result<Self> {
         let file: SceneFile = toml::from_str(text).map_err(|e: toml::de::Error| {
             let (line, message) = toml_error(text, &e);
-            Error::Scene { path: path.to_path_buf(), line, message }
+            let key = e.span().and_then(|span| key_at(text, span.start));
+            Error::Scene { path: path.to_path_buf(), line, key, message }
         })?;
         Self::from_file(&file, path, base, budget)
+    }
+}
+
+/// The table and key of the line holding byte `offset`: `[output] width`, `[[object]] #2 uv_scale`
+/// (array tables counted from 1), or the table alone for an error in a table header.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or("").trim();
+    let header = |l: &str| l.starts_with('[');
+    // The table the line is in: the nearest header at or above it.
+    let before = &text[..line_start];
+    let table = if header(line) { Some(line) } else { before.lines().rev().map(str::trim).find(|l| header(l)) };
+    let table = table.map(|t| t.split('#').next().unwrap_or(t).trim());
+    let table = match table {
+        Some(t) if t.starts_with("[[") => {
+            let n = before.lines().map(str::trim).filter(|l| l.split('#').next().unwrap_or("").trim() == t).count()
+                + usize::from(header(line));
+            Some(format!("{t} #{n}"))
+        }
+        other => other.map(str::to_string),
+    };
+    let key = (!header(line)).then(|| line.split_once('=').map(|(k, _)| k.trim())).flatten().filter(|k| !k.is_empty());
+    match (table, key) {
+        (Some(t), Some(k)) => Some(format!("{t} {k}")),
+        (Some(t), None) => Some(t),
+        (None, Some(k)) => Some(k.to_string()),
+        (None, None) => None,
     }
 }
 

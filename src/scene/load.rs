@@ -52,7 +52,8 @@ impl Scene {
                 return Err(Error::scene(
                     path,
                     format!("[output] {key} = {v} must be within 1..={}", crate::pipeline::MAX_TARGET_DIMENSION),
-                ));
+                )
+                .with_key(format!("[output] {key}")));
             }
         }
         let target = crate::limits::texels_bytes(o.width, o.height, 1);
@@ -68,19 +69,23 @@ impl Scene {
             near: c.near,
             far: c.far,
         };
-        camera.validate().map_err(|e| Error::scene(path, format!("[camera] {}", strip_invalid(&e))))?;
+        camera
+            .validate()
+            .map_err(|e| Error::scene(path, format!("[camera] {}", strip_invalid(&e))).with_key("[camera]"))?;
 
         if file.lights.len() > MAX_LIGHTS {
             return Err(Error::scene(
                 path,
                 format!("{} lights; a scene may have at most {MAX_LIGHTS}", file.lights.len()),
-            ));
+            )
+            .with_key("[[light]]"));
         }
         if file.objects.len() > MAX_OBJECTS {
             return Err(Error::scene(
                 path,
                 format!("{} objects; a scene may have at most {MAX_OBJECTS}", file.objects.len()),
-            ));
+            )
+            .with_key("[[object]]"));
         }
         let dynamic =
             file.objects.iter().filter(|o| o.material == MaterialKind::Reflective && o.env == EnvSource::Dynamic);
@@ -91,7 +96,8 @@ impl Scene {
                     "more than {MAX_DYNAMIC_ENVIRONMENTS} objects with env = \"dynamic\": each renders the whole scene \
                      six times"
                 ),
-            ));
+            )
+            .with_key("[[object]] env"));
         }
         let sky = file.sky.as_ref().map(|s| load_sky(s, &mut inputs)).transpose()?;
         let ambient = file.lighting.ambient.to_array();
@@ -114,17 +120,20 @@ impl Scene {
                     return Err(Error::scene(
                         path,
                         format!("[bake] size = {} must be within 1..={MAX_FACE_SIZE}", b.size),
-                    ));
+                    )
+                    .with_key("[bake] size"));
                 }
                 Some(BakeJob { at: Vec3::from_array(b.at), size: b.size, layout: b.layout })
             }
         };
         let ch = &file.check;
         if ch.max_diff > 255 {
-            return Err(Error::scene(path, format!("[check] max_diff = {} must be within 0..=255", ch.max_diff)));
+            return Err(Error::scene(path, format!("[check] max_diff = {} must be within 0..=255", ch.max_diff))
+                .with_key("[check] max_diff"));
         }
         if !(0.0..=1.0).contains(&ch.max_share) {
-            return Err(Error::scene(path, format!("[check] max_share = {} must be within 0..=1", ch.max_share)));
+            return Err(Error::scene(path, format!("[check] max_share = {} must be within 0..=1", ch.max_share))
+                .with_key("[check] max_share"));
         }
         if ch.position_deviation > crate::limits::MAX_POSITION_DEVIATION {
             return Err(Error::scene(
@@ -134,7 +143,8 @@ impl Scene {
                     ch.position_deviation,
                     crate::limits::MAX_POSITION_DEVIATION
                 ),
-            ));
+            )
+            .with_key("[check] position_deviation"));
         }
         let check = CheckSpec {
             tolerance: crate::compare::diff::Tolerance {
@@ -166,7 +176,7 @@ fn finite(v: &[f32], what: &str, path: &Path) -> Result<()> {
     if v.iter().all(|c| c.is_finite()) {
         Ok(())
     } else {
-        Err(Error::scene(path, format!("{what} must be finite")))
+        Err(Error::scene(path, format!("{what} must be finite")).with_key(what))
     }
 }
 
@@ -176,7 +186,7 @@ fn bounded(v: &[f32], max: f32, what: &str, path: &Path) -> Result<()> {
     if v.iter().all(|c| c.abs() <= max) {
         Ok(())
     } else {
-        Err(Error::scene(path, format!("{what} must be within -{max:e}..={max:e}")))
+        Err(Error::scene(path, format!("{what} must be within -{max:e}..={max:e}")).with_key(what))
     }
 }
 
@@ -205,7 +215,8 @@ fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
         (LightType::Directional, Some(d), None) => {
             bounded(&d, MAX_COORDINATE, &format!("{what} direction"), path)?;
             if d == [0.0; 3] {
-                return Err(Error::scene(path, format!("{what} direction must not be zero")));
+                return Err(Error::scene(path, format!("{what} direction must not be zero"))
+                    .with_key(format!("{what} direction")));
             }
             LightKind::Directional { direction: Vec3::from_array(d) }
         }
@@ -214,20 +225,24 @@ fn load_light(l: &LightFile, i: usize, path: &Path) -> Result<Light> {
             LightKind::Point { position: Vec3::from_array(p) }
         }
         (LightType::Directional, _, _) => {
-            return Err(Error::scene(path, format!("{what}: a directional light needs `direction` and no `position`")))
+            return Err(Error::scene(path, format!("{what}: a directional light needs `direction` and no `position`"))
+                .with_key(format!("{what} type")))
         }
         (LightType::Point, _, _) => {
-            return Err(Error::scene(path, format!("{what}: a point light needs `position` and no `direction`")))
+            return Err(Error::scene(path, format!("{what}: a point light needs `position` and no `direction`"))
+                .with_key(format!("{what} type")))
         }
     };
     if l.shadows && l.kind != LightType::Point {
-        return Err(Error::scene(path, format!("{what}: only point lights cast shadows (cube shadow maps)")));
+        return Err(Error::scene(path, format!("{what}: only point lights cast shadows (cube shadow maps)"))
+            .with_key(format!("{what} shadows")));
     }
     if l.shadows && !(1..=4096).contains(&l.shadow_map_size) {
         return Err(Error::scene(
             path,
             format!("{what} shadow_map_size = {} must be within 1..=4096", l.shadow_map_size),
-        ));
+        )
+        .with_key(format!("{what} shadow_map_size")));
     }
     Ok(Light {
         kind,
@@ -270,7 +285,10 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
             }
             (mesh, file.file_name().map_or("obj".into(), |n| n.to_string_lossy().to_string()))
         }
-        _ => return Err(Error::scene(path, format!("{what} needs exactly one of `mesh` or `obj`"))),
+        _ => {
+            return Err(Error::scene(path, format!("{what} needs exactly one of `mesh` or `obj`"))
+                .with_key(format!("{what} mesh")))
+        }
     };
     let mesh = if ob.flip_normals { mesh.flipped() } else { mesh };
     let r = ob.rotation_degrees.map(f32::to_radians);
@@ -280,7 +298,8 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
         Vec3::from_array(ob.position),
     );
     if ob.texture.is_some() && ob.code_texture.is_some() {
-        return Err(Error::scene(path, format!("{what} has a texture file and a texture given in code")));
+        return Err(Error::scene(path, format!("{what} has a texture file and a texture given in code"))
+            .with_key(format!("{what} texture")));
     }
     let texture = match &ob.texture {
         None => ob.code_texture.clone(),
@@ -305,14 +324,17 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
     };
     if let Some(f0) = ob.fresnel {
         if !(0.0..=1.0).contains(&f0) {
-            return Err(Error::scene(path, format!("{what} fresnel = {f0} must be within [0, 1] (Schlick's F0)")));
+            return Err(Error::scene(path, format!("{what} fresnel = {f0} must be within [0, 1] (Schlick's F0)"))
+                .with_key(format!("{what} fresnel")));
         }
     }
     if ob.material == MaterialKind::Reflective && ob.env == EnvSource::Sky && !has_sky {
-        return Err(Error::scene(path, format!("{what}: a reflective material with env = \"sky\" needs a [sky]")));
+        return Err(Error::scene(path, format!("{what}: a reflective material with env = \"sky\" needs a [sky]"))
+            .with_key(format!("{what} env")));
     }
     if ob.env == EnvSource::Dynamic && !(1..=2048).contains(&ob.env_size) {
-        return Err(Error::scene(path, format!("{what} env_size = {} must be within 1..=2048", ob.env_size)));
+        return Err(Error::scene(path, format!("{what} env_size = {} must be within 1..=2048", ob.env_size))
+            .with_key(format!("{what} env_size")));
     }
     let custom = ob.blend == Some(BlendMode::Custom);
     for (key, given) in [
@@ -321,7 +343,8 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
         ("blend_constant", ob.blend_constant.is_some()),
     ] {
         if given && !custom {
-            return Err(Error::scene(path, format!("{what} {key} is used only with blend = \"custom\"")));
+            return Err(Error::scene(path, format!("{what} {key} is used only with blend = \"custom\""))
+                .with_key(format!("{what} {key}")));
         }
     }
     let blend_constant = ob.blend_constant.unwrap_or([0.0; 4]);
@@ -382,17 +405,20 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
         return Err(Error::scene(
             path,
             "[sky] needs exactly one of `faces`, `faces_dir`, `image` (with `layout`) or `procedural`",
-        ));
+        )
+        .with_key("[sky]"));
     }
     if s.layout.is_some() != s.image.is_some() {
-        return Err(Error::scene(path, "[sky] `image` and `layout` go together"));
+        return Err(Error::scene(path, "[sky] `image` and `layout` go together").with_key("[sky] layout"));
     }
     if s.layout == Some(FileLayout::Faces) {
-        return Err(Error::scene(path, "[sky] layout = \"faces\" is not an image layout; use `faces` or `faces_dir`"));
+        return Err(Error::scene(path, "[sky] layout = \"faces\" is not an image layout; use `faces` or `faces_dir`")
+            .with_key("[sky] layout"));
     }
     let equirect = s.layout == Some(FileLayout::Equirect);
     if s.size.is_some() && s.procedural.is_none() && !equirect {
-        return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image"));
+        return Err(Error::scene(path, "[sky] `size` applies only to a `procedural` sky or an `equirect` image")
+            .with_key("[sky] size"));
     }
     let cube = if let Some(cube) = &s.code_cube {
         cube.clone()
@@ -404,6 +430,7 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
                         path,
                         format!("[sky] faces lists {} files; a cube map needs 6 (+X -X +Y -Y +Z -Z)", v.len()),
                     )
+                    .with_key("[sky] faces")
                 },
             )?;
         CubeMap::load_within(&FaceSource::Files(faces), s.format, inputs.budget)?
@@ -420,7 +447,8 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
                         return Err(Error::scene(
                             path,
                             format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
-                        ));
+                        )
+                        .with_key("[sky] size"));
                     }
                 }
                 let file = inputs.file(Path::new(image));
@@ -436,7 +464,8 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
             return Err(Error::scene(
                 path,
                 format!("[sky] size = {size} must be within 1..={}", crate::cube::MAX_FACE_SIZE),
-            ));
+            )
+            .with_key("[sky] size"));
         }
         let bytes = 6 * crate::limits::texels_bytes(size, size, 1);
         inputs.budget.charge(format!("procedural sky faces {size}x{size}"), bytes, path)?;

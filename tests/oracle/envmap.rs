@@ -196,11 +196,12 @@ fn baked_face_matches_a_90_degree_camera() {
 /// A dynamic environment reflects the other objects; with env = "sky" the same sphere does not.
 #[test]
 fn dynamic_environment_reflects_the_other_objects() {
-    let text = std::fs::read_to_string(golden("envmap", "dynamic")).unwrap();
-    let base = golden("envmap", "dynamic");
-    let base = base.parent().unwrap();
-    let dynamic = Scene::from_toml(&text, Path::new("dynamic.toml"), base).unwrap();
-    let with_sky = Scene::from_toml(&text.replace("env = \"dynamic\"\n", ""), Path::new("sky.toml"), base).unwrap();
+    let dynamic = Scene::load(&golden("envmap", "dynamic")).unwrap();
+    // The same scene with every reflective object reflecting the sky instead.
+    let mut with_sky = dynamic.clone();
+    for ob in &mut with_sky.objects {
+        ob.dynamic_env = None;
+    }
     let fd = dynamic.render(RasterConfig::default()).unwrap();
     let fs = with_sky.render(RasterConfig::default()).unwrap();
     assert!(fd.pass_stats(skyrast::Pass::Environment).fragments_shaded > 0);
@@ -215,13 +216,13 @@ fn dynamic_environment_reflects_the_other_objects() {
 /// Shadows: the floor under the sphere is darker with shadows on than off, and nowhere brighter.
 #[test]
 fn point_light_shadows_darken_only() {
-    let path = golden("shadows", "sphere_on_floor");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let with = Scene::from_toml(&text, &path, path.parent().unwrap()).unwrap().render(RasterConfig::default()).unwrap();
-    let without = Scene::from_toml(&text.replace("shadows = true", "shadows = false"), &path, path.parent().unwrap())
-        .unwrap()
-        .render(RasterConfig::default())
-        .unwrap();
+    let shadowed = Scene::load(&golden("shadows", "sphere_on_floor")).unwrap();
+    let mut unshadowed = shadowed.clone();
+    for light in &mut unshadowed.lights {
+        light.shadow_map_size = 0;
+    }
+    let with = shadowed.render(RasterConfig::default()).unwrap();
+    let without = unshadowed.render(RasterConfig::default()).unwrap();
     assert!(with.pass_stats(skyrast::Pass::Shadow).fragments_rasterized > 0);
     let mut darker = 0;
     for (a, b) in with.color.texels().iter().zip(without.color.texels()) {

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use skyrast::{Frame, Pass, RasterConfig, Scene};
+use skyrast::{Frame, MaterialKind, MeshKind, ObjectBuilder, Pass, RasterConfig, Scene};
 
 fn golden(case: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/passes").join(format!("{case}.toml"))
@@ -64,17 +64,12 @@ fn cull_modes_on_a_closed_mesh() {
 /// permutation of the three panes gives the same bytes, and the draws come farthest first.
 #[test]
 fn transparent_objects_draw_back_to_front() {
-    let text = std::fs::read_to_string(golden("transparent")).unwrap();
-    let (head, rest) = text.split_at(text.find("[[object]]").unwrap());
-    let objects: Vec<String> =
-        rest.split("[[object]]").filter(|s| !s.trim().is_empty()).map(|s| format!("[[object]]{s}")).collect();
-    assert_eq!(objects.len(), 4);
+    let scene = Scene::load(&golden("transparent")).unwrap();
+    assert_eq!(scene.objects.len(), 4);
     let render = |order: &[usize]| {
-        let body: String = order.iter().map(|&i| objects[i].clone()).collect();
-        Scene::from_toml(&format!("{head}{body}"), Path::new("t.toml"), Path::new("."))
-            .unwrap()
-            .render(RasterConfig::default())
-            .unwrap()
+        let mut s = scene.clone();
+        s.objects = order.iter().map(|&i| scene.objects[i].clone()).collect();
+        s.render(RasterConfig::default()).unwrap()
     };
     let reference = render(&[0, 1, 2, 3]);
     for order in [[2, 1, 0, 3], [1, 3, 0, 2], [3, 2, 1, 0]] {
@@ -87,7 +82,7 @@ fn transparent_objects_draw_back_to_front() {
     assert_eq!(items, [2, 1, 0].map(skyrast::DrawItem::Object));
     // Drawn front to back instead (by forcing it with depth order reversed), the result differs:
     // the order matters, so the sort is doing something.
-    let mut reversed = Scene::from_toml(&text, Path::new("t.toml"), Path::new(".")).unwrap();
+    let mut reversed = scene.clone();
     for ob in &mut reversed.objects {
         ob.center.z = -ob.center.z;
     }
@@ -109,14 +104,9 @@ fn transparent_objects_do_not_write_depth() {
 /// last, the sky shades exactly the pixels no opaque object covers.
 #[test]
 fn sky_first_and_last_agree_with_transparent_objects_present() {
-    let text = std::fs::read_to_string(golden("transparent")).unwrap();
-    let last = Scene::from_toml(&text, Path::new("t.toml"), Path::new(".")).unwrap();
-    let first = Scene::from_toml(
-        &text.replace("size = 32\n", "size = 32\norder = \"first\"\n"),
-        Path::new("t.toml"),
-        Path::new("."),
-    )
-    .unwrap();
+    let last = Scene::load(&golden("transparent")).unwrap();
+    let mut first = last.clone();
+    first.sky.as_mut().unwrap().order = skyrast::render::SkyOrder::First;
     let (fl, ff) = (last.render(RasterConfig::default()).unwrap(), first.render(RasterConfig::default()).unwrap());
     assert_eq!(fl.color, ff.color);
     let mut opaque_only = last.clone();
@@ -181,16 +171,18 @@ fn the_plan_orders_shadows_environments_and_the_camera() {
 /// "object 1" would also match).
 #[test]
 fn statistics_are_found_by_id_not_by_name() {
+    use skyrast::glam::Vec3;
     use skyrast::{DrawId, DrawItem, Target};
-    let mut text = String::from(
-        "[output]\nwidth = 64\nheight = 48\n[camera]\nposition = [0.0, 0.0, 6.0]\n\
-         [sky]\nprocedural = \"debug\"\nsize = 8\n\
-         [[object]]\nmesh = \"sphere\"\nmaterial = \"reflective\"\nenv = \"dynamic\"\nenv_size = 8\n",
-    );
+    let camera = skyrast::Camera { position: Vec3::new(0.0, 0.0, 6.0), ..skyrast::Camera::default() };
+    let mut builder = Scene::builder(64, 48)
+        .camera(camera)
+        .procedural_sky(skyrast::ProceduralSky::Debug, 8)
+        .object(ObjectBuilder::new(MeshKind::Sphere).material(MaterialKind::Reflective).dynamic_env(8));
     for k in 1..12 {
-        text += &format!("[[object]]\nmesh = \"cube\"\nscale = 0.3\nposition = [{}.0, 1.5, 0.0]\n", k - 6);
+        builder =
+            builder.object(ObjectBuilder::new(MeshKind::Cube).scale(0.3).position(Vec3::new(k as f32 - 6.0, 1.5, 0.0)));
     }
-    let scene = Scene::from_toml(&text, Path::new("ids.toml"), Path::new(".")).unwrap();
+    let scene = builder.build().unwrap();
     let frame = scene.render(RasterConfig::default()).unwrap();
     let camera_sky = frame.stats(DrawId { pass: Pass::Sky, target: Target::Camera, item: DrawItem::Sky }).unwrap();
     assert_eq!(frame.stats_of(DrawItem::Sky), camera_sky);

@@ -286,3 +286,25 @@ fn parse_errors_carry_their_line() {
     let e = Scene::from_toml("[output]\nwidth = 0\n", Path::new("l.toml"), Path::new(".")).unwrap_err();
     assert!(matches!(e, skyrast::Error::Scene { line: None, .. }), "{e:?}");
 }
+
+/// Scene errors carry the table and key as a field, for tools: from the parser (unknown keys, wrong
+/// types, array tables counted) and from the checks, in files and in scenes built in code.
+#[test]
+fn errors_carry_their_table_and_key() {
+    let key = |text: &str| match Scene::from_toml(text, Path::new("k.toml"), Path::new(".")).unwrap_err() {
+        skyrast::Error::Scene { key, .. } => key,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(key("[output]\nwidth = \"wide\"\n").as_deref(), Some("[output] width"));
+    assert_eq!(key("[output]\nwidth = 0\n").as_deref(), Some("[output] width"));
+    let two = "[[object]]\nmesh = \"cube\"\n[[object]]\nmesh = \"cube\"\n";
+    assert_eq!(key(&format!("{two}colour = [1, 0, 0, 1]\n")).as_deref(), Some("[[object]] #2 colour"));
+    assert_eq!(key(&format!("{two}uv_scale = [1e9, 1]\n")).as_deref(), Some("[[object]] #2 uv_scale"));
+    assert_eq!(key(&format!("{two}[[light]]\ntype = \"point\"\n")).as_deref(), Some("[[light]] #1 type"));
+    assert_eq!(key("[sky]\nprocedural = \"debug\"\nsize = 0\n").as_deref(), Some("[sky] size"));
+    let e = Scene::builder(8, 8)
+        .object(ObjectBuilder::new(MeshKind::Cube).position(skyrast::glam::Vec3::new(2e6, 0.0, 0.0)))
+        .build()
+        .unwrap_err();
+    assert!(matches!(&e, skyrast::Error::Scene { key: Some(k), .. } if k == "[[object]] #1 position"), "{e:?}");
+}
