@@ -341,91 +341,20 @@ fn scene_file_missing() {
     fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene)]);
 }
 
+/// The scene loader's messages are tested in process (`tests/oracle/scene_errors.rs`); here, that
+/// each kind of scene error reaches the user as exit 2 with the file named and nothing written.
 #[test]
-fn scene_toml_syntax_error_gives_line() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[output]\nwidth = 32\nheight = = 3\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "line 3"]);
-}
-
-#[test]
-fn scene_unknown_object_key_gives_name_and_line() {
-    let fx = Fixture::new();
-    let scene = fx.write(
-        "s.toml",
-        "[output]\nwidth = 32\nheight = 24\n\n[[object]]\nmesh = \"cube\"\ncolour = [1.0, 0.0, 0.0, 1.0]\n",
-    );
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "colour", "line 7"]);
-}
-
-#[test]
-fn scene_unknown_table_gives_name_and_line() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[output]\nwidth = 32\nheight = 24\n\n[lights]\nsun = 1\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "lights", "line 5"]);
-}
-
-#[test]
-fn scene_unknown_key_in_known_table() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[camera]\nfov = 60.0\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "fov", "line 2"]);
-}
-
-#[test]
-fn scene_wrong_type() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[output]\nwidth = \"big\"\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "line 2", "big"]);
-}
-
-#[test]
-fn scene_unknown_enum_value() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[sky]\nprocedural = \"sunset\"\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "sunset", "line 2"]);
-}
-
-#[test]
-fn scene_width_zero_names_the_key() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[output]\nwidth = 0\nheight = 24\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "[output]", "width = 0"]);
-}
-
-#[test]
-fn scene_fov_out_of_range() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[camera]\nfov_y_degrees = 200.0\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "fov_y_degrees", "200"]);
-}
-
-#[test]
-fn scene_near_zero() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[camera]\nnear = 0.0\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "near"]);
-}
-
-#[test]
-fn scene_far_before_near() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[camera]\nnear = 10.0\nfar = 5.0\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "far", "near"]);
-}
-
-#[test]
-fn scene_camera_target_at_position() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[camera]\nposition = [1.0, 2.0, 3.0]\ntarget = [1.0, 2.0, 3.0]\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "target"]);
-}
-
-#[test]
-fn scene_non_finite_value() {
-    let fx = Fixture::new();
-    let scene = fx.write("s.toml", "[[object]]\nmesh = \"cube\"\nposition = [nan, 0.0, 0.0]\n");
-    fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), "position", "finite"]);
+fn scene_errors_exit_2_naming_the_file() {
+    for (text, needle) in [
+        ("[output]\nwidth = 32\nheight = = 3\n", "line 3"),
+        ("[output]\nwidth = 0\nheight = 24\n", "width = 0"),
+        ("[camera]\nnear = 10.0\nfar = 5.0\n", "near"),
+        ("[[object]]\nmesh = \"cube\"\nposition = [nan, 0.0, 0.0]\n", "finite"),
+    ] {
+        let fx = Fixture::new();
+        let scene = fx.write("s.toml", text);
+        fx.render(Some(&scene), &[]).assert_input_error(&[&shown(&scene), needle]);
+    }
 }
 
 #[test]

@@ -308,3 +308,24 @@ fn errors_carry_their_table_and_key() {
         .unwrap_err();
     assert!(matches!(&e, skyrast::Error::Scene { key: Some(k), .. } if k == "[[object]] #1 position"), "{e:?}");
 }
+
+/// Syntax, unknown keys and tables, wrong types and values of the output and camera tables: each
+/// message names the key and, from the parser, the line.
+#[test]
+fn output_camera_and_syntax() {
+    assert_mentions("[output]\nwidth = 32\nheight = = 3\n", &["line 3"]);
+    assert_mentions(
+        "[output]\nwidth = 32\nheight = 24\n\n[[object]]\nmesh = \"cube\"\ncolour = [1.0, 0.0, 0.0, 1.0]\n",
+        &["colour", "line 7"],
+    );
+    assert_mentions("[output]\nwidth = 32\nheight = 24\n\n[lights]\nsun = 1\n", &["lights", "line 5"]);
+    assert_mentions("[camera]\nfov = 60.0\n", &["fov", "line 2"]);
+    assert_mentions("[output]\nwidth = \"big\"\n", &["line 2", "big"]);
+    assert_mentions("[sky]\nprocedural = \"sunset\"\n", &["sunset", "line 2"]);
+    assert_mentions("[output]\nwidth = 0\nheight = 24\n", &["[output]", "width = 0"]);
+    assert_mentions("[camera]\nfov_y_degrees = 200.0\n", &["[camera]", "fov_y_degrees", "200"]);
+    assert_mentions("[camera]\nnear = 0.0\n", &["[camera]", "near"]);
+    assert_mentions("[camera]\nnear = 10.0\nfar = 5.0\n", &["far", "near"]);
+    assert_mentions("[camera]\nposition = [1.0, 2.0, 3.0]\ntarget = [1.0, 2.0, 3.0]\n", &["[camera]", "target"]);
+    assert_mentions("[[object]]\nmesh = \"cube\"\nposition = [nan, 0.0, 0.0]\n", &["[[object]] #1 position", "finite"]);
+}
