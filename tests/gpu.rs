@@ -336,3 +336,34 @@ fn a_users_device_renders_and_reads_back_their_textures() {
         assert!(gpu.read_texture(&no_copy, 0).unwrap_err().to_string().contains("COPY_SRC"));
     }
 }
+
+/// The finding the oracle made on wgpu's GL backend, kept reproducible: with its seamless fix turned
+/// off, llvmpipe filters each cube face clamped to its own edges, leaving seams at the face edges of
+/// a linear-filtered sky; with the fix on, it meets the default tolerance. `SKYRAST_BLESS=1` writes
+/// the README's pictures of it (the GPU's frame without the fix, the oracle's, the heat map) into
+/// `docs/images/`.
+#[test]
+fn the_gl_seam_finding_reproduces_without_the_fix() {
+    let Some(gpu) = gpu(wgpu::Backends::GL) else { return };
+    let scene = Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/sky/corner.toml")).unwrap();
+    let oracle = scene.render(RasterConfig::default()).unwrap().color.to_image().to_rgba8();
+    assert!(gpu.set_gl_seamless_cube_maps(false));
+    let seamy = gpu.render(&scene).unwrap().to_image().to_rgba8();
+    assert!(gpu.set_gl_seamless_cube_maps(true));
+    let fixed = gpu.render(&scene).unwrap().to_image().to_rgba8();
+    let tol = scene.check.tolerance;
+    let off = diff::compare_with_tolerance(&oracle, &seamy, tol).unwrap();
+    let on = diff::compare_with_tolerance(&oracle, &fixed, tol).unwrap();
+    assert!(on.within_tolerance, "with the fix: {}", on.report(tol, false));
+    assert!(!off.within_tolerance && off.stats.max_diff > 30, "without the fix: {}", off.report(tol, false));
+    if std::env::var_os("SKYRAST_BLESS").is_some_and(|v| v == "1") {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/images");
+        std::fs::create_dir_all(&dir).unwrap();
+        let save = |name: &str, img: &skyrast::image::RgbaImage| {
+            skyrast::io::save_png(&dir.join(name), &skyrast::image::DynamicImage::ImageRgba8(img.clone())).unwrap()
+        };
+        save("seam-gl-without-fix.png", &seamy);
+        save("seam-oracle.png", &oracle);
+        save("seam-heatmap.png", &diff::heatmap(&oracle, &seamy));
+    }
+}

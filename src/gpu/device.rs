@@ -95,23 +95,41 @@ impl Layouts {
 /// as llvmpipe filter each cube face clamped to its own edge: seams of up to ~90 levels at face edges
 /// that the oracle (and Vulkan, where seamless filtering is the only behaviour) does not have. Found
 /// by diffing against the oracle; turned on here through wgpu-hal's GL context.
-#[cfg(all(unix, not(target_vendor = "apple")))]
 pub(super) fn enable_seamless_cube_maps(device: &wgpu::Device) {
+    set_seamless_cube_maps(device, true);
+}
+
+/// Sets `GL_TEXTURE_CUBE_MAP_SEAMLESS` on a GL device; false when the device is not GL.
+#[cfg(all(unix, not(target_vendor = "apple")))]
+fn set_seamless_cube_maps(device: &wgpu::Device, enabled: bool) -> bool {
     use glow::HasContext;
     // SAFETY: the hal device is used only to reach its GL context, under the context's lock, to set
     // one piece of global sampling state wgpu does not track; no wgpu object is touched.
     unsafe {
-        if let Some(hal) = device.as_hal::<wgpu::hal::api::Gles>() {
-            let gl = hal.context().lock();
+        let Some(hal) = device.as_hal::<wgpu::hal::api::Gles>() else { return false };
+        let gl = hal.context().lock();
+        if enabled {
             gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS);
+        } else {
+            gl.disable(glow::TEXTURE_CUBE_MAP_SEAMLESS);
         }
+        true
     }
 }
 
 #[cfg(not(all(unix, not(target_vendor = "apple"))))]
-pub(super) fn enable_seamless_cube_maps(_: &wgpu::Device) {}
+fn set_seamless_cube_maps(_: &wgpu::Device, _: bool) -> bool {
+    false
+}
 
 impl GpuRenderer {
+    /// Turns wgpu's GL backend's seamless cube-map fix off (or back on): off reproduces the finding
+    /// the fix is for (face-edge seams on llvmpipe), as the README's pictures and the tests show it.
+    /// Returns false, changing nothing, on other backends, where seamless filtering is all there is.
+    pub fn set_gl_seamless_cube_maps(&self, enabled: bool) -> bool {
+        self.info.backend == wgpu::Backend::Gl && set_seamless_cube_maps(&self.device, enabled)
+    }
+
     pub(super) fn open(adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
         let features =

@@ -26,7 +26,7 @@ use crate::texture::sampler::Sampler;
 pub use builder::{ObjectBuilder, SceneBuilder};
 
 /// The built-in default scene (what `skyrast render` draws without a scene file).
-pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");
+pub const DEFAULT_SCENE: &str = include_str!("../../golden/default/lecture.toml");
 
 /// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
 /// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.

@@ -290,3 +290,23 @@ fn mip_levels_are_box_filtered_per_face() {
         assert_eq!(tex.level(2).texel(face, 0, 0), [face.index() as f32, 1.5, 1.5, 1.0]);
     }
 }
+
+/// The built-in default scene shows the lecture at a glance: a sky drawn last with less-equal, a
+/// mirror reflecting the sky, a mirror with a dynamic environment that sees the other objects, and
+/// a lit object under a shadowed point light; every one of those passes draws something.
+#[test]
+fn the_default_scene_shows_the_lecture() {
+    use skyrast::{MaterialKind, Pass};
+    let scene = Scene::default_scene().unwrap();
+    let sky = scene.sky.as_ref().expect("a sky");
+    assert_eq!(sky.pipeline, skyrast::pipeline::PipelineState::SKY);
+    let reflective: Vec<_> = scene.objects.iter().filter(|o| o.material.kind == MaterialKind::Reflective).collect();
+    assert!(reflective.iter().any(|o| o.dynamic_env.is_none()), "a mirror of the sky");
+    assert!(reflective.iter().any(|o| o.dynamic_env.is_some()), "a dynamic mirror");
+    assert!(scene.objects.iter().any(|o| o.material.kind == MaterialKind::Lit));
+    assert!(scene.lights.iter().any(|l| l.shadow_map_size > 0), "a shadowed point light");
+    let frame = scene.render(RasterConfig::default()).unwrap();
+    for pass in [Pass::Shadow, Pass::Environment, Pass::Opaque, Pass::Sky] {
+        assert!(frame.pass_stats(pass).fragments_shaded > 1000, "{pass:?} draws almost nothing");
+    }
+}
