@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use skyrast::check::{self, Verdict};
 use skyrast::gpu::{GpuDrawStats, GpuRenderer};
+use skyrast::report::{Entry, HtmlReport};
 use skyrast::{DrawStats, Error, RasterConfig, Scene};
 
 use crate::progress::Progress;
@@ -109,6 +110,11 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     } else {
         args.backends.iter().map(|b| GpuRenderer::with_backends(b.backends())).collect::<Result<_, _>>()?
     };
+    let mut report = args
+        .html
+        .as_deref()
+        .map(|h| HtmlReport::create(h, "skyrast check: the oracle against GPU adapters"))
+        .transpose()?;
     let progress = Progress::new((scenes.len() * gpus.len()) as u64, "checking");
     let print = |line: String| progress.bar.suspend(|| println!("{line}"));
     print(if args.markdown { check::MARKDOWN_HEADER.to_string() } else { check::table_header() });
@@ -118,6 +124,9 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
         for (path, name) in &scenes {
             let result = check::check_scene(gpu, path, args.config.with_threads(args.threads))?;
             print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
+            if let Some(report) = &mut report {
+                add_to_report(report, name, &result)?;
+            }
             match result.verdict {
                 Verdict::Pass => passed += 1,
                 Verdict::Skipped(_) => skipped += 1,
@@ -142,9 +151,32 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
         }
     }
     progress.finish();
+    if let Some(report) = report {
+        notes.push(format!("report: {}", report.finish()?.display()));
+    }
     for n in notes {
         println!("{n}");
     }
     println!("{passed} within tolerance, {failed} outside, {skipped} skipped");
     Ok(if failed == 0 { Outcome::Success } else { Outcome::Failure })
+}
+
+/// One scene on one adapter: the oracle's image, the GPU's and the heat map, the figures, the verdict.
+fn add_to_report(report: &mut HtmlReport, name: &str, r: &check::CheckResult) -> Result<(), Error> {
+    let [max, over, failed, tolerance] = r.figures();
+    let mut entry = Entry::new(name, r.adapter.clone(), r.verdict_text(), r.verdict == Verdict::Fail)
+        .figure("max diff", max)
+        .figure("over the level", over)
+        .figure("failed", failed)
+        .figure("tolerance", tolerance);
+    if let Some(why) = &r.why {
+        entry = entry.figure("why the scene allows it", why.clone());
+    }
+    match &r.images {
+        Some((oracle, gpu)) => {
+            let heat = skyrast::diff::heatmap_with_background(oracle, gpu, Some(r.background));
+            report.add(entry, &[("oracle (CPU)", oracle), ("GPU", gpu), ("heat map", &heat)])
+        }
+        None => report.add(entry, &[]),
+    }
 }

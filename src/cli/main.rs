@@ -115,6 +115,11 @@ enum Command {
         /// Print the table as Markdown.
         #[arg(long)]
         markdown: bool,
+        /// Also write an HTML report here (DIR/index.html and its images: the oracle's image, the
+        /// GPU's and the heat map of every scene and adapter, failures first), self-contained and
+        /// openable from disk.
+        #[arg(long, value_name = "DIR")]
+        html: Option<PathBuf>,
         /// Worker threads of the oracle.
         #[arg(long, default_value_t = default_threads(), value_parser = parse_threads)]
         threads: usize,
@@ -196,6 +201,10 @@ enum GoldenAction {
         dir: PathBuf,
         #[arg(long, default_value = "golden-failures")]
         failures: PathBuf,
+        /// Also write an HTML report here (DIR/index.html and its images: expected, actual and
+        /// difference of each scene, failures first), self-contained and openable from disk.
+        #[arg(long, value_name = "DIR")]
+        html: Option<PathBuf>,
         #[command(flatten)]
         run: RunOptions,
     },
@@ -258,6 +267,7 @@ pub struct CheckArgs {
     pub backends: Vec<GpuBackend>,
     pub failures: PathBuf,
     pub markdown: bool,
+    pub html: Option<PathBuf>,
     pub threads: usize,
     pub config: RasterConfig,
 }
@@ -274,9 +284,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::BakeCube { scene, at, size, output, layout, backend, run } => {
             render::bake_cube(&scene, at, size, &output, layout, backend, &run)
         }
-        Command::Check { paths, backends, failures, markdown, threads, tile_size, memory } => {
+        Command::Check { paths, backends, failures, markdown, html, threads, tile_size, memory } => {
             let config = RasterConfig::try_new(tile_size)?.with_max_memory(memory.max_memory);
-            gpu::check(CheckArgs { paths, backends, failures, markdown, threads, config })
+            gpu::check(CheckArgs { paths, backends, failures, markdown, html, threads, config })
         }
         Command::Convert { input, to, output, from, format, size, memory } => {
             convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;
@@ -295,8 +305,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             })
         }
         Command::Golden { action: GoldenAction::Bless { dir, run } } => golden::bless(&dir, &run),
-        Command::Golden { action: GoldenAction::Verify { dir, failures, run } } => {
-            golden::verify(&dir, &failures, &run)
+        Command::Golden { action: GoldenAction::Verify { dir, failures, html, run } } => {
+            golden::verify(&dir, &failures, html.as_deref(), &run)
         }
     }
 }

@@ -115,7 +115,8 @@ impl CheckResult {
 
     /// Max diff, share over the tolerance's level, share failed after the position deviation
     /// (`-` when skipped), and the tolerance, as both tables print them.
-    fn figures(&self) -> [String; 4] {
+    #[must_use]
+    pub fn figures(&self) -> [String; 4] {
         let t = self.tolerance;
         let tol = format!("{}/{}px/{}%", t.max_diff, t.position_deviation, percent(t.max_share));
         match &self.comparison {

@@ -91,14 +91,31 @@ pub fn bless(scene: &Path, config: RasterConfig) -> Result<PathBuf> {
 
 /// Renders `scene` and compares it with its golden; failures go to `failures/<folder>/`.
 pub fn verify(scene: &Path, failures: &Path, config: RasterConfig) -> Result<GoldenOutcome> {
+    verify_images(scene, failures, config).map(|v| v.outcome)
+}
+
+/// What [`verify_images`] found, with the images it compared (8-bit), for a report.
+#[derive(Clone, Debug)]
+pub struct Verified {
+    /// The outcome, as [`verify`] returns it.
+    pub outcome: GoldenOutcome,
+    /// What the scene renders now.
+    pub actual: image::RgbaImage,
+    /// The golden, when there is one.
+    pub expected: Option<image::RgbaImage>,
+}
+
+/// [`verify`], also returning the images compared.
+pub fn verify_images(scene: &Path, failures: &Path, config: RasterConfig) -> Result<Verified> {
     let actual = render_scene_image(scene, config)?;
     let golden = scene.with_extension("png");
     if !golden.exists() {
-        return Ok(GoldenOutcome::Missing { golden });
+        return Ok(Verified { outcome: GoldenOutcome::Missing { golden }, actual: actual.to_rgba8(), expected: None });
     }
     let expected = crate::io::open_image(&golden, config.max_memory)?;
+    let (a8, e8) = (actual.to_rgba8(), expected.to_rgba8());
     if expected.color() == actual.color() && expected.as_bytes() == actual.as_bytes() {
-        return Ok(GoldenOutcome::Match);
+        return Ok(Verified { outcome: GoldenOutcome::Match, actual: a8, expected: Some(e8) });
     }
     let area = scene.parent().and_then(Path::file_name).map(PathBuf::from).unwrap_or_default();
     let out = failures.join(area);
@@ -106,10 +123,10 @@ pub fn verify(scene: &Path, failures: &Path, config: RasterConfig) -> Result<Gol
     let case = scene.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
     let actual_path = out.join(format!("{case}-actual.png"));
     crate::io::save_png(&actual_path, &actual)?;
-    let (a8, e8) = (actual.to_rgba8(), expected.to_rgba8());
     if a8.dimensions() != e8.dimensions() {
         let detail = format!("size {:?}, golden {:?}", a8.dimensions(), e8.dimensions());
-        return Ok(GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: None });
+        let outcome = GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: None };
+        return Ok(Verified { outcome, actual: a8, expected: Some(e8) });
     }
     let stats = diff::compare(&e8, &a8, 0)?;
     let heatmap = out.join(format!("{case}-diff.png"));
@@ -119,5 +136,6 @@ pub fn verify(scene: &Path, failures: &Path, config: RasterConfig) -> Result<Gol
     } else {
         format!("8-bit max diff {}, {} pixels differ", stats.max_diff, stats.pixels_over)
     };
-    Ok(GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: Some(heatmap) })
+    let outcome = GoldenOutcome::Mismatch { detail, actual: actual_path, heatmap: Some(heatmap) };
+    Ok(Verified { outcome, actual: a8, expected: Some(e8) })
 }

@@ -10,7 +10,7 @@ use image::GenericImageView;
 use super::harness::{skyrast, skyrast_on, text};
 
 /// Whether a Vulkan adapter is there (printing why not, or failing under SKYRAST_REQUIRE_GPU=1).
-fn have_vulkan() -> bool {
+pub(crate) fn have_vulkan() -> bool {
     match skyrast::gpu::GpuRenderer::with_backends(wgpu::Backends::VULKAN) {
         Ok(_) => true,
         Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {

@@ -6,3 +6,4 @@ mod commands;
 mod convert;
 mod harness;
 mod hostile;
+mod report;
