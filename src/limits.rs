@@ -219,6 +219,16 @@ pub(crate) fn try_collect<T>(n: usize, iter: impl Iterator<Item = T>, what: &str
     Ok(v)
 }
 
+/// Checks that the allocator can give `bytes` now (reserving and releasing them), before code that
+/// allocates infallibly (image decoders, conversions) asks for them: [`Error::OutOfMemory`] instead
+/// of an abort. On Linux a released large block returns its address space, so the same request
+/// right after succeeds.
+pub(crate) fn ensure_allocatable(bytes: u64, what: &str) -> Result<()> {
+    let n = usize::try_from(bytes).map_err(|_| Error::OutOfMemory { what: what.to_string(), bytes })?;
+    drop(try_vec::<u8>(n, what)?);
+    Ok(())
+}
+
 /// A worker-thread count within `1..=MAX_THREADS`.
 pub fn check_threads(threads: usize) -> Result<usize> {
     if (1..=MAX_THREADS).contains(&threads) {

@@ -195,9 +195,11 @@ pub fn load_pair_within(reference: &Path, actual: &Path, max_memory: u64) -> Res
     let mut budget = crate::limits::Budget::new(max_memory);
     let mut open = |p: &Path| {
         let info = crate::io::probe_image(p)?;
-        // The 8-bit copy compared stays; the decoder's own buffer is transient.
-        budget.charge("the 8-bit copy", u64::from(info.width) * u64::from(info.height) * 4, p)?;
-        crate::io::open_image(p, budget.remaining()).map(|i| i.to_rgba8())
+        // The decoder's buffer is transient; the 8-bit copy compared stays, charged once made.
+        let copy = u64::from(info.width) * u64::from(info.height) * 4;
+        let img = crate::io::decode_within(p, &budget, copy)?.to_rgba8();
+        budget.charge("the 8-bit copy", copy, p)?;
+        Ok::<_, Error>(img)
     };
     let (a, b) = (open(reference)?, open(actual)?);
     if a.dimensions() != b.dimensions() {

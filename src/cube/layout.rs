@@ -97,8 +97,7 @@ pub enum FaceSource {
 /// Decodes `path` once its cube faces are charged to `budget`: the decoder's buffer and one converted
 /// copy of the image (four f32 a pixel) must fit in what is left.
 pub(super) fn decode_within(path: &Path, info: &ImageInfo, budget: &Budget) -> Result<image::DynamicImage> {
-    let converted = texels_bytes(info.width, info.height, 1);
-    crate::io::open_image(path, budget.remaining().saturating_sub(converted))
+    crate::io::decode_within(path, budget, texels_bytes(info.width, info.height, 1))
 }
 
 /// Charges six `n` x `n` faces of `format` to `budget`.

@@ -4,6 +4,7 @@
 mod read;
 mod write;
 
+pub(crate) use read::decode_within;
 pub use read::{open_image, probe_image, read_text, ImageInfo};
 pub use write::{
     check_not_input, check_output_extension, os_error, remove_temporaries_before_exit, same_file, save_png,

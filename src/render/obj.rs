@@ -61,7 +61,7 @@ impl Mesh {
     ///
     /// # Errors
     ///
-    /// - [`Error::Io`] naming `path` when it cannot be read (absent, a folder...).
+    /// - [`Error::Unreadable`] naming `path` when it cannot be read (absent, a folder...).
     /// - [`Error::Scene`] naming `path` for a malformed file, with `line N: ` and what is wrong where
     ///   there is a line: text that is not UTF-8; a `v`, `vt` or `vn` whose values are missing, too many
     ///   or not finite `f32` numbers (or `w = 0`); a face with fewer than 3 corners, or an index that is
@@ -71,11 +71,38 @@ impl Mesh {
     ///
     /// Both are input errors ([`Error::is_input_error`]). No input panics.
     pub fn load_obj(path: &Path) -> Result<(Mesh, Option<Vec<Vec2>>)> {
-        let file = std::fs::File::open(path).map_err(|e| Error::unreadable(path, e))?;
+        Self::load_obj_within(path, MAX_OBJ_BYTES)
+    }
+
+    /// [`load_obj`](Self::load_obj), reading at most `max_bytes` (and never more than the 2 GiB every
+    /// OBJ is held to). A NUL byte, which no text has, ends the read at once: `/dev/zero` is refused
+    /// after its first block, not after gigabytes.
+    pub fn load_obj_within(path: &Path, max_bytes: u64) -> Result<(Mesh, Option<Vec<Vec2>>)> {
+        let max = max_bytes.min(MAX_OBJ_BYTES);
+        let mut file = std::fs::File::open(path).map_err(|e| Error::unreadable(path, e))?;
         let mut bytes = Vec::new();
-        file.take(MAX_OBJ_BYTES + 1).read_to_end(&mut bytes).map_err(|e| Error::unreadable(path, e))?;
-        if bytes.len() as u64 > MAX_OBJ_BYTES {
-            return Err(Error::scene(path, format!("larger than {} MiB: not loading it", MAX_OBJ_BYTES >> 20)));
+        let mut block = vec![0u8; 1 << 16];
+        loop {
+            let n = match file.read(&mut block) {
+                Ok(0) => break,
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(Error::unreadable(path, e)),
+            };
+            if let Some(at) = block[..n].iter().position(|&b| b == 0) {
+                let line = 1 + bytes.iter().chain(&block[..at]).filter(|&&b| b == b'\n').count();
+                return Err(Error::scene(path, format!("line {line}: a NUL byte: not OBJ text")));
+            }
+            if (bytes.len() + n) as u64 > max {
+                return Err(Error::scene(
+                    path,
+                    format!("larger than {}: not loading it", crate::limits::format_bytes(max)),
+                ));
+            }
+            bytes
+                .try_reserve(n)
+                .map_err(|_| Error::OutOfMemory { what: "OBJ text".into(), bytes: bytes.len() as u64 + n as u64 })?;
+            bytes.extend_from_slice(&block[..n]);
         }
         let text = match std::str::from_utf8(&bytes) {
             Ok(text) => text,

@@ -272,10 +272,11 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
             let (mut mesh, uvs) = match inputs.objs.get(&file) {
                 Some(parsed) => parsed.clone(),
                 None => {
-                    // The text, its checked copy and tobj's arrays: about four times the file.
+                    // The text, its checked copy and tobj's arrays: about four times the file, so
+                    // the read stops at a quarter of what is left.
+                    let parsed = Mesh::load_obj_within(&file, inputs.budget.remaining() / 4)?;
                     let len = std::fs::metadata(&file).map_or(0, |m| m.len());
                     inputs.budget.charge("parsing OBJ files", len.saturating_mul(4), path)?;
-                    let parsed = Mesh::load_obj(&file)?;
                     inputs.objs.insert(file.clone(), parsed.clone());
                     parsed
                 }

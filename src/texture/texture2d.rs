@@ -110,7 +110,7 @@ impl Texture2D {
         let levels = mip_count(mip_levels, w, h);
         budget.charge(format!("texture {w}x{h} {format}, {levels} levels"), texels_bytes(w, h, levels), path)?;
         // The decoder's buffer and one converted copy (four f32 a pixel) are transient.
-        let img = crate::io::open_image(path, budget.remaining().saturating_sub(texels_bytes(w, h, 1)))?;
+        let img = crate::io::decode_within(path, budget, texels_bytes(w, h, 1))?;
         if (img.width(), img.height()) != (w, h) {
             return Err(Error::Image {
                 path: path.to_path_buf(),

@@ -8,14 +8,19 @@
 //!
 //! - `cargo test --test fuzz`: a fixed number of cases per target from a fixed seed.
 //! - `SKYRAST_FUZZ_SECONDS=60 cargo test --test fuzz -- --ignored campaign --nocapture`: each
-//!   target for that long from a fresh seed (`SKYRAST_FUZZ_SEED` repeats one; `SKYRAST_FUZZ_TARGETS=png,obj`
-//!   picks targets; `SKYRAST_FUZZ_PROBES=0` skips the probes), then the memory-capped probes (huge
-//!   dimensions, decompression bombs, scenes at the size limits). Panics, inputs over 1 GiB and
-//!   over 5 s are saved in `target/fuzz-failures/`; any panic fails the campaign.
+//!   target for that long from a fresh seed (`SKYRAST_FUZZ_SEED` repeats one;
+//!   `SKYRAST_FUZZ_TARGETS=png,obj` picks targets; `SKYRAST_FUZZ_PROBES=0` skips the probes), then
+//!   the memory-capped probes (huge
+//!   dimensions, decompression bombs, scenes at the size limits; `SKYRAST_FUZZ_PROBE_CAP_GIB`, 8
+//!   unless set). Panics, inputs over 1 GiB and over 5 s are saved in `target/fuzz-failures/`; any
+//!   panic fails the campaign. `SKYRAST_FUZZ_SELFTEST_PANIC=<text>` makes inputs containing the text
+//!   panic, to see the harness catch, shrink and report.
 //! - `cargo test --test fuzz -- --ignored write_seed_corpus`: regenerates the binary seeds.
-//! - `cargo test --test fuzz -- --ignored replay_findings --nocapture`: reruns `tests/fuzz/findings/`.
+//! - `cargo test --test fuzz -- --ignored replay_findings --nocapture`: reruns `tests/fuzz/findings/`
+//!   (see its README.md).
 
 mod corpus;
+mod dict;
 mod engine;
 mod formats;
 mod mutate;
@@ -125,10 +130,15 @@ fn campaign() {
         let n_panics = r.findings.iter().filter(|f| f.kind == "panic").count();
         panics += n_panics;
         println!(
-            "target {}: {} inputs in {:.1} s, {n_panics} panics, peak RSS {} MB; slowest input {:.1} ms ({}); {:.1}% of {} library calls Ok; {} inputs over the harness's in-process cost guard ({} sent to the probe child)",
+            concat!(
+                "target {}: {} inputs in {:.1} s, {} panics, peak RSS {} MB; slowest input {:.1} ms ({}); ",
+                "{:.1}% of {} library calls Ok; {} inputs over the harness's in-process cost guard ",
+                "({} sent to the probe child)"
+            ),
             format.name(),
             r.inputs,
             r.secs,
+            n_panics,
             r.peak_kb >> 10,
             r.slowest.0 * 1e3,
             r.slowest.1.display(),
@@ -150,31 +160,18 @@ fn campaign() {
         let results = probe::run(&list);
         let mut quiet = 0;
         for p in &results {
-            let worst = p.steps.iter().max_by_key(|s| s.3);
-            let slowest = p.steps.iter().map(|s| s.2).fold(0.0, f64::max);
-            let oks = p.steps.iter().filter(|s| s.1 == "Ok").count();
-            let panicked: Vec<_> = p.steps.iter().filter(|s| s.1.starts_with("PANIC")).collect();
-            let peak = worst.map_or(0, |s| s.3);
-            if p.died.is_none() && panicked.is_empty() && peak <= 256 && slowest <= 1.0 {
+            let panicked = p.panics();
+            if p.died.is_none() && panicked.is_empty() && p.peak() <= 256 && p.slowest() <= 1.0 {
                 quiet += 1;
                 continue;
             }
-            let line = format!(
-                "probe {} ({} bytes): {oks}/{} calls Ok, slowest {slowest:.2} s, peak RSS {peak} MB{}{}",
-                p.name,
-                p.file_bytes,
-                p.steps.len(),
-                worst.map_or(String::new(), |s| {
-                    format!(" in `{}` ({})", s.0, s.1.chars().take(200).collect::<String>())
-                }),
-                p.died.as_ref().map_or(String::new(), |d| format!("; {d} after {} calls", p.steps.len())),
-            );
+            let line = p.describe();
             println!("{line}");
             panics += panicked.len();
             for s in panicked {
                 findings.push(format!("panic probe {}: `{}` {}", p.name, s.0, s.1));
             }
-            if p.died.is_some() || peak > 1024 || slowest > 5.0 {
+            if p.died.is_some() || p.peak() > 1024 || p.slowest() > 5.0 {
                 findings.push(line);
             }
         }
@@ -183,7 +180,7 @@ fn campaign() {
                 "probes {}: {} run in a child capped at {} GiB; {quiet} of them stayed under 256 MB and 1 s",
                 format.name(),
                 results.len(),
-                probe::CAP_GIB
+                probe::cap_gib()
             );
         }
     }
@@ -237,7 +234,8 @@ fn replay_findings() {
         }
     }
     for p in probe::run(&probes) {
-        println!("{}: {:?} {}", p.name, p.steps, p.died.unwrap_or_default());
+        println!("{}", p.describe());
+        failed.extend(p.panics().iter().map(|s| format!("{}: `{}` {}", p.name, s.0, s.1)));
     }
     assert!(failed.is_empty(), "findings still panic:\n{}", failed.join("\n"));
 }

@@ -15,8 +15,11 @@ use crate::engine::{self, failure_dir, status_kb};
 use crate::formats::Format;
 use crate::targets::{self, Step};
 
-/// The child's address-space cap.
-pub const CAP_GIB: u64 = 8;
+/// The child's address-space cap in GiB: `SKYRAST_FUZZ_PROBE_CAP_GIB`, 8 unless set (a lower cap
+/// shows which inputs abort instead of failing cleanly when memory runs out).
+pub fn cap_gib() -> u64 {
+    std::env::var("SKYRAST_FUZZ_PROBE_CAP_GIB").ok().and_then(|v| v.parse().ok()).unwrap_or(8)
+}
 /// The most one probe may take.
 const PROBE_TIMEOUT: Duration = Duration::from_secs(90);
 
@@ -153,6 +156,39 @@ pub struct ProbeResult {
     pub died: Option<String>,
 }
 
+impl ProbeResult {
+    /// Peak RSS (MB) of its worst call.
+    pub fn peak(&self) -> u64 {
+        self.steps.iter().map(|s| s.3).max().unwrap_or(0)
+    }
+
+    /// Seconds of its slowest call.
+    pub fn slowest(&self) -> f64 {
+        self.steps.iter().map(|s| s.2).fold(0.0, f64::max)
+    }
+
+    /// The calls that panicked.
+    pub fn panics(&self) -> Vec<&(String, String, f64, u64)> {
+        self.steps.iter().filter(|s| s.1.starts_with("PANIC")).collect()
+    }
+
+    /// One line: calls Ok, the slowest, the worst call's peak and result, how the child died.
+    pub fn describe(&self) -> String {
+        let oks = self.steps.iter().filter(|s| s.1 == "Ok").count();
+        let worst = self.steps.iter().max_by_key(|s| s.3);
+        format!(
+            "probe {} ({} bytes): {oks}/{} calls Ok, slowest {:.2} s, peak RSS {} MB{}{}",
+            self.name,
+            self.file_bytes,
+            self.steps.len(),
+            self.slowest(),
+            self.peak(),
+            worst.map_or(String::new(), |s| format!(" in `{}` ({})", s.0, s.1.chars().take(200).collect::<String>())),
+            self.died.as_ref().map_or(String::new(), |d| format!("; {d} after {} calls", self.steps.len())),
+        )
+    }
+}
+
 /// Runs `probes` in memory-capped children, restarting after a crash or hang.
 pub fn run(probes: &[Probe]) -> Vec<ProbeResult> {
     let list: String = probes.iter().map(|p| format!("{}\n", p.path.display())).collect();
@@ -180,7 +216,7 @@ fn run_child(list: &Path, start: usize, results: &mut [ProbeResult]) -> usize {
         .arg("-c")
         .arg("ulimit -v \"$1\" && shift && exec \"$@\"")
         .arg("sh")
-        .arg((CAP_GIB << 20).to_string())
+        .arg((cap_gib() << 20).to_string())
         .arg(exe)
         .args(["probe_child", "--exact", "--ignored", "--nocapture", "--test-threads=1"])
         .env("SKYRAST_FUZZ_PROBE_LIST", list)
@@ -208,10 +244,10 @@ fn run_child(list: &Path, start: usize, results: &mut [ProbeResult]) -> usize {
     loop {
         match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(line) => {
-                let mut f = line.split('\t');
-                if f.next() != Some("PROBE") {
-                    continue;
-                }
+                // libtest prints `test probe_child ... ` without a newline before the test's own output.
+                let Some(at) = line.find("PROBE\t") else { continue };
+                let mut f = line[at..].split('\t');
+                f.next();
                 let i: usize = f.next().and_then(|s| s.parse().ok()).unwrap_or(usize::MAX);
                 match f.next() {
                     Some("START") => (current, since) = (Some(i), Instant::now()),
@@ -228,9 +264,8 @@ fn run_child(list: &Path, start: usize, results: &mut [ProbeResult]) -> usize {
                 }
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {
-                if current.is_some() && since.elapsed() > PROBE_TIMEOUT {
+                if let Some(i) = current.filter(|_| since.elapsed() > PROBE_TIMEOUT) {
                     let _ = child.kill();
-                    let i = current.expect("a probe runs");
                     results[i].died = Some(format!("HANG: killed after {} s", PROBE_TIMEOUT.as_secs()));
                     let _ = child.wait();
                     return i + 1;
@@ -261,6 +296,7 @@ pub fn child(list: &Path, start: usize) {
     engine::install_hook();
     let text = std::fs::read_to_string(list).expect("the probe list");
     let mut out = std::io::stdout();
+    writeln!(out).expect("stdout");
     for (i, line) in text.lines().enumerate().skip(start) {
         let path = PathBuf::from(line);
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");

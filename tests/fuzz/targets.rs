@@ -57,7 +57,21 @@ fn scratch(ext: &str, data: &[u8]) -> PathBuf {
     })
 }
 
+/// A self-test of the harness: with `SKYRAST_FUZZ_SELFTEST_PANIC=<text>`, inputs containing the
+/// text panic (on a rayon worker, as library panics in parallel code do), so that catching,
+/// deduping, shrinking and saving can be seen to work.
+fn selftest(data: &[u8]) {
+    static PATTERN: std::sync::OnceLock<Option<Vec<u8>>> = std::sync::OnceLock::new();
+    let pattern = PATTERN.get_or_init(|| std::env::var("SKYRAST_FUZZ_SELFTEST_PANIC").ok().map(String::into_bytes));
+    if let Some(p) = pattern.as_deref().filter(|p| !p.is_empty()) {
+        if data.windows(p.len()).any(|w| w == p) {
+            rayon::join(|| panic!("self-test: the input contains {:?}", String::from_utf8_lossy(p)), || ());
+        }
+    }
+}
+
 pub fn run(format: Format, data: &[u8]) -> Reach {
+    selftest(data);
     match format {
         Format::Scene => scene(data),
         Format::Obj => obj(data),
