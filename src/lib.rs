@@ -49,6 +49,7 @@ pub mod pipeline;
 pub mod render;
 pub mod scene;
 pub mod texture;
+pub mod verdict;
 
 #[cfg(test)]
 mod layout_tests;

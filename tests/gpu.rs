@@ -367,3 +367,43 @@ fn the_gl_seam_finding_reproduces_without_the_fix() {
         save("seam-heatmap.png", &diff::heatmap(&oracle, &seamy));
     }
 }
+
+/// Spec verdicts on real adapters: every sky-only golden with an 8-bit target, rendered by lavapipe
+/// and by llvmpipe through GL, lies inside the intervals of `vulkan-core` with no per-scene
+/// loosening; llvmpipe with wgpu's GL seam fix turned off does not.
+#[test]
+fn sky_goldens_pass_the_spec_verdict_on_gpus() {
+    use skyrast::verdict::{self, Precision};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        let mut judged = 0;
+        for path in skyrast::golden::find_scenes(&root).unwrap() {
+            let scene = Scene::load(&path).unwrap();
+            let Ok(intervals) = verdict::intervals(&scene, &Precision::VULKAN_CORE) else { continue };
+            let Ok(frame) = gpu.render(&scene) else { continue };
+            let j = verdict::judge(&intervals, &frame.to_image().to_rgba8(), &path).unwrap();
+            assert!(
+                j.passed(),
+                "{} on {}: {} failing, worst {:?}",
+                path.display(),
+                gpu.adapter_name(),
+                j.failing,
+                j.worst.first()
+            );
+            judged += 1;
+        }
+        assert!(judged >= 20, "{judged} sky goldens judged on {}", gpu.adapter_name());
+        if backends == wgpu::Backends::GL {
+            let path = root.join("sky/corner.toml");
+            let scene = Scene::load(&path).unwrap();
+            assert!(gpu.set_gl_seamless_cube_maps(false));
+            let seamy = gpu.render(&scene).unwrap().to_image().to_rgba8();
+            assert!(gpu.set_gl_seamless_cube_maps(true));
+            let j =
+                verdict::judge(&verdict::intervals(&scene, &Precision::VULKAN_CORE).unwrap(), &seamy, &path).unwrap();
+            // About 1.4% of the pixels, all along the face edges.
+            assert!(j.share_failing() > 0.005, "GL without the seam fix: {}", j.share_failing());
+        }
+    }
+}

@@ -16,6 +16,7 @@ mod gpu;
 mod progress;
 mod render;
 mod stats;
+mod verify;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use skyrast::{Error, FileLayout, RasterConfig, TextureFormat};
@@ -157,6 +158,24 @@ enum Command {
         #[command(flatten)]
         memory: MemoryOption,
     },
+    /// Judge an image by the set of results the Vulkan spec allows for the scene, per pixel and
+    /// channel (docs/DESIGN.md §11): exit 0 when every pixel is inside its interval, 1 when any is
+    /// not, 2 for bad input (a wrong image size included). Sky-only scenes with 8-bit targets.
+    Verify {
+        /// The scene (TOML) the image is a frame of.
+        scene: PathBuf,
+        /// The image to judge (PNG).
+        image: PathBuf,
+        /// The precision profile: vulkan-core (the spec's minimums with the CTS's slack),
+        /// vulkan-2022 (the 2022 roadmap and Vulkan 1.4), or bits SUBPIXEL,SUBTEXEL,MIPMAP.
+        #[arg(long, default_value = "vulkan-core", value_parser = parse_precision)]
+        precision: skyrast::verdict::Precision,
+        /// Write a mask PNG: failures red, relaxed pixels yellow, the rest a dimmed copy of the image.
+        #[arg(long, value_name = "OUT.png")]
+        mask: Option<PathBuf>,
+        #[command(flatten)]
+        memory: MemoryOption,
+    },
     /// Golden images for your own scene folders: `<case>.toml` beside `<case>.png`.
     Golden {
         #[command(subcommand)]
@@ -243,6 +262,10 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     }
 }
 
+fn parse_precision(s: &str) -> Result<skyrast::verdict::Precision, String> {
+    s.parse().map_err(|e: Error| e.to_string())
+}
+
 fn parse_memory(s: &str) -> Result<u64, String> {
     skyrast::limits::parse_size(s)
 }
@@ -304,6 +327,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 max_memory: memory.max_memory,
             })
         }
+        Command::Verify { scene, image, precision, mask, memory } => {
+            verify::verify(&scene, &image, &precision, mask.as_deref(), memory.max_memory)
+        }
         Command::Golden { action: GoldenAction::Bless { dir, run } } => golden::bless(&dir, &run),
         Command::Golden { action: GoldenAction::Verify { dir, failures, html, run } } => {
             golden::verify(&dir, &failures, html.as_deref(), &run)
@@ -346,6 +372,19 @@ fn clean_up_on_signals() {
 #[cfg(not(unix))]
 fn clean_up_on_signals() {}
 
+/// A closed pipe ends the process quietly, as it does `cat` (`skyrast verify ... | head`): Rust
+/// ignores SIGPIPE, which turns the next print into a panic.
+#[cfg(unix)]
+fn die_quietly_on_closed_pipes() {
+    // SAFETY: restores the default action of one signal, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn die_quietly_on_closed_pipes() {}
+
 /// Mesa's Vulkan device-select layer and wgpu's EGL probe both connect to Wayland on every GPU run;
 /// with no session (no absolute XDG_RUNTIME_DIR, as on CI machines and servers) libwayland prints
 /// "XDG_RUNTIME_DIR is invalid" although the run succeeds. Without a runtime folder no Wayland
@@ -361,6 +400,7 @@ fn quiet_wayland_probe() {
 
 fn main() -> ExitCode {
     quiet_wayland_probe();
+    die_quietly_on_closed_pipes();
     clean_up_on_signals();
     let cli = Cli::parse();
     match run(cli) {

@@ -7,3 +7,4 @@ mod convert;
 mod harness;
 mod hostile;
 mod report;
+mod verify;

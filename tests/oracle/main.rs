@@ -13,3 +13,4 @@ mod properties_cube;
 mod properties_raster;
 mod scene_errors;
 mod sky_pass;
+mod verdict;

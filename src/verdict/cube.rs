@@ -1,0 +1,324 @@
+//! The interval of values a conformant cube-map lookup may return (docs/DESIGN.md §11.2): the CTS's
+//! per-lookup method (`tcuTexLookupVerifier.cpp`, `isLookupResultValid` for cube views) in closed
+//! form. Every face the direction's error allows, every level the level of detail's interval
+//! allows, every cell the texel coordinates' interval touches, and the bilinear extremes over the
+//! weights' ranges, which lie at their corners because the form is affine in each weight.
+
+use glam::DVec3;
+
+use super::precision::{ulp_bits, Precision};
+use crate::cube::{resolve_texel, CubeFace, CubeTexture};
+use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
+
+/// Per channel, the lowest and highest linear value.
+pub type Range4 = [[f64; 2]; 4];
+
+const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+
+fn hull(a: &mut Range4, b: &Range4) {
+    for c in 0..4 {
+        a[c][0] = a[c][0].min(b[c][0]);
+        a[c][1] = a[c][1].max(b[c][1]);
+    }
+}
+
+fn point(v: [f32; 4]) -> Range4 {
+    v.map(|c| [f64::from(c), f64::from(c)])
+}
+
+/// Vulkan's face table: (major axis, sc's axis and sign, tc's axis and sign) for a face.
+fn axes(face: CubeFace) -> (usize, usize, f64, usize, f64) {
+    match face {
+        CubeFace::PositiveX => (0, 2, -1.0, 1, -1.0),
+        CubeFace::NegativeX => (0, 2, 1.0, 1, -1.0),
+        CubeFace::PositiveY => (1, 0, 1.0, 2, 1.0),
+        CubeFace::NegativeY => (1, 0, 1.0, 2, -1.0),
+        CubeFace::PositiveZ => (2, 0, 1.0, 1, -1.0),
+        CubeFace::NegativeZ => (2, 0, -1.0, 1, -1.0),
+    }
+}
+
+fn face_of(axis: usize, negative: bool) -> CubeFace {
+    CubeFace::from_index(2 * axis + usize::from(negative))
+}
+
+/// The faces a direction `r` known to within `e` per component may select: its major axis when it
+/// beats both others by more than the error, otherwise every axis that may be the largest, with the
+/// sign of its component (the spec leaves only the tie rule free; CTS's TVU `getPossibleCubeFaces`).
+fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
+    let a = r.abs().to_array();
+    let r = r.to_array();
+    let max_lo = (0..3).map(|k| a[k] - e).fold(f64::NEG_INFINITY, f64::max);
+    (0..3).filter(|&k| a[k] + e >= max_lo && a[k] > e).map(|k| face_of(k, r[k] < 0.0)).collect()
+}
+
+/// The face coordinates (s, t) in [0, 1] over the box `r +- e`, each as [lo, hi].
+fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[f64; 2]; 2] {
+    let (ma, s_axis, s_sign, t_axis, t_sign) = axes(face);
+    let r = r.to_array();
+    let m_lo = (r[ma].abs() - e).max(f64::MIN_POSITIVE);
+    let m_hi = r[ma].abs() + e;
+    let slack = ulp_bits(p.coord_bits);
+    let range = |c: f64| {
+        let (lo, hi) = (c - e, c + e);
+        let q_lo = (lo / m_lo).min(lo / m_hi);
+        let q_hi = (hi / m_lo).max(hi / m_hi);
+        [(q_lo + 1.0) * 0.5 - slack, (q_hi + 1.0) * 0.5 + slack]
+    };
+    [range(s_sign * r[s_axis]), range(t_sign * r[t_axis])]
+}
+
+/// The level of detail's interval on `face` for the derivative candidates `dxs` (dr/dx) and `dys`
+/// (dr/dy), known to within `ed` per component: the scale factor's envelope
+/// `max(|m_u|, |m_v|) <= rho <= sqrt(2) (|m_u| + |m_v|)` (Vulkan "Scale Factor Operation") over
+/// every candidate, then `mipmapPrecisionBits`. The two directions' candidates combine freely, as a
+/// lane may take its x derivative from one pair and its y derivative from another.
+///
+/// Each candidate is a pair of directions (from, to). The sky's attribute is the point on the box,
+/// interpolated over the triangle of the lane's own box face, helper lanes included: so both ends
+/// are taken on that face's plane (scaled to unit major component) before they are differenced.
+fn lod_range(
+    face: CubeFace,
+    r: DVec3,
+    dxs: &[(DVec3, DVec3)],
+    dys: &[(DVec3, DVec3)],
+    ed: f64,
+    size: u32,
+    p: &Precision,
+) -> [f64; 2] {
+    let (ma, s_axis, s_sign, t_axis, t_sign) = axes(face);
+    let on_plane = |v: DVec3| v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE);
+    let r = on_plane(r);
+    let ra = r.to_array();
+    let m = ra[ma].abs();
+    let m_sign = ra[ma].signum();
+    let (sc, tc) = (s_sign * ra[s_axis], t_sign * ra[t_axis]);
+    let half = 0.5 * f64::from(size);
+    let rel = ulp_bits(p.derivative_bits);
+    // For one derivative: the lowest and highest footprint it allows along its axis.
+    let footprint = |&(from, to): &(DVec3, DVec3)| {
+        let d = (on_plane(to) - on_plane(from)).to_array();
+        let dm = m_sign * d[ma];
+        let du = half * (s_sign * d[s_axis] * m - sc * dm) / (m * m);
+        let dv = half * (t_sign * d[t_axis] * m - tc * dm) / (m * m);
+        // The derivative's own error, through the same formula, and its float precision.
+        let err_u = half * ed * (m + sc.abs()) / (m * m) + du.abs() * rel;
+        let err_v = half * ed * (m + tc.abs()) / (m * m) + dv.abs() * rel;
+        let (au, av) = (du.abs(), dv.abs());
+        let lo = (au - err_u).max(0.0).max((av - err_v).max(0.0));
+        let hi = std::f64::consts::SQRT_2 * (au + err_u + av + err_v);
+        (lo, hi)
+    };
+    let fold = |ds: &[(DVec3, DVec3)]| {
+        ds.iter().map(footprint).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+    };
+    let ((x_lo, x_hi), (y_lo, y_hi)) = (fold(dxs), fold(dys));
+    let lod_err = ulp_bits(p.mipmap_bits);
+    [log2(x_lo.max(y_lo)) - lod_err, log2(x_hi.max(y_hi)) + lod_err]
+}
+
+/// log2 without libm: the exponent, and the crate's series on the mantissa (accurate to 2e-6),
+/// widened by 1e-5 by the caller's mipmap slack. Zero gives -inf.
+fn log2(x: f64) -> f64 {
+    if !(x > 0.0) {
+        return f64::NEG_INFINITY;
+    }
+    if x.is_infinite() {
+        return f64::INFINITY;
+    }
+    let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    if e == -1023 {
+        return log2(x * 2f64.powi(60)) - 60.0;
+    }
+    let m = f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    e as f64 + f64::from(crate::texture::sampler::log2(m as f32))
+}
+
+/// A texel of `level` as a point range; a cube corner (no texel) from its three neighbours: their
+/// value when they are equal (the spec's "must"), otherwise anything between their min and max.
+fn cell(cube: &CubeTexture, level: usize, face: CubeFace, i: i64, j: i64) -> [Range4; 4] {
+    let map = cube.level(level);
+    let n = i64::from(map.size());
+    let taps = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)];
+    let mut t: [Option<[f32; 4]>; 4] = [None; 4];
+    for (k, &(a, b)) in taps.iter().enumerate() {
+        t[k] = resolve_texel(face, a, b, n).map(|(f, x, y)| map.texel(f, x as u32, y as u32));
+    }
+    let mut out = [EMPTY; 4];
+    for k in 0..4 {
+        out[k] = match t[k] {
+            Some(v) => point(v),
+            None => {
+                let others: Vec<[f32; 4]> = (0..4).filter(|&o| o != k).filter_map(|o| t[o]).collect();
+                let mut r = EMPTY;
+                for v in &others {
+                    hull(&mut r, &point(*v));
+                }
+                r
+            }
+        };
+    }
+    out
+}
+
+/// Bilinear over the weight box: per channel the extremes at the box's corners, texel lows for the
+/// minimum and highs for the maximum (the weights are non-negative).
+fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    let mut out = EMPTY;
+    for c in 0..4 {
+        for &aa in &a {
+            for &bb in &b {
+                let w = [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb];
+                let lo: f64 = (0..4).map(|k| w[k] * t[k][c][0]).sum();
+                let hi: f64 = (0..4).map(|k| w[k] * t[k][c][1]).sum();
+                out[c][0] = out[c][0].min(lo);
+                out[c][1] = out[c][1].max(hi);
+            }
+        }
+    }
+    out
+}
+
+/// The lookup's range on one level with one filter, for face coordinates `st` ([lo, hi] each).
+fn level_range(
+    cube: &CubeTexture,
+    level: usize,
+    face: CubeFace,
+    st: [[f64; 2]; 2],
+    filter: FilterMode,
+    p: &Precision,
+) -> Range4 {
+    let map = cube.level(level);
+    let n = f64::from(map.size());
+    let sub = ulp_bits(p.sub_texel_bits);
+    let u = [st[0][0] * n - sub, st[0][1] * n + sub];
+    let v = [st[1][0] * n - sub, st[1][1] * n + sub];
+    let last = i64::from(map.size()) - 1;
+    let mut out = EMPTY;
+    match filter {
+        FilterMode::Nearest => {
+            // Nearest reads one face, clamped to its edges (Vulkan "Cube Map Edge Handling").
+            let (i0, i1) = ((u[0].floor() as i64).clamp(0, last), (u[1].floor() as i64).clamp(0, last));
+            let (j0, j1) = ((v[0].floor() as i64).clamp(0, last), (v[1].floor() as i64).clamp(0, last));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    hull(&mut out, &point(map.texel(face, i as u32, j as u32)));
+                }
+            }
+        }
+        FilterMode::Linear => {
+            let (i0, i1) =
+                (((u[0] - 0.5).floor() as i64).clamp(-1, last), ((u[1] - 0.5).floor() as i64).clamp(-1, last));
+            let (j0, j1) =
+                (((v[0] - 0.5).floor() as i64).clamp(-1, last), ((v[1] - 0.5).floor() as i64).clamp(-1, last));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let w = |x: [f64; 2], k: i64| {
+                        [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
+                    };
+                    hull(&mut out, &bilinear(&cell(cube, level, face, i, j), w(u, i), w(v, j)));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A lookup's direction and what the frame says about its neighbourhood.
+pub(crate) struct Footprint<'a> {
+    /// The direction (any length).
+    pub r: DVec3,
+    /// Its error per component, in its own scale.
+    pub e: f64,
+    /// Candidate pairs (from, to) for dr/dx.
+    pub dxs: &'a [(DVec3, DVec3)],
+    /// Candidate pairs for dr/dy.
+    pub dys: &'a [(DVec3, DVec3)],
+    /// The derivatives' error per component, on the box's planes (unit major component).
+    pub ed: f64,
+}
+
+/// The range of a lookup of `cube` with `sampler` at `f`. `None` when the direction is too small
+/// for any face (the result is undefined: anything goes).
+pub(crate) fn lookup_range(cube: &CubeTexture, sampler: &Sampler, p: &Precision, f: &Footprint) -> Option<Range4> {
+    let Footprint { r, e, dxs, dys, ed } = *f;
+    let faces = candidate_faces(r, e);
+    if faces.is_empty() {
+        return None;
+    }
+    let q = cube.level_count() - 1;
+    let mut out = EMPTY;
+    for face in faces {
+        let st = face_coords(face, r, e, p);
+        let [l_lo, l_hi] = lod_range(face, r, dxs, dys, ed, cube.base().size(), p);
+        let clamp = |l: f64| l.clamp(f64::from(sampler.lod_min_clamp), f64::from(sampler.lod_max_clamp));
+        let (l_lo, l_hi) = (clamp(l_lo), clamp(l_hi));
+        // lambda <= 0 magnifies; an interval across 0 tries both filters.
+        let mut filters = Vec::new();
+        if l_lo <= 0.0 {
+            filters.push(sampler.mag_filter);
+        }
+        if l_hi > 0.0 {
+            filters.push(sampler.min_filter);
+        }
+        let (l_lo, l_hi) = (l_lo.clamp(0.0, q as f64), l_hi.clamp(0.0, q as f64));
+        for &filter in &filters {
+            match sampler.mipmap_filter {
+                MipmapFilterMode::Nearest => {
+                    // Either rounding of lambda + 1/2 (Vulkan "Image Level(s) Selection").
+                    let d_lo = ((l_lo + 0.5).ceil() - 1.0).clamp(0.0, q as f64) as usize;
+                    let d_hi = (l_hi + 0.5).floor().clamp(0.0, q as f64) as usize;
+                    for d in d_lo..=d_hi.max(d_lo) {
+                        hull(&mut out, &level_range(cube, d, face, st, filter, p));
+                    }
+                }
+                MipmapFilterMode::Linear => {
+                    let (d_lo, d_hi) = (l_lo.floor() as usize, (l_hi.floor() as usize).min(q));
+                    for d in d_lo..=d_hi.max(d_lo) {
+                        let a = level_range(cube, d, face, st, filter, p);
+                        if d + 1 > q {
+                            hull(&mut out, &a);
+                            continue;
+                        }
+                        let b = level_range(cube, d + 1, face, st, filter, p);
+                        let delta = [(l_lo - d as f64).clamp(0.0, 1.0), (l_hi - d as f64).clamp(0.0, 1.0)];
+                        for c in 0..4 {
+                            for &dl in &delta {
+                                out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
+                                out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // The filter's arithmetic: about 1 part in 10^5 (Vulkan "Floating-Point Computation").
+    for c in &mut out {
+        c[0] -= 1e-5 * c[0].abs().max(1.0);
+        c[1] += 1e-5 * c[1].abs().max(1.0);
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ties_allow_every_face_that_may_be_largest() {
+        assert_eq!(candidate_faces(DVec3::new(1.0, 0.2, -0.3), 1e-3), [CubeFace::PositiveX]);
+        let mut near_edge = candidate_faces(DVec3::new(1.0, 0.0, -0.9999), 1e-3);
+        near_edge.sort_by_key(|f| f.index());
+        assert_eq!(near_edge, [CubeFace::PositiveX, CubeFace::NegativeZ]);
+        assert!(candidate_faces(DVec3::ZERO, 1e-3).is_empty());
+    }
+
+    #[test]
+    fn log2_matches_std_within_its_slack() {
+        for x in [1e-300, 1e-9, 0.3, 1.0, 7.5, 1e12] {
+            assert!((log2(x) - x.log2()).abs() < 1e-5, "{x}");
+        }
+        assert_eq!(log2(0.0), f64::NEG_INFINITY);
+    }
+}
