@@ -122,7 +122,7 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     let mut notes = Vec::new();
     for gpu in &gpus {
         for (path, name) in &scenes {
-            let result = check::check_scene(gpu, path, args.config.with_threads(args.threads))?;
+            let result = check::check_scene_by(gpu, path, args.config.with_threads(args.threads), args.spec.as_ref())?;
             print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
             if let Some(report) = &mut report {
                 add_to_report(report, name, &result)?;
@@ -157,7 +157,10 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     for n in notes {
         println!("{n}");
     }
-    println!("{passed} within tolerance, {failed} outside, {skipped} skipped");
+    match &args.spec {
+        Some(p) => println!("{passed} inside the spec's intervals ({}), {failed} outside, {skipped} skipped", p.name),
+        None => println!("{passed} within tolerance, {failed} outside, {skipped} skipped"),
+    }
     Ok(if failed == 0 { Outcome::Success } else { Outcome::Failure })
 }
 

@@ -116,6 +116,13 @@ enum Command {
         /// Print the table as Markdown.
         #[arg(long)]
         markdown: bool,
+        /// How to judge: by each scene's [check] tolerance, or by the set of results the Vulkan spec
+        /// allows (sky-only scenes for now; the rest are skipped with the reason).
+        #[arg(long, value_enum, default_value = "tolerance")]
+        verdict: VerdictKind,
+        /// The precision profile of `--verdict spec`.
+        #[arg(long, default_value = "vulkan-core", value_parser = parse_precision)]
+        precision: skyrast::verdict::Precision,
         /// Also write an HTML report here (DIR/index.html and its images: the oracle's image, the
         /// GPU's and the heat map of every scene and adapter, failures first), self-contained and
         /// openable from disk.
@@ -235,6 +242,15 @@ enum GoldenAction {
     },
 }
 
+/// How `check` judges a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum VerdictKind {
+    /// The scene's [check] tolerance.
+    Tolerance,
+    /// The spec's intervals (docs/DESIGN.md §11).
+    Spec,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
     Cpu,
@@ -290,6 +306,7 @@ pub struct CheckArgs {
     pub backends: Vec<GpuBackend>,
     pub failures: PathBuf,
     pub markdown: bool,
+    pub spec: Option<skyrast::verdict::Precision>,
     pub html: Option<PathBuf>,
     pub threads: usize,
     pub config: RasterConfig,
@@ -307,9 +324,21 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::BakeCube { scene, at, size, output, layout, backend, run } => {
             render::bake_cube(&scene, at, size, &output, layout, backend, &run)
         }
-        Command::Check { paths, backends, failures, markdown, html, threads, tile_size, memory } => {
+        Command::Check {
+            paths,
+            backends,
+            failures,
+            markdown,
+            verdict,
+            precision,
+            html,
+            threads,
+            tile_size,
+            memory,
+        } => {
             let config = RasterConfig::try_new(tile_size)?.with_max_memory(memory.max_memory);
-            gpu::check(CheckArgs { paths, backends, failures, markdown, html, threads, config })
+            let spec = (verdict == VerdictKind::Spec).then_some(precision);
+            gpu::check(CheckArgs { paths, backends, failures, markdown, spec, html, threads, config })
         }
         Command::Convert { input, to, output, from, format, size, memory } => {
             convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;

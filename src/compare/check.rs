@@ -43,11 +43,25 @@ pub struct CheckResult {
     pub background: [u8; 4],
     /// The oracle's and the GPU's images (8-bit), `None` when skipped.
     pub images: Option<(RgbaImage, RgbaImage)>,
+    /// Under the spec verdict: pixels outside the intervals and the intervals' mean width in levels.
+    pub spec: Option<(u64, f64)>,
 }
 
 /// Renders `path` on the CPU (with `config`) and on `gpu`, and compares them under the scene's
 /// tolerance. A scene with `[bake]` is baked on both and compared in its layout.
 pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Result<CheckResult> {
+    check_scene_by(gpu, path, config, None)
+}
+
+/// [`check_scene`], judged by the spec's intervals under `spec` instead of the tolerance when given
+/// (docs/DESIGN.md §11); a scene the spec verdict cannot judge yet is skipped with the reason. The
+/// tolerance's figures are computed either way.
+pub fn check_scene_by(
+    gpu: &GpuRenderer,
+    path: &Path,
+    config: RasterConfig,
+    spec: Option<&crate::verdict::Precision>,
+) -> Result<CheckResult> {
     let scene = Scene::load_within(path, config.max_memory)?;
     // The GPU's frame is read back beside the oracle's: the oracle's estimate, twice.
     let mut need = match scene.bake {
@@ -68,6 +82,7 @@ pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Resu
         comparison: None,
         background,
         images: None,
+        spec: None,
     };
     let rendered = match scene.bake {
         Some(job) => gpu.bake_cube(&scene, job.at, job.size).and_then(|(cube, _)| cube.to_image(job.layout, None)),
@@ -84,6 +99,17 @@ pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Resu
     let reference = crate::compare::golden::render_scene_image(path, config)?.to_rgba8();
     let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(background))?;
     result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
+    if let Some(p) = spec {
+        match crate::verdict::intervals(&scene, p) {
+            Ok(iv) => {
+                let j = crate::verdict::judge(&iv, &actual, path)?;
+                result.verdict = if j.passed() { Verdict::Pass } else { Verdict::Fail };
+                result.spec = Some((j.failing, iv.mean_width()));
+            }
+            Err(Error::Input { message, .. }) => result.verdict = Verdict::Skipped(message),
+            Err(e) => return Err(e),
+        }
+    }
     result.comparison = Some(c);
     result.images = Some((reference, actual));
     Ok(result)
@@ -106,9 +132,13 @@ impl CheckResult {
     /// The verdict as the table prints it.
     #[must_use]
     pub fn verdict_text(&self) -> String {
+        let spec = match self.spec {
+            Some((failing, width)) => format!(" (spec: {failing} px out, intervals {width:.1} levels)"),
+            None => String::new(),
+        };
         match &self.verdict {
-            Verdict::Pass => "ok".into(),
-            Verdict::Fail => "FAIL".into(),
+            Verdict::Pass => format!("ok{spec}"),
+            Verdict::Fail => format!("FAIL{spec}"),
             Verdict::Skipped(why) => format!("skipped: {why}"),
         }
     }

@@ -224,3 +224,27 @@ fn a_gpu_run_without_a_wayland_session_prints_nothing() {
         assert_eq!(text(&o.stderr), "", "{backend} printed on success");
     }
 }
+
+#[test]
+fn check_with_the_spec_verdict_judges_skies_and_skips_the_rest_with_the_reason() {
+    if !have_vulkan() {
+        return;
+    }
+    let o = skyrast_on(
+        "vulkan",
+        &[
+            "check",
+            &golden("sky/corner.toml"),
+            &golden("passes/transparent.toml"),
+            "--verdict",
+            "spec",
+            "--precision",
+            "vulkan-2022",
+        ],
+    );
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", text(&o.stderr));
+    assert!(out.contains("ok (spec: 0 px out, intervals"), "{out}");
+    assert!(out.contains("skipped: spec verdicts: the scene has objects"), "{out}");
+    assert!(out.contains("1 inside the spec's intervals (vulkan-2022), 0 outside, 1 skipped"), "{out}");
+}
