@@ -293,3 +293,43 @@ fn two_levels_on_a_smooth_sky_fail_under_vulkan_2022() {
     let width = verdict::intervals(&scene, &Precision::VULKAN_2022).unwrap().mean_width();
     assert!(width < 4.0, "mean width {width}");
 }
+
+/// The nearest-filter fidelity finding (issue 8, docs/DESIGN.md §2.6): the oracle interpolates the
+/// direction with barycentrics of the snapped triangle, as Vulkan's rasterization defines them on
+/// the vertices' fixed-point framebuffer coordinates; llvmpipe interpolates from the unsnapped
+/// positions. Where a ray lies within the snapping's reach of a texel boundary the two, and the
+/// exact ray, may pick neighbouring texels. Measured here on 24 random nearest skies (160x150,
+/// 16-texel faces, a distinct colour per texel): the oracle and the exact f64 ray disagree on a few
+/// pixels in ten thousand, and every one of those frames lies inside the spec's intervals.
+#[test]
+fn nearest_texel_choice_differs_from_exact_rays_only_within_the_snapping() {
+    let unique = |size: u32| {
+        CubeMap::try_from_fn(size, TextureFormat::Rgba8Unorm, move |f, x, y| {
+            [x as f32 / size as f32, y as f32 / size as f32, f.index() as f32 / 6.0, 1.0]
+        })
+        .unwrap()
+    };
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f32 / (1u64 << 53) as f32 * 2.0 - 1.0
+    };
+    let (mut differ, mut total) = (0usize, 0usize);
+    for _ in 0..24 {
+        let look = Vec3::new(next(), next(), next());
+        let fov = 60.0 + 30.0 * next();
+        let scene = sky_scene(unique(16), 160, 150, look, fov, FilterMode::Nearest, TextureFormat::Rgba8Unorm);
+        let (o, r) = (oracle(&scene), reference(&scene, Flaws::default()));
+        differ += o.pixels().zip(r.pixels()).filter(|(a, b)| a != b).count();
+        total += o.pixels().count();
+        for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
+            assert!(judged(&scene, &o, &p).passed(), "the oracle's frame under {}", p.name);
+            assert!(judged(&scene, &r, &p).passed(), "the exact reference under {}", p.name);
+        }
+    }
+    let share = differ as f64 / total as f64;
+    eprintln!("oracle vs exact rays, nearest: {differ} of {total} pixels ({:.4}%)", 100.0 * share);
+    assert!(share < 1e-3, "{share}");
+}
