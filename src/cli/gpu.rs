@@ -178,7 +178,11 @@ fn add_to_report(report: &mut HtmlReport, name: &str, r: &check::CheckResult) ->
     match &r.images {
         Some((oracle, gpu)) => {
             let heat = skyrast::diff::heatmap_with_background(oracle, gpu, Some(r.background));
-            report.add(entry, &[("oracle (CPU)", oracle), ("GPU", gpu), ("heat map", &heat)])
+            let mut images = vec![("oracle (CPU)", oracle), ("GPU", gpu), ("heat map", &heat)];
+            if let Some(mask) = &r.spec_mask {
+                images.push(("spec verdict mask", mask));
+            }
+            report.add(entry, &images)
         }
         None => report.add(entry, &[]),
     }

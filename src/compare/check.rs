@@ -45,6 +45,8 @@ pub struct CheckResult {
     pub images: Option<(RgbaImage, RgbaImage)>,
     /// Under the spec verdict: pixels outside the intervals and the intervals' mean width in levels.
     pub spec: Option<(u64, f64)>,
+    /// Under the spec verdict: the mask (failures red, relaxed pixels yellow, the rest dimmed).
+    pub spec_mask: Option<RgbaImage>,
 }
 
 /// Renders `path` on the CPU (with `config`) and on `gpu`, and compares them under the scene's
@@ -83,6 +85,7 @@ pub fn check_scene_by(
         background,
         images: None,
         spec: None,
+        spec_mask: None,
     };
     let rendered = match scene.bake {
         Some(job) => gpu.bake_cube(&scene, job.at, job.size).and_then(|(cube, _)| cube.to_image(job.layout, None)),
@@ -105,6 +108,7 @@ pub fn check_scene_by(
                 let j = crate::verdict::judge(&iv, &actual, path)?;
                 result.verdict = if j.passed() { Verdict::Pass } else { Verdict::Fail };
                 result.spec = Some((j.failing, iv.mean_width()));
+                result.spec_mask = Some(j.mask);
             }
             Err(Error::Input { message, .. }) => result.verdict = Verdict::Skipped(message),
             Err(e) => return Err(e),

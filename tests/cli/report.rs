@@ -221,12 +221,13 @@ fn check_html_report_loads_in_a_browser() {
     let scenes = [golden.join("sky/corner.toml"), golden.join("passes/transparent.toml")];
     let mut args = vec!["check".to_string()];
     args.extend(scenes.iter().map(|p| p.display().to_string()));
-    args.extend(["--backend", "vulkan", "--html", "report"].map(String::from));
+    args.extend(["--backend", "vulkan", "--verdict", "spec", "--html", "report"].map(String::from));
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let o = skyrast_in(dir.path(), &args);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let browser = Browser::start();
-    // The oracle's image, the GPU's and the heat map for each scene.
-    let page = assert_page_is_sound(&browser, &dir.path().join("report/index.html"), 6);
+    // The oracle's image, the GPU's and the heat map for each scene, and the spec verdict's mask for
+    // the sky (the scene with objects is skipped by the spec verdict: no mask).
+    let page = assert_page_is_sound(&browser, &dir.path().join("report/index.html"), 7);
     assert_eq!(page["failed"], json!([false, false]));
 }
