@@ -187,3 +187,13 @@ fn add_to_report(report: &mut HtmlReport, name: &str, r: &check::CheckResult) ->
         None => report.add(entry, &[]),
     }
 }
+
+/// `skyrast bench` on one wgpu backend: the adapter's name and each timed frame.
+pub fn time_frames(
+    backend: GpuBackend,
+    scene: &Scene,
+    frames: usize,
+) -> Result<(String, Vec<std::time::Duration>), Error> {
+    let gpu = GpuRenderer::with_backends(backend.backends())?;
+    Ok((gpu.adapter_name(), gpu.time_frames(scene, frames)?))
+}

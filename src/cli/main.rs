@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod bench;
 mod convert;
 mod diff;
 mod golden;
@@ -183,6 +184,21 @@ enum Command {
         #[command(flatten)]
         memory: MemoryOption,
     },
+    /// Time a scene's frames on the CPU oracle and on wgpu backends in one run: after a warm-up, N
+    /// frames each (the CPU into the same targets; GPUs render only, no readback), one line per
+    /// backend with the median and the minimum, then each GPU's time as a ratio of the CPU's.
+    Bench {
+        /// Scene file (TOML); without it, the built-in default scene.
+        scene: Option<PathBuf>,
+        /// Frames timed per backend.
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+        /// Which backends (repeat for several): cpu, vulkan, gl. Default: cpu.
+        #[arg(long = "backend", value_enum)]
+        backends: Vec<bench::BenchBackend>,
+        #[command(flatten)]
+        run: RunOptions,
+    },
     /// Golden images for your own scene folders: `<case>.toml` beside `<case>.png`.
     Golden {
         #[command(subcommand)]
@@ -355,6 +371,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 heatmap,
                 max_memory: memory.max_memory,
             })
+        }
+        Command::Bench { scene, frames, backends, run } => {
+            bench::bench(scene.as_ref(), frames, &backends, run.config()?)
         }
         Command::Verify { scene, image, precision, mask, memory } => {
             verify::verify(&scene, &image, &precision, mask.as_deref(), memory.max_memory)

@@ -22,3 +22,7 @@ pub fn bake(_: &Scene, _: glam::Vec3, _: u32, _: bool, _: usize, _: RasterConfig
 pub fn check(_: CheckArgs) -> Result<Outcome, Error> {
     Err(no_gpu())
 }
+
+pub fn time_frames(_: crate::GpuBackend, _: &Scene, _: usize) -> Result<(String, Vec<std::time::Duration>), Error> {
+    Err(no_gpu())
+}

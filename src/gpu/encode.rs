@@ -37,6 +37,15 @@ pub(super) struct Resources {
     pub(super) light_shadows: Vec<[f32; 4]>,
 }
 
+/// What [`GpuRenderer::uploads`] puts on the device for a scene: handles, cheap to clone.
+#[derive(Clone)]
+pub(super) struct Uploads {
+    meshes: Vec<MeshBuffers>,
+    sky_box: MeshBuffers,
+    sky_env: (wgpu::TextureView, wgpu::Sampler),
+    textures: Vec<(wgpu::TextureView, wgpu::Sampler, bool)>,
+}
+
 /// The shadowed lights (indices into `Scene::lights`, one atlas row each) and the atlas tile: the
 /// largest shadow map, so every face fits its tile (1 without shadowed lights).
 pub(super) fn shadow_atlas_layout(plan: &FramePlan) -> (u32, u32) {
@@ -53,6 +62,13 @@ impl GpuRenderer {
         plan: &FramePlan,
         rec: &mut Recorder,
     ) -> Result<Resources> {
+        let uploads = self.uploads(scene)?;
+        self.resources_from(encoder, scene, plan, uploads, rec)
+    }
+
+    /// What a frame of `scene` reads and does not draw: the sky's cube, textures, meshes and the sky
+    /// box, uploaded (once for many frames, when a benchmark times only the drawing).
+    pub(super) fn uploads(&self, scene: &Scene) -> Result<Uploads> {
         let sky_env = match &scene.sky {
             Some(sky) => (self.upload_cube(&sky.cube), self.sampler(&sky.sampler)),
             None => {
@@ -81,6 +97,19 @@ impl GpuRenderer {
             .map(|&position| crate::render::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
             .collect();
         let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
+        Ok(Uploads { meshes, sky_box, sky_env, textures })
+    }
+
+    /// The frame's own passes over `uploads`: shadow maps and dynamic environments.
+    pub(super) fn resources_from(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+        plan: &FramePlan,
+        uploads: Uploads,
+        rec: &mut Recorder,
+    ) -> Result<Resources> {
+        let Uploads { meshes, sky_box, sky_env, textures } = uploads;
         let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
         let mut res = Resources {
             meshes,

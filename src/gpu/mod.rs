@@ -7,7 +7,7 @@
 //! lights (depth only, into one atlas), dynamic environments (six faces into a cube texture, then its
 //! mip chain by the CPU's box rule), the opaque objects, the sky, and the transparent objects.
 //!
-//! One concept a file: `device.rs` (opening a device, layouts, the GL seamless fix), `encode.rs`
+//! One concept a file: `bench.rs` (timing frames for `skyrast bench`), `device.rs` (opening a device, layouts, the GL seamless fix), `encode.rs`
 //! (executing a plan), `mips.rs` (cube mip chains), `upload.rs` (meshes, textures, buffers),
 //! `pipelines.rs` (the pipeline cache), `uniforms.rs` (the `#[repr(C)]` mirror of `object.wgsl`'s
 //! block), `readback.rs`, `queries.rs` (pipeline statistics) and `probe.rs` (WGSL functions run on
@@ -17,6 +17,7 @@
 //! set, any otherwise; `WGPU_ADAPTER_NAME` picks one by name. Readback removes wgpu's row padding
 //! for any width. Where the adapter has pipeline-statistics queries, each draw's counts are read back.
 
+mod bench;
 mod convert;
 mod device;
 mod encode;

@@ -10,7 +10,8 @@ use crate::pipeline::target::TextureFormat;
 use crate::texture::sampler::Sampler;
 use crate::texture::Texture2D;
 
-/// A mesh's vertex and index buffers, uploaded once per frame.
+/// A mesh's vertex and index buffers, uploaded once per frame (or once for a benchmark's frames).
+#[derive(Clone)]
 pub(super) struct MeshBuffers {
     pub(super) vertices: wgpu::Buffer,
     pub(super) indices: wgpu::Buffer,

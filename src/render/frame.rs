@@ -87,6 +87,34 @@ impl Scene {
         })
     }
 
+    /// [`render`](Self::render) into `frame`'s targets, reused (cleared, not reallocated): what a
+    /// benchmark or an animation renders frame after frame. `frame` must be a frame of this scene
+    /// (its size and format); its statistics are replaced.
+    pub fn render_into(&self, frame: &mut Frame, config: RasterConfig) -> Result<()> {
+        let plan = self.plan();
+        let view = &plan.views[0];
+        if (frame.color.width(), frame.color.height(), frame.color.format()) != (view.width, view.height, self.format)
+            || (frame.depth.width(), frame.depth.height()) != (view.width, view.height)
+        {
+            return Err(crate::error::Error::InvalidArgument(format!(
+                "render_into: the frame is {}x{} {}, the scene renders {}x{} {}",
+                frame.color.width(),
+                frame.color.height(),
+                frame.color.format(),
+                view.width,
+                view.height,
+                self.format
+            )));
+        }
+        config.install(|| {
+            frame.draws.clear();
+            let resources = self.resources(&plan, config, &mut frame.draws)?;
+            frame.color.clear(self.clear_color);
+            frame.depth.clear(self.depth_clear);
+            self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth)
+        })
+    }
+
     /// Renders the six faces of a cube map seen from `at` (each `size` x `size`, in the scene's
     /// output format), oriented so that sampling it in direction d gives what `at` sees in direction
     /// d. `progress` is called after each face.
@@ -182,12 +210,26 @@ impl Scene {
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
     ) -> Result<(ColorTarget, DepthTarget)> {
-        let view = &plan.view;
         let mut color = ColorTarget::try_new(plan.width, plan.height, self.color_format(plan))?;
         color.clear(self.clear_color);
         let mut depth = DepthTarget::try_new(plan.width, plan.height, self.depth_clear)?;
+        self.draw_view(plan, resources, config, draws, &mut color, &mut depth)?;
+        Ok((color, depth))
+    }
+
+    /// The colour passes of one view into targets already cleared.
+    fn draw_view(
+        &self,
+        plan: &ViewPlan,
+        resources: &Resources,
+        config: RasterConfig,
+        draws: &mut Vec<DrawStats>,
+        color: &mut ColorTarget,
+        depth: &mut DepthTarget,
+    ) -> Result<()> {
+        let view = &plan.view;
         {
-            let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
+            let mut pass = RenderPass::try_new(color, Some(depth), config)?;
             for d in &plan.draws {
                 let stats = match d.id.item {
                     DrawItem::Sky => {
@@ -211,6 +253,6 @@ impl Scene {
                 draws.push(DrawStats { id: d.id, stats });
             }
         }
-        Ok((color, depth))
+        Ok(())
     }
 }

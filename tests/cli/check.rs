@@ -248,3 +248,37 @@ fn check_with_the_spec_verdict_judges_skies_and_skips_the_rest_with_the_reason()
     assert!(out.contains("skipped: spec verdicts: the scene has objects"), "{out}");
     assert!(out.contains("1 inside the spec's intervals (vulkan-2022), 0 outside, 1 skipped"), "{out}");
 }
+
+/// `skyrast bench`: one line per backend in the documented form, then each GPU's ratio to the CPU.
+#[test]
+fn bench_prints_one_line_per_backend_and_the_ratios() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, "[output]\nwidth = 64\nheight = 48\n[sky]\nprocedural = \"daylight\"\nsize = 16\n").unwrap();
+    let scene = scene.display().to_string();
+    let mut args = vec!["bench", scene.as_str(), "--frames", "3", "--threads", "1"];
+    let gpu = have_vulkan();
+    if gpu {
+        args.extend(["--backend", "cpu", "--backend", "vulkan"]);
+    }
+    let o = super::harness::skyrast(&args);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", text(&o.stderr));
+    let lines: Vec<&str> = out.lines().collect();
+    let is_bench = |l: &str, backend: &str| {
+        let f: Vec<&str> = l.split(' ').collect();
+        f.len() == 8
+            && f[0] == "bench"
+            && f[1] == format!("backend={backend}")
+            && f[3..6] == ["width=64", "height=48", "frames=3"]
+            && f[6].strip_prefix("ms_median=").is_some_and(|v| v.parse::<f64>().is_ok_and(|v| v > 0.0))
+            && f[7].strip_prefix("ms_min=").is_some_and(|v| v.parse::<f64>().is_ok())
+    };
+    assert!(is_bench(lines[0], "cpu") && lines[0].contains("threads=1"), "{out}");
+    if gpu {
+        assert!(is_bench(lines[1], "vulkan"), "{out}");
+        assert!(lines[2].starts_with("ratio vulkan/cpu=") && lines.len() == 3, "{out}");
+    }
+    let o = super::harness::skyrast(&["bench", &scene, "--frames", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+}

@@ -207,3 +207,30 @@ fn statistics_are_found_by_id_not_by_name() {
     assert_eq!(in_env.label(&scene), "sky (face nz) for object 1 (sphere)");
     assert!(frame.stats(in_env).is_some());
 }
+
+/// `render_into` reuses a frame's targets and gives the bytes and statistics of `render`, frame
+/// after frame; a frame of another scene's size is refused.
+#[test]
+fn rendering_into_a_frame_again_gives_the_same_frame() {
+    let scene = Scene::default_scene().unwrap();
+    let config = RasterConfig::default();
+    let first = scene.render(config).unwrap();
+    let mut frame = first.clone();
+    for _ in 0..2 {
+        scene.render_into(&mut frame, config).unwrap();
+        assert_eq!(frame.color, first.color);
+        assert_eq!(frame.depth, first.depth);
+        assert_eq!(frame.draws, first.draws);
+    }
+    // Another scene of the same size into the same frame: its own bytes, nothing left of the first
+    // (the clears of colour and depth are what this needs).
+    let mut other = scene.clone();
+    other.sky = None;
+    other.clear_color = [1.0, 0.0, 0.0, 1.0];
+    other.render_into(&mut frame, config).unwrap();
+    let own = other.render(config).unwrap();
+    assert_eq!(frame.color, own.color);
+    assert_eq!(frame.depth, own.depth);
+    let small = Scene::builder(8, 8).build().unwrap();
+    assert!(small.render_into(&mut frame, config).is_err());
+}
