@@ -296,29 +296,30 @@ fn an_interrupted_write_leaves_the_old_file_and_no_temporary() {
         "[output]\nwidth = 4096\nheight = 4096\nformat = \"rgba16float\"\n[sky]\nprocedural = \"debug\"\nsize = 64\n",
     );
     std::fs::write(d.join("o.png"), b"old").unwrap();
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_skyrast"))
-        .args(["render", "s.toml", "-o", "o.png"])
-        .current_dir(d)
-        .spawn()
-        .unwrap();
-    let start = std::time::Instant::now();
-    let mut child = child;
-    let seen = loop {
-        if !super::harness::stray_temp_files(d).is_empty() {
-            break true;
-        }
-        if child.try_wait().unwrap().is_some() || start.elapsed().as_secs() > 120 {
-            break false;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    };
-    assert!(seen, "the render ended before its temporary was seen");
-    // SAFETY: signalling our own child.
-    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
-    let status = child.wait().unwrap();
-    assert_eq!(status.signal(), Some(libc::SIGINT), "{status:?}");
-    assert_no_temp_files(d);
-    assert_eq!(std::fs::read(d.join("o.png")).unwrap(), b"old");
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_skyrast"))
+            .args(["render", "s.toml", "-o", "o.png"])
+            .current_dir(d)
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        let seen = loop {
+            if !super::harness::stray_temp_files(d).is_empty() {
+                break true;
+            }
+            if child.try_wait().unwrap().is_some() || start.elapsed().as_secs() > 120 {
+                break false;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        };
+        assert!(seen, "the render ended before its temporary was seen");
+        // SAFETY: signalling our own child.
+        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(signal), "{status:?}");
+        assert_no_temp_files(d);
+        assert_eq!(std::fs::read(d.join("o.png")).unwrap(), b"old");
+    }
 }
 
 #[test]
