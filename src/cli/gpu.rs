@@ -122,7 +122,11 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     let mut notes = Vec::new();
     for gpu in &gpus {
         for (path, name) in &scenes {
-            let result = check::check_scene_by(gpu, path, args.config.with_threads(args.threads), args.spec.as_ref())?;
+            // The Markdown table always carries the spec verdict's column; the verdict that counts is
+            // the one --verdict names.
+            let spec = args.spec.or(args.markdown.then_some(args.precision));
+            let config = args.config.with_threads(args.threads);
+            let result = check::check_scene_by(gpu, path, config, spec.as_ref(), args.spec.is_some())?;
             print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
             if let Some(report) = &mut report {
                 add_to_report(report, name, &result)?;

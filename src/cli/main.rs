@@ -323,6 +323,8 @@ pub struct CheckArgs {
     pub failures: PathBuf,
     pub markdown: bool,
     pub spec: Option<skyrast::verdict::Precision>,
+    /// The profile of the Markdown table's spec column (and of `spec`).
+    pub precision: skyrast::verdict::Precision,
     pub html: Option<PathBuf>,
     pub threads: usize,
     pub config: RasterConfig,
@@ -354,7 +356,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         } => {
             let config = RasterConfig::try_new(tile_size)?.with_max_memory(memory.max_memory);
             let spec = (verdict == VerdictKind::Spec).then_some(precision);
-            gpu::check(CheckArgs { paths, backends, failures, markdown, spec, html, threads, config })
+            gpu::check(CheckArgs { paths, backends, failures, markdown, spec, precision, html, threads, config })
         }
         Command::Convert { input, to, output, from, format, size, memory } => {
             convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;

@@ -43,8 +43,11 @@ pub struct CheckResult {
     pub background: [u8; 4],
     /// The oracle's and the GPU's images (8-bit), `None` when skipped.
     pub images: Option<(RgbaImage, RgbaImage)>,
-    /// Under the spec verdict: pixels outside the intervals and the intervals' mean width in levels.
-    pub spec: Option<(u64, f64)>,
+    /// The spec verdict, when it was asked for (`verdict` is this one when judging by the spec).
+    pub spec_verdict: Option<Verdict>,
+    /// Under the spec verdict: pixels outside the intervals, the intervals' mean width in levels, and
+    /// the pixels relaxed (either of two results allowed, such as the sky with `less` at depth 1.0).
+    pub spec: Option<(u64, f64, u64)>,
     /// Under the spec verdict: the mask (failures red, relaxed pixels yellow, the rest dimmed).
     pub spec_mask: Option<RgbaImage>,
 }
@@ -52,17 +55,19 @@ pub struct CheckResult {
 /// Renders `path` on the CPU (with `config`) and on `gpu`, and compares them under the scene's
 /// tolerance. A scene with `[bake]` is baked on both and compared in its layout.
 pub fn check_scene(gpu: &GpuRenderer, path: &Path, config: RasterConfig) -> Result<CheckResult> {
-    check_scene_by(gpu, path, config, None)
+    check_scene_by(gpu, path, config, None, false)
 }
 
-/// [`check_scene`], judged by the spec's intervals under `spec` instead of the tolerance when given
-/// (docs/DESIGN.md §11); a scene the spec verdict cannot judge yet is skipped with the reason. The
-/// tolerance's figures are computed either way.
+/// [`check_scene`], also judged by the spec's intervals under `spec` when given (docs/DESIGN.md §11;
+/// [`CheckResult::spec_verdict`]), and by them instead of the tolerance when `by_spec`. A scene the
+/// spec verdict cannot judge yet is skipped by it with the reason. The tolerance's figures are
+/// computed either way.
 pub fn check_scene_by(
     gpu: &GpuRenderer,
     path: &Path,
     config: RasterConfig,
     spec: Option<&crate::verdict::Precision>,
+    by_spec: bool,
 ) -> Result<CheckResult> {
     let scene = Scene::load_within(path, config.max_memory)?;
     // The GPU's frame is read back beside the oracle's: the oracle's estimate, twice.
@@ -84,6 +89,7 @@ pub fn check_scene_by(
         comparison: None,
         background,
         images: None,
+        spec_verdict: None,
         spec: None,
         spec_mask: None,
     };
@@ -103,16 +109,21 @@ pub fn check_scene_by(
     let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(background))?;
     result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
     if let Some(p) = spec {
-        match crate::verdict::intervals(&scene, p) {
+        let spec_verdict = match crate::verdict::intervals(&scene, p) {
             Ok(iv) => {
                 let j = crate::verdict::judge(&iv, &actual, path)?;
-                result.verdict = if j.passed() { Verdict::Pass } else { Verdict::Fail };
-                result.spec = Some((j.failing, iv.mean_width()));
+                result.spec = Some((j.failing, iv.mean_width(), j.relaxed));
+                let v = if j.passed() { Verdict::Pass } else { Verdict::Fail };
                 result.spec_mask = Some(j.mask);
+                v
             }
-            Err(Error::Input { message, .. }) => result.verdict = Verdict::Skipped(message),
+            Err(Error::Input { message, .. }) => Verdict::Skipped(message),
             Err(e) => return Err(e),
+        };
+        if by_spec {
+            result.verdict = spec_verdict.clone();
         }
+        result.spec_verdict = Some(spec_verdict);
     }
     result.comparison = Some(c);
     result.images = Some((reference, actual));
@@ -137,7 +148,7 @@ impl CheckResult {
     #[must_use]
     pub fn verdict_text(&self) -> String {
         let spec = match self.spec {
-            Some((failing, width)) => format!(" (spec: {failing} px out, intervals {width:.1} levels)"),
+            Some((failing, width, _)) => format!(" (spec: {failing} px out, intervals {width:.1} levels)"),
             None => String::new(),
         };
         match &self.verdict {
@@ -172,12 +183,29 @@ impl CheckResult {
         format!("{name:<36} {:<44} {max:>4} {over:>10} {failed:>10} {tol:>14}  {}", self.adapter, self.verdict_text())
     }
 
-    /// The same row in Markdown (under [`MARKDOWN_HEADER`]), with the scene's `why`.
+    /// The same row in Markdown (under [`MARKDOWN_HEADER`]), with the scene's `why` and the spec
+    /// verdict's column (`-` when it was not asked for).
     #[must_use]
     pub fn markdown_row(&self, name: &str) -> String {
         let [max, over, failed, tol] = self.figures();
         let why = self.why.as_deref().unwrap_or("").replace('|', "\\|");
-        format!("| {name} | {} | {max} | {over} | {failed} | {tol} | {} | {why} |", self.adapter, self.verdict_text())
+        let verdict = match &self.verdict {
+            Verdict::Pass => "ok".to_string(),
+            Verdict::Fail => "FAIL".to_string(),
+            Verdict::Skipped(why) => format!("skipped: {why}"),
+        };
+        let spec = match (&self.spec_verdict, self.spec) {
+            (Some(Verdict::Pass), Some((_, _, relaxed))) if relaxed > 0 => format!("ok ({relaxed} px relaxed)"),
+            (Some(Verdict::Pass), Some((_, width, _))) => format!("ok ({width:.1} levels)"),
+            (Some(Verdict::Fail), Some((failing, _, _))) => format!("FAIL ({failing} px)"),
+            (Some(Verdict::Skipped(why)), _) => {
+                let why = why.trim_start_matches("spec verdicts: ");
+                format!("not judged: {}", why.split(';').next().unwrap_or(why))
+            }
+            _ => "-".to_string(),
+        };
+        let spec = spec.replace('|', "\\|");
+        format!("| {name} | {} | {max} | {over} | {failed} | {tol} | {verdict} | {spec} | {why} |", self.adapter)
     }
 }
 
@@ -192,8 +220,8 @@ pub fn table_header() -> String {
 
 /// The header of [`CheckResult::markdown_row`].
 pub const MARKDOWN_HEADER: &str =
-    "| scene | adapter | max diff | over | failed | tolerance | verdict | why the scene allows it |\n\
-                                   |---|---|--:|--:|--:|---|---|---|";
+    "| scene | adapter | max diff | over | failed | tolerance | verdict | spec verdict | \
+                                   why the scene allows it |\n|---|---|--:|--:|--:|---|---|---|---|";
 
 /// A share as a percentage with three decimals (`<0.001` for anything above zero that would round to 0).
 #[must_use]

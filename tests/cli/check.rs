@@ -81,8 +81,13 @@ fn check_reports_the_depth_flicker_as_coverage_and_writes_its_images() {
     let out = text(&o.stdout);
     // lavapipe draws part of the sky that the oracle (exact z / w = 1.0) does not.
     assert_eq!(o.status.code(), Some(1), "{out}{}", text(&o.stderr));
-    assert!(out.starts_with("| scene | adapter | max diff | over | failed | tolerance | verdict | why"), "{out}");
+    assert!(
+        out.starts_with("| scene | adapter | max diff | over | failed | tolerance | verdict | spec verdict | why"),
+        "{out}"
+    );
     assert!(out.contains("| flicker.toml | llvmpipe") && out.contains("| FAIL |"), "{out}");
+    // The spec allows it: with `less` against a cleared 1.0, the sky may be drawn or not (DESIGN §11.3).
+    assert!(out.contains("| FAIL | ok (65536 px relaxed) |"), "{out}");
     assert!(out.contains(" 0 colour errors, "), "every failed pixel is coverage: {out}");
     assert!(out.contains("drawn in one image only (coverage)"), "{out}");
     let gpu = failures.join("flicker-vulkan-gpu.png");
