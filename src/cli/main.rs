@@ -73,6 +73,16 @@ enum Command {
         /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: Backend,
+        /// The time the frame shows, in seconds (the animated sky's rotation is evaluated at it).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_time)]
+        time: f32,
+        /// Render a sequence of N frames from --time on, --fps apart; the output names them with a
+        /// printf-style number (`frame_%04d.png`).
+        #[arg(long, value_name = "N")]
+        frames: Option<u32>,
+        /// Frames per second of a sequence.
+        #[arg(long, default_value_t = 30.0, value_parser = parse_fps)]
+        fps: f32,
         #[command(flatten)]
         run: RunOptions,
     },
@@ -298,6 +308,20 @@ fn parse_precision(s: &str) -> Result<skyrast::verdict::Precision, String> {
     s.parse().map_err(|e: Error| e.to_string())
 }
 
+fn parse_time(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(t) if t.is_finite() && t.abs() <= 1e9 => Ok(t),
+        _ => Err(format!("`{s}` is not a time in seconds within -1e9..=1e9")),
+    }
+}
+
+fn parse_fps(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(f) if f.is_finite() && f > 0.0 && f <= 1e6 => Ok(f),
+        _ => Err(format!("`{s}` is not a frame rate within (0, 1e6]")),
+    }
+}
+
 fn parse_memory(s: &str) -> Result<u64, String> {
     skyrast::limits::parse_size(s)
 }
@@ -338,7 +362,9 @@ pub(crate) enum Outcome {
 
 fn run(cli: Cli) -> Result<Outcome, Error> {
     match cli.command {
-        Command::Render { scene, output, backend, run } => render::render(scene.as_ref(), &output, backend, &run),
+        Command::Render { scene, output, backend, time, frames, fps, run } => {
+            render::render(scene.as_ref(), &output, backend, render::Timing { time, frames, fps }, &run)
+        }
         Command::BakeCube { scene, at, size, output, layout, backend, run } => {
             render::bake_cube(&scene, at, size, &output, layout, backend, &run)
         }

@@ -12,30 +12,85 @@ use crate::progress::Progress;
 use crate::stats::print_stats;
 use crate::{gpu, Backend, Outcome, RunOptions};
 
+/// When `render` renders: one frame at `time`, or `frames` frames from it, `1 / fps` apart.
+pub(crate) struct Timing {
+    pub(crate) time: f32,
+    pub(crate) frames: Option<u32>,
+    pub(crate) fps: f32,
+}
+
+/// The most frames one `render --frames` writes.
+const MAX_FRAMES: u32 = 100_000;
+
+/// `pattern` with its printf-style frame number (`%d`, `%04d`) replaced by `n`; `None` when it has
+/// none (or more than one).
+fn numbered(pattern: &Path, n: u32) -> Option<PathBuf> {
+    let s = pattern.to_str()?;
+    let start = s.find('%')?;
+    let rest = &s[start + 1..];
+    let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+    let after = rest[digits.len()..].strip_prefix('d')?;
+    if after.contains('%') {
+        return None;
+    }
+    let width: usize = if digits.is_empty() { 0 } else { digits.parse().ok()? };
+    Some(PathBuf::from(format!("{}{n:0width$}{after}", &s[..start])))
+}
+
 /// `skyrast render [SCENE]`: the scene (or the built-in default scene) to a PNG.
 pub(crate) fn render(
     scene: Option<&PathBuf>,
     output: &Path,
     backend: Backend,
+    timing: Timing,
     run: &RunOptions,
 ) -> Result<Outcome, Error> {
     let config = run.config()?;
-    check_output_extension(output, &["png"], "PNG")?;
+    let outputs: Vec<(PathBuf, f32)> = match timing.frames {
+        None => vec![(output.to_path_buf(), timing.time)],
+        Some(n) => {
+            if !(1..=MAX_FRAMES).contains(&n) {
+                return Err(Error::InvalidArgument(format!("--frames {n} must be within 1..={MAX_FRAMES}")));
+            }
+            if numbered(output, 0).is_none() {
+                return Err(Error::InvalidArgument(format!(
+                    "{}: a sequence's output needs one frame number such as %04d (frame_%04d.png)",
+                    output.display()
+                )));
+            }
+            // Times in f64, so frame k is exactly time + k / fps rounded once.
+            (0..n)
+                .map(|k| {
+                    let t = f64::from(timing.time) + f64::from(k) / f64::from(timing.fps);
+                    (numbered(output, k).expect("checked above"), t as f32)
+                })
+                .collect()
+        }
+    };
+    for (out, _) in &outputs {
+        check_output_extension(out, &["png"], "PNG")?;
+    }
     let scene = match scene {
         Some(path) => Scene::load_within(path, config.max_memory)?,
         None => Scene::default_scene()?,
     };
-    check_not_input(output, &scene.files)?;
+    for (out, _) in &outputs {
+        check_not_input(out, &scene.files)?;
+    }
     let mut need = scene.memory_estimate();
     need.add("the PNG written", image_output_bytes(scene.width, scene.height, 8));
     need.check(config.max_memory, scene.files.first().map_or(Path::new("<default scene>"), |p| p))?;
-    if backend == Backend::Gpu {
-        return gpu::render(&scene, output, run.stats, run.threads, config);
-    }
-    let frame = scene.render(config)?;
-    frame.color.save_png(output)?;
-    if run.stats {
-        print_stats(&scene, &frame.draws);
+    for (out, t) in &outputs {
+        let scene = scene.at_time(*t);
+        if backend == Backend::Gpu {
+            gpu::render(&scene, out, run.stats, run.threads, config)?;
+            continue;
+        }
+        let frame = scene.render(config)?;
+        frame.color.save_png(out)?;
+        if run.stats {
+            print_stats(&scene, &frame.draws);
+        }
     }
     Ok(Outcome::Success)
 }

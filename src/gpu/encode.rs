@@ -169,7 +169,8 @@ impl GpuRenderer {
                     .map(|(d, i)| {
                         let ob = &scene.objects[i];
                         let pipeline = self.depth_only_pipeline(&d.pipeline);
-                        let uniforms = self.uniforms(&object_uniforms(scene, &view.view, ob, [0.0; 4], &[]));
+                        let uniforms =
+                            self.uniforms(&object_uniforms(scene, &view.view, ob, [0.0; 4], &[], glam::Mat3::IDENTITY));
                         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                             label: Some("depth only"),
                             layout: &self.layouts.depth,
@@ -298,14 +299,18 @@ impl GpuRenderer {
                 DrawItem::Object(i) => {
                     let ob = &scene.objects[i];
                     let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format);
-                    let (env, env_sampler, has_env) = match &res.envs[i] {
-                        Some((v, s)) => (v, s, true),
-                        _ => (&res.sky_env.0, &res.sky_env.1, res.has_sky),
+                    let (env, env_sampler, has_env, env_rotation) = match &res.envs[i] {
+                        Some((v, s)) => (v, s, true, glam::Mat3::IDENTITY),
+                        _ => {
+                            let r = scene.sky_rotation().map_or(glam::Mat3::IDENTITY, |r| r.transpose());
+                            (&res.sky_env.0, &res.sky_env.1, res.has_sky, r)
+                        }
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
                     let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
                     let extra = [f32::from(u8::from(*textured)), a, b, f32::from(u8::from(has_env))];
-                    let uniforms = self.uniforms(&object_uniforms(scene, view, ob, extra, &res.light_shadows));
+                    let uniforms =
+                        self.uniforms(&object_uniforms(scene, view, ob, extra, &res.light_shadows, env_rotation));
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("object"),
                         layout: &self.layouts.object,

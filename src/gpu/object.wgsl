@@ -14,6 +14,7 @@ struct Object {
     world: mat4x4<f32>,
     view_proj: mat4x4<f32>,
     normal_matrix: mat4x4<f32>,
+    env_rotation: mat4x4<f32>,  // world to environment: the animated sky's inverse, else identity
     color: vec4<f32>,
     eye: vec4<f32>,
     ambient: vec4<f32>,
@@ -165,7 +166,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     }
     let n = normalize(in.normal);
     let incident = normalize(in.world - object.eye.xyz);
-    let r = reflect(incident, n);
+    let r = (object.env_rotation * vec4<f32>(reflect(incident, n), 0.0)).xyz;
     let env = textureSample(env_texture, env_sampler, r).rgb * object.tint.rgb;
     let kind = object.params.x;
     if (kind == 0.0) {

@@ -31,6 +31,9 @@ pub(super) struct ObjectBlock {
     pub(super) world: [f32; 16],
     pub(super) view_proj: [f32; 16],
     pub(super) normal_matrix: [f32; 16],
+    /// World-to-environment rotation of reflected directions (the animated sky's inverse), or the
+    /// identity for an environment in world space.
+    pub(super) env_rotation: [f32; 16],
     pub(super) color: [f32; 4],
     pub(super) eye: [f32; 4],
     pub(super) ambient: [f32; 4],
@@ -45,9 +48,9 @@ pub(super) struct ObjectBlock {
     pub(super) lights: [LightBlock; MAX_GPU_LIGHTS],
 }
 
-// The WGSL block is 3 mat4 + 7 vec4 + 8 lights of 4 vec4: 816 bytes, lights at 304.
-const _: () = assert!(std::mem::size_of::<ObjectBlock>() == 816);
-const _: () = assert!(std::mem::offset_of!(ObjectBlock, lights) == 304);
+// The WGSL block is 4 mat4 + 7 vec4 + 8 lights of 4 vec4: 880 bytes, lights at 368.
+const _: () = assert!(std::mem::size_of::<ObjectBlock>() == 880);
+const _: () = assert!(std::mem::offset_of!(ObjectBlock, lights) == 368);
 const _: () = assert!(std::mem::size_of::<LightBlock>() == 64);
 
 /// The block for `ob` seen through `view`; `light_shadows` holds each light's `shadow` vec4 (none
@@ -58,6 +61,7 @@ pub(super) fn object_uniforms(
     ob: &Object,
     extra: [f32; 4],
     light_shadows: &[[f32; 4]],
+    env_rotation: glam::Mat3,
 ) -> ObjectBlock {
     let m = &ob.material;
     let kind = match m.kind {
@@ -82,6 +86,7 @@ pub(super) fn object_uniforms(
         world: ob.world.to_cols_array(),
         view_proj: view.view_projection.to_cols_array(),
         normal_matrix: crate::render::material::normal_matrix(ob.world).to_cols_array(),
+        env_rotation: glam::Mat4::from_mat3(env_rotation).to_cols_array(),
         color: m.color,
         eye: [view.eye.x, view.eye.y, view.eye.z, 1.0],
         ambient: [scene.ambient[0], scene.ambient[1], scene.ambient[2], 0.0],

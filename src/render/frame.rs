@@ -244,7 +244,10 @@ impl Scene {
                         shader.ambient = self.ambient;
                         shader.env = match (&resources.envs[i], &ob.dynamic_env, &self.sky) {
                             (Some(env), Some(d), _) => Some((env.as_ref(), d.sampler)),
-                            (_, _, Some(sky)) => Some((sky.cube.as_ref(), sky.sampler)),
+                            (_, _, Some(sky)) => {
+                                shader.env_rotation = self.sky_rotation().map(|r| r.transpose());
+                                Some((sky.cube.as_ref(), sky.sampler))
+                            }
                             _ => None,
                         };
                         pass.draw(&d.pipeline, &shader, &ob.vertices, &ob.indices)?

@@ -104,6 +104,9 @@ pub struct MaterialShader<'a> {
     pub ambient: [f32; 3],
     /// The environment of reflective materials and its sampler.
     pub env: Option<(&'a CubeTexture, Sampler)>,
+    /// World-to-environment rotation of the reflected direction (the animated sky's inverse);
+    /// `None` for an environment in world space.
+    pub env_rotation: Option<glam::Mat3>,
 }
 
 impl<'a> MaterialShader<'a> {
@@ -119,6 +122,7 @@ impl<'a> MaterialShader<'a> {
             lights: &[],
             ambient: [DEFAULT_AMBIENT; 3],
             env: None,
+            env_rotation: None,
         }
     }
 }
@@ -216,6 +220,18 @@ impl Shader for MaterialShader<'_> {
                 // From the eye to the surface, reflected about the normal, in world space.
                 let incident = p.map(|p| normalize3(Vec3::new(p.x - self.eye.x, p.y - self.eye.y, p.z - self.eye.z)));
                 let r: [Vec3; 4] = std::array::from_fn(|i| reflect(incident[i], n[i]));
+                // Into the sky's own space when it turns, in a fixed order (no FMA).
+                let r = match self.env_rotation {
+                    None => r,
+                    Some(m) => r.map(|v| {
+                        let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+                        Vec3::new(
+                            a.x * v.x + b.x * v.y + c.x * v.z,
+                            a.y * v.x + b.y * v.y + c.y * v.z,
+                            a.z * v.x + b.z * v.y + c.z * v.z,
+                        )
+                    }),
+                };
                 let lod = if env.level_count() > 1 { env.lod_quad(r) } else { [0.0; 4] };
                 std::array::from_fn(|i| {
                     let e = env.sample(r[i], lod[i], sampler);

@@ -108,6 +108,14 @@ impl SceneBuilder {
         self
     }
 
+    /// The animated sky: turned by `degrees + degrees_per_second * t` about `axis` (`[sky]
+    /// rotation_axis`, `rotation_degrees`, `degrees_per_second`).
+    pub fn sky_rotation(mut self, axis: Vec3, degrees: f32, degrees_per_second: f32) -> Self {
+        let s = self.file.sky.get_or_insert_with(SkyFile::default);
+        (s.rotation_axis, s.rotation_degrees, s.degrees_per_second) = (axis.to_array(), degrees, degrees_per_second);
+        self
+    }
+
     /// The ambient light of lit materials (default 0.25).
     pub fn ambient(mut self, rgb: [f32; 3]) -> Self {
         self.file.lighting.ambient = ScalarOr3::Vector(rgb);

@@ -209,6 +209,10 @@ fn default_sky_depth_write() -> bool {
 fn sky_depth() -> DepthState {
     PipelineState::SKY.depth.expect("the sky preset tests depth")
 }
+fn default_rotation_axis() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
 fn default_srgb() -> TextureFormat {
     TextureFormat::Rgba8UnormSrgb
 }
@@ -241,6 +245,12 @@ pub(super) struct SkyFile {
     #[serde(default)]
     pub(super) order: SkyOrder,
     /// Set by [`super::SceneBuilder`] only: a cube map given in code.
+    #[serde(default = "default_rotation_axis")]
+    pub(super) rotation_axis: [f32; 3],
+    #[serde(default)]
+    pub(super) rotation_degrees: f32,
+    #[serde(default)]
+    pub(super) degrees_per_second: f32,
     #[serde(skip)]
     pub(super) code_cube: Option<CubeMap>,
 }

@@ -167,6 +167,7 @@ impl Scene {
             ambient,
             lights,
             objects,
+            time: 0.0,
             files: inputs.files,
         })
     }
@@ -477,6 +478,18 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
 
 /// The sky's mip chain, charged beyond the base level the loaders charged.
 fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
+    let path = inputs.path;
+    bounded(&s.rotation_axis, MAX_COORDINATE, "[sky] rotation_axis", path)?;
+    if s.rotation_axis == [0.0; 3] {
+        return Err(Error::scene(path, "[sky] rotation_axis must not be zero").with_key("[sky] rotation_axis"));
+    }
+    bounded(&[s.rotation_degrees], MAX_COORDINATE, "[sky] rotation_degrees", path)?;
+    bounded(&[s.degrees_per_second], MAX_COORDINATE, "[sky] degrees_per_second", path)?;
+    let rotation = super::SkyRotation {
+        axis: Vec3::from_array(s.rotation_axis),
+        degrees: s.rotation_degrees,
+        degrees_per_second: s.degrees_per_second,
+    };
     let n = cube.size();
     let levels = crate::texture::mip_count(s.mip_levels, n, n);
     let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));
@@ -491,5 +504,6 @@ fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
             blend_constant: [0.0; 4],
         },
         order: s.order,
+        rotation,
     })
 }

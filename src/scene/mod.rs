@@ -93,8 +93,47 @@ pub struct Sky {
     pub pipeline: PipelineState,
     /// Before or after the opaque objects.
     pub order: SkyOrder,
+    /// How the sky turns: the lecture's animated sky.
+    pub rotation: SkyRotation,
 }
 
+/// A sky's rotation about an axis through the camera: `degrees + degrees_per_second * t` at time
+/// `t`, reduced modulo 360 exactly, so a whole turn gives the same bytes as none (docs/DESIGN.md §6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyRotation {
+    /// The axis (any non-zero length).
+    pub axis: Vec3,
+    /// The angle at time 0, in degrees, counter-clockwise looking down the axis.
+    pub degrees: f32,
+    /// How fast it turns.
+    pub degrees_per_second: f32,
+}
+
+impl SkyRotation {
+    /// No rotation.
+    pub const NONE: Self = Self { axis: Vec3::Y, degrees: 0.0, degrees_per_second: 0.0 };
+
+    /// The angle at time `t` (seconds), in [0, 360): computed in f64 and reduced exactly.
+    #[must_use]
+    pub fn degrees_at(&self, t: f32) -> f32 {
+        let a = (f64::from(self.degrees) + f64::from(self.degrees_per_second) * f64::from(t)).rem_euclid(360.0);
+        let a = a as f32;
+        // Rounding to f32 can reach 360 from just below it: that is a whole turn.
+        if a >= 360.0 {
+            0.0
+        } else {
+            a
+        }
+    }
+
+    /// The sky-to-world rotation at time `t`, or `None` at angle 0 (the identity, applied as none,
+    /// so an unrotated sky keeps its bytes).
+    #[must_use]
+    pub fn matrix_at(&self, t: f32) -> Option<glam::Mat3> {
+        let a = self.degrees_at(t);
+        (a != 0.0).then(|| glam::Mat3::from_axis_angle(self.axis.normalize(), a.to_radians()))
+    }
+}
 /// A dynamic environment's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DynamicEnv {
@@ -145,6 +184,8 @@ pub struct Scene {
     pub depth_clear: f32,
     /// The camera.
     pub camera: Camera,
+    /// The time the frame shows, in seconds: what the animated sky's rotation is evaluated at.
+    pub time: f32,
     /// The sky, if any.
     pub sky: Option<Sky>,
     /// Linear RGB ambient light of lit materials.
@@ -162,6 +203,18 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The sky-to-world rotation of the sky at the scene's time, `None` without one.
+    #[must_use]
+    pub fn sky_rotation(&self) -> Option<glam::Mat3> {
+        self.sky.as_ref().and_then(|s| s.rotation.matrix_at(self.time))
+    }
+
+    /// This scene at time `t` seconds (`render --time`).
+    #[must_use]
+    pub fn at_time(&self, t: f32) -> Self {
+        Self { time: t, ..self.clone() }
+    }
+
     /// Loads and validates a scene file.
     pub fn load(path: &Path) -> Result<Self> {
         Self::load_within(path, crate::limits::DEFAULT_MAX_MEMORY)

@@ -12,7 +12,6 @@ use super::{Class, Intervals};
 use crate::error::{Error, Result};
 use crate::pipeline::state::CompareFunction;
 use crate::pipeline::target::TextureFormat;
-use crate::render::View;
 use crate::scene::Scene;
 use crate::texture::color;
 
@@ -78,7 +77,8 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
         return unsupported("the sky culls back faces, so it draws nothing to judge");
     }
     let (w, h) = (scene.width, scene.height);
-    let view = View::from_camera(&scene.camera, w, h);
+    // The plan's camera view: its sky matrix carries the animated sky's rotation.
+    let view = scene.plan().views.swap_remove(0).view;
     let inv = view.sky_view_projection.as_dmat4().inverse();
     let (wf, hf) = (f64::from(w), f64::from(h));
     // Directions at every pixel centre and one ring outside, for the neighbours' derivatives.

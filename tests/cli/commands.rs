@@ -738,3 +738,40 @@ fn the_library_without_default_features_needs_no_gpu_or_cli_crates() {
     let full = tree(&[]);
     assert!(crates(&full, "wgpu") && crates(&full, "clap"), "{full}");
 }
+
+/// `render --time T` and `render --frames N --fps F -o frame_%04d.png`: frame k of a sequence is the
+/// frame at time T + k / F.
+#[test]
+fn render_sequences_of_an_animated_sky() {
+    let fx = Fixture::new();
+    let scene = fx.write(
+        "s.toml",
+        "[output]\nwidth = 24\nheight = 16\n[sky]\nprocedural = \"debug\"\nsize = 8\ndegrees_per_second = 45.0\n",
+    );
+    let s = scene.to_str().unwrap();
+    let run = |args: &[&str]| {
+        let o = super::harness::skyrast_in(fx.dir.path(), args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&["render", s, "--frames", "3", "--fps", "2", "--time", "1", "-o", "frame_%03d.png"]);
+    run(&["render", s, "--time", "2", "-o", "at2.png"]);
+    let bytes = |name: &str| image::open(fx.dir.path().join(name)).unwrap().to_rgba8().into_raw();
+    assert!(fx.dir.path().join("frame_000.png").exists() && fx.dir.path().join("frame_002.png").exists());
+    assert!(!fx.dir.path().join("frame_003.png").exists());
+    assert_eq!(bytes("frame_002.png"), bytes("at2.png"), "frame 2 is t = 1 + 2 / 2");
+    assert_ne!(bytes("frame_000.png"), bytes("frame_001.png"));
+    for (args, needle) in [
+        (vec!["render", s, "--frames", "2", "-o", "no_number.png"], "frame number"),
+        (vec!["render", s, "--frames", "0", "-o", "f_%d.png"], "--frames 0"),
+        (vec!["render", s, "--time", "nan", "-o", "x.png"], "not a time"),
+        (vec!["render", s, "--frames", "2", "--fps", "0", "-o", "f_%d.png"], "not a frame rate"),
+    ] {
+        let o = super::harness::skyrast_in(fx.dir.path(), &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}

@@ -215,3 +215,91 @@ fn cull_mode_reaches_the_pipeline() {
     let s = scene("[sky]\nprocedural = \"debug\"\nsize = 4\n");
     assert_eq!(s.sky.as_ref().unwrap().pipeline, skyrast::pipeline::PipelineState::SKY);
 }
+
+/// The lecture's animated sky: the frame at time 0 and after a whole turn are identical; turning
+/// the sky by an angle shows what turning the camera the other way shows (judged by the spec's
+/// intervals, vulkan-2022, every pixel); a mirror sees the turned sky too.
+#[test]
+fn an_animated_sky_turns_exactly() {
+    use skyrast::glam::{Mat3, Vec3};
+    use skyrast::verdict::{self, Precision};
+    let camera = skyrast::Camera {
+        position: Vec3::ZERO,
+        target: Vec3::new(0.7, 0.2, -1.0),
+        fov_y_degrees: 70.0,
+        ..skyrast::Camera::default()
+    };
+    let axis = Vec3::new(0.2, 1.0, 0.1);
+    let turning = Scene::builder(64, 48)
+        .camera(camera)
+        .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+        .sky_rotation(axis, 25.0, 36.0)
+        .build()
+        .unwrap();
+    let config = skyrast::RasterConfig::default();
+    let at = |t: f32| turning.at_time(t).render(config).unwrap().color;
+    // 36 degrees a second: a whole turn every 10 s, and exactly the same bytes.
+    assert_eq!(at(0.0), at(10.0));
+    assert_eq!(at(2.5), at(-7.5));
+    assert_ne!(at(0.0), at(2.5), "the sky turns");
+    assert_eq!(turning.sky.as_ref().unwrap().rotation.degrees_at(10.0), 25.0);
+    // At t = 1 the sky has turned 61 degrees: the same as the camera turned -61 degrees.
+    let frame = at(1.0).to_image().to_rgba8();
+    let back = Mat3::from_axis_angle(axis.normalize(), (-61f32).to_radians());
+    let still = Scene::builder(64, 48)
+        .camera(skyrast::Camera { target: back * camera.target, up: back * camera.up, ..camera })
+        .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+        .build()
+        .unwrap();
+    let iv = verdict::intervals(&still, &Precision::VULKAN_2022).unwrap();
+    let j = verdict::judge(&iv, &frame, std::path::Path::new("turned.png")).unwrap();
+    assert!(j.passed(), "{} pixels outside, worst {:?}", j.failing, j.worst.first());
+    // Rotation keys of zero change nothing.
+    let plain =
+        Scene::builder(64, 48).camera(camera).procedural_sky(skyrast::ProceduralSky::Debug, 16).build().unwrap();
+    let zero = Scene::builder(64, 48)
+        .camera(camera)
+        .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+        .sky_rotation(axis, 0.0, 0.0)
+        .build()
+        .unwrap();
+    assert_eq!(plain.render(config).unwrap().color, zero.at_time(5.0).render(config).unwrap().color);
+    // A mirror sphere's centre reflects the direction straight back at the camera (+Z): it shows
+    // what a camera looking along +Z sees at its centre, with the sky turned the same way.
+    let mirror = Scene::builder(33, 33)
+        .camera(skyrast::Camera {
+            position: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            ..skyrast::Camera::default()
+        })
+        .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+        .sky_rotation(axis, 70.0, 0.0)
+        .object(skyrast::ObjectBuilder::new(skyrast::MeshKind::Sphere).material(skyrast::MaterialKind::Reflective))
+        .build()
+        .unwrap();
+    let behind = Scene::builder(33, 33)
+        .camera(skyrast::Camera { position: Vec3::ZERO, target: Vec3::Z, ..skyrast::Camera::default() })
+        .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+        .sky_rotation(axis, 70.0, 0.0)
+        .build()
+        .unwrap();
+    let centre = |s: &Scene| s.render(config).unwrap().color.to_image().to_rgba8().get_pixel(16, 16).0;
+    let (m, b) = (centre(&mirror), centre(&behind));
+    assert!((0..3).all(|c| m[c].abs_diff(b[c]) <= 2), "mirror {m:?}, behind {b:?}");
+}
+
+/// A turned sky's axis and speeds are checked like every other key.
+#[test]
+fn sky_rotation_keys_are_checked() {
+    let base = "[sky]\nprocedural = \"debug\"\nsize = 4\n";
+    for (keys, needle) in [
+        ("rotation_axis = [0, 0, 0]\n", "rotation_axis must not be zero"),
+        ("rotation_degrees = nan\n", "rotation_degrees must be finite"),
+        ("degrees_per_second = 1e30\n", "degrees_per_second must be within"),
+    ] {
+        let e = Scene::from_toml(&format!("{base}{keys}"), std::path::Path::new("r.toml"), std::path::Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+}
