@@ -19,6 +19,7 @@ struct Object {
     eye: vec4<f32>,
     ambient: vec4<f32>,
     tint: vec4<f32>,
+    emissive: vec4<f32>, // rgb: linear light added after shading
     params: vec4<f32>,  // x: kind (0 unlit, 1 lit, 2 reflective), y: specular, z: shininess, w: fresnel F0 or -1
     counts: vec4<f32>,  // x: number of lights
     extra: vec4<f32>,   // x: 1 when textured, y, z: the shadow faces' depth a, b (z = a + b / w), w: 1 with an environment
@@ -158,6 +159,11 @@ fn fs_depth(@builtin(position) p: vec4<f32>) -> @location(0) vec4<u32> {
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    // Emission is added after shading, as src/render/material.rs adds it.
+    return shade(in) + vec4<f32>(object.emissive.rgb, 0.0);
+}
+
+fn shade(in: VertexOut) -> vec4<f32> {
     // Both textures are sampled in uniform control flow (implicit derivatives), used where they apply.
     let texel = textureSample(base_texture, base_sampler, in.uv);
     var base = object.color;

@@ -38,6 +38,8 @@ pub(super) struct ObjectBlock {
     pub(super) eye: [f32; 4],
     pub(super) ambient: [f32; 4],
     pub(super) tint: [f32; 4],
+    /// rgb: linear light added after shading.
+    pub(super) emissive: [f32; 4],
     /// x: kind (0 unlit, 1 lit, 2 reflective), y: specular, z: shininess, w: fresnel F0 or -1.
     pub(super) params: [f32; 4],
     /// x: the number of lights.
@@ -48,9 +50,9 @@ pub(super) struct ObjectBlock {
     pub(super) lights: [LightBlock; MAX_GPU_LIGHTS],
 }
 
-// The WGSL block is 4 mat4 + 7 vec4 + 8 lights of 4 vec4: 880 bytes, lights at 368.
-const _: () = assert!(std::mem::size_of::<ObjectBlock>() == 880);
-const _: () = assert!(std::mem::offset_of!(ObjectBlock, lights) == 368);
+// The WGSL block is 4 mat4 + 8 vec4 + 8 lights of 4 vec4: 896 bytes, lights at 384.
+const _: () = assert!(std::mem::size_of::<ObjectBlock>() == 896);
+const _: () = assert!(std::mem::offset_of!(ObjectBlock, lights) == 384);
 const _: () = assert!(std::mem::size_of::<LightBlock>() == 64);
 
 /// The block for `ob` seen through `view`; `light_shadows` holds each light's `shadow` vec4 (none
@@ -91,6 +93,7 @@ pub(super) fn object_uniforms(
         eye: [view.eye.x, view.eye.y, view.eye.z, 1.0],
         ambient: [scene.ambient[0], scene.ambient[1], scene.ambient[2], 0.0],
         tint: [m.tint[0], m.tint[1], m.tint[2], 1.0],
+        emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
         params: [kind, m.specular, m.shininess as f32, m.fresnel.unwrap_or(-1.0)],
         counts: [scene.lights.len() as f32, 0.0, 0.0, 0.0],
         extra,

@@ -49,6 +49,9 @@ pub struct Material {
     pub tint: [f32; 3],
     /// Reflective: Schlick's F0; `None` shows the tinted environment alone.
     pub fresnel: Option<f32>,
+    /// Linear light added after shading, on every kind: the common "ambient + k * reflection" as
+    /// one object (`emissive = [r, g, b]`).
+    pub emissive: [f32; 3],
 }
 
 impl Default for Material {
@@ -60,6 +63,7 @@ impl Default for Material {
             specular: 0.0,
             shininess: 32,
             tint: [1.0; 3],
+            emissive: [0.0; 3],
             fresnel: None,
         }
     }
@@ -200,6 +204,18 @@ impl Shader for MaterialShader<'_> {
     }
 
     fn fragment(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {
+        let shaded = self.shade(quad);
+        let e = self.material.emissive;
+        if e == [0.0; 3] {
+            return shaded;
+        }
+        shaded.map(|c| Vec4::new(c.x + e[0], c.y + e[1], c.z + e[2], c.w))
+    }
+}
+
+impl MaterialShader<'_> {
+    /// The material's colour before emission.
+    fn shade(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {
         let m = self.material;
         let vs = &quad.varyings;
         let mut base = [m.color; 4];

@@ -219,6 +219,12 @@ impl ObjectBuilder {
         self
     }
 
+    /// Linear light added after shading (`emissive`, default none).
+    pub fn emissive(mut self, rgb: [f32; 3]) -> Self {
+        self.file.emissive = rgb;
+        self
+    }
+
     /// Reflective materials: Schlick's F0, mixing the base colour and the reflection.
     pub fn fresnel(mut self, f0: f32) -> Self {
         self.file.fresnel = Some(f0);

@@ -369,6 +369,8 @@ pub(super) struct ObjectFile {
     pub(super) tint: [f32; 3],
     pub(super) fresnel: Option<f32>,
     #[serde(default)]
+    pub(super) emissive: [f32; 3],
+    #[serde(default)]
     pub(super) env: EnvSource,
     #[serde(default = "default_env_size")]
     pub(super) env_size: u32,

@@ -260,6 +260,7 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
     finite(&ob.rotation_degrees, &format!("{what} rotation_degrees"), path)?;
     finite(&ob.color, &format!("{what} color"), path)?;
     finite(&ob.tint, &format!("{what} tint"), path)?;
+    bounded(&ob.emissive, MAX_SCALE, &format!("{what} emissive"), path)?;
     finite(&[ob.specular], &format!("{what} specular"), path)?;
     bounded(&ob.uv_scale, MAX_SCALE, &format!("{what} uv_scale"), path)?;
     let scale = Vec3::from_array(ob.scale.to_array());
@@ -391,6 +392,7 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
             specular: ob.specular,
             shininess: ob.shininess,
             tint: ob.tint,
+            emissive: ob.emissive,
             fresnel: ob.fresnel,
         },
         pipeline,

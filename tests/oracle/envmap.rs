@@ -310,3 +310,39 @@ fn the_default_scene_shows_the_lecture() {
         assert!(frame.pass_stats(pass).fragments_shaded > 1000, "{pass:?} draws almost nothing");
     }
 }
+
+/// `emissive` is linear light added after shading, exactly, on every material kind; zero changes
+/// nothing.
+#[test]
+fn emissive_light_is_added_after_shading() {
+    use skyrast::{MaterialKind, MeshKind, ObjectBuilder};
+    for kind in [MaterialKind::Unlit, MaterialKind::Lit, MaterialKind::Reflective] {
+        let scene = |e: [f32; 3]| {
+            Scene::builder(48, 32)
+                .format(skyrast::TextureFormat::Rgba32Float)
+                .camera(skyrast::Camera {
+                    position: Vec3::new(0.0, 0.0, 3.0),
+                    target: Vec3::ZERO,
+                    ..Default::default()
+                })
+                .procedural_sky(skyrast::ProceduralSky::Debug, 8)
+                .object(ObjectBuilder::new(MeshKind::Sphere).scale(2.0).material(kind).emissive(e))
+                .build()
+                .unwrap()
+                .render(RasterConfig::default())
+                .unwrap()
+        };
+        let (plain, zero, lit) = (scene([0.0; 3]), scene([0.0; 3]), scene([0.25, 0.5, 0.0]));
+        assert_eq!(plain.color, zero.color);
+        let drawn = plain.stats_of(skyrast::DrawItem::Object(0)).fragments_shaded;
+        assert!(drawn > 100, "{drawn}");
+        let mut glowing = 0;
+        for (a, b) in plain.color.texels().iter().zip(lit.color.texels()) {
+            if a != b {
+                assert_eq!([a[0] + 0.25, a[1] + 0.5, a[2], a[3]], *b, "{kind:?}");
+                glowing += 1;
+            }
+        }
+        assert_eq!(glowing as u64, plain.stats_of(skyrast::DrawItem::Object(0)).depth_passed, "{kind:?}");
+    }
+}
