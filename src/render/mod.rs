@@ -13,6 +13,7 @@ pub mod plan;
 pub(crate) mod sky;
 pub(crate) mod view;
 
+pub use camera::CameraMatrices;
 pub use light::{ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
     normal_matrix, DepthOnlyShader, Material, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,

@@ -47,7 +47,7 @@ impl View {
     pub fn from_camera(camera: &Camera, width: u32, height: u32) -> Self {
         let projection = camera.projection(width as f32 / height as f32);
         Self {
-            eye: camera.position,
+            eye: camera.eye(),
             view_projection: projection * camera.view(),
             sky_view_projection: projection * camera.view_without_translation(),
             mirrored: false,

@@ -76,6 +76,8 @@ impl SceneBuilder {
         c.fov_y_degrees = camera.fov_y_degrees;
         c.near = camera.near;
         c.far = camera.far;
+        c.view = camera.matrices.map(|m| m.view.to_cols_array().to_vec());
+        c.projection = camera.matrices.map(|m| m.projection.to_cols_array().to_vec());
         self
     }
 

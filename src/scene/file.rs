@@ -177,6 +177,10 @@ pub(super) struct CameraFile {
     pub(super) fov_y_degrees: f32,
     pub(super) near: f32,
     pub(super) far: f32,
+    /// An application's world-to-view matrix, 16 numbers column-major (glam's order).
+    pub(super) view: Option<Vec<f32>>,
+    /// Its view-to-clip matrix (clip z in 0..w), 16 numbers column-major.
+    pub(super) projection: Option<Vec<f32>>,
 }
 
 impl Default for CameraFile {
@@ -189,6 +193,8 @@ impl Default for CameraFile {
             fov_y_degrees: c.fov_y_degrees,
             near: c.near,
             far: c.far,
+            view: None,
+            projection: None,
         }
     }
 }

@@ -61,6 +61,27 @@ impl Scene {
         finite(&o.clear_color, "[output] clear_color", path)?;
         finite(&[o.depth_clear], "[output] depth_clear", path)?;
         let c = &file.camera;
+        let matrix = |key: &str, v: &Vec<f32>| -> Result<glam::Mat4> {
+            let m: [f32; 16] = v.as_slice().try_into().map_err(|_| {
+                Error::scene(
+                    path,
+                    format!("[camera] {key} has {} numbers; a 4x4 matrix needs 16 (column-major)", v.len()),
+                )
+                .with_key(format!("[camera] {key}"))
+            })?;
+            finite(&m, &format!("[camera] {key}"), path)?;
+            Ok(glam::Mat4::from_cols_array(&m))
+        };
+        let matrices = match (&c.view, &c.projection) {
+            (None, None) => None,
+            (Some(v), Some(p)) => Some(crate::render::camera::CameraMatrices {
+                view: matrix("view", v)?,
+                projection: matrix("projection", p)?,
+            }),
+            _ => {
+                return Err(Error::scene(path, "[camera] `view` and `projection` go together").with_key("[camera]"));
+            }
+        };
         let camera = Camera {
             position: Vec3::from_array(c.position),
             target: Vec3::from_array(c.target),
@@ -68,6 +89,7 @@ impl Scene {
             fov_y_degrees: c.fov_y_degrees,
             near: c.near,
             far: c.far,
+            matrices,
         };
         camera
             .validate()

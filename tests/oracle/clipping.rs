@@ -87,6 +87,7 @@ fn geometry_behind_the_camera_is_clipped_at_the_near_plane() {
         fov_y_degrees: 90.0,
         near: 0.1,
         far: 5000.0,
+        matrices: None,
     };
     let vp = camera.projection(w as f32 / h as f32) * camera.view();
     let corner = |x: f32, z: f32| (vp * Vec4::new(x, -1.0, z, 1.0)).to_array();

@@ -303,3 +303,49 @@ fn sky_rotation_keys_are_checked() {
         assert!(e.contains(needle), "{e}");
     }
 }
+
+/// A camera given as an application's matrices draws what the same camera given by position,
+/// target and field of view draws: the same bytes for the sky and unlit objects, and reflections
+/// within a level (their eye comes from the view matrix's inverse); bad matrices are refused.
+#[test]
+fn a_camera_from_matrices_is_the_same_camera() {
+    use skyrast::glam::Vec3;
+    let camera = skyrast::Camera {
+        position: Vec3::new(0.5, 1.0, 4.0),
+        target: Vec3::new(0.0, 0.3, 0.0),
+        fov_y_degrees: 55.0,
+        ..skyrast::Camera::default()
+    };
+    let (w, h) = (64u32, 40u32);
+    let matrices =
+        skyrast::render::CameraMatrices { view: camera.view(), projection: camera.projection(w as f32 / h as f32) };
+    let scene = |c: skyrast::Camera, kind: skyrast::MaterialKind| {
+        Scene::builder(w, h)
+            .camera(c)
+            .procedural_sky(skyrast::ProceduralSky::Debug, 16)
+            .object(skyrast::ObjectBuilder::new(skyrast::MeshKind::Sphere).scale(1.5).material(kind))
+            .build()
+            .unwrap()
+            .render(RasterConfig::default())
+            .unwrap()
+            .color
+            .to_image()
+            .to_rgba8()
+    };
+    let by_matrices = skyrast::Camera { matrices: Some(matrices), ..skyrast::Camera::default() };
+    assert_eq!(scene(camera, skyrast::MaterialKind::Unlit), scene(by_matrices, skyrast::MaterialKind::Unlit));
+    let (a, b) =
+        (scene(camera, skyrast::MaterialKind::Reflective), scene(by_matrices, skyrast::MaterialKind::Reflective));
+    let worst = a.pixels().zip(b.pixels()).flat_map(|(p, q)| (0..4).map(move |c| p[c].abs_diff(q[c]))).max();
+    assert!(worst <= Some(1), "{worst:?}");
+    let m16 = |v: f32| format!("[{}]", vec![v.to_string(); 16].join(", "));
+    for (keys, needle) in [
+        (format!("view = {}\nprojection = {}\n", m16(0.0), m16(1.0)), "view matrix is not invertible"),
+        (format!("view = {}\n", m16(1.0)), "`view` and `projection` go together"),
+        ("view = [1, 0, 0]\nprojection = [1, 0, 0]\n".to_string(), "needs 16 (column-major)"),
+    ] {
+        let text = format!("[camera]\n{keys}");
+        let e = Scene::from_toml(&text, Path::new("m.toml"), Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+}
