@@ -68,7 +68,7 @@ pub use glam;
 pub use image;
 pub use pipeline::raster::RasterConfig;
 pub use pipeline::stats::PipelineStatistics;
-pub use pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
+pub use pipeline::target::{ColorTarget, DepthFormat, DepthTarget, TextureFormat};
 pub use render::camera::Camera;
 pub use render::frame::{DrawStats, Frame};
 pub use render::light::{Light, LightKind};

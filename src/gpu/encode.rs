@@ -268,7 +268,8 @@ impl GpuRenderer {
     ) {
         let format = plan.target.color_format(scene).expect("colour passes draw only into colour views");
         let (w, h, view) = (plan.width, plan.height, &plan.view);
-        let depth = self.target("depth", w, h, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        let depth_format = super::pipelines::wgpu_depth_format(scene.depth_format);
+        let depth = self.target("depth", w, h, depth_format, wgpu::TextureUsages::empty());
         let depth_view = depth.create_view(&Default::default());
 
         // Everything a draw needs, created before the pass borrows it.
@@ -282,7 +283,7 @@ impl GpuRenderer {
         for d in &plan.draws {
             match d.id.item {
                 DrawItem::Sky => {
-                    let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format);
+                    let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format, scene.depth_format);
                     let uniforms = self.uniforms(&view.sky_view_projection.to_cols_array());
                     let (env, sampler) = &res.sky_env;
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -298,7 +299,7 @@ impl GpuRenderer {
                 }
                 DrawItem::Object(i) => {
                     let ob = &scene.objects[i];
-                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format);
+                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format, scene.depth_format);
                     let (env, env_sampler, has_env, env_rotation) = match &res.envs[i] {
                         Some((v, s)) => (v, s, true, glam::Mat3::IDENTITY),
                         _ => {

@@ -3,13 +3,13 @@
 
 use super::GpuRenderer;
 use crate::pipeline::state::{BlendState, DepthState, PipelineState, PrimitiveState};
-use crate::pipeline::target::TextureFormat;
+use crate::pipeline::target::{DepthFormat, TextureFormat};
 
 /// Render pipelines by what makes them differ: lavapipe compiles each one, so a frame drawing the
 /// same state many times (six faces of each shadow and environment) builds it once.
 /// The colour format is `None` for depth-only pipelines (shadow faces).
 pub(super) type PipelineKey =
-    (PipelineKind, Option<TextureFormat>, PrimitiveState, Option<DepthState>, Option<BlendState>);
+    (PipelineKind, Option<(TextureFormat, DepthFormat)>, PrimitiveState, Option<DepthState>, Option<BlendState>);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum PipelineKind {
@@ -40,14 +40,23 @@ pub(super) fn primitive_state(state: &PipelineState) -> wgpu::PrimitiveState {
     }
 }
 
-pub(super) fn depth_stencil_state(state: &PipelineState) -> wgpu::DepthStencilState {
+/// wgpu's depth format for a colour view's depth buffer.
+pub(super) fn wgpu_depth_format(f: DepthFormat) -> wgpu::TextureFormat {
+    match f {
+        DepthFormat::Depth32Float => wgpu::TextureFormat::Depth32Float,
+        DepthFormat::Depth24Plus => wgpu::TextureFormat::Depth24Plus,
+        DepthFormat::Depth16Unorm => wgpu::TextureFormat::Depth16Unorm,
+    }
+}
+
+pub(super) fn depth_stencil_state(state: &PipelineState, depth: DepthFormat) -> wgpu::DepthStencilState {
     // No depth state: no test and no write, as on the CPU.
     let (write, compare) = match state.depth {
         Some(d) => (d.depth_write_enabled, d.depth_compare.into()),
         None => (false, wgpu::CompareFunction::Always),
     };
     wgpu::DepthStencilState {
-        format: wgpu::TextureFormat::Depth32Float,
+        format: wgpu_depth_format(depth),
         depth_write_enabled: Some(write),
         depth_compare: Some(compare),
         stencil: Default::default(),
@@ -72,9 +81,10 @@ impl GpuRenderer {
         kind: PipelineKind,
         state: &PipelineState,
         format: TextureFormat,
+        depth: DepthFormat,
     ) -> wgpu::RenderPipeline {
-        let key = (kind, Some(format), state.primitive, state.depth, state.blend);
-        self.cached(key, || self.make_pipeline(kind, state, format))
+        let key = (kind, Some((format, depth)), state.primitive, state.depth, state.blend);
+        self.cached(key, || self.make_pipeline(kind, state, format, depth))
     }
 
     pub(super) fn make_pipeline(
@@ -82,6 +92,7 @@ impl GpuRenderer {
         kind: PipelineKind,
         state: &PipelineState,
         format: TextureFormat,
+        depth: DepthFormat,
     ) -> wgpu::RenderPipeline {
         let (module, layout, stride, attributes) = match kind {
             PipelineKind::Sky => (&self.sky_module, &self.layouts.sky_pipeline, 32, SKY_ATTRIBUTES),
@@ -94,7 +105,7 @@ impl GpuRenderer {
             layout: Some(layout),
             vertex: vertex_state(module, &buffers),
             primitive: primitive_state(state),
-            depth_stencil: Some(depth_stencil_state(state)),
+            depth_stencil: Some(depth_stencil_state(state, depth)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module,
@@ -124,7 +135,7 @@ impl GpuRenderer {
             layout: Some(&self.layouts.depth_pipeline),
             vertex: vertex_state(&self.object_module, &buffers),
             primitive: primitive_state(state),
-            depth_stencil: Some(depth_stencil_state(state)),
+            depth_stencil: Some(depth_stencil_state(state, DepthFormat::Depth32Float)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &self.object_module,
@@ -142,7 +153,7 @@ impl GpuRenderer {
     }
 
     pub(super) fn mip_pipeline(&self, format: TextureFormat) -> wgpu::RenderPipeline {
-        let key = (PipelineKind::Mip, Some(format), PrimitiveState::default(), None, None);
+        let key = (PipelineKind::Mip, Some((format, DepthFormat::Depth32Float)), PrimitiveState::default(), None, None);
         self.cached(key, || self.make_mip_pipeline(format))
     }
 

@@ -16,7 +16,7 @@ use crate::pipeline::setup::{setup, Setup, Triangle};
 use crate::pipeline::shader::{Quad, Shader, Varyings};
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
-use crate::pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
+use crate::pipeline::target::{ColorTarget, DepthFormat, DepthTarget, TextureFormat};
 
 /// How a frame is rasterized: the tile size, and how many threads (neither changes the bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,6 +175,7 @@ impl<'a> RenderPass<'a> {
         // 5. Rasterize bands of tiles in parallel.
         let band_len = width as usize * ts as usize;
         let format = self.color.format();
+        let depth_format = self.depth.as_deref().map_or(DepthFormat::Depth32Float, DepthTarget::format);
         let depth_bands: Vec<Option<&mut [f32]>> = match self.depth.as_deref_mut() {
             Some(d) => d.texels_mut().chunks_mut(band_len).map(Some).collect(),
             None => (0..tiles_y).map(|_| None).collect(),
@@ -192,7 +193,8 @@ impl<'a> RenderPass<'a> {
                 for tx in 0..tiles_x {
                     let x0 = tx as u32 * ts;
                     let x1 = (x0 + ts).min(width);
-                    let mut band = Band { color: &mut *color, depth: depth.as_deref_mut(), width, y0, format };
+                    let mut band =
+                        Band { color: &mut *color, depth: depth.as_deref_mut(), width, y0, format, depth_format };
                     for &entry in &bins[ty * tiles_x + tx] {
                         let tri = &triangles[(entry & !FULL_TILE) as usize];
                         let full = entry & FULL_TILE != 0;
@@ -214,6 +216,7 @@ struct Band<'b> {
     width: u32,
     y0: u32,
     format: TextureFormat,
+    depth_format: DepthFormat,
 }
 
 /// Bin entries with this bit set cover their whole tile.
@@ -344,7 +347,7 @@ fn shade_quad<S: Shader>(
     let b: [[f32; 3]; 4] = std::array::from_fn(|i| {
         [e[0][i] as f32 * tri.inv_area, e[1][i] as f32 * tri.inv_area, e[2][i] as f32 * tri.inv_area]
     });
-    let depth: [f32; 4] = std::array::from_fn(|i| {
+    let mut depth: [f32; 4] = std::array::from_fn(|i| {
         let z = tri.z0 + b[i][1] * tri.dz1 + b[i][2] * tri.dz2;
         // Depth clamps to the viewport's [0, 1]; a NaN (only from overflowing unclipped depth) becomes 0.
         if z > 0.0 {
@@ -353,6 +356,10 @@ fn shade_quad<S: Shader>(
             0.0
         }
     });
+    // A unorm depth attachment tests and stores the fragment's depth as its own code.
+    if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
+        depth = depth.map(|z| band.depth_format.quantize(z));
+    }
 
     // Early depth test: the shader cannot change depth, so testing first is invisible.
     let mut live = covered;

@@ -296,25 +296,109 @@ impl std::fmt::Debug for ColorTarget {
     }
 }
 
-/// A `depth32float` depth buffer.
+/// The depth formats, with wgpu's names (docs/DESIGN.md §2.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+#[serde(try_from = "String")]
+pub enum DepthFormat {
+    /// `depth32float`: binary32.
+    #[default]
+    Depth32Float,
+    /// `depth24plus`: at least 24 bits; the oracle stores 24-bit unorm, the least a GPU may keep.
+    Depth24Plus,
+    /// `depth16unorm`: 16-bit unorm.
+    Depth16Unorm,
+}
+
+impl DepthFormat {
+    /// Every depth format.
+    pub const ALL: [DepthFormat; 3] = [DepthFormat::Depth32Float, DepthFormat::Depth24Plus, DepthFormat::Depth16Unorm];
+
+    /// wgpu's name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            DepthFormat::Depth32Float => "depth32float",
+            DepthFormat::Depth24Plus => "depth24plus",
+            DepthFormat::Depth16Unorm => "depth16unorm",
+        }
+    }
+
+    /// The value a depth `z` in [0, 1] is stored as: itself in float, the nearest code of a unorm
+    /// format (Vulkan converts a fragment's depth to the attachment's format before the test). The
+    /// 24-bit code is found in f64 (`z * (2^24 - 1)` needs more than f32's 24 bits), then the code's
+    /// value rounded once to f32.
+    #[inline]
+    #[must_use]
+    pub fn quantize(self, z: f32) -> f32 {
+        let unorm = |max: f64| {
+            let k = (f64::from(z.clamp(0.0, 1.0)) * max + 0.5).floor();
+            (k / max) as f32
+        };
+        match self {
+            DepthFormat::Depth32Float => z,
+            DepthFormat::Depth24Plus => unorm(16_777_215.0),
+            DepthFormat::Depth16Unorm => unorm(65_535.0),
+        }
+    }
+}
+
+impl std::fmt::Display for DepthFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for DepthFormat {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| {
+            Error::InvalidArgument(format!("unknown depth format `{s}` (depth32float, depth24plus or depth16unorm)"))
+        })
+    }
+}
+
+impl TryFrom<String> for DepthFormat {
+    type Error = String;
+    fn try_from(s: String) -> std::result::Result<Self, String> {
+        s.parse().map_err(|e: Error| match e {
+            Error::InvalidArgument(m) => m,
+            other => other.to_string(),
+        })
+    }
+}
+
+/// A depth buffer (`depth32float` unless made with another [`DepthFormat`]).
 #[derive(Clone, PartialEq)]
 pub struct DepthTarget {
     width: u32,
     height: u32,
+    format: DepthFormat,
     texels: Vec<f32>,
 }
 
 impl DepthTarget {
-    /// A depth buffer cleared to `clear_value` (wgpu's usual clear is 1.0).
+    /// A `depth32float` buffer cleared to `clear_value` (wgpu's usual clear is 1.0).
     pub fn try_new(width: u32, height: u32, clear_value: f32) -> Result<Self> {
-        check_size(width, height)?;
-        let texels = crate::limits::try_filled(width as usize * height as usize, clear_value, "a depth buffer")?;
-        Ok(Self { width, height, texels })
+        Self::try_new_with_format(width, height, clear_value, DepthFormat::Depth32Float)
     }
 
-    /// Sets every texel to `value`.
+    /// A buffer of `format` cleared to `clear_value` as the format stores it.
+    pub fn try_new_with_format(width: u32, height: u32, clear_value: f32, format: DepthFormat) -> Result<Self> {
+        check_size(width, height)?;
+        let n = width as usize * height as usize;
+        let texels = crate::limits::try_filled(n, format.quantize(clear_value), "a depth buffer")?;
+        Ok(Self { width, height, format, texels })
+    }
+
+    /// The format.
+    #[must_use]
+    pub fn format(&self) -> DepthFormat {
+        self.format
+    }
+
+    /// Sets every texel to `value`, as the format stores it.
     pub fn clear(&mut self, value: f32) {
-        self.texels.fill(value);
+        self.texels.fill(self.format.quantize(value));
     }
 
     /// Width in pixels.

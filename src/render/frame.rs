@@ -94,7 +94,8 @@ impl Scene {
         let plan = self.plan();
         let view = &plan.views[0];
         if (frame.color.width(), frame.color.height(), frame.color.format()) != (view.width, view.height, self.format)
-            || (frame.depth.width(), frame.depth.height()) != (view.width, view.height)
+            || (frame.depth.width(), frame.depth.height(), frame.depth.format())
+                != (view.width, view.height, self.depth_format)
         {
             return Err(crate::error::Error::InvalidArgument(format!(
                 "render_into: the frame is {}x{} {}, the scene renders {}x{} {}",
@@ -212,7 +213,7 @@ impl Scene {
     ) -> Result<(ColorTarget, DepthTarget)> {
         let mut color = ColorTarget::try_new(plan.width, plan.height, self.color_format(plan))?;
         color.clear(self.clear_color);
-        let mut depth = DepthTarget::try_new(plan.width, plan.height, self.depth_clear)?;
+        let mut depth = DepthTarget::try_new_with_format(plan.width, plan.height, self.depth_clear, self.depth_format)?;
         self.draw_view(plan, resources, config, draws, &mut color, &mut depth)?;
         Ok((color, depth))
     }

@@ -131,6 +131,7 @@ pub(super) struct OutputFile {
     pub(super) format: TextureFormat,
     pub(super) clear_color: [f32; 4],
     pub(super) depth_clear: f32,
+    pub(super) depth_format: crate::pipeline::target::DepthFormat,
 }
 
 /// The schema's own defaults (its serde attributes) are the defaults of scenes built in code too.
@@ -164,6 +165,7 @@ impl Default for OutputFile {
             format: TextureFormat::Rgba8UnormSrgb,
             clear_color: [0.0, 0.0, 0.0, 1.0],
             depth_clear: 1.0,
+            depth_format: crate::pipeline::target::DepthFormat::Depth32Float,
         }
     }
 }

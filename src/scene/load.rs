@@ -184,6 +184,7 @@ impl Scene {
             format: o.format,
             clear_color: o.clear_color,
             depth_clear: o.depth_clear,
+            depth_format: o.depth_format,
             camera,
             sky,
             ambient,

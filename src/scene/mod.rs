@@ -182,6 +182,8 @@ pub struct Scene {
     pub clear_color: [f32; 4],
     /// The value the depth buffer is cleared to.
     pub depth_clear: f32,
+    /// The colour views' depth buffer format (shadow maps are always `depth32float`).
+    pub depth_format: crate::pipeline::target::DepthFormat,
     /// The camera.
     pub camera: Camera,
     /// The time the frame shows, in seconds: what the animated sky's rotation is evaluated at.

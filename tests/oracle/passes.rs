@@ -234,3 +234,49 @@ fn rendering_into_a_frame_again_gives_the_same_frame() {
     let small = Scene::builder(8, 8).build().unwrap();
     assert!(small.render_into(&mut frame, config).is_err());
 }
+
+/// Depth formats store and test the fragment's depth as their own code: two planes 0.002 apart at
+/// a distance of 50 resolve in depth32float (the nearer one, drawn second with `less`, wins) and
+/// tie in depth16unorm (the first one stays), and every stored value is a code of the format.
+#[test]
+fn depth_formats_quantize_what_they_test_and_store() {
+    use skyrast::glam::Vec3;
+    use skyrast::{DepthFormat, MaterialKind, MeshKind, ObjectBuilder};
+    let frame = |format: DepthFormat| {
+        let mut scene = Scene::builder(32, 24)
+            .camera(skyrast::Camera { position: Vec3::new(0.0, 0.0, 50.0), target: Vec3::ZERO, ..Default::default() })
+            .object(
+                ObjectBuilder::new(MeshKind::Plane)
+                    .rotation_degrees(Vec3::new(90.0, 0.0, 0.0))
+                    .scale(100.0)
+                    .color([1.0, 0.0, 0.0, 1.0])
+                    .material(MaterialKind::Unlit),
+            )
+            .object(
+                ObjectBuilder::new(MeshKind::Plane)
+                    .position(Vec3::new(0.0, 0.0, 0.002))
+                    .rotation_degrees(Vec3::new(90.0, 0.0, 0.0))
+                    .scale(100.0)
+                    .color([0.0, 0.0, 1.0, 1.0])
+                    .material(MaterialKind::Unlit),
+            )
+            .build()
+            .unwrap();
+        scene.depth_format = format;
+        scene.render(RasterConfig::default()).unwrap()
+    };
+    let blue = |f: &Frame| f.color.texels().iter().filter(|t| t[2] > 0.5).count();
+    let (d32, d16) = (frame(DepthFormat::Depth32Float), frame(DepthFormat::Depth16Unorm));
+    let n = d32.color.texels().len();
+    assert_eq!(blue(&d32), n, "depth32float resolves the nearer plane everywhere");
+    assert_eq!(blue(&d16), 0, "depth16unorm ties them: the first plane stays");
+    for z in d16.depth.texels() {
+        let k = (f64::from(*z) * 65535.0).round();
+        assert_eq!(*z, (k / 65535.0) as f32, "{z} is not a 16-bit code");
+    }
+    let d24 = frame(DepthFormat::Depth24Plus);
+    for z in d24.depth.texels() {
+        let k = (f64::from(*z) * 16_777_215.0).round();
+        assert_eq!(*z, (k / 16_777_215.0) as f32, "{z} is not a 24-bit code");
+    }
+}
