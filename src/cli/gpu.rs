@@ -105,10 +105,21 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
     if scenes.is_empty() {
         return Err(Error::InvalidArgument("no .toml scenes found in the paths given".into()));
     }
-    let gpus = if args.backends.is_empty() {
-        vec![GpuRenderer::new()?]
+    // What is judged against the oracle: the adapters, or one frame someone else rendered.
+    let gpus: Vec<Option<GpuRenderer>> = if let Some(image) = &args.image {
+        if scenes.len() != 1 || !args.backends.is_empty() {
+            return Err(Error::InvalidArgument(format!(
+                "--image {} judges one frame: give one scene file and no --backend",
+                image.display()
+            )));
+        }
+        vec![None]
+    } else if args.backends.is_empty() {
+        vec![Some(GpuRenderer::new()?)]
     } else {
-        args.backends.iter().map(|b| GpuRenderer::with_backends(b.backends())).collect::<Result<_, _>>()?
+        let gpus: Vec<GpuRenderer> =
+            args.backends.iter().map(|b| GpuRenderer::with_backends(b.backends())).collect::<Result<_, _>>()?;
+        gpus.into_iter().map(Some).collect()
     };
     let mut report = args
         .html
@@ -126,7 +137,11 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
             // the one --verdict names.
             let spec = args.spec.or(args.markdown.then_some(args.precision));
             let config = args.config.with_threads(args.threads);
-            let result = check::check_scene_by(gpu, path, config, spec.as_ref(), args.spec.is_some())?;
+            let result = match (gpu, &args.image) {
+                (Some(gpu), _) => check::check_scene_by(gpu, path, config, spec.as_ref(), args.spec.is_some())?,
+                (None, Some(image)) => check::check_image(path, image, config, spec.as_ref(), args.spec.is_some())?,
+                (None, None) => unreachable!("an adapter or an image"),
+            };
             print(if args.markdown { result.markdown_row(name) } else { result.row(name) });
             if let Some(report) = &mut report {
                 add_to_report(report, name, &result)?;
@@ -136,8 +151,11 @@ pub fn check(args: CheckArgs) -> Result<Outcome, Error> {
                 Verdict::Skipped(_) => skipped += 1,
                 Verdict::Fail => {
                     failed += 1;
-                    let stem =
-                        format!("{}-{}", name.replace(['/', '\\'], "_").trim_end_matches(".toml"), gpu.backend_name());
+                    let stem = format!(
+                        "{}-{}",
+                        name.replace(['/', '\\'], "_").trim_end_matches(".toml"),
+                        gpu.as_ref().map_or("image".to_string(), GpuRenderer::backend_name)
+                    );
                     if let Some((g, h)) = result.write_failure(&args.failures, &stem)? {
                         notes.push(format!("{name}: GPU image {}, heat map {}", g.display(), h.display()));
                     }

@@ -134,6 +134,10 @@ enum Command {
         /// The precision profile of `--verdict spec`.
         #[arg(long, default_value = "vulkan-core", value_parser = parse_precision)]
         precision: skyrast::verdict::Precision,
+        /// Judge this frame, rendered by someone else's renderer, instead of a GPU adapter's (one
+        /// scene file, no --backend).
+        #[arg(long, value_name = "THEIRS.png")]
+        image: Option<PathBuf>,
         /// Also write an HTML report here (DIR/index.html and its images: the oracle's image, the
         /// GPU's and the heat map of every scene and adapter, failures first), self-contained and
         /// openable from disk.
@@ -349,6 +353,8 @@ pub struct CheckArgs {
     pub spec: Option<skyrast::verdict::Precision>,
     /// The profile of the Markdown table's spec column (and of `spec`).
     pub precision: skyrast::verdict::Precision,
+    /// A frame to judge in place of the adapters'.
+    pub image: Option<PathBuf>,
     pub html: Option<PathBuf>,
     pub threads: usize,
     pub config: RasterConfig,
@@ -375,6 +381,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             markdown,
             verdict,
             precision,
+            image,
             html,
             threads,
             tile_size,
@@ -382,7 +389,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         } => {
             let config = RasterConfig::try_new(tile_size)?.with_max_memory(memory.max_memory);
             let spec = (verdict == VerdictKind::Spec).then_some(precision);
-            gpu::check(CheckArgs { paths, backends, failures, markdown, spec, precision, html, threads, config })
+            gpu::check(CheckArgs { paths, backends, failures, markdown, spec, precision, image, html, threads, config })
         }
         Command::Convert { input, to, output, from, format, size, memory } => {
             convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;

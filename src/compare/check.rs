@@ -69,20 +69,59 @@ pub fn check_scene_by(
     spec: Option<&crate::verdict::Precision>,
     by_spec: bool,
 ) -> Result<CheckResult> {
+    let scene = prepare(path, config)?;
+    let rendered = match scene.bake {
+        Some(job) => gpu.bake_cube(&scene, job.at, job.size).and_then(|(cube, _)| cube.to_image(job.layout, None)),
+        None => gpu.render(&scene).map(|t| t.to_image()),
+    };
+    let actual = match rendered {
+        Ok(image) => image.to_rgba8(),
+        Err(Error::GpuUnsupported(why)) => {
+            let mut result = empty_result(&scene, path, gpu.adapter_name())?;
+            result.verdict = Verdict::Skipped(why);
+            return Ok(result);
+        }
+        Err(e) => return Err(e),
+    };
+    judge_against_oracle(&scene, path, gpu.adapter_name(), actual, config, spec, by_spec)
+}
+
+/// A frame someone else's renderer made of the scene at `path`, judged against the oracle as
+/// [`check_scene_by`] judges a GPU's (`skyrast check SCENE --image THEIRS.png`): the tolerance, and
+/// the spec's intervals when `spec` is given. An image of another size is bad input.
+pub fn check_image(
+    path: &Path,
+    image: &Path,
+    config: RasterConfig,
+    spec: Option<&crate::verdict::Precision>,
+    by_spec: bool,
+) -> Result<CheckResult> {
+    let scene = prepare(path, config)?;
+    let (actual, _) = diff::load_pair_within(image, image, config.max_memory)?;
+    let source = format!("image {}", image.display());
+    judge_against_oracle(&scene, path, source, actual, config, spec, by_spec)
+}
+
+/// The scene, once its run fits the budget: the other frame is read back beside the oracle's, so
+/// the oracle's estimate twice.
+fn prepare(path: &Path, config: RasterConfig) -> Result<Scene> {
     let scene = Scene::load_within(path, config.max_memory)?;
-    // The GPU's frame is read back beside the oracle's: the oracle's estimate, twice.
     let mut need = match scene.bake {
         Some(job) => scene.bake_memory_estimate(job.at, job.size),
         None => scene.memory_estimate(),
     };
     need.extend(need.clone());
     need.check(config.max_memory, path)?;
+    Ok(scene)
+}
+
+fn empty_result(scene: &Scene, path: &Path, adapter: String) -> Result<CheckResult> {
     let mut bg = ColorTarget::try_new(1, 1, scene.format)?;
     bg.clear(scene.clear_color);
     let background = bg.to_image().to_rgba8().get_pixel(0, 0).0;
-    let mut result = CheckResult {
+    Ok(CheckResult {
         scene: path.to_path_buf(),
-        adapter: gpu.adapter_name(),
+        adapter,
         tolerance: scene.check.tolerance,
         why: scene.check.why.clone(),
         verdict: Verdict::Skipped(String::new()),
@@ -92,24 +131,32 @@ pub fn check_scene_by(
         spec_verdict: None,
         spec: None,
         spec_mask: None,
-    };
-    let rendered = match scene.bake {
-        Some(job) => gpu.bake_cube(&scene, job.at, job.size).and_then(|(cube, _)| cube.to_image(job.layout, None)),
-        None => gpu.render(&scene).map(|t| t.to_image()),
-    };
-    let actual = match rendered {
-        Ok(image) => image.to_rgba8(),
-        Err(Error::GpuUnsupported(why)) => {
-            result.verdict = Verdict::Skipped(why);
-            return Ok(result);
-        }
-        Err(e) => return Err(e),
-    };
+    })
+}
+
+/// `actual` against the oracle's frame of `scene`: the tolerance's verdict, and the spec's.
+fn judge_against_oracle(
+    scene: &Scene,
+    path: &Path,
+    adapter: String,
+    actual: RgbaImage,
+    config: RasterConfig,
+    spec: Option<&crate::verdict::Precision>,
+    by_spec: bool,
+) -> Result<CheckResult> {
+    let mut result = empty_result(scene, path, adapter)?;
     let reference = crate::compare::golden::render_scene_image(path, config)?.to_rgba8();
-    let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(background))?;
+    if reference.dimensions() != actual.dimensions() {
+        let (w, h) = actual.dimensions();
+        return Err(Error::Input {
+            path: path.to_path_buf(),
+            message: format!("renders {}x{}, the frame judged is {w}x{h}", reference.width(), reference.height()),
+        });
+    }
+    let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(result.background))?;
     result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
     if let Some(p) = spec {
-        let spec_verdict = match crate::verdict::intervals(&scene, p) {
+        let spec_verdict = match crate::verdict::intervals(scene, p) {
             Ok(iv) => {
                 let j = crate::verdict::judge(&iv, &actual, path)?;
                 result.spec = Some((j.failing, iv.mean_width(), j.relaxed));

@@ -287,3 +287,45 @@ fn bench_prints_one_line_per_backend_and_the_ratios() {
     let o = super::harness::skyrast(&["bench", &scene, "--frames", "0"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
 }
+
+/// `check SCENE --image THEIRS.png`: a frame from someone else's renderer judged against the oracle
+/// like an adapter's, by the tolerance and by the spec; a frame of another size is bad input.
+#[test]
+fn check_judges_a_frame_rendered_elsewhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = golden("sky/corner.toml");
+    let theirs = d.join("theirs.png").display().to_string();
+    let o = super::harness::skyrast(&["render", &scene, "-o", &theirs]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = super::harness::skyrast(&["check", &scene, "--image", &theirs, "--verdict", "spec"]);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", text(&o.stderr));
+    assert!(out.contains("image ") && out.contains("ok (spec: 0 px out"), "{out}");
+    // The GL seam finding's frame fails both ways.
+    let seams = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/images/seam-gl-without-fix.png").display().to_string();
+    let failures = d.join("failures").display().to_string();
+    for verdict in ["tolerance", "spec"] {
+        let o = super::harness::skyrast(&[
+            "check",
+            &scene,
+            "--image",
+            &seams,
+            "--verdict",
+            verdict,
+            "--failures",
+            &failures,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{verdict}: {}{}", text(&o.stdout), text(&o.stderr));
+    }
+    image::RgbaImage::new(8, 8).save(d.join("small.png")).unwrap();
+    let small = d.join("small.png").display().to_string();
+    for args in [
+        vec!["check", &scene, "--image", &small],
+        vec!["check", &scene, "--image", &theirs, "--backend", "vulkan"],
+        vec!["check", &scene, &golden("sky/unorm.toml"), "--image", &theirs],
+    ] {
+        let o = super::harness::skyrast(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+    }
+}
