@@ -59,7 +59,7 @@ mod layout_tests;
 // conversions and the shaders are in their modules (`pipeline`, `cube`, `texture`, `render`).
 #[cfg(feature = "gpu")]
 pub use compare::check;
-pub use compare::{diff, golden, report};
+pub use compare::{diff, flip, golden, report};
 pub use cube::{CubeFace, CubeMap, CubeTexture, FileLayout, ProceduralSky};
 pub use error::{Error, Result};
 /// The math types of skyrast's signatures (`Vec3`, `Mat4`), at the version skyrast uses.

@@ -17,10 +17,35 @@ pub(crate) struct DiffArgs {
     pub(crate) background: Option<[u8; 4]>,
     pub(crate) heatmap: Option<PathBuf>,
     pub(crate) max_memory: u64,
+    pub(crate) metric: Metric,
+    pub(crate) max_flip: f32,
+}
+
+/// How `diff` judges: channel levels under the tolerance, or FLIP's mean.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Metric {
+    /// Channel levels, share of pixels and position deviation (the CTS-style tolerance).
+    Levels,
+    /// FLIP's mean perceptual error (as wgpu's own tests judge frames), against --max-flip.
+    Flip,
 }
 
 pub(crate) fn diff(args: DiffArgs) -> Result<Outcome, Error> {
-    let DiffArgs { reference, actual, max_diff, max_share, position_deviation, background, heatmap, max_memory } = args;
+    let DiffArgs {
+        reference,
+        actual,
+        max_diff,
+        max_share,
+        position_deviation,
+        background,
+        heatmap,
+        max_memory,
+        metric,
+        max_flip,
+    } = args;
+    if !(0.0..=1.0).contains(&max_flip) {
+        return Err(Error::InvalidArgument(format!("--max-flip {max_flip} must be within 0..=1")));
+    }
     let (reference, actual): (&Path, &Path) = (&reference, &actual);
     if !(0.0..=1.0).contains(&max_share) {
         return Err(Error::InvalidArgument(format!("--max-share {max_share} must be within 0..=1")));
@@ -38,9 +63,28 @@ pub(crate) fn diff(args: DiffArgs) -> Result<Outcome, Error> {
     let (a, b) = diff::load_pair_within(reference, actual, max_memory)?;
     let tol = diff::Tolerance { max_diff, max_share, position_deviation };
     let c = diff::compare_with_background(&a, &b, tol, background)?;
-    print!("{}", c.report(tol, background.is_some()));
-    if let Some(h) = heatmap {
-        save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap_with_background(&a, &b, background)))?;
+    if metric == Metric::Levels {
+        print!("{}", c.report(tol, background.is_some()));
+        if let Some(h) = heatmap {
+            save_png(&h, &image::DynamicImage::ImageRgba8(diff::heatmap_with_background(&a, &b, background)))?;
+        }
+        return Ok(if c.within_tolerance { Outcome::Success } else { Outcome::Failure });
     }
-    Ok(if c.within_tolerance { Outcome::Success } else { Outcome::Failure })
+    // FLIP beside the level figures; its mean is the verdict.
+    let f = skyrast::flip::flip(&a, &b)?;
+    println!("max diff      {}", c.stats.max_diff);
+    println!("flip mean     {:.6}", f.mean);
+    println!("flip median   {:.6}", f.median);
+    println!("flip p99      {:.6}", f.p99);
+    println!("flip max      {:.6}", f.max);
+    let within = f.mean <= max_flip;
+    println!(
+        "verdict       {} (flip mean {} {max_flip})",
+        if within { "within tolerance" } else { "OUTSIDE tolerance" },
+        if within { "<=" } else { ">" }
+    );
+    if let Some(h) = heatmap {
+        save_png(&h, &image::DynamicImage::ImageRgb8(f.map))?;
+    }
+    Ok(if within { Outcome::Success } else { Outcome::Failure })
 }

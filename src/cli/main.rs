@@ -174,9 +174,15 @@ enum Command {
         /// in the heat map.
         #[arg(long, value_parser = parse_rgba8)]
         background: Option<[u8; 4]>,
-        /// Write a false-colour heat map of the differences here.
+        /// Write a false-colour heat map of the differences here (FLIP's error map under --metric flip).
         #[arg(long)]
         heatmap: Option<PathBuf>,
+        /// How to judge: channel levels under the tolerance, or FLIP's mean against --max-flip.
+        #[arg(long, value_enum, default_value = "levels")]
+        metric: diff::Metric,
+        /// The largest FLIP mean (0..=1) that is still within tolerance.
+        #[arg(long, default_value_t = 0.0)]
+        max_flip: f32,
         #[command(flatten)]
         memory: MemoryOption,
     },
@@ -395,18 +401,29 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;
             Ok(Outcome::Success)
         }
-        Command::Diff { reference, actual, max_diff, max_share, position_deviation, background, heatmap, memory } => {
-            diff::diff(diff::DiffArgs {
-                reference,
-                actual,
-                max_diff,
-                max_share,
-                position_deviation,
-                background,
-                heatmap,
-                max_memory: memory.max_memory,
-            })
-        }
+        Command::Diff {
+            reference,
+            actual,
+            max_diff,
+            max_share,
+            position_deviation,
+            background,
+            heatmap,
+            metric,
+            max_flip,
+            memory,
+        } => diff::diff(diff::DiffArgs {
+            reference,
+            actual,
+            max_diff,
+            max_share,
+            position_deviation,
+            background,
+            heatmap,
+            max_memory: memory.max_memory,
+            metric,
+            max_flip,
+        }),
         Command::Bench { scene, frames, backends, run } => {
             bench::bench(scene.as_ref(), frames, &backends, run.config()?)
         }

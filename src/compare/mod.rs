@@ -5,5 +5,6 @@
 #[cfg(feature = "gpu")]
 pub mod check;
 pub mod diff;
+pub mod flip;
 pub mod golden;
 pub mod report;

@@ -775,3 +775,27 @@ fn render_sequences_of_an_animated_sky() {
         );
     }
 }
+
+/// `diff --metric flip`: FLIP's figures beside the level metric, its mean as the verdict against
+/// `--max-flip`, and FLIP's error map as the heat map.
+#[test]
+fn diff_judges_by_flip_mean() {
+    let fx = Fixture::new();
+    let images = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/images");
+    let (oracle, seams) = (images.join("seam-oracle.png"), images.join("seam-gl-without-fix.png"));
+    let (o, s) = (oracle.to_str().unwrap(), seams.to_str().unwrap());
+    let run = |args: &[&str]| super::harness::skyrast_in(fx.dir.path(), args);
+    let same = run(&["diff", o, o, "--metric", "flip"]);
+    assert_eq!(same.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&same.stdout).contains("flip mean     0.000000"));
+    // The GL seams: clear in levels (89), small in FLIP's mean, which a loose threshold lets through.
+    let strict = run(&["diff", o, s, "--metric", "flip", "--max-flip", "0.001", "--heatmap", "flip.png"]);
+    let out = String::from_utf8_lossy(&strict.stdout).into_owned();
+    assert_eq!(strict.status.code(), Some(1), "{out}");
+    assert!(out.contains("max diff      89") && out.contains("flip p99") && out.contains("OUTSIDE"), "{out}");
+    let map = image::open(fx.dir.path().join("flip.png")).unwrap();
+    assert_eq!((map.width(), map.height()), (160, 120));
+    let loose = run(&["diff", o, s, "--metric", "flip", "--max-flip", "0.05"]);
+    assert_eq!(loose.status.code(), Some(0), "{}", String::from_utf8_lossy(&loose.stdout));
+    assert_eq!(run(&["diff", o, s, "--metric", "flip", "--max-flip", "2"]).status.code(), Some(2));
+}
