@@ -6,6 +6,9 @@
 //! default-scene case renders whole frames through `Scene::render`, allocation included, as the CLI
 //! does. The view is not axis-aligned, so several faces (and their seams) are on screen.
 //!
+//! The same sky frame is also timed on lavapipe (wgpu's Vulkan backend) and llvmpipe (GL) in the same
+//! run when an adapter exists: render only, as `skyrast bench` times GPUs (`GpuRenderer::time_frames`).
+//!
 //! `cargo bench --bench sky` measures; `cargo bench --bench sky -- --test` runs each case once.
 
 use std::hint::black_box;
@@ -82,6 +85,26 @@ fn sky(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::from_parameter(format!("threads={n}")), pool, |b, pool| {
             b.iter(|| pool.install(|| render_sky(black_box(&mut targets), &camera, &cube, FilterMode::Linear)));
         });
+    }
+
+    // The drivers the oracle judges, on the same frame, in the same run.
+    #[cfg(feature = "gpu")]
+    {
+        let scene = Scene::builder(WIDTH, HEIGHT)
+            .format(TextureFormat::Rgba8UnormSrgb)
+            .camera(camera)
+            .procedural_sky(ProceduralSky::Daylight, FACE_SIZE)
+            .build()
+            .expect("sky scene");
+        for (name, backends) in [("vulkan", wgpu::Backends::VULKAN), ("gl", wgpu::Backends::GL)] {
+            let Ok(gpu) = skyrast::gpu::GpuRenderer::with_backends(backends) else {
+                eprintln!("sky_1080p_linear/{name}: no adapter, skipped");
+                continue;
+            };
+            group.bench_function(BenchmarkId::from_parameter(name), |b| {
+                b.iter_custom(|iters| gpu.time_frames(&scene, iters as usize).expect("gpu frames").iter().sum())
+            });
+        }
     }
     group.finish();
 
