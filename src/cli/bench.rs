@@ -42,9 +42,9 @@ pub(crate) fn bench(
         Some(p) => Scene::load_within(p, config.max_memory)?,
         None => Scene::default_scene()?,
     };
-    let mut need = scene.memory_estimate();
-    need.extend(need.clone());
-    need.check(config.max_memory, scene.files.first().map_or(std::path::Path::new("<default scene>"), |p| p))?;
+    // The CPU's frames check their own budget (render, render_into); the GPU's host side holds
+    // no more than one frame's worth.
+    scene.memory_estimate().check(config.max_memory, scene.path())?;
     let backends = if backends.is_empty() { &[BenchBackend::Cpu][..] } else { backends };
     let (w, h) = (scene.width, scene.height);
     let mut medians = Vec::new();

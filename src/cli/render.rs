@@ -79,7 +79,7 @@ pub(crate) fn render(
     }
     let mut need = scene.memory_estimate();
     need.add("the PNG written", image_output_bytes(scene.width, scene.height, 8));
-    need.check(config.max_memory, scene.files.first().map_or(Path::new("<default scene>"), |p| p))?;
+    need.check(config.max_memory, scene.path())?;
     for (out, t) in &outputs {
         let scene = scene.at_time(*t);
         if backend == Backend::Gpu {

@@ -25,7 +25,7 @@ pub(crate) fn verify(
         check_not_input(m, &inputs)?;
     }
     let intervals = verdict::intervals(&scene, precision)?;
-    let (img, _) = skyrast::diff::load_pair_within(image, image, max_memory)?;
+    let img = skyrast::io::open_image(image, max_memory)?.to_rgba8();
     let j = verdict::judge(&intervals, &img, image)?;
     println!("precision     {}", precision.describe());
     println!("pixels        {} checked, {} relaxed, {} unverifiable", j.checked, j.relaxed, j.unverifiable);

@@ -24,6 +24,18 @@ pub enum Verdict {
     Skipped(String),
 }
 
+impl Verdict {
+    /// `ok`, `FAIL` or `skipped: why`, as the tables print it.
+    #[must_use]
+    pub fn word(&self) -> String {
+        match self {
+            Verdict::Pass => "ok".into(),
+            Verdict::Fail => "FAIL".into(),
+            Verdict::Skipped(why) => format!("skipped: {why}"),
+        }
+    }
+}
+
 /// One scene checked on one adapter.
 #[derive(Clone, Debug)]
 pub struct CheckResult {
@@ -97,7 +109,7 @@ pub fn check_image(
     by_spec: bool,
 ) -> Result<CheckResult> {
     let scene = prepare(path, config)?;
-    let (actual, _) = diff::load_pair_within(image, image, config.max_memory)?;
+    let actual = crate::io::open_image(image, config.max_memory)?.to_rgba8();
     let source = format!("image {}", image.display());
     judge_against_oracle(&scene, path, source, actual, config, spec, by_spec)
 }
@@ -199,9 +211,8 @@ impl CheckResult {
             None => String::new(),
         };
         match &self.verdict {
-            Verdict::Pass => format!("ok{spec}"),
-            Verdict::Fail => format!("FAIL{spec}"),
-            Verdict::Skipped(why) => format!("skipped: {why}"),
+            Verdict::Skipped(_) => self.verdict.word(),
+            v => format!("{}{spec}", v.word()),
         }
     }
 
@@ -236,11 +247,7 @@ impl CheckResult {
     pub fn markdown_row(&self, name: &str) -> String {
         let [max, over, failed, tol] = self.figures();
         let why = self.why.as_deref().unwrap_or("").replace('|', "\\|");
-        let verdict = match &self.verdict {
-            Verdict::Pass => "ok".to_string(),
-            Verdict::Fail => "FAIL".to_string(),
-            Verdict::Skipped(why) => format!("skipped: {why}"),
-        };
+        let verdict = self.verdict.word();
         let spec = match (&self.spec_verdict, self.spec) {
             (Some(Verdict::Pass), Some((_, _, relaxed))) if relaxed > 0 => format!("ok ({relaxed} px relaxed)"),
             (Some(Verdict::Pass), Some((_, width, _))) => format!("ok ({width:.1} levels)"),

@@ -131,26 +131,14 @@ fn texels_of(img: &Converted, format: TextureFormat, x0: u32, y0: u32, n: u32, r
             (x0 + x, y0 + y)
         }
     };
-    let count = n as usize * n as usize;
-    let what = "cube face texels";
-    match img {
-        Converted::Eight(rgba) => try_collect(
-            count,
-            (0..n * n).map(|i| {
-                let (x, y) = at(i);
-                format.decode8(rgba.get_pixel(x, y).0)
-            }),
-            what,
-        ),
-        Converted::Float(rgba) => try_collect(
-            count,
-            (0..n * n).map(|i| {
-                let (x, y) = at(i);
-                format.quantize(rgba.get_pixel(x, y).0)
-            }),
-            what,
-        ),
-    }
+    let texel = |i: u32| {
+        let (x, y) = at(i);
+        match img {
+            Converted::Eight(rgba) => format.decode8(rgba.get_pixel(x, y).0),
+            Converted::Float(rgba) => format.quantize(rgba.get_pixel(x, y).0),
+        }
+    };
+    try_collect(n as usize * n as usize, (0..n * n).map(texel), "cube face texels")
 }
 
 /// True for images with float channels: what the HDR and OpenEXR decoders produce.

@@ -122,10 +122,7 @@ impl std::str::FromStr for TextureFormat {
 impl TryFrom<String> for TextureFormat {
     type Error = String;
     fn try_from(s: String) -> std::result::Result<Self, String> {
-        s.parse().map_err(|e: Error| match e {
-            Error::InvalidArgument(m) => m,
-            other => other.to_string(),
-        })
+        s.parse().map_err(serde_message)
     }
 }
 
@@ -296,6 +293,14 @@ impl std::fmt::Debug for ColorTarget {
     }
 }
 
+/// A parse error as serde reports it inside a scene file: the message without "invalid argument".
+fn serde_message(e: Error) -> String {
+    match e {
+        Error::InvalidArgument(m) => m,
+        other => other.to_string(),
+    }
+}
+
 /// The depth formats, with wgpu's names (docs/DESIGN.md §2.5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 #[serde(try_from = "String")]
@@ -360,10 +365,7 @@ impl std::str::FromStr for DepthFormat {
 impl TryFrom<String> for DepthFormat {
     type Error = String;
     fn try_from(s: String) -> std::result::Result<Self, String> {
-        s.parse().map_err(|e: Error| match e {
-            Error::InvalidArgument(m) => m,
-            other => other.to_string(),
-        })
+        s.parse().map_err(serde_message)
     }
 }
 

@@ -76,9 +76,7 @@ impl Scene {
     /// Renders the frame the camera sees, on `config.threads` threads (0: rayon's current pool).
     pub fn render(&self, config: RasterConfig) -> Result<Frame> {
         let plan = self.plan();
-        let mut need = self.resident_memory();
-        need.extend(self.plan_memory(&plan));
-        need.check(config.max_memory, self.files.first().map_or(std::path::Path::new("<scene>"), |p| p))?;
+        self.check_plan_memory(&plan, config)?;
         config.install(|| {
             let mut draws = Vec::new();
             let resources = self.resources(&plan, config, &mut draws)?;
@@ -92,6 +90,8 @@ impl Scene {
     /// (its size and format); its statistics are replaced.
     pub fn render_into(&self, frame: &mut Frame, config: RasterConfig) -> Result<()> {
         let plan = self.plan();
+        // The frame's own targets exist already; the plan's resources are allocated anew.
+        self.check_plan_memory(&plan, config)?;
         let view = &plan.views[0];
         if (frame.color.width(), frame.color.height(), frame.color.format()) != (view.width, view.height, self.format)
             || (frame.depth.width(), frame.depth.height(), frame.depth.format())
@@ -126,8 +126,7 @@ impl Scene {
         config: RasterConfig,
         mut progress: impl FnMut(CubeFace) + Send,
     ) -> Result<(CubeMap, Vec<DrawStats>)> {
-        self.bake_memory_estimate(at, size)
-            .check(config.max_memory, self.files.first().map_or(std::path::Path::new("<scene>"), |p| p))?;
+        self.bake_memory_estimate(at, size).check(config.max_memory, self.path())?;
         config.install(|| {
             let plan = self.plan_bake(at, size);
             let mut draws = Vec::new();
@@ -135,6 +134,13 @@ impl Scene {
             let cube = self.render_cube(&plan.views, size, &resources, config, &mut draws, &mut progress)?;
             Ok((cube, draws))
         })
+    }
+
+    /// Refuses a frame whose estimate ([`Scene::memory_estimate`] of `plan`) is over the budget.
+    fn check_plan_memory(&self, plan: &FramePlan, config: RasterConfig) -> Result<()> {
+        let mut need = self.resident_memory();
+        need.extend(self.plan_memory(plan));
+        need.check(config.max_memory, self.path())
     }
 
     /// The colour format the plan gives a view (dynamic environments are rgba16float).

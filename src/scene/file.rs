@@ -252,13 +252,13 @@ pub(super) struct SkyFile {
     pub(super) depth_write: bool,
     #[serde(default)]
     pub(super) order: SkyOrder,
-    /// Set by [`super::SceneBuilder`] only: a cube map given in code.
     #[serde(default = "default_rotation_axis")]
     pub(super) rotation_axis: [f32; 3],
     #[serde(default)]
     pub(super) rotation_degrees: f32,
     #[serde(default)]
     pub(super) degrees_per_second: f32,
+    /// Set by [`super::SceneBuilder`] only: a cube map given in code.
     #[serde(skip)]
     pub(super) code_cube: Option<CubeMap>,
 }

@@ -205,6 +205,13 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The file the scene was read from, for messages; `<scene>` for one built in code (or the
+    /// built-in default scene).
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        self.files.first().map_or(Path::new("<scene>"), PathBuf::as_path)
+    }
+
     /// The sky-to-world rotation of the sky at the scene's time, `None` without one.
     #[must_use]
     pub fn sky_rotation(&self) -> Option<glam::Mat3> {

@@ -65,7 +65,7 @@ fn depth_passes(compare: CompareFunction, stored: f32, lo: f32) -> (bool, bool) 
 /// The intervals of a scene that is a sky and nothing else.
 pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
     let unsupported =
-        |why: &str| Err(Error::Input { path: scene_path(scene), message: format!("spec verdicts: {why}") });
+        |why: &str| Err(Error::Input { path: scene.path().to_path_buf(), message: format!("spec verdicts: {why}") });
     let Some(sky) = &scene.sky else { return unsupported("the scene has no sky; this version judges skies only") };
     if !scene.objects.is_empty() {
         return unsupported("the scene has objects; this version judges sky-only scenes (objects come next)");
@@ -144,8 +144,4 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
         }
     }
     Ok(out)
-}
-
-fn scene_path(scene: &Scene) -> std::path::PathBuf {
-    scene.files.first().cloned().unwrap_or_else(|| "<scene>".into())
 }

@@ -233,6 +233,9 @@ fn rendering_into_a_frame_again_gives_the_same_frame() {
     assert_eq!(frame.depth, own.depth);
     let small = Scene::builder(8, 8).build().unwrap();
     assert!(small.render_into(&mut frame, config).is_err());
+    // The same budget as render's.
+    let e = scene.render_into(&mut frame, config.with_max_memory(1024)).unwrap_err();
+    assert!(matches!(e, skyrast::Error::OverBudget { .. }), "{e}");
 }
 
 /// Depth formats store and test the fragment's depth as their own code: two planes 0.002 apart at
