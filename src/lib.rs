@@ -76,7 +76,7 @@ pub use render::material::MaterialKind;
 pub use render::mesh::{Mesh, MeshKind};
 pub use render::plan;
 pub use render::plan::{DrawId, DrawItem, FramePlan, Pass, Target};
-pub use scene::{BlendMode, EnvSource, ObjectBuilder, Scene, SceneBuilder};
+pub use scene::{BlendMode, EnvSource, LayerBlend, ObjectBuilder, Scene, SceneBuilder, SkyLayer, SkyRotation};
 pub use texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub use texture::Texture2D;
 

@@ -39,6 +39,15 @@ pub fn transform3(m: &Mat4, v: Vec3) -> Vec3 {
     Vec3::new(row(0), row(1), row(2))
 }
 
+/// `m * v` for a rotation (the animated sky's): `c0*v.x + c1*v.y + c2*v.z`, each row summed left to
+/// right, as [`transform3`].
+#[inline]
+#[must_use]
+pub fn rotate3(m: &glam::Mat3, v: Vec3) -> Vec3 {
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    Vec3::new(a.x * v.x + b.x * v.y + c.x * v.z, a.y * v.x + b.y * v.y + c.y * v.z, a.z * v.x + b.z * v.y + c.z * v.z)
+}
+
 /// WGSL `reflect(i, n)`: `i - 2 * dot(n, i) * n`.
 #[inline]
 #[must_use]

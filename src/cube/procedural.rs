@@ -1,5 +1,6 @@
 //! Built-in cube maps, computed per texel with only IEEE +, -, *, /, sqrt and floor, so they are the
-//! same bytes everywhere: a daylight sky for the default scene, and two test patterns.
+//! same bytes everywhere: a daylight sky for the default scene, a night sky and clouds to layer
+//! over it, and two test patterns.
 
 use serde::Deserialize;
 
@@ -21,6 +22,12 @@ pub enum ProceduralSky {
     /// The normalised direction as colour (`d * 0.5 + 0.5`): continuous over every edge, so a seam or
     /// a wrong neighbour face shows as a step.
     Direction,
+    /// A night sky: deep blue brightening towards the horizon, scattered stars (a layer to cross-fade
+    /// a day sky into).
+    Night,
+    /// White clouds with straight alpha over a clear (alpha 0) sky and ground: a layer to draw over
+    /// a backdrop with `mode = "over"`.
+    Clouds,
 }
 
 type Rgb = [f32; 3];
@@ -61,6 +68,56 @@ fn daylight(d: glam::Vec3) -> Rgb {
     c
 }
 
+/// A hash of an integer lattice point to [0, 1): integer arithmetic only, the same everywhere.
+fn hash(i: i32, j: i32, seed: u32) -> f32 {
+    let mut h = (i as u32).wrapping_mul(0x8da6_b343) ^ (j as u32).wrapping_mul(0xd816_3841) ^ seed;
+    h ^= h >> 13;
+    h = h.wrapping_mul(0x85eb_ca6b);
+    h ^= h >> 16;
+    (h >> 8) as f32 / 16_777_216.0
+}
+
+/// Value noise: the lattice's hashes blended with the smoothstep polynomial.
+fn value_noise(x: f32, y: f32, seed: u32) -> f32 {
+    let (fx, fy) = (floor(x), floor(y));
+    let (i, j) = (fx as i32, fy as i32);
+    let smooth = |t: f32| t * t * (3.0 - 2.0 * t);
+    let (u, v) = (smooth(x - fx), smooth(y - fy));
+    let row = |j: i32| {
+        let a = hash(i, j, seed);
+        a + (hash(i + 1, j, seed) - a) * u
+    };
+    let a = row(j);
+    a + (row(j + 1) - a) * v
+}
+
+fn night(face: CubeFace, x: u32, y: u32, d: glam::Vec3) -> Rgb {
+    const HIGH: Rgb = [0.004, 0.006, 0.02];
+    const LOW: Rgb = [0.03, 0.045, 0.1];
+    let c = mix(LOW, HIGH, d.y.max(0.0).sqrt());
+    // A star on about one texel in 400 of the sky, its brightness from a second hash.
+    let k = face.index() as u32;
+    if d.y > 0.0 && hash(x as i32, y as i32, 0x5eed_0000 + k) > 0.9975 {
+        let b = 0.5 + 0.5 * hash(x as i32, y as i32, 0x0b12_0000 + k);
+        return [b, b, b * 0.95];
+    }
+    c
+}
+
+/// Clouds on the plane y = 1 seen from the origin: two octaves of value noise above a threshold,
+/// thinning towards the horizon.
+fn clouds(d: glam::Vec3) -> [f32; 4] {
+    if d.y <= 0.02 {
+        return [1.0, 1.0, 1.0, 0.0];
+    }
+    let k = 1.0 / d.y;
+    let (px, pz) = ((d.x * k).clamp(-1.0e4, 1.0e4) * 1.5, (d.z * k).clamp(-1.0e4, 1.0e4) * 1.5);
+    let n = 0.65 * value_noise(px, pz, 1) + 0.35 * value_noise(px * 2.7 + 11.0, pz * 2.7 + 5.0, 2);
+    let a = ((n - 0.48) * 4.0).clamp(0.0, 1.0) * ((d.y - 0.02) * 5.0).min(1.0);
+    let shade = 0.82 + 0.18 * n;
+    [shade, shade, (shade * 1.02).min(1.0), a]
+}
+
 fn debug(face: CubeFace, s: f32, t: f32) -> Rgb {
     const BASE: [Rgb; 6] =
         [[0.9, 0.2, 0.2], [0.2, 0.8, 0.8], [0.2, 0.9, 0.2], [0.8, 0.2, 0.8], [0.2, 0.3, 0.95], [0.9, 0.85, 0.2]];
@@ -85,6 +142,8 @@ impl ProceduralSky {
                 ProceduralSky::Daylight => daylight(d),
                 ProceduralSky::Debug => debug(face, s, t),
                 ProceduralSky::Direction => [d.x * 0.5 + 0.5, d.y * 0.5 + 0.5, d.z * 0.5 + 0.5],
+                ProceduralSky::Night => night(face, x, y, d),
+                ProceduralSky::Clouds => return clouds(d),
             };
             [c[0], c[1], c[2], 1.0]
         })

@@ -50,9 +50,17 @@ impl Layouts {
         let sky = layout(
             "sky",
             &[
-                uniform(0, wgpu::ShaderStages::VERTEX),
+                uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
                 texture(1, wgpu::TextureViewDimension::Cube, filterable),
                 sampler(2),
+                texture(3, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(4),
+                texture(5, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(6),
+                texture(7, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(8),
+                texture(9, wgpu::TextureViewDimension::Cube, filterable),
+                sampler(10),
             ],
         );
         let object = layout(

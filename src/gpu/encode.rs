@@ -15,7 +15,7 @@ use crate::pipeline::target::TextureFormat;
 use crate::render::light::{SHADOW_FAR, SHADOW_NEAR};
 use crate::render::mesh::Mesh;
 use crate::render::plan::{DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
-use crate::scene::Scene;
+use crate::scene::{Scene, MAX_SKY_LAYERS};
 use crate::texture::sampler::FilterMode;
 use crate::texture::sampler::Sampler;
 use crate::texture::{mip_count, Texture2D};
@@ -27,6 +27,8 @@ pub(super) struct Resources {
     pub(super) sky_box: MeshBuffers,
     /// The sky's cube (the environment of reflective objects) or a 1x1 stand-in, with its sampler.
     pub(super) sky_env: (wgpu::TextureView, wgpu::Sampler),
+    /// The sky's layers' cubes and samplers, in order.
+    pub(super) sky_layers: Vec<(wgpu::TextureView, wgpu::Sampler)>,
     pub(super) has_sky: bool,
     /// Per object: its dynamic environment, when it has one and it has been rendered.
     pub(super) envs: Vec<Option<(wgpu::TextureView, wgpu::Sampler)>>,
@@ -43,6 +45,7 @@ pub(super) struct Uploads {
     meshes: Vec<MeshBuffers>,
     sky_box: MeshBuffers,
     sky_env: (wgpu::TextureView, wgpu::Sampler),
+    sky_layers: Vec<(wgpu::TextureView, wgpu::Sampler)>,
     textures: Vec<(wgpu::TextureView, wgpu::Sampler, bool)>,
 }
 
@@ -76,6 +79,12 @@ impl GpuRenderer {
                 (self.upload_cube(&one), self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())))
             }
         };
+        let sky_layers = scene
+            .sky
+            .iter()
+            .flat_map(|s| &s.layers)
+            .map(|l| (self.upload_cube(&l.cube), self.sampler(&l.sampler)))
+            .collect();
         let white = Texture2D::try_from_fn(1, 1, TextureFormat::Rgba8Unorm, |_, _| [1.0; 4])?;
         let white_view = self.upload_texture(&white);
         let textures = scene
@@ -97,7 +106,7 @@ impl GpuRenderer {
             .map(|&position| crate::render::material::MeshVertex { position, normal: Vec3::ZERO, uv: [0.0; 2] })
             .collect();
         let sky_box = self.upload_mesh(&sky_vertices, &sky.indices);
-        Ok(Uploads { meshes, sky_box, sky_env, textures })
+        Ok(Uploads { meshes, sky_box, sky_env, sky_layers, textures })
     }
 
     /// The frame's own passes over `uploads`: shadow maps and dynamic environments.
@@ -109,12 +118,13 @@ impl GpuRenderer {
         uploads: Uploads,
         rec: &mut Recorder,
     ) -> Result<Resources> {
-        let Uploads { meshes, sky_box, sky_env, textures } = uploads;
+        let Uploads { meshes, sky_box, sky_env, sky_layers, textures } = uploads;
         let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
         let mut res = Resources {
             meshes,
             sky_box,
             sky_env,
+            sky_layers,
             has_sky: scene.sky.is_some(),
             envs: vec![None; scene.objects.len()],
             textures,
@@ -284,16 +294,29 @@ impl GpuRenderer {
             match d.id.item {
                 DrawItem::Sky => {
                     let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format, scene.depth_format);
-                    let uniforms = self.uniforms(&view.sky_view_projection.to_cols_array());
-                    let (env, sampler) = &res.sky_env;
+                    let sky = scene.sky.as_ref().expect("a sky draw only when the scene has a sky");
+                    let uniforms =
+                        self.uniforms(&super::uniforms::sky_uniforms(view.sky_view_projection, sky, scene.time));
+                    // The sky's cube map, its layers, and the sky's again in the slots no layer uses.
+                    let cubes: Vec<&(wgpu::TextureView, wgpu::Sampler)> = std::iter::once(&res.sky_env)
+                        .chain(&res.sky_layers)
+                        .chain(std::iter::repeat(&res.sky_env))
+                        .take(1 + MAX_SKY_LAYERS)
+                        .collect();
+                    let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }];
+                    for (k, (view, sampler)) in cubes.into_iter().enumerate() {
+                        let binding = 1 + 2 * k as u32;
+                        entries
+                            .push(wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) });
+                        entries.push(wgpu::BindGroupEntry {
+                            binding: binding + 1,
+                            resource: wgpu::BindingResource::Sampler(sampler),
+                        });
+                    }
                     let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("sky"),
                         layout: &self.layouts.sky,
-                        entries: &[
-                            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
-                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
-                        ],
+                        entries: &entries,
                     });
                     draws.push(Draw { pipeline, bind_group, mesh: &res.sky_box, blend_constant: [0.0; 4] });
                 }

@@ -224,8 +224,10 @@ impl GpuRenderer {
             )));
         }
         let float32 = |f: TextureFormat| f == TextureFormat::Rgba32Float;
-        let sampled_float32 = scene.sky.as_ref().is_some_and(|s| float32(s.cube.base().format()))
-            || scene.objects.iter().any(|o| o.material.texture.as_ref().is_some_and(|(t, _)| float32(t.format())));
+        let sampled_float32 =
+            scene.sky.as_ref().is_some_and(|s| {
+                float32(s.cube.base().format()) || s.layers.iter().any(|l| float32(l.cube.base().format()))
+            }) || scene.objects.iter().any(|o| o.material.texture.as_ref().is_some_and(|(t, _)| float32(t.format())));
         if sampled_float32 && !self.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
             return Err(Error::GpuUnsupported(format!(
                 "{}: filtering rgba32float textures needs FLOAT32_FILTERABLE, which this adapter lacks",

@@ -1,4 +1,4 @@
-//! The uniform block of `object.wgsl`, as a `#[repr(C)]` struct that mirrors the WGSL declaration
+//! The uniform blocks of `object.wgsl` and `sky.wgsl`, as `#[repr(C)]` structs that mirrors the WGSL declaration
 //! field for field (WGSL's uniform layout: `mat4x4<f32>` and `vec4<f32>` are 16-byte aligned, so
 //! plain `[f32; 16]` and `[f32; 4]` fields in declaration order have the same offsets).
 
@@ -8,7 +8,7 @@ use super::MAX_GPU_LIGHTS;
 use crate::render::light::LightKind;
 use crate::render::material::MaterialKind;
 use crate::render::view::View;
-use crate::scene::{Object, Scene};
+use crate::scene::{LayerBlend, Object, Scene, Sky, MAX_SKY_LAYERS};
 
 /// `struct Light` in `object.wgsl`.
 #[repr(C)]
@@ -99,4 +99,45 @@ pub(super) fn object_uniforms(
         extra,
         lights,
     }
+}
+
+/// `struct Sample` in `sky.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub(super) struct SkySampleBlock {
+    rotation: [f32; 16],
+    params: [f32; 4],
+}
+
+/// `struct Sky` in `sky.wgsl`: the sky's cube map and its layers.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub(super) struct SkyBlock {
+    view_proj: [f32; 16],
+    counts: [u32; 4],
+    samples: [SkySampleBlock; 1 + MAX_SKY_LAYERS],
+}
+
+const _: () = assert!(std::mem::offset_of!(SkyBlock, samples) == 80);
+const _: () = assert!(std::mem::size_of::<SkySampleBlock>() == 80);
+
+/// The sky block for `sky` at time `t` through a direction-to-clip matrix, as `SkyShader::of_sky`
+/// sets it up on the CPU.
+pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock {
+    let mut samples = [SkySampleBlock::zeroed(); 1 + MAX_SKY_LAYERS];
+    let rotations =
+        std::iter::once((&sky.rotation, None)).chain(sky.layers.iter().map(|l| (&l.rotation, Some(l.blend))));
+    for (block, (rotation, blend)) in samples.iter_mut().zip(rotations) {
+        let m = rotation.matrix_at(t).map(|m| m.transpose());
+        let (mode, factor) = match blend {
+            Some(LayerBlend::Over) => (1.0, 0.0),
+            Some(LayerBlend::CrossFade { factor }) => (0.0, factor),
+            None => (0.0, 1.0),
+        };
+        *block = SkySampleBlock {
+            rotation: glam::Mat4::from_mat3(m.unwrap_or(glam::Mat3::IDENTITY)).to_cols_array(),
+            params: [f32::from(u8::from(m.is_some())), mode, factor, 0.0],
+        };
+    }
+    SkyBlock { view_proj: view_proj.to_cols_array(), counts: [1 + sky.layers.len() as u32, 0, 0, 0], samples }
 }

@@ -241,7 +241,7 @@ impl Scene {
                 let stats = match d.id.item {
                     DrawItem::Sky => {
                         let sky = self.sky.as_ref().expect("the plan draws a sky only when the scene has one");
-                        let shader = SkyShader::from_view(view.sky_view_projection, &sky.cube, sky.sampler);
+                        let shader = SkyShader::of_sky(view.sky_view_projection, sky, self.time);
                         draw_sky(&mut pass, &d.pipeline, &shader)?
                     }
                     DrawItem::Object(i) => {

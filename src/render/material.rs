@@ -239,14 +239,7 @@ impl MaterialShader<'_> {
                 // Into the sky's own space when it turns, in a fixed order (no FMA).
                 let r = match self.env_rotation {
                     None => r,
-                    Some(m) => r.map(|v| {
-                        let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
-                        Vec3::new(
-                            a.x * v.x + b.x * v.y + c.x * v.z,
-                            a.y * v.x + b.y * v.y + c.y * v.z,
-                            a.z * v.x + b.z * v.y + c.z * v.z,
-                        )
-                    }),
+                    Some(m) => r.map(|v| crate::math::rotate3(&m, v)),
                 };
                 let lod = if env.level_count() > 1 { env.lod_quad(r) } else { [0.0; 4] };
                 std::array::from_fn(|i| {

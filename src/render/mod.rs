@@ -20,5 +20,5 @@ pub use material::{
 };
 pub use memory::image_output_bytes;
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
-pub use sky::{draw_sky, SkyOrder, SkyShader};
+pub use sky::{draw_sky, SkyOrder, SkySample, SkyShader};
 pub use view::View;

@@ -262,12 +262,7 @@ impl Scene {
     }
 
     /// A colour view; draws of an environment face belong to the environment pass.
-    fn color_view(&self, target: Target, mut view: View, width: u32, height: u32, exclude: Option<usize>) -> ViewPlan {
-        // The box's vertices are sky-space directions: the animated sky turns them into the world
-        // before the view sees them (DESIGN §6).
-        if let Some(r) = self.sky_rotation() {
-            view.sky_view_projection *= glam::Mat4::from_mat3(r);
-        }
+    fn color_view(&self, target: Target, view: View, width: u32, height: u32, exclude: Option<usize>) -> ViewPlan {
         let draws = self
             .draw_order(&view, exclude)
             .into_iter()

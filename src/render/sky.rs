@@ -7,18 +7,19 @@
 //! culled; with depth compare less-equal the sky fills exactly the pixels nothing nearer covered. The
 //! fragment shader returns the raw cube sample: lights never touch the sky.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
 use crate::cube::CubeTexture;
 use crate::error::Result;
-use crate::math::transform4;
+use crate::math::{rotate3, transform4};
 use crate::pipeline::raster::RenderPass;
 use crate::pipeline::shader::{Quad, Shader};
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
 use crate::render::camera::Camera;
 use crate::render::mesh::Mesh;
+use crate::scene::{LayerBlend, Sky, SkyRotation};
 use crate::texture::sampler::Sampler;
 
 /// When the sky is drawn relative to the opaque objects.
@@ -32,14 +33,45 @@ pub enum SkyOrder {
     Last,
 }
 
-/// The sky's shader.
-pub struct SkyShader<'a> {
-    /// `projection * view_without_translation`: no world matrix.
-    pub view_projection: Mat4,
-    /// The sky's cube map.
+/// One cube map the sky shader samples: the sky itself or a layer over it.
+#[derive(Clone, Copy, Debug)]
+pub struct SkySample<'a> {
+    /// The cube map and its mip chain.
     pub cube: &'a CubeTexture,
     /// How it is sampled.
     pub sampler: Sampler,
+    /// World-to-sky rotation of the direction (the animated sky's inverse); `None` for a sky in
+    /// world space, which then keeps the bytes of an unturned sky.
+    pub rotation: Option<Mat3>,
+    /// How it combines with the skies before it (ignored for the first).
+    pub blend: LayerBlend,
+}
+
+impl SkySample<'_> {
+    /// The linear RGBA of a quad of world directions.
+    fn shade(&self, world: &[Vec3; 4]) -> [[f32; 4]; 4] {
+        let dirs = match &self.rotation {
+            None => *world,
+            Some(m) => world.map(|d| rotate3(m, d)),
+        };
+        // With one level and one filter the level of detail cannot matter: skip the derivatives and
+        // the level selection (which would pick level 0 with that filter).
+        if self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter {
+            let (base, filter) = (self.cube.base(), self.sampler.mag_filter);
+            return dirs.map(|d| base.sample(d, filter));
+        }
+        let lod = self.cube.lod_quad(dirs);
+        std::array::from_fn(|i| self.cube.sample(dirs[i], lod[i], &self.sampler))
+    }
+}
+
+/// The sky's shader: one cube map, or several drawn over each other in the same pass (the lecture's
+/// layered sky, docs/DESIGN.md §6).
+pub struct SkyShader<'a> {
+    /// `projection * view_without_translation`: no world matrix.
+    pub view_projection: Mat4,
+    /// The sky's cube map first, then its layers in order.
+    pub samples: Vec<SkySample<'a>>,
 }
 
 impl<'a> SkyShader<'a> {
@@ -52,7 +84,23 @@ impl<'a> SkyShader<'a> {
     /// The sky shader for a direction-to-clip matrix (a view without translation).
     #[must_use]
     pub fn from_view(view_projection: Mat4, cube: &'a CubeTexture, sampler: Sampler) -> Self {
-        Self { view_projection, cube, sampler }
+        let base = SkySample { cube, sampler, rotation: None, blend: LayerBlend::CrossFade { factor: 1.0 } };
+        Self { view_projection, samples: vec![base] }
+    }
+
+    /// The shader of a scene's sky, its rotation and its layers at time `t` (seconds).
+    #[must_use]
+    pub fn of_sky(view_projection: Mat4, sky: &'a Sky, t: f32) -> Self {
+        let inverse = |r: &SkyRotation| r.matrix_at(t).map(|m| m.transpose());
+        let mut shader = Self::from_view(view_projection, &sky.cube, sky.sampler);
+        shader.samples[0].rotation = inverse(&sky.rotation);
+        shader.samples.extend(sky.layers.iter().map(|l| SkySample {
+            cube: &l.cube,
+            sampler: l.sampler,
+            rotation: inverse(&l.rotation),
+            blend: l.blend,
+        }));
+        shader
     }
 }
 
@@ -68,14 +116,15 @@ impl Shader for SkyShader<'_> {
 
     fn fragment(&self, quad: &Quad<[f32; 3]>) -> [Vec4; 4] {
         let dirs = quad.varyings.map(Vec3::from_array);
-        // With one level and one filter the level of detail cannot matter: skip the derivatives and
-        // the level selection (which would pick level 0 with that filter).
-        if self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter {
-            let (base, filter) = (self.cube.base(), self.sampler.mag_filter);
-            return std::array::from_fn(|i| Vec4::from_array(base.sample(dirs[i], filter)));
+        let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
+        let mut colour = first.shade(&dirs);
+        for layer in layers {
+            let over = layer.shade(&dirs);
+            for i in 0..4 {
+                colour[i] = layer.blend.apply(colour[i], over[i]);
+            }
         }
-        let lod = self.cube.lod_quad(dirs);
-        std::array::from_fn(|i| Vec4::from_array(self.cube.sample(dirs[i], lod[i], &self.sampler)))
+        colour.map(Vec4::from_array)
     }
 }
 

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::file::{LightFile, LightType, ObjectFile, ScalarOr3, SceneFile, SkyFile};
+use super::file::{LightFile, LightType, ObjectFile, ScalarOr3, SceneFile, SkyFile, SkyLayerFile};
 use super::{BlendMode, EnvSource, Scene};
 use crate::cube::{CubeMap, ProceduralSky};
 use crate::error::Result;
@@ -116,6 +116,49 @@ impl SceneBuilder {
         let s = self.file.sky.get_or_insert_with(SkyFile::default);
         (s.rotation_axis, s.rotation_degrees, s.degrees_per_second) = (axis.to_array(), degrees, degrees_per_second);
         self
+    }
+
+    /// Adds a layer over the sky (`[[sky.layer]]`) from a cube map made in code, sampled linearly
+    /// with one level and not turned; [`layer_rotation`](Self::layer_rotation) and
+    /// [`layer_sampling`](Self::layer_sampling) change the last layer added.
+    pub fn sky_layer(mut self, cube: CubeMap, blend: crate::scene::LayerBlend) -> Self {
+        let mut layer = SkyLayerFile::new(blend);
+        layer.format = cube.format();
+        layer.code_cube = Some(cube);
+        self.file.sky.get_or_insert_with(SkyFile::default).layers.push(layer);
+        self
+    }
+
+    /// Adds a procedural layer over the sky with faces of `size` texels.
+    pub fn procedural_sky_layer(mut self, sky: ProceduralSky, size: u32, blend: crate::scene::LayerBlend) -> Self {
+        let mut layer = SkyLayerFile::new(blend);
+        (layer.procedural, layer.size) = (Some(sky), Some(size));
+        self.file.sky.get_or_insert_with(SkyFile::default).layers.push(layer);
+        self
+    }
+
+    /// Turns the last layer added, as [`sky_rotation`](Self::sky_rotation) turns the sky.
+    ///
+    /// # Panics
+    /// When no layer has been added.
+    pub fn layer_rotation(mut self, axis: Vec3, degrees: f32, degrees_per_second: f32) -> Self {
+        let l = self.last_layer();
+        (l.rotation_axis, l.rotation_degrees, l.degrees_per_second) = (axis.to_array(), degrees, degrees_per_second);
+        self
+    }
+
+    /// The last layer's filters and mip levels.
+    ///
+    /// # Panics
+    /// When no layer has been added.
+    pub fn layer_sampling(mut self, filter: FilterMode, mip_levels: u32, mipmap_filter: MipmapFilterMode) -> Self {
+        let l = self.last_layer();
+        (l.filter, l.mip_levels, l.mipmap_filter) = (filter, mip_levels, mipmap_filter);
+        self
+    }
+
+    fn last_layer(&mut self) -> &mut SkyLayerFile {
+        self.file.sky.as_mut().and_then(|s| s.layers.last_mut()).expect("a layer added with sky_layer first")
     }
 
     /// The ambient light of lit materials (default 0.25).

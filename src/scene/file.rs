@@ -258,9 +258,65 @@ pub(super) struct SkyFile {
     pub(super) rotation_degrees: f32,
     #[serde(default)]
     pub(super) degrees_per_second: f32,
+    /// Skies drawn over this one, in file order.
+    #[serde(default, rename = "layer")]
+    pub(super) layers: Vec<SkyLayerFile>,
     /// Set by [`super::SceneBuilder`] only: a cube map given in code.
     #[serde(skip)]
     pub(super) code_cube: Option<CubeMap>,
+}
+
+/// How a `[[sky.layer]]` combines with the sky below.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum LayerMode {
+    CrossFade,
+    Over,
+}
+
+/// A `[[sky.layer]]`: the source, sampling and rotation keys of `[sky]` (serde cannot flatten a
+/// table that denies unknown keys, so they are listed again), and how it blends.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SkyLayerFile {
+    pub(super) faces: Option<Vec<PathBuf>>,
+    pub(super) faces_dir: Option<PathBuf>,
+    pub(super) image: Option<PathBuf>,
+    pub(super) layout: Option<FileLayout>,
+    pub(super) procedural: Option<ProceduralSky>,
+    pub(super) size: Option<u32>,
+    #[serde(default = "default_srgb")]
+    pub(super) format: TextureFormat,
+    #[serde(default)]
+    pub(super) filter: FilterMode,
+    #[serde(default)]
+    pub(super) mipmap_filter: MipmapFilterMode,
+    #[serde(default = "default_one_level")]
+    pub(super) mip_levels: u32,
+    #[serde(default = "default_rotation_axis")]
+    pub(super) rotation_axis: [f32; 3],
+    #[serde(default)]
+    pub(super) rotation_degrees: f32,
+    #[serde(default)]
+    pub(super) degrees_per_second: f32,
+    pub(super) mode: LayerMode,
+    pub(super) factor: Option<f32>,
+    /// Set by [`super::SceneBuilder`] only.
+    #[serde(skip)]
+    pub(super) code_cube: Option<CubeMap>,
+}
+
+impl SkyLayerFile {
+    /// A layer with the schema's defaults and no source yet (for [`super::SceneBuilder`]).
+    pub(super) fn new(blend: super::LayerBlend) -> Self {
+        let (mode, factor) = match blend {
+            super::LayerBlend::CrossFade { factor } => (LayerMode::CrossFade, Some(factor)),
+            super::LayerBlend::Over => (LayerMode::Over, None),
+        };
+        let mut layer: Self = toml::from_str("mode = \"over\"").expect("every other key has a default");
+        (layer.mode, layer.factor) = (mode, factor);
+        layer
+    }
 }
 
 fn default_one_level() -> u32 {

@@ -95,6 +95,58 @@ pub struct Sky {
     pub order: SkyOrder,
     /// How the sky turns: the lecture's animated sky.
     pub rotation: SkyRotation,
+    /// Skies drawn over this one in the sky pass itself, in order: the lecture's layered sky
+    /// (docs/DESIGN.md §6).
+    pub layers: Vec<SkyLayer>,
+}
+
+/// At most this many layers over a sky (the GPU binds each layer's cube map).
+pub const MAX_SKY_LAYERS: usize = 4;
+
+/// A sky drawn over the sky below it: any sky source with its own sampling and rotation.
+#[derive(Clone, Debug)]
+pub struct SkyLayer {
+    /// Its cube map and mip chain.
+    pub cube: Arc<CubeTexture>,
+    /// How it is sampled.
+    pub sampler: Sampler,
+    /// How it turns.
+    pub rotation: SkyRotation,
+    /// How it combines with what is below.
+    pub blend: LayerBlend,
+}
+
+/// How a sky layer combines with the sky below it, per channel, in linear values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LayerBlend {
+    /// `below * (1 - factor) + layer * factor`, alpha included (day to night): 0 leaves the sky
+    /// below exactly, 1 gives the layer exactly.
+    CrossFade {
+        /// In [0, 1].
+        factor: f32,
+    },
+    /// Straight alpha, as wgpu's `BlendState::ALPHA_BLENDING`: colour `layer * a + below * (1 - a)`,
+    /// alpha `a + below * (1 - a)`, `a` the layer's alpha (clouds over a backdrop).
+    Over,
+}
+
+impl LayerBlend {
+    /// `below` with `layer` over it, in a fixed order of operations (no FMA).
+    #[inline]
+    #[must_use]
+    pub fn apply(self, below: [f32; 4], layer: [f32; 4]) -> [f32; 4] {
+        match self {
+            LayerBlend::CrossFade { factor } => {
+                let k = 1.0 - factor;
+                std::array::from_fn(|c| below[c] * k + layer[c] * factor)
+            }
+            LayerBlend::Over => {
+                let (a, k) = (layer[3], 1.0 - layer[3]);
+                let rgb = |c: usize| below[c] * k + layer[c] * a;
+                [rgb(0), rgb(1), rgb(2), below[3] * k + a]
+            }
+        }
+    }
 }
 
 /// A sky's rotation about an axis through the camera: `degrees + degrees_per_second * t` at time

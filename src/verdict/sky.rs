@@ -12,6 +12,7 @@ use super::{Class, Intervals};
 use crate::error::{Error, Result};
 use crate::pipeline::state::CompareFunction;
 use crate::pipeline::target::TextureFormat;
+use crate::scene::LayerBlend;
 use crate::scene::Scene;
 use crate::texture::color;
 
@@ -62,6 +63,47 @@ fn depth_passes(compare: CompareFunction, stored: f32, lo: f32) -> (bool, bool) 
     (a && b, a || b)
 }
 
+/// One cube map of the sky (the sky's or a layer's) with its directions at the grid's points.
+struct Sampled<'a> {
+    cube: &'a crate::cube::CubeTexture,
+    sampler: crate::texture::sampler::Sampler,
+    grid: Vec<DVec3>,
+    rotated: bool,
+    /// `None` for the sky itself.
+    blend: Option<LayerBlend>,
+}
+
+/// The values `blend` may give for a layer in `layer` over a sky in `below`. Both modes are linear
+/// in each of their inputs (over: in the layer's colour, its alpha and the colour below), so the
+/// extremes lie at the corners of the input box; the arithmetic's rounding is below a thousandth of
+/// a code and the 8-bit encode's allowance covers it.
+fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
+    let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+    let widen = |o: &mut [f64; 2], v: f64| {
+        o[0] = o[0].min(v);
+        o[1] = o[1].max(v);
+    };
+    for c in 0..4 {
+        for &b in &below[c] {
+            for &l in &layer[c] {
+                match blend {
+                    LayerBlend::CrossFade { factor } => {
+                        let f = f64::from(factor);
+                        widen(&mut out[c], b * (1.0 - f) + l * f);
+                    }
+                    LayerBlend::Over => {
+                        for &a in &layer[3] {
+                            let v = if c == 3 { b * (1.0 - a) + a } else { b * (1.0 - a) + l * a };
+                            widen(&mut out[c], v);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The intervals of a scene that is a sky and nothing else.
 pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
     let unsupported =
@@ -77,20 +119,32 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
         return unsupported("the sky culls back faces, so it draws nothing to judge");
     }
     let (w, h) = (scene.width, scene.height);
-    // The plan's camera view: its sky matrix carries the animated sky's rotation.
     let view = scene.plan().views.swap_remove(0).view;
     let inv = view.sky_view_projection.as_dmat4().inverse();
     let (wf, hf) = (f64::from(w), f64::from(h));
-    // Directions at every pixel centre and one ring outside, for the neighbours' derivatives.
+    // World directions at every pixel centre and one ring outside, for the neighbours' derivatives.
     let (gw, gh) = (w as usize + 3, h as usize + 3);
-    let mut grid = vec![DVec3::ZERO; gw * gh];
+    let mut world = vec![DVec3::ZERO; gw * gh];
     for gy in 0..gh {
         for gx in 0..gw {
             let (x, y) = (gx as f64 - 1.0 + 0.5, gy as f64 - 1.0 + 0.5);
-            grid[gy * gw + gx] = ray(&inv, x, y, wf, hf);
+            world[gy * gw + gx] = ray(&inv, x, y, wf, hf);
         }
     }
-    let at = |x: i64, y: i64| grid[(y + 1) as usize * gw + (x + 1) as usize];
+    // Each cube map's own directions: the world's turned by the rotation the shader applies (its
+    // f32 matrix, exactly), which adds the arithmetic of one more product to the error.
+    let samples: Vec<Sampled> = std::iter::once((&sky.cube, sky.sampler, &sky.rotation, None))
+        .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, &l.rotation, Some(l.blend))))
+        .map(|(cube, sampler, rotation, blend)| {
+            let m = rotation.matrix_at(scene.time).map(|m| m.transpose().as_dmat3());
+            let grid = match m {
+                None => world.clone(),
+                Some(m) => world.iter().map(|&d| m * d).collect(),
+            };
+            Sampled { cube, sampler, grid, rotated: m.is_some(), blend }
+        })
+        .collect();
+    let gi = |x: i64, y: i64| (y + 1) as usize * gw + (x + 1) as usize;
     // The sky's depth is 1.0; an implementation's may land just below it (V-FUND does not promise
     // w / w = 1), so a compare that differs between the two accepts both drawn and not drawn.
     let compare = sky.pipeline.depth.map_or(CompareFunction::Always, |d| d.depth_compare);
@@ -108,30 +162,44 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
                 out.set_exact(i, clear_code, clear_code, Class::Exact);
                 continue;
             }
-            let r = at(x, y);
-            let dx = at(x + 1, y) - r;
-            let dy = at(x, y + 1) - r;
-            let scale = r.abs().max_element();
-            // Snapping moves the box's vertices, and with them the direction at this centre, by up to
-            // `snap` pixels per axis; the interpolation's arithmetic adds its relative error.
-            let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * 4.0;
-            // Fine derivatives of either quad alignment, and coarse ones from the quad's other row or
-            // column (Vulkan leaves both open).
-            let mut dxs = Vec::with_capacity(6);
-            let mut dys = Vec::with_capacity(6);
-            for o in [-1, 0, 1] {
-                dxs.push((at(x, y + o), at(x + 1, y + o)));
-                dxs.push((at(x - 1, y + o), at(x, y + o)));
-                dys.push((at(x + o, y), at(x + o, y + 1)));
-                dys.push((at(x + o, y - 1), at(x + o, y)));
+            let mut range: Option<Range4> = None;
+            for sm in &samples {
+                let at = |x: i64, y: i64| sm.grid[gi(x, y)];
+                let r = at(x, y);
+                let dx = at(x + 1, y) - r;
+                let dy = at(x, y + 1) - r;
+                let scale = r.abs().max_element();
+                // Snapping moves the box's vertices, and with them the direction at this centre, by up
+                // to `snap` pixels per axis; the interpolation's arithmetic (and a rotation's) adds its
+                // relative error.
+                let arithmetic = if sm.rotated { 6.0 } else { 4.0 };
+                let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
+                // Fine derivatives of either quad alignment, and coarse ones from the quad's other row
+                // or column (Vulkan leaves both open).
+                let mut dxs = Vec::with_capacity(6);
+                let mut dys = Vec::with_capacity(6);
+                for o in [-1, 0, 1] {
+                    dxs.push((at(x, y + o), at(x + 1, y + o)));
+                    dxs.push((at(x - 1, y + o), at(x, y + o)));
+                    dys.push((at(x + o, y), at(x + o, y + 1)));
+                    dys.push((at(x + o, y - 1), at(x + o, y)));
+                }
+                // Derivatives are differences along one snapped triangle's attribute plane: snapping
+                // moves the plane with the vertices but hardly tilts it on the box's large triangles,
+                // so their error is the arithmetic's, not twice the direction's. (Taken on the box's
+                // planes, where the major component is 1.)
+                let ed = coord * 8.0;
+                let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
+                let Some(this) = lookup_range(sm.cube, &sm.sampler, p, &footprint) else {
+                    range = None;
+                    break;
+                };
+                range = Some(match (range, sm.blend) {
+                    (Some(below), Some(blend)) => blend_range(blend, &below, &this),
+                    _ => this,
+                });
             }
-            // Derivatives are differences along one snapped triangle's attribute plane: snapping
-            // moves the plane with the vertices but hardly tilts it on the box's large triangles, so
-            // their error is the arithmetic's, not twice the direction's.
-            // (Taken on the box's planes, where the major component is 1.)
-            let ed = coord * 8.0;
-            let Some(range) = lookup_range(&sky.cube, &sky.sampler, p, &Footprint { r, e, dxs: &dxs, dys: &dys, ed })
-            else {
+            let Some(range) = range else {
                 out.set_exact(i, [0; 4], [255; 4], Class::Unverifiable);
                 continue;
             };

@@ -7,6 +7,7 @@ mod envmap;
 mod equirect;
 mod golden;
 mod hostile;
+mod layers;
 mod obj;
 mod passes;
 mod properties_cube;
