@@ -20,10 +20,13 @@ impl Scene {
     pub fn resident_memory(&self) -> MemoryEstimate {
         let mut m = MemoryEstimate::new();
         if let Some(sky) = &self.sky {
-            let bytes: u64 = (0..sky.cube.level_count())
-                .map(|k| 6 * texels_bytes(sky.cube.level(k).size(), sky.cube.level(k).size(), 1))
-                .sum();
-            m.add("the sky cube map and its mips", bytes);
+            let cube_bytes = |cube: &crate::cube::CubeTexture| -> u64 {
+                (0..cube.level_count()).map(|k| 6 * texels_bytes(cube.level(k).size(), cube.level(k).size(), 1)).sum()
+            };
+            m.add("the sky cube map and its mips", cube_bytes(&sky.cube));
+            for layer in &sky.layers {
+                m.add("a sky layer's cube map and its mips", cube_bytes(&layer.cube));
+            }
         }
         let mut seen = HashSet::new();
         for ob in &self.objects {
