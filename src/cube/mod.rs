@@ -2,6 +2,7 @@
 
 mod equirect;
 mod face;
+mod lanes;
 mod layout;
 mod mip;
 mod procedural;
@@ -10,6 +11,7 @@ mod save;
 
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
+pub use lanes::{Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
 pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;

@@ -294,6 +294,7 @@ fn raster_triangle<S: Shader>(
         return;
     }
     let [e0, e1, e2] = tri.edges;
+    let mut batch = Batch::new(tri.v0);
     let mut qy = qy0;
     while qy <= qy1 {
         // Edge values at lane 0 of the row's first quad; lanes add a (x + 1) and b (y + 1).
@@ -318,28 +319,73 @@ fn raster_triangle<S: Shader>(
             r[1] += 2 * e1.a;
             r[2] += 2 * e2.a;
             if covered != 0 {
-                shade_quad(tri, qx, qy, covered, [l0, l1, l2], pipeline, shader, band, stats);
+                if let Some(quad) = prepare_quad(tri, qx, qy, covered, [l0, l1, l2], pipeline, band, stats) {
+                    if batch.len == BATCH {
+                        batch.flush(pipeline, shader, band, stats);
+                    }
+                    batch.quads[batch.len] = quad;
+                    batch.len += 1;
+                }
             }
             qx += 2;
         }
+        // The quads of one row are distinct pixels: testing them all before writing any is the
+        // same as one by one.
+        batch.flush(pipeline, shader, band, stats);
         qy += 2;
     }
 }
 
-/// Depth-tests, shades and writes one quad with at least one covered lane.
+/// Quads shaded together, at most a 64-pixel tile row's worth.
+const BATCH: usize = crate::pipeline::shader::MAX_BATCH_QUADS;
+
+/// Quads that passed their depth test, waiting to be shaded together.
+struct Batch<V> {
+    quads: [Quad<V>; BATCH],
+    len: usize,
+}
+
+impl<V: Varyings> Batch<V> {
+    /// An empty batch; `filler` stands in for the varyings of the slots not yet used.
+    fn new(filler: V) -> Self {
+        let empty = Quad { x: 0, y: 0, live: 0, varyings: [filler; 4], depth: [0.0; 4] };
+        Self { quads: [empty; BATCH], len: 0 }
+    }
+
+    /// Shades and writes the waiting quads.
+    fn flush<S: Shader<Varyings = V>>(
+        &mut self,
+        pipeline: &PipelineState,
+        shader: &S,
+        band: &mut Band<'_>,
+        stats: &mut PipelineStatistics,
+    ) {
+        if self.len == 0 {
+            return;
+        }
+        let mut out = [[Vec4::ZERO; 4]; BATCH];
+        let quads = &self.quads[..self.len];
+        shader.fragment_batch(quads, &mut out[..self.len]);
+        for (quad, colors) in quads.iter().zip(&out) {
+            write_quad(quad, colors, pipeline, band, stats);
+        }
+        self.len = 0;
+    }
+}
+
+/// Depth-tests one quad with at least one covered lane; the quad to shade when a lane passed.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn shade_quad<S: Shader>(
-    tri: &Triangle<S::Varyings>,
+fn prepare_quad<V: Varyings>(
+    tri: &Triangle<V>,
     qx: u32,
     qy: u32,
     covered: u8,
     e: [[i64; 4]; 3],
     pipeline: &PipelineState,
-    shader: &S,
-    band: &mut Band<'_>,
+    band: &Band<'_>,
     stats: &mut PipelineStatistics,
-) {
+) -> Option<Quad<V>> {
     stats.fragments_rasterized += covered.count_ones() as u64;
     let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
 
@@ -374,7 +420,7 @@ fn shade_quad<S: Shader>(
     stats.depth_passed += passed;
     stats.depth_failed += covered.count_ones() as u64 - passed;
     if live == 0 {
-        return;
+        return None;
     }
 
     // Perspective-correct barycentrics (docs/DESIGN.md §2.6) and the varyings' plane equation.
@@ -383,16 +429,28 @@ fn shade_quad<S: Shader>(
         let p1 = b[i][1] * tri.inv_w[1];
         let p2 = b[i][2] * tri.inv_w[2];
         let sum = p0 + p1 + p2;
-        S::Varyings::interpolate(&tri.v0, &tri.dv1, &tri.dv2, p1 / sum, p2 / sum)
+        V::interpolate(&tri.v0, &tri.dv1, &tri.dv2, p1 / sum, p2 / sum)
     });
-    let quad = Quad { x: qx, y: qy, live, varyings, depth };
-    let out: [Vec4; 4] = shader.fragment(&quad);
+    Some(Quad { x: qx, y: qy, live, varyings, depth })
+}
+
+/// Blends and writes a shaded quad's live lanes (and their depth).
+#[inline]
+fn write_quad<V>(
+    quad: &Quad<V>,
+    out: &[Vec4; 4],
+    pipeline: &PipelineState,
+    band: &mut Band<'_>,
+    stats: &mut PipelineStatistics,
+) {
+    let passed = quad.live.count_ones() as u64;
     stats.fragments_shaded += passed;
     stats.helper_invocations += 4 - passed;
-
+    let (qx, qy) = (quad.x, quad.y);
+    let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
     let format = band.format;
     for (i, color) in out.iter().enumerate() {
-        if live & (1 << i) == 0 {
+        if quad.live & (1 << i) == 0 {
             continue;
         }
         let idx = index(i);
@@ -408,7 +466,7 @@ fn shade_quad<S: Shader>(
         band.color[idx] = format.quantize(value);
         if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref_mut()) {
             if ds.depth_write_enabled {
-                buf[idx] = depth[i];
+                buf[idx] = quad.depth[i];
             }
         }
     }

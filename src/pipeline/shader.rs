@@ -81,6 +81,9 @@ pub fn dpdy_fine(v: [f32; 4]) -> [f32; 4] {
     [left, right, left, right]
 }
 
+/// The most quads [`Shader::fragment_batch`] is given at once (a 64-pixel tile row).
+pub const MAX_BATCH_QUADS: usize = 32;
+
 /// A vertex and a fragment stage.
 pub trait Shader: Sync {
     /// One vertex's input.
@@ -94,4 +97,14 @@ pub trait Shader: Sync {
     /// Returns the linear colour of each of the quad's four lanes (helper lanes' results are
     /// discarded, but they must not panic on extrapolated varyings).
     fn fragment(&self, quad: &Quad<Self::Varyings>) -> [Vec4; 4];
+
+    /// Shades several quads of one triangle at once: `out[k]` must be exactly `fragment(&quads[k])`.
+    /// The rasterizer hands over a row of quads at a time so that a shader can work on their lanes
+    /// side by side (structure of arrays, which the compiler turns into SIMD); the default shades
+    /// them one by one. At most [`MAX_BATCH_QUADS`] at a time.
+    fn fragment_batch(&self, quads: &[Quad<Self::Varyings>], out: &mut [[Vec4; 4]]) {
+        for (q, o) in quads.iter().zip(out) {
+            *o = self.fragment(q);
+        }
+    }
 }

@@ -10,7 +10,7 @@
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use crate::cube::CubeTexture;
+use crate::cube::{CubeTexture, Lanes3, MAX_LANES};
 use crate::error::Result;
 use crate::math::{rotate3, transform4};
 use crate::pipeline::raster::RenderPass;
@@ -20,7 +20,7 @@ use crate::pipeline::stats::PipelineStatistics;
 use crate::render::camera::Camera;
 use crate::render::mesh::Mesh;
 use crate::scene::{LayerBlend, Sky, SkyRotation};
-use crate::texture::sampler::Sampler;
+use crate::texture::sampler::{FilterMode, Sampler};
 
 /// When the sky is drawn relative to the opaque objects.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
@@ -62,6 +62,29 @@ impl SkySample<'_> {
         }
         let lod = self.cube.lod_quad(dirs);
         std::array::from_fn(|i| self.cube.sample(dirs[i], lod[i], &self.sampler))
+    }
+
+    /// [`shade`](Self::shade) of every quad of `world` (four lanes a quad), into `out`.
+    fn shade_lanes(&self, world: &Lanes3, out: &mut [[f32; 4]]) {
+        let turned;
+        let dirs = match &self.rotation {
+            None => world,
+            Some(m) => {
+                turned = world.rotated(m);
+                &turned
+            }
+        };
+        let single = self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter;
+        if single && self.sampler.mag_filter == FilterMode::Linear {
+            self.cube.base().sample_linear_lanes(dirs, out);
+            return;
+        }
+        for q in 0..dirs.len / 4 {
+            // Already turned: shade the quad unrotated.
+            let quad: [Vec3; 4] = std::array::from_fn(|i| dirs.get(4 * q + i));
+            let colours = SkySample { rotation: None, ..*self }.shade(&quad);
+            out[4 * q..4 * q + 4].copy_from_slice(&colours);
+        }
     }
 }
 
@@ -125,6 +148,27 @@ impl Shader for SkyShader<'_> {
             }
         }
         colour.map(Vec4::from_array)
+    }
+
+    fn fragment_batch(&self, quads: &[Quad<[f32; 3]>], out: &mut [[Vec4; 4]]) {
+        let mut dirs = Lanes3::new();
+        for q in quads {
+            q.varyings.iter().for_each(|&v| dirs.push(v));
+        }
+        let n = dirs.len;
+        let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
+        let mut colour = [[0f32; 4]; MAX_LANES];
+        first.shade_lanes(&dirs, &mut colour);
+        let mut over = [[0f32; 4]; MAX_LANES];
+        for layer in layers {
+            layer.shade_lanes(&dirs, &mut over);
+            for k in 0..n {
+                colour[k] = layer.blend.apply(colour[k], over[k]);
+            }
+        }
+        for (q, o) in out.iter_mut().enumerate().take(quads.len()) {
+            *o = std::array::from_fn(|i| Vec4::from_array(colour[4 * q + i]));
+        }
     }
 }
 

@@ -1,0 +1,270 @@
+//! Bilinear cube sampling of many directions at once, in structure-of-arrays form: each step is a
+//! loop over the lanes with no branches, which the compiler turns into SIMD instructions of the width
+//! the CPU offers. Every lane does the IEEE operations of [`CubeMap::sample_linear`] in the same
+//! order (selects in place of branches, never a different formula), so the values are the same bit
+//! for bit; lanes whose taps leave their face take the scalar path itself (docs/DESIGN.md §3, §7).
+
+use glam::Vec3;
+
+use super::CubeMap;
+
+/// The most lanes one call takes: a batch of quads.
+pub const MAX_LANES: usize = 4 * crate::pipeline::shader::MAX_BATCH_QUADS;
+
+/// Directions, one array per component.
+#[derive(Clone, Copy)]
+pub struct Lanes3 {
+    /// How many lanes are in use.
+    pub len: usize,
+    /// x of each lane.
+    pub x: [f32; MAX_LANES],
+    /// y of each lane.
+    pub y: [f32; MAX_LANES],
+    /// z of each lane.
+    pub z: [f32; MAX_LANES],
+}
+
+impl Lanes3 {
+    /// No lanes.
+    #[must_use]
+    pub fn new() -> Self {
+        Self { len: 0, x: [0.0; MAX_LANES], y: [0.0; MAX_LANES], z: [0.0; MAX_LANES] }
+    }
+
+    /// Adds a lane.
+    ///
+    /// # Panics
+    /// When all [`MAX_LANES`] are in use.
+    #[inline]
+    pub fn push(&mut self, d: [f32; 3]) {
+        let k = self.len;
+        (self.x[k], self.y[k], self.z[k]) = (d[0], d[1], d[2]);
+        self.len += 1;
+    }
+
+    /// Lane `k` as a vector.
+    #[inline]
+    #[must_use]
+    pub fn get(&self, k: usize) -> Vec3 {
+        Vec3::new(self.x[k], self.y[k], self.z[k])
+    }
+
+    /// Every lane turned by `m` (`math::rotate3`'s order).
+    #[must_use]
+    pub fn rotated(&self, m: &glam::Mat3) -> Self {
+        let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+        let mut out = *self;
+        for k in 0..self.len {
+            let (x, y, z) = (self.x[k], self.y[k], self.z[k]);
+            out.x[k] = a.x * x + b.x * y + c.x * z;
+            out.y[k] = a.y * x + b.y * y + c.y * z;
+            out.z[k] = a.z * x + b.z * y + c.z * z;
+        }
+        out
+    }
+}
+
+impl Default for Lanes3 {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// [`crate::math::floor`] without branches: the same value for every input.
+#[inline(always)]
+fn floor_lane(x: f32) -> f32 {
+    let t = x as i32 as f32;
+    let t = if t > x { t - 1.0 } else { t };
+    if x.abs() < 8_388_608.0 && x != 0.0 {
+        t
+    } else {
+        x
+    }
+}
+
+impl CubeMap {
+    /// `sample_linear` of every lane of `dirs`, into `out[..dirs.len]`.
+    pub fn sample_linear_lanes(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
+        let n = dirs.len;
+        let size = self.size as i32;
+        let nf = self.size as f32;
+        let mut face = [0u8; MAX_LANES];
+        let mut a = [0f32; MAX_LANES];
+        let mut b = [0f32; MAX_LANES];
+        let mut i0 = [0i32; MAX_LANES];
+        let mut j0 = [0i32; MAX_LANES];
+        for k in 0..n {
+            let (x, y, z) = (dirs.x[k], dirs.y[k], dirs.z[k]);
+            let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+            // select_face's three cases as selects.
+            let zmaj = az >= ax && az >= ay;
+            let ymaj = !zmaj && ay >= ax;
+            let ma = if zmaj {
+                az
+            } else if ymaj {
+                ay
+            } else {
+                ax
+            };
+            let sc = if zmaj {
+                if z < 0.0 {
+                    -x
+                } else {
+                    x
+                }
+            } else if ymaj {
+                x
+            } else if x < 0.0 {
+                z
+            } else {
+                -z
+            };
+            let tc = if zmaj {
+                -y
+            } else if ymaj {
+                if y < 0.0 {
+                    -z
+                } else {
+                    z
+                }
+            } else {
+                -y
+            };
+            let f = if zmaj {
+                4 + u8::from(z < 0.0)
+            } else if ymaj {
+                2 + u8::from(y < 0.0)
+            } else {
+                u8::from(x < 0.0)
+            };
+            let s = (sc / ma) * 0.5 + 0.5;
+            let t = (tc / ma) * 0.5 + 0.5;
+            let u = s * nf - 0.5;
+            let v = t * nf - 0.5;
+            let fu = floor_lane(u);
+            let fv = floor_lane(v);
+            // filter_weight: a NaN or negative weight reads as 0.
+            let wa = u - fu;
+            let wb = v - fv;
+            a[k] = if wa >= 0.0 { wa } else { 0.0 };
+            b[k] = if wb >= 0.0 { wb } else { 0.0 };
+            i0[k] = (fu as i32).clamp(-1, size - 1);
+            j0[k] = (fv as i32).clamp(-1, size - 1);
+            face[k] = f;
+        }
+        // Gather the four taps of the lanes that stay on their face; the others (face edges and
+        // corners, a few lanes in a frame) are sampled by the scalar path after the filter.
+        let mut taps = [[[0f32; MAX_LANES]; 4]; 4];
+        let mut inside = [false; MAX_LANES];
+        for k in 0..n {
+            let (i, j) = (i0[k], j0[k]);
+            if i >= 0 && j >= 0 && i + 1 < size && j + 1 < size {
+                inside[k] = true;
+                let f = &self.faces[face[k] as usize];
+                let row0 = j as usize * self.size as usize + i as usize;
+                let row1 = row0 + self.size as usize;
+                for (q, idx) in [row0, row0 + 1, row1, row1 + 1].into_iter().enumerate() {
+                    let texel = f[idx];
+                    for c in 0..4 {
+                        taps[q][c][k] = texel[c];
+                    }
+                }
+            }
+        }
+        let mut result = [[0f32; MAX_LANES]; 4];
+        for c in 0..4 {
+            let [t00, t10, t01, t11] = [&taps[0][c], &taps[1][c], &taps[2][c], &taps[3][c]];
+            let r = &mut result[c];
+            for k in 0..n {
+                let top = t00[k] + (t10[k] - t00[k]) * a[k];
+                let bottom = t01[k] + (t11[k] - t01[k]) * a[k];
+                r[k] = top + (bottom - top) * b[k];
+            }
+        }
+        for k in 0..n {
+            out[k] = if inside[k] {
+                [result[0][k], result[1][k], result[2][k], result[3][k]]
+            } else {
+                self.sample_linear(dirs.get(k))
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::target::TextureFormat;
+
+    #[test]
+    fn floor_lane_is_floor_bit_for_bit() {
+        let specials = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            1e30,
+            -1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+        ];
+        let mut seed = 0x1234_5678u32;
+        let more = (0..100_000).map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f32::from_bits(seed)
+        });
+        for x in specials.into_iter().chain(more) {
+            assert_eq!(floor_lane(x).to_bits(), crate::math::floor(x).to_bits(), "{x:e}");
+        }
+    }
+
+    /// Every lane gives `sample_linear`'s bits: directions near and on face edges, corners, zero,
+    /// NaN and huge components included.
+    #[test]
+    fn lanes_sample_exactly_as_the_scalar_path() {
+        let cube = CubeMap::try_from_fn(5, TextureFormat::Rgba16Float, |f, x, y| {
+            [f.index() as f32 * 0.1 + x as f32 * 0.03, y as f32 * 0.07, (x * y) as f32 * 0.01, 0.5 + x as f32 * 0.1]
+        })
+        .unwrap();
+        let mut seed = 0x9e37_79b9u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed >> 8) as f32 / 16_777_216.0 * 2.0 - 1.0
+        };
+        let mut dirs = Vec::new();
+        for k in 0..20_000 {
+            let mut d = [rnd(), rnd(), rnd()];
+            // Push some onto face edges and corners.
+            match k % 5 {
+                0 => d[1] = d[0],
+                1 => (d[1], d[2]) = (d[0], -d[0]),
+                _ => {}
+            }
+            dirs.push(d);
+        }
+        dirs.extend([[0.0; 3], [f32::NAN, 1.0, 0.0], [1e30, -1e30, 1.0], [1.0, 1.0, 1.0], [-1.0, 0.0, -0.0]]);
+        for chunk in dirs.chunks(MAX_LANES) {
+            let mut lanes = Lanes3::new();
+            chunk.iter().for_each(|&d| lanes.push(d));
+            let mut out = [[0.0; 4]; MAX_LANES];
+            cube.sample_linear_lanes(&lanes, &mut out);
+            for (k, d) in chunk.iter().enumerate() {
+                let want = cube.sample_linear(Vec3::from_array(*d));
+                assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{d:?}");
+            }
+        }
+    }
+}
