@@ -48,6 +48,7 @@ pub mod math;
 pub mod pipeline;
 pub mod render;
 pub mod scene;
+pub mod simd;
 pub mod texture;
 pub mod verdict;
 

@@ -4,7 +4,7 @@
 //! order (selects in place of branches, never a different formula), so the values are the same bit
 //! for bit; lanes whose taps leave their face take the scalar path itself (docs/DESIGN.md §3, §7).
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::CubeMap;
 
@@ -83,29 +83,31 @@ fn floor_lane(x: f32) -> f32 {
 }
 
 impl CubeMap {
-    /// `sample_linear` of every lane of `dirs`, into `out[..dirs.len]`.
+    /// `sample_linear` of every lane of `dirs`, into `out[..dirs.len]`, at the SIMD width of
+    /// [`crate::simd::level`].
     pub fn sample_linear_lanes(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
-        let n = dirs.len;
+        crate::simd::dispatch!(self.sample_linear_lanes_impl(dirs, out))
+    }
+
+    #[inline(always)]
+    fn sample_linear_lanes_impl(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
         let size = self.size as i32;
         let nf = self.size as f32;
-        let mut face = [0u8; MAX_LANES];
+        let last = (self.size - 1) as f32;
+        // 1. Face, weights and first tap of every lane (all MAX_LANES: a fixed trip count without a
+        //    remainder loop; unused lanes compute on zeros and are never read).
+        let mut face = [0u32; MAX_LANES];
         let mut a = [0f32; MAX_LANES];
         let mut b = [0f32; MAX_LANES];
         let mut i0 = [0i32; MAX_LANES];
         let mut j0 = [0i32; MAX_LANES];
-        for k in 0..n {
+        for k in 0..MAX_LANES {
             let (x, y, z) = (dirs.x[k], dirs.y[k], dirs.z[k]);
             let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
             // select_face's three cases as selects.
             let zmaj = az >= ax && az >= ay;
             let ymaj = !zmaj && ay >= ax;
-            let ma = if zmaj {
-                az
-            } else if ymaj {
-                ay
-            } else {
-                ax
-            };
+            let ma = if zmaj { az } else if ymaj { ay } else { ax };
             let sc = if zmaj {
                 if z < 0.0 {
                     -x
@@ -130,13 +132,9 @@ impl CubeMap {
             } else {
                 -y
             };
-            let f = if zmaj {
-                4 + u8::from(z < 0.0)
-            } else if ymaj {
-                2 + u8::from(y < 0.0)
-            } else {
-                u8::from(x < 0.0)
-            };
+            let negative = if zmaj { z < 0.0 } else if ymaj { y < 0.0 } else { x < 0.0 };
+            let axis = if zmaj { 4 } else if ymaj { 2 } else { 0 };
+            face[k] = axis + u32::from(negative);
             let s = (sc / ma) * 0.5 + 0.5;
             let t = (tc / ma) * 0.5 + 0.5;
             let u = s * nf - 0.5;
@@ -148,42 +146,27 @@ impl CubeMap {
             let wb = v - fv;
             a[k] = if wa >= 0.0 { wa } else { 0.0 };
             b[k] = if wb >= 0.0 { wb } else { 0.0 };
-            i0[k] = (fu as i32).clamp(-1, size - 1);
-            j0[k] = (fv as i32).clamp(-1, size - 1);
-            face[k] = f;
+            // The scalar path clamps the integer to [-1, N - 1]; clamping the float first gives the
+            // same integer for every finite value, and NaN (-1 here, 0 there) lands outside the face
+            // either way, on the scalar path.
+            // SAFETY: clamped to [-1, N - 1] (max and min return the other operand for NaN), so
+            // the value is finite and in i32's range.
+            i0[k] = unsafe { fu.max(-1.0).min(last).to_int_unchecked::<i32>() };
+            // SAFETY: as above.
+            j0[k] = unsafe { fv.max(-1.0).min(last).to_int_unchecked::<i32>() };
         }
-        // Gather the four taps of the lanes that stay on their face; the others (face edges and
-        // corners, a few lanes in a frame) are sampled by the scalar path after the filter.
-        let mut taps = [[[0f32; MAX_LANES]; 4]; 4];
-        let mut inside = [false; MAX_LANES];
-        for k in 0..n {
+        // 2. Per lane: the four taps of a lane that stays on its face, filtered four channels at a
+        //    time as the scalar path does; the others (face edges and corners, a few lanes in a
+        //    frame) on the scalar path itself.
+        for k in 0..dirs.len {
             let (i, j) = (i0[k], j0[k]);
-            if i >= 0 && j >= 0 && i + 1 < size && j + 1 < size {
-                inside[k] = true;
+            out[k] = if i >= 0 && j >= 0 && i + 1 < size && j + 1 < size {
                 let f = &self.faces[face[k] as usize];
                 let row0 = j as usize * self.size as usize + i as usize;
                 let row1 = row0 + self.size as usize;
-                for (q, idx) in [row0, row0 + 1, row1, row1 + 1].into_iter().enumerate() {
-                    let texel = f[idx];
-                    for c in 0..4 {
-                        taps[q][c][k] = texel[c];
-                    }
-                }
-            }
-        }
-        let mut result = [[0f32; MAX_LANES]; 4];
-        for c in 0..4 {
-            let [t00, t10, t01, t11] = [&taps[0][c], &taps[1][c], &taps[2][c], &taps[3][c]];
-            let r = &mut result[c];
-            for k in 0..n {
-                let top = t00[k] + (t10[k] - t00[k]) * a[k];
-                let bottom = t01[k] + (t11[k] - t01[k]) * a[k];
-                r[k] = top + (bottom - top) * b[k];
-            }
-        }
-        for k in 0..n {
-            out[k] = if inside[k] {
-                [result[0][k], result[1][k], result[2][k], result[3][k]]
+                let [t00, t10, t01, t11] = [f[row0], f[row0 + 1], f[row1], f[row1 + 1]].map(Vec4::from_array);
+                let lerp = |x: Vec4, y: Vec4, w: f32| x + (y - x) * w;
+                lerp(lerp(t00, t10, a[k]), lerp(t01, t11, a[k]), b[k]).to_array()
             } else {
                 self.sample_linear(dirs.get(k))
             };
@@ -260,10 +243,35 @@ mod tests {
             let mut lanes = Lanes3::new();
             chunk.iter().for_each(|&d| lanes.push(d));
             let mut out = [[0.0; 4]; MAX_LANES];
-            cube.sample_linear_lanes(&lanes, &mut out);
+            // Each width the CPU has (compiled in directly, so other tests' levels do not matter).
+            cube.sample_linear_lanes_impl(&lanes, &mut out);
+            let mut all = vec![("sse2", out)];
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2(c: &CubeMap, l: &Lanes3, o: &mut [[f32; 4]]) {
+                    c.sample_linear_lanes_impl(l, o);
+                }
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512(c: &CubeMap, l: &Lanes3, o: &mut [[f32; 4]]) {
+                    c.sample_linear_lanes_impl(l, o);
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2.
+                    unsafe { avx2(&cube, &lanes, &mut out) };
+                    all.push(("avx2", out));
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F.
+                    unsafe { avx512(&cube, &lanes, &mut out) };
+                    all.push(("avx512", out));
+                }
+            }
             for (k, d) in chunk.iter().enumerate() {
                 let want = cube.sample_linear(Vec3::from_array(*d));
-                assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{d:?}");
+                for (name, out) in &all {
+                    assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{name}: {d:?}");
+                }
             }
         }
     }
