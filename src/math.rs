@@ -80,7 +80,8 @@ pub fn floor(x: f32) -> f32 {
     if !(x.abs() < 8_388_608.0) || x == 0.0 {
         return x;
     }
-    let t = x as i32 as f32;
+    // SAFETY: |x| < 2^23 here: finite and in i32's range.
+    let t = unsafe { x.to_int_unchecked::<i32>() } as f32;
     if t > x {
         t - 1.0
     } else {

@@ -73,9 +73,12 @@ impl Default for Lanes3 {
 /// [`crate::math::floor`] without branches: the same value for every input.
 #[inline(always)]
 fn floor_lane(x: f32) -> f32 {
-    let t = x as i32 as f32;
+    let small = x.abs() < 8_388_608.0;
+    // SAFETY: 0 or a value below 2^23 in magnitude: finite and in i32's range (so no saturating
+    // conversion, which does not vectorise well).
+    let t = unsafe { (if small { x } else { 0.0 }).to_int_unchecked::<i32>() } as f32;
     let t = if t > x { t - 1.0 } else { t };
-    if x.abs() < 8_388_608.0 && x != 0.0 {
+    if small && x != 0.0 {
         t
     } else {
         x
@@ -107,7 +110,13 @@ impl CubeMap {
             // select_face's three cases as selects.
             let zmaj = az >= ax && az >= ay;
             let ymaj = !zmaj && ay >= ax;
-            let ma = if zmaj { az } else if ymaj { ay } else { ax };
+            let ma = if zmaj {
+                az
+            } else if ymaj {
+                ay
+            } else {
+                ax
+            };
             let sc = if zmaj {
                 if z < 0.0 {
                     -x
@@ -132,8 +141,20 @@ impl CubeMap {
             } else {
                 -y
             };
-            let negative = if zmaj { z < 0.0 } else if ymaj { y < 0.0 } else { x < 0.0 };
-            let axis = if zmaj { 4 } else if ymaj { 2 } else { 0 };
+            let negative = if zmaj {
+                z < 0.0
+            } else if ymaj {
+                y < 0.0
+            } else {
+                x < 0.0
+            };
+            let axis = if zmaj {
+                4
+            } else if ymaj {
+                2
+            } else {
+                0
+            };
             face[k] = axis + u32::from(negative);
             let s = (sc / ma) * 0.5 + 0.5;
             let t = (tc / ma) * 0.5 + 0.5;

@@ -139,7 +139,7 @@ impl GpuRenderer {
                 let n = faces[0].height;
                 let texels: Vec<Vec<[f32; 4]>> = faces
                     .iter()
-                    .map(|c| ColorTarget::try_from_bytes(n, n, format, &self.take(c)?).map(|t| t.texels().to_vec()))
+                    .map(|c| ColorTarget::try_from_bytes(n, n, format, &self.take(c)?).map(ColorTarget::into_texels))
                     .collect::<Result<_>>()?;
                 maps.push(CubeMap::from_face_texels(n, format, texels.try_into().expect("six faces")));
             }

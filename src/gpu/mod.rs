@@ -194,7 +194,7 @@ impl GpuRenderer {
             let bytes = self.read_back(encoder, &refs, size, size, scene.format)?;
             let mut texels = Vec::with_capacity(6);
             for b in &bytes {
-                texels.push(ColorTarget::try_from_bytes(size, size, scene.format, b)?.texels().to_vec());
+                texels.push(ColorTarget::try_from_bytes(size, size, scene.format, b)?.into_texels());
             }
             let cube = CubeMap::from_face_texels(size, scene.format, texels.try_into().expect("six faces"));
             Ok((cube, self.read_stats(rec)?))

@@ -16,7 +16,7 @@ use crate::pipeline::setup::{setup, Setup, Triangle};
 use crate::pipeline::shader::{Quad, Shader, Varyings};
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
-use crate::pipeline::target::{ColorTarget, DepthFormat, DepthTarget, TextureFormat};
+use crate::pipeline::target::{ColorBand, ColorTarget, DepthFormat, DepthTarget, TextureFormat};
 
 /// How a frame is rasterized: the tile size, and how many threads (neither changes the bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -182,19 +182,22 @@ impl<'a> RenderPass<'a> {
         };
         let band_stats: PipelineStatistics = self
             .color
-            .texels_mut()
-            .par_chunks_mut(band_len)
+            .bands_mut(ts)
+            .into_par_iter()
             .zip(depth_bands.into_par_iter())
             .enumerate()
-            .map(|(ty, (color, mut depth))| {
+            .map(|(ty, (mut color, mut depth))| {
                 let mut s = PipelineStatistics::default();
                 let y0 = ty as u32 * ts;
                 let y1 = (y0 + ts).min(height);
                 for tx in 0..tiles_x {
                     let x0 = tx as u32 * ts;
                     let x1 = (x0 + ts).min(width);
-                    let mut band =
-                        Band { color: &mut *color, depth: depth.as_deref_mut(), width, y0, format, depth_format };
+                    let color = match &mut color {
+                        ColorBand::Eight(c) => ColorBand::Eight(c),
+                        ColorBand::Float(c) => ColorBand::Float(c),
+                    };
+                    let mut band = Band { color, depth: depth.as_deref_mut(), width, y0, format, depth_format };
                     for &entry in &bins[ty * tiles_x + tx] {
                         let tri = &triangles[(entry & !FULL_TILE) as usize];
                         let full = entry & FULL_TILE != 0;
@@ -211,7 +214,7 @@ impl<'a> RenderPass<'a> {
 
 /// One band of the targets (a row of tiles).
 struct Band<'b> {
-    color: &'b mut [[f32; 4]],
+    color: ColorBand<'b>,
     depth: Option<&'b mut [f32]>,
     width: u32,
     y0: u32,
@@ -454,16 +457,25 @@ fn write_quad<V>(
             continue;
         }
         let idx = index(i);
-        let mut src = color.to_array();
-        if format.is_unorm() {
-            // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
-            src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+        let src = color.to_array();
+        match &mut band.color {
+            ColorBand::Eight(c) => {
+                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
+                let src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                let value = match pipeline.blend {
+                    Some(blend) => blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant),
+                    None => src,
+                };
+                c[idx] = format.encode8(value);
+            }
+            ColorBand::Float(c) => {
+                let value = match pipeline.blend {
+                    Some(blend) => blend.blend(src, c[idx], pipeline.blend_constant),
+                    None => src,
+                };
+                c[idx] = format.quantize(value);
+            }
         }
-        let value = match pipeline.blend {
-            Some(blend) => blend.blend(src, band.color[idx], pipeline.blend_constant),
-            None => src,
-        };
-        band.color[idx] = format.quantize(value);
         if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref_mut()) {
             if ds.depth_write_enabled {
                 buf[idx] = quad.depth[i];

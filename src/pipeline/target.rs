@@ -148,27 +148,51 @@ fn check_size(width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-/// A colour render target.
+/// A colour render target, its texels held as the format stores them: four 8-bit codes for the
+/// 8-bit formats (a quarter of the memory, and what a readback returns), the linear values for the
+/// float formats (binary16 values widened exactly).
 #[derive(Clone, PartialEq)]
 pub struct ColorTarget {
     width: u32,
     height: u32,
     format: TextureFormat,
-    texels: Vec<[f32; 4]>,
+    texels: Texels,
+}
+
+/// A target's storage.
+#[derive(Clone, PartialEq)]
+enum Texels {
+    Eight(Vec<[u8; 4]>),
+    Float(Vec<[f32; 4]>),
+}
+
+/// A band of a target's rows, as the rasterizer writes it.
+pub(crate) enum ColorBand<'a> {
+    /// 8-bit codes of `rgba8unorm` or `rgba8unorm-srgb`.
+    Eight(&'a mut [[u8; 4]]),
+    /// The values of a float format.
+    Float(&'a mut [[f32; 4]]),
 }
 
 impl ColorTarget {
     /// A target cleared to transparent black.
     pub fn try_new(width: u32, height: u32, format: TextureFormat) -> Result<Self> {
         check_size(width, height)?;
-        let texels = crate::limits::try_filled(width as usize * height as usize, [0.0; 4], "a colour target")?;
+        let n = width as usize * height as usize;
+        let texels = if format.is_unorm() {
+            Texels::Eight(crate::limits::try_filled(n, [0; 4], "a colour target")?)
+        } else {
+            Texels::Float(crate::limits::try_filled(n, [0.0; 4], "a colour target")?)
+        };
         Ok(Self { width, height, format, texels })
     }
 
     /// Fills the target with `color` (linear), as a render pass's clear load op.
     pub fn clear(&mut self, color: [f32; 4]) {
-        let q = self.format.quantize(color);
-        self.texels.fill(q);
+        match &mut self.texels {
+            Texels::Eight(t) => t.fill(self.format.encode8(color)),
+            Texels::Float(t) => t.fill(self.format.quantize(color)),
+        }
     }
 
     /// Width in pixels.
@@ -187,36 +211,63 @@ impl ColorTarget {
         self.format
     }
 
-    /// The stored texel at (x, y), top row first.
+    /// The stored texel at (x, y), top row first, as the linear value the format holds.
     ///
     /// # Panics
     /// When (x, y) is outside the target.
     #[must_use]
     pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
         assert!(x < self.width && y < self.height, "pixel ({x}, {y}) outside {}x{}", self.width, self.height);
-        self.texels[y as usize * self.width as usize + x as usize]
+        let i = y as usize * self.width as usize + x as usize;
+        match &self.texels {
+            Texels::Eight(t) => self.format.decode8(t[i]),
+            Texels::Float(t) => t[i],
+        }
     }
 
-    /// All texels, row-major, top row first.
+    /// All texels as linear values, row-major, top row first (a decoded copy for the 8-bit formats).
     #[must_use]
-    pub fn texels(&self) -> &[[f32; 4]] {
-        &self.texels
+    pub fn texels(&self) -> Vec<[f32; 4]> {
+        match &self.texels {
+            Texels::Eight(t) => t.iter().map(|c| self.format.decode8(*c)).collect(),
+            Texels::Float(t) => t.clone(),
+        }
     }
 
-    /// The texels, without a copy.
+    /// The 8-bit codes of an 8-bit target, row-major; `None` for a float format.
+    #[must_use]
+    pub fn codes(&self) -> Option<&[[u8; 4]]> {
+        match &self.texels {
+            Texels::Eight(t) => Some(t),
+            Texels::Float(_) => None,
+        }
+    }
+
+    /// The texels as linear values, without a copy for the float formats.
     pub(crate) fn into_texels(self) -> Vec<[f32; 4]> {
-        self.texels
+        match self.texels {
+            Texels::Eight(t) => t.iter().map(|c| self.format.decode8(*c)).collect(),
+            Texels::Float(t) => t,
+        }
     }
 
-    pub(crate) fn texels_mut(&mut self) -> &mut [[f32; 4]] {
-        &mut self.texels
+    /// The target cut into bands of `rows` rows (the last may be shorter), top first.
+    pub(crate) fn bands_mut(&mut self, rows: u32) -> Vec<ColorBand<'_>> {
+        let len = self.width as usize * rows as usize;
+        match &mut self.texels {
+            Texels::Eight(t) => t.chunks_mut(len).map(ColorBand::Eight).collect(),
+            Texels::Float(t) => t.chunks_mut(len).map(ColorBand::Float).collect(),
+        }
     }
 
     /// The texels as the format stores them: 4 bytes per texel for the 8-bit formats, little-endian
     /// binary16 or binary32 per channel for the float formats (what a GPU readback returns).
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {
-        texels_to_bytes(self.format, &self.texels)
+        match &self.texels {
+            Texels::Eight(t) => t.as_flattened().to_vec(),
+            Texels::Float(t) => texels_to_bytes(self.format, t),
+        }
     }
 
     /// A target from bytes laid out as [`to_bytes`](Self::to_bytes) gives them (a GPU readback);
@@ -228,21 +279,28 @@ impl ColorTarget {
             TextureFormat::Rgba16Float => 8,
             _ => 16,
         };
-        if bytes.len() != t.texels.len() * per {
+        let n = width as usize * height as usize;
+        if bytes.len() != n * per {
             return Err(Error::InvalidArgument(format!(
                 "{} bytes for a {width}x{height} {format} target, expected {}",
                 bytes.len(),
-                t.texels.len() * per
+                n * per
             )));
         }
-        for (texel, b) in t.texels.iter_mut().zip(bytes.chunks_exact(per)) {
-            *texel = match format {
-                TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => format.decode8([b[0], b[1], b[2], b[3]]),
-                TextureFormat::Rgba16Float => {
-                    std::array::from_fn(|c| half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32())
+        match &mut t.texels {
+            Texels::Eight(texels) => texels.as_flattened_mut().copy_from_slice(bytes),
+            Texels::Float(texels) => {
+                for (texel, b) in texels.iter_mut().zip(bytes.chunks_exact(per)) {
+                    *texel = match format {
+                        TextureFormat::Rgba16Float => {
+                            std::array::from_fn(|c| half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32())
+                        }
+                        _ => std::array::from_fn(|c| {
+                            f32::from_le_bytes([b[4 * c], b[4 * c + 1], b[4 * c + 2], b[4 * c + 3]])
+                        }),
+                    };
                 }
-                _ => std::array::from_fn(|c| f32::from_le_bytes([b[4 * c], b[4 * c + 1], b[4 * c + 2], b[4 * c + 3]])),
-            };
+            }
         }
         Ok(t)
     }
@@ -256,16 +314,16 @@ impl ColorTarget {
 
     /// [`to_image`](Self::to_image), with its buffer allocated fallibly ([`Error::OutOfMemory`]).
     pub fn try_to_image(&self) -> Result<image::DynamicImage> {
-        let n = self.texels.len() * 4;
-        Ok(match self.format {
-            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                let bytes = self.texels.iter().flat_map(|t| self.format.encode8(*t));
+        let n = self.width as usize * self.height as usize * 4;
+        Ok(match &self.texels {
+            Texels::Eight(t) => {
+                let bytes = t.iter().flatten().copied();
                 let buf = image::RgbaImage::from_raw(self.width, self.height, try_collect(n, bytes, "an image")?)
                     .expect("buffer size matches dimensions");
                 image::DynamicImage::ImageRgba8(buf)
             }
-            _ => {
-                let data = self.texels.iter().flatten().map(|c| color::f32_to_unorm16(*c));
+            Texels::Float(t) => {
+                let data = t.iter().flatten().map(|c| color::f32_to_unorm16(*c));
                 let buf = image::ImageBuffer::<image::Rgba<u16>, _>::from_raw(
                     self.width,
                     self.height,

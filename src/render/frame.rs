@@ -13,7 +13,7 @@ use crate::pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
 use crate::render::light::ShadowCube;
 use crate::render::material::{DepthOnlyShader, MaterialShader, ShadedLight};
 use crate::render::plan::{DrawId, DrawItem, FramePlan, Pass, Target, ViewPlan};
-use crate::render::sky::{draw_sky, SkyShader};
+use crate::render::sky::draw_sky;
 use crate::scene::Scene;
 
 /// One draw's statistics in a frame.
@@ -241,7 +241,7 @@ impl Scene {
                 let stats = match d.id.item {
                     DrawItem::Sky => {
                         let sky = self.sky.as_ref().expect("the plan draws a sky only when the scene has one");
-                        let shader = SkyShader::of_sky(view.sky_view_projection, sky, self.time);
+                        let shader = sky.shader(view.sky_view_projection, self.time);
                         draw_sky(&mut pass, &d.pipeline, &shader)?
                     }
                     DrawItem::Object(i) => {

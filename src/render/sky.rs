@@ -19,7 +19,6 @@ use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
 use crate::render::camera::Camera;
 use crate::render::mesh::Mesh;
-use crate::scene::{LayerBlend, Sky, SkyRotation};
 use crate::texture::sampler::{FilterMode, Sampler};
 
 /// When the sky is drawn relative to the opaque objects.
@@ -31,6 +30,39 @@ pub enum SkyOrder {
     /// After the opaque objects (the lecture's advice): only visible sky pixels are shaded.
     #[default]
     Last,
+}
+
+/// How a sky layer combines with the sky below it, per channel, in linear values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LayerBlend {
+    /// `below * (1 - factor) + layer * factor`, alpha included (day to night): 0 leaves the sky
+    /// below exactly, 1 gives the layer exactly.
+    CrossFade {
+        /// In [0, 1].
+        factor: f32,
+    },
+    /// Straight alpha, as wgpu's `BlendState::ALPHA_BLENDING`: colour `layer * a + below * (1 - a)`,
+    /// alpha `a + below * (1 - a)`, `a` the layer's alpha (clouds over a backdrop).
+    Over,
+}
+
+impl LayerBlend {
+    /// `below` with `layer` over it, in a fixed order of operations (no FMA).
+    #[inline]
+    #[must_use]
+    pub fn apply(self, below: [f32; 4], layer: [f32; 4]) -> [f32; 4] {
+        match self {
+            LayerBlend::CrossFade { factor } => {
+                let k = 1.0 - factor;
+                std::array::from_fn(|c| below[c] * k + layer[c] * factor)
+            }
+            LayerBlend::Over => {
+                let (a, k) = (layer[3], 1.0 - layer[3]);
+                let rgb = |c: usize| below[c] * k + layer[c] * a;
+                [rgb(0), rgb(1), rgb(2), below[3] * k + a]
+            }
+        }
+    }
 }
 
 /// One cube map the sky shader samples: the sky itself or a layer over it.
@@ -109,21 +141,6 @@ impl<'a> SkyShader<'a> {
     pub fn from_view(view_projection: Mat4, cube: &'a CubeTexture, sampler: Sampler) -> Self {
         let base = SkySample { cube, sampler, rotation: None, blend: LayerBlend::CrossFade { factor: 1.0 } };
         Self { view_projection, samples: vec![base] }
-    }
-
-    /// The shader of a scene's sky, its rotation and its layers at time `t` (seconds).
-    #[must_use]
-    pub fn of_sky(view_projection: Mat4, sky: &'a Sky, t: f32) -> Self {
-        let inverse = |r: &SkyRotation| r.matrix_at(t).map(|m| m.transpose());
-        let mut shader = Self::from_view(view_projection, &sky.cube, sky.sampler);
-        shader.samples[0].rotation = inverse(&sky.rotation);
-        shader.samples.extend(sky.layers.iter().map(|l| SkySample {
-            cube: &l.cube,
-            sampler: l.sampler,
-            rotation: inverse(&l.rotation),
-            blend: l.blend,
-        }));
-        shader
     }
 }
 

@@ -5,7 +5,9 @@
 
 mod builder;
 mod file;
+mod inputs;
 mod load;
+mod load_sky;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -23,6 +25,7 @@ use crate::render::material::{Material, MeshVertex};
 use crate::render::sky::SkyOrder;
 use crate::texture::sampler::Sampler;
 
+pub use crate::render::sky::LayerBlend;
 pub use builder::{ObjectBuilder, SceneBuilder};
 
 /// The built-in default scene (what `skyrast render` draws without a scene file).
@@ -100,6 +103,25 @@ pub struct Sky {
     pub layers: Vec<SkyLayer>,
 }
 
+impl Sky {
+    /// The sky's shader through a direction-to-clip matrix at time `t` (seconds): its cube map
+    /// turned by its rotation, then its layers, each turned by its own.
+    #[must_use]
+    pub fn shader(&self, view_projection: glam::Mat4, t: f32) -> crate::render::sky::SkyShader<'_> {
+        use crate::render::sky::{SkySample, SkyShader};
+        let inverse = |r: &SkyRotation| r.matrix_at(t).map(|m| m.transpose());
+        let mut shader = SkyShader::from_view(view_projection, &self.cube, self.sampler);
+        shader.samples[0].rotation = inverse(&self.rotation);
+        shader.samples.extend(self.layers.iter().map(|l| SkySample {
+            cube: &l.cube,
+            sampler: l.sampler,
+            rotation: inverse(&l.rotation),
+            blend: l.blend,
+        }));
+        shader
+    }
+}
+
 /// At most this many layers over a sky (the GPU binds each layer's cube map).
 pub const MAX_SKY_LAYERS: usize = 4;
 
@@ -114,39 +136,6 @@ pub struct SkyLayer {
     pub rotation: SkyRotation,
     /// How it combines with what is below.
     pub blend: LayerBlend,
-}
-
-/// How a sky layer combines with the sky below it, per channel, in linear values.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LayerBlend {
-    /// `below * (1 - factor) + layer * factor`, alpha included (day to night): 0 leaves the sky
-    /// below exactly, 1 gives the layer exactly.
-    CrossFade {
-        /// In [0, 1].
-        factor: f32,
-    },
-    /// Straight alpha, as wgpu's `BlendState::ALPHA_BLENDING`: colour `layer * a + below * (1 - a)`,
-    /// alpha `a + below * (1 - a)`, `a` the layer's alpha (clouds over a backdrop).
-    Over,
-}
-
-impl LayerBlend {
-    /// `below` with `layer` over it, in a fixed order of operations (no FMA).
-    #[inline]
-    #[must_use]
-    pub fn apply(self, below: [f32; 4], layer: [f32; 4]) -> [f32; 4] {
-        match self {
-            LayerBlend::CrossFade { factor } => {
-                let k = 1.0 - factor;
-                std::array::from_fn(|c| below[c] * k + layer[c] * factor)
-            }
-            LayerBlend::Over => {
-                let (a, k) = (layer[3], 1.0 - layer[3]);
-                let rgb = |c: usize| below[c] * k + layer[c] * a;
-                [rgb(0), rgb(1), rgb(2), below[3] * k + a]
-            }
-        }
-    }
 }
 
 /// A sky's rotation about an axis through the camera: `degrees + degrees_per_second * t` at time

@@ -120,9 +120,10 @@ fn mean_level(distance: f32) -> f32 {
         [0.5, 0.5, 0.5],
     ];
     let (mut sum, mut count) = (0.0, 0.0);
+    let colors = color.texels();
     for (i, d) in depth.texels().iter().enumerate() {
         if *d < 1.0 {
-            let c = color.texels()[i];
+            let c = colors[i];
             let level =
                 codes.iter().position(|k| k[0] == c[0] && k[1] == c[1] && k[2] == c[2]).expect("a level colour");
             sum += level as f32;
@@ -225,7 +226,7 @@ fn point_light_shadows_darken_only() {
     let without = unshadowed.render(RasterConfig::default()).unwrap();
     assert!(with.pass_stats(skyrast::Pass::Shadow).fragments_rasterized > 0);
     let mut darker = 0;
-    for (a, b) in with.color.texels().iter().zip(without.color.texels()) {
+    for (a, b) in with.color.texels().into_iter().zip(without.color.texels()) {
         assert!(a[0] <= b[0] && a[1] <= b[1] && a[2] <= b[2], "a shadow can only remove light");
         if a != b {
             darker += 1;
@@ -244,12 +245,13 @@ fn lights_do_not_touch_the_sky() {
     let bright = scene(&format!("{base}[lighting]\nambient = 1.0\n[[light]]\ntype = \"directional\"\ndirection = [0.0, 0.0, -1.0]\nintensity = 5.0\n"));
     let (a, b) = (dark.render(RasterConfig::default()).unwrap(), bright.render(RasterConfig::default()).unwrap());
     let mut sky_pixels = 0;
+    let (ca, cb) = (a.color.texels(), b.color.texels());
     for i in 0..a.depth.texels().len() {
         if a.depth.texels()[i] == 1.0 {
-            assert_eq!(a.color.texels()[i], b.color.texels()[i]);
+            assert_eq!(ca[i], cb[i]);
             sky_pixels += 1;
         } else {
-            assert_ne!(a.color.texels()[i], b.color.texels()[i], "the sphere is lit differently");
+            assert_ne!(ca[i], cb[i], "the sphere is lit differently");
         }
     }
     assert!(sky_pixels > 0);
@@ -337,9 +339,9 @@ fn emissive_light_is_added_after_shading() {
         let drawn = plain.stats_of(skyrast::DrawItem::Object(0)).fragments_shaded;
         assert!(drawn > 100, "{drawn}");
         let mut glowing = 0;
-        for (a, b) in plain.color.texels().iter().zip(lit.color.texels()) {
+        for (a, b) in plain.color.texels().into_iter().zip(lit.color.texels()) {
             if a != b {
-                assert_eq!([a[0] + 0.25, a[1] + 0.5, a[2], a[3]], *b, "{kind:?}");
+                assert_eq!([a[0] + 0.25, a[1] + 0.5, a[2], a[3]], b, "{kind:?}");
                 glowing += 1;
             }
         }

@@ -17,7 +17,8 @@ fn render_file(case: &str) -> (Scene, Frame) {
 
 /// Pixels where the blue sphere (not the red wall) shows.
 fn sphere_pixels(f: &Frame) -> Vec<usize> {
-    (0..f.color.texels().len()).filter(|&i| f.color.texels()[i][2] > f.color.texels()[i][0]).collect()
+    let t = f.color.texels();
+    (0..t.len()).filter(|&i| t[i][2] > t[i][0]).collect()
 }
 
 /// What each compare function shows of a sphere poking through a wall drawn before it: never and
@@ -56,7 +57,7 @@ fn cull_modes_on_a_closed_mesh() {
     // silhouette, where a back face's depth can round below the front face's.
     let covered = |f: &Frame| f.depth.texels().iter().filter(|&&d| d < 1.0).count();
     assert_eq!(covered(&back), covered(&none));
-    let differ = back.color.texels().iter().zip(none.color.texels()).filter(|(a, b)| a != b).count();
+    let differ = back.color.texels().into_iter().zip(none.color.texels()).filter(|(a, b)| a != b).count();
     assert!(differ * 50 < covered(&back), "{differ} pixels differ between cull none and back");
 }
 

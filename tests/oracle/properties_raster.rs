@@ -544,7 +544,7 @@ proptest! {
             prop_assert!((0.0..=1.0).contains(d), "depth texel {} is {} after {:?}", i, d, vertices);
         }
         for t in color.texels() {
-            prop_assert!(*t == [0.0; 4] || *t == [0.5, 0.25, 1.0, 0.75]);
+            prop_assert!(t == [0.0; 4] || t == [0.5, 0.25, 1.0, 0.75]);
         }
     }
 }
@@ -859,7 +859,7 @@ fn varyings_are_perspective_correct_for_unequal_w() {
             let num: f64 = (0..3).map(|i| b[i] * verts[i].1 as f64 / verts[i].2 as f64).sum();
             let den: f64 = (0..3).map(|i| b[i] / verts[i].2 as f64).sum();
             let linear: f64 = (0..3).map(|i| b[i] * verts[i].1 as f64).sum();
-            let got = color.texels()[(y * w + x) as usize][0] as f64;
+            let got = color.pixel(x, y)[0] as f64;
             worst = worst.max((got - num / den).abs());
             linear_worst = linear_worst.max((linear - num / den).abs());
             checked += 1;

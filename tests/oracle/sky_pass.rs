@@ -119,8 +119,9 @@ fn less_equal_fills_exactly_the_uncovered_pixels() {
         .replace("[sky]\nprocedural = \"daylight\"\nsize = 32\norder = \"last\"\ndepth_compare = \"less-equal\"\n", "");
     let no_sky = render(&no_sky_text);
     assert!(no_sky.draws.iter().all(|d| d.id.item != skyrast::DrawItem::Sky));
+    let (with, without) = (last.color.texels(), no_sky.color.texels());
     for (i, d) in last.depth.texels().iter().enumerate() {
-        let changed = last.color.texels()[i] != no_sky.color.texels()[i];
+        let changed = with[i] != without[i];
         if *d == 1.0 {
             assert!(changed, "pixel {i}: an uncovered pixel must show the sky");
         } else {
@@ -136,7 +137,8 @@ fn sky_last_with_less_leaves_the_clear_colour() {
     assert_eq!(frame.stats_of(skyrast::DrawItem::Sky).fragments_shaded, 0);
     let uncovered: Vec<usize> = (0..frame.depth.texels().len()).filter(|&i| frame.depth.texels()[i] == 1.0).collect();
     assert!(!uncovered.is_empty());
-    assert!(uncovered.iter().all(|&i| frame.color.texels()[i] == [0.0, 0.0, 0.0, 1.0]));
+    let colors = frame.color.texels();
+    assert!(uncovered.iter().all(|&i| colors[i] == [0.0, 0.0, 0.0, 1.0]));
 }
 
 /// The sky box is centred on the camera wherever it is: the view without translation.
