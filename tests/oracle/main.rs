@@ -13,5 +13,6 @@ mod passes;
 mod properties_cube;
 mod properties_raster;
 mod scene_errors;
+mod simd;
 mod sky_pass;
 mod verdict;

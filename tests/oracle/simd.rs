@@ -1,0 +1,108 @@
+//! The SIMD path writes the reference path's bytes (docs/DESIGN.md §7): random skies (every
+//! procedural pattern, face sizes, formats, filters, mip chains, rotations, layers, cameras, tile
+//! sizes and thread counts) rendered at every SIMD width this CPU has and through the per-quad
+//! reference, byte for byte. Only this test changes the process's level, so the other tests in
+//! this binary see one level or another mid-run, which (this test shows) changes nothing.
+
+use proptest::prelude::*;
+use skyrast::glam::Vec3;
+use skyrast::simd::{self, Level};
+use skyrast::{Camera, FilterMode, LayerBlend, MipmapFilterMode, ProceduralSky, RasterConfig, Scene, TextureFormat};
+
+const SKIES: [ProceduralSky; 5] = [
+    ProceduralSky::Daylight,
+    ProceduralSky::Debug,
+    ProceduralSky::Direction,
+    ProceduralSky::Night,
+    ProceduralSky::Clouds,
+];
+const FORMATS: [TextureFormat; 4] =
+    [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float, TextureFormat::Rgba32Float];
+
+#[derive(Debug, Clone)]
+struct Sky {
+    pattern: usize,
+    size: u32,
+    filter: bool,
+    mips: bool,
+    degrees: f32,
+}
+
+fn sky() -> impl Strategy<Value = Sky> {
+    (0..SKIES.len(), prop::sample::select(vec![1u32, 2, 3, 7, 16, 33]), any::<bool>(), any::<bool>(), -720.0f32..720.0)
+        .prop_map(|(pattern, size, filter, mips, degrees)| Sky { pattern, size, filter, mips, degrees })
+}
+
+fn sampling(s: &Sky) -> (FilterMode, u32, MipmapFilterMode) {
+    let filter = if s.filter { FilterMode::Linear } else { FilterMode::Nearest };
+    (filter, if s.mips { 0 } else { 1 }, MipmapFilterMode::Linear)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn scene(
+    base: &Sky,
+    layer: &Option<(Sky, bool, f32)>,
+    target: [f32; 3],
+    fov: f32,
+    (w, h): (u32, u32),
+    format: usize,
+) -> Scene {
+    let axis = Vec3::new(0.3, 1.0, -0.2);
+    let (f, levels, mf) = sampling(base);
+    let mut b = Scene::builder(w, h)
+        .format(FORMATS[format])
+        .camera(Camera { target: Vec3::from_array(target), fov_y_degrees: fov, ..Camera::default() })
+        .procedural_sky(SKIES[base.pattern], base.size)
+        .sky_sampling(f, levels, mf)
+        .sky_rotation(axis, base.degrees, 0.0);
+    if let Some((l, over, factor)) = layer {
+        let blend = if *over { LayerBlend::Over } else { LayerBlend::CrossFade { factor: *factor } };
+        let (f, levels, mf) = sampling(l);
+        b = b.procedural_sky_layer(SKIES[l.pattern], l.size, blend).layer_sampling(f, levels, mf).layer_rotation(
+            Vec3::X,
+            l.degrees,
+            0.0,
+        );
+    }
+    b.build().unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn every_simd_width_writes_the_reference_bytes(
+        base in sky(),
+        layer in prop::option::of((sky(), any::<bool>(), 0.0f32..=1.0)),
+        target in [-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0],
+        fov in 20.0f32..150.0,
+        size in (1u32..90, 1u32..70),
+        format in 0..FORMATS.len(),
+        tile in prop::sample::select(vec![2u32, 6, 64]),
+        threads in 1usize..=3,
+    ) {
+        prop_assume!(Vec3::from_array(target).length() > 1e-3);
+        let scene = scene(&base, &layer, target, fov, size, format);
+        let config = RasterConfig::try_new(tile).unwrap().with_threads(threads);
+        simd::set_level(Level::Reference);
+        let reference = scene.render(config).unwrap().color.to_bytes();
+        for level in Level::available_levels() {
+            prop_assert_eq!(simd::set_level(level), level);
+            let bytes = scene.render(config).unwrap().color.to_bytes();
+            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
+        }
+    }
+}
+
+/// The levels are what the CPU has (CI's and this machine's have AVX2 and AVX-512, so the
+/// property above runs all four paths there).
+#[test]
+fn levels_are_the_cpus() {
+    let levels = Level::available_levels();
+    assert_eq!(levels[..2], [Level::Reference, Level::Sse2]);
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert_eq!(levels.contains(&Level::Avx2), std::arch::is_x86_feature_detected!("avx2"));
+        assert_eq!(levels.contains(&Level::Avx512), std::arch::is_x86_feature_detected!("avx512f"));
+    }
+}
