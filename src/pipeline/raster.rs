@@ -322,19 +322,16 @@ fn raster_triangle<S: Shader>(
             r[1] += 2 * e1.a;
             r[2] += 2 * e2.a;
             if covered != 0 {
-                if let Some(quad) = prepare_quad(tri, qx, qy, covered, [l0, l1, l2], pipeline, band, stats) {
-                    if batch.len == BATCH {
-                        batch.flush(pipeline, shader, band, stats);
-                    }
-                    batch.quads[batch.len] = quad;
-                    batch.len += 1;
+                if batch.len == BATCH {
+                    batch.flush(tri, qy, pipeline, shader, band, stats);
                 }
+                batch.push(qx, covered, [l0, l1, l2], tri.inv_area);
             }
             qx += 2;
         }
         // The quads of one row are distinct pixels: testing them all before writing any is the
         // same as one by one.
-        batch.flush(pipeline, shader, band, stats);
+        batch.flush(tri, qy, pipeline, shader, band, stats);
         qy += 2;
     }
 }
@@ -342,22 +339,51 @@ fn raster_triangle<S: Shader>(
 /// Quads shaded together, at most a 64-pixel tile row's worth.
 const BATCH: usize = crate::pipeline::shader::MAX_BATCH_QUADS;
 
-/// Quads that passed their depth test, waiting to be shaded together.
+/// Covered quads of one row of one triangle, waiting to be depth-tested and shaded together: their
+/// barycentrics in structure-of-arrays form, so the per-lane arithmetic of the scalar path (depth,
+/// perspective correction) runs as loops over lanes that vectorise (docs/DESIGN.md §7).
 struct Batch<V> {
-    quads: [Quad<V>; BATCH],
     len: usize,
+    qx: [u32; BATCH],
+    covered: [u8; BATCH],
+    /// Screen-space barycentrics of each lane (four a quad; helpers included, for their varyings).
+    b: [[f32; MAX_LANES]; 3],
+    quads: [Quad<V>; BATCH],
 }
+
+const MAX_LANES: usize = 4 * BATCH;
 
 impl<V: Varyings> Batch<V> {
     /// An empty batch; `filler` stands in for the varyings of the slots not yet used.
     fn new(filler: V) -> Self {
         let empty = Quad { x: 0, y: 0, live: 0, varyings: [filler; 4], depth: [0.0; 4] };
-        Self { quads: [empty; BATCH], len: 0 }
+        Self {
+            len: 0,
+            qx: [0; BATCH],
+            covered: [0; BATCH],
+            b: [[0.0; MAX_LANES]; 3],
+            quads: [empty; BATCH],
+        }
     }
 
-    /// Shades and writes the waiting quads.
+    /// Adds a covered quad with its lanes' edge values.
+    #[inline]
+    fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
+        let q = self.len;
+        (self.qx[q], self.covered[q]) = (qx, covered);
+        for (b, edge) in self.b.iter_mut().zip(&e) {
+            for (lane, &value) in b[4 * q..4 * q + 4].iter_mut().zip(edge) {
+                *lane = value as f32 * inv_area;
+            }
+        }
+        self.len += 1;
+    }
+
+    /// Depth-tests, shades and writes the waiting quads (of row `qy`).
     fn flush<S: Shader<Varyings = V>>(
         &mut self,
+        tri: &Triangle<V>,
+        qy: u32,
         pipeline: &PipelineState,
         shader: &S,
         band: &mut Band<'_>,
@@ -366,75 +392,78 @@ impl<V: Varyings> Batch<V> {
         if self.len == 0 {
             return;
         }
+        let lanes = 4 * self.len;
+        let mut depth = [0f32; MAX_LANES];
+        let mut w1 = [0f32; MAX_LANES];
+        let mut w2 = [0f32; MAX_LANES];
+        crate::simd::dispatch!(lane_setup(tri, &self.b, lanes, &mut depth, &mut w1, &mut w2));
+        // A unorm depth attachment tests and stores the fragment's depth as its own code.
+        if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
+            depth[..lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
+        }
+        let mut shaded = 0;
+        for q in 0..self.len {
+            let (qx, covered) = (self.qx[q], self.covered[q]);
+            stats.fragments_rasterized += covered.count_ones() as u64;
+            let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
+            let z: [f32; 4] = std::array::from_fn(|i| depth[4 * q + i]);
+            // Early depth test: the shader cannot change depth, so testing first is invisible.
+            let mut live = covered;
+            if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
+                for (i, z) in z.iter().enumerate() {
+                    if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
+                        live &= !(1 << i);
+                    }
+                }
+            }
+            let passed = live.count_ones() as u64;
+            stats.depth_passed += passed;
+            stats.depth_failed += covered.count_ones() as u64 - passed;
+            if live == 0 {
+                continue;
+            }
+            let varyings =
+                std::array::from_fn(|i| V::interpolate(&tri.v0, &tri.dv1, &tri.dv2, w1[4 * q + i], w2[4 * q + i]));
+            self.quads[shaded] = Quad { x: qx, y: qy, live, varyings, depth: z };
+            shaded += 1;
+        }
+        self.len = 0;
+        if shaded == 0 {
+            return;
+        }
         let mut out = [[Vec4::ZERO; 4]; BATCH];
-        let quads = &self.quads[..self.len];
-        shader.fragment_batch(quads, &mut out[..self.len]);
+        let quads = &self.quads[..shaded];
+        shader.fragment_batch(quads, &mut out[..shaded]);
         for (quad, colors) in quads.iter().zip(&out) {
             write_quad(quad, colors, pipeline, band, stats);
         }
-        self.len = 0;
     }
 }
 
-/// Depth-tests one quad with at least one covered lane; the quad to shade when a lane passed.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn prepare_quad<V: Varyings>(
+/// Each lane's depth (clamped to the viewport's [0, 1]) and perspective-correct barycentrics
+/// (docs/DESIGN.md §2.6), the scalar path's operations in its order, over `lanes` lanes.
+#[inline(always)]
+fn lane_setup<V>(
     tri: &Triangle<V>,
-    qx: u32,
-    qy: u32,
-    covered: u8,
-    e: [[i64; 4]; 3],
-    pipeline: &PipelineState,
-    band: &Band<'_>,
-    stats: &mut PipelineStatistics,
-) -> Option<Quad<V>> {
-    stats.fragments_rasterized += covered.count_ones() as u64;
-    let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
-
-    // Screen-space barycentrics and depth at each lane (helpers included, for their varyings).
-    let b: [[f32; 3]; 4] = std::array::from_fn(|i| {
-        [e[0][i] as f32 * tri.inv_area, e[1][i] as f32 * tri.inv_area, e[2][i] as f32 * tri.inv_area]
-    });
-    let mut depth: [f32; 4] = std::array::from_fn(|i| {
-        let z = tri.z0 + b[i][1] * tri.dz1 + b[i][2] * tri.dz2;
-        // Depth clamps to the viewport's [0, 1]; a NaN (only from overflowing unclipped depth) becomes 0.
-        if z > 0.0 {
-            z.min(1.0)
-        } else {
-            0.0
-        }
-    });
-    // A unorm depth attachment tests and stores the fragment's depth as its own code.
-    if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
-        depth = depth.map(|z| band.depth_format.quantize(z));
-    }
-
-    // Early depth test: the shader cannot change depth, so testing first is invisible.
-    let mut live = covered;
-    if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
-        for (i, z) in depth.iter().enumerate() {
-            if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
-                live &= !(1 << i);
-            }
-        }
-    }
-    let passed = live.count_ones() as u64;
-    stats.depth_passed += passed;
-    stats.depth_failed += covered.count_ones() as u64 - passed;
-    if live == 0 {
-        return None;
-    }
-
-    // Perspective-correct barycentrics (docs/DESIGN.md §2.6) and the varyings' plane equation.
-    let varyings = std::array::from_fn(|i| {
-        let p0 = b[i][0] * tri.inv_w[0];
-        let p1 = b[i][1] * tri.inv_w[1];
-        let p2 = b[i][2] * tri.inv_w[2];
+    b: &[[f32; MAX_LANES]; 3],
+    lanes: usize,
+    depth: &mut [f32; MAX_LANES],
+    w1: &mut [f32; MAX_LANES],
+    w2: &mut [f32; MAX_LANES],
+) {
+    let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
+    let [iw0, iw1, iw2] = tri.inv_w;
+    for k in 0..lanes.min(MAX_LANES) {
+        let z = z0 + b[1][k] * dz1 + b[2][k] * dz2;
+        // A NaN (only from overflowing unclipped depth) becomes 0.
+        depth[k] = if z > 0.0 { z.min(1.0) } else { 0.0 };
+        let p0 = b[0][k] * iw0;
+        let p1 = b[1][k] * iw1;
+        let p2 = b[2][k] * iw2;
         let sum = p0 + p1 + p2;
-        V::interpolate(&tri.v0, &tri.dv1, &tri.dv2, p1 / sum, p2 / sum)
-    });
-    Some(Quad { x: qx, y: qy, live, varyings, depth })
+        w1[k] = p1 / sum;
+        w2[k] = p2 / sum;
+    }
 }
 
 /// Blends and writes a shaded quad's live lanes (and their depth).
