@@ -185,7 +185,10 @@ impl CubeMap {
                 let f = &self.faces[face[k] as usize];
                 let row0 = j as usize * self.size as usize + i as usize;
                 let row1 = row0 + self.size as usize;
-                let [t00, t10, t01, t11] = [f[row0], f[row0 + 1], f[row1], f[row1 + 1]].map(Vec4::from_array);
+                debug_assert!(row1 + 1 < f.len());
+                // SAFETY: 0 <= i, j and i + 1, j + 1 < N, so every tap is inside the N x N face.
+                let tap = |idx: usize| Vec4::from_array(unsafe { *f.get_unchecked(idx) });
+                let [t00, t10, t01, t11] = [tap(row0), tap(row0 + 1), tap(row1), tap(row1 + 1)];
                 let lerp = |x: Vec4, y: Vec4, w: f32| x + (y - x) * w;
                 lerp(lerp(t00, t10, a[k]), lerp(t01, t11, a[k]), b[k]).to_array()
             } else {

@@ -357,13 +357,7 @@ impl<V: Varyings> Batch<V> {
     /// An empty batch; `filler` stands in for the varyings of the slots not yet used.
     fn new(filler: V) -> Self {
         let empty = Quad { x: 0, y: 0, live: 0, varyings: [filler; 4], depth: [0.0; 4] };
-        Self {
-            len: 0,
-            qx: [0; BATCH],
-            covered: [0; BATCH],
-            b: [[0.0; MAX_LANES]; 3],
-            quads: [empty; BATCH],
-        }
+        Self { len: 0, qx: [0; BATCH], covered: [0; BATCH], b: [[0.0; MAX_LANES]; 3], quads: [empty; BATCH] }
     }
 
     /// Adds a covered quad with its lanes' edge values.
@@ -491,11 +485,10 @@ fn write_quad<V>(
             ColorBand::Eight(c) => {
                 // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
                 let src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
-                let value = match pipeline.blend {
-                    Some(blend) => blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant),
-                    None => src,
+                c[idx] = match pipeline.blend {
+                    Some(blend) => format.encode8(blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant)),
+                    None => format.encode8_clamped(src),
                 };
-                c[idx] = format.encode8(value);
             }
             ColorBand::Float(c) => {
                 let value = match pipeline.blend {

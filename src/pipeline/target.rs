@@ -73,6 +73,22 @@ impl TextureFormat {
         }
     }
 
+    /// [`encode8`](Self::encode8) of a texel whose channels are already in [0, 1] (+0.0, not -0.0):
+    /// the same codes without the range checks (the colour write clamps first).
+    #[inline]
+    #[must_use]
+    pub(crate) fn encode8_clamped(self, v: [f32; 4]) -> [u8; 4] {
+        match self {
+            TextureFormat::Rgba8UnormSrgb => [
+                color::clamped_to_srgb8(v[0]),
+                color::clamped_to_srgb8(v[1]),
+                color::clamped_to_srgb8(v[2]),
+                color::clamped_to_unorm8(v[3]),
+            ],
+            _ => v.map(color::clamped_to_unorm8),
+        }
+    }
+
     /// Decodes 8-bit codes as a texture of this format would when sampled.
     #[inline]
     #[must_use]

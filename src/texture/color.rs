@@ -31,8 +31,8 @@ const fn srgb_to_linear_f64(c: f64) -> f64 {
     }
 }
 
-/// Buckets cover the bit patterns of [0, 1.0): `1.0f32.to_bits() >> 16`.
-const BUCKETS: usize = (0x3f80_0000u32 >> 16) as usize;
+/// Buckets cover the bit patterns of [0, 1.0], 1.0's bucket last: `1.0f32.to_bits() >> 16` + 1.
+const BUCKETS: usize = (0x3f80_0000u32 >> 16) as usize + 1;
 
 struct Tables {
     decode: [f32; 256],
@@ -74,8 +74,10 @@ const fn build_tables() -> Tables {
         k += 1;
     }
     let mut buckets = [0u8; BUCKETS];
+    // 1.0 and the bucket it opens encode to 255 (only 1.0 itself is reached: inputs are clamped).
+    buckets[BUCKETS - 1] = 255;
     let mut b = 0;
-    while b < BUCKETS {
+    while b < BUCKETS - 1 {
         let lo = f32::from_bits((b as u32) << 16);
         let hi = f32::from_bits(((b as u32) << 16) | 0xffff);
         let code = count_at_or_below(&thresholds, lo);
@@ -109,6 +111,25 @@ pub fn linear_to_srgb8(x: f32) -> u8 {
     }
     let code = TABLES.buckets[(x.to_bits() >> 16) as usize];
     code + u8::from(x >= TABLES.thresholds[code as usize])
+}
+
+/// [`linear_to_srgb8`] of a value already in [0, 1] (not NaN, not -0.0): the bucket and one
+/// comparison, no range checks (the colour write clamps first).
+#[inline]
+#[must_use]
+pub fn clamped_to_srgb8(x: f32) -> u8 {
+    debug_assert!((0.0..=1.0).contains(&x) && x.to_bits() >> 31 == 0, "{x}");
+    let code = TABLES.buckets[(x.to_bits() >> 16) as usize];
+    code + u8::from(x >= TABLES.thresholds[code as usize])
+}
+
+/// [`f32_to_unorm8`] of a value already in [0, 1].
+#[inline]
+#[must_use]
+pub fn clamped_to_unorm8(x: f32) -> u8 {
+    debug_assert!((0.0..=1.0).contains(&x), "{x}");
+    // SAFETY: x * 255 + 0.5 is in [0.5, 255.5]: finite and in u8's range; truncation is floor.
+    unsafe { (x * 255.0 + 0.5).to_int_unchecked::<u8>() }
 }
 
 /// An 8-bit unorm code to f32 (`code / 255`).
@@ -197,6 +218,17 @@ mod tests {
         xs.extend([f32::from_bits(1), f32::MIN_POSITIVE, 0.999_999_94]);
         for x in xs {
             assert_eq!(linear_to_srgb8(x), reference(x), "x = {x:e}");
+        }
+    }
+
+    /// The colour write's unchecked encodes give the checked ones' codes for every f32 in [0, 1]
+    /// (every bit pattern from +0.0 to 1.0).
+    #[test]
+    fn clamped_encodes_match_the_checked_ones_on_all_of_0_to_1() {
+        for bits in 0..=1.0f32.to_bits() {
+            let x = f32::from_bits(bits);
+            assert_eq!(clamped_to_srgb8(x), linear_to_srgb8(x), "{x:e}");
+            assert_eq!(clamped_to_unorm8(x), f32_to_unorm8(x), "{x:e}");
         }
     }
 
