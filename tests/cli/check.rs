@@ -286,6 +286,13 @@ fn bench_prints_one_line_per_backend_and_the_ratios() {
     }
     let o = super::harness::skyrast(&["bench", &scene, "--frames", "0"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    // The README's benchmark scenes stay valid scenes.
+    for bench in ["sky_1080p.toml", "envmap_1080p.toml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes").join(bench);
+        let o = super::harness::skyrast(&["bench", &path.display().to_string(), "--frames", "1"]);
+        assert_eq!(o.status.code(), Some(0), "{bench}: {}", text(&o.stderr));
+        assert!(text(&o.stdout).contains("width=1920 height=1080 frames=1"), "{}", text(&o.stdout));
+    }
 }
 
 /// `check SCENE --image THEIRS.png`: a frame from someone else's renderer judged against the oracle
