@@ -29,9 +29,9 @@ impl AddressMode {
     pub fn wrap(self, i: i64, n: i64) -> i64 {
         match self {
             AddressMode::ClampToEdge => i.clamp(0, n - 1),
-            AddressMode::Repeat => i.rem_euclid(n),
+            AddressMode::Repeat => modulo(i, n),
             AddressMode::MirrorRepeat => {
-                let m = i.rem_euclid(2 * n);
+                let m = modulo(i, 2 * n);
                 if m < n {
                     m
                 } else {
@@ -39,6 +39,17 @@ impl AddressMode {
                 }
             }
         }
+    }
+}
+
+/// `i.rem_euclid(n)` for `n >= 1`, as a mask when `n` is a power of two (two's complement makes that
+/// the same number, without a 64-bit division per tap).
+#[inline]
+fn modulo(i: i64, n: i64) -> i64 {
+    if n & (n - 1) == 0 {
+        i & (n - 1)
+    } else {
+        i.rem_euclid(n)
     }
 }
 
@@ -163,6 +174,17 @@ pub fn lod_from_derivatives(dudx: f32, dvdx: f32, dudy: f32, dvdy: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The mask is rem_euclid for powers of two, and every size still wraps as rem_euclid does.
+    #[test]
+    fn modulo_is_rem_euclid() {
+        let big = 1i64 << 40;
+        for n in (1..=130).chain([255, 256, 4096, 8191, 8192, 1 << 20]) {
+            for i in (-600..600).chain([-big, big, -big - 1, big + 1, i64::from(i32::MIN), i64::from(i32::MAX)]) {
+                assert_eq!(modulo(i, n), i.rem_euclid(n), "{i} mod {n}");
+            }
+        }
+    }
 
     #[test]
     fn log2_is_accurate() {

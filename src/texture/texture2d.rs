@@ -195,22 +195,21 @@ impl Texture2D {
     pub fn sample_level(&self, uv: [f32; 2], level: usize, filter: FilterMode, sampler: &Sampler) -> [f32; 4] {
         let l = &self.levels[level.min(self.levels.len() - 1)];
         let (w, h) = (l.width as i64, l.height as i64);
-        let fetch = |i: i64, j: i64| {
-            let x = sampler.address_mode_u.wrap(i, w);
-            let y = sampler.address_mode_v.wrap(j, h);
-            l.texels[(y * w + x) as usize]
-        };
+        let (wrap_u, wrap_v) = (|i: i64| sampler.address_mode_u.wrap(i, w), |j: i64| sampler.address_mode_v.wrap(j, h));
+        let fetch = |x: i64, y: i64| l.texels[(y * w + x) as usize];
         // Saturating casts: NaN reads texel 0, huge coordinates the clamped ends before wrapping.
         let coord = |v: f32| (floor(v) as i64).clamp(-(1 << 40), 1 << 40);
         match filter {
-            FilterMode::Nearest => fetch(coord(uv[0] * w as f32), coord(uv[1] * h as f32)),
+            FilterMode::Nearest => fetch(wrap_u(coord(uv[0] * w as f32)), wrap_v(coord(uv[1] * h as f32))),
             FilterMode::Linear => {
                 let u = uv[0] * w as f32 - 0.5;
                 let v = uv[1] * h as f32 - 0.5;
                 let (fu, fv) = (floor(u), floor(v));
                 let (a, b) = (filter_weight(u, fu), filter_weight(v, fv));
                 let (i, j) = (coord(u), coord(v));
-                let (t00, t10, t01, t11) = (fetch(i, j), fetch(i + 1, j), fetch(i, j + 1), fetch(i + 1, j + 1));
+                // Each column and row wrapped once, for the two taps that share it.
+                let (x0, x1, y0, y1) = (wrap_u(i), wrap_u(i + 1), wrap_v(j), wrap_v(j + 1));
+                let (t00, t10, t01, t11) = (fetch(x0, y0), fetch(x1, y0), fetch(x0, y1), fetch(x1, y1));
                 std::array::from_fn(|c| {
                     let top = t00[c] + (t10[c] - t00[c]) * a;
                     let bottom = t01[c] + (t11[c] - t01[c]) * a;
