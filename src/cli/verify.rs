@@ -25,14 +25,14 @@ pub(crate) fn verify(
         check_not_input(m, &inputs)?;
     }
     let intervals = verdict::intervals(&scene, precision)?;
-    let img = skyrast::io::open_image(image, max_memory)?.to_rgba8();
-    let j = verdict::judge(&intervals, &img, image)?;
+    let img = skyrast::io::open_image(image, max_memory)?;
+    let j = verdict::judge_image(&intervals, &img, image)?;
     println!("precision     {}", precision.describe());
     println!("pixels        {} checked, {} relaxed, {} unverifiable", j.checked, j.relaxed, j.unverifiable);
     println!("mean interval {:.2} levels", intervals.mean_width());
     println!("failing       {} pixels ({:.4}%)", j.failing, 100.0 * j.share_failing());
     for f in &j.worst {
-        println!("  ({}, {}): {:?} outside [{:?}, {:?}] by {} levels", f.x, f.y, f.value, f.lo, f.hi, f.distance);
+        println!("  ({}, {}): {:?} outside [{:?}, {:?}] by {:.1} levels", f.x, f.y, f.value, f.lo, f.hi, f.distance);
     }
     if let Some(m) = mask {
         save_png(m, &image::DynamicImage::ImageRgba8(j.mask.clone()))?;

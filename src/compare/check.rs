@@ -87,7 +87,7 @@ pub fn check_scene_by(
         None => gpu.render(&scene).map(|t| t.to_image()),
     };
     let actual = match rendered {
-        Ok(image) => image.to_rgba8(),
+        Ok(image) => image,
         Err(Error::GpuUnsupported(why)) => {
             let mut result = empty_result(&scene, path, gpu.adapter_name())?;
             result.verdict = Verdict::Skipped(why);
@@ -109,7 +109,7 @@ pub fn check_image(
     by_spec: bool,
 ) -> Result<CheckResult> {
     let scene = prepare(path, config)?;
-    let actual = crate::io::open_image(image, config.max_memory)?.to_rgba8();
+    let actual = crate::io::open_image(image, config.max_memory)?;
     let source = format!("image {}", image.display());
     judge_against_oracle(&scene, path, source, actual, config, spec, by_spec)
 }
@@ -146,16 +146,18 @@ fn empty_result(scene: &Scene, path: &Path, adapter: String) -> Result<CheckResu
     })
 }
 
-/// `actual` against the oracle's frame of `scene`: the tolerance's verdict, and the spec's.
+/// `actual` against the oracle's frame of `scene`: the tolerance's verdict on its 8-bit codes, and
+/// the spec's on its own values (a float frame's 16-bit codes, not their 8-bit rounding).
 fn judge_against_oracle(
     scene: &Scene,
     path: &Path,
     adapter: String,
-    actual: RgbaImage,
+    full: image::DynamicImage,
     config: RasterConfig,
     spec: Option<&crate::verdict::Precision>,
     by_spec: bool,
 ) -> Result<CheckResult> {
+    let actual = full.to_rgba8();
     let mut result = empty_result(scene, path, adapter)?;
     let reference = crate::compare::golden::render_scene_image(path, config)?.to_rgba8();
     if reference.dimensions() != actual.dimensions() {
@@ -170,7 +172,7 @@ fn judge_against_oracle(
     if let Some(p) = spec {
         let spec_verdict = match crate::verdict::intervals(scene, p) {
             Ok(iv) => {
-                let j = crate::verdict::judge(&iv, &actual, path)?;
+                let j = crate::verdict::judge_image(&iv, &full, path)?;
                 result.spec = Some((j.failing, iv.mean_width(), j.relaxed));
                 let v = if j.passed() { Verdict::Pass } else { Verdict::Fail };
                 result.spec_mask = Some(j.mask);

@@ -8,21 +8,98 @@ use glam::DVec3;
 
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{resolve_texel, CubeFace, CubeTexture};
+use crate::pipeline::target::TextureFormat;
 use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
 
 /// Per channel, the lowest and highest linear value.
 pub type Range4 = [[f64; 2]; 4];
 
-const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+pub(crate) const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
 
-fn hull(a: &mut Range4, b: &Range4) {
+/// The texels a lookup reads: a cube map's own (points), or the ranges of a cube map some
+/// implementation rendered itself (a dynamic environment), per level.
+pub(crate) trait CubeTexels: Sync {
+    /// The number of levels.
+    fn levels(&self) -> usize;
+    /// Level `k`'s face size.
+    fn size(&self, k: usize) -> u32;
+    /// Texel (x, y) of `face` on level `k`, as a range per channel.
+    fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4;
+}
+
+impl CubeTexels for CubeTexture {
+    fn levels(&self) -> usize {
+        self.level_count()
+    }
+    fn size(&self, k: usize) -> u32 {
+        self.level(k).size()
+    }
+    fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
+        point(self.level(k).texel(face, x, y))
+    }
+}
+
+/// A cube map known only to within ranges: a dynamic environment as a conformant implementation
+/// may have rendered it, with its mip chain by the box rule over each end (monotone, so the ends'
+/// boxes bound every chain an implementation may build), each level rounded either way into the
+/// environment's format.
+pub(crate) struct RangeCube {
+    /// Per level: size, and per face the texels' ranges, row-major.
+    levels: Vec<(u32, [Vec<Range4>; 6])>,
+}
+
+impl RangeCube {
+    /// Level 0 from per-face texel ranges, and `mip_levels` levels (0: the full chain).
+    pub fn new(size: u32, faces: [Vec<Range4>; 6], mip_levels: u32, format: TextureFormat) -> Self {
+        let n = crate::texture::mip_count(mip_levels, size, size) as usize;
+        let mut levels = vec![(size, faces)];
+        while levels.len() < n {
+            let (prev, faces) = levels.last().expect("level 0");
+            let prev = *prev;
+            let size = (prev / 2).max(1);
+            let next: [Vec<Range4>; 6] = std::array::from_fn(|f| {
+                let at = |x: u32, y: u32| &faces[f][(y.min(prev - 1) * prev + x.min(prev - 1)) as usize];
+                (0..size * size)
+                    .map(|i| {
+                        let (x, y) = (2 * (i % size), 2 * (i / size));
+                        let q = [at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1)];
+                        let mut r = [[0.0; 2]; 4];
+                        for c in 0..4 {
+                            for e in 0..2 {
+                                r[c][e] = 0.25 * ((q[0][c][e] + q[1][c][e]) + (q[2][c][e] + q[3][c][e]));
+                            }
+                        }
+                        super::frame::round_either_way(format, &r)
+                    })
+                    .collect()
+            });
+            levels.push((size, next));
+        }
+        Self { levels }
+    }
+}
+
+impl CubeTexels for RangeCube {
+    fn levels(&self) -> usize {
+        self.levels.len()
+    }
+    fn size(&self, k: usize) -> u32 {
+        self.levels[k].0
+    }
+    fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
+        let (n, faces) = &self.levels[k];
+        faces[face.index()][(y * n + x) as usize]
+    }
+}
+
+pub(crate) fn hull(a: &mut Range4, b: &Range4) {
     for c in 0..4 {
         a[c][0] = a[c][0].min(b[c][0]);
         a[c][1] = a[c][1].max(b[c][1]);
     }
 }
 
-fn point(v: [f32; 4]) -> Range4 {
+pub(crate) fn point(v: [f32; 4]) -> Range4 {
     v.map(|c| [f64::from(c), f64::from(c)])
 }
 
@@ -45,7 +122,7 @@ fn face_of(axis: usize, negative: bool) -> CubeFace {
 /// The faces a direction `r` known to within `e` per component may select: its major axis when it
 /// beats both others by more than the error, otherwise every axis that may be the largest, with the
 /// sign of its component (the spec leaves only the tie rule free; CTS's TVU `getPossibleCubeFaces`).
-fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
+pub(crate) fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
     let a = r.abs().to_array();
     let r = r.to_array();
     let max_lo = (0..3).map(|k| a[k] - e).fold(f64::NEG_INFINITY, f64::max);
@@ -53,7 +130,7 @@ fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
 }
 
 /// The face coordinates (s, t) in [0, 1] over the box `r +- e`, each as [lo, hi].
-fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[f64; 2]; 2] {
+pub(crate) fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[f64; 2]; 2] {
     let (ma, s_axis, s_sign, t_axis, t_sign) = axes(face);
     let r = r.to_array();
     let m_lo = (r[ma].abs() - e).max(f64::MIN_POSITIVE);
@@ -77,7 +154,7 @@ fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[f64; 2]; 2]
 /// Each candidate is a pair of directions (from, to). The sky's attribute is the point on the box,
 /// interpolated over the triangle of the lane's own box face, helper lanes included: so both ends
 /// are taken on that face's plane (scaled to unit major component) before they are differenced.
-fn lod_range(
+pub(crate) fn lod_range(
     face: CubeFace,
     r: DVec3,
     dxs: &[(DVec3, DVec3)],
@@ -119,7 +196,7 @@ fn lod_range(
 
 /// log2 without libm: the exponent, and the crate's series on the mantissa (accurate to 2e-6),
 /// widened by 1e-5 by the caller's mipmap slack. Zero gives -inf.
-fn log2(x: f64) -> f64 {
+pub(crate) fn log2(x: f64) -> f64 {
     if !(x > 0.0) {
         return f64::NEG_INFINITY;
     }
@@ -136,23 +213,21 @@ fn log2(x: f64) -> f64 {
 
 /// A texel of `level` as a point range; a cube corner (no texel) from its three neighbours: their
 /// value when they are equal (the spec's "must"), otherwise anything between their min and max.
-fn cell(cube: &CubeTexture, level: usize, face: CubeFace, i: i64, j: i64) -> [Range4; 4] {
-    let map = cube.level(level);
-    let n = i64::from(map.size());
+fn cell(cube: &dyn CubeTexels, level: usize, face: CubeFace, i: i64, j: i64) -> [Range4; 4] {
+    let n = i64::from(cube.size(level));
     let taps = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)];
-    let mut t: [Option<[f32; 4]>; 4] = [None; 4];
+    let mut t: [Option<Range4>; 4] = [None; 4];
     for (k, &(a, b)) in taps.iter().enumerate() {
-        t[k] = resolve_texel(face, a, b, n).map(|(f, x, y)| map.texel(f, x as u32, y as u32));
+        t[k] = resolve_texel(face, a, b, n).map(|(f, x, y)| cube.texel(level, f, x as u32, y as u32));
     }
     let mut out = [EMPTY; 4];
     for k in 0..4 {
         out[k] = match t[k] {
-            Some(v) => point(v),
+            Some(v) => v,
             None => {
-                let others: Vec<[f32; 4]> = (0..4).filter(|&o| o != k).filter_map(|o| t[o]).collect();
                 let mut r = EMPTY;
-                for v in &others {
-                    hull(&mut r, &point(*v));
+                for v in (0..4).filter(|&o| o != k).filter_map(|o| t[o]) {
+                    hull(&mut r, &v);
                 }
                 r
             }
@@ -181,19 +256,19 @@ fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
 
 /// The lookup's range on one level with one filter, for face coordinates `st` ([lo, hi] each).
 fn level_range(
-    cube: &CubeTexture,
+    cube: &dyn CubeTexels,
     level: usize,
     face: CubeFace,
     st: [[f64; 2]; 2],
     filter: FilterMode,
     p: &Precision,
 ) -> Range4 {
-    let map = cube.level(level);
-    let n = f64::from(map.size());
+    let size = cube.size(level);
+    let n = f64::from(size);
     let sub = ulp_bits(p.sub_texel_bits);
     let u = [st[0][0] * n - sub, st[0][1] * n + sub];
     let v = [st[1][0] * n - sub, st[1][1] * n + sub];
-    let last = i64::from(map.size()) - 1;
+    let last = i64::from(size) - 1;
     let mut out = EMPTY;
     match filter {
         FilterMode::Nearest => {
@@ -202,7 +277,7 @@ fn level_range(
             let (j0, j1) = ((v[0].floor() as i64).clamp(0, last), (v[1].floor() as i64).clamp(0, last));
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    hull(&mut out, &point(map.texel(face, i as u32, j as u32)));
+                    hull(&mut out, &cube.texel(level, face, i as u32, j as u32));
                 }
             }
         }
@@ -240,17 +315,17 @@ pub(crate) struct Footprint<'a> {
 
 /// The range of a lookup of `cube` with `sampler` at `f`. `None` when the direction is too small
 /// for any face (the result is undefined: anything goes).
-pub(crate) fn lookup_range(cube: &CubeTexture, sampler: &Sampler, p: &Precision, f: &Footprint) -> Option<Range4> {
+pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precision, f: &Footprint) -> Option<Range4> {
     let Footprint { r, e, dxs, dys, ed } = *f;
     let faces = candidate_faces(r, e);
     if faces.is_empty() {
         return None;
     }
-    let q = cube.level_count() - 1;
+    let q = cube.levels() - 1;
     let mut out = EMPTY;
     for face in faces {
         let st = face_coords(face, r, e, p);
-        let [l_lo, l_hi] = lod_range(face, r, dxs, dys, ed, cube.base().size(), p);
+        let [l_lo, l_hi] = lod_range(face, r, dxs, dys, ed, cube.size(0), p);
         let clamp = |l: f64| l.clamp(f64::from(sampler.lod_min_clamp), f64::from(sampler.lod_max_clamp));
         let (l_lo, l_hi) = (clamp(l_lo), clamp(l_hi));
         // lambda <= 0 magnifies; an interval across 0 tries both filters.

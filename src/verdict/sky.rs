@@ -4,63 +4,38 @@
 //! from the differences to the neighbouring pixels, as the quads' derivatives do: fine derivatives
 //! of either quad alignment and coarse ones from the neighbouring row or column.
 
-use glam::{DMat4, DVec3, DVec4};
+use glam::{DMat3, DVec3};
 
 use super::cube::{lookup_range, Footprint, Range4};
 use super::precision::{ulp_bits, Precision};
-use super::{Class, Intervals};
-use crate::error::{Error, Result};
-use crate::pipeline::state::CompareFunction;
-use crate::pipeline::target::TextureFormat;
+use crate::render::View;
 use crate::scene::LayerBlend;
 use crate::scene::Scene;
 use crate::texture::color;
 
-/// The exact direction through pixel centre (x, y) of a `w` x `h` target under the sky's inverse
-/// view-projection `inv` (any length; the sky's clip z = w puts it on the box).
-fn ray(inv: &DMat4, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
-    let ndc = DVec4::new(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h, 0.0, 1.0);
-    let p = *inv * ndc;
-    p.truncate() / p.w
-}
-
-/// The codes an 8-bit target of `format` may hold for linear values in `r` (either neighbouring
-/// code of each end, V-FUND "Conversion from Floating-Point to Normalized Fixed-Point"), widened by
-/// `slack` codes.
-pub(crate) fn codes(r: &Range4, format: TextureFormat, slack: u8) -> ([u8; 4], [u8; 4]) {
-    let mut lo = [0u8; 4];
-    let mut hi = [0u8; 4];
-    for c in 0..4 {
-        let srgb = format == TextureFormat::Rgba8UnormSrgb && c < 3;
-        let (a, b) = (r[c][0].clamp(0.0, 1.0), r[c][1].clamp(0.0, 1.0));
-        let (l, h) = if srgb { (srgb_floor(a), srgb_ceil(b)) } else { ((a * 255.0).floor(), (b * 255.0).ceil()) };
-        lo[c] = (l - f64::from(slack)).clamp(0.0, 255.0) as u8;
-        hi[c] = (h + f64::from(slack)).clamp(0.0, 255.0) as u8;
-    }
-    (lo, hi)
+/// The exact direction through pixel centre (x, y) of a `w` x `h` target: `inv` inverts the sky
+/// view-projection's x, y and w rows (the clip position of a direction d is those rows times d, so
+/// the NDC point (x, y) is the direction `inv (x, y, 1)`; this works for the camera's perspective
+/// and for cube faces, whose z row is a multiple of the w row).
+fn ray(inv: &DMat3, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
+    *inv * DVec3::new(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h, 1.0)
 }
 
 /// The decoded value of every sRGB code, increasing.
-fn srgb_table() -> &'static [f64; 256] {
+pub(crate) fn srgb_table() -> &'static [f64; 256] {
     static TABLE: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| std::array::from_fn(|k| f64::from(color::srgb8_to_linear(k as u8))))
 }
 
 /// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
 /// the exact decode table: monotone, no libm.
-fn srgb_floor(v: f64) -> f64 {
+pub(crate) fn srgb_floor(v: f64) -> f64 {
     (srgb_table().partition_point(|&d| d <= v).max(1) - 1) as f64
 }
 
 /// The smallest sRGB code whose decoded value is at least `v`.
-fn srgb_ceil(v: f64) -> f64 {
+pub(crate) fn srgb_ceil(v: f64) -> f64 {
     srgb_table().partition_point(|&d| d < v).min(255) as f64
-}
-
-/// Whether depth `z` passes `compare` against `stored`, for every and for some z in `[lo, 1]`.
-fn depth_passes(compare: CompareFunction, stored: f32, lo: f32) -> (bool, bool) {
-    let (a, b) = (compare.passes(1.0, stored), compare.passes(lo, stored));
-    (a && b, a || b)
 }
 
 /// One cube map of the sky (the sky's or a layer's) with its directions at the grid's points.
@@ -104,23 +79,13 @@ fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
     out
 }
 
-/// The intervals of a scene that is a sky and nothing else.
-pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
-    let unsupported =
-        |why: &str| Err(Error::Input { path: scene.path().to_path_buf(), message: format!("spec verdicts: {why}") });
-    let Some(sky) = &scene.sky else { return unsupported("the scene has no sky; this version judges skies only") };
-    if !scene.objects.is_empty() {
-        return unsupported("the scene has objects; this version judges sky-only scenes (objects come next)");
-    }
-    if !scene.format.is_unorm() {
-        return unsupported("the target is a float format; this version judges 8-bit targets");
-    }
-    if sky.pipeline.primitive.cull_mode == crate::pipeline::state::CullMode::Back {
-        return unsupported("the sky culls back faces, so it draws nothing to judge");
-    }
-    let (w, h) = (scene.width, scene.height);
-    let view = scene.plan().views.swap_remove(0).view;
-    let inv = view.sky_view_projection.as_dmat4().inverse();
+/// Per pixel of a `w` x `h` view, the linear range of the sky's colour (its layers blended), or
+/// `None` where a direction is too short to select a face (anything goes).
+pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precision) -> Vec<Option<Range4>> {
+    let sky = scene.sky.as_ref().expect("a sky draw only where the scene has a sky");
+    let m = view.sky_view_projection.as_dmat4();
+    let rows = DMat3::from_cols(m.row(0).truncate(), m.row(1).truncate(), m.row(3).truncate()).transpose();
+    let inv = rows.inverse();
     let (wf, hf) = (f64::from(w), f64::from(h));
     // World directions at every pixel centre and one ring outside, for the neighbours' derivatives.
     let (gw, gh) = (w as usize + 3, h as usize + 3);
@@ -145,23 +110,11 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
         })
         .collect();
     let gi = |x: i64, y: i64| (y + 1) as usize * gw + (x + 1) as usize;
-    // The sky's depth is 1.0; an implementation's may land just below it (V-FUND does not promise
-    // w / w = 1), so a compare that differs between the two accepts both drawn and not drawn.
-    let compare = sky.pipeline.depth.map_or(CompareFunction::Always, |d| d.depth_compare);
-    let (always, sometimes) = depth_passes(compare, scene.depth_clear, 1.0 - 1e-6);
-    let mut clear = crate::pipeline::target::ColorTarget::try_new(1, 1, scene.format)?;
-    clear.clear(scene.clear_color);
-    let clear_code: [u8; 4] = clear.to_bytes().try_into().expect("one 8-bit texel");
     let snap = ulp_bits(p.sub_pixel_bits);
     let coord = ulp_bits(p.coord_bits);
-    let mut out = Intervals::new(w, h);
+    let mut out = Vec::with_capacity(w as usize * h as usize);
     for y in 0..i64::from(h) {
         for x in 0..i64::from(w) {
-            let i = (y as usize) * w as usize + x as usize;
-            if !sometimes {
-                out.set_exact(i, clear_code, clear_code, Class::Exact);
-                continue;
-            }
             let mut range: Option<Range4> = None;
             for sm in &samples {
                 let at = |x: i64, y: i64| sm.grid[gi(x, y)];
@@ -199,17 +152,8 @@ pub(crate) fn sky_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
                     _ => this,
                 });
             }
-            let Some(range) = range else {
-                out.set_exact(i, [0; 4], [255; 4], Class::Unverifiable);
-                continue;
-            };
-            let (lo, hi) = codes(&range, scene.format, p.code_slack);
-            if always {
-                out.set_exact(i, lo, hi, Class::Exact);
-            } else {
-                out.set_either(i, lo, hi, clear_code);
-            }
+            out.push(range);
         }
     }
-    Ok(out)
+    out
 }

@@ -1,0 +1,622 @@
+//! The oracle's frame plan run over sets of values (docs/DESIGN.md §11.6-§11.9): shadow cubes,
+//! dynamic environments, then the camera's view, each view's draws in the plan's order with the
+//! plan's pipeline state. Each pixel holds a few candidate states, a colour range in the target's
+//! own values and a depth range; a fragment applies to each candidate by its coverage (surely,
+//! or either way near a silhouette edge) and its depth test (passes, fails, or either where the
+//! ranges overlap), blending over its inputs' box, and every write rounds either way into the
+//! target's format.
+
+use super::cube::{point, CubeTexels, Range4, RangeCube};
+use super::geometry::{self, Cover, Vert, NV};
+use super::interval::I;
+use super::precision::{ulp_bits, Precision};
+use super::shade::{ObjectShading, ShadowRanges};
+use super::sky::{self, srgb_ceil, srgb_floor, srgb_table};
+use super::{Bounds, Intervals};
+use crate::cube::CubeFace;
+use crate::error::{Error, Result};
+use crate::pipeline::state::{BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, PipelineState};
+use crate::pipeline::target::{DepthFormat, TextureFormat};
+use crate::render::plan::{DrawItem, Target, ViewPlan};
+use crate::scene::Scene;
+
+/// Beyond this a range is unbounded (an unverifiable lookup somewhere upstream).
+const BIG: f64 = 1e30;
+/// Candidates kept per pixel; more are merged into hulls (relaxed).
+const MAX_CANDIDATES: usize = 8;
+
+/// One state a pixel may be in.
+#[derive(Clone, Debug, PartialEq)]
+struct Cand {
+    /// Colour in the target's own values (8-bit codes or float values).
+    color: Range4,
+    depth: [f64; 2],
+    /// Whether the current draw's coverage was taken on the way to this state.
+    applied: bool,
+    /// A hull of more than one outcome.
+    relaxed: bool,
+}
+
+/// `v` rounded down (`up` false) or up to a binary16 value.
+fn f16_dir(v: f64, up: bool) -> f64 {
+    if v.is_nan() {
+        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
+    }
+    let h = half::f16::from_f64(v);
+    let hv = h.to_f64();
+    let ok = if up { hv >= v } else { hv <= v };
+    if ok {
+        return hv;
+    }
+    let b = h.to_bits();
+    let step = |b: u16, away: bool| if away { b + 1 } else { b - 1 };
+    // Away from zero on the side of the sign; towards it otherwise; across zero to the smallest.
+    let nb = if b & 0x7fff == 0 {
+        if up {
+            0x0001
+        } else {
+            0x8001
+        }
+    } else {
+        let negative = b & 0x8000 != 0;
+        step(b, up != negative)
+    };
+    half::f16::from_bits(nb).to_f64()
+}
+
+/// `v` rounded down or up to a binary32 value.
+fn f32_dir(v: f64, up: bool) -> f64 {
+    if v.is_nan() {
+        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
+    }
+    let f = v as f32;
+    let fv = f64::from(f);
+    let ok = if up { fv >= v } else { fv <= v };
+    if ok || f.is_infinite() && (f > 0.0) == up {
+        return fv;
+    }
+    let b = f.to_bits();
+    let nb = if b & 0x7fff_ffff == 0 {
+        if up {
+            1
+        } else {
+            0x8000_0001
+        }
+    } else {
+        let negative = b & 0x8000_0000 != 0;
+        if up != negative {
+            b + 1
+        } else {
+            b - 1
+        }
+    };
+    f64::from(f32::from_bits(nb))
+}
+
+/// Linear values in `r` as the target may store them, in its own values: the neighbouring codes of
+/// each end (clamped, V-FUND "Conversion from Floating-Point to Normalized Fixed-Point"; sRGB
+/// through the exact decode table), or the binary16 / binary32 values either side of each end.
+pub(crate) fn round_either_way(format: TextureFormat, r: &Range4) -> Range4 {
+    let mut out = [[0.0; 2]; 4];
+    for c in 0..4 {
+        let (a, b) = (r[c][0], r[c][1]);
+        out[c] = match format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
+                if format == TextureFormat::Rgba8UnormSrgb && c < 3 {
+                    [srgb_floor(a), srgb_ceil(b)]
+                } else {
+                    [(a * 255.0).floor(), (b * 255.0).ceil()]
+                }
+            }
+            TextureFormat::Rgba16Float => [f16_dir(a, false), f16_dir(b, true)],
+            TextureFormat::Rgba32Float => [f32_dir(a, false), f32_dir(b, true)],
+        };
+    }
+    out
+}
+
+/// Stored values back to linear (exact: what a blend or a later lookup reads).
+fn decode(format: TextureFormat, r: &Range4) -> Range4 {
+    let mut out = *r;
+    if format.is_unorm() {
+        for c in 0..4 {
+            for e in 0..2 {
+                let k = r[c][e].clamp(0.0, 255.0);
+                out[c][e] =
+                    if format == TextureFormat::Rgba8UnormSrgb && c < 3 { srgb_table()[k as usize] } else { k / 255.0 };
+            }
+        }
+    }
+    out
+}
+
+/// One step of the target's precision either side: a blend runs "at precision no lower than the
+/// destination's" (V-FB "Blend Operations"), so its rounding before the write is one more LSB.
+fn widen_lsb(format: TextureFormat, r: &mut Range4) {
+    for c in r.iter_mut() {
+        match format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                c[0] = (c[0] - 1.0).max(0.0);
+                c[1] = (c[1] + 1.0).min(255.0);
+            }
+            TextureFormat::Rgba16Float => {
+                c[0] = f16_dir(c[0] - f64::MIN_POSITIVE, false);
+                c[1] = f16_dir(c[1] + f64::MIN_POSITIVE, true);
+            }
+            TextureFormat::Rgba32Float => {
+                c[0] = f32_dir(c[0] - f64::MIN_POSITIVE, false);
+                c[1] = f32_dir(c[1] + f64::MIN_POSITIVE, true);
+            }
+        }
+    }
+}
+
+/// A fragment depth range as the depth attachment tests and stores it: clamped to the viewport's
+/// [0, 1], then the format's neighbouring values either side.
+fn depth_either_way(format: DepthFormat, z: [f64; 2]) -> [f64; 2] {
+    let (a, b) = (z[0].clamp(0.0, 1.0), z[1].clamp(0.0, 1.0));
+    let unorm = |max: f64| [(a * max).floor() / max, (b * max).ceil() / max];
+    match format {
+        DepthFormat::Depth32Float => [f32_dir(a, false), f32_dir(b, true)],
+        DepthFormat::Depth24Plus => unorm(16_777_215.0),
+        DepthFormat::Depth16Unorm => unorm(65_535.0),
+    }
+}
+
+/// Whether a depth in `new` passes `f` against a stored depth in `stored`: surely, and possibly
+/// (Vulkan "Depth Test": the comparison of two values each known to within its precision).
+fn depth_test(f: CompareFunction, new: [f64; 2], stored: [f64; 2]) -> (bool, bool) {
+    let point = new[0] == new[1] && stored[0] == stored[1] && new[0] == stored[0];
+    let overlap = new[0] <= stored[1] && stored[0] <= new[1];
+    match f {
+        CompareFunction::Never => (false, false),
+        CompareFunction::Always => (true, true),
+        CompareFunction::Less => (new[1] < stored[0], new[0] < stored[1]),
+        CompareFunction::LessEqual => (new[1] <= stored[0], new[0] <= stored[1]),
+        CompareFunction::Greater => (new[0] > stored[1], new[1] > stored[0]),
+        CompareFunction::GreaterEqual => (new[0] >= stored[1], new[1] >= stored[0]),
+        CompareFunction::Equal => (point, overlap),
+        CompareFunction::NotEqual => (!overlap, !point),
+    }
+}
+
+/// The blend factor's value for channel `c` at one corner of the inputs' box.
+fn factor(f: BlendFactor, c: usize, src: &[f64; 4], dst: &[f64; 4], k: &[f64; 4]) -> f64 {
+    match f {
+        BlendFactor::Zero => 0.0,
+        BlendFactor::One => 1.0,
+        BlendFactor::Src => src[c],
+        BlendFactor::OneMinusSrc => 1.0 - src[c],
+        BlendFactor::SrcAlpha => src[3],
+        BlendFactor::OneMinusSrcAlpha => 1.0 - src[3],
+        BlendFactor::Dst => dst[c],
+        BlendFactor::OneMinusDst => 1.0 - dst[c],
+        BlendFactor::DstAlpha => dst[3],
+        BlendFactor::OneMinusDstAlpha => 1.0 - dst[3],
+        BlendFactor::SrcAlphaSaturated => {
+            if c == 3 {
+                1.0
+            } else {
+                src[3].min(1.0 - dst[3])
+            }
+        }
+        BlendFactor::Constant => k[c],
+        BlendFactor::OneMinusConstant => 1.0 - k[c],
+    }
+}
+
+/// The blend equations (V-FB "Blend Factors", "Blend Operations", `pipeline/state.rs`) over the box
+/// of `src` and `dst`: each equation is affine in every input it reads, or a min / max of such,
+/// so its extremes over the box lie at the box's corners; `src-alpha-saturated`'s min(a, 1 - da)
+/// adds its crease, where a = 1 - da.
+fn blend_range(state: &BlendState, src: &Range4, dst: &Range4, constant: [f32; 4]) -> Range4 {
+    let k = constant.map(f64::from);
+    let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+    for (c, o) in out.iter_mut().enumerate() {
+        let comp = if c < 3 { &state.color } else { &state.alpha };
+        let mut alphas: Vec<f64> = src[3].to_vec();
+        for &da in &dst[3] {
+            let crease = 1.0 - da;
+            if crease > src[3][0] && crease < src[3][1] {
+                alphas.push(crease);
+            }
+        }
+        for &s in &src[c] {
+            for &d in &dst[c] {
+                for &sa in &alphas {
+                    for &da in &dst[3] {
+                        let mut sv = [0.0; 4];
+                        let mut dv = [0.0; 4];
+                        (sv[c], sv[3], dv[c], dv[3]) = (s, sa, d, da);
+                        if c == 3 {
+                            (sv[3], dv[3]) = (s, d);
+                        }
+                        let sf = factor(comp.src_factor, c, &sv, &dv, &k);
+                        let df = factor(comp.dst_factor, c, &sv, &dv, &k);
+                        let v = match comp.operation {
+                            BlendOperation::Add => sv[c] * sf + dv[c] * df,
+                            BlendOperation::Subtract => sv[c] * sf - dv[c] * df,
+                            BlendOperation::ReverseSubtract => dv[c] * df - sv[c] * sf,
+                            BlendOperation::Min => sv[c].min(dv[c]),
+                            BlendOperation::Max => sv[c].max(dv[c]),
+                        };
+                        o[0] = o[0].min(v);
+                        o[1] = o[1].max(v);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// What a fragment brings to a pixel.
+struct Frag {
+    /// Linear colour (the shader's output).
+    color: Range4,
+    /// Depth as the attachment tests it.
+    depth: [f64; 2],
+    relaxed: bool,
+}
+
+/// How one view is drawn into.
+struct Pass<'a> {
+    format: TextureFormat,
+    pipeline: &'a PipelineState,
+}
+
+impl Pass<'_> {
+    /// `frag` applied to every candidate of one pixel: covered or not (`Maybe`), passing its depth
+    /// test or not, each outcome a candidate.
+    fn apply(&self, cands: &mut Vec<Cand>, frag: &Frag, cover: Cover) {
+        let mut out = Vec::with_capacity(cands.len() * 2);
+        let ds = self.pipeline.depth;
+        for c in cands.drain(..) {
+            let (sure, maybe) = match ds {
+                Some(d) => depth_test(d.depth_compare, frag.depth, c.depth),
+                None => (true, true),
+            };
+            if cover == Cover::Maybe {
+                out.push(c.clone());
+            }
+            if !sure {
+                out.push(Cand { applied: true, ..c.clone() });
+            }
+            if maybe {
+                let color = match &self.pipeline.blend {
+                    None => round_either_way(self.format, &frag.color),
+                    Some(b) => {
+                        let mut src = frag.color;
+                        if self.format.is_unorm() {
+                            // Vulkan clamps the blend inputs of fixed-point attachments to [0, 1].
+                            for ch in &mut src {
+                                *ch = [ch[0].clamp(0.0, 1.0), ch[1].clamp(0.0, 1.0)];
+                            }
+                        }
+                        let dst = decode(self.format, &c.color);
+                        // The constant too, as the oracle's pass does once per draw.
+                        let mut k = self.pipeline.blend_constant;
+                        if self.format.is_unorm() {
+                            k = k.map(|v| v.clamp(0.0, 1.0));
+                        }
+                        let mut r = round_either_way(self.format, &blend_range(b, &src, &dst, k));
+                        widen_lsb(self.format, &mut r);
+                        r
+                    }
+                };
+                let depth = match ds {
+                    Some(d) if d.depth_write_enabled => frag.depth,
+                    _ => c.depth,
+                };
+                let relaxed = frag.relaxed || (self.pipeline.blend.is_some() && c.relaxed);
+                out.push(Cand { color, depth, applied: true, relaxed });
+            }
+        }
+        *cands = out;
+        merge(cands);
+    }
+}
+
+/// Drops duplicates and merges the nearest candidates (same `applied`) into hulls while there are
+/// more than `MAX_CANDIDATES`.
+fn merge(cands: &mut Vec<Cand>) {
+    let mut i = 0;
+    while i < cands.len() {
+        if cands[..i].contains(&cands[i]) {
+            cands.remove(i);
+        } else {
+            i += 1;
+        }
+    }
+    while cands.len() > MAX_CANDIDATES {
+        let growth = |a: &Cand, b: &Cand| -> f64 {
+            let w = |r: &Range4| r.iter().map(|c| (c[1] - c[0]).min(BIG)).sum::<f64>();
+            let mut h = a.color;
+            for c in 0..4 {
+                h[c] = [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])];
+            }
+            let d = (a.depth[0].min(b.depth[0]) - a.depth[1].max(b.depth[1])).abs();
+            w(&h) - w(&a.color).max(w(&b.color)) + d + if a.applied == b.applied { 0.0 } else { 1e6 }
+        };
+        let mut best = (f64::INFINITY, 0, 1);
+        for a in 0..cands.len() {
+            for b in a + 1..cands.len() {
+                let g = growth(&cands[a], &cands[b]);
+                if g < best.0 {
+                    best = (g, a, b);
+                }
+            }
+        }
+        let b = cands.remove(best.2);
+        let a = &mut cands[best.1];
+        for c in 0..4 {
+            a.color[c] = [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])];
+        }
+        a.depth = [a.depth[0].min(b.depth[0]), a.depth[1].max(b.depth[1])];
+        a.applied |= b.applied;
+        a.relaxed = true;
+    }
+}
+
+/// What the views of a frame share: the shadow cubes' ranges (per light) and the dynamic
+/// environments' (per object).
+struct Resources {
+    shadows: Vec<Option<ShadowRanges>>,
+    envs: Vec<Option<RangeCube>>,
+}
+
+struct Ctx<'a> {
+    scene: &'a Scene,
+    p: &'a Precision,
+}
+
+impl Ctx<'_> {
+    /// Runs one view's draws; returns each pixel's candidates.
+    fn run_view(&self, plan: &ViewPlan, res: &Resources) -> Result<Vec<Vec<Cand>>> {
+        let scene = self.scene;
+        let (w, h) = (plan.width, plan.height);
+        let depth_only = matches!(plan.target, Target::ShadowFace { .. });
+        let format = if depth_only {
+            TextureFormat::Rgba8Unorm
+        } else {
+            plan.target.color_format(scene).expect("a colour view")
+        };
+        let (depth_format, depth_clear) =
+            if depth_only { (DepthFormat::Depth32Float, 1.0) } else { (scene.depth_format, scene.depth_clear) };
+        let clear = round_either_way(format, &point(scene.clear_color));
+        let clear_depth = depth_either_way(depth_format, [f64::from(depth_clear); 2]);
+        let mut state: Vec<Vec<Cand>> =
+            vec![vec![Cand { color: clear, depth: clear_depth, applied: false, relaxed: false }]; (w * h) as usize];
+        let sub_pixel = ulp_bits(self.p.sub_pixel_bits);
+        for d in &plan.draws {
+            let pass = Pass { format, pipeline: &d.pipeline };
+            match d.id.item {
+                DrawItem::Sky => {
+                    // The box surrounds the eye and covers every pixel, unless the pipeline culls
+                    // its inside (the plan flips the front face of mirrored views to keep it).
+                    if d.pipeline.primitive.cull_mode == CullMode::Back {
+                        continue;
+                    }
+                    let ranges = sky::sky_ranges(scene, &plan.view, w, h, self.p);
+                    // Depth 1.0, or just below it: V-FUND does not promise w / w = 1.
+                    let depth = depth_either_way(depth_format, [1.0 - 1e-6, 1.0]);
+                    for (i, r) in ranges.iter().enumerate() {
+                        let color = r.unwrap_or([[-BIG, BIG]; 4]);
+                        pass.apply(&mut state[i], &Frag { color, depth, relaxed: false }, Cover::In);
+                        for c in &mut state[i] {
+                            c.applied = false;
+                        }
+                    }
+                }
+                DrawItem::Object(oi) => {
+                    let ob = &scene.objects[oi];
+                    let world = ob.world.as_dmat4();
+                    let vp = plan.view.view_projection.as_dmat4();
+                    let nm = crate::render::normal_matrix(ob.world).as_dmat4();
+                    let verts: Vec<Vert> = ob
+                        .vertices
+                        .iter()
+                        .map(|v| {
+                            let wp = world * v.position.as_dvec3().extend(1.0);
+                            let n = nm.transform_vector3(v.normal.as_dvec3());
+                            let uv = v.uv.map(f64::from);
+                            Vert { clip: vp * wp, var: [wp.x, wp.y, wp.z, n.x, n.y, n.z, uv[0], uv[1]] }
+                        })
+                        .collect();
+                    let geo = geometry::setup(&verts, &ob.indices, &d.pipeline.primitive, w, h, sub_pixel);
+                    let shading = if depth_only {
+                        None
+                    } else {
+                        let (env, env_rotation): (Option<(&dyn CubeTexels, _)>, _) =
+                            match (&res.envs[oi], &ob.dynamic_env, &scene.sky) {
+                                (Some(env), Some(dy), _) => (Some((env as &dyn CubeTexels, dy.sampler)), None),
+                                (_, _, Some(sky)) => {
+                                    let rows = scene.sky_rotation().map(|r| {
+                                        let m = r.transpose().as_dmat3();
+                                        [m.row(0), m.row(1), m.row(2)]
+                                    });
+                                    (Some((sky.cube.as_ref() as &dyn CubeTexels, sky.sampler)), rows)
+                                }
+                                _ => (None, None),
+                            };
+                        Some(ObjectShading {
+                            material: &ob.material,
+                            eye: plan.view.eye.as_dvec3(),
+                            lights: &scene.lights,
+                            shadows: &res.shadows,
+                            ambient: scene.ambient,
+                            env,
+                            env_rotation,
+                        })
+                    };
+                    let mut touched = vec![false; (w * h) as usize];
+                    let mut inside = vec![false; (w * h) as usize];
+                    geo.each_fragment(|x, y, cover, ti| {
+                        let i = (y * w + x) as usize;
+                        touched[i] = true;
+                        inside[i] |= geo.inside(ti, x, y);
+                        let frag = self.fragment(&geo.tris[ti], x, y, shading.as_ref(), depth_format);
+                        pass.apply(&mut state[i], &frag, cover);
+                    });
+                    // A centre inside the union of the draw's triangles and away from its silhouette
+                    // is covered by one of them: the states that took no coverage go.
+                    for i in 0..state.len() {
+                        if touched[i] {
+                            let (x, y) = (i as u32 % w, i as u32 / w);
+                            if inside[i] && !geo.near_silhouette(x, y) && state[i].iter().any(|c| c.applied) {
+                                state[i].retain(|c| c.applied);
+                            }
+                            for c in &mut state[i] {
+                                c.applied = false;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(state)
+    }
+
+    /// One triangle's fragment at pixel (x, y): its varyings within the snapping's reach, shaded.
+    fn fragment(
+        &self,
+        t: &geometry::Tri,
+        x: u32,
+        y: u32,
+        shading: Option<&ObjectShading>,
+        depth_format: DepthFormat,
+    ) -> Frag {
+        let q =
+            |dx: i32, dy: i32| glam::DVec2::new(f64::from(x) + 0.5 + f64::from(dx), f64::from(y) + 0.5 + f64::from(dy));
+        let centre = t.sample(q(0, 0));
+        let samples: [_; 9] = std::array::from_fn(|k| {
+            let (dx, dy) = (k as i32 % 3 - 1, k as i32 / 3 - 1);
+            if (dx, dy) == (0, 0) {
+                (centre.var, centre.z)
+            } else {
+                let s = t.sample(q(dx, dy));
+                (s.var, s.z)
+            }
+        });
+        // Each vertex may move by delta per axis: to first order an attribute at the centre moves by
+        // its screen gradient times that, weighted by the barycentrics' magnitudes; the factor 1.5
+        // covers the second order on small triangles, and the hull of the vertices' values bounds
+        // it wherever the snapped triangle covers the centre (perspective-correct weights are
+        // convex combinations).
+        let grad = |f: &dyn Fn(usize) -> f64| {
+            let at = |k: usize| f(k);
+            let gx = (at(5) - at(4)).abs().max((at(4) - at(3)).abs());
+            let gy = (at(7) - at(4)).abs().max((at(4) - at(1)).abs());
+            gx + gy
+        };
+        let move_by = 1.5 * t.delta * centre.spread;
+        let zg = grad(&|k| samples[k].1);
+        let z_mag = t.z.iter().fold(0.0f64, |a, z| a.max(z.abs()));
+        let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag)
+            .meet(I::new(t.z_hull[0], t.z_hull[1]).round(2.0));
+        let depth = depth_either_way(depth_format, [z.lo, z.hi]);
+        let Some(shading) = shading else {
+            return Frag { color: [[0.0; 2]; 4], depth, relaxed: false };
+        };
+        let var: [I; NV] = std::array::from_fn(|k| {
+            let g = grad(&|j| samples[j].0[k]);
+            let mag = t.hull[k][0].abs().max(t.hull[k][1].abs());
+            // The vertex stage's f32 transform and the interpolation's arithmetic: a few ULPs of
+            // the attributes' magnitude.
+            let arith = 16.0 * super::interval::ULP * mag;
+            I::around(centre.var[k], move_by * g + arith).meet(I::new(t.hull[k][0], t.hull[k][1]).round(16.0))
+        });
+        let grid = samples.map(|s| s.0);
+        let s = shading.shade(&var, &grid, self.p);
+        Frag { color: s.color, depth, relaxed: s.relaxed }
+    }
+}
+
+/// The intervals of `scene` under `p`.
+pub(crate) fn frame_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
+    if scene.bake.is_some() {
+        return Err(Error::Input {
+            path: scene.path().to_path_buf(),
+            message: "spec verdicts: the scene bakes a cube map; this version judges camera frames".into(),
+        });
+    }
+    let ctx = Ctx { scene, p };
+    let plan = scene.plan();
+    let mut res = Resources { shadows: (0..scene.lights.len()).map(|_| None).collect(), envs: Vec::new() };
+    res.envs = (0..scene.objects.len()).map(|_| None).collect();
+    for sp in &plan.shadows {
+        let mut faces: [Vec<[f64; 2]>; 6] = Default::default();
+        for (face, view) in CubeFace::ALL.into_iter().zip(&sp.faces) {
+            let st = ctx.run_view(view, &res)?;
+            faces[face.index()] = st
+                .iter()
+                .map(|cs| {
+                    cs.iter()
+                        .fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| [a[0].min(c.depth[0]), a[1].max(c.depth[1])])
+                })
+                .collect();
+        }
+        res.shadows[sp.light] = Some(ShadowRanges { center: sp.at.as_dvec3(), size: sp.size, faces });
+    }
+    // Environments see the other objects with the sky as their environment, as the oracle renders
+    // them (no recursion).
+    let mut envs = Vec::new();
+    for ep in &plan.environments {
+        let mut faces: [Vec<Range4>; 6] = Default::default();
+        for (face, view) in CubeFace::ALL.into_iter().zip(&ep.faces) {
+            let st = ctx.run_view(view, &res)?;
+            faces[face.index()] = st
+                .iter()
+                .map(|cs| {
+                    let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+                    for c in cs {
+                        for ch in 0..4 {
+                            r[ch] = [r[ch][0].min(c.color[ch][0]), r[ch][1].max(c.color[ch][1])];
+                        }
+                    }
+                    // Unbounded texels stay finite so that zero weights give zero, not NaN.
+                    r.map(|ch| [ch[0].max(-BIG), ch[1].min(BIG)])
+                })
+                .collect();
+        }
+        envs.push((ep.object, RangeCube::new(ep.size, faces, ep.mip_levels, TextureFormat::Rgba16Float)));
+    }
+    for (i, cube) in envs {
+        res.envs[i] = Some(cube);
+    }
+    let view = &plan.views[0];
+    let state = ctx.run_view(view, &res)?;
+    let mut out = Intervals::new(view.width, view.height, scene.format);
+    let unorm = scene.format.is_unorm();
+    for (i, cands) in state.iter().enumerate() {
+        if cands.iter().any(|c| c.color.iter().any(|ch| !(ch[0] > -BIG && ch[1] < BIG))) {
+            out.set_unverifiable(i);
+            continue;
+        }
+        let boxes: Vec<Bounds> = cands
+            .iter()
+            .map(|c| {
+                let mut lo = [0f32; 4];
+                let mut hi = [0f32; 4];
+                for ch in 0..4 {
+                    let [a, b] = c.color[ch];
+                    if unorm {
+                        let s = f64::from(p.code_slack);
+                        lo[ch] = (a - s).clamp(0.0, 255.0) as f32;
+                        hi[ch] = (b + s).clamp(0.0, 255.0) as f32;
+                    } else {
+                        // The CTS's threshold as a linear value on float targets; f32 bounds
+                        // rounded outward.
+                        let s = f64::from(p.code_slack) / 255.0;
+                        lo[ch] = f32_dir(a - s, false) as f32;
+                        hi[ch] = f32_dir(b + s, true) as f32;
+                    }
+                }
+                (lo, hi)
+            })
+            .collect();
+        out.set(i, &boxes, cands.iter().any(|c| c.relaxed));
+    }
+    Ok(out)
+}
