@@ -368,21 +368,30 @@ fn the_gl_seam_finding_reproduces_without_the_fix() {
     }
 }
 
-/// Spec verdicts on real adapters: every sky-only golden with an 8-bit target, rendered by lavapipe
-/// and by llvmpipe through GL, lies inside the intervals of `vulkan-core` with no per-scene
-/// loosening; llvmpipe with wgpu's GL seam fix turned off does not.
+/// Spec verdicts on real adapters: every golden camera frame (skies, objects, shadows, dynamic
+/// environments, blending, every depth compare and format), rendered by lavapipe and by llvmpipe
+/// through GL, lies inside the intervals of `vulkan-core` with no per-scene loosening (float
+/// frames judged in their own values); llvmpipe with wgpu's GL seam fix turned off does not.
 #[test]
-fn sky_goldens_pass_the_spec_verdict_on_gpus() {
+fn goldens_pass_the_spec_verdict_on_gpus() {
     use skyrast::verdict::{self, Precision};
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
     for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
         let Some(gpu) = gpu(backends) else { continue };
-        let mut judged = 0;
+        let (mut judged, mut objects) = (0, 0);
         for path in skyrast::golden::find_scenes(&root).unwrap() {
             let scene = Scene::load(&path).unwrap();
-            let Ok(intervals) = verdict::intervals(&scene, &Precision::VULKAN_CORE) else { continue };
-            let Ok(frame) = gpu.render(&scene) else { continue };
-            let j = verdict::judge(&intervals, &frame.to_image().to_rgba8(), &path).unwrap();
+            if scene.bake.is_some() {
+                continue;
+            }
+            let intervals = verdict::intervals(&scene, &Precision::VULKAN_CORE).unwrap();
+            // Only what the adapter cannot do at all is skipped (rgba32float filtering on GL).
+            let frame = match gpu.render(&scene) {
+                Ok(f) => f,
+                Err(skyrast::Error::GpuUnsupported(_)) => continue,
+                Err(e) => panic!("{}: {e}", path.display()),
+            };
+            let j = verdict::judge_target(&intervals, &frame, &path).unwrap();
             assert!(
                 j.passed(),
                 "{} on {}: {} failing, worst {:?}",
@@ -392,8 +401,13 @@ fn sky_goldens_pass_the_spec_verdict_on_gpus() {
                 j.worst.first()
             );
             judged += 1;
+            objects += usize::from(!scene.objects.is_empty());
         }
-        assert!(judged >= 20, "{judged} sky goldens judged on {}", gpu.adapter_name());
+        assert!(
+            judged >= 55 && objects >= 25,
+            "{judged} goldens ({objects} with objects) judged on {}",
+            gpu.adapter_name()
+        );
         if backends == wgpu::Backends::GL {
             let path = root.join("sky/corner.toml");
             let scene = Scene::load(&path).unwrap();

@@ -128,7 +128,7 @@ enum Command {
         #[arg(long)]
         markdown: bool,
         /// How to judge: by each scene's [check] tolerance, or by the set of results the Vulkan spec
-        /// allows (sky-only scenes for now; the rest are skipped with the reason).
+        /// allows (every camera frame; bake scenes are skipped with the reason).
         #[arg(long, value_enum, default_value = "tolerance")]
         verdict: VerdictKind,
         /// The precision profile of `--verdict spec`.
@@ -188,7 +188,7 @@ enum Command {
     },
     /// Judge an image by the set of results the Vulkan spec allows for the scene, per pixel and
     /// channel (docs/DESIGN.md §11): exit 0 when every pixel is inside its interval, 1 when any is
-    /// not, 2 for bad input (a wrong image size included). Sky-only scenes with 8-bit targets.
+    /// not, 2 for bad input (a wrong image size included). Every camera frame (not bake scenes).
     Verify {
         /// The scene (TOML) the image is a frame of.
         scene: PathBuf,

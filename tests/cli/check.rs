@@ -241,6 +241,7 @@ fn check_with_the_spec_verdict_judges_skies_and_skips_the_rest_with_the_reason()
             "check",
             &golden("sky/corner.toml"),
             &golden("passes/transparent.toml"),
+            &golden("bake/six_axes.toml"),
             "--verdict",
             "spec",
             "--precision",
@@ -250,8 +251,8 @@ fn check_with_the_spec_verdict_judges_skies_and_skips_the_rest_with_the_reason()
     let out = text(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{out}{}", text(&o.stderr));
     assert!(out.contains("ok (spec: 0 px out, intervals"), "{out}");
-    assert!(out.contains("skipped: spec verdicts: the scene has objects"), "{out}");
-    assert!(out.contains("1 inside the spec's intervals (vulkan-2022), 0 outside, 1 skipped"), "{out}");
+    assert!(out.contains("skipped: spec verdicts: the scene bakes a cube map"), "{out}");
+    assert!(out.contains("2 inside the spec's intervals (vulkan-2022), 0 outside, 1 skipped"), "{out}");
 }
 
 /// `skyrast bench`: one line per backend in the documented form, then each GPU's ratio to the CPU.

@@ -47,7 +47,7 @@ fn verify_judges_frames_by_the_spec_and_writes_a_mask() {
     image::RgbaImage::new(10, 10).save(d.join("small.png")).unwrap();
     for (args, needle) in [
         (vec!["verify", &scene, "small.png"], "is 10x10 but the scene renders 160x120"),
-        (vec!["verify", &golden("passes/transparent.toml"), "oracle.png"], "sky-only scenes"),
+        (vec!["verify", &golden("bake/six_axes.toml"), "oracle.png"], "bakes a cube map"),
         (vec!["verify", &scene, "oracle.png", "--precision", "vulkan-9"], "unknown precision"),
     ] {
         let o = skyrast_in(d, &args);

@@ -15,3 +15,4 @@ mod properties_raster;
 mod scene_errors;
 mod sky_pass;
 mod verdict;
+mod verdict_objects;
