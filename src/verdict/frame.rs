@@ -332,10 +332,8 @@ fn merge(cands: &mut Vec<Cand>) {
     while cands.len() > MAX_CANDIDATES {
         let growth = |a: &Cand, b: &Cand| -> f64 {
             let w = |r: &Range4| r.iter().map(|c| (c[1] - c[0]).min(BIG)).sum::<f64>();
-            let mut h = a.color;
-            for c in 0..4 {
-                h[c] = [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])];
-            }
+            let h: Range4 =
+                std::array::from_fn(|c| [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])]);
             let d = (a.depth[0].min(b.depth[0]) - a.depth[1].max(b.depth[1])).abs();
             w(&h) - w(&a.color).max(w(&b.color)) + d + if a.applied == b.applied { 0.0 } else { 1e6 }
         };
@@ -571,8 +569,8 @@ pub(crate) fn frame_intervals(scene: &Scene, p: &Precision) -> Result<Intervals>
                 .map(|cs| {
                     let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
                     for c in cs {
-                        for ch in 0..4 {
-                            r[ch] = [r[ch][0].min(c.color[ch][0]), r[ch][1].max(c.color[ch][1])];
+                        for (r, v) in r.iter_mut().zip(&c.color) {
+                            *r = [r[0].min(v[0]), r[1].max(v[1])];
                         }
                     }
                     // Unbounded texels stay finite so that zero weights give zero, not NaN.

@@ -193,9 +193,8 @@ pub(crate) fn setup(
         let src = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
         let mut hull = [[f64::INFINITY, f64::NEG_INFINITY]; NV];
         for v in &src {
-            for k in 0..NV {
-                hull[k][0] = hull[k][0].min(v.var[k]);
-                hull[k][1] = hull[k][1].max(v.var[k]);
+            for (h, &x) in hull.iter_mut().zip(&v.var) {
+                *h = [h[0].min(x), h[1].max(x)];
             }
         }
         let poly = clip(src.to_vec(), width, height, !prim.unclipped_depth);

@@ -109,9 +109,12 @@ fn reflected(v: &[f64; NV], eye: DVec3, rot: Option<&[DVec3; 3]>) -> DVec3 {
     }
 }
 
+/// Derivative candidates: pairs (from, to) along x, and along y.
+type Pairs<T> = (Vec<(T, T)>, Vec<(T, T)>);
+
 /// Derivative candidates from a 3x3 grid of values around the pixel (index `(dy + 1) * 3 + dx + 1`):
 /// fine differences of either quad alignment and coarse ones from the neighbouring row or column.
-fn candidates<T: Copy>(grid: &[T; 9]) -> (Vec<(T, T)>, Vec<(T, T)>) {
+fn candidates<T: Copy>(grid: &[T; 9]) -> Pairs<T> {
     let at = |dx: i32, dy: i32| grid[((dy + 1) * 3 + dx + 1) as usize];
     let mut dxs = Vec::with_capacity(6);
     let mut dys = Vec::with_capacity(6);
