@@ -16,3 +16,4 @@ mod scene_errors;
 mod simd;
 mod sky_pass;
 mod verdict;
+mod verdict_objects;
