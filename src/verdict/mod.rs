@@ -286,7 +286,7 @@ pub fn judge_target(intervals: &Intervals, target: &ColorTarget, path: &std::pat
         return judge(intervals, &target.to_image().to_rgba8(), path);
     }
     let dims = (target.width(), target.height());
-    judge_values(intervals, dims, target.texels(), Units::Values, path)
+    judge_values(intervals, dims, &target.texels(), Units::Values, path)
 }
 
 fn judge_values(
