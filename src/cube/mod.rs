@@ -1,5 +1,6 @@
 //! Cube maps: six square faces in layer order +X, -X, +Y, -Y, +Z, -Z, sampled by direction.
 
+mod container;
 mod equirect;
 mod face;
 mod layout;
@@ -8,6 +9,7 @@ mod procedural;
 mod sample;
 mod save;
 
+pub use container::{container_bytes, probe_container, Container, ContainerInfo};
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
 pub use layout::{find_face_files, CubeLayout, FaceSource};

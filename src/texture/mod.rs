@@ -1,7 +1,9 @@
 //! Textures: 2D textures with mip chains (`texture2d.rs`), sampler state and level-of-detail
-//! selection (`sampler.rs`), and colour conversions, sRGB and unorm (`color.rs`). Cube maps, which
-//! build on these, are in `cube/`.
+//! selection (`sampler.rs`), colour conversions, sRGB and unorm (`color.rs`), and the texel encodings
+//! of cube-map containers with their block decoders (`blocks/`). Cube maps, which build on these, are
+//! in `cube/`.
 
+pub mod blocks;
 pub(crate) mod color;
 pub(crate) mod sampler;
 mod texture2d;
