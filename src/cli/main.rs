@@ -97,12 +97,16 @@ enum Command {
         /// Face size in texels (default: the scene's [bake] size, else 256).
         #[arg(long)]
         size: Option<u32>,
-        /// Output image, or for `--layout faces` a folder receiving px..nz.
+        /// Output image, or for `--layout faces` a folder receiving px..nz; a .ktx2 or .dds file is a
+        /// cube-map container with the mip chain, in the scene's format.
         #[arg(short, long)]
         output: PathBuf,
-        /// Output layout (default: the scene's [bake] layout, else hcross).
+        /// Output layout (default: the scene's [bake] layout, else hcross); not for a .ktx2 or .dds output.
         #[arg(long, value_parser = layout_parser())]
         layout: Option<FileLayout>,
+        /// Mip levels of a .ktx2 or .dds output, box-filtered (default: the full chain, to 1x1).
+        #[arg(long)]
+        mip_levels: Option<u32>,
         /// Which renderer: the CPU oracle, or wgpu on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: Backend,
@@ -224,21 +228,27 @@ enum Command {
         #[command(subcommand)]
         action: GoldenAction,
     },
-    /// Convert a cube map between layouts: six faces, strips, crosses and equirectangular panoramas.
+    /// Convert a cube map between layouts and containers: six faces, strips, crosses, equirectangular
+    /// panoramas, KTX2 and DDS.
     ///
     /// Conversions between faces, strips and crosses are lossless. An equirectangular panorama's
     /// centre column looks down -Z and its top row is +Y: u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi.
     Convert {
-        /// A layout image (PNG, JPEG, HDR, EXR), or a folder of six faces (px nx py ny pz nz, or right left
-        /// up down front back).
+        /// A layout image (PNG, JPEG, HDR, EXR), a folder of six faces (px nx py ny pz nz, or right left
+        /// up down front back), or a KTX2 or DDS cube map (with the mip levels it stores).
         input: PathBuf,
-        /// Output layout.
+        /// Output layout; not for a .ktx2 or .dds output, whose extension picks the container.
         #[arg(long, value_parser = layout_parser())]
-        to: FileLayout,
+        to: Option<FileLayout>,
         /// Output image (.png for 8-bit formats, .exr for any); for `--to faces` a folder, created if
-        /// missing, that receives px..nz (.png, or .exr for float formats).
+        /// missing, that receives px..nz (.png, or .exr for float formats); a .ktx2 or .dds file: a
+        /// cube-map container, uncompressed in the cube's format, with the mip chain.
         #[arg(short, long)]
         output: PathBuf,
+        /// Mip levels of a .ktx2 or .dds output (default: all the input stores, or the full box-filtered
+        /// chain when it stores one level).
+        #[arg(long)]
+        mip_levels: Option<u32>,
         /// Input layout. Default: faces for a folder; for an image, from its aspect ratio (6:1 hstrip,
         /// 1:6 vstrip, 4:3 hcross, 3:4 vcross, 2:1 equirect).
         #[arg(long, value_parser = layout_parser())]
@@ -377,8 +387,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Render { scene, output, backend, time, frames, fps, run } => {
             render::render(scene.as_ref(), &output, backend, render::Timing { time, frames, fps }, &run)
         }
-        Command::BakeCube { scene, at, size, output, layout, backend, run } => {
-            render::bake_cube(&scene, at, size, &output, layout, backend, &run)
+        Command::BakeCube { scene, at, size, output, layout, mip_levels, backend, run } => {
+            render::bake_cube(&scene, at, size, &output, layout, mip_levels, backend, &run)
         }
         Command::Check {
             paths,
@@ -397,8 +407,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let spec = (verdict == VerdictKind::Spec).then_some(precision);
             gpu::check(CheckArgs { paths, backends, failures, markdown, spec, precision, image, html, threads, config })
         }
-        Command::Convert { input, to, output, from, format, size, memory } => {
-            convert::convert(&input, to, &output, from, format, size, memory.max_memory)?;
+        Command::Convert { input, to, output, mip_levels, from, format, size, memory } => {
+            convert::convert(&input, to, &output, from, format, size, mip_levels, memory.max_memory)?;
             Ok(Outcome::Success)
         }
         Command::Diff {

@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use skyrast::cube::MAX_FACE_SIZE;
 use skyrast::io::{check_not_input, check_output_extension};
+use skyrast::limits::{texels_bytes, Budget};
 use skyrast::render::image_output_bytes;
-use skyrast::{Error, FileLayout, Scene};
+use skyrast::{CubeMap, Error, FileLayout, Scene};
 
 use crate::progress::Progress;
 use crate::stats::print_stats;
@@ -102,10 +103,12 @@ pub(crate) fn bake_cube(
     size: Option<u32>,
     output: &Path,
     layout: Option<FileLayout>,
+    mip_levels: Option<u32>,
     backend: Backend,
     run: &RunOptions,
 ) -> Result<Outcome, Error> {
     let config = run.config()?;
+    let out = crate::convert::Output::of(output, layout, mip_levels, Some(FileLayout::Hcross))?;
 
     let scene = Scene::load_within(path, config.max_memory)?;
     let job = scene.bake;
@@ -117,10 +120,25 @@ pub(crate) fn bake_cube(
         return Err(Error::InvalidArgument(format!("--size {size}: a face size must be in 1..={MAX_FACE_SIZE}")));
     }
     let layout = layout.or(job.map(|j| j.layout)).unwrap_or(FileLayout::Hcross);
+    let out = match out {
+        crate::convert::Output::Layout(_) => crate::convert::Output::Layout(layout),
+        container => container,
+    };
+    if let crate::convert::Output::Container(levels) = out {
+        let full = skyrast::texture::full_mip_count(size, size);
+        if levels > full {
+            return Err(Error::InvalidArgument(format!(
+                "--mip-levels {levels}: a {size}x{size} cube has at most {full}"
+            )));
+        }
+    }
+    let layout = out.layout();
 
-    layout.check_output(output, scene.format)?;
+    if let crate::convert::Output::Layout(layout) = out {
+        layout.check_output(output, scene.format)?;
+    }
     check_not_input(output, &scene.files)?;
-    if layout == FileLayout::Faces {
+    if out == crate::convert::Output::Layout(FileLayout::Faces) {
         for face in skyrast::CubeFace::ALL {
             let name = format!("{}.{}", face.short_name(), if scene.format.is_unorm() { "png" } else { "exr" });
             check_not_input(&output.join(name), &scene.files)?;
@@ -128,17 +146,33 @@ pub(crate) fn bake_cube(
     }
     let mut need = scene.bake_memory_estimate(at, size);
     let (w, h) = layout.image_size(size);
-    need.add("the cube map written", image_output_bytes(w, h, if scene.format.is_unorm() { 4 } else { 16 }));
+    match out {
+        crate::convert::Output::Layout(_) => {
+            need.add("the cube map written", image_output_bytes(w, h, if scene.format.is_unorm() { 4 } else { 16 }))
+        }
+        crate::convert::Output::Container(levels) => {
+            let count = if levels == 0 { skyrast::texture::full_mip_count(size, size) } else { levels };
+            need.add("the mip levels", 6 * (texels_bytes(size, size, count) - texels_bytes(size, size, 1)));
+            need.add("the cube map written", skyrast::cube::container_bytes(size, count, scene.format));
+        }
+    }
     need.check(config.max_memory, path)?;
+    // The estimate above covers the chain: the budget here only needs to let it through.
+    let save = |cube: CubeMap| match out {
+        crate::convert::Output::Layout(layout) => cube.save(output, layout, None),
+        crate::convert::Output::Container(levels) => {
+            crate::convert::box_chain(cube, levels, &mut Budget::new(u64::MAX), output)?.save_container(output)
+        }
+    };
     if backend == Backend::Gpu {
         let cube = gpu::bake(&scene, at, size, run.stats, run.threads, config)?;
-        cube.save(output, layout, None)?;
+        save(cube)?;
         return Ok(Outcome::Success);
     }
     let progress = Progress::new(6, "baking faces");
     let (cube, draws) = scene.bake_cube(at, size, config, |face| progress.step(face.short_name()))?;
     progress.finish();
-    cube.save(output, layout, None)?;
+    save(cube)?;
     if run.stats {
         print_stats(&scene, &draws);
     }

@@ -77,6 +77,12 @@ impl CubeTexture {
         Ok(Self { levels })
     }
 
+    /// The levels, level 0 first.
+    #[must_use]
+    pub fn into_levels(self) -> Vec<CubeMap> {
+        self.levels
+    }
+
     /// Level 0.
     #[must_use]
     pub fn base(&self) -> &CubeMap {

@@ -431,9 +431,12 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
     if sources.iter().filter(|&&b| b).count() != 1 {
         return Err(Error::scene(
             path,
-            "[sky] needs exactly one of `faces`, `faces_dir`, `image` (with `layout`) or `procedural`",
+            "[sky] needs exactly one of `faces`, `faces_dir`, `image` (with `layout`, or a .ktx2 or .dds file) or `procedural`",
         )
         .with_key("[sky]"));
+    }
+    if let Some(image) = s.image.as_ref().filter(|i| crate::cube::Container::of_path(i).is_some()) {
+        return load_container_sky(s, image, inputs);
     }
     if s.layout.is_some() != s.image.is_some() {
         return Err(Error::scene(path, "[sky] `image` and `layout` go together").with_key("[sky] layout"));
@@ -501,8 +504,44 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
     finish_sky(s, cube, inputs)
 }
 
+/// A KTX2 or DDS sky (docs/DESIGN.md §13): the file says it is a cube and its format, so `layout`
+/// and `size` do not apply; a stored chain is used as stored, a single level gets `mip_levels`.
+fn load_container_sky(s: &SkyFile, image: &Path, inputs: &mut Inputs) -> Result<Sky> {
+    let path = inputs.path;
+    if let Some(layout) = s.layout {
+        return Err(Error::scene(
+            path,
+            format!(
+                "[sky] layout = \"{layout}\" does not apply to {}: a KTX2 or DDS file says it is a cube map",
+                image.display()
+            ),
+        )
+        .with_key("[sky] layout"));
+    }
+    if s.size.is_some() {
+        return Err(Error::scene(path, "[sky] `size` does not apply to a KTX2 or DDS image").with_key("[sky] size"));
+    }
+    let file = inputs.file(image);
+    let stored = CubeTexture::load_container_within(&file, inputs.budget)?;
+    if stored.level_count() > 1 {
+        return sky_of(s, stored, inputs);
+    }
+    let base = stored.into_levels().swap_remove(0);
+    finish_sky(s, base, inputs)
+}
+
 /// The sky's mip chain, charged beyond the base level the loaders charged.
 fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
+    let n = cube.size();
+    let levels = crate::texture::mip_count(s.mip_levels, n, n);
+    let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));
+    inputs.budget.charge(format!("the sky's {levels} mip levels"), mips, inputs.path)?;
+    let chain = CubeTexture::try_new(cube, s.mip_levels)?;
+    sky_of(s, chain, inputs)
+}
+
+/// The sky of a chain of levels and the `[sky]` table's other keys.
+fn sky_of(s: &SkyFile, chain: CubeTexture, inputs: &mut Inputs) -> Result<Sky> {
     let path = inputs.path;
     bounded(&s.rotation_axis, MAX_COORDINATE, "[sky] rotation_axis", path)?;
     if s.rotation_axis == [0.0; 3] {
@@ -515,12 +554,8 @@ fn finish_sky(s: &SkyFile, cube: CubeMap, inputs: &mut Inputs) -> Result<Sky> {
         degrees: s.rotation_degrees,
         degrees_per_second: s.degrees_per_second,
     };
-    let n = cube.size();
-    let levels = crate::texture::mip_count(s.mip_levels, n, n);
-    let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));
-    inputs.budget.charge(format!("the sky's {levels} mip levels"), mips, inputs.path)?;
     Ok(Sky {
-        cube: Arc::new(CubeTexture::try_new(cube, s.mip_levels)?),
+        cube: Arc::new(chain),
         sampler: Sampler::new(s.filter, s.mipmap_filter),
         pipeline: PipelineState {
             primitive: PrimitiveState { front_face: s.front_face, cull_mode: s.cull, unclipped_depth: false },
