@@ -2,6 +2,7 @@
 //! property suites and the scene model (fewer binaries link faster; each module is one concern).
 
 mod blending;
+mod blocks;
 mod clipping;
 mod envmap;
 mod equirect;

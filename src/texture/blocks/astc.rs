@@ -1362,7 +1362,7 @@ pub fn astc_decode_block<F: FnMut(u32, u32, [u16; 4])>(
             for (c, p) in p.iter_mut().enumerate() {
                 // skyrast: §23.19's endpoint expansion. sRGB: (e << 8) | 0x80; otherwise bit
                 // replication (e << 8) | e. Alpha is never sRGB.
-                let expand = |e: u32| if srgb && c < 3 { (e << 8) | 0x80 } else { e * 0x101 };
+                let expand = |e: u32| if srgb { (e << 8) | 0x80 } else { e * 0x101 };
                 let c0 = expand(endpoints[partition][0][c] as u32);
                 let c1 = expand(endpoints[partition][1][c] as u32);
 
