@@ -4,6 +4,7 @@
 mod blending;
 mod blocks;
 mod clipping;
+mod containers;
 mod envmap;
 mod equirect;
 mod golden;

@@ -169,6 +169,8 @@ pub(super) fn probe(bytes: &[u8], path: &Path) -> Result<ContainerInfo> {
 /// Reads every level of a DDS cube map, charging the decoded chain to `budget` first.
 pub(super) fn read(bytes: &[u8], path: &Path, budget: &mut Budget) -> Result<Vec<CubeMap>> {
     let (info, at) = parse(bytes, path)?;
+    // Charged first: a header claiming huge faces is refused for what it claims, whatever follows.
+    charge_levels(&info, budget, path)?;
     let data = &bytes[at..];
     let sizes: Vec<u64> = (0..info.levels)
         .map(|k| info.encoding.image_bytes(level_size(info.size, k), level_size(info.size, k)))
@@ -188,7 +190,6 @@ pub(super) fn read(bytes: &[u8], path: &Path, budget: &mut Budget) -> Result<Vec
             ),
         ));
     }
-    charge_levels(&info, budget, path)?;
     let mut out = Vec::with_capacity(info.levels as usize);
     for k in 0..info.levels as usize {
         let offset: u64 = sizes[..k].iter().sum();

@@ -142,9 +142,10 @@ pub(super) fn probe(bytes: &[u8], path: &Path) -> Result<ContainerInfo> {
 /// level's decompressed bytes while it is decoded) to `budget` first.
 pub(super) fn read(bytes: &[u8], path: &Path, budget: &mut Budget) -> Result<Vec<CubeMap>> {
     let info = probe(bytes, path)?;
+    // Charged first: a header claiming huge faces is refused for what it claims, whatever follows.
+    charge_levels(&info, budget, path)?;
     let reader = ktx2::Reader::new(bytes).map_err(|e| image_error(path, format!("malformed KTX2 file: {e}")))?;
     let zstd = reader.header().supercompression_scheme.is_some();
-    charge_levels(&info, budget, path)?;
     let mut out = Vec::with_capacity(info.levels as usize);
     for (k, level) in reader.levels().take(info.levels as usize).enumerate() {
         let k = k as u32;

@@ -1,0 +1,324 @@
+//! KTX2 and DDS cube maps (docs/DESIGN.md §13): byte-exact round trips of every output format with
+//! its mips, stored chains used as stored, Zstandard supercompression, a container sky rendering as
+//! its PNG faces do, and every malformed input refused with an error naming the file.
+
+use std::path::{Path, PathBuf};
+
+use skyrast::limits::Budget;
+use skyrast::{CubeFace, CubeMap, CubeTexture, Error, RasterConfig, Scene, TextureFormat};
+
+fn tmp() -> tempfile::TempDir {
+    tempfile::tempdir().expect("a temporary folder")
+}
+
+/// A cube whose every texel differs (by face, position and channel); float formats get values
+/// above 1 and below 0, which the 8-bit formats clamp.
+fn cube(size: u32, format: TextureFormat) -> CubeMap {
+    let float = !format.is_unorm();
+    CubeMap::try_from_fn(size, format, |f, x, y| {
+        let k = f.index() as f32;
+        let v = [(x as f32 + 1.0) / (size as f32 + 1.0), (y as f32 + 0.5) / size as f32, k / 6.0, 1.0 - k / 12.0];
+        if float {
+            [v[0] * 40.0 - 3.0, v[1] * 0.001, v[2] * 65000.0, v[3]]
+        } else {
+            v
+        }
+    })
+    .unwrap()
+}
+
+fn assert_same_chain(a: &CubeTexture, b: &CubeTexture, what: &str) {
+    assert_eq!(a.level_count(), b.level_count(), "{what}: level count");
+    for k in 0..a.level_count() {
+        assert_eq!(a.level(k).size(), b.level(k).size(), "{what}: level {k} size");
+        assert_eq!(a.level(k).format(), b.level(k).format(), "{what}: level {k} format");
+        for face in CubeFace::ALL {
+            let (x, y) = (a.level(k).face_texels(face), b.level(k).face_texels(face));
+            // Bit patterns, so that -0.0 and NaN would count too.
+            let bits = |t: &[[f32; 4]]| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(x), bits(y), "{what}: level {k} face {}", face.short_name());
+        }
+    }
+}
+
+/// Every output format, in both containers, with the full chain and with part of it: what is read
+/// back is what was written, texel for texel at every level, and the faces stay in their places.
+#[test]
+fn every_format_round_trips_through_ktx2_and_dds_at_every_level() {
+    let dir = tmp();
+    for format in TextureFormat::ALL {
+        for levels in [0, 3] {
+            let chain = CubeTexture::try_new(cube(16, format), levels).unwrap();
+            for ext in ["ktx2", "dds"] {
+                let path = dir.path().join(format!("c.{ext}"));
+                chain.save_container(&path).unwrap();
+                let back = CubeTexture::load_container(&path).unwrap();
+                assert_same_chain(&chain, &back, &format!("{format} {levels} levels .{ext}"));
+                let info = skyrast::cube::probe_container(&path).unwrap();
+                assert_eq!((info.size, info.levels, info.format()), (16, chain.level_count() as u32, format));
+            }
+        }
+    }
+}
+
+/// A chain whose levels are deliberately not the box filter of level 0.
+fn odd_chain(format: TextureFormat) -> CubeTexture {
+    let base = cube(32, format);
+    let mut levels = vec![base];
+    let mut n = 16;
+    while n >= 1 {
+        levels.push(CubeMap::try_from_fn(n, format, |f, _, _| [0.9, 0.1 * f.index() as f32, 0.5, 1.0]).unwrap());
+        n /= 2;
+    }
+    CubeTexture::from_levels(levels).unwrap()
+}
+
+fn scene(dir: &Path, sky: &str) -> Scene {
+    let text = format!(
+        "[output]\nwidth = 24\nheight = 24\n[camera]\nposition = [0, 0, 0]\ntarget = [0.3, 0.2, -1]\nfov_y_degrees = 100.0\n[sky]\n{sky}\n"
+    );
+    Scene::from_toml(&text, Path::new("s.toml"), dir).unwrap()
+}
+
+/// A stored chain is used as stored: its levels load exactly, and a minified sky samples them, so it
+/// renders differently from the same level 0 with skyrast's box chain.
+#[test]
+fn a_stored_chain_is_used_as_stored_not_refiltered() {
+    let dir = tmp();
+    let chain = odd_chain(TextureFormat::Rgba8UnormSrgb);
+    chain.save_container(&dir.path().join("odd.ktx2")).unwrap();
+    let loaded = CubeTexture::load_container(&dir.path().join("odd.ktx2")).unwrap();
+    assert_same_chain(&chain, &loaded, "odd chain");
+    for face in CubeFace::ALL {
+        chain.base().face_image(face).save(dir.path().join(format!("{}.png", face.short_name()))).unwrap();
+    }
+    let sampling = "mipmap_filter = \"linear\"\nfilter = \"linear\"";
+    let stored =
+        scene(dir.path(), &format!("image = \"odd.ktx2\"\n{sampling}")).render(RasterConfig::default()).unwrap();
+    let boxed = scene(dir.path(), &format!("faces_dir = \".\"\nmip_levels = 0\n{sampling}"))
+        .render(RasterConfig::default())
+        .unwrap();
+    assert_ne!(stored.color, boxed.color, "the stored chain rendered as the box chain does");
+    // The box chain of the same file's level 0 alone (a one-level container) renders as the faces do.
+    let single = CubeTexture::from_levels(vec![chain.base().clone()]).unwrap();
+    single.save_container(&dir.path().join("one.ktx2")).unwrap();
+    let one = scene(dir.path(), &format!("image = \"one.ktx2\"\nmip_levels = 0\n{sampling}"))
+        .render(RasterConfig::default())
+        .unwrap();
+    assert_eq!(one.color, boxed.color);
+}
+
+/// `[sky] image = "x.ktx2"` (or .dds) renders the same bytes as the same cube given as six PNG faces.
+#[test]
+fn a_container_sky_renders_as_its_six_png_faces() {
+    let dir = tmp();
+    for format in [TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba8Unorm] {
+        let base = cube(16, format);
+        for face in CubeFace::ALL {
+            base.face_image(face).save(dir.path().join(format!("{}.png", face.short_name()))).unwrap();
+        }
+        let chain = CubeTexture::from_levels(vec![base]).unwrap();
+        chain.save_container(&dir.path().join("sky.ktx2")).unwrap();
+        chain.save_container(&dir.path().join("sky.dds")).unwrap();
+        let want = scene(dir.path(), &format!("faces_dir = \".\"\nformat = \"{format}\""))
+            .render(RasterConfig::default())
+            .unwrap();
+        for file in ["sky.ktx2", "sky.dds"] {
+            let got = scene(dir.path(), &format!("image = \"{file}\"")).render(RasterConfig::default()).unwrap();
+            assert_eq!(got.color.to_bytes(), want.color.to_bytes(), "{format} {file}");
+        }
+    }
+}
+
+/// Rewrites an uncompressed skyrast KTX2 file with every level Zstandard-compressed (scheme 2).
+fn zstd_ktx2(plain: &[u8]) -> Vec<u8> {
+    let u32_at = |at: usize| u32::from_le_bytes(plain[at..at + 4].try_into().unwrap());
+    let u64_at = |at: usize| u64::from_le_bytes(plain[at..at + 8].try_into().unwrap());
+    let levels = u32_at(40) as usize;
+    let first_level = (0..levels).map(|k| u64_at(80 + 24 * k) as usize).min().unwrap();
+    let mut out = plain[..first_level].to_vec();
+    out[44..48].copy_from_slice(&2u32.to_le_bytes());
+    for k in (0..levels).rev() {
+        let (off, len) = (u64_at(80 + 24 * k) as usize, u64_at(80 + 24 * k + 8) as usize);
+        let packed =
+            ruzstd::encoding::compress_to_vec(&plain[off..off + len], ruzstd::encoding::CompressionLevel::Fastest);
+        let at = out.len() as u64;
+        out[80 + 24 * k..80 + 24 * k + 8].copy_from_slice(&at.to_le_bytes());
+        out[80 + 24 * k + 8..80 + 24 * k + 16].copy_from_slice(&(packed.len() as u64).to_le_bytes());
+        out.extend_from_slice(&packed);
+    }
+    out
+}
+
+/// Zstandard-supercompressed levels decode to the same texels as the plain file's; a level that
+/// decompresses to the wrong length is refused naming the file.
+#[test]
+fn zstd_supercompressed_ktx2_reads_as_the_plain_file() {
+    let dir = tmp();
+    let chain = CubeTexture::try_new(cube(16, TextureFormat::Rgba16Float), 0).unwrap();
+    let plain = dir.path().join("plain.ktx2");
+    chain.save_container(&plain).unwrap();
+    let packed = zstd_ktx2(&std::fs::read(&plain).unwrap());
+    let z = dir.path().join("z.ktx2");
+    std::fs::write(&z, &packed).unwrap();
+    assert!(packed.len() < std::fs::read(&plain).unwrap().len());
+    assert_same_chain(&chain, &CubeTexture::load_container(&z).unwrap(), "zstd");
+    // uncompressedByteLength of level 0 one byte short.
+    let mut bad = packed.clone();
+    let ul = u64::from_le_bytes(bad[96..104].try_into().unwrap()) - 1;
+    bad[96..104].copy_from_slice(&ul.to_le_bytes());
+    let e = load_err(dir.path(), "short.ktx2", &bad);
+    assert!(e.contains("mip level 0 decompresses to") && e.contains("short.ktx2"), "{e}");
+}
+
+fn load_err(dir: &Path, name: &str, bytes: &[u8]) -> String {
+    let path: PathBuf = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let e = CubeTexture::load_container(&path).unwrap_err();
+    assert!(e.is_input_error(), "{e}");
+    assert!(matches!(e, Error::Image { .. } | Error::OverBudget { .. }), "{e:?}");
+    let text = e.to_string();
+    assert!(text.contains(name), "{text}");
+    text
+}
+
+fn set_u32(b: &mut [u8], at: usize, v: u32) {
+    b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Every malformed KTX2 header or body is an image error naming the file and what is wrong.
+#[test]
+fn bad_ktx2_files_are_refused_naming_what_is_wrong() {
+    let dir = tmp();
+    let chain = CubeTexture::try_new(cube(8, TextureFormat::Rgba8Unorm), 0).unwrap();
+    let path = dir.path().join("good.ktx2");
+    chain.save_container(&path).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let with = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut b = good.clone();
+        f(&mut b);
+        b
+    };
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("flat.ktx2", with(&|b| set_u32(b, 36, 1)), "2D texture (faceCount 1)"),
+        ("wide.ktx2", with(&|b| set_u32(b, 20, 16)), "16x8, not square"),
+        ("r8.ktx2", with(&|b| set_u32(b, 12, 9)), "VkFormat 9) is not supported"),
+        ("basis.ktx2", with(&|b| set_u32(b, 12, 0)), "VK_FORMAT_UNDEFINED"),
+        ("lzma.ktx2", with(&|b| set_u32(b, 44, 3)), "supercompression scheme"),
+        ("levels.ktx2", with(&|b| set_u32(b, 40, 5)), "holds 5 mip levels; a 8x8 face has at most 4"),
+        ("array.ktx2", with(&|b| set_u32(b, 32, 3)), "array of 3"),
+        (
+            "huge.ktx2",
+            with(&|b| {
+                set_u32(b, 20, 65536);
+                set_u32(b, 24, 65536);
+            }),
+            "65536x65536, outside 1..=8192",
+        ),
+        ("cut.ktx2", good[..good.len() - 10].to_vec(), "malformed KTX2 file"),
+        ("magic.ktx2", with(&|b| b[1] = b'X'), "not a KTX2 file"),
+        ("stub.ktx2", good[..40].to_vec(), "truncated"),
+    ];
+    for (name, bytes, want) in cases {
+        let e = load_err(dir.path(), name, &bytes);
+        assert!(e.contains(want), "{name}: {e}");
+    }
+    // A level whose byteLength is short of six faces is truncated data, named with its level.
+    let mut short = good.clone();
+    let len = u64::from_le_bytes(short[88..96].try_into().unwrap()) - 4;
+    short[88..96].copy_from_slice(&len.to_le_bytes());
+    let e = load_err(dir.path(), "short.ktx2", &short);
+    assert!(e.contains("truncated: mip level 0 holds"), "{e}");
+}
+
+/// A 100-byte header claiming the largest faces with a full chain is refused by the budget before
+/// anything is allocated for it.
+#[test]
+fn a_header_claiming_huge_faces_is_refused_by_the_budget() {
+    let dir = tmp();
+    let chain = CubeTexture::from_levels(vec![cube(1, TextureFormat::Rgba32Float)]).unwrap();
+    let path = dir.path().join("tiny.ktx2");
+    chain.save_container(&path).unwrap();
+    let mut b = std::fs::read(&path).unwrap();
+    set_u32(&mut b, 20, 8192);
+    set_u32(&mut b, 24, 8192);
+    set_u32(&mut b, 40, 1);
+    std::fs::write(&path, &b).unwrap();
+    let e = CubeTexture::load_container_within(&path, &mut Budget::new(1 << 30)).unwrap_err();
+    assert!(matches!(e, Error::OverBudget { .. }), "{e}");
+    assert!(e.to_string().contains("tiny.ktx2") && e.to_string().contains("8192x8192"), "{e}");
+}
+
+/// DDS: a 2D texture, some faces only, an array, an unsupported format and truncated data, all
+/// refused naming the file; legacy DDSCAPS2_CUBEMAP files with DXT1 blocks read as BC1.
+#[test]
+fn bad_dds_files_are_refused_and_legacy_cubes_read() {
+    let dir = tmp();
+    let chain = CubeTexture::try_new(cube(8, TextureFormat::Rgba8Unorm), 2).unwrap();
+    let path = dir.path().join("good.dds");
+    chain.save_container(&path).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let with = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut b = good.clone();
+        f(&mut b);
+        b
+    };
+    // DX10 header at 128: format, dimension, misc, array size.
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("flat.dds", with(&|b| set_u32(b, 136, 0)), "no TEXTURECUBE"),
+        ("vol.dds", with(&|b| set_u32(b, 132, 4)), "3D texture"),
+        ("array.dds", with(&|b| set_u32(b, 140, 2)), "array of 2 cube maps"),
+        ("r8.dds", with(&|b| set_u32(b, 128, 61)), "DXGI format 61 is not supported"),
+        ("cut.dds", good[..good.len() - 1].to_vec(), "truncated: the file holds"),
+        ("wide.dds", with(&|b| set_u32(b, 16, 16)), "16x8, not square"),
+        ("levels.dds", with(&|b| set_u32(b, 28, 9)), "holds 9 mip levels"),
+    ];
+    for (name, bytes, want) in cases {
+        let e = load_err(dir.path(), name, &bytes);
+        assert!(e.contains(want), "{name}: {e}");
+    }
+    // Legacy: FourCC DXT1, DDSCAPS2_CUBEMAP | all faces, one 4x4 level: six BC1 blocks.
+    let mut legacy = good[..128].to_vec();
+    set_u32(&mut legacy, 12, 4);
+    set_u32(&mut legacy, 16, 4);
+    set_u32(&mut legacy, 28, 1);
+    legacy[84..88].copy_from_slice(b"DXT1");
+    for face in 0..6u16 {
+        // Colour 0 = one red 565 code per face, colour 1 = 0, every index 0.
+        legacy.extend_from_slice(&((face + 1) << 11).to_le_bytes());
+        legacy.extend_from_slice(&[0, 0, 0, 0, 0, 0]);
+    }
+    let p = dir.path().join("legacy.dds");
+    std::fs::write(&p, &legacy).unwrap();
+    let t = CubeTexture::load_container(&p).unwrap();
+    assert_eq!((t.base().size(), t.base().format()), (4, TextureFormat::Rgba8Unorm));
+    for face in CubeFace::ALL {
+        let r = ((face.index() as u32 + 1) * 255 + 15) / 31;
+        assert_eq!(
+            t.base().format().encode8(t.base().texel(face, 3, 3)),
+            [r as u8, 0, 0, 255],
+            "{}",
+            face.short_name()
+        );
+    }
+    let mut flat = legacy.clone();
+    set_u32(&mut flat, 112, 0);
+    let e = load_err(dir.path(), "legacy_flat.dds", &flat);
+    assert!(e.contains("no DDSCAPS2_CUBEMAP"), "{e}");
+    set_u32(&mut flat, 112, 0x200 | 0x400);
+    let e = load_err(dir.path(), "legacy_some.dds", &flat);
+    assert!(e.contains("only some of the six cube faces"), "{e}");
+}
+
+/// A container sky with a `layout` key is an error naming the key and the file.
+#[test]
+fn a_layout_key_with_a_container_is_an_error() {
+    let dir = tmp();
+    CubeTexture::from_levels(vec![cube(4, TextureFormat::Rgba8Unorm)])
+        .unwrap()
+        .save_container(&dir.path().join("s.ktx2"))
+        .unwrap();
+    let text = "[output]\nwidth = 8\nheight = 8\n[sky]\nimage = \"s.ktx2\"\nlayout = \"hcross\"\n";
+    let e = Scene::from_toml(text, Path::new("scene.toml"), dir.path()).unwrap_err().to_string();
+    assert!(e.contains("[sky] layout") && e.contains("s.ktx2"), "{e}");
+}
