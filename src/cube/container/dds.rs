@@ -213,7 +213,8 @@ pub(super) fn write(texture: &CubeTexture, path: &Path) -> Result<Vec<u8>> {
         format: dxgi_format(base.format()),
         mipmap_levels: (levels > 1).then_some(levels as u32),
         array_layers: Some(6),
-        caps2: None,
+        // The DX10 misc flag is what D3D11 reads; the legacy cube flags too, for older readers.
+        caps2: Some(ddsfile::Caps2::CUBEMAP | ddsfile::Caps2::CUBEMAP_ALLFACES),
         is_cubemap: true,
         resource_dimension: ddsfile::D3D10ResourceDimension::Texture2D,
         alpha_mode: ddsfile::AlphaMode::Straight,
