@@ -3,6 +3,7 @@
 
 mod check;
 mod commands;
+mod containers;
 mod convert;
 mod harness;
 mod hostile;
