@@ -5,6 +5,7 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use skyrast::image::{self, DynamicImage, ImageFormat};
+use skyrast::{CubeMap, CubeTexture, TextureFormat};
 
 use crate::formats::{corpus_root, Format};
 use crate::pngwrite::{self, PngSpec};
@@ -179,6 +180,143 @@ pub fn seeds() -> Vec<(String, Vec<u8>)> {
     add("exr/hcross_rgb.exr", encode(&rgbf_img(16, 12), ImageFormat::OpenExr));
     add("exr/pano_rgba.exr", encode(&rgbaf(16, 8), ImageFormat::OpenExr));
     add("exr/square_rgb.exr", encode(&rgbf_img(4, 4), ImageFormat::OpenExr));
+
+    // KTX2 and DDS: skyrast's own output in each format, a Zstandard variant, and block-compressed
+    // cubes built here (pseudo-random blocks reach every mode; ASTC's are astcenc's, from
+    // tests/oracle/blocks).
+    let written = |name: &str, chain: &CubeTexture| {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = dir.path().join(name);
+        chain.save_container(&path).expect("write a container seed");
+        std::fs::read(&path).expect("read it back")
+    };
+    let chain = |size, format, levels| {
+        let base = CubeMap::try_from_fn(size, format, |f, x, y| {
+            [x as f32 / size as f32, y as f32 * 0.3, f.index() as f32 / 5.0, 1.0 - 0.1 * x as f32]
+        })
+        .expect("a seed cube");
+        CubeTexture::try_new(base, levels).expect("a seed chain")
+    };
+    let rgba8 = written("a.ktx2", &chain(8, TextureFormat::Rgba8UnormSrgb, 0));
+    add("ktx2/zstd_rgba8_srgb_chain.ktx2", zstd_ktx2(&rgba8));
+    add("ktx2/rgba8_srgb_chain.ktx2", rgba8);
+    add("ktx2/rgba16f_2levels.ktx2", written("b.ktx2", &chain(4, TextureFormat::Rgba16Float, 2)));
+    add("ktx2/rgba32f_1x1.ktx2", written("c.ktx2", &chain(1, TextureFormat::Rgba32Float, 1)));
+    let astc = std::fs::read(corpus_root().join("../../oracle/blocks/astc_6x5_l.astc")).expect("astcenc's blocks");
+    for (name, vk, size, levels, block, bw, bh) in [
+        ("bc7_4x4", 145, 4, 1, 16, 4, 4),
+        ("bc1_srgb_8x8_chain", 134, 8, 4, 8, 4, 4),
+        ("bc6h_4x4", 143, 4, 1, 16, 4, 4),
+        ("etc2_rgba8_4x4", 151, 4, 1, 16, 4, 4),
+        ("eac_rg11_8x8", 155, 8, 1, 16, 4, 4),
+        ("astc_6x5_12x12", 163, 12, 1, 16, 6, 5),
+    ] {
+        let mut k = 0usize;
+        let level_bytes: Vec<Vec<u8>> = (0..levels)
+            .map(|l| {
+                let n: usize = (size >> l).max(1);
+                let count = 6 * n.div_ceil(bw) * n.div_ceil(bh) * block;
+                (0..count)
+                    .map(|_| {
+                        k += 1;
+                        if vk == 163 {
+                            astc[16 + (k - 1) % (astc.len() - 16)]
+                        } else {
+                            pseudo_random(k)
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        add(&format!("ktx2/{name}.ktx2"), ktx2_raw(vk, size as u32, &level_bytes));
+    }
+    add("dds/rgba16f_dx10.dds", written("d.dds", &chain(4, TextureFormat::Rgba16Float, 2)));
+    add("dds/rgba8_dx10_chain.dds", written("e.dds", &chain(8, TextureFormat::Rgba8Unorm, 0)));
+    let blocks = |n: usize| (0..n).map(pseudo_random).collect::<Vec<u8>>();
+    add("dds/dxt1_legacy.dds", dds_raw(4, 1, Some(*b"DXT1"), None, &blocks(6 * 8)));
+    add("dds/ati2_legacy_8x8.dds", dds_raw(8, 2, Some(*b"ATI2"), None, &blocks(6 * (4 + 1) * 16)));
+    add("dds/bgra8_legacy.dds", dds_raw(2, 2, None, None, &blocks(6 * (4 + 1) * 4)));
+    add("dds/bc7_dx10.dds", dds_raw(4, 1, None, Some(98), &blocks(6 * 16)));
+    add("dds/bc6h_dx10.dds", dds_raw(4, 1, None, Some(95), &blocks(6 * 16)));
+    out
+}
+
+/// Bytes that look random and are the same every run.
+fn pseudo_random(k: usize) -> u8 {
+    let x = (k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    (x >> 56) as u8 ^ (x >> 29) as u8
+}
+
+/// A KTX2 cube map of VkFormat `vk` with the given level data (level 0 first), an empty DFD and no
+/// key/value data: the least a reader needs.
+fn ktx2_raw(vk: u32, size: u32, levels: &[Vec<u8>]) -> Vec<u8> {
+    let n = levels.len();
+    let dfd_at = 80 + 24 * n;
+    let mut out = b"\xabKTX 20\xbb\r\n\x1a\n".to_vec();
+    for v in [vk, 1, size, size, 0, 0, 6, n as u32, 0, dfd_at as u32, 4, 0, 0] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&0u64.to_le_bytes());
+    out.extend_from_slice(&0u64.to_le_bytes());
+    let mut at = dfd_at as u64 + 4;
+    let mut index = vec![[0u64; 3]; n];
+    for k in (0..n).rev() {
+        at = at.div_ceil(16) * 16;
+        index[k] = [at, levels[k].len() as u64, levels[k].len() as u64];
+        at += levels[k].len() as u64;
+    }
+    for i in &index {
+        i.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+    }
+    out.extend_from_slice(&4u32.to_le_bytes());
+    for k in (0..n).rev() {
+        out.resize(index[k][0] as usize, 0);
+        out.extend_from_slice(&levels[k]);
+    }
+    out
+}
+
+/// A skyrast KTX2 file with every level Zstandard-compressed (supercompressionScheme 2).
+fn zstd_ktx2(plain: &[u8]) -> Vec<u8> {
+    let u64_at = |at: usize| u64::from_le_bytes(plain[at..at + 8].try_into().expect("8 bytes"));
+    let levels = u32::from_le_bytes(plain[40..44].try_into().expect("4 bytes")) as usize;
+    let first = (0..levels).map(|k| u64_at(80 + 24 * k) as usize).min().expect("a level");
+    let mut out = plain[..first].to_vec();
+    out[44..48].copy_from_slice(&2u32.to_le_bytes());
+    for k in (0..levels).rev() {
+        let (off, len) = (u64_at(80 + 24 * k) as usize, u64_at(80 + 24 * k + 8) as usize);
+        let packed =
+            ruzstd::encoding::compress_to_vec(&plain[off..off + len], ruzstd::encoding::CompressionLevel::Fastest);
+        let at = out.len() as u64;
+        out[80 + 24 * k..80 + 24 * k + 8].copy_from_slice(&at.to_le_bytes());
+        out[80 + 24 * k + 8..80 + 24 * k + 16].copy_from_slice(&(packed.len() as u64).to_le_bytes());
+        out.extend_from_slice(&packed);
+    }
+    out
+}
+
+/// A DDS cube: a legacy header (FourCC, or 32-bit BGRA masks when `fourcc` is None and `dxgi` is
+/// None) with DDSCAPS2_CUBEMAP and all faces, or a DX10 header naming `dxgi` with TEXTURECUBE.
+fn dds_raw(size: u32, levels: u32, fourcc: Option<[u8; 4]>, dxgi: Option<u32>, data: &[u8]) -> Vec<u8> {
+    let mut out = b"DDS ".to_vec();
+    let words = |out: &mut Vec<u8>, v: &[u32]| v.iter().for_each(|w| out.extend_from_slice(&w.to_le_bytes()));
+    words(&mut out, &[124, 0x1007 | 0x20000, size, size, 0, 0, levels]);
+    out.resize(4 + 72, 0);
+    let code = match (fourcc, dxgi) {
+        (Some(c), _) => u32::from_le_bytes(c),
+        (None, Some(_)) => u32::from_le_bytes(*b"DX10"),
+        (None, None) => 0,
+    };
+    if code != 0 {
+        words(&mut out, &[32, 4, code, 0, 0, 0, 0, 0]);
+    } else {
+        words(&mut out, &[32, 0x41, 0, 32, 0xff_0000, 0xff00, 0xff, 0xff00_0000]);
+    }
+    words(&mut out, &[0x1008, 0x200 | 0xfc00, 0, 0, 0]);
+    if let Some(f) = dxgi {
+        words(&mut out, &[f, 3, 4, 1, 0]);
+    }
+    out.extend_from_slice(data);
     out
 }
 

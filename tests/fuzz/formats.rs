@@ -11,10 +11,13 @@ pub enum Format {
     Jpeg,
     Hdr,
     Exr,
+    Ktx2,
+    Dds,
 }
 
 impl Format {
-    pub const ALL: [Format; 6] = [Format::Scene, Format::Obj, Format::Png, Format::Jpeg, Format::Hdr, Format::Exr];
+    pub const ALL: [Format; 8] =
+        [Format::Scene, Format::Obj, Format::Png, Format::Jpeg, Format::Hdr, Format::Exr, Format::Ktx2, Format::Dds];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -24,7 +27,14 @@ impl Format {
             Format::Jpeg => "jpeg",
             Format::Hdr => "hdr",
             Format::Exr => "exr",
+            Format::Ktx2 => "ktx2",
+            Format::Dds => "dds",
         }
+    }
+
+    /// The cube-map containers, whose targets load cube textures rather than images.
+    pub fn is_container(self) -> bool {
+        matches!(self, Format::Ktx2 | Format::Dds)
     }
 
     pub fn from_name(name: &str) -> Option<Format> {
@@ -39,6 +49,8 @@ impl Format {
             Format::Jpeg => "jpg",
             Format::Hdr => "hdr",
             Format::Exr => "exr",
+            Format::Ktx2 => "ktx2",
+            Format::Dds => "dds",
         }
     }
 
@@ -59,6 +71,13 @@ impl Format {
             Format::Jpeg => jpeg_sof(data).map_or(64, |(at, len)| at + 2 + len),
             Format::Hdr => hdr_resolution_line(data).map_or(64, |(_, end)| end),
             Format::Exr => exr_attributes(data).1,
+            // The header and its level index (levelCount at 40, 24 bytes a level).
+            Format::Ktx2 => {
+                let levels = data.get(40..44).map_or(1, |b| u32::from_le_bytes(b.try_into().expect("4 bytes")));
+                80 + 24 * levels.clamp(1, 16) as usize
+            }
+            // Magic, DDS_HEADER and DDS_HEADER_DXT10.
+            Format::Dds => 148,
         };
         n.min(data.len())
     }
@@ -91,6 +110,22 @@ impl Format {
                 let Some((start, end)) = hdr_resolution_line(data) else { return false };
                 let line = format!("-Y {h} +X {w}\n");
                 data.splice(start..end, line.into_bytes());
+                true
+            }
+            Format::Ktx2 => {
+                if data.len() < 28 {
+                    return false;
+                }
+                data[20..24].copy_from_slice(&w.to_le_bytes());
+                data[24..28].copy_from_slice(&h.to_le_bytes());
+                true
+            }
+            Format::Dds => {
+                if data.len() < 20 {
+                    return false;
+                }
+                data[12..16].copy_from_slice(&h.to_le_bytes());
+                data[16..20].copy_from_slice(&w.to_le_bytes());
                 true
             }
             Format::Exr => {

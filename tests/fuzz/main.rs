@@ -1,5 +1,6 @@
 //! A stable-Rust fuzz harness: one target per input format (scene TOML, OBJ, PNG, JPEG, Radiance
-//! HDR, OpenEXR), each a function of the file's bytes that must never panic.
+//! HDR, OpenEXR, and the cube-map containers KTX2 and DDS), each a function of the file's bytes
+//! that must never panic.
 //!
 //! Inputs are proptest strategies: arbitrary bytes, and seeds of `tests/fuzz/corpus/<format>/`
 //! with structured mutations (bit flips, interesting bytes, inserted and deleted runs, truncation,
@@ -38,6 +39,7 @@ use formats::Format;
 const CASES_SCENE: u32 = 4000;
 const CASES_OBJ: u32 = 5000;
 const CASES_IMAGE: u32 = 2000;
+const CASES_CONTAINER: u32 = 2000;
 
 #[test]
 fn fuzz_scene() {
@@ -69,6 +71,16 @@ fn fuzz_exr() {
     engine::default_run(Format::Exr, CASES_IMAGE);
 }
 
+#[test]
+fn fuzz_ktx2() {
+    engine::default_run(Format::Ktx2, CASES_CONTAINER);
+}
+
+#[test]
+fn fuzz_dds() {
+    engine::default_run(Format::Dds, CASES_CONTAINER);
+}
+
 /// The seeds are valid: each scene loads and renders, each mesh loads, each image loads as a
 /// texture and as the layout its name says (`hstrip_...`, `pano_...`), so mutations start from
 /// inputs that reach the decoders and the renderer.
@@ -84,6 +96,13 @@ fn seeds_load() {
                 if let Some(e) = &reach.first_error {
                     panic!("seed {} does not load: {e}", path.display());
                 }
+                continue;
+            }
+            if format.is_container() {
+                let t = must(skyrast::CubeTexture::load_container(&path), &path);
+                let reach = targets::run(format, bytes.as_slice());
+                assert!(reach.first_error.is_none(), "seed {} fails: {:?}", path.display(), reach.first_error);
+                assert!(t.level_count() >= 1);
                 continue;
             }
             must(Texture2D::load(&path, TextureFormat::Rgba32Float), &path);

@@ -102,6 +102,8 @@ pub fn probes(format: Format) -> Vec<Probe> {
         return out;
     }
     let seeds: &[&str] = match format {
+        Format::Ktx2 => &["rgba8_srgb_chain.ktx2", "bc7_4x4.ktx2"],
+        Format::Dds => &["rgba16f_dx10.dds", "dxt1_legacy.dds"],
         Format::Png => &["square_rgba8.png", "hcross_gray8.png", "square_gray1.png"],
         Format::Jpeg => &["hstrip_rgb.jpg", "hcross_gray.jpg"],
         Format::Hdr => &["pano.hdr", "vstrip_flat.hdr"],
@@ -128,7 +130,7 @@ pub fn probes(format: Format) -> Vec<Probe> {
             }
         }
     }
-    if format != Format::Exr {
+    if format != Format::Exr && !format.is_container() {
         let sizes: &[(u32, u32)] = match format {
             // 15000x15000: the texture's estimate is under the default 4 GiB budget.
             Format::Png => &[(16384, 16384), (16384, 8192), (15000, 15000), (11000, 11000), (8192, 8192)],
@@ -314,6 +316,7 @@ pub fn child(list: &Path, start: usize) {
                 "Mesh::load_obj".into(),
                 Box::new(|p: &Path| skyrast::Mesh::load_obj(p).map(|_| ()).map_err(|e| e.to_string())),
             )],
+            Format::Ktx2 | Format::Dds => targets::container_steps(),
             _ => targets::image_steps(format),
         };
         for (name, step) in steps {

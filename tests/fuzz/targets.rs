@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use skyrast::cube::CubeLayout;
-use skyrast::{CubeMap, Mesh, RasterConfig, Scene, Texture2D, TextureFormat};
+use skyrast::{CubeMap, CubeTexture, Mesh, RasterConfig, Scene, Texture2D, TextureFormat};
 
 use crate::formats::Format;
 
@@ -75,6 +75,7 @@ pub fn run(format: Format, data: &[u8]) -> Reach {
     match format {
         Format::Scene => scene(data),
         Format::Obj => obj(data),
+        Format::Ktx2 | Format::Dds => container(format, data),
         _ => image(format, data),
     }
 }
@@ -229,6 +230,45 @@ pub fn image(format: Format, data: &[u8]) -> Reach {
         return reach;
     }
     for (_, step) in image_steps(format) {
+        reach.record(&step(&path));
+    }
+    reach
+}
+
+/// The calls a KTX2 or DDS input gets: its header probed, the cube texture loaded with every level
+/// it stores, and a scene whose `[sky] image` is the file, rendered at 16x16.
+pub fn container_steps() -> Vec<Step> {
+    vec![
+        ("probe_container".into(), Box::new(|p: &Path| ok(skyrast::cube::probe_container(p)))),
+        ("CubeTexture::load_container".into(), Box::new(|p: &Path| ok(CubeTexture::load_container(p)))),
+        (
+            "Scene [sky] image = container + render".into(),
+            Box::new(|p: &Path| {
+                let text = format!(
+                    "[output]\nwidth = 16\nheight = 16\n[sky]\nimage = {:?}\nmipmap_filter = \"linear\"\n",
+                    p.file_name().and_then(|n| n.to_str()).unwrap_or("")
+                );
+                let base = p.parent().unwrap_or(Path::new("."));
+                let scene = Scene::from_toml(&text, Path::new("fuzz.toml"), base).map_err(|e| e.to_string())?;
+                ok(scene.render(RasterConfig::default().with_threads(1)))
+            }),
+        ),
+    ]
+}
+
+/// KTX2 or DDS bytes, written with the format's extension. Inputs whose header promises more decoded
+/// texels than [`max_decoded`] are left to the probe child, as images are.
+pub fn container(format: Format, data: &[u8]) -> Reach {
+    let path = scratch(format.ext(), data);
+    let decoded = skyrast::cube::probe_container(&path)
+        .map(|i| 6 * skyrast::limits::texels_bytes(i.size, i.size, i.levels))
+        .unwrap_or(0);
+    let mut reach = Reach { decoded, ..Reach::default() };
+    if reach.decoded > max_decoded() && !UNGUARDED.load(Ordering::Relaxed) {
+        reach.skipped = true;
+        return reach;
+    }
+    for (_, step) in container_steps() {
         reach.record(&step(&path));
     }
     reach

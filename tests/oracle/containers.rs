@@ -215,7 +215,7 @@ fn bad_ktx2_files_are_refused_naming_what_is_wrong() {
             }),
             "65536x65536, outside 1..=8192",
         ),
-        ("cut.ktx2", good[..good.len() - 10].to_vec(), "malformed KTX2 file"),
+        ("cut.ktx2", good[..good.len() - 10].to_vec(), "run past the end of the file"),
         ("magic.ktx2", with(&|b| b[1] = b'X'), "not a KTX2 file"),
         ("stub.ktx2", good[..40].to_vec(), "truncated"),
     ];

@@ -1,5 +1,5 @@
 //! KTX 2.0 cube maps (Khronos KTX File Format Specification 2.0). Reading uses the `ktx2` crate's
-//! header, level index and Data Format Descriptor parser, and `ruzstd` for Zstandard
+//! header and level-index types (not its `Reader`: see [`level_of`]), and `ruzstd` for Zstandard
 //! supercompression (scheme 2, §3.12 and RFC 8878); writing is here, since no crate writes KTX2:
 //! §3 file structure (header, level index, DFD, key/value data, then the levels from the smallest
 //! to level 0, §3.9 "mip level alignment": each at a multiple of lcm(texel block size, 4)), with
@@ -144,11 +144,10 @@ pub(super) fn read(bytes: &[u8], path: &Path, budget: &mut Budget) -> Result<Vec
     let info = probe(bytes, path)?;
     // Charged first: a header claiming huge faces is refused for what it claims, whatever follows.
     charge_levels(&info, budget, path)?;
-    let reader = ktx2::Reader::new(bytes).map_err(|e| image_error(path, format!("malformed KTX2 file: {e}")))?;
-    let zstd = reader.header().supercompression_scheme.is_some();
+    let zstd = header_of(bytes, path)?.supercompression_scheme.is_some();
     let mut out = Vec::with_capacity(info.levels as usize);
-    for (k, level) in reader.levels().take(info.levels as usize).enumerate() {
-        let k = k as u32;
+    for k in 0..info.levels {
+        let level = level_of(bytes, k, path)?;
         let size = level_size(info.size, k);
         let need = 6 * info.encoding.image_bytes(size, size);
         let data: Cow<[u8]> = if zstd {
@@ -171,6 +170,40 @@ pub(super) fn read(bytes: &[u8], path: &Path, budget: &mut Budget) -> Result<Vec
         out.push(decode_level(info.encoding, size, faces)?);
     }
     Ok(out)
+}
+
+/// One level's entry of the level index (§3.8) and its bytes. The index is read here rather than
+/// by `ktx2::Reader`, whose Data Format Descriptor parser panics on some descriptors (a
+/// texelBlockDimension byte of 255) and whose descriptor skyrast does not need: vkFormat says
+/// everything the decoders use.
+struct Level<'a> {
+    data: &'a [u8],
+    uncompressed_byte_length: u64,
+}
+
+fn level_of<'a>(bytes: &'a [u8], k: u32, path: &Path) -> Result<Level<'a>> {
+    let at = ktx2::Header::LENGTH + ktx2::LevelIndex::LENGTH * k as usize;
+    let entry: &[u8; ktx2::LevelIndex::LENGTH] = bytes
+        .get(at..at + ktx2::LevelIndex::LENGTH)
+        .and_then(|b| b.try_into().ok())
+        .ok_or_else(|| image_error(path, format!("truncated: the level index ends before mip level {k}")))?;
+    let index = ktx2::LevelIndex::from_bytes(entry);
+    let end =
+        index.byte_offset.checked_add(index.byte_length).filter(|&e| e <= bytes.len() as u64).ok_or_else(|| {
+            image_error(
+                path,
+                format!(
+                    "truncated: mip level {k}'s {} bytes at offset {} run past the end of the file ({} bytes)",
+                    index.byte_length,
+                    index.byte_offset,
+                    bytes.len()
+                ),
+            )
+        })?;
+    Ok(Level {
+        data: &bytes[index.byte_offset as usize..end as usize],
+        uncompressed_byte_length: index.uncompressed_byte_length,
+    })
 }
 
 /// The window a Zstandard frame asks its decoder to keep (RFC 8878 §3.1.1.1.2): the content size for
