@@ -1,5 +1,5 @@
 //! `skyrast convert`: a cube map between layouts (faces, strips, crosses, panoramas) and containers
-//! (KTX2, DDS; docs/DESIGN.md §13).
+//! (KTX2, DDS; docs/DESIGN.md §12).
 
 use std::path::{Path, PathBuf};
 

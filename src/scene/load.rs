@@ -504,7 +504,7 @@ fn load_sky(s: &SkyFile, inputs: &mut Inputs) -> Result<Sky> {
     finish_sky(s, cube, inputs)
 }
 
-/// A KTX2 or DDS sky (docs/DESIGN.md §13): the file says it is a cube and its format, so `layout`
+/// A KTX2 or DDS sky (docs/DESIGN.md §12): the file says it is a cube and its format, so `layout`
 /// and `size` do not apply; a stored chain is used as stored, a single level gets `mip_levels`.
 fn load_container_sky(s: &SkyFile, image: &Path, inputs: &mut Inputs) -> Result<Sky> {
     let path = inputs.path;

@@ -1,4 +1,4 @@
-//! Block decoding against values from outside skyrast (docs/DESIGN.md §13). The reference files in
+//! Block decoding against values from outside skyrast (docs/DESIGN.md §12). The reference files in
 //! `tests/oracle/blocks/` were made by `gen.py` there, which says which tool and version decoded
 //! what: Pillow 13.0.0 for BC1-BC7, etcpak 0.9.15 for ETC2 and EAC, astcenc 4.2.0 for ASTC.
 

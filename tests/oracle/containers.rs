@@ -1,4 +1,4 @@
-//! KTX2 and DDS cube maps (docs/DESIGN.md §13): byte-exact round trips of every output format with
+//! KTX2 and DDS cube maps (docs/DESIGN.md §12): byte-exact round trips of every output format with
 //! its mips, stored chains used as stored, Zstandard supercompression, a container sky rendering as
 //! its PNG faces do, and every malformed input refused with an error naming the file.
 

@@ -1,5 +1,5 @@
 //! Cube maps in texture containers: KTX2 (`ktx2.rs`) and DDS (`dds.rs`), read with every mip level
-//! they hold and written with the levels of a [`CubeTexture`] (docs/DESIGN.md §13).
+//! they hold and written with the levels of a [`CubeTexture`] (docs/DESIGN.md §12).
 //!
 //! Reading is done in two steps, as for images (docs/DESIGN.md §10): the header is parsed and
 //! checked (a cube of six square faces, a supported encoding, a level count a face of that size can

@@ -1,5 +1,5 @@
 //! Texel encodings a cube-map container can hold, and decoding them into skyrast's texels
-//! (docs/DESIGN.md §13): plain rgba8, bgra8, rgba16float and rgba32float, and the block-compressed
+//! (docs/DESIGN.md §12): plain rgba8, bgra8, rgba16float and rgba32float, and the block-compressed
 //! BC1-BC7 (Direct3D 11 functional specification §19.5, "Block Compression"), ETC2 and EAC (Khronos
 //! Data Format Specification 1.3 §21) and ASTC LDR (the same, §23).
 //!
@@ -18,7 +18,7 @@
 //! interpolated values, which D3D computes in float and lets hardware round within tolerance), the
 //! value is the exact rational one rounded to the nearest 8-bit code: bcdec's rule, which the
 //! crate `bcdec_rs` implements; Pillow and Mesa instead truncate `(2 * c0 + c1) / 3` of 8-bit
-//! expanded endpoints, one code lower at most. docs/DESIGN.md §13 says why.
+//! expanded endpoints, one code lower at most. docs/DESIGN.md §12 says why.
 
 mod astc;
 mod eac;
