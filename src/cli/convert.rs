@@ -107,6 +107,7 @@ fn probe(path: &Path) -> Result<((u32, u32), bool), Error> {
 }
 
 /// `skyrast convert`: checks everything it can before loading, loads, then writes every output whole.
+// The command's options one to one, as clap parses them.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn convert(
     input: &Path,

@@ -97,6 +97,8 @@ pub(crate) fn render(
 }
 
 /// `skyrast bake-cube SCENE`: six faces from a point, written in a layout.
+// The command's options one to one, as clap parses them.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn bake_cube(
     path: &Path,
     at: Option<[f32; 3]>,
