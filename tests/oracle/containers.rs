@@ -106,6 +106,10 @@ fn a_stored_chain_is_used_as_stored_not_refiltered() {
         .render(RasterConfig::default())
         .unwrap();
     assert_eq!(one.color, boxed.color);
+    // And the stored levels are sampled at all: level 0 alone renders differently too.
+    let level0 =
+        scene(dir.path(), &format!("image = \"one.ktx2\"\n{sampling}")).render(RasterConfig::default()).unwrap();
+    assert_ne!(stored.color, level0.color, "the stored chain rendered as its level 0 alone");
 }
 
 /// `[sky] image = "x.ktx2"` (or .dds) renders the same bytes as the same cube given as six PNG faces.
