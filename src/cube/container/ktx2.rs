@@ -343,6 +343,39 @@ mod tests {
         assert_eq!(encoding_of(185), None);
     }
 
+    /// The written descriptor as Khronos Data Format 1.3 §5 and KTX-Software's dfdutils give it:
+    /// RGBSDA model, BT.709 primaries, the sRGB or linear transfer, one plane of 4 or 16 bytes, and
+    /// per sample its bit offset, length - 1, channel (alpha 15 with the linear bit 0x10 in sRGB;
+    /// float and signed bits 0xC0 for floats) and bounds.
+    #[test]
+    fn written_descriptors_are_the_specification_ones() {
+        let dfd = |format| {
+            let base = CubeMap::try_from_fn(1, format, |_, _, _| [0.0; 4]).unwrap();
+            let file = write(&CubeTexture::from_levels(vec![base]).unwrap());
+            let at = u32::from_le_bytes(file[48..52].try_into().unwrap()) as usize;
+            let total = u32::from_le_bytes(file[at..at + 4].try_into().unwrap()) as usize;
+            file[at..at + total].to_vec()
+        };
+        let srgb = dfd(TextureFormat::Rgba8UnormSrgb);
+        assert_eq!(srgb.len(), 92);
+        assert_eq!(&srgb[4..12], &[0, 0, 0, 0, 2, 0, 88, 0]);
+        assert_eq!(&srgb[12..24], &[1, 1, 2, 0, 0, 0, 0, 0, 4, 0, 0, 0]);
+        for (k, channel) in [0u8, 1, 2, 0x1f].into_iter().enumerate() {
+            let s = &srgb[28 + 16 * k..44 + 16 * k];
+            assert_eq!(s, &[8 * k as u8, 0, 7, channel, 0, 0, 0, 0, 0, 0, 0, 0, 255, 0, 0, 0], "sample {k}");
+        }
+        assert_eq!(dfd(TextureFormat::Rgba8Unorm)[14], 1, "linear transfer");
+        let float = dfd(TextureFormat::Rgba32Float);
+        assert_eq!(&float[12..24], &[1, 1, 1, 0, 0, 0, 0, 0, 16, 0, 0, 0]);
+        for (k, channel) in [0xc0u8, 0xc1, 0xc2, 0xcf].into_iter().enumerate() {
+            let s = &float[28 + 16 * k..44 + 16 * k];
+            let mut want = vec![32 * k as u8, 0, 31, channel, 0, 0, 0, 0];
+            want.extend_from_slice(&(-1.0f32).to_bits().to_le_bytes());
+            want.extend_from_slice(&1.0f32.to_bits().to_le_bytes());
+            assert_eq!(s, &want[..], "float sample {k}");
+        }
+    }
+
     #[test]
     fn zstd_windows_come_from_the_frame_header() {
         // Window descriptor 0x00: 2^10. 0x5a: exponent 11, mantissa 2 -> 2^21 + 2 * 2^18.
