@@ -326,3 +326,17 @@ fn a_layout_key_with_a_container_is_an_error() {
     let e = Scene::from_toml(text, Path::new("scene.toml"), dir.path()).unwrap_err().to_string();
     assert!(e.contains("[sky] layout") && e.contains("s.ktx2"), "{e}");
 }
+
+/// A KTX2 file whose levels libzstd compressed (tests/oracle/zstd/gen.py: python-zstandard 0.26.0,
+/// level 19, with checksums) reads as the plain file it was made from, which is skyrast's own
+/// output of the cube below (so the fixture stays in step with the writer).
+#[test]
+fn libzstd_supercompressed_ktx2_reads_as_the_plain_file() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/oracle/zstd");
+    let chain = CubeTexture::try_new(cube(8, TextureFormat::Rgba16Float), 0).unwrap();
+    let t = tmp();
+    chain.save_container(&t.path().join("plain.ktx2")).unwrap();
+    assert_eq!(std::fs::read(t.path().join("plain.ktx2")).unwrap(), std::fs::read(dir.join("plain.ktx2")).unwrap());
+    let packed = CubeTexture::load_container(&dir.join("libzstd.ktx2")).unwrap();
+    assert_same_chain(&chain, &packed, "libzstd");
+}
