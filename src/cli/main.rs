@@ -253,7 +253,8 @@ enum Command {
         /// 1:6 vstrip, 4:3 hcross, 3:4 vcross, 2:1 equirect).
         #[arg(long, value_parser = layout_parser())]
         from: Option<FileLayout>,
-        /// Cube-map texture format. Default: rgba8unorm-srgb, or rgba32float for HDR and EXR inputs.
+        /// Cube-map texture format. Default: rgba8unorm-srgb, rgba32float for HDR and EXR inputs, and a KTX2
+        /// or DDS input's own (docs/DESIGN.md §12).
         #[arg(long, value_parser = parse_format)]
         format: Option<TextureFormat>,
         /// From equirect: the face size (default: panorama height / 2). To equirect: the panorama width
