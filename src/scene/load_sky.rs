@@ -58,20 +58,62 @@ impl<'a> SourceKeys<'a> {
     }
 }
 
-/// The base level of the cube map `k` names, loaded within the budget.
-fn load_cube_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
+/// What a sky source gives: a base level (its chain comes from `mip_levels`), or a container's
+/// chain as stored.
+enum Loaded {
+    Base(CubeMap),
+    Chain(CubeTexture),
+}
+
+/// The cube map `k` names, loaded within the budget.
+fn load_cube_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<Loaded> {
     let path = inputs.path;
     let t = &k.table;
-    let key = |name: &str| format!("{t} {name}");
     let sources =
         [k.faces.is_some(), k.faces_dir.is_some(), k.image.is_some(), k.procedural.is_some(), k.code_cube.is_some()];
     if sources.iter().filter(|&&b| b).count() != 1 {
         return Err(Error::scene(
             path,
-            format!("{t} needs exactly one of `faces`, `faces_dir`, `image` (with `layout`) or `procedural`"),
+            format!(
+                "{t} needs exactly one of `faces`, `faces_dir`, `image` (with `layout`, or a .ktx2 or .dds file) \
+                 or `procedural`"
+            ),
         )
         .with_key(t.clone()));
     }
+    if let Some(image) = k.image.as_ref().filter(|i| crate::cube::Container::of_path(i).is_some()) {
+        return load_container(k, image, inputs).map(Loaded::Chain);
+    }
+    load_image_source(k, inputs).map(Loaded::Base)
+}
+
+/// A KTX2 or DDS cube map (docs/DESIGN.md §12): the file says it is a cube and its format, so
+/// `layout` and `size` do not apply.
+fn load_container(k: &SourceKeys, image: &Path, inputs: &mut Inputs) -> Result<CubeTexture> {
+    let (path, t) = (inputs.path, &k.table);
+    if let Some(layout) = k.layout {
+        return Err(Error::scene(
+            path,
+            format!(
+                "{t} layout = \"{layout}\" does not apply to {}: a KTX2 or DDS file says it is a cube map",
+                image.display()
+            ),
+        )
+        .with_key(format!("{t} layout")));
+    }
+    if k.size.is_some() {
+        return Err(Error::scene(path, format!("{t} `size` does not apply to a KTX2 or DDS image"))
+            .with_key(format!("{t} size")));
+    }
+    let file = inputs.file(image);
+    CubeTexture::load_container_within(&file, inputs.budget)
+}
+
+/// The base level of a source that is not a container.
+fn load_image_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
+    let path = inputs.path;
+    let t = &k.table;
+    let key = |name: &str| format!("{t} {name}");
     if k.layout.is_some() != k.image.is_some() {
         return Err(Error::scene(path, format!("{t} `image` and `layout` go together")).with_key(key("layout")));
     }
@@ -155,8 +197,14 @@ fn load_rotation(
     Ok(super::SkyRotation { axis: Vec3::from_array(axis), degrees, degrees_per_second: per_second })
 }
 
-/// A base level's mip chain, charged beyond the base level the loaders charged.
-fn mip_chain(table: &str, cube: CubeMap, mip_levels: u32, inputs: &mut Inputs) -> Result<Arc<CubeTexture>> {
+/// A source's mip chain: a container's stored chain as stored, otherwise the box chain of
+/// `mip_levels` levels, charged beyond the base level the loaders charged.
+fn mip_chain(table: &str, loaded: Loaded, mip_levels: u32, inputs: &mut Inputs) -> Result<Arc<CubeTexture>> {
+    let cube = match loaded {
+        Loaded::Chain(chain) if chain.level_count() > 1 => return Ok(Arc::new(chain)),
+        Loaded::Chain(single) => single.into_levels().swap_remove(0),
+        Loaded::Base(cube) => cube,
+    };
     let n = cube.size();
     let levels = crate::texture::mip_count(mip_levels, n, n);
     let mips = 6 * (crate::limits::texels_bytes(n, n, levels) - crate::limits::texels_bytes(n, n, 1));

@@ -2,7 +2,9 @@
 //! property suites and the scene model (fewer binaries link faster; each module is one concern).
 
 mod blending;
+mod blocks;
 mod clipping;
+mod containers;
 mod envmap;
 mod equirect;
 mod golden;
