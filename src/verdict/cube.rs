@@ -11,8 +11,7 @@ use crate::cube::{resolve_texel, CubeFace, CubeTexture};
 use crate::pipeline::target::TextureFormat;
 use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
 
-/// Per channel, the lowest and highest linear value.
-pub type Range4 = [[f64; 2]; 4];
+pub use super::formats::Range4;
 
 pub(crate) const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
 
@@ -69,7 +68,7 @@ impl RangeCube {
                                 r[c][e] = 0.25 * ((q[0][c][e] + q[1][c][e]) + (q[2][c][e] + q[3][c][e]));
                             }
                         }
-                        super::frame::round_either_way(format, &r)
+                        super::formats::round_either_way(format, &r)
                     })
                     .collect()
             });

@@ -7,15 +7,16 @@
 //! target's format.
 
 use super::cube::{point, CubeTexels, Range4, RangeCube};
+use super::formats::{decode, depth_either_way, depth_test, f32_dir, round_either_way, widen_lsb};
 use super::geometry::{self, Cover, Vert, NV};
 use super::interval::I;
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
-use super::sky::{self, srgb_ceil, srgb_floor, srgb_table};
+use super::sky;
 use super::{Bounds, Intervals};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
-use crate::pipeline::state::{BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, PipelineState};
+use crate::pipeline::state::{BlendFactor, BlendOperation, BlendState, CullMode, PipelineState};
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 use crate::render::plan::{DrawItem, Target, ViewPlan};
 use crate::scene::Scene;
@@ -35,150 +36,6 @@ struct Cand {
     applied: bool,
     /// A hull of more than one outcome.
     relaxed: bool,
-}
-
-/// `v` rounded down (`up` false) or up to a binary16 value.
-fn f16_dir(v: f64, up: bool) -> f64 {
-    if v.is_nan() {
-        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
-    }
-    let h = half::f16::from_f64(v);
-    let hv = h.to_f64();
-    let ok = if up { hv >= v } else { hv <= v };
-    if ok {
-        return hv;
-    }
-    let b = h.to_bits();
-    let step = |b: u16, away: bool| if away { b + 1 } else { b - 1 };
-    // Away from zero on the side of the sign; towards it otherwise; across zero to the smallest.
-    let nb = if b & 0x7fff == 0 {
-        if up {
-            0x0001
-        } else {
-            0x8001
-        }
-    } else {
-        let negative = b & 0x8000 != 0;
-        step(b, up != negative)
-    };
-    half::f16::from_bits(nb).to_f64()
-}
-
-/// `v` rounded down or up to a binary32 value.
-fn f32_dir(v: f64, up: bool) -> f64 {
-    if v.is_nan() {
-        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
-    }
-    let f = v as f32;
-    let fv = f64::from(f);
-    let ok = if up { fv >= v } else { fv <= v };
-    if ok || f.is_infinite() && (f > 0.0) == up {
-        return fv;
-    }
-    let b = f.to_bits();
-    let nb = if b & 0x7fff_ffff == 0 {
-        if up {
-            1
-        } else {
-            0x8000_0001
-        }
-    } else {
-        let negative = b & 0x8000_0000 != 0;
-        if up != negative {
-            b + 1
-        } else {
-            b - 1
-        }
-    };
-    f64::from(f32::from_bits(nb))
-}
-
-/// Linear values in `r` as the target may store them, in its own values: the neighbouring codes of
-/// each end (clamped, V-FUND "Conversion from Floating-Point to Normalized Fixed-Point"; sRGB
-/// through the exact decode table), or the binary16 / binary32 values either side of each end.
-pub(crate) fn round_either_way(format: TextureFormat, r: &Range4) -> Range4 {
-    let mut out = [[0.0; 2]; 4];
-    for c in 0..4 {
-        let (a, b) = (r[c][0], r[c][1]);
-        out[c] = match format {
-            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
-                if format == TextureFormat::Rgba8UnormSrgb && c < 3 {
-                    [srgb_floor(a), srgb_ceil(b)]
-                } else {
-                    [(a * 255.0).floor(), (b * 255.0).ceil()]
-                }
-            }
-            TextureFormat::Rgba16Float => [f16_dir(a, false), f16_dir(b, true)],
-            TextureFormat::Rgba32Float => [f32_dir(a, false), f32_dir(b, true)],
-        };
-    }
-    out
-}
-
-/// Stored values back to linear (exact: what a blend or a later lookup reads).
-fn decode(format: TextureFormat, r: &Range4) -> Range4 {
-    let mut out = *r;
-    if format.is_unorm() {
-        for c in 0..4 {
-            for e in 0..2 {
-                let k = r[c][e].clamp(0.0, 255.0);
-                out[c][e] =
-                    if format == TextureFormat::Rgba8UnormSrgb && c < 3 { srgb_table()[k as usize] } else { k / 255.0 };
-            }
-        }
-    }
-    out
-}
-
-/// One step of the target's precision either side: a blend runs "at precision no lower than the
-/// destination's" (V-FB "Blend Operations"), so its rounding before the write is one more LSB.
-fn widen_lsb(format: TextureFormat, r: &mut Range4) {
-    for c in r.iter_mut() {
-        match format {
-            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                c[0] = (c[0] - 1.0).max(0.0);
-                c[1] = (c[1] + 1.0).min(255.0);
-            }
-            TextureFormat::Rgba16Float => {
-                c[0] = f16_dir(c[0] - f64::MIN_POSITIVE, false);
-                c[1] = f16_dir(c[1] + f64::MIN_POSITIVE, true);
-            }
-            TextureFormat::Rgba32Float => {
-                c[0] = f32_dir(c[0] - f64::MIN_POSITIVE, false);
-                c[1] = f32_dir(c[1] + f64::MIN_POSITIVE, true);
-            }
-        }
-    }
-}
-
-/// A fragment depth range as the depth attachment tests and stores it: clamped to the viewport's
-/// [0, 1], then the format's neighbouring values either side.
-fn depth_either_way(format: DepthFormat, z: [f64; 2]) -> [f64; 2] {
-    let (a, b) = (z[0].clamp(0.0, 1.0), z[1].clamp(0.0, 1.0));
-    let unorm = |max: f64| [(a * max).floor() / max, (b * max).ceil() / max];
-    match format {
-        DepthFormat::Depth32Float => [f32_dir(a, false), f32_dir(b, true)],
-        DepthFormat::Depth24Plus => unorm(16_777_215.0),
-        DepthFormat::Depth16Unorm => unorm(65_535.0),
-    }
-}
-
-/// Whether a depth in `new` passes `f` against a stored depth in `stored`: surely, and possibly
-/// (Vulkan "Depth Test": the comparison of two values each known to within its precision).
-fn depth_test(f: CompareFunction, new: [f64; 2], stored: [f64; 2]) -> (bool, bool) {
-    let point = new[0] == new[1] && stored[0] == stored[1] && new[0] == stored[0];
-    let overlap = new[0] <= stored[1] && stored[0] <= new[1];
-    match f {
-        CompareFunction::Never => (false, false),
-        CompareFunction::Always => (true, true),
-        CompareFunction::Less => (new[1] < stored[0], new[0] < stored[1]),
-        CompareFunction::LessEqual => (new[1] <= stored[0], new[0] <= stored[1]),
-        CompareFunction::Greater => (new[0] > stored[1], new[1] > stored[0]),
-        CompareFunction::GreaterEqual => (new[0] >= stored[1], new[1] >= stored[0]),
-        CompareFunction::Equal => (point, overlap),
-        CompareFunction::NotEqual => (!overlap, !point),
-    }
 }
 
 /// The blend factor's value for channel `c` at one corner of the inputs' box.

@@ -19,6 +19,7 @@
 //! with a message.
 
 mod cube;
+mod formats;
 mod frame;
 mod geometry;
 mod interval;

@@ -11,7 +11,6 @@ use super::precision::{ulp_bits, Precision};
 use crate::render::View;
 use crate::scene::LayerBlend;
 use crate::scene::Scene;
-use crate::texture::color;
 
 /// The exact direction through pixel centre (x, y) of a `w` x `h` target: `inv` inverts the sky
 /// view-projection's x, y and w rows (the clip position of a direction d is those rows times d, so
@@ -19,23 +18,6 @@ use crate::texture::color;
 /// and for cube faces, whose z row is a multiple of the w row).
 fn ray(inv: &DMat3, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
     *inv * DVec3::new(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h, 1.0)
-}
-
-/// The decoded value of every sRGB code, increasing.
-pub(crate) fn srgb_table() -> &'static [f64; 256] {
-    static TABLE: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| std::array::from_fn(|k| f64::from(color::srgb8_to_linear(k as u8))))
-}
-
-/// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
-/// the exact decode table: monotone, no libm.
-pub(crate) fn srgb_floor(v: f64) -> f64 {
-    (srgb_table().partition_point(|&d| d <= v).max(1) - 1) as f64
-}
-
-/// The smallest sRGB code whose decoded value is at least `v`.
-pub(crate) fn srgb_ceil(v: f64) -> f64 {
-    srgb_table().partition_point(|&d| d < v).min(255) as f64
 }
 
 /// One cube map of the sky (the sky's or a layer's) with its directions at the grid's points.

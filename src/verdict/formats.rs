@@ -1,0 +1,171 @@
+//! What a colour target or depth attachment of a format may hold for a range of values: each end
+//! rounded either way into the format (8-bit codes, sRGB through the exact table, binary16, binary32,
+//! unorm depth), and depth tests of two ranges (docs/DESIGN.md §11.6, §11.9).
+
+use crate::pipeline::state::CompareFunction;
+use crate::pipeline::target::{DepthFormat, TextureFormat};
+use crate::texture::color;
+
+/// Per channel, the lowest and highest linear value.
+pub type Range4 = [[f64; 2]; 4];
+
+/// The decoded value of every sRGB code, increasing.
+pub(crate) fn srgb_table() -> &'static [f64; 256] {
+    static TABLE: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|k| f64::from(color::srgb8_to_linear(k as u8))))
+}
+
+/// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
+/// the exact decode table: monotone, no libm.
+pub(crate) fn srgb_floor(v: f64) -> f64 {
+    (srgb_table().partition_point(|&d| d <= v).max(1) - 1) as f64
+}
+
+/// The smallest sRGB code whose decoded value is at least `v`.
+pub(crate) fn srgb_ceil(v: f64) -> f64 {
+    srgb_table().partition_point(|&d| d < v).min(255) as f64
+}
+
+/// `v` rounded down (`up` false) or up to a binary16 value.
+pub(super) fn f16_dir(v: f64, up: bool) -> f64 {
+    if v.is_nan() {
+        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
+    }
+    let h = half::f16::from_f64(v);
+    let hv = h.to_f64();
+    let ok = if up { hv >= v } else { hv <= v };
+    if ok {
+        return hv;
+    }
+    let b = h.to_bits();
+    let step = |b: u16, away: bool| if away { b + 1 } else { b - 1 };
+    // Away from zero on the side of the sign; towards it otherwise; across zero to the smallest.
+    let nb = if b & 0x7fff == 0 {
+        if up {
+            0x0001
+        } else {
+            0x8001
+        }
+    } else {
+        let negative = b & 0x8000 != 0;
+        step(b, up != negative)
+    };
+    half::f16::from_bits(nb).to_f64()
+}
+
+/// `v` rounded down or up to a binary32 value.
+pub(super) fn f32_dir(v: f64, up: bool) -> f64 {
+    if v.is_nan() {
+        return if up { f64::INFINITY } else { f64::NEG_INFINITY };
+    }
+    let f = v as f32;
+    let fv = f64::from(f);
+    let ok = if up { fv >= v } else { fv <= v };
+    if ok || f.is_infinite() && (f > 0.0) == up {
+        return fv;
+    }
+    let b = f.to_bits();
+    let nb = if b & 0x7fff_ffff == 0 {
+        if up {
+            1
+        } else {
+            0x8000_0001
+        }
+    } else {
+        let negative = b & 0x8000_0000 != 0;
+        if up != negative {
+            b + 1
+        } else {
+            b - 1
+        }
+    };
+    f64::from(f32::from_bits(nb))
+}
+
+/// Linear values in `r` as the target may store them, in its own values: the neighbouring codes of
+/// each end (clamped, V-FUND "Conversion from Floating-Point to Normalized Fixed-Point"; sRGB
+/// through the exact decode table), or the binary16 / binary32 values either side of each end.
+pub(crate) fn round_either_way(format: TextureFormat, r: &Range4) -> Range4 {
+    let mut out = [[0.0; 2]; 4];
+    for c in 0..4 {
+        let (a, b) = (r[c][0], r[c][1]);
+        out[c] = match format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
+                if format == TextureFormat::Rgba8UnormSrgb && c < 3 {
+                    [srgb_floor(a), srgb_ceil(b)]
+                } else {
+                    [(a * 255.0).floor(), (b * 255.0).ceil()]
+                }
+            }
+            TextureFormat::Rgba16Float => [f16_dir(a, false), f16_dir(b, true)],
+            TextureFormat::Rgba32Float => [f32_dir(a, false), f32_dir(b, true)],
+        };
+    }
+    out
+}
+
+/// Stored values back to linear (exact: what a blend or a later lookup reads).
+pub(super) fn decode(format: TextureFormat, r: &Range4) -> Range4 {
+    let mut out = *r;
+    if format.is_unorm() {
+        for c in 0..4 {
+            for e in 0..2 {
+                let k = r[c][e].clamp(0.0, 255.0);
+                out[c][e] =
+                    if format == TextureFormat::Rgba8UnormSrgb && c < 3 { srgb_table()[k as usize] } else { k / 255.0 };
+            }
+        }
+    }
+    out
+}
+
+/// One step of the target's precision either side: a blend runs "at precision no lower than the
+/// destination's" (V-FB "Blend Operations"), so its rounding before the write is one more LSB.
+pub(super) fn widen_lsb(format: TextureFormat, r: &mut Range4) {
+    for c in r.iter_mut() {
+        match format {
+            TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
+                c[0] = (c[0] - 1.0).max(0.0);
+                c[1] = (c[1] + 1.0).min(255.0);
+            }
+            TextureFormat::Rgba16Float => {
+                c[0] = f16_dir(c[0] - f64::MIN_POSITIVE, false);
+                c[1] = f16_dir(c[1] + f64::MIN_POSITIVE, true);
+            }
+            TextureFormat::Rgba32Float => {
+                c[0] = f32_dir(c[0] - f64::MIN_POSITIVE, false);
+                c[1] = f32_dir(c[1] + f64::MIN_POSITIVE, true);
+            }
+        }
+    }
+}
+
+/// A fragment depth range as the depth attachment tests and stores it: clamped to the viewport's
+/// [0, 1], then the format's neighbouring values either side.
+pub(super) fn depth_either_way(format: DepthFormat, z: [f64; 2]) -> [f64; 2] {
+    let (a, b) = (z[0].clamp(0.0, 1.0), z[1].clamp(0.0, 1.0));
+    let unorm = |max: f64| [(a * max).floor() / max, (b * max).ceil() / max];
+    match format {
+        DepthFormat::Depth32Float => [f32_dir(a, false), f32_dir(b, true)],
+        DepthFormat::Depth24Plus => unorm(16_777_215.0),
+        DepthFormat::Depth16Unorm => unorm(65_535.0),
+    }
+}
+
+/// Whether a depth in `new` passes `f` against a stored depth in `stored`: surely, and possibly
+/// (Vulkan "Depth Test": the comparison of two values each known to within its precision).
+pub(super) fn depth_test(f: CompareFunction, new: [f64; 2], stored: [f64; 2]) -> (bool, bool) {
+    let point = new[0] == new[1] && stored[0] == stored[1] && new[0] == stored[0];
+    let overlap = new[0] <= stored[1] && stored[0] <= new[1];
+    match f {
+        CompareFunction::Never => (false, false),
+        CompareFunction::Always => (true, true),
+        CompareFunction::Less => (new[1] < stored[0], new[0] < stored[1]),
+        CompareFunction::LessEqual => (new[1] <= stored[0], new[0] <= stored[1]),
+        CompareFunction::Greater => (new[0] > stored[1], new[1] > stored[0]),
+        CompareFunction::GreaterEqual => (new[0] >= stored[1], new[1] >= stored[0]),
+        CompareFunction::Equal => (point, overlap),
+        CompareFunction::NotEqual => (!overlap, !point),
+    }
+}
