@@ -226,8 +226,7 @@ fn check_html_report_loads_in_a_browser() {
     let o = skyrast_in(dir.path(), &args);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let browser = Browser::start();
-    // The oracle's image, the GPU's and the heat map for each scene, and the spec verdict's mask for
-    // the sky (the scene with objects is skipped by the spec verdict: no mask).
-    let page = assert_page_is_sound(&browser, &dir.path().join("report/index.html"), 7);
+    // The oracle's image, the GPU's, the heat map and the spec verdict's mask for each scene.
+    let page = assert_page_is_sound(&browser, &dir.path().join("report/index.html"), 8);
     assert_eq!(page["failed"], json!([false, false]));
 }
