@@ -293,8 +293,9 @@ impl GpuRenderer {
         for d in &plan.draws {
             match d.id.item {
                 DrawItem::Sky => {
-                    let pipeline = self.pipeline(PipelineKind::Sky, &d.pipeline, format, scene.depth_format);
                     let sky = scene.sky.as_ref().expect("a sky draw only when the scene has a sky");
+                    let kind = super::uniforms::sky_variant(sky, scene.time);
+                    let pipeline = self.pipeline(kind, &d.pipeline, format, scene.depth_format);
                     let uniforms =
                         self.uniforms(&super::uniforms::sky_uniforms(view.sky_view_projection, sky, scene.time));
                     // The sky's cube map, its layers, and the sky's again in the slots no layer uses.

@@ -13,7 +13,11 @@ pub(super) type PipelineKey =
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum PipelineKind {
-    Sky,
+    /// `sky.wgsl` with its override constants: the number of layers and the mask of turning cube maps.
+    Sky {
+        layers: u32,
+        rotated: u32,
+    },
     Object,
     DepthOnly,
     Mip,
@@ -94,8 +98,14 @@ impl GpuRenderer {
         format: TextureFormat,
         depth: DepthFormat,
     ) -> wgpu::RenderPipeline {
+        let constants: Vec<(&str, f64)> = match kind {
+            PipelineKind::Sky { layers, rotated } => {
+                vec![("LAYERS", f64::from(layers)), ("ROTATED", f64::from(rotated))]
+            }
+            _ => Vec::new(),
+        };
         let (module, layout, stride, attributes) = match kind {
-            PipelineKind::Sky => (&self.sky_module, &self.layouts.sky_pipeline, 32, SKY_ATTRIBUTES),
+            PipelineKind::Sky { .. } => (&self.sky_module, &self.layouts.sky_pipeline, 32, SKY_ATTRIBUTES),
             PipelineKind::Object => (&self.object_module, &self.layouts.object_pipeline, 32, OBJECT_ATTRIBUTES),
             PipelineKind::DepthOnly | PipelineKind::Mip => unreachable!("built by their own functions"),
         };
@@ -110,7 +120,7 @@ impl GpuRenderer {
             fragment: Some(wgpu::FragmentState {
                 module,
                 entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 targets: &[Some(wgpu::ColorTargetState {
                     format: format.into(),
                     blend: state.blend.map(Into::into),

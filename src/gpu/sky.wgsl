@@ -3,16 +3,22 @@
 // the sky's cube map, then up to four layers drawn over it in this pass, each direction turned into
 // its own sky's space in the fragment (docs/DESIGN.md §6).
 
+// The pipeline's variant (docs/DESIGN.md §6): how many layers are drawn over the sky, and which cube
+// maps turn (bit k for cube map k). As constants the branches fold away when the pipeline is made,
+// so a sky without layers or rotation runs the lecture's one lookup.
+override LAYERS: u32 = 0u;
+override ROTATED: u32 = 0u;
+
 struct Sample {
-    // World-to-sky rotation (columns), applied when params.x is 1.
+    // World-to-sky rotation (columns), applied when ROTATED has this cube map's bit.
     rotation: mat4x4<f32>,
-    // x: rotate, y: blend (0 cross-fade, 1 over), z: cross-fade factor.
+    // y: blend (0 cross-fade, 1 over), z: cross-fade factor.
     params: vec4<f32>,
 };
 
 struct Sky {
     view_proj: mat4x4<f32>,
-    // x: how many cube maps (the sky and its layers).
+    // x: how many cube maps (the sky and its layers), as LAYERS + 1.
     counts: vec4<u32>,
     samples: array<Sample, 5>,
 };
@@ -44,11 +50,10 @@ fn vs_main(@location(0) position: vec3<f32>) -> VertexOut {
 }
 
 fn direction(k: u32, world: vec3<f32>) -> vec3<f32> {
-    let s = sky.samples[k];
-    if s.params.x == 0.0 {
+    if (ROTATED & (1u << k)) == 0u {
         return world;
     }
-    let m = s.rotation;
+    let m = sky.samples[k].rotation;
     return m[0].xyz * world.x + m[1].xyz * world.y + m[2].xyz * world.z;
 }
 
@@ -65,8 +70,8 @@ fn blend(k: u32, below: vec4<f32>, layer: vec4<f32>) -> vec4<f32> {
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    // The layer count is uniform, so every lookup stays in uniform control flow (derivatives).
-    let n = sky.counts.x;
+    // The layer count is a constant, so every lookup is in uniform control flow (derivatives).
+    let n = LAYERS + 1u;
     var c = textureSample(cube0, sampler0, direction(0u, in.direction));
     if n > 1u {
         c = blend(1u, c, textureSample(cube1, sampler1, direction(1u, in.direction)));

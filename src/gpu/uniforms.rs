@@ -121,6 +121,13 @@ pub(super) struct SkyBlock {
 const _: () = assert!(std::mem::offset_of!(SkyBlock, samples) == 80);
 const _: () = assert!(std::mem::size_of::<SkySampleBlock>() == 80);
 
+/// The sky pipeline's variant for `sky` at time `t`: its layer count, and which cube maps turn.
+pub(super) fn sky_variant(sky: &Sky, t: f32) -> super::pipelines::PipelineKind {
+    let rotations = std::iter::once(&sky.rotation).chain(sky.layers.iter().map(|l| &l.rotation));
+    let rotated = rotations.enumerate().filter(|(_, r)| r.matrix_at(t).is_some()).map(|(k, _)| 1 << k).sum();
+    super::pipelines::PipelineKind::Sky { layers: sky.layers.len() as u32, rotated }
+}
+
 /// The sky block for `sky` at time `t` through a direction-to-clip matrix, as `SkyShader::of_sky`
 /// sets it up on the CPU.
 pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock {
@@ -136,7 +143,7 @@ pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock
         };
         *block = SkySampleBlock {
             rotation: glam::Mat4::from_mat3(m.unwrap_or(glam::Mat3::IDENTITY)).to_cols_array(),
-            params: [f32::from(u8::from(m.is_some())), mode, factor, 0.0],
+            params: [0.0, mode, factor, 0.0],
         };
     }
     SkyBlock { view_proj: view_proj.to_cols_array(), counts: [1 + sky.layers.len() as u32, 0, 0, 0], samples }
