@@ -124,7 +124,7 @@ const _: () = assert!(std::mem::size_of::<SkySampleBlock>() == 80);
 /// The sky pipeline's variant for `sky` at time `t`: its layer count, and which cube maps turn.
 pub(super) fn sky_variant(sky: &Sky, t: f32) -> super::pipelines::PipelineKind {
     let rotations = std::iter::once(&sky.rotation).chain(sky.layers.iter().map(|l| &l.rotation));
-    let rotated = rotations.enumerate().filter(|(_, r)| r.matrix_at(t).is_some()).map(|(k, _)| 1 << k).sum();
+    let rotated: u32 = rotations.enumerate().filter(|(_, r)| r.matrix_at(t).is_some()).map(|(k, _)| 1 << k).sum();
     super::pipelines::PipelineKind::Sky { layers: sky.layers.len() as u32, rotated }
 }
 
