@@ -198,7 +198,7 @@ fn gpu_mip_chains_follow_the_cpu_box_rule() {
                 let (a, b) = (expected.level(1), g.level(level));
                 assert_eq!((a.size(), b.size()), (cpu.level(level).size(), cpu.level(level).size()));
                 for face in skyrast::CubeFace::ALL {
-                    for (ta, tb) in a.face_texels(face).iter().zip(b.face_texels(face)) {
+                    for (ta, tb) in a.face_texels(face).iter().zip(b.face_texels(face).iter()) {
                         let step = |x: f32| match format {
                             skyrast::TextureFormat::Rgba16Float => i32::from(half::f16::from_f32(x).to_bits()),
                             _ => i32::from(format.encode8([x, x, x, 1.0])[0]),

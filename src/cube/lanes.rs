@@ -7,6 +7,7 @@
 use glam::{Vec3, Vec4};
 
 use super::CubeMap;
+use crate::pipeline::target::TextureFormat;
 
 /// The most lanes one call takes: a batch of quads.
 pub const MAX_LANES: usize = 4 * crate::pipeline::shader::MAX_BATCH_QUADS;
@@ -94,7 +95,6 @@ impl CubeMap {
 
     #[inline(always)]
     fn sample_linear_lanes_impl(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
-        let size = self.size as i32;
         let nf = self.size as f32;
         let last = (self.size - 1) as f32;
         // 1. Face, weights and first tap of every lane (all MAX_LANES: a fixed trip count without a
@@ -178,17 +178,51 @@ impl CubeMap {
         }
         // 2. Per lane: the four taps of a lane that stays on its face, filtered four channels at a
         //    time as the scalar path does; the others (face edges and corners, a few lanes in a
-        //    frame) on the scalar path itself.
+        //    frame) on the scalar path itself. One loop per storage, so no lane asks which.
+        use crate::texture::{srgb8_to_linear as srgb, unorm8_to_f32 as unorm};
+        match &self.faces {
+            // SAFETY (each closure): filter_lanes reads only indices inside the face.
+            super::Faces::Eight(faces) if self.format == TextureFormat::Rgba8UnormSrgb => {
+                self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| {
+                    let c = unsafe { *faces[f].get_unchecked(idx) };
+                    [srgb(c[0]), srgb(c[1]), srgb(c[2]), unorm(c[3])]
+                })
+            }
+            super::Faces::Eight(faces) => self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| {
+                let c = unsafe { *faces[f].get_unchecked(idx) };
+                [unorm(c[0]), unorm(c[1]), unorm(c[2]), unorm(c[3])]
+            }),
+            super::Faces::Float(faces) => {
+                self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| unsafe { *faces[f].get_unchecked(idx) })
+            }
+        }
+    }
+
+    /// Step 2 of the lane kernel over one storage: `tap(face, idx)` reads a texel known to be inside
+    /// its face.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn filter_lanes(
+        &self,
+        dirs: &Lanes3,
+        out: &mut [[f32; 4]],
+        face: &[u32; MAX_LANES],
+        i0: &[i32; MAX_LANES],
+        j0: &[i32; MAX_LANES],
+        a: &[f32; MAX_LANES],
+        b: &[f32; MAX_LANES],
+        tap: impl Fn(usize, usize) -> [f32; 4],
+    ) {
+        let size = self.size as i32;
         for k in 0..dirs.len {
             let (i, j) = (i0[k], j0[k]);
             out[k] = if i >= 0 && j >= 0 && i + 1 < size && j + 1 < size {
-                let f = &self.faces[face[k] as usize];
+                let f = face[k] as usize;
                 let row0 = j as usize * self.size as usize + i as usize;
                 let row1 = row0 + self.size as usize;
-                debug_assert!(row1 + 1 < f.len());
-                // SAFETY: 0 <= i, j and i + 1, j + 1 < N, so every tap is inside the N x N face.
-                let tap = |idx: usize| Vec4::from_array(unsafe { *f.get_unchecked(idx) });
-                let [t00, t10, t01, t11] = [tap(row0), tap(row0 + 1), tap(row1), tap(row1 + 1)];
+                // 0 <= i, j and i + 1, j + 1 < N: every tap is inside the N x N face.
+                let (t00, t10) = (Vec4::from_array(tap(f, row0)), Vec4::from_array(tap(f, row0 + 1)));
+                let (t01, t11) = (Vec4::from_array(tap(f, row1)), Vec4::from_array(tap(f, row1 + 1)));
                 let lerp = |x: Vec4, y: Vec4, w: f32| x + (y - x) * w;
                 lerp(lerp(t00, t10, a[k]), lerp(t01, t11, a[k]), b[k]).to_array()
             } else {
@@ -240,10 +274,19 @@ mod tests {
     /// NaN and huge components included.
     #[test]
     fn lanes_sample_exactly_as_the_scalar_path() {
-        let cube = CubeMap::try_from_fn(5, TextureFormat::Rgba16Float, |f, x, y| {
-            [f.index() as f32 * 0.1 + x as f32 * 0.03, y as f32 * 0.07, (x * y) as f32 * 0.01, 0.5 + x as f32 * 0.1]
-        })
-        .unwrap();
+        // Every storage: 8-bit codes decoded as sRGB or unorm, and float values.
+        let cubes =
+            [TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba8Unorm, TextureFormat::Rgba16Float].map(|format| {
+                CubeMap::try_from_fn(5, format, |f, x, y| {
+                    [
+                        f.index() as f32 * 0.1 + x as f32 * 0.03,
+                        y as f32 * 0.07,
+                        (x * y) as f32 * 0.01,
+                        0.5 + x as f32 * 0.1,
+                    ]
+                })
+                .unwrap()
+            });
         let mut seed = 0x9e37_79b9u32;
         let mut rnd = || {
             seed ^= seed << 13;
@@ -263,7 +306,7 @@ mod tests {
             dirs.push(d);
         }
         dirs.extend([[0.0; 3], [f32::NAN, 1.0, 0.0], [1e30, -1e30, 1.0], [1.0, 1.0, 1.0], [-1.0, 0.0, -0.0]]);
-        for chunk in dirs.chunks(MAX_LANES) {
+        for (cube, chunk) in cubes.iter().flat_map(|c| dirs.chunks(MAX_LANES).map(move |d| (c, d))) {
             let mut lanes = Lanes3::new();
             chunk.iter().for_each(|&d| lanes.push(d));
             let mut out = [[0.0; 4]; MAX_LANES];
@@ -282,19 +325,19 @@ mod tests {
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU has AVX2.
-                    unsafe { avx2(&cube, &lanes, &mut out) };
+                    unsafe { avx2(cube, &lanes, &mut out) };
                     all.push(("avx2", out));
                 }
                 if std::arch::is_x86_feature_detected!("avx512f") {
                     // SAFETY: the CPU has AVX-512F.
-                    unsafe { avx512(&cube, &lanes, &mut out) };
+                    unsafe { avx512(cube, &lanes, &mut out) };
                     all.push(("avx512", out));
                 }
             }
             for (k, d) in chunk.iter().enumerate() {
                 let want = cube.sample_linear(Vec3::from_array(*d));
                 for (name, out) in &all {
-                    assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{name}: {d:?}");
+                    assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{name} {}: {d:?}", cube.format());
                 }
             }
         }

@@ -237,7 +237,7 @@ impl CubeMap {
             faces.push(texels_of(&Converted::of(&img, format), format, 0, 0, n, false)?);
         }
         let faces: [Vec<[f32; 4]>; 6] = faces.try_into().expect("six faces");
-        Ok(Self { size: n, format, faces })
+        Ok(Self::from_face_texels(n, format, faces))
     }
 
     /// Loads one image holding six faces in `layout`.
@@ -282,7 +282,7 @@ impl CubeMap {
             faces.push(texels_of(&converted, format, c * n, r * n, n, rot)?);
         }
         let faces: [Vec<[f32; 4]>; 6] = faces.try_into().expect("six faces");
-        Ok(Self { size: n, format, faces })
+        Ok(Self::from_face_texels(n, format, faces))
     }
 
     /// One face as an image: 8-bit codes for the 8-bit formats, 32-bit float otherwise.

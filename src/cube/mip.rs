@@ -48,7 +48,7 @@ impl CubeTexture {
             let format = prev.format();
             let mut faces = Vec::with_capacity(6);
             for f in CubeFace::ALL {
-                faces.push(downsample(prev.size(), prev.size(), prev.face_texels(f), format)?.texels);
+                faces.push(downsample(prev.size(), prev.size(), &prev.face_texels(f), format)?.texels);
             }
             let size = (prev.size() / 2).max(1);
             chain.push(CubeMap::from_face_texels(size, format, faces.try_into().expect("six faces")));

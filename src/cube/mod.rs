@@ -26,13 +26,22 @@ use crate::pipeline::target::TextureFormat;
 /// The largest face size accepted.
 pub const MAX_FACE_SIZE: u32 = 8192;
 
-/// A cube map. Texels are kept as the linear values their format represents (sRGB codes decoded,
-/// binary16 values widened), so filtering works on linear values as docs/DESIGN.md §1 requires.
+/// A cube map. Texels are held as their format stores them: four 8-bit codes for the 8-bit formats
+/// (decoded through the exact tables when sampled), the linear values for the float formats
+/// (binary16 values widened exactly); filtering works on linear values as docs/DESIGN.md §1
+/// requires.
 #[derive(Clone, PartialEq)]
 pub struct CubeMap {
     size: u32,
     format: TextureFormat,
-    faces: [Vec<[f32; 4]>; 6],
+    faces: Faces,
+}
+
+/// The six faces' storage, in layer order.
+#[derive(Clone, PartialEq)]
+pub(crate) enum Faces {
+    Eight([Vec<[u8; 4]>; 6]),
+    Float([Vec<[f32; 4]>; 6]),
 }
 
 impl CubeMap {
@@ -47,16 +56,32 @@ impl CubeMap {
             return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
         }
         let n = size as usize * size as usize;
-        let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
-        for face in CubeFace::ALL {
-            let texels = (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size)));
-            faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
-        }
-        Ok(Self { size, format, faces: faces.try_into().expect("six faces") })
+        let faces = if format.is_unorm() {
+            let mut faces: Vec<Vec<[u8; 4]>> = Vec::with_capacity(6);
+            for face in CubeFace::ALL {
+                let texels = (0..size * size).map(|i| format.encode8(texel(face, i % size, i / size)));
+                faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
+            }
+            Faces::Eight(faces.try_into().expect("six faces"))
+        } else {
+            let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
+            for face in CubeFace::ALL {
+                let texels = (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size)));
+                faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
+            }
+            Faces::Float(faces.try_into().expect("six faces"))
+        };
+        Ok(Self { size, format, faces })
     }
 
-    /// A cube map from six faces of linear texels already in `format`'s precision (mip levels).
+    /// A cube map from six faces of linear texels already in `format`'s precision (mip levels):
+    /// values of an 8-bit format are decoded codes, so encoding them gives those codes back.
     pub(crate) fn from_face_texels(size: u32, format: TextureFormat, faces: [Vec<[f32; 4]>; 6]) -> Self {
+        let faces = if format.is_unorm() {
+            Faces::Eight(faces.map(|f| f.iter().map(|t| format.encode8(*t)).collect()))
+        } else {
+            Faces::Float(faces)
+        };
         Self { size, format, faces }
     }
 
@@ -72,6 +97,15 @@ impl CubeMap {
         self.format
     }
 
+    /// The stored texel `idx` (row-major) of face `face` (layer index), as its linear value.
+    #[inline]
+    pub(crate) fn tap(&self, face: usize, idx: usize) -> [f32; 4] {
+        match &self.faces {
+            Faces::Eight(f) => self.format.decode8(f[face][idx]),
+            Faces::Float(f) => f[face][idx],
+        }
+    }
+
     /// The stored (linear) texel (x, y) of `face`; row 0 is t = 0.
     ///
     /// # Panics
@@ -80,13 +114,26 @@ impl CubeMap {
     #[must_use]
     pub fn texel(&self, face: CubeFace, x: u32, y: u32) -> [f32; 4] {
         assert!(x < self.size && y < self.size, "texel ({x}, {y}) outside a {} face", self.size);
-        self.faces[face.index()][(y * self.size + x) as usize]
+        self.tap(face.index(), (y * self.size + x) as usize)
     }
 
-    /// All texels of `face`, row-major.
+    /// All texels of `face`, row-major, as linear values (a decoded copy for the 8-bit formats).
     #[must_use]
-    pub fn face_texels(&self, face: CubeFace) -> &[[f32; 4]] {
-        &self.faces[face.index()]
+    pub fn face_texels(&self, face: CubeFace) -> std::borrow::Cow<'_, [[f32; 4]]> {
+        match &self.faces {
+            Faces::Eight(f) => f[face.index()].iter().map(|c| self.format.decode8(*c)).collect(),
+            Faces::Float(f) => std::borrow::Cow::Borrowed(&f[face.index()]),
+        }
+    }
+
+    /// The texels of `face` as the format stores them (8-bit codes, or little-endian binary16 or
+    /// binary32 per channel): what an upload or a container holds.
+    #[must_use]
+    pub fn face_bytes(&self, face: CubeFace) -> Vec<u8> {
+        match &self.faces {
+            Faces::Eight(f) => f[face.index()].as_flattened().to_vec(),
+            Faces::Float(f) => crate::pipeline::target::texels_to_bytes(self.format, &f[face.index()]),
+        }
     }
 }
 

@@ -23,7 +23,7 @@ impl CubeMap {
     #[must_use]
     pub fn sample_nearest(&self, dir: Vec3) -> [f32; 4] {
         let (face, i, j) = nearest_texel(dir, self.size);
-        self.faces[face.index()][(j * self.size + i) as usize]
+        self.tap(face.index(), (j * self.size + i) as usize)
     }
 
     /// Bilinear: `u = s * N - 0.5`, `i0 = floor(u)`, `a = u - i0` (likewise v). Taps outside the face in
@@ -49,15 +49,15 @@ impl CubeMap {
         let mut t = [[0.0f32; 4]; 4];
         if i0 >= 0 && j0 >= 0 && i0 + 1 < size && j0 + 1 < size {
             // All four taps on this face: two adjacent pairs in two adjacent rows.
-            let f = &self.faces[face.index()];
+            let f = face.index();
             let row0 = j0 as usize * self.size as usize + i0 as usize;
             let row1 = row0 + self.size as usize;
-            t = [f[row0], f[row0 + 1], f[row1], f[row1 + 1]];
+            t = [self.tap(f, row0), self.tap(f, row0 + 1), self.tap(f, row1), self.tap(f, row1 + 1)];
         } else {
             let mut corner = None;
             for (k, &(i, j)) in taps.iter().enumerate() {
                 match resolve_texel(face, i, j, size) {
-                    Some((f, x, y)) => t[k] = self.faces[f.index()][(y * size + x) as usize],
+                    Some((f, x, y)) => t[k] = self.tap(f.index(), (y * size + x) as usize),
                     None => corner = Some(k),
                 }
             }

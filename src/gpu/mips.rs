@@ -123,7 +123,7 @@ impl GpuRenderer {
             let usage = wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC;
             let texture = self.renderable_cube("mip chain", size, levels, format, usage);
             for face in CubeFace::ALL {
-                self.write_level(&texture, (0, face.index() as u32), (size, size), format, base.face_texels(face));
+                self.write_level(&texture, (0, face.index() as u32), (size, size), format, &base.face_bytes(face));
             }
             let mut encoder = self.encoder("mip chain");
             self.encode_mips(&mut encoder, &texture, levels, format);

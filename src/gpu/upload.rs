@@ -109,9 +109,8 @@ impl GpuRenderer {
         (level, layer): (usize, u32),
         (w, h): (u32, u32),
         format: TextureFormat,
-        texels: &[[f32; 4]],
+        bytes: &[u8],
     ) {
-        let bytes = crate::pipeline::target::texels_to_bytes(format, texels);
         self.queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture,
@@ -119,7 +118,7 @@ impl GpuRenderer {
                 origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
                 aspect: wgpu::TextureAspect::All,
             },
-            &bytes,
+            bytes,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(w * bytes_per_texel(format)),
@@ -159,7 +158,7 @@ impl GpuRenderer {
             let map = cube.level(level);
             let n = map.size();
             for face in CubeFace::ALL {
-                self.write_level(&texture, (level, face.index() as u32), (n, n), format, map.face_texels(face));
+                self.write_level(&texture, (level, face.index() as u32), (n, n), format, &map.face_bytes(face));
             }
         }
         texture.create_view(&wgpu::TextureViewDescriptor {
@@ -173,7 +172,13 @@ impl GpuRenderer {
         let texture = self.sampled_texture("texture", t.width(), t.height(), 1, t.level_count() as u32, t.format());
         for level in 0..t.level_count() {
             let (w, h, texels) = t.level_texels(level);
-            self.write_level(&texture, (level, 0), (w, h), t.format(), texels);
+            self.write_level(
+                &texture,
+                (level, 0),
+                (w, h),
+                t.format(),
+                &crate::pipeline::target::texels_to_bytes(t.format(), texels),
+            );
         }
         texture.create_view(&Default::default())
     }

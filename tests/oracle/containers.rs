@@ -36,7 +36,7 @@ fn assert_same_chain(a: &CubeTexture, b: &CubeTexture, what: &str) {
             let (x, y) = (a.level(k).face_texels(face), b.level(k).face_texels(face));
             // Bit patterns, so that -0.0 and NaN would count too.
             let bits = |t: &[[f32; 4]]| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(x), bits(y), "{what}: level {k} face {}", face.short_name());
+            assert_eq!(bits(&x), bits(&y), "{what}: level {k} face {}", face.short_name());
         }
     }
 }

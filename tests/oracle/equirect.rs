@@ -149,7 +149,7 @@ fn cube_to_equirect_to_cube_round_trip_is_close() {
     let back = CubeMap::from_equirect_image(&pano, Some(32), format, "rt".as_ref()).unwrap();
     let mut worst = 0.0f32;
     for face in CubeFace::ALL {
-        for (a, b) in cube.face_texels(face).iter().zip(back.face_texels(face)) {
+        for (a, b) in cube.face_texels(face).iter().zip(back.face_texels(face).iter()) {
             for c in 0..4 {
                 worst = worst.max((a[c] - b[c]).abs());
             }

@@ -17,7 +17,7 @@ use super::{charge_levels, check_cube, decode_level, image_error, level_size, Co
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::{Error, Result};
 use crate::limits::Budget;
-use crate::pipeline::target::{texels_to_bytes, TextureFormat};
+use crate::pipeline::target::TextureFormat;
 use crate::texture::blocks::Encoding;
 
 /// Magic, DDS_HEADER, and where a DDS_HEADER_DXT10 would end.
@@ -223,7 +223,7 @@ pub(super) fn write(texture: &CubeTexture, path: &Path) -> Result<Vec<u8>> {
     let mut data = Vec::with_capacity(dds.data.len());
     for face in CubeFace::ALL {
         for k in 0..levels {
-            data.extend_from_slice(&texels_to_bytes(base.format(), texture.level(k).face_texels(face)));
+            data.extend_from_slice(&texture.level(k).face_bytes(face));
         }
     }
     debug_assert_eq!(data.len(), dds.data.len());

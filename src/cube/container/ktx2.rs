@@ -16,7 +16,7 @@ use super::{charge_levels, check_cube, decode_level, image_error, level_size, sp
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
 use crate::limits::{format_bytes, Budget};
-use crate::pipeline::target::{texels_to_bytes, TextureFormat};
+use crate::pipeline::target::TextureFormat;
 use crate::texture::blocks::Encoding;
 
 /// The 14 ASTC LDR footprints in VkFormat order: (VK_FORMAT_ASTC_WxH_UNORM_BLOCK - 157) / 2.
@@ -295,7 +295,7 @@ pub(super) fn write(texture: &CubeTexture) -> Vec<u8> {
         file_len += pad;
         let start = file_len;
         for face in CubeFace::ALL {
-            body.extend_from_slice(&texels_to_bytes(format, level.face_texels(face)));
+            body.extend_from_slice(&level.face_bytes(face));
         }
         file_len = dfd_at + tail.len() + body.len();
         let len = (file_len - start) as u64;
