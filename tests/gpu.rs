@@ -421,3 +421,168 @@ fn goldens_pass_the_spec_verdict_on_gpus() {
         }
     }
 }
+
+/// ETC2 and EAC against an outside decoder, Mesa's: llvmpipe through wgpu's GL backend takes ETC2
+/// and EAC textures (GL 4.3 requires them) and decodes them in Mesa's own code on upload
+/// (`texcompress_etc.c`); lavapipe in Debian 12's Mesa does not expose them. Random blocks reach every
+/// mode (every bit pattern is a valid ETC2 block: individual, differential, T, H and planar by
+/// overflow; EAC every table and multiplier), each texel read back with `textureLoad` and compared
+/// with skyrast's decode: 8-bit codes exactly, EAC's 11-bit values within Mesa's 16-bit rounding.
+#[test]
+fn etc2_and_eac_blocks_decode_as_mesa_decodes_them() {
+    use skyrast::texture::blocks::Encoding;
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::GL;
+    let instance = wgpu::Instance::new(desc);
+    let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())) {
+        Ok(a) => a,
+        Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
+            panic!("SKYRAST_REQUIRE_GPU=1 but no GL adapter: {e}")
+        }
+        Err(e) => return eprintln!("skipped: {e}"),
+    };
+    if !adapter.features().contains(wgpu::Features::TEXTURE_COMPRESSION_ETC2) {
+        assert!(
+            !adapter.get_info().name.starts_with("llvmpipe"),
+            "llvmpipe through GL takes ETC2; without it this test would check nothing"
+        );
+        return eprintln!("skipped: {} has no ETC2", adapter.get_info().name);
+    }
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_features: wgpu::Features::TEXTURE_COMPRESSION_ETC2,
+        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+        ..Default::default()
+    }))
+    .unwrap();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("texel fetch"),
+        source: wgpu::ShaderSource::Wgsl(
+            "@group(0) @binding(0) var t: texture_2d<f32>;
+             @group(0) @binding(1) var<storage, read_write> out: array<vec4<f32>>;
+             @compute @workgroup_size(8, 8)
+             fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+                 let dims = textureDimensions(t);
+                 if (id.x < dims.x && id.y < dims.y) {
+                     out[id.y * dims.x + id.x] = textureLoad(t, vec2<i32>(id.xy), 0);
+                 }
+             }"
+            .into(),
+        ),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: None,
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let (w, h) = (64u32, 64u32);
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    for (encoding, format, bits) in [
+        (Encoding::Etc2Rgb { srgb: false }, wgpu::TextureFormat::Etc2Rgb8Unorm, 8),
+        (Encoding::Etc2RgbA1 { srgb: false }, wgpu::TextureFormat::Etc2Rgb8A1Unorm, 8),
+        (Encoding::Etc2Rgba { srgb: false }, wgpu::TextureFormat::Etc2Rgba8Unorm, 8),
+        (Encoding::Etc2Rgb { srgb: true }, wgpu::TextureFormat::Etc2Rgb8UnormSrgb, 8),
+        (Encoding::EacR11, wgpu::TextureFormat::EacR11Unorm, 11),
+        (Encoding::EacRg11, wgpu::TextureFormat::EacRg11Unorm, 11),
+    ] {
+        let bytes: Vec<u8> = (0..encoding.image_bytes(w, h))
+            .map(|_| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 24) as u8
+            })
+            .collect();
+        let mut ours = Vec::new();
+        encoding.decode_into(&bytes, w, h, &mut ours);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let block_bytes = encoding.image_bytes(4, 4) as u32;
+        queue.write_texture(
+            texture.as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w / 4 * block_bytes), rows_per_image: None },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+        let size = u64::from(w * h) * 16;
+        let out = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let read = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let view = texture.create_view(&Default::default());
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) },
+                wgpu::BindGroupEntry { binding: 1, resource: out.as_entire_binding() },
+            ],
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(w / 8, h / 8, 1);
+        }
+        encoder.copy_buffer_to_buffer(&out, 0, &read, 0, size);
+        queue.submit([encoder.finish()]);
+        read.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+        device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+        let mesa: Vec<f32> = read
+            .slice(..)
+            .get_mapped_range()
+            .unwrap()
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+            .collect();
+        let channels = match encoding {
+            Encoding::EacR11 => 1,
+            Encoding::EacRg11 => 2,
+            _ => 4,
+        };
+        let mut differ = Vec::new();
+        for (k, texel) in ours.iter().enumerate() {
+            for c in 0..channels {
+                let (a, b) = (texel[c], mesa[4 * k + c]);
+                let same = if bits == 8 {
+                    // sRGB formats come back decoded: compare the codes both stand for.
+                    let code = |v: f32| match encoding {
+                        Encoding::Etc2Rgb { srgb: true } if c < 3 => skyrast::texture::linear_to_srgb8(v),
+                        _ => skyrast::texture::f32_to_unorm8(v),
+                    };
+                    code(a) == code(b)
+                } else {
+                    (a - b).abs() <= 1.0 / 65535.0
+                };
+                if !same {
+                    differ.push((k, c, a, b));
+                }
+            }
+        }
+        let first: Vec<_> = differ.iter().take(5).collect();
+        assert!(
+            differ.is_empty(),
+            "{encoding:?}: {} channels differ from Mesa's, first (texel, channel, skyrast, Mesa): {first:?}",
+            differ.len()
+        );
+    }
+}

@@ -299,10 +299,14 @@ impl Encoding {
                     Encoding::Etc2RgbA1 { .. } => texture2ddecoder::decode_etc2_rgba1_block(block, &mut px),
                     _ => texture2ddecoder::decode_etc2_rgba8_block(block, &mut px),
                 }
+                let punch = matches!(self, Encoding::Etc2RgbA1 { .. });
                 for (t, p) in texels.iter_mut().zip(px) {
                     // texture2ddecoder packs B, G, R, A little-endian.
                     let [b, g, r, a] = p.to_le_bytes();
-                    *t = format.decode8([r, g, b, a]);
+                    // A punch-through texel that is transparent is (0, 0, 0, 0) (OpenGL ES 3.0
+                    // §C.1.5, "the pixel is completely transparent"; Mesa decodes it so), where
+                    // texture2ddecoder keeps the colour.
+                    *t = if punch && a == 0 { [0.0; 4] } else { format.decode8([r, g, b, a]) };
                 }
             }
             Encoding::EacR11 | Encoding::EacRg11 => {
