@@ -1,6 +1,6 @@
 //! CPU against GPU: render a scene on the oracle and on a wgpu adapter, and judge the difference by
 //! the tolerance the scene declares in its `[check]` table ([`crate::scene::CheckSpec`]). `skyrast check`
-//! and `tests/gpu.rs` both use this, so the CLI's table and CI's verdicts are the same computation.
+//! and `tests/gpu/main.rs` both use this, so the CLI's table and CI's verdicts are the same computation.
 
 use std::path::{Path, PathBuf};
 

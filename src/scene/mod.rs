@@ -32,7 +32,7 @@ pub use builder::{ObjectBuilder, SceneBuilder};
 pub const DEFAULT_SCENE: &str = include_str!("../../golden/default/lecture.toml");
 
 /// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
-/// (`skyrast check`, `tests/gpu.rs`), and why, where it is looser than the default.
+/// (`skyrast check`, `tests/gpu/main.rs`), and why, where it is looser than the default.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckSpec {
     /// How far a GPU's image may differ from the oracle's.

@@ -163,7 +163,7 @@ fn bc6h_matches_pillow_through_its_8_bit_conversion() {
 /// ETC2 and EAC without a GPU: skyrast's decode of etcpak 0.9.15's *encoding* of a smooth image
 /// against that image: an encoder's error is a few codes, a decoder with a wrong table, bit order
 /// or channel is far off. (The exact check against an outside decoder, Mesa's, is
-/// `tests/gpu.rs` `etc2_and_eac_blocks_decode_as_mesa_decodes_them`.)
+/// `tests/gpu/blocks.rs`.)
 /// The exact values are checked against the specification's formulas in the unit tests
 /// (src/texture/blocks/eac.rs) and the round trips below.
 #[test]
