@@ -92,7 +92,7 @@ impl SceneBuilder {
     /// A sky from a cube map made in code (loaded, generated, read back from a GPU).
     pub fn sky_cube(mut self, cube: CubeMap) -> Self {
         let s = self.file.sky.get_or_insert_with(SkyFile::default);
-        s.format = cube.format();
+        s.format = Some(cube.format());
         s.code_cube = Some(cube);
         self
     }
@@ -123,7 +123,7 @@ impl SceneBuilder {
     /// [`layer_sampling`](Self::layer_sampling) change the last layer added.
     pub fn sky_layer(mut self, cube: CubeMap, blend: crate::scene::LayerBlend) -> Self {
         let mut layer = SkyLayerFile::new(blend);
-        layer.format = cube.format();
+        layer.format = Some(cube.format());
         layer.code_cube = Some(cube);
         self.file.sky.get_or_insert_with(SkyFile::default).layers.push(layer);
         self

@@ -221,10 +221,6 @@ fn default_rotation_axis() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 
-fn default_srgb() -> TextureFormat {
-    TextureFormat::Rgba8UnormSrgb
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct SkyFile {
@@ -234,8 +230,8 @@ pub(super) struct SkyFile {
     pub(super) layout: Option<FileLayout>,
     pub(super) procedural: Option<ProceduralSky>,
     pub(super) size: Option<u32>,
-    #[serde(default = "default_srgb")]
-    pub(super) format: TextureFormat,
+    /// `None`: rgba8unorm-srgb, except for a container, whose file says its format.
+    pub(super) format: Option<TextureFormat>,
     #[serde(default)]
     pub(super) filter: FilterMode,
     #[serde(default)]
@@ -285,8 +281,8 @@ pub(super) struct SkyLayerFile {
     pub(super) layout: Option<FileLayout>,
     pub(super) procedural: Option<ProceduralSky>,
     pub(super) size: Option<u32>,
-    #[serde(default = "default_srgb")]
-    pub(super) format: TextureFormat,
+    /// `None`: rgba8unorm-srgb, except for a container, whose file says its format.
+    pub(super) format: Option<TextureFormat>,
     #[serde(default)]
     pub(super) filter: FilterMode,
     #[serde(default)]
@@ -317,6 +313,10 @@ impl SkyLayerFile {
         (layer.mode, layer.factor) = (mode, factor);
         layer
     }
+}
+
+fn default_srgb() -> TextureFormat {
+    TextureFormat::Rgba8UnormSrgb
 }
 
 fn default_one_level() -> u32 {

@@ -24,7 +24,8 @@ struct SourceKeys<'a> {
     layout: Option<FileLayout>,
     procedural: Option<crate::cube::ProceduralSky>,
     size: Option<u32>,
-    format: crate::pipeline::target::TextureFormat,
+    /// As written: `None` when the table does not say.
+    format: Option<crate::pipeline::target::TextureFormat>,
     code_cube: Option<&'a CubeMap>,
 }
 
@@ -102,8 +103,21 @@ fn load_container(k: &SourceKeys, image: &Path, inputs: &mut Inputs) -> Result<C
         .with_key(format!("{t} layout")));
     }
     if k.size.is_some() {
-        return Err(Error::scene(path, format!("{t} `size` does not apply to a KTX2 or DDS image"))
-            .with_key(format!("{t} size")));
+        return Err(Error::scene(
+            path,
+            format!("{t} `size` does not apply to {}, a KTX2 or DDS image", image.display()),
+        )
+        .with_key(format!("{t} size")));
+    }
+    if let Some(format) = k.format {
+        return Err(Error::scene(
+            path,
+            format!(
+                "{t} format = \"{format}\" does not apply to {}: a KTX2 or DDS file says its format",
+                image.display()
+            ),
+        )
+        .with_key(format!("{t} format")));
     }
     let file = inputs.file(image);
     CubeTexture::load_container_within(&file, inputs.budget)
@@ -112,6 +126,7 @@ fn load_container(k: &SourceKeys, image: &Path, inputs: &mut Inputs) -> Result<C
 /// The base level of a source that is not a container.
 fn load_image_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
     let path = inputs.path;
+    let format = k.format.unwrap_or(crate::pipeline::target::TextureFormat::Rgba8UnormSrgb);
     let t = &k.table;
     let key = |name: &str| format!("{t} {name}");
     if k.layout.is_some() != k.image.is_some() {
@@ -154,20 +169,20 @@ fn load_image_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
                 Error::scene(path, format!("{t} faces lists {} files; a cube map needs 6 (+X -X +Y -Y +Z -Z)", v.len()))
                     .with_key(key("faces"))
             })?;
-        CubeMap::load_within(&FaceSource::Files(faces), k.format, inputs.budget)
+        CubeMap::load_within(&FaceSource::Files(faces), format, inputs.budget)
     } else if let Some(dir) = k.faces_dir {
         let faces = find_face_files(&inputs.base.join(dir))?;
         inputs.files.extend(faces.iter().cloned());
-        CubeMap::load_within(&FaceSource::Files(faces), k.format, inputs.budget)
+        CubeMap::load_within(&FaceSource::Files(faces), format, inputs.budget)
     } else if let (Some(image), Some(layout)) = (k.image, k.layout) {
         let file = inputs.file(Path::new(image));
         match layout.image_layout() {
-            Some(layout) => CubeMap::load_within(&FaceSource::Layout(file, layout), k.format, inputs.budget),
+            Some(layout) => CubeMap::load_within(&FaceSource::Layout(file, layout), format, inputs.budget),
             None => {
                 if let Some(size) = k.size {
                     check_size(size)?;
                 }
-                CubeMap::load_equirect_within(&file, k.size, k.format, inputs.budget)
+                CubeMap::load_equirect_within(&file, k.size, format, inputs.budget)
             }
         }
     } else {
@@ -175,7 +190,7 @@ fn load_image_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
         check_size(size)?;
         let bytes = 6 * crate::limits::texels_bytes(size, size, 1);
         inputs.budget.charge(format!("procedural sky faces {size}x{size}"), bytes, path)?;
-        k.procedural.expect("one source is set").build(size, k.format)
+        k.procedural.expect("one source is set").build(size, format)
     }
 }
 

@@ -314,17 +314,38 @@ fn bad_dds_files_are_refused_and_legacy_cubes_read() {
     assert!(e.contains("only some of the six cube faces"), "{e}");
 }
 
-/// A container sky with a `layout` key is an error naming the key and the file.
+/// A container sky (or layer) with a `layout`, `size` or `format` key is an error naming the key and
+/// the file: the file says all three, and a key that is silently ignored misleads.
 #[test]
-fn a_layout_key_with_a_container_is_an_error() {
+fn layout_size_and_format_keys_with_a_container_are_errors() {
     let dir = tmp();
     CubeTexture::from_levels(vec![cube(4, TextureFormat::Rgba8Unorm)])
         .unwrap()
         .save_container(&dir.path().join("s.ktx2"))
         .unwrap();
-    let text = "[output]\nwidth = 8\nheight = 8\n[sky]\nimage = \"s.ktx2\"\nlayout = \"hcross\"\n";
-    let e = Scene::from_toml(text, Path::new("scene.toml"), dir.path()).unwrap_err().to_string();
-    assert!(e.contains("[sky] layout") && e.contains("s.ktx2"), "{e}");
+    let base = "[output]\nwidth = 8\nheight = 8\n";
+    for (table, key, needle) in [
+        ("[sky]\n", "layout = \"hcross\"\n", "[sky] layout"),
+        ("[sky]\n", "size = 4\n", "[sky] `size` does not apply"),
+        ("[sky]\n", "format = \"rgba8unorm\"\n", "[sky] format = \"rgba8unorm\" does not apply"),
+        (
+            "[sky]\nprocedural = \"daylight\"\nsize = 4\n[[sky.layer]]\nmode = \"over\"\n",
+            "format = \"rgba16float\"\n",
+            "[[sky.layer]] 1 format",
+        ),
+    ] {
+        let text = format!("{base}{table}image = \"s.ktx2\"\n{key}");
+        let e = Scene::from_toml(&text, Path::new("scene.toml"), dir.path()).unwrap_err().to_string();
+        assert!(e.contains(needle) && e.contains("s.ktx2"), "{needle}: {e}");
+    }
+    // Without those keys the sky and a layer load it in its own format.
+    let text = format!(
+        "{base}[sky]\nimage = \"s.ktx2\"\n[[sky.layer]]\nimage = \"s.ktx2\"\nmode = \"cross-fade\"\nfactor = 0.5\n"
+    );
+    let scene = Scene::from_toml(&text, Path::new("scene.toml"), dir.path()).unwrap();
+    let sky = scene.sky.unwrap();
+    assert_eq!(sky.cube.base().format(), TextureFormat::Rgba8Unorm);
+    assert_eq!(sky.layers[0].cube.base().format(), TextureFormat::Rgba8Unorm);
 }
 
 /// A KTX2 file whose levels libzstd compressed (tests/oracle/zstd/gen.py: python-zstandard 0.26.0,
