@@ -14,19 +14,7 @@ const H: u32 = 64;
 /// A device of `backends` with `feature`, or `None` (printed) when there is none and the GPU is not
 /// required; a llvmpipe adapter without the feature is a failure (the test would check nothing).
 fn device(backends: wgpu::Backends, feature: wgpu::Features) -> Option<(wgpu::Device, wgpu::Queue)> {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = backends;
-    let instance = wgpu::Instance::new(desc);
-    let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())) {
-        Ok(a) => a,
-        Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
-            panic!("SKYRAST_REQUIRE_GPU=1 but no {backends:?} adapter: {e}")
-        }
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            return None;
-        }
-    };
+    let adapter = super::adapter(backends)?;
     if !adapter.features().contains(feature) {
         let name = adapter.get_info().name;
         assert!(!name.starts_with("llvmpipe"), "{name} ({backends:?}) should expose {feature:?}");

@@ -28,6 +28,24 @@ fn gpu(backends: wgpu::Backends) -> Option<GpuRenderer> {
     }
 }
 
+/// The first wgpu adapter of `backends`, or `None` (printed) when there is none and the GPU is not
+/// required.
+fn adapter(backends: wgpu::Backends) -> Option<wgpu::Adapter> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())) {
+        Ok(a) => Some(a),
+        Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
+            panic!("SKYRAST_REQUIRE_GPU=1 but no {backends:?} adapter: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            None
+        }
+    }
+}
+
 /// Lavapipe, through wgpu's Vulkan backend.
 #[test]
 fn golden_scenes_match_the_oracle_on_vulkan() {
@@ -274,19 +292,7 @@ fn gpu_shadow_texel_choice_matches_the_cpu_on_ties_and_edges() {
 #[test]
 fn a_users_device_renders_and_reads_back_their_textures() {
     for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = backends;
-        let instance = wgpu::Instance::new(desc);
-        let adapter = match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())) {
-            Ok(a) => a,
-            Err(e) if std::env::var_os("SKYRAST_REQUIRE_GPU").is_some_and(|v| v == "1") => {
-                panic!("SKYRAST_REQUIRE_GPU=1 but no {backends:?} adapter: {e}")
-            }
-            Err(e) => {
-                eprintln!("skipped: {e}");
-                continue;
-            }
-        };
+        let Some(adapter) = adapter(backends) else { continue };
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(
             adapter.request_device(&wgpu::DeviceDescriptor { required_limits: limits, ..Default::default() }),
