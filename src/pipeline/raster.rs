@@ -428,6 +428,35 @@ impl<V: Varyings> Batch<V> {
         let mut out = [[Vec4::ZERO; 4]; BATCH];
         let quads = &self.quads[..shaded];
         shader.fragment_batch(quads, &mut out[..shaded]);
+        let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
+        if pipeline.blend.is_none() && !depth_writes {
+            if let ColorBand::Eight(codes) = &mut band.color {
+                // The sky's case (and any unblended draw that keeps depth): codes written straight.
+                let (y0, width) = (band.y0, band.width as usize);
+                let mut encode = |c: &mut [[u8; 4]], srgb: bool| {
+                    for (quad, colors) in quads.iter().zip(&out) {
+                        let passed = quad.live.count_ones() as u64;
+                        stats.fragments_shaded += passed;
+                        stats.helper_invocations += 4 - passed;
+                        let row0 = (quad.y - y0) as usize * width + quad.x as usize;
+                        for (i, color) in colors.iter().enumerate() {
+                            if quad.live & (1 << i) != 0 {
+                                let idx = row0 + (i >> 1) * width + (i & 1);
+                                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
+                                let v = color.to_array().map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                                c[idx] = if srgb {
+                                    TextureFormat::Rgba8UnormSrgb.encode8_clamped(v)
+                                } else {
+                                    TextureFormat::Rgba8Unorm.encode8_clamped(v)
+                                };
+                            }
+                        }
+                    }
+                };
+                encode(codes, band.format == TextureFormat::Rgba8UnormSrgb);
+                return;
+            }
+        }
         for (quad, colors) in quads.iter().zip(&out) {
             write_quad(quad, colors, pipeline, band, stats);
         }
