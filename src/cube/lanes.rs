@@ -32,6 +32,12 @@ impl Lanes3 {
         Self { len: 0, x: [0.0; MAX_LANES], y: [0.0; MAX_LANES], z: [0.0; MAX_LANES] }
     }
 
+    /// The first `len` lanes of three component arrays.
+    #[must_use]
+    pub fn from_slices(len: usize, x: &[f32; MAX_LANES], y: &[f32; MAX_LANES], z: &[f32; MAX_LANES]) -> Self {
+        Self { len, x: *x, y: *y, z: *z }
+    }
+
     /// Adds a lane.
     ///
     /// # Panics

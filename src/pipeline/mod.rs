@@ -3,6 +3,7 @@
 //! in fixed point (`setup.rs`), tiles, quads, depth and blending (`raster.rs`), render targets
 //! (`target.rs`) and pipeline statistics (`stats.rs`).
 
+pub(crate) mod batch;
 pub(crate) mod clip;
 pub(crate) mod raster;
 pub(crate) mod setup;

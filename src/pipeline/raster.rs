@@ -7,16 +7,16 @@
 //! exact integers at absolute pixel positions and the plane equations are per triangle. So the bytes
 //! are the same for every thread count and tile size.
 
-use glam::Vec4;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::pipeline::batch::{Band, Batch};
 use crate::pipeline::clip::{ClipVertex, ClipVolume};
 use crate::pipeline::setup::{setup, Setup, Triangle};
-use crate::pipeline::shader::{Quad, Shader, Varyings};
+use crate::pipeline::shader::Shader;
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
-use crate::pipeline::target::{ColorBand, ColorTarget, DepthFormat, DepthTarget, TextureFormat};
+use crate::pipeline::target::{ColorBand, ColorTarget, DepthFormat, DepthTarget};
 
 /// How a frame is rasterized: the tile size, and how many threads (neither changes the bytes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -188,6 +188,9 @@ impl<'a> RenderPass<'a> {
             .enumerate()
             .map(|(ty, (mut color, mut depth))| {
                 let mut s = PipelineStatistics::default();
+                // One batch (and its scratch lanes) for the whole band, reused by every triangle.
+                let Some(first) = triangles.first() else { return s };
+                let mut batch = Box::new(Batch::new(first.v0));
                 let y0 = ty as u32 * ts;
                 let y1 = (y0 + ts).min(height);
                 for tx in 0..tiles_x {
@@ -201,7 +204,8 @@ impl<'a> RenderPass<'a> {
                     for &entry in &bins[ty * tiles_x + tx] {
                         let tri = &triangles[(entry & !FULL_TILE) as usize];
                         let full = entry & FULL_TILE != 0;
-                        raster_triangle(tri, (x0, y0, x1, y1), full, pipeline, shader, &mut band, &mut s);
+                        let target = (&mut band, &mut *batch);
+                        raster_triangle(tri, (x0, y0, x1, y1), full, pipeline, shader, target, &mut s);
                     }
                 }
                 s
@@ -210,16 +214,6 @@ impl<'a> RenderPass<'a> {
         stats += band_stats;
         Ok(stats)
     }
-}
-
-/// One band of the targets (a row of tiles).
-struct Band<'b> {
-    color: ColorBand<'b>,
-    depth: Option<&'b mut [f32]>,
-    width: u32,
-    y0: u32,
-    format: TextureFormat,
-    depth_format: DepthFormat,
 }
 
 /// Bin entries with this bit set cover their whole tile.
@@ -286,7 +280,7 @@ fn raster_triangle<S: Shader>(
     full: bool,
     pipeline: &PipelineState,
     shader: &S,
-    band: &mut Band<'_>,
+    (band, batch): (&mut Band<'_>, &mut Batch<S::Varyings>),
     stats: &mut PipelineStatistics,
 ) {
     let qx0 = tri.min_x.max(x0) & !1;
@@ -297,7 +291,6 @@ fn raster_triangle<S: Shader>(
         return;
     }
     let [e0, e1, e2] = tri.edges;
-    let mut batch = Batch::new(tri.v0);
     let mut qy = qy0;
     while qy <= qy1 {
         // Edge values at lane 0 of the row's first quad; lanes add a (x + 1) and b (y + 1).
@@ -322,7 +315,7 @@ fn raster_triangle<S: Shader>(
             r[1] += 2 * e1.a;
             r[2] += 2 * e2.a;
             if covered != 0 {
-                if batch.len == BATCH {
+                if batch.is_full() {
                     batch.flush(tri, qy, pipeline, shader, band, stats);
                 }
                 batch.push(qx, covered, [l0, l1, l2], tri.inv_area);
@@ -333,205 +326,6 @@ fn raster_triangle<S: Shader>(
         // same as one by one.
         batch.flush(tri, qy, pipeline, shader, band, stats);
         qy += 2;
-    }
-}
-
-/// Quads shaded together, at most a 64-pixel tile row's worth.
-const BATCH: usize = crate::pipeline::shader::MAX_BATCH_QUADS;
-
-/// Covered quads of one row of one triangle, waiting to be depth-tested and shaded together: their
-/// barycentrics in structure-of-arrays form, so the per-lane arithmetic of the scalar path (depth,
-/// perspective correction) runs as loops over lanes that vectorise (docs/DESIGN.md §7).
-struct Batch<V> {
-    len: usize,
-    qx: [u32; BATCH],
-    covered: [u8; BATCH],
-    /// Screen-space barycentrics of each lane (four a quad; helpers included, for their varyings).
-    b: [[f32; MAX_LANES]; 3],
-    quads: [Quad<V>; BATCH],
-}
-
-const MAX_LANES: usize = 4 * BATCH;
-
-impl<V: Varyings> Batch<V> {
-    /// An empty batch; `filler` stands in for the varyings of the slots not yet used.
-    fn new(filler: V) -> Self {
-        let empty = Quad { x: 0, y: 0, live: 0, varyings: [filler; 4], depth: [0.0; 4] };
-        Self { len: 0, qx: [0; BATCH], covered: [0; BATCH], b: [[0.0; MAX_LANES]; 3], quads: [empty; BATCH] }
-    }
-
-    /// Adds a covered quad with its lanes' edge values.
-    #[inline]
-    fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
-        let q = self.len;
-        (self.qx[q], self.covered[q]) = (qx, covered);
-        for (b, edge) in self.b.iter_mut().zip(&e) {
-            for (lane, &value) in b[4 * q..4 * q + 4].iter_mut().zip(edge) {
-                *lane = value as f32 * inv_area;
-            }
-        }
-        self.len += 1;
-    }
-
-    /// Depth-tests, shades and writes the waiting quads (of row `qy`).
-    fn flush<S: Shader<Varyings = V>>(
-        &mut self,
-        tri: &Triangle<V>,
-        qy: u32,
-        pipeline: &PipelineState,
-        shader: &S,
-        band: &mut Band<'_>,
-        stats: &mut PipelineStatistics,
-    ) {
-        if self.len == 0 {
-            return;
-        }
-        let lanes = 4 * self.len;
-        let mut depth = [0f32; MAX_LANES];
-        let mut w1 = [0f32; MAX_LANES];
-        let mut w2 = [0f32; MAX_LANES];
-        crate::simd::dispatch!(lane_setup(tri, &self.b, lanes, &mut depth, &mut w1, &mut w2));
-        // A unorm depth attachment tests and stores the fragment's depth as its own code.
-        if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
-            depth[..lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
-        }
-        let mut shaded = 0;
-        for q in 0..self.len {
-            let (qx, covered) = (self.qx[q], self.covered[q]);
-            stats.fragments_rasterized += covered.count_ones() as u64;
-            let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
-            let z: [f32; 4] = std::array::from_fn(|i| depth[4 * q + i]);
-            // Early depth test: the shader cannot change depth, so testing first is invisible.
-            let mut live = covered;
-            if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
-                for (i, z) in z.iter().enumerate() {
-                    if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
-                        live &= !(1 << i);
-                    }
-                }
-            }
-            let passed = live.count_ones() as u64;
-            stats.depth_passed += passed;
-            stats.depth_failed += covered.count_ones() as u64 - passed;
-            if live == 0 {
-                continue;
-            }
-            let varyings =
-                std::array::from_fn(|i| V::interpolate(&tri.v0, &tri.dv1, &tri.dv2, w1[4 * q + i], w2[4 * q + i]));
-            self.quads[shaded] = Quad { x: qx, y: qy, live, varyings, depth: z };
-            shaded += 1;
-        }
-        self.len = 0;
-        if shaded == 0 {
-            return;
-        }
-        let mut out = [[Vec4::ZERO; 4]; BATCH];
-        let quads = &self.quads[..shaded];
-        shader.fragment_batch(quads, &mut out[..shaded]);
-        let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
-        if pipeline.blend.is_none() && !depth_writes {
-            if let ColorBand::Eight(codes) = &mut band.color {
-                // The sky's case (and any unblended draw that keeps depth): codes written straight.
-                let (y0, width) = (band.y0, band.width as usize);
-                let mut encode = |c: &mut [[u8; 4]], srgb: bool| {
-                    for (quad, colors) in quads.iter().zip(&out) {
-                        let passed = quad.live.count_ones() as u64;
-                        stats.fragments_shaded += passed;
-                        stats.helper_invocations += 4 - passed;
-                        let row0 = (quad.y - y0) as usize * width + quad.x as usize;
-                        for (i, color) in colors.iter().enumerate() {
-                            if quad.live & (1 << i) != 0 {
-                                let idx = row0 + (i >> 1) * width + (i & 1);
-                                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
-                                let v = color.to_array().map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
-                                c[idx] = if srgb {
-                                    TextureFormat::Rgba8UnormSrgb.encode8_clamped(v)
-                                } else {
-                                    TextureFormat::Rgba8Unorm.encode8_clamped(v)
-                                };
-                            }
-                        }
-                    }
-                };
-                encode(codes, band.format == TextureFormat::Rgba8UnormSrgb);
-                return;
-            }
-        }
-        for (quad, colors) in quads.iter().zip(&out) {
-            write_quad(quad, colors, pipeline, band, stats);
-        }
-    }
-}
-
-/// Each lane's depth (clamped to the viewport's [0, 1]) and perspective-correct barycentrics
-/// (docs/DESIGN.md §2.6), the scalar path's operations in its order, over `lanes` lanes.
-#[inline(always)]
-fn lane_setup<V>(
-    tri: &Triangle<V>,
-    b: &[[f32; MAX_LANES]; 3],
-    lanes: usize,
-    depth: &mut [f32; MAX_LANES],
-    w1: &mut [f32; MAX_LANES],
-    w2: &mut [f32; MAX_LANES],
-) {
-    let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
-    let [iw0, iw1, iw2] = tri.inv_w;
-    for k in 0..lanes.min(MAX_LANES) {
-        let z = z0 + b[1][k] * dz1 + b[2][k] * dz2;
-        // A NaN (only from overflowing unclipped depth) becomes 0.
-        depth[k] = if z > 0.0 { z.min(1.0) } else { 0.0 };
-        let p0 = b[0][k] * iw0;
-        let p1 = b[1][k] * iw1;
-        let p2 = b[2][k] * iw2;
-        let sum = p0 + p1 + p2;
-        w1[k] = p1 / sum;
-        w2[k] = p2 / sum;
-    }
-}
-
-/// Blends and writes a shaded quad's live lanes (and their depth).
-#[inline]
-fn write_quad<V>(
-    quad: &Quad<V>,
-    out: &[Vec4; 4],
-    pipeline: &PipelineState,
-    band: &mut Band<'_>,
-    stats: &mut PipelineStatistics,
-) {
-    let passed = quad.live.count_ones() as u64;
-    stats.fragments_shaded += passed;
-    stats.helper_invocations += 4 - passed;
-    let (qx, qy) = (quad.x, quad.y);
-    let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
-    let format = band.format;
-    for (i, color) in out.iter().enumerate() {
-        if quad.live & (1 << i) == 0 {
-            continue;
-        }
-        let idx = index(i);
-        let src = color.to_array();
-        match &mut band.color {
-            ColorBand::Eight(c) => {
-                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
-                let src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
-                c[idx] = match pipeline.blend {
-                    Some(blend) => format.encode8(blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant)),
-                    None => format.encode8_clamped(src),
-                };
-            }
-            ColorBand::Float(c) => {
-                let value = match pipeline.blend {
-                    Some(blend) => blend.blend(src, c[idx], pipeline.blend_constant),
-                    None => src,
-                };
-                c[idx] = format.quantize(value);
-            }
-        }
-        if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref_mut()) {
-            if ds.depth_write_enabled {
-                buf[idx] = quad.depth[i];
-            }
-        }
     }
 }
 

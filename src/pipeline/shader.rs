@@ -15,6 +15,14 @@ pub trait Varyings: Copy + Send + Sync + 'static {
     /// `v0 + b1 * d1 + b2 * d2`, per component, in that order: a constant attribute stays exact.
     #[must_use]
     fn interpolate(v0: &Self, d1: &Self, d2: &Self, b1: f32, b2: f32) -> Self;
+    /// How many f32 components it has.
+    const COMPONENTS: usize;
+    /// Component `j`.
+    #[must_use]
+    fn component(&self, j: usize) -> f32;
+    /// The value whose component `j` is `f(j)`.
+    #[must_use]
+    fn from_components(f: impl FnMut(usize) -> f32) -> Self;
 }
 
 impl<const N: usize> Varyings for [f32; N] {
@@ -29,6 +37,15 @@ impl<const N: usize> Varyings for [f32; N] {
     #[inline]
     fn interpolate(v0: &Self, d1: &Self, d2: &Self, b1: f32, b2: f32) -> Self {
         std::array::from_fn(|i| v0[i] + b1 * d1[i] + b2 * d2[i])
+    }
+    const COMPONENTS: usize = N;
+    #[inline]
+    fn component(&self, j: usize) -> f32 {
+        self[j]
+    }
+    #[inline]
+    fn from_components(f: impl FnMut(usize) -> f32) -> Self {
+        std::array::from_fn(f)
     }
 }
 
@@ -107,4 +124,21 @@ pub trait Shader: Sync {
             *o = self.fragment(q);
         }
     }
+
+    /// Whether [`fragment_lanes`](Self::fragment_lanes) reads the varyings from the lanes alone: the
+    /// rasterizer then leaves the quads' `varyings` unset.
+    const READS_LANES: bool = false;
+
+    /// [`fragment_batch`](Self::fragment_batch) with the varyings also given as lanes:
+    /// `lanes[j][4 * k + i]` is component `j` of lane `i` of `quads[k]`, the same values.
+    fn fragment_lanes(&self, quads: &[Quad<Self::Varyings>], lanes: &VaryingLanes, out: &mut [[Vec4; 4]]) {
+        let _ = lanes;
+        self.fragment_batch(quads, out);
+    }
 }
+
+/// The most varying components the rasterizer interpolates as lanes (more go lane by lane).
+pub const MAX_LANE_COMPONENTS: usize = 8;
+
+/// Varyings of a batch's lanes, one array per component (structure of arrays).
+pub type VaryingLanes = [[f32; 4 * MAX_BATCH_QUADS]; MAX_LANE_COMPONENTS];

@@ -14,7 +14,7 @@ use crate::cube::{CubeTexture, Lanes3, MAX_LANES};
 use crate::error::Result;
 use crate::math::{rotate3, transform4};
 use crate::pipeline::raster::RenderPass;
-use crate::pipeline::shader::{Quad, Shader};
+use crate::pipeline::shader::{Quad, Shader, VaryingLanes};
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
 use crate::render::camera::Camera;
@@ -178,18 +178,41 @@ impl Shader for SkyShader<'_> {
         for q in quads {
             q.varyings.iter().for_each(|&v| dirs.push(v));
         }
+        self.shade_dirs(&dirs, quads.len(), out);
+    }
+
+    const READS_LANES: bool = true;
+
+    fn fragment_lanes(&self, quads: &[Quad<[f32; 3]>], lanes: &VaryingLanes, out: &mut [[Vec4; 4]]) {
+        let n = 4 * quads.len();
+        let dirs = Lanes3::from_slices(n, &lanes[0], &lanes[1], &lanes[2]);
+        if crate::simd::level() == crate::simd::Level::Reference {
+            // The reference path, quad by quad, on the same interpolated values.
+            for (k, (q, o)) in quads.iter().zip(out).enumerate() {
+                let varyings = std::array::from_fn(|i| dirs.get(4 * k + i).to_array());
+                *o = self.fragment(&Quad { varyings, ..*q });
+            }
+            return;
+        }
+        self.shade_dirs(&dirs, quads.len(), out);
+    }
+}
+
+impl SkyShader<'_> {
+    /// The colours of `quads` quads whose lanes' directions are `dirs`.
+    fn shade_dirs(&self, dirs: &Lanes3, quads: usize, out: &mut [[Vec4; 4]]) {
         let n = dirs.len;
         let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
         let mut colour = [[0f32; 4]; MAX_LANES];
-        first.shade_lanes(&dirs, &mut colour);
+        first.shade_lanes(dirs, &mut colour);
         let mut over = [[0f32; 4]; MAX_LANES];
         for layer in layers {
-            layer.shade_lanes(&dirs, &mut over);
+            layer.shade_lanes(dirs, &mut over);
             for k in 0..n {
                 colour[k] = layer.blend.apply(colour[k], over[k]);
             }
         }
-        for (q, o) in out.iter_mut().enumerate().take(quads.len()) {
+        for (q, o) in out.iter_mut().enumerate().take(quads) {
             *o = std::array::from_fn(|i| Vec4::from_array(colour[4 * q + i]));
         }
     }

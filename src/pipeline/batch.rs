@@ -1,0 +1,283 @@
+//! Shading a row of quads of one triangle together (docs/DESIGN.md §7): their barycentrics held as
+//! lanes, depth and the perspective-correct weights as lane loops, the early depth test, the
+//! varyings' plane as lane loops, the shader's batch, and the colour and depth writes.
+
+use glam::Vec4;
+
+use crate::pipeline::setup::Triangle;
+use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
+use crate::pipeline::state::PipelineState;
+use crate::pipeline::stats::PipelineStatistics;
+use crate::pipeline::target::{ColorBand, DepthFormat, TextureFormat};
+
+/// One band of the targets (a row of tiles).
+pub(super) struct Band<'b> {
+    pub(super) color: ColorBand<'b>,
+    pub(super) depth: Option<&'b mut [f32]>,
+    pub(super) width: u32,
+    pub(super) y0: u32,
+    pub(super) format: TextureFormat,
+    pub(super) depth_format: DepthFormat,
+}
+
+/// Quads shaded together, at most a 64-pixel tile row's worth.
+pub(super) const BATCH: usize = crate::pipeline::shader::MAX_BATCH_QUADS;
+
+/// Covered quads of one row of one triangle, waiting to be depth-tested and shaded together: their
+/// barycentrics in structure-of-arrays form, so the per-lane arithmetic of the scalar path (depth,
+/// perspective correction) runs as loops over lanes that vectorise (docs/DESIGN.md §7).
+pub(super) struct Batch<V> {
+    len: usize,
+    qx: [u32; BATCH],
+    covered: [u8; BATCH],
+    /// Screen-space barycentrics of each lane (four a quad; helpers included, for their varyings).
+    b: [[f32; MAX_LANES]; 3],
+    quads: [Quad<V>; BATCH],
+    // Scratch of `flush`, kept here so that a flush does not clear kilobytes of stack each time.
+    depth: [f32; MAX_LANES],
+    w: [[f32; MAX_LANES]; 2],
+    /// The perspective weights of the lanes that pass, in shading order.
+    c: [[f32; MAX_LANES]; 2],
+    lanes: VaryingLanes,
+    out: [[Vec4; 4]; BATCH],
+}
+
+const MAX_LANES: usize = 4 * BATCH;
+
+impl<V: Varyings> Batch<V> {
+    /// An empty batch; `filler` stands in for the varyings of the slots not yet used.
+    pub(super) fn new(filler: V) -> Self {
+        let empty = Quad { x: 0, y: 0, live: 0, varyings: [filler; 4], depth: [0.0; 4] };
+        Self {
+            len: 0,
+            qx: [0; BATCH],
+            covered: [0; BATCH],
+            b: [[0.0; MAX_LANES]; 3],
+            quads: [empty; BATCH],
+            depth: [0.0; MAX_LANES],
+            w: [[0.0; MAX_LANES]; 2],
+            c: [[0.0; MAX_LANES]; 2],
+            lanes: [[0.0; MAX_LANES]; MAX_LANE_COMPONENTS],
+            out: [[Vec4::ZERO; 4]; BATCH],
+        }
+    }
+
+    /// Whether it holds `BATCH` quads (flush before the next push).
+    pub(super) fn is_full(&self) -> bool {
+        self.len == BATCH
+    }
+
+    /// Adds a covered quad with its lanes' edge values.
+    #[inline]
+    pub(super) fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
+        let q = self.len;
+        (self.qx[q], self.covered[q]) = (qx, covered);
+        for (b, edge) in self.b.iter_mut().zip(&e) {
+            for (lane, &value) in b[4 * q..4 * q + 4].iter_mut().zip(edge) {
+                *lane = value as f32 * inv_area;
+            }
+        }
+        self.len += 1;
+    }
+
+    /// Depth-tests, shades and writes the waiting quads (of row `qy`).
+    pub(super) fn flush<S: Shader<Varyings = V>>(
+        &mut self,
+        tri: &Triangle<V>,
+        qy: u32,
+        pipeline: &PipelineState,
+        shader: &S,
+        band: &mut Band<'_>,
+        stats: &mut PipelineStatistics,
+    ) {
+        if self.len == 0 {
+            return;
+        }
+        let n_lanes = 4 * self.len;
+        let Self { len, qx: qxs, covered: coverage, b, quads: slots, depth, w, c, lanes, out } = self;
+        let [w1, w2] = w;
+        crate::simd::dispatch!(lane_setup(tri, b, n_lanes, depth, w1, w2));
+        // A unorm depth attachment tests and stores the fragment's depth as its own code.
+        if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
+            depth[..n_lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
+        }
+        let [c1, c2] = c;
+        let mut shaded = 0;
+        for q in 0..*len {
+            let (qx, covered) = (qxs[q], coverage[q]);
+            stats.fragments_rasterized += covered.count_ones() as u64;
+            let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
+            let z: [f32; 4] = std::array::from_fn(|i| depth[4 * q + i]);
+            // Early depth test: the shader cannot change depth, so testing first is invisible.
+            let mut live = covered;
+            if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
+                for (i, z) in z.iter().enumerate() {
+                    if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
+                        live &= !(1 << i);
+                    }
+                }
+            }
+            let passed = live.count_ones() as u64;
+            stats.depth_passed += passed;
+            stats.depth_failed += covered.count_ones() as u64 - passed;
+            if live == 0 {
+                continue;
+            }
+            c1[4 * shaded..4 * shaded + 4].copy_from_slice(&w1[4 * q..4 * q + 4]);
+            c2[4 * shaded..4 * shaded + 4].copy_from_slice(&w2[4 * q..4 * q + 4]);
+            let varyings = slots[shaded].varyings;
+            slots[shaded] = Quad { x: qx, y: qy, live, varyings, depth: z };
+            shaded += 1;
+        }
+        *len = 0;
+        if shaded == 0 {
+            return;
+        }
+        // The varyings' plane, `v0 + p1 * dv1 + p2 * dv2` per component, as lane loops (the same
+        // operations as `Varyings::interpolate`, in its order).
+        let n = 4 * shaded;
+        if V::COMPONENTS <= MAX_LANE_COMPONENTS {
+            for (j, lane) in lanes.iter_mut().enumerate().take(V::COMPONENTS) {
+                let (v0, d1, d2) = (tri.v0.component(j), tri.dv1.component(j), tri.dv2.component(j));
+                crate::simd::dispatch!(plane_lanes(v0, d1, d2, c1, c2, n, lane));
+            }
+            if !S::READS_LANES {
+                for (k, quad) in slots[..shaded].iter_mut().enumerate() {
+                    quad.varyings = std::array::from_fn(|i| V::from_components(|j| lanes[j][4 * k + i]));
+                }
+            }
+        } else {
+            for (k, quad) in slots[..shaded].iter_mut().enumerate() {
+                quad.varyings =
+                    std::array::from_fn(|i| V::interpolate(&tri.v0, &tri.dv1, &tri.dv2, c1[4 * k + i], c2[4 * k + i]));
+            }
+        }
+        let quads = &slots[..shaded];
+        if S::READS_LANES && V::COMPONENTS <= MAX_LANE_COMPONENTS {
+            shader.fragment_lanes(quads, lanes, &mut out[..shaded]);
+        } else {
+            shader.fragment_batch(quads, &mut out[..shaded]);
+        }
+        let out = &*out;
+        let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
+        if pipeline.blend.is_none() && !depth_writes {
+            if let ColorBand::Eight(codes) = &mut band.color {
+                // The sky's case (and any unblended draw that keeps depth): codes written straight.
+                let (y0, width) = (band.y0, band.width as usize);
+                let mut encode = |c: &mut [[u8; 4]], srgb: bool| {
+                    for (quad, colors) in quads.iter().zip(out) {
+                        let passed = quad.live.count_ones() as u64;
+                        stats.fragments_shaded += passed;
+                        stats.helper_invocations += 4 - passed;
+                        let row0 = (quad.y - y0) as usize * width + quad.x as usize;
+                        for (i, color) in colors.iter().enumerate() {
+                            if quad.live & (1 << i) != 0 {
+                                let idx = row0 + (i >> 1) * width + (i & 1);
+                                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
+                                let v = color.to_array().map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                                c[idx] = if srgb {
+                                    TextureFormat::Rgba8UnormSrgb.encode8_clamped(v)
+                                } else {
+                                    TextureFormat::Rgba8Unorm.encode8_clamped(v)
+                                };
+                            }
+                        }
+                    }
+                };
+                encode(codes, band.format == TextureFormat::Rgba8UnormSrgb);
+                return;
+            }
+        }
+        for (quad, colors) in quads.iter().zip(out) {
+            write_quad(quad, colors, pipeline, band, stats);
+        }
+    }
+}
+
+/// One varying component over `n` lanes: `v0 + w1 * d1 + w2 * d2`, `Varyings::interpolate`'s order.
+#[inline(always)]
+fn plane_lanes(
+    v0: f32,
+    d1: f32,
+    d2: f32,
+    w1: &[f32; MAX_LANES],
+    w2: &[f32; MAX_LANES],
+    n: usize,
+    out: &mut [f32; MAX_LANES],
+) {
+    for k in 0..n.min(MAX_LANES) {
+        out[k] = v0 + w1[k] * d1 + w2[k] * d2;
+    }
+}
+
+/// Each lane's depth (clamped to the viewport's [0, 1]) and perspective-correct barycentrics
+/// (docs/DESIGN.md §2.6), the scalar path's operations in its order, over `lanes` lanes.
+#[inline(always)]
+fn lane_setup<V>(
+    tri: &Triangle<V>,
+    b: &[[f32; MAX_LANES]; 3],
+    lanes: usize,
+    depth: &mut [f32; MAX_LANES],
+    w1: &mut [f32; MAX_LANES],
+    w2: &mut [f32; MAX_LANES],
+) {
+    let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
+    let [iw0, iw1, iw2] = tri.inv_w;
+    for k in 0..lanes.min(MAX_LANES) {
+        let z = z0 + b[1][k] * dz1 + b[2][k] * dz2;
+        // A NaN (only from overflowing unclipped depth) becomes 0.
+        depth[k] = if z > 0.0 { z.min(1.0) } else { 0.0 };
+        let p0 = b[0][k] * iw0;
+        let p1 = b[1][k] * iw1;
+        let p2 = b[2][k] * iw2;
+        let sum = p0 + p1 + p2;
+        w1[k] = p1 / sum;
+        w2[k] = p2 / sum;
+    }
+}
+
+/// Blends and writes a shaded quad's live lanes (and their depth).
+#[inline]
+fn write_quad<V>(
+    quad: &Quad<V>,
+    out: &[Vec4; 4],
+    pipeline: &PipelineState,
+    band: &mut Band<'_>,
+    stats: &mut PipelineStatistics,
+) {
+    let passed = quad.live.count_ones() as u64;
+    stats.fragments_shaded += passed;
+    stats.helper_invocations += 4 - passed;
+    let (qx, qy) = (quad.x, quad.y);
+    let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
+    let format = band.format;
+    for (i, color) in out.iter().enumerate() {
+        if quad.live & (1 << i) == 0 {
+            continue;
+        }
+        let idx = index(i);
+        let src = color.to_array();
+        match &mut band.color {
+            ColorBand::Eight(c) => {
+                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
+                let src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                c[idx] = match pipeline.blend {
+                    Some(blend) => format.encode8(blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant)),
+                    None => format.encode8_clamped(src),
+                };
+            }
+            ColorBand::Float(c) => {
+                let value = match pipeline.blend {
+                    Some(blend) => blend.blend(src, c[idx], pipeline.blend_constant),
+                    None => src,
+                };
+                c[idx] = format.quantize(value);
+            }
+        }
+        if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref_mut()) {
+            if ds.depth_write_enabled {
+                buf[idx] = quad.depth[i];
+            }
+        }
+    }
+}
