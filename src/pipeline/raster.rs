@@ -302,13 +302,18 @@ fn raster_triangle<S: Shader>(
             let l1 = lane_e(&e1, r[1]);
             let l2 = lane_e(&e2, r[2]);
             let mut covered = 0u8;
-            for i in 0..4 {
-                let (px, py) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
-                if px < x1
-                    && py < y1
-                    && (full || (l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold))
-                {
-                    covered |= 1 << i;
+            if full && qx + 1 < x1 && qy + 1 < y1 {
+                // A whole quad inside a tile the triangle covers: no test can fail.
+                covered = 0b1111;
+            } else {
+                for i in 0..4 {
+                    let (px, py) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
+                    if px < x1
+                        && py < y1
+                        && (full || (l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold))
+                    {
+                        covered |= 1 << i;
+                    }
                 }
             }
             r[0] += 2 * e0.a;
