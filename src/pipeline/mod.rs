@@ -15,7 +15,7 @@ pub(crate) mod target;
 pub use clip::GUARD_BAND_PX;
 pub use raster::RenderPass;
 pub use setup::SUBPIXEL_BITS;
-pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, Varyings};
+pub use shader::{dpdx_fine, dpdy_fine, Quad, Shader, VaryingLanes, Varyings, MAX_BATCH_QUADS, MAX_LANE_COMPONENTS};
 pub use state::{
     BlendComponent, BlendFactor, BlendOperation, BlendState, CompareFunction, CullMode, DepthState, FrontFace,
     PipelineState, PrimitiveState,
