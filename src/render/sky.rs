@@ -203,20 +203,26 @@ impl SkyShader<'_> {
     fn shade_dirs(&self, dirs: &Lanes3, quads: usize, out: &mut [[Vec4; 4]]) {
         let n = dirs.len;
         let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
-        let mut colour = [[0f32; 4]; MAX_LANES];
-        first.shade_lanes(dirs, &mut colour);
-        let mut over = [[0f32; 4]; MAX_LANES];
-        for layer in layers {
-            layer.shade_lanes(dirs, &mut over);
-            for k in 0..n {
-                colour[k] = layer.blend.apply(colour[k], over[k]);
+        let out = &mut out[..quads];
+        // SAFETY: a `Vec4` is four f32 in x, y, z, w order (glam: `repr(C)`, or an `__m128` whose
+        // lane 0 is x), 16 bytes at an alignment of at least 4: `[Vec4; 4]` is `[[f32; 4]; 4]`'s
+        // layout, so the quads' colours are `4 * quads` texels written in place.
+        let colour: &mut [[f32; 4]] =
+            unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<[f32; 4]>(), 4 * out.len()) };
+        first.shade_lanes(dirs, colour);
+        if !layers.is_empty() {
+            let mut over = [[0f32; 4]; MAX_LANES];
+            for layer in layers {
+                layer.shade_lanes(dirs, &mut over);
+                for k in 0..n {
+                    colour[k] = layer.blend.apply(colour[k], over[k]);
+                }
             }
-        }
-        for (q, o) in out.iter_mut().enumerate().take(quads) {
-            *o = std::array::from_fn(|i| Vec4::from_array(colour[4 * q + i]));
         }
     }
 }
+
+const _: () = assert!(std::mem::size_of::<[Vec4; 4]>() == std::mem::size_of::<[[f32; 4]; 4]>());
 
 /// Draws the sky box with `pipeline` (normally [`PipelineState::SKY`]).
 pub fn draw_sky(
