@@ -6,7 +6,7 @@ use glam::Vec4;
 
 use crate::pipeline::setup::Triangle;
 use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
-use crate::pipeline::state::PipelineState;
+use crate::pipeline::state::{CompareFunction, PipelineState};
 use crate::pipeline::stats::PipelineStatistics;
 use crate::pipeline::target::{ColorBand, DepthFormat, TextureFormat};
 
@@ -102,21 +102,28 @@ impl<V: Varyings> Batch<V> {
             depth[..n_lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
         }
         let [c1, c2] = c;
+        // Early depth test (the shader cannot change depth, so testing first is invisible): the
+        // stored depths gathered as lanes, then one comparison loop per compare function.
+        let mut pass = [true; MAX_LANES];
+        if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
+            let mut stored = [0f32; MAX_LANES];
+            for q in 0..*len {
+                let row0 = ((qy - band.y0) * band.width + qxs[q]) as usize;
+                let row1 = row0 + band.width as usize;
+                // The quad's second row and column may lie past the band: uncovered lanes.
+                for (i, idx) in [row0, row0 + 1, row1, row1 + 1].into_iter().enumerate() {
+                    stored[4 * q + i] = buf.get(idx).copied().unwrap_or(0.0);
+                }
+            }
+            crate::simd::dispatch!(depth_lanes(ds.depth_compare, depth, &stored, n_lanes, &mut pass));
+        }
         let mut shaded = 0;
         for q in 0..*len {
             let (qx, covered) = (qxs[q], coverage[q]);
             stats.fragments_rasterized += covered.count_ones() as u64;
-            let index = |i: usize| ((qy + (i as u32 >> 1) - band.y0) * band.width + qx + (i as u32 & 1)) as usize;
             let z: [f32; 4] = std::array::from_fn(|i| depth[4 * q + i]);
-            // Early depth test: the shader cannot change depth, so testing first is invisible.
-            let mut live = covered;
-            if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
-                for (i, z) in z.iter().enumerate() {
-                    if covered & (1 << i) != 0 && !ds.depth_compare.passes(*z, buf[index(i)]) {
-                        live &= !(1 << i);
-                    }
-                }
-            }
+            let passing = (0..4).fold(0u8, |m, i| m | (u8::from(pass[4 * q + i]) << i));
+            let live = covered & passing;
             let passed = live.count_ones() as u64;
             stats.depth_passed += passed;
             stats.depth_failed += covered.count_ones() as u64 - passed;
@@ -191,6 +198,33 @@ impl<V: Varyings> Batch<V> {
         for (quad, colors) in quads.iter().zip(out) {
             write_quad(quad, colors, pipeline, band, stats);
         }
+    }
+}
+
+/// Each lane's depth test, the compare function chosen once for all lanes (`CompareFunction::passes`).
+#[inline(always)]
+fn depth_lanes(
+    compare: CompareFunction,
+    new: &[f32; MAX_LANES],
+    stored: &[f32; MAX_LANES],
+    n: usize,
+    pass: &mut [bool; MAX_LANES],
+) {
+    let n = n.min(MAX_LANES);
+    let mut each = |test: fn(f32, f32) -> bool| {
+        for k in 0..n {
+            pass[k] = test(new[k], stored[k]);
+        }
+    };
+    match compare {
+        CompareFunction::Never => each(|_, _| false),
+        CompareFunction::Less => each(|a, b| a < b),
+        CompareFunction::Equal => each(|a, b| a == b),
+        CompareFunction::LessEqual => each(|a, b| a <= b),
+        CompareFunction::Greater => each(|a, b| a > b),
+        CompareFunction::NotEqual => each(|a, b| a != b),
+        CompareFunction::GreaterEqual => each(|a, b| a >= b),
+        CompareFunction::Always => each(|_, _| true),
     }
 }
 
