@@ -180,8 +180,7 @@ impl<V: Varyings> Batch<V> {
                         for (i, color) in colors.iter().enumerate() {
                             if quad.live & (1 << i) != 0 {
                                 let idx = row0 + (i >> 1) * width + (i & 1);
-                                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
-                                let v = color.to_array().map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                                let v = clamp_unorm(color.to_array());
                                 c[idx] = if srgb {
                                     TextureFormat::Rgba8UnormSrgb.encode8_clamped(v)
                                 } else {
@@ -270,6 +269,13 @@ fn lane_setup<V>(
     }
 }
 
+/// Vulkan: blend inputs (and the blend constant) of fixed-point attachments are clamped to [0, 1],
+/// NaN to 0.
+#[inline]
+pub(super) fn clamp_unorm(v: [f32; 4]) -> [f32; 4] {
+    v.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 })
+}
+
 /// Blends and writes a shaded quad's live lanes (and their depth).
 #[inline]
 fn write_quad<V>(
@@ -293,8 +299,7 @@ fn write_quad<V>(
         let src = color.to_array();
         match &mut band.color {
             ColorBand::Eight(c) => {
-                // Vulkan: blend inputs of fixed-point attachments are clamped to [0, 1] (NaN to 0).
-                let src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+                let src = clamp_unorm(src);
                 c[idx] = match pipeline.blend {
                     Some(blend) => format.encode8(blend.blend(src, format.decode8(c[idx]), pipeline.blend_constant)),
                     None => format.encode8_clamped(src),

@@ -10,7 +10,7 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::pipeline::batch::{Band, Batch};
+use crate::pipeline::batch::{clamp_unorm, Band, Batch};
 use crate::pipeline::clip::{ClipVertex, ClipVolume};
 use crate::pipeline::setup::{setup, Setup, Triangle};
 use crate::pipeline::shader::Shader;
@@ -127,7 +127,7 @@ impl<'a> RenderPass<'a> {
         // leave that range is the constant, so it is clamped once here, not per fragment.
         let mut pipeline = *pipeline;
         if self.color.format().is_unorm() {
-            pipeline.blend_constant = pipeline.blend_constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+            pipeline.blend_constant = clamp_unorm(pipeline.blend_constant);
         }
         let pipeline = &pipeline;
         let (width, height) = (self.color.width(), self.color.height());
