@@ -167,20 +167,6 @@ impl Shader for SkyShader<'_> {
         colour.map(Vec4::from_array)
     }
 
-    fn fragment_batch(&self, quads: &[Quad<[f32; 3]>], out: &mut [[Vec4; 4]]) {
-        if crate::simd::level() == crate::simd::Level::Reference {
-            for (q, o) in quads.iter().zip(out) {
-                *o = self.fragment(q);
-            }
-            return;
-        }
-        let mut dirs = Lanes3::new();
-        for q in quads {
-            q.varyings.iter().for_each(|&v| dirs.push(v));
-        }
-        self.shade_dirs(&dirs, quads.len(), out);
-    }
-
     const READS_LANES: bool = true;
 
     fn fragment_lanes(&self, quads: &[Quad<[f32; 3]>], lanes: &VaryingLanes, out: &mut [[Vec4; 4]]) {
