@@ -155,6 +155,13 @@ pub(crate) fn texels_to_bytes(format: TextureFormat, texels: &[[f32; 4]]) -> Vec
     }
 }
 
+/// Fills `t` with `v` on the current rayon pool (a 1080p target is megabytes: a clear on one thread
+/// would be a serial part of every frame).
+fn par_fill<T: Copy + Send + Sync>(t: &mut [T], v: T) {
+    use rayon::prelude::*;
+    t.par_chunks_mut(1 << 16).for_each(|c| c.fill(v));
+}
+
 fn check_size(width: u32, height: u32) -> Result<()> {
     if width == 0 || height == 0 || width > MAX_TARGET_DIMENSION || height > MAX_TARGET_DIMENSION {
         return Err(Error::InvalidArgument(format!(
@@ -206,8 +213,8 @@ impl ColorTarget {
     /// Fills the target with `color` (linear), as a render pass's clear load op.
     pub fn clear(&mut self, color: [f32; 4]) {
         match &mut self.texels {
-            Texels::Eight(t) => t.fill(self.format.encode8(color)),
-            Texels::Float(t) => t.fill(self.format.quantize(color)),
+            Texels::Eight(t) => par_fill(t, self.format.encode8(color)),
+            Texels::Float(t) => par_fill(t, self.format.quantize(color)),
         }
     }
 
@@ -474,7 +481,7 @@ impl DepthTarget {
 
     /// Sets every texel to `value`, as the format stores it.
     pub fn clear(&mut self, value: f32) {
-        self.texels.fill(self.format.quantize(value));
+        par_fill(&mut self.texels, self.format.quantize(value));
     }
 
     /// Width in pixels.
