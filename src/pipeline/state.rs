@@ -230,8 +230,8 @@ impl BlendState {
         let mut out = [0.0; 4];
         for (c, o) in out.iter_mut().enumerate() {
             let comp = if c < 3 { &self.color } else { &self.alpha };
-            let sf = factor(comp.src_factor, c, src, dst, constant);
-            let df = factor(comp.dst_factor, c, src, dst, constant);
+            let sf = factor(comp.src_factor, c, &src, &dst, &constant);
+            let df = factor(comp.dst_factor, c, &src, &dst, &constant);
             *o = match comp.operation {
                 BlendOperation::Add => src[c] * sf + dst[c] * df,
                 BlendOperation::Subtract => src[c] * sf - dst[c] * df,
@@ -245,29 +245,55 @@ impl BlendState {
     }
 }
 
+/// The numbers blend factors are evaluated in: the renderer's f32, and the spec verdict's f64 (one
+/// table for both, so the verdict judges the rule the oracle runs).
+pub(crate) trait BlendValue: Copy + std::ops::Sub<Output = Self> {
+    const ZERO: Self;
+    const ONE: Self;
+    #[must_use]
+    fn min(self, other: Self) -> Self;
+}
+
+impl BlendValue for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    fn min(self, other: Self) -> Self {
+        f32::min(self, other)
+    }
+}
+
+impl BlendValue for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    fn min(self, other: Self) -> Self {
+        f64::min(self, other)
+    }
+}
+
 /// The factor for channel `c` (0..3 colour, 3 alpha), Vulkan's "Blend Factors" table.
 #[inline]
-fn factor(f: BlendFactor, c: usize, src: [f32; 4], dst: [f32; 4], k: [f32; 4]) -> f32 {
+pub(crate) fn factor<T: BlendValue>(f: BlendFactor, c: usize, src: &[T; 4], dst: &[T; 4], k: &[T; 4]) -> T {
+    let one = T::ONE;
     match f {
-        BlendFactor::Zero => 0.0,
-        BlendFactor::One => 1.0,
+        BlendFactor::Zero => T::ZERO,
+        BlendFactor::One => one,
         BlendFactor::Src => src[c],
-        BlendFactor::OneMinusSrc => 1.0 - src[c],
+        BlendFactor::OneMinusSrc => one - src[c],
         BlendFactor::SrcAlpha => src[3],
-        BlendFactor::OneMinusSrcAlpha => 1.0 - src[3],
+        BlendFactor::OneMinusSrcAlpha => one - src[3],
         BlendFactor::Dst => dst[c],
-        BlendFactor::OneMinusDst => 1.0 - dst[c],
+        BlendFactor::OneMinusDst => one - dst[c],
         BlendFactor::DstAlpha => dst[3],
-        BlendFactor::OneMinusDstAlpha => 1.0 - dst[3],
+        BlendFactor::OneMinusDstAlpha => one - dst[3],
         BlendFactor::SrcAlphaSaturated => {
             if c == 3 {
-                1.0
+                one
             } else {
-                src[3].min(1.0 - dst[3])
+                src[3].min(one - dst[3])
             }
         }
         BlendFactor::Constant => k[c],
-        BlendFactor::OneMinusConstant => 1.0 - k[c],
+        BlendFactor::OneMinusConstant => one - k[c],
     }
 }
 

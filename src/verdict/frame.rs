@@ -16,7 +16,7 @@ use super::sky;
 use super::{Bounds, Intervals};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
-use crate::pipeline::state::{BlendFactor, BlendOperation, BlendState, CullMode, PipelineState};
+use crate::pipeline::state::{factor, BlendOperation, BlendState, CullMode, PipelineState};
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 use crate::render::plan::{DrawItem, Target, ViewPlan};
 use crate::scene::Scene;
@@ -36,31 +36,6 @@ struct Cand {
     applied: bool,
     /// A hull of more than one outcome.
     relaxed: bool,
-}
-
-/// The blend factor's value for channel `c` at one corner of the inputs' box.
-fn factor(f: BlendFactor, c: usize, src: &[f64; 4], dst: &[f64; 4], k: &[f64; 4]) -> f64 {
-    match f {
-        BlendFactor::Zero => 0.0,
-        BlendFactor::One => 1.0,
-        BlendFactor::Src => src[c],
-        BlendFactor::OneMinusSrc => 1.0 - src[c],
-        BlendFactor::SrcAlpha => src[3],
-        BlendFactor::OneMinusSrcAlpha => 1.0 - src[3],
-        BlendFactor::Dst => dst[c],
-        BlendFactor::OneMinusDst => 1.0 - dst[c],
-        BlendFactor::DstAlpha => dst[3],
-        BlendFactor::OneMinusDstAlpha => 1.0 - dst[3],
-        BlendFactor::SrcAlphaSaturated => {
-            if c == 3 {
-                1.0
-            } else {
-                src[3].min(1.0 - dst[3])
-            }
-        }
-        BlendFactor::Constant => k[c],
-        BlendFactor::OneMinusConstant => 1.0 - k[c],
-    }
 }
 
 /// The blend equations (V-FB "Blend Factors", "Blend Operations", `pipeline/state.rs`) over the box

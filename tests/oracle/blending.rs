@@ -129,3 +129,47 @@ fn the_blend_constant_clamps_on_unorm_targets_only() {
     let float = draw(TextureFormat::Rgba32Float);
     assert_eq!(float, [0.6, 0.2, -0.6, 1.0], "unclamped on float targets");
 }
+
+/// Every blend factor against Vulkan's "Blend Factors" table, written out here by hand: a source
+/// with its factor, nothing of the destination (`dst_factor` zero), on an `rgba32float` target so no
+/// rounding hides a wrong channel. Source, destination and constant differ in every channel, so a
+/// factor reading the wrong one shows.
+#[test]
+fn every_blend_factor_takes_its_table_value() {
+    use skyrast::pipeline::{BlendComponent, BlendFactor as F, BlendOperation};
+    let (s, d, k) = ([0.2f32, 0.3, 0.4, 0.5], [0.6f32, 0.7, 0.8, 0.9], [0.11f32, 0.13, 0.17, 0.19]);
+    let table: [(F, [f32; 4]); 13] = [
+        (F::Zero, [0.0; 4]),
+        (F::One, [1.0; 4]),
+        (F::Src, s),
+        (F::OneMinusSrc, s.map(|v| 1.0 - v)),
+        (F::SrcAlpha, [s[3]; 4]),
+        (F::OneMinusSrcAlpha, [1.0 - s[3]; 4]),
+        (F::Dst, d),
+        (F::OneMinusDst, d.map(|v| 1.0 - v)),
+        (F::DstAlpha, [d[3]; 4]),
+        (F::OneMinusDstAlpha, [1.0 - d[3]; 4]),
+        // min(As, 1 - Ad) for colour, 1 for alpha.
+        (F::SrcAlphaSaturated, [s[3].min(1.0 - d[3]), s[3].min(1.0 - d[3]), s[3].min(1.0 - d[3]), 1.0]),
+        (F::Constant, k),
+        (F::OneMinusConstant, k.map(|v| 1.0 - v)),
+    ];
+    for (factor, want) in table {
+        let component = BlendComponent { src_factor: factor, dst_factor: F::Zero, operation: BlendOperation::Add };
+        let blend = BlendState { color: component, alpha: component };
+        let mut target = ColorTarget::try_new(6, 4, TextureFormat::Rgba32Float).unwrap();
+        target.clear(d);
+        {
+            let mut pass = RenderPass::try_new(&mut target, None, RasterConfig::default()).unwrap();
+            let pipe = PipelineState {
+                primitive: PrimitiveState::DEFAULT,
+                depth: None,
+                blend: Some(blend),
+                blend_constant: k,
+            };
+            pass.draw(&pipe, &Solid(s), &SCREEN, &[0, 1, 2, 0, 2, 3]).unwrap();
+        }
+        let expected: [f32; 4] = std::array::from_fn(|c| s[c] * want[c]);
+        assert_eq!(target.pixel(2, 2), expected, "{factor:?}");
+    }
+}
