@@ -355,24 +355,35 @@ pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precisi
                             continue;
                         }
                         let b = level_range(cube, d + 1, face, st, filter, p);
-                        let delta = [(l_lo - d as f64).clamp(0.0, 1.0), (l_hi - d as f64).clamp(0.0, 1.0)];
-                        for c in 0..4 {
-                            for &dl in &delta {
-                                out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
-                                out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
-                            }
-                        }
+                        hull_between_levels(&mut out, &a, &b, [l_lo - d as f64, l_hi - d as f64]);
                     }
                 }
             }
         }
     }
-    // The filter's arithmetic: about 1 part in 10^5 (Vulkan "Floating-Point Computation").
-    for c in &mut out {
+    widen_for_filter(&mut out);
+    Some(out)
+}
+
+/// Widens `out` by the blends of two levels' ranges `a` and `b` at fractions `frac` (each clamped
+/// to [0, 1]): the linear mip filter between them, at either end of the level-of-detail interval.
+pub(super) fn hull_between_levels(out: &mut Range4, a: &Range4, b: &Range4, frac: [f64; 2]) {
+    let delta = frac.map(|f| f.clamp(0.0, 1.0));
+    for c in 0..4 {
+        for &dl in &delta {
+            out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
+            out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
+        }
+    }
+}
+
+/// Widens a filtered range by the filter's arithmetic: about 1 part in 10^5 (Vulkan
+/// "Floating-Point Computation").
+pub(super) fn widen_for_filter(out: &mut Range4) {
+    for c in out.iter_mut() {
         c[0] -= 1e-5 * c[0].abs().max(1.0);
         c[1] += 1e-5 * c[1].abs().max(1.0);
     }
-    Some(out)
 }
 
 #[cfg(test)]

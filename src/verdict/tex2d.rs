@@ -2,7 +2,7 @@
 //! cube lookup's closed form without faces, with the sampler's address modes (Vulkan "Wrapping
 //! Operation": repeat, mirrored repeat, clamp to edge, applied to each tap's integer coordinate).
 
-use super::cube::{hull, log2, point, Range4, EMPTY};
+use super::cube::{hull, hull_between_levels, log2, point, widen_for_filter, Range4, EMPTY};
 use super::precision::{ulp_bits, Precision};
 use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
 use crate::texture::Texture2D;
@@ -140,21 +140,11 @@ pub(crate) fn lookup_range(tex: &Texture2D, sampler: &Sampler, p: &Precision, f:
                         continue;
                     }
                     let b = level_range(tex, d + 1, st_at(d + 1), filter, sampler);
-                    let delta = [(l_lo - d as f64).clamp(0.0, 1.0), (l_hi - d as f64).clamp(0.0, 1.0)];
-                    for c in 0..4 {
-                        for &dl in &delta {
-                            out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
-                            out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
-                        }
-                    }
+                    hull_between_levels(&mut out, &a, &b, [l_lo - d as f64, l_hi - d as f64]);
                 }
             }
         }
     }
-    // The filter's arithmetic: about 1 part in 10^5 (Vulkan "Floating-Point Computation").
-    for c in &mut out {
-        c[0] -= 1e-5 * c[0].abs().max(1.0);
-        c[1] += 1e-5 * c[1].abs().max(1.0);
-    }
+    widen_for_filter(&mut out);
     out
 }
