@@ -46,7 +46,9 @@ impl Level {
             #[cfg(target_arch = "x86_64")]
             Level::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
             #[cfg(target_arch = "x86_64")]
-            Level::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            Level::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -94,18 +96,21 @@ pub fn set_level(level: Level) -> Level {
 
 /// Runs `body` (an `#[inline(always)]` lane loop) compiled for the current level's instruction set.
 macro_rules! dispatch {
-    ($body:expr) => {{
+    ($body:expr) => {
+        $crate::simd::dispatch!(@ $crate::simd::level(), $body)
+    };
+    (@ $level:expr, $body:expr) => {{
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2")]
             unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
                 f()
             }
-            #[target_feature(enable = "avx512f")]
+            #[target_feature(enable = "avx512f,avx512dq")]
             unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
                 f()
             }
-            match $crate::simd::level() {
+            match $level {
                 // SAFETY: the level is chosen only when the CPU has the feature (`Level::available`).
                 $crate::simd::Level::Avx2 => unsafe { avx2(|| $body) },
                 // SAFETY: as above.

@@ -219,7 +219,7 @@ impl CubeMap {
     /// [`to_equirect_image`](Self::to_equirect_image), or an error for a width that is odd or outside
     /// `2..=MAX_EQUIRECT_WIDTH`.
     pub fn try_to_equirect_image(&self, width: u32) -> Result<image::DynamicImage> {
-        if width % 2 != 0 || !(2..=MAX_EQUIRECT_WIDTH).contains(&width) {
+        if !width.is_multiple_of(2) || !(2..=MAX_EQUIRECT_WIDTH).contains(&width) {
             return Err(Error::InvalidArgument(format!(
                 "equirectangular width {width} must be even and in 2..={MAX_EQUIRECT_WIDTH}"
             )));

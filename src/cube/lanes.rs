@@ -3,14 +3,20 @@
 //! the CPU offers. Every lane does the IEEE operations of [`CubeMap::sample_linear`] in the same
 //! order (selects in place of branches, never a different formula), so the values are the same bit
 //! for bit; lanes whose taps leave their face take the scalar path itself (docs/DESIGN.md §3, §7).
+//!
+//! Three steps: the face, weights and first tap of every lane (a lane loop); the four taps read and
+//! filtered (`cube::gather`: gathers on AVX2 and AVX-512, a plain loop elsewhere); the lanes whose
+//! taps leave the face sampled again by `sample_linear` itself.
 
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 
+use super::gather::{filter_taps, Taps, LANE_CHUNK};
 use super::CubeMap;
-use crate::pipeline::target::TextureFormat;
 
 /// The most lanes one call takes: a batch of quads.
-pub const MAX_LANES: usize = 4 * crate::pipeline::shader::MAX_BATCH_QUADS;
+pub const MAX_LANES: usize = crate::pipeline::shader::MAX_BATCH_LANES;
+
+pub use crate::pipeline::shader::ColorLanes;
 
 /// Directions, one array per component.
 #[derive(Clone, Copy)]
@@ -93,23 +99,35 @@ fn floor_lane(x: f32) -> f32 {
 }
 
 impl CubeMap {
-    /// `sample_linear` of every lane of `dirs`, into `out[..dirs.len]`, at the SIMD width of
+    /// `sample_linear` of every lane of `dirs`, into `out[c][..dirs.len]`, at the SIMD width of
     /// [`crate::simd::level`].
-    pub fn sample_linear_lanes(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
-        crate::simd::dispatch!(self.sample_linear_lanes_impl(dirs, out))
+    pub fn sample_linear_lanes(&self, dirs: &Lanes3, out: &mut ColorLanes) {
+        self.sample_linear_lanes_at(crate::simd::level(), dirs, out);
     }
 
+    /// [`sample_linear_lanes`](Self::sample_linear_lanes) at `level` (one the CPU has).
+    pub(crate) fn sample_linear_lanes_at(&self, level: crate::simd::Level, dirs: &Lanes3, out: &mut ColorLanes) {
+        assert!(level.available(), "{level:?} on a CPU without it");
+        let n = dirs.len.next_multiple_of(LANE_CHUNK).min(MAX_LANES);
+        let mut taps = Taps::new();
+        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, &mut taps));
+        filter_taps(self, &taps, n, out, level);
+        // Lanes whose taps leave the face (edges and corners: a few in a frame) on the scalar path.
+        for (k, _) in taps.inside[..dirs.len].iter().enumerate().filter(|(_, &inside)| !inside) {
+            let c = self.sample_linear(dirs.get(k));
+            (0..4).for_each(|ch| out[ch][k] = c[ch]);
+        }
+    }
+
+    /// Step 1: each lane's face, weights and first tap, and whether all four taps lie on its face;
+    /// `taps.first` is 0 for a lane whose taps do not (so every index read is in the storage).
     #[inline(always)]
-    fn sample_linear_lanes_impl(&self, dirs: &Lanes3, out: &mut [[f32; 4]]) {
+    fn setup_lanes(&self, dirs: &Lanes3, n: usize, taps: &mut Taps) {
         let nf = self.size as f32;
         let last = (self.size - 1) as f32;
-        // 1. Face, weights and first tap of every lane (all MAX_LANES: a fixed trip count without a
-        //    remainder loop; unused lanes compute on zeros and are never read).
-        let mut face = [0u32; MAX_LANES];
-        let mut a = [0f32; MAX_LANES];
-        let mut b = [0f32; MAX_LANES];
-        let mut i0 = [0i32; MAX_LANES];
-        let mut j0 = [0i32; MAX_LANES];
+        let size = self.size as i32;
+        let face_len = size * size;
+        let _ = n;
         for k in 0..MAX_LANES {
             let (x, y, z) = (dirs.x[k], dirs.y[k], dirs.z[k]);
             let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
@@ -161,7 +179,7 @@ impl CubeMap {
             } else {
                 0
             };
-            face[k] = axis + u32::from(negative);
+            let face = axis + i32::from(negative);
             let s = (sc / ma) * 0.5 + 0.5;
             let t = (tc / ma) * 0.5 + 0.5;
             let u = s * nf - 0.5;
@@ -171,69 +189,20 @@ impl CubeMap {
             // filter_weight: a NaN or negative weight reads as 0.
             let wa = u - fu;
             let wb = v - fv;
-            a[k] = if wa >= 0.0 { wa } else { 0.0 };
-            b[k] = if wb >= 0.0 { wb } else { 0.0 };
+            taps.a[k] = if wa >= 0.0 { wa } else { 0.0 };
+            taps.b[k] = if wb >= 0.0 { wb } else { 0.0 };
             // The scalar path clamps the integer to [-1, N - 1]; clamping the float first gives the
             // same integer for every finite value, and NaN (-1 here, 0 there) lands outside the face
             // either way, on the scalar path.
             // SAFETY: clamped to [-1, N - 1] (max and min return the other operand for NaN), so
             // the value is finite and in i32's range.
-            i0[k] = unsafe { fu.max(-1.0).min(last).to_int_unchecked::<i32>() };
+            let i = unsafe { fu.max(-1.0).min(last).to_int_unchecked::<i32>() };
             // SAFETY: as above.
-            j0[k] = unsafe { fv.max(-1.0).min(last).to_int_unchecked::<i32>() };
-        }
-        // 2. Per lane: the four taps of a lane that stays on its face, filtered four channels at a
-        //    time as the scalar path does; the others (face edges and corners, a few lanes in a
-        //    frame) on the scalar path itself. One loop per storage, so no lane asks which.
-        use crate::texture::{srgb8_to_linear as srgb, unorm8_to_f32 as unorm};
-        match &self.faces {
-            // SAFETY (each closure): filter_lanes reads only indices inside the face.
-            super::Faces::Eight(faces) if self.format == TextureFormat::Rgba8UnormSrgb => {
-                self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| {
-                    let c = unsafe { *faces[f].get_unchecked(idx) };
-                    [srgb(c[0]), srgb(c[1]), srgb(c[2]), unorm(c[3])]
-                })
-            }
-            super::Faces::Eight(faces) => self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| {
-                let c = unsafe { *faces[f].get_unchecked(idx) };
-                [unorm(c[0]), unorm(c[1]), unorm(c[2]), unorm(c[3])]
-            }),
-            super::Faces::Float(faces) => {
-                self.filter_lanes(dirs, out, &face, &i0, &j0, &a, &b, |f, idx| unsafe { *faces[f].get_unchecked(idx) })
-            }
-        }
-    }
-
-    /// Step 2 of the lane kernel over one storage: `tap(face, idx)` reads a texel known to be inside
-    /// its face.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn filter_lanes(
-        &self,
-        dirs: &Lanes3,
-        out: &mut [[f32; 4]],
-        face: &[u32; MAX_LANES],
-        i0: &[i32; MAX_LANES],
-        j0: &[i32; MAX_LANES],
-        a: &[f32; MAX_LANES],
-        b: &[f32; MAX_LANES],
-        tap: impl Fn(usize, usize) -> [f32; 4],
-    ) {
-        let size = self.size as i32;
-        for k in 0..dirs.len {
-            let (i, j) = (i0[k], j0[k]);
-            out[k] = if i >= 0 && j >= 0 && i + 1 < size && j + 1 < size {
-                let f = face[k] as usize;
-                let row0 = j as usize * self.size as usize + i as usize;
-                let row1 = row0 + self.size as usize;
-                // 0 <= i, j and i + 1, j + 1 < N: every tap is inside the N x N face.
-                let (t00, t10) = (Vec4::from_array(tap(f, row0)), Vec4::from_array(tap(f, row0 + 1)));
-                let (t01, t11) = (Vec4::from_array(tap(f, row1)), Vec4::from_array(tap(f, row1 + 1)));
-                let lerp = |x: Vec4, y: Vec4, w: f32| x + (y - x) * w;
-                lerp(lerp(t00, t10, a[k]), lerp(t01, t11, a[k]), b[k]).to_array()
-            } else {
-                self.sample_linear(dirs.get(k))
-            };
+            let j = unsafe { fv.max(-1.0).min(last).to_int_unchecked::<i32>() };
+            let inside = (i >= 0) & (j >= 0) & (i + 1 < size) & (j + 1 < size);
+            taps.inside[k] = inside;
+            // At most 6 * 8192^2 + 8193: within i32 (MAX_FACE_SIZE).
+            taps.first[k] = if inside { face * face_len + j * size + i } else { 0 };
         }
     }
 }
@@ -242,6 +211,7 @@ impl CubeMap {
 mod tests {
     use super::*;
     use crate::pipeline::target::TextureFormat;
+    use crate::simd::Level;
 
     #[test]
     fn floor_lane_is_floor_bit_for_bit() {
@@ -315,35 +285,21 @@ mod tests {
         for (cube, chunk) in cubes.iter().flat_map(|c| dirs.chunks(MAX_LANES).map(move |d| (c, d))) {
             let mut lanes = Lanes3::new();
             chunk.iter().for_each(|&d| lanes.push(d));
-            let mut out = [[0.0; 4]; MAX_LANES];
-            // Each width the CPU has (compiled in directly, so other tests' levels do not matter).
-            cube.sample_linear_lanes_impl(&lanes, &mut out);
-            let mut all = vec![("sse2", out)];
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2(c: &CubeMap, l: &Lanes3, o: &mut [[f32; 4]]) {
-                    c.sample_linear_lanes_impl(l, o);
-                }
-                #[target_feature(enable = "avx512f")]
-                unsafe fn avx512(c: &CubeMap, l: &Lanes3, o: &mut [[f32; 4]]) {
-                    c.sample_linear_lanes_impl(l, o);
-                }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU has AVX2.
-                    unsafe { avx2(cube, &lanes, &mut out) };
-                    all.push(("avx2", out));
-                }
-                if std::arch::is_x86_feature_detected!("avx512f") {
-                    // SAFETY: the CPU has AVX-512F.
-                    unsafe { avx512(cube, &lanes, &mut out) };
-                    all.push(("avx512", out));
-                }
-            }
+            // Each width the CPU has, chosen per call (so other tests' levels do not matter).
+            let all: Vec<(Level, ColorLanes)> = [Level::Sse2, Level::Avx2, Level::Avx512]
+                .into_iter()
+                .filter(|l| l.available())
+                .map(|level| {
+                    let mut out = [[f32::NAN; MAX_LANES]; 4];
+                    cube.sample_linear_lanes_at(level, &lanes, &mut out);
+                    (level, out)
+                })
+                .collect();
             for (k, d) in chunk.iter().enumerate() {
                 let want = cube.sample_linear(Vec3::from_array(*d));
-                for (name, out) in &all {
-                    assert_eq!(out[k].map(f32::to_bits), want.map(f32::to_bits), "{name} {}: {d:?}", cube.format());
+                for (level, out) in &all {
+                    let got = [out[0][k], out[1][k], out[2][k], out[3][k]];
+                    assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "{level:?} {}: {d:?}", cube.format());
                 }
             }
         }

@@ -3,6 +3,7 @@
 mod container;
 mod equirect;
 mod face;
+mod gather;
 mod lanes;
 mod layout;
 mod mip;
@@ -13,7 +14,7 @@ mod save;
 pub use container::{container_bytes, probe_container, Container, ContainerInfo};
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
-pub use lanes::{Lanes3, MAX_LANES};
+pub use lanes::{ColorLanes, Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
 pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;
@@ -37,11 +38,13 @@ pub struct CubeMap {
     faces: Faces,
 }
 
-/// The six faces' storage, in layer order.
+/// The six faces' storage, in layer order, one after the other (face `f` is texels
+/// `f * N * N..(f + 1) * N * N`): one array, so that the lane kernel gathers taps of any face from
+/// one base (docs/DESIGN.md §7).
 #[derive(Clone, PartialEq)]
 pub(crate) enum Faces {
-    Eight([Vec<[u8; 4]>; 6]),
-    Float([Vec<[f32; 4]>; 6]),
+    Eight(Vec<[u8; 4]>),
+    Float(Vec<[f32; 4]>),
 }
 
 impl CubeMap {
@@ -56,20 +59,16 @@ impl CubeMap {
             return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
         }
         let n = size as usize * size as usize;
+        let mut value = |k: usize| {
+            let (face, i) = (CubeFace::ALL[k / n], (k % n) as u32);
+            texel(face, i % size, i / size)
+        };
         let faces = if format.is_unorm() {
-            let mut faces: Vec<Vec<[u8; 4]>> = Vec::with_capacity(6);
-            for face in CubeFace::ALL {
-                let texels = (0..size * size).map(|i| format.encode8(texel(face, i % size, i / size)));
-                faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
-            }
-            Faces::Eight(faces.try_into().expect("six faces"))
+            let texels = (0..6 * n).map(|k| format.encode8(value(k)));
+            Faces::Eight(crate::limits::try_collect(6 * n, texels, "cube face texels")?)
         } else {
-            let mut faces: Vec<Vec<[f32; 4]>> = Vec::with_capacity(6);
-            for face in CubeFace::ALL {
-                let texels = (0..size * size).map(|i| format.quantize(texel(face, i % size, i / size)));
-                faces.push(crate::limits::try_collect(n, texels, "cube face texels")?);
-            }
-            Faces::Float(faces.try_into().expect("six faces"))
+            let texels = (0..6 * n).map(|k| format.quantize(value(k)));
+            Faces::Float(crate::limits::try_collect(6 * n, texels, "cube face texels")?)
         };
         Ok(Self { size, format, faces })
     }
@@ -78,9 +77,9 @@ impl CubeMap {
     /// values of an 8-bit format are decoded codes, so encoding them gives those codes back.
     pub(crate) fn from_face_texels(size: u32, format: TextureFormat, faces: [Vec<[f32; 4]>; 6]) -> Self {
         let faces = if format.is_unorm() {
-            Faces::Eight(faces.map(|f| f.iter().map(|t| format.encode8(*t)).collect()))
+            Faces::Eight(faces.iter().flatten().map(|t| format.encode8(*t)).collect())
         } else {
-            Faces::Float(faces)
+            Faces::Float(faces.concat())
         };
         Self { size, format, faces }
     }
@@ -100,9 +99,10 @@ impl CubeMap {
     /// The stored texel `idx` (row-major) of face `face` (layer index), as its linear value.
     #[inline]
     pub(crate) fn tap(&self, face: usize, idx: usize) -> [f32; 4] {
+        let k = face * self.face_len() + idx;
         match &self.faces {
-            Faces::Eight(f) => self.format.decode8(f[face][idx]),
-            Faces::Float(f) => f[face][idx],
+            Faces::Eight(f) => self.format.decode8(f[k]),
+            Faces::Float(f) => f[k],
         }
     }
 
@@ -120,9 +120,10 @@ impl CubeMap {
     /// All texels of `face`, row-major, as linear values (a decoded copy for the 8-bit formats).
     #[must_use]
     pub fn face_texels(&self, face: CubeFace) -> std::borrow::Cow<'_, [[f32; 4]]> {
+        let range = self.face_range(face);
         match &self.faces {
-            Faces::Eight(f) => f[face.index()].iter().map(|c| self.format.decode8(*c)).collect(),
-            Faces::Float(f) => std::borrow::Cow::Borrowed(&f[face.index()]),
+            Faces::Eight(f) => f[range].iter().map(|c| self.format.decode8(*c)).collect(),
+            Faces::Float(f) => std::borrow::Cow::Borrowed(&f[range]),
         }
     }
 
@@ -130,10 +131,23 @@ impl CubeMap {
     /// binary32 per channel): what an upload or a container holds.
     #[must_use]
     pub fn face_bytes(&self, face: CubeFace) -> Vec<u8> {
+        let range = self.face_range(face);
         match &self.faces {
-            Faces::Eight(f) => f[face.index()].as_flattened().to_vec(),
-            Faces::Float(f) => crate::pipeline::target::texels_to_bytes(self.format, &f[face.index()]),
+            Faces::Eight(f) => f[range].as_flattened().to_vec(),
+            Faces::Float(f) => crate::pipeline::target::texels_to_bytes(self.format, &f[range]),
         }
+    }
+
+    /// Texels in one face.
+    #[inline]
+    fn face_len(&self) -> usize {
+        self.size as usize * self.size as usize
+    }
+
+    /// Where `face`'s texels lie in the storage.
+    fn face_range(&self, face: CubeFace) -> std::ops::Range<usize> {
+        let n = self.face_len();
+        face.index() * n..(face.index() + 1) * n
     }
 }
 

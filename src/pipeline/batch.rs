@@ -4,8 +4,9 @@
 
 use glam::Vec4;
 
+use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::Triangle;
-use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
+use crate::pipeline::shader::{ColorLanes, Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
 use crate::pipeline::state::{CompareFunction, PipelineState};
 use crate::pipeline::stats::PipelineStatistics;
 use crate::pipeline::target::{ColorBand, DepthFormat, TextureFormat};
@@ -30,8 +31,10 @@ pub(super) struct Batch<V> {
     len: usize,
     qx: [u32; BATCH],
     covered: [u8; BATCH],
-    /// Screen-space barycentrics of each lane (four a quad; helpers included, for their varyings).
-    b: [[f32; MAX_LANES]; 3],
+    /// Each lane's three edge values (four lanes a quad; helpers included, for their varyings).
+    e: [[i64; MAX_LANES]; 3],
+    /// The triangle's `1 / area`: `e * inv_area` are the screen-space barycentrics.
+    inv_area: f32,
     quads: [Quad<V>; BATCH],
     // Scratch of `flush`, kept here so that a flush does not clear kilobytes of stack each time.
     depth: [f32; MAX_LANES],
@@ -40,6 +43,8 @@ pub(super) struct Batch<V> {
     c: [[f32; MAX_LANES]; 2],
     lanes: VaryingLanes,
     out: [[Vec4; 4]; BATCH],
+    colours: ColorLanes,
+    codes: [[u8; 4]; MAX_LANES],
 }
 
 const MAX_LANES: usize = 4 * BATCH;
@@ -52,13 +57,16 @@ impl<V: Varyings> Batch<V> {
             len: 0,
             qx: [0; BATCH],
             covered: [0; BATCH],
-            b: [[0.0; MAX_LANES]; 3],
+            e: [[0; MAX_LANES]; 3],
+            inv_area: 0.0,
             quads: [empty; BATCH],
             depth: [0.0; MAX_LANES],
             w: [[0.0; MAX_LANES]; 2],
             c: [[0.0; MAX_LANES]; 2],
             lanes: [[0.0; MAX_LANES]; MAX_LANE_COMPONENTS],
             out: [[Vec4::ZERO; 4]; BATCH],
+            colours: [[0.0; MAX_LANES]; 4],
+            codes: [[0; 4]; MAX_LANES],
         }
     }
 
@@ -72,11 +80,10 @@ impl<V: Varyings> Batch<V> {
     pub(super) fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
         let q = self.len;
         (self.qx[q], self.covered[q]) = (qx, covered);
-        for (b, edge) in self.b.iter_mut().zip(&e) {
-            for (lane, &value) in b[4 * q..4 * q + 4].iter_mut().zip(edge) {
-                *lane = value as f32 * inv_area;
-            }
+        for (lanes, edge) in self.e.iter_mut().zip(&e) {
+            lanes[4 * q..4 * q + 4].copy_from_slice(edge);
         }
+        self.inv_area = inv_area;
         self.len += 1;
     }
 
@@ -94,9 +101,24 @@ impl<V: Varyings> Batch<V> {
             return;
         }
         let n_lanes = 4 * self.len;
-        let Self { len, qx: qxs, covered: coverage, b, quads: slots, depth, w, c, lanes, out } = self;
+        let Self {
+            len,
+            qx: qxs,
+            covered: coverage,
+            e,
+            inv_area,
+            quads: slots,
+            depth,
+            w,
+            c,
+            lanes,
+            out,
+            colours,
+            codes,
+        } = self;
         let [w1, w2] = w;
-        crate::simd::dispatch!(lane_setup(tri, b, n_lanes, depth, w1, w2));
+        let level = crate::simd::level();
+        crate::simd::dispatch!(@ level, lane_setup(tri, e, *inv_area, n_lanes, depth, w1, w2));
         // A unorm depth attachment tests and stores the fragment's depth as its own code.
         if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
             depth[..n_lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
@@ -115,7 +137,7 @@ impl<V: Varyings> Batch<V> {
                     stored[4 * q + i] = buf.get(idx).copied().unwrap_or(0.0);
                 }
             }
-            crate::simd::dispatch!(depth_lanes(ds.depth_compare, depth, &stored, n_lanes, &mut pass));
+            crate::simd::dispatch!(@ level, depth_lanes(ds.depth_compare, depth, &stored, n_lanes, &mut pass));
         }
         let mut shaded = 0;
         for q in 0..*len {
@@ -146,7 +168,7 @@ impl<V: Varyings> Batch<V> {
         if V::COMPONENTS <= MAX_LANE_COMPONENTS {
             for (j, lane) in lanes.iter_mut().enumerate().take(V::COMPONENTS) {
                 let (v0, d1, d2) = (tri.v0.component(j), tri.dv1.component(j), tri.dv2.component(j));
-                crate::simd::dispatch!(plane_lanes(v0, d1, d2, c1, c2, n, lane));
+                crate::simd::dispatch!(@ level, plane_lanes(v0, d1, d2, c1, c2, n, lane));
             }
             if !S::READS_LANES {
                 for (k, quad) in slots[..shaded].iter_mut().enumerate() {
@@ -160,42 +182,47 @@ impl<V: Varyings> Batch<V> {
             }
         }
         let quads = &slots[..shaded];
-        if S::READS_LANES && V::COMPONENTS <= MAX_LANE_COMPONENTS {
-            shader.fragment_lanes(quads, lanes, &mut out[..shaded]);
+        let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
+        let direct = pipeline.blend.is_none() && !depth_writes && matches!(band.color, ColorBand::Eight(_));
+        let lane_colours = S::READS_LANES && V::COMPONENTS <= MAX_LANE_COMPONENTS;
+        if lane_colours {
+            shader.fragment_lanes(quads, lanes, colours);
         } else {
             shader.fragment_batch(quads, &mut out[..shaded]);
         }
-        let out = &*out;
-        let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
-        if pipeline.blend.is_none() && !depth_writes {
-            if let ColorBand::Eight(codes) = &mut band.color {
-                // The sky's case (and any unblended draw that keeps depth): codes written straight.
-                let (y0, width) = (band.y0, band.width as usize);
-                let mut encode = |c: &mut [[u8; 4]], srgb: bool| {
-                    for (quad, colors) in quads.iter().zip(out) {
-                        let passed = quad.live.count_ones() as u64;
-                        stats.fragments_shaded += passed;
-                        stats.helper_invocations += 4 - passed;
-                        let row0 = (quad.y - y0) as usize * width + quad.x as usize;
-                        for (i, color) in colors.iter().enumerate() {
-                            if quad.live & (1 << i) != 0 {
-                                let idx = row0 + (i >> 1) * width + (i & 1);
-                                let v = clamp_unorm(color.to_array());
-                                c[idx] = if srgb {
-                                    TextureFormat::Rgba8UnormSrgb.encode8_clamped(v)
-                                } else {
-                                    TextureFormat::Rgba8Unorm.encode8_clamped(v)
-                                };
-                            }
-                        }
+        if direct {
+            // The sky's case (and any unblended draw that keeps depth): codes encoded as lanes and
+            // written straight.
+            if !lane_colours {
+                for (k, quad) in out[..shaded].iter().enumerate() {
+                    for (i, colour) in quad.iter().enumerate() {
+                        (0..4).for_each(|ch| colours[ch][4 * k + i] = colour[ch]);
                     }
-                };
-                encode(codes, band.format == TextureFormat::Rgba8UnormSrgb);
-                return;
+                }
+            }
+            encode_lanes(colours, n, band.format == TextureFormat::Rgba8UnormSrgb, codes, level);
+            let ColorBand::Eight(target) = &mut band.color else { unreachable!("checked above") };
+            let (y0, width) = (band.y0, band.width as usize);
+            for (k, quad) in quads.iter().enumerate() {
+                let passed = quad.live.count_ones() as u64;
+                stats.fragments_shaded += passed;
+                stats.helper_invocations += 4 - passed;
+                let row0 = (quad.y - y0) as usize * width + quad.x as usize;
+                for i in 0..4 {
+                    if quad.live & (1 << i) != 0 {
+                        target[row0 + (i >> 1) * width + (i & 1)] = codes[4 * k + i];
+                    }
+                }
+            }
+            return;
+        }
+        if lane_colours {
+            for (k, quad) in out[..shaded].iter_mut().enumerate() {
+                *quad = std::array::from_fn(|i| Vec4::from_array(std::array::from_fn(|ch| colours[ch][4 * k + i])));
             }
         }
-        for (quad, colors) in quads.iter().zip(out) {
-            write_quad(quad, colors, pipeline, band, stats);
+        for (quad, colours) in quads.iter().zip(&*out) {
+            write_quad(quad, colours, pipeline, band, stats);
         }
     }
 }
@@ -248,7 +275,8 @@ fn plane_lanes(
 #[inline(always)]
 fn lane_setup<V>(
     tri: &Triangle<V>,
-    b: &[[f32; MAX_LANES]; 3],
+    e: &[[i64; MAX_LANES]; 3],
+    inv_area: f32,
     lanes: usize,
     depth: &mut [f32; MAX_LANES],
     w1: &mut [f32; MAX_LANES],
@@ -257,23 +285,18 @@ fn lane_setup<V>(
     let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
     let [iw0, iw1, iw2] = tri.inv_w;
     for k in 0..lanes.min(MAX_LANES) {
-        let z = z0 + b[1][k] * dz1 + b[2][k] * dz2;
+        // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area.
+        let b = [e[0][k] as f32 * inv_area, e[1][k] as f32 * inv_area, e[2][k] as f32 * inv_area];
+        let z = z0 + b[1] * dz1 + b[2] * dz2;
         // A NaN (only from overflowing unclipped depth) becomes 0.
         depth[k] = if z > 0.0 { z.min(1.0) } else { 0.0 };
-        let p0 = b[0][k] * iw0;
-        let p1 = b[1][k] * iw1;
-        let p2 = b[2][k] * iw2;
+        let p0 = b[0] * iw0;
+        let p1 = b[1] * iw1;
+        let p2 = b[2] * iw2;
         let sum = p0 + p1 + p2;
         w1[k] = p1 / sum;
         w2[k] = p2 / sum;
     }
-}
-
-/// Vulkan: blend inputs (and the blend constant) of fixed-point attachments are clamped to [0, 1],
-/// NaN to 0.
-#[inline]
-pub(super) fn clamp_unorm(v: [f32; 4]) -> [f32; 4] {
-    v.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 })
 }
 
 /// Blends and writes a shaded quad's live lanes (and their depth).

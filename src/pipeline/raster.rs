@@ -10,8 +10,9 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::pipeline::batch::{clamp_unorm, Band, Batch};
+use crate::pipeline::batch::{Band, Batch};
 use crate::pipeline::clip::{ClipVertex, ClipVolume};
+use crate::pipeline::encode::clamp_unorm;
 use crate::pipeline::setup::{setup, Setup, Triangle};
 use crate::pipeline::shader::Shader;
 use crate::pipeline::state::PipelineState;
@@ -38,7 +39,7 @@ impl RasterConfig {
 
     /// Checks the tile size.
     pub fn try_new(tile_size: u32) -> Result<Self> {
-        if !(2..=4096).contains(&tile_size) || tile_size % 2 != 0 {
+        if !(2..=4096).contains(&tile_size) || !tile_size.is_multiple_of(2) {
             return Err(Error::InvalidArgument(format!(
                 "tile size {tile_size} must be even and within 2..=4096 (tiles hold whole 2x2 quads)"
             )));
@@ -114,7 +115,7 @@ impl<'a> RenderPass<'a> {
         if pipeline.depth.is_some() && self.depth.is_none() {
             return Err(Error::InvalidArgument("the pipeline tests depth but the pass has no depth buffer".into()));
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(Error::InvalidArgument(format!(
                 "{} indices is not a whole number of triangles",
                 indices.len()

@@ -101,6 +101,9 @@ pub fn dpdy_fine(v: [f32; 4]) -> [f32; 4] {
 /// The most quads [`Shader::fragment_batch`] is given at once (a 64-pixel tile row).
 pub const MAX_BATCH_QUADS: usize = 32;
 
+/// Their lanes: four a quad.
+pub const MAX_BATCH_LANES: usize = 4 * MAX_BATCH_QUADS;
+
 /// A vertex and a fragment stage.
 pub trait Shader: Sync {
     /// One vertex's input.
@@ -129,11 +132,20 @@ pub trait Shader: Sync {
     /// rasterizer then leaves the quads' `varyings` unset.
     const READS_LANES: bool = false;
 
-    /// [`fragment_batch`](Self::fragment_batch) with the varyings also given as lanes:
-    /// `lanes[j][4 * k + i]` is component `j` of lane `i` of `quads[k]`, the same values.
-    fn fragment_lanes(&self, quads: &[Quad<Self::Varyings>], lanes: &VaryingLanes, out: &mut [[Vec4; 4]]) {
+    /// [`fragment_batch`](Self::fragment_batch) with the varyings also given as lanes, and the
+    /// colours returned as lanes: `lanes[j][4 * k + i]` is component `j` of lane `i` of `quads[k]`,
+    /// the same values, and `out[c][4 * k + i]` must be channel `c` of `fragment(&quads[k])[i]`.
+    fn fragment_lanes(&self, quads: &[Quad<Self::Varyings>], lanes: &VaryingLanes, out: &mut ColorLanes) {
         let _ = lanes;
-        self.fragment_batch(quads, out);
+        let mut colours = [[Vec4::ZERO; 4]; MAX_BATCH_QUADS];
+        self.fragment_batch(quads, &mut colours[..quads.len()]);
+        for (k, quad) in colours[..quads.len()].iter().enumerate() {
+            for (i, colour) in quad.iter().enumerate() {
+                for (c, channel) in out.iter_mut().enumerate() {
+                    channel[4 * k + i] = colour[c];
+                }
+            }
+        }
     }
 }
 
@@ -141,4 +153,7 @@ pub trait Shader: Sync {
 pub const MAX_LANE_COMPONENTS: usize = 8;
 
 /// Varyings of a batch's lanes, one array per component (structure of arrays).
-pub type VaryingLanes = [[f32; 4 * MAX_BATCH_QUADS]; MAX_LANE_COMPONENTS];
+pub type VaryingLanes = [[f32; MAX_BATCH_LANES]; MAX_LANE_COMPONENTS];
+
+/// Colours of a batch's lanes, one array per channel (r, g, b, a): linear values.
+pub type ColorLanes = [[f32; MAX_BATCH_LANES]; 4];

@@ -10,7 +10,7 @@
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use serde::Deserialize;
 
-use crate::cube::{CubeTexture, Lanes3, MAX_LANES};
+use crate::cube::{ColorLanes, CubeTexture, Lanes3, MAX_LANES};
 use crate::error::Result;
 use crate::math::{rotate3, transform4};
 use crate::pipeline::raster::RenderPass;
@@ -97,7 +97,7 @@ impl SkySample<'_> {
     }
 
     /// [`shade`](Self::shade) of every quad of `world` (four lanes a quad), into `out`.
-    fn shade_lanes(&self, world: &Lanes3, out: &mut [[f32; 4]]) {
+    fn shade_lanes(&self, world: &Lanes3, out: &mut ColorLanes) {
         let turned;
         let dirs = match &self.rotation {
             None => world,
@@ -115,7 +115,9 @@ impl SkySample<'_> {
             // Already turned: shade the quad unrotated.
             let quad: [Vec3; 4] = std::array::from_fn(|i| dirs.get(4 * q + i));
             let colours = SkySample { rotation: None, ..*self }.shade(&quad);
-            out[4 * q..4 * q + 4].copy_from_slice(&colours);
+            for (i, colour) in colours.iter().enumerate() {
+                (0..4).for_each(|c| out[c][4 * q + i] = colour[c]);
+            }
         }
     }
 }
@@ -169,46 +171,56 @@ impl Shader for SkyShader<'_> {
 
     const READS_LANES: bool = true;
 
-    fn fragment_lanes(&self, quads: &[Quad<[f32; 3]>], lanes: &VaryingLanes, out: &mut [[Vec4; 4]]) {
+    fn fragment_lanes(&self, quads: &[Quad<[f32; 3]>], lanes: &VaryingLanes, out: &mut ColorLanes) {
         let n = 4 * quads.len();
         let dirs = Lanes3::from_slices(n, &lanes[0], &lanes[1], &lanes[2]);
         if crate::simd::level() == crate::simd::Level::Reference {
             // The reference path, quad by quad, on the same interpolated values.
-            for (k, (q, o)) in quads.iter().zip(out).enumerate() {
+            for (k, q) in quads.iter().enumerate() {
                 let varyings = std::array::from_fn(|i| dirs.get(4 * k + i).to_array());
-                *o = self.fragment(&Quad { varyings, ..*q });
+                for (i, colour) in self.fragment(&Quad { varyings, ..*q }).iter().enumerate() {
+                    (0..4).for_each(|c| out[c][4 * k + i] = colour[c]);
+                }
             }
             return;
         }
-        self.shade_dirs(&dirs, quads.len(), out);
-    }
-}
-
-impl SkyShader<'_> {
-    /// The colours of `quads` quads whose lanes' directions are `dirs`.
-    fn shade_dirs(&self, dirs: &Lanes3, quads: usize, out: &mut [[Vec4; 4]]) {
-        let n = dirs.len;
         let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
-        let out = &mut out[..quads];
-        // SAFETY: a `Vec4` is four f32 in x, y, z, w order (glam: `repr(C)`, or an `__m128` whose
-        // lane 0 is x), 16 bytes at an alignment of at least 4: `[Vec4; 4]` is `[[f32; 4]; 4]`'s
-        // layout, so the quads' colours are `4 * quads` texels written in place.
-        let colour: &mut [[f32; 4]] =
-            unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<[f32; 4]>(), 4 * out.len()) };
-        first.shade_lanes(dirs, colour);
+        first.shade_lanes(&dirs, out);
         if !layers.is_empty() {
-            let mut over = [[0f32; 4]; MAX_LANES];
+            let mut over = [[0f32; MAX_LANES]; 4];
             for layer in layers {
-                layer.shade_lanes(dirs, &mut over);
-                for k in 0..n {
-                    colour[k] = layer.blend.apply(colour[k], over[k]);
-                }
+                layer.shade_lanes(&dirs, &mut over);
+                crate::simd::dispatch!(blend_lanes(layer.blend, out, &over, n));
             }
         }
     }
 }
 
-const _: () = assert!(std::mem::size_of::<[Vec4; 4]>() == std::mem::size_of::<[[f32; 4]; 4]>());
+/// [`LayerBlend::apply`] of every lane of `over` onto `below`, its operations in its order.
+#[inline(always)]
+fn blend_lanes(blend: LayerBlend, below: &mut ColorLanes, over: &ColorLanes, n: usize) {
+    let n = n.min(MAX_LANES);
+    match blend {
+        LayerBlend::CrossFade { factor } => {
+            let k = 1.0 - factor;
+            for (below, layer) in below.iter_mut().zip(over) {
+                for i in 0..n {
+                    below[i] = below[i] * k + layer[i] * factor;
+                }
+            }
+        }
+        LayerBlend::Over => {
+            let [r, g, b, alpha] = below;
+            for i in 0..n {
+                let (a, k) = (over[3][i], 1.0 - over[3][i]);
+                r[i] = r[i] * k + over[0][i] * a;
+                g[i] = g[i] * k + over[1][i] * a;
+                b[i] = b[i] * k + over[2][i] * a;
+                alpha[i] = alpha[i] * k + a;
+            }
+        }
+    }
+}
 
 /// Draws the sky box with `pipeline` (normally [`PipelineState::SKY`]).
 pub fn draw_sky(

@@ -32,7 +32,7 @@ const fn srgb_to_linear_f64(c: f64) -> f64 {
 }
 
 /// Buckets cover the bit patterns of [0, 1.0], 1.0's bucket last: `1.0f32.to_bits() >> 16` + 1.
-const BUCKETS: usize = (0x3f80_0000u32 >> 16) as usize + 1;
+pub(crate) const BUCKETS: usize = (0x3f80_0000u32 >> 16) as usize + 1;
 
 struct Tables {
     decode: [f32; 256],
@@ -42,8 +42,9 @@ struct Tables {
     unorm: [f32; 256],
     /// For each bucket of f32 values in [0, 1) sharing their top 16 bits, the code of the bucket's
     /// lowest value. No bucket holds two thresholds (checked when the table is built), so a code is
-    /// this plus one comparison with the next threshold.
-    buckets: [u8; BUCKETS],
+    /// this plus one comparison with the next threshold. Three bytes of padding follow, so that a
+    /// 32-bit gather at any bucket's byte stays inside the table.
+    buckets: [u8; BUCKETS + 3],
 }
 
 /// How many of the 255 finite thresholds are at or below `x` (for non-negative `x`).
@@ -73,7 +74,7 @@ const fn build_tables() -> Tables {
         }
         k += 1;
     }
-    let mut buckets = [0u8; BUCKETS];
+    let mut buckets = [0u8; BUCKETS + 3];
     // 1.0 and the bucket it opens encode to 255 (only 1.0 itself is reached: inputs are clamped).
     buckets[BUCKETS - 1] = 255;
     let mut b = 0;
@@ -130,6 +131,14 @@ pub fn clamped_to_unorm8(x: f32) -> u8 {
     debug_assert!((0.0..=1.0).contains(&x), "{x}");
     // SAFETY: x * 255 + 0.5 is in [0.5, 255.5]: finite and in u8's range; truncation is floor.
     unsafe { (x * 255.0 + 0.5).to_int_unchecked::<u8>() }
+}
+
+/// The tables behind the conversions, for the lane kernels that gather from them
+/// (`cube::gather`, `pipeline::encode`): the sRGB decode of each code, `code / 255`, the encode
+/// thresholds, and the buckets (followed by three bytes of padding).
+#[must_use]
+pub(crate) fn tables() -> (&'static [f32; 256], &'static [f32; 256], &'static [f32; 256], &'static [u8; BUCKETS + 3]) {
+    (&TABLES.decode, &TABLES.unorm, &TABLES.thresholds, &TABLES.buckets)
 }
 
 /// An 8-bit unorm code to f32 (`code / 255`).

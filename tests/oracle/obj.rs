@@ -48,7 +48,7 @@ fn assert_outward(name: &str, mesh: &Mesh) {
 
 fn assert_well_formed(mesh: &Mesh, uvs: &Option<Vec<Vec2>>) {
     assert_eq!(mesh.normals.len(), mesh.positions.len());
-    assert!(!mesh.indices.is_empty() && mesh.indices.len() % 3 == 0);
+    assert!(!mesh.indices.is_empty() && mesh.indices.len().is_multiple_of(3));
     assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.positions.len()));
     assert!(mesh.positions.iter().chain(&mesh.normals).all(|v| v.is_finite()));
     if let Some(uvs) = uvs {

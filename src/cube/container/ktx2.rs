@@ -61,7 +61,7 @@ fn encoding_of(vk: u32) -> Option<Encoding> {
         155 => Encoding::EacRg11,
         157..=184 => {
             let (width, height) = ASTC_FOOTPRINTS[((vk - 157) / 2) as usize];
-            Encoding::Astc { width, height, srgb: vk % 2 == 0 }
+            Encoding::Astc { width, height, srgb: vk.is_multiple_of(2) }
         }
         _ => return None,
     })
