@@ -5,7 +5,7 @@
 use glam::Vec4;
 
 use crate::pipeline::encode::{clamp_unorm, encode_lanes};
-use crate::pipeline::setup::Triangle;
+use crate::pipeline::setup::{Edge, Triangle};
 use crate::pipeline::shader::{ColorLanes, Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
 use crate::pipeline::state::{CompareFunction, PipelineState};
 use crate::pipeline::stats::PipelineStatistics;
@@ -35,6 +35,10 @@ pub(super) struct Batch<V> {
     e: [[i64; MAX_LANES]; 3],
     /// The triangle's `1 / area`: `e * inv_area` are the screen-space barycentrics.
     inv_area: f32,
+    /// Each lane's edge values in a run of whole quads, relative to the run's first lane, and the
+    /// edges' (a, b) they were computed for.
+    run_offsets: [[i64; MAX_LANES]; 3],
+    run_edges: [(i64, i64); 3],
     quads: [Quad<V>; BATCH],
     // Scratch of `flush`, kept here so that a flush does not clear kilobytes of stack each time.
     depth: [f32; MAX_LANES],
@@ -59,6 +63,8 @@ impl<V: Varyings> Batch<V> {
             covered: [0; BATCH],
             e: [[0; MAX_LANES]; 3],
             inv_area: 0.0,
+            run_offsets: [[0; MAX_LANES]; 3],
+            run_edges: [(0, 0); 3],
             quads: [empty; BATCH],
             depth: [0.0; MAX_LANES],
             w: [[0.0; MAX_LANES]; 2],
@@ -73,6 +79,37 @@ impl<V: Varyings> Batch<V> {
     /// Whether it holds `BATCH` quads (flush before the next push).
     pub(super) fn is_full(&self) -> bool {
         self.len == BATCH
+    }
+
+    /// How many more quads it takes.
+    pub(super) fn room(&self) -> usize {
+        BATCH - self.len
+    }
+
+    /// Adds `count` (at most [`room`](Self::room)) whole covered quads side by side from column `qx`,
+    /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
+    pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
+        let ab = edges.map(|e| (e.a, e.b));
+        if self.run_edges != ab {
+            self.run_edges = ab;
+            for (offsets, (a, b)) in self.run_offsets.iter_mut().zip(ab) {
+                for (k, o) in offsets.iter_mut().enumerate() {
+                    // Lane i of quad q sits at (2q + (i & 1), i >> 1) from the run's first pixel.
+                    *o = (2 * (k as i64 >> 2) + (k as i64 & 1)) * a + ((k as i64 >> 1) & 1) * b;
+                }
+            }
+        }
+        let (start, lanes) = (4 * self.len, 4 * count);
+        for (e, (offsets, base)) in self.e.iter_mut().zip(self.run_offsets.iter().zip(base)) {
+            for (lane, o) in e[start..start + lanes].iter_mut().zip(&offsets[..lanes]) {
+                *lane = base + o;
+            }
+        }
+        for q in 0..count {
+            (self.qx[self.len + q], self.covered[self.len + q]) = (qx + 2 * q as u32, 0b1111);
+        }
+        self.inv_area = inv_area;
+        self.len += count;
     }
 
     /// Adds a covered quad with its lanes' edge values.
@@ -115,6 +152,7 @@ impl<V: Varyings> Batch<V> {
             out,
             colours,
             codes,
+            ..
         } = self;
         let [w1, w2] = w;
         let level = crate::simd::level();
@@ -132,14 +170,20 @@ impl<V: Varyings> Batch<V> {
             for q in 0..*len {
                 let row0 = ((qy - band.y0) * band.width + qxs[q]) as usize;
                 let row1 = row0 + band.width as usize;
-                // The quad's second row and column may lie past the band: uncovered lanes.
-                for (i, idx) in [row0, row0 + 1, row1, row1 + 1].into_iter().enumerate() {
-                    stored[4 * q + i] = buf.get(idx).copied().unwrap_or(0.0);
+                if row1 + 1 < buf.len() {
+                    stored[4 * q..4 * q + 2].copy_from_slice(&buf[row0..row0 + 2]);
+                    stored[4 * q + 2..4 * q + 4].copy_from_slice(&buf[row1..row1 + 2]);
+                } else {
+                    // The quad's second row and column may lie past the band: uncovered lanes.
+                    for (i, idx) in [row0, row0 + 1, row1, row1 + 1].into_iter().enumerate() {
+                        stored[4 * q + i] = buf.get(idx).copied().unwrap_or(0.0);
+                    }
                 }
             }
             crate::simd::dispatch!(@ level, depth_lanes(ds.depth_compare, depth, &stored, n_lanes, &mut pass));
         }
         let mut shaded = 0;
+        let mut first_drop = None;
         for q in 0..*len {
             let (qx, covered) = (qxs[q], coverage[q]);
             stats.fragments_rasterized += covered.count_ones() as u64;
@@ -150,10 +194,14 @@ impl<V: Varyings> Batch<V> {
             stats.depth_passed += passed;
             stats.depth_failed += covered.count_ones() as u64 - passed;
             if live == 0 {
+                first_drop.get_or_insert(shaded);
                 continue;
             }
-            c1[4 * shaded..4 * shaded + 4].copy_from_slice(&w1[4 * q..4 * q + 4]);
-            c2[4 * shaded..4 * shaded + 4].copy_from_slice(&w2[4 * q..4 * q + 4]);
+            if first_drop.is_some() {
+                // A quad before was dropped: this one's weights move down to its shading slot.
+                c1[4 * shaded..4 * shaded + 4].copy_from_slice(&w1[4 * q..4 * q + 4]);
+                c2[4 * shaded..4 * shaded + 4].copy_from_slice(&w2[4 * q..4 * q + 4]);
+            }
             let varyings = slots[shaded].varyings;
             slots[shaded] = Quad { x: qx, y: qy, live, varyings, depth: z };
             shaded += 1;
@@ -165,6 +213,15 @@ impl<V: Varyings> Batch<V> {
         // The varyings' plane, `v0 + p1 * dv1 + p2 * dv2` per component, as lane loops (the same
         // operations as `Varyings::interpolate`, in its order).
         let n = 4 * shaded;
+        // Until the first dropped quad the weights are in place in w; after it they were moved to c.
+        let (c1, c2): (&[f32; MAX_LANES], &[f32; MAX_LANES]) = match first_drop {
+            Some(d) => {
+                c1[..4 * d].copy_from_slice(&w1[..4 * d]);
+                c2[..4 * d].copy_from_slice(&w2[..4 * d]);
+                (c1, c2)
+            }
+            None => (w1, w2),
+        };
         if V::COMPONENTS <= MAX_LANE_COMPONENTS {
             for (j, lane) in lanes.iter_mut().enumerate().take(V::COMPONENTS) {
                 let (v0, d1, d2) = (tri.v0.component(j), tri.dv1.component(j), tri.dv2.component(j));
@@ -208,6 +265,11 @@ impl<V: Varyings> Batch<V> {
                 stats.fragments_shaded += passed;
                 stats.helper_invocations += 4 - passed;
                 let row0 = (quad.y - y0) as usize * width + quad.x as usize;
+                if quad.live == 0b1111 {
+                    target[row0..row0 + 2].copy_from_slice(&codes[4 * k..4 * k + 2]);
+                    target[row0 + width..row0 + width + 2].copy_from_slice(&codes[4 * k + 2..4 * k + 4]);
+                    continue;
+                }
                 for i in 0..4 {
                     if quad.live & (1 << i) != 0 {
                         target[row0 + (i >> 1) * width + (i & 1)] = codes[4 * k + i];

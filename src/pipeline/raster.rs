@@ -297,6 +297,27 @@ fn raster_triangle<S: Shader>(
         // Edge values at lane 0 of the row's first quad; lanes add a (x + 1) and b (y + 1).
         let mut r = [e0.at(qx0 as i64, qy as i64), e1.at(qx0 as i64, qy as i64), e2.at(qx0 as i64, qy as i64)];
         let mut qx = qx0;
+        if full && qy + 1 < y1 {
+            // Whole quads of a tile the triangle covers (every quad up to the tile's last pair of
+            // columns): no test can fail, and their lanes' edge values are runs.
+            let last = (x1 - x1 % 2).checked_sub(2).map(|l| l.min(qx1));
+            let mut left = match last {
+                Some(last) if qx0 <= last => ((last - qx0) / 2 + 1) as usize,
+                _ => 0,
+            };
+            while left > 0 {
+                if batch.is_full() {
+                    batch.flush(tri, qy, pipeline, shader, band, stats);
+                }
+                let m = left.min(batch.room());
+                batch.push_run(qx, m, r, &tri.edges, tri.inv_area);
+                qx += 2 * m as u32;
+                for (r, e) in r.iter_mut().zip(&tri.edges) {
+                    *r += 2 * m as i64 * e.a;
+                }
+                left -= m;
+            }
+        }
         while qx <= qx1 {
             let lane_e = |e: &crate::pipeline::setup::Edge, base: i64| [base, base + e.a, base + e.b, base + e.a + e.b];
             let l0 = lane_e(&e0, r[0]);
