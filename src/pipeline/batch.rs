@@ -15,6 +15,9 @@ use crate::pipeline::target::{ColorBand, DepthFormat, TextureFormat};
 pub(super) struct Band<'b> {
     pub(super) color: ColorBand<'b>,
     pub(super) depth: Option<&'b mut [f32]>,
+    /// In place of `depth` in a pass that only tests depth: the value of a deferred clear, which
+    /// every texel holds.
+    pub(super) depth_clear: Option<f32>,
     pub(super) width: u32,
     pub(super) y0: u32,
     pub(super) format: TextureFormat,
@@ -158,14 +161,18 @@ impl<V: Varyings> Batch<V> {
         let level = crate::simd::level();
         crate::simd::dispatch!(@ level, lane_setup(tri, e, *inv_area, n_lanes, depth, w1, w2));
         // A unorm depth attachment tests and stores the fragment's depth as its own code.
-        if band.depth_format != DepthFormat::Depth32Float && band.depth.is_some() {
+        let has_depth = band.depth.is_some() || band.depth_clear.is_some();
+        if band.depth_format != DepthFormat::Depth32Float && has_depth {
             depth[..n_lanes].iter_mut().for_each(|z| *z = band.depth_format.quantize(*z));
         }
         let [c1, c2] = c;
         // Early depth test (the shader cannot change depth, so testing first is invisible): the
         // stored depths gathered as lanes, then one comparison loop per compare function.
         let mut pass = [true; MAX_LANES];
-        if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
+        if let (Some(ds), Some(value)) = (pipeline.depth, band.depth_clear) {
+            let stored = [value; MAX_LANES];
+            crate::simd::dispatch!(@ level, depth_lanes(ds.depth_compare, depth, &stored, n_lanes, &mut pass));
+        } else if let (Some(ds), Some(buf)) = (pipeline.depth, band.depth.as_deref()) {
             let mut stored = [0f32; MAX_LANES];
             for q in 0..*len {
                 let row0 = ((qy - band.y0) * band.width + qxs[q]) as usize;

@@ -170,30 +170,40 @@ impl<'a> RenderPass<'a> {
         // flagged when the triangle covers the whole tile (then no pixel needs edge tests).
         let ts = self.config.tile_size;
         let tiles_x = width.div_ceil(ts) as usize;
-        let tiles_y = height.div_ceil(ts) as usize;
         let bins = bin(&triangles, width, height, ts);
 
-        // 5. Rasterize bands of tiles in parallel.
-        let band_len = width as usize * ts as usize;
+        // 5. Rasterize bands in parallel: half a row of tiles each where halves hold whole quads
+        //    (twice the tasks of rows of tiles, so that two threads share 1080 rows as 17 : 17
+        //    bands, not 9 : 8), each half of a tile rasterized as a tile of its own.
+        let rows = if ts % 4 == 0 { ts / 2 } else { ts };
+        let band_len = width as usize * rows as usize;
         let format = self.color.format();
         let depth_format = self.depth.as_deref().map_or(DepthFormat::Depth32Float, DepthTarget::format);
+        // A deferred clear stays deferred through a pass that only tests depth: it compares with
+        // the clear value and reads nothing (every texel holds it).
+        let writes_depth = pipeline.depth.is_some_and(|d| d.depth_write_enabled);
+        let depth_clear = match self.depth.as_deref() {
+            Some(d) if !writes_depth => d.pending_clear(),
+            _ => None,
+        };
         let depth_bands: Vec<Option<&mut [f32]>> = match self.depth.as_deref_mut() {
-            Some(d) => d.texels_mut().chunks_mut(band_len).map(Some).collect(),
-            None => (0..tiles_y).map(|_| None).collect(),
+            Some(d) if depth_clear.is_none() => d.texels_mut().chunks_mut(band_len).map(Some).collect(),
+            _ => (0..height.div_ceil(rows)).map(|_| None).collect(),
         };
         let band_stats: PipelineStatistics = self
             .color
-            .bands_mut(ts)
+            .bands_mut(rows)
             .into_par_iter()
             .zip(depth_bands.into_par_iter())
             .enumerate()
-            .map(|(ty, (mut color, mut depth))| {
+            .map(|(band_index, (mut color, mut depth))| {
                 let mut s = PipelineStatistics::default();
                 // One batch (and its scratch lanes) for the whole band, reused by every triangle.
                 let Some(first) = triangles.first() else { return s };
                 let mut batch = Box::new(Batch::new(first.v0));
-                let y0 = ty as u32 * ts;
-                let y1 = (y0 + ts).min(height);
+                let y0 = band_index as u32 * rows;
+                let y1 = (y0 + rows).min(height);
+                let ty = (y0 / ts) as usize;
                 for tx in 0..tiles_x {
                     let x0 = tx as u32 * ts;
                     let x1 = (x0 + ts).min(width);
@@ -201,7 +211,8 @@ impl<'a> RenderPass<'a> {
                         ColorBand::Eight(c) => ColorBand::Eight(c),
                         ColorBand::Float(c) => ColorBand::Float(c),
                     };
-                    let mut band = Band { color, depth: depth.as_deref_mut(), width, y0, format, depth_format };
+                    let mut band =
+                        Band { color, depth: depth.as_deref_mut(), depth_clear, width, y0, format, depth_format };
                     for &entry in &bins[ty * tiles_x + tx] {
                         let tri = &triangles[(entry & !FULL_TILE) as usize];
                         let full = entry & FULL_TILE != 0;

@@ -457,6 +457,10 @@ pub struct DepthTarget {
     height: u32,
     format: DepthFormat,
     texels: Vec<f32>,
+    /// A clear not yet written (`clear_deferred`): every texel holds this value, whatever `texels`
+    /// says. A pass that only tests depth compares with it and reads nothing; one that writes
+    /// depth, and the end of a frame, write it first (`resolve`).
+    pending: Option<f32>,
 }
 
 impl DepthTarget {
@@ -470,7 +474,7 @@ impl DepthTarget {
         check_size(width, height)?;
         let n = width as usize * height as usize;
         let texels = crate::limits::try_filled(n, format.quantize(clear_value), "a depth buffer")?;
-        Ok(Self { width, height, format, texels })
+        Ok(Self { width, height, format, texels, pending: None })
     }
 
     /// The format.
@@ -481,7 +485,26 @@ impl DepthTarget {
 
     /// Sets every texel to `value`, as the format stores it.
     pub fn clear(&mut self, value: f32) {
+        self.pending = None;
         par_fill(&mut self.texels, self.format.quantize(value));
+    }
+
+    /// [`clear`](Self::clear), written only when a pass writes depth or at [`resolve`](Self::resolve):
+    /// a frame whose passes only test depth (a sky alone) then never reads the buffer.
+    pub(crate) fn clear_deferred(&mut self, value: f32) {
+        self.pending = Some(self.format.quantize(value));
+    }
+
+    /// Writes a deferred clear.
+    pub(crate) fn resolve(&mut self) {
+        if let Some(value) = self.pending.take() {
+            par_fill(&mut self.texels, value);
+        }
+    }
+
+    /// The value of a deferred clear not yet written.
+    pub(crate) fn pending_clear(&self) -> Option<f32> {
+        self.pending
     }
 
     /// Width in pixels.
@@ -502,21 +525,25 @@ impl DepthTarget {
     #[must_use]
     pub fn depth(&self, x: u32, y: u32) -> f32 {
         assert!(x < self.width && y < self.height, "pixel ({x}, {y}) outside {}x{}", self.width, self.height);
-        self.texels[y as usize * self.width as usize + x as usize]
+        self.pending.unwrap_or(self.texels[y as usize * self.width as usize + x as usize])
     }
 
     /// The depth values, row-major.
     #[must_use]
     pub fn texels(&self) -> &[f32] {
+        assert!(self.pending.is_none(), "a deferred depth clear is resolved before the frame is returned");
         &self.texels
     }
 
     /// The texels, without a copy.
-    pub(crate) fn into_texels(self) -> Vec<f32> {
+    pub(crate) fn into_texels(mut self) -> Vec<f32> {
+        self.resolve();
         self.texels
     }
 
+    /// The texels to write, a deferred clear written first.
     pub(crate) fn texels_mut(&mut self) -> &mut [f32] {
+        self.resolve();
         &mut self.texels
     }
 }

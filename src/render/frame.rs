@@ -111,8 +111,10 @@ impl Scene {
             frame.draws.clear();
             let resources = self.resources(&plan, config, &mut frame.draws)?;
             frame.color.clear(self.clear_color);
-            frame.depth.clear(self.depth_clear);
-            self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth)
+            frame.depth.clear_deferred(self.depth_clear);
+            let drawn = self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth);
+            frame.depth.resolve();
+            drawn
         })
     }
 
