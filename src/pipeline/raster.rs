@@ -175,7 +175,7 @@ impl<'a> RenderPass<'a> {
         // 5. Rasterize bands in parallel: half a row of tiles each where halves hold whole quads
         //    (twice the tasks of rows of tiles, so that two threads share 1080 rows as 17 : 17
         //    bands, not 9 : 8), each half of a tile rasterized as a tile of its own.
-        let rows = if ts % 4 == 0 { ts / 2 } else { ts };
+        let rows = if ts.is_multiple_of(4) { ts / 2 } else { ts };
         let band_len = width as usize * rows as usize;
         let format = self.color.format();
         let depth_format = self.depth.as_deref().map_or(DepthFormat::Depth32Float, DepthTarget::format);
