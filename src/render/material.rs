@@ -11,7 +11,7 @@ use serde::Deserialize;
 
 use crate::cube::CubeTexture;
 use crate::math::{dot3, normalize3, reflect, transform3, transform4};
-use crate::pipeline::shader::{Quad, Shader};
+use crate::pipeline::shader::{ColorLanes, Quad, Shader, VaryingLanes};
 use crate::render::light::{Light, LightKind, ShadowCube};
 use crate::texture::sampler::Sampler;
 use crate::texture::Texture2D;
@@ -201,6 +201,12 @@ impl Shader for MaterialShader<'_> {
         let clip = transform4(&self.view_projection, world);
         let n = transform3(&self.normal_matrix, v.normal);
         (clip, [world.x, world.y, world.z, n.x, n.y, n.z, v.uv[0], v.uv[1]])
+    }
+
+    const READS_LANES: bool = true;
+
+    fn fragment_lanes(&self, quads: &[Quad<[f32; 8]>], lanes: &VaryingLanes, out: &mut ColorLanes) {
+        self.shade_lanes(quads, lanes, out);
     }
 
     fn fragment(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {

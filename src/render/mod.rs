@@ -1,5 +1,6 @@
 //! Rendering scenes: the frame plan both renderers execute (`plan.rs`), the CPU executor
-//! (`frame.rs`), the shaders of the lecture's passes (`sky.rs`, `material.rs`), lights and shadow
+//! (`frame.rs`), the shaders of the lecture's passes (`sky.rs`, `material.rs`, mirrors as lanes in
+//! `reflect_lanes.rs`), lights and shadow
 //! cubes (`light.rs`), points of view (`camera.rs`, `view.rs`) and meshes (`mesh.rs`, `obj.rs`).
 
 pub(crate) mod camera;
@@ -10,6 +11,7 @@ pub(crate) mod memory;
 pub(crate) mod mesh;
 pub(crate) mod obj;
 pub mod plan;
+mod reflect_lanes;
 pub(crate) mod sky;
 pub(crate) mod view;
 

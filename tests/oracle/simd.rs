@@ -1,13 +1,19 @@
 //! The SIMD path writes the reference path's bytes (docs/DESIGN.md §7): random skies (every
 //! procedural pattern, face sizes, formats, filters, mip chains, rotations, layers, cameras, tile
 //! sizes and thread counts) rendered at every SIMD width this CPU has and through the per-quad
-//! reference, byte for byte. Only this test changes the process's level, so the other tests in
+//! reference, byte for byte; and mirrors beside lit objects. Only these tests change the process's level, so the other tests in
 //! this binary see one level or another mid-run, which (this test shows) changes nothing.
 
 use proptest::prelude::*;
 use skyrast::glam::Vec3;
 use skyrast::simd::{self, Level};
-use skyrast::{Camera, FilterMode, LayerBlend, MipmapFilterMode, ProceduralSky, RasterConfig, Scene, TextureFormat};
+use skyrast::{
+    Camera, FilterMode, LayerBlend, MaterialKind, MeshKind, MipmapFilterMode, ObjectBuilder, ProceduralSky,
+    RasterConfig, Scene, TextureFormat,
+};
+
+/// Held while a test sets levels, so that its reference frame is rendered at the reference level.
+static LEVEL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 const SKIES: [ProceduralSky; 5] = [
     ProceduralSky::Daylight,
@@ -84,6 +90,61 @@ proptest! {
         prop_assume!(Vec3::from_array(target).length() > 1e-3);
         let scene = scene(&base, &layer, target, fov, size, format);
         let config = RasterConfig::try_new(tile).unwrap().with_threads(threads);
+        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
+        simd::set_level(Level::Reference);
+        let reference = scene.render(config).unwrap().color.to_bytes();
+        for level in Level::available_levels() {
+            prop_assert_eq!(simd::set_level(level), level);
+            let bytes = scene.render(config).unwrap().color.to_bytes();
+            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Mirrors (the reflective material's lane path: tint, Fresnel, emissive, a turned sky) beside
+    /// a lit object (quad by quad), at every width, byte for byte with the reference.
+    #[test]
+    fn mirrors_at_every_simd_width_write_the_reference_bytes(
+        base in sky(),
+        position in [-1.5f32..1.5, -1.0f32..1.0, -1.5f32..-0.5],
+        scale in 0.2f32..1.5,
+        tint in [0.0f32..1.0, 0.0f32..1.0, 0.0f32..1.0],
+        fresnel in prop::option::of(0.0f32..1.0),
+        emissive in prop::option::of([0.0f32..0.5, 0.0f32..0.5, 0.0f32..0.5]),
+        cube in any::<bool>(),
+        size in (1u32..90, 1u32..70),
+        format in 0..FORMATS.len(),
+        threads in 1usize..=2,
+    ) {
+        let (f, levels, mf) = sampling(&base);
+        let mesh = if cube { MeshKind::Cube } else { MeshKind::Sphere };
+        let mut mirror = ObjectBuilder::new(mesh)
+            .position(Vec3::from_array(position))
+            .scale(scale)
+            .material(MaterialKind::Reflective)
+            .tint(tint);
+        if let Some(f0) = fresnel {
+            mirror = mirror.fresnel(f0);
+        }
+        if let Some(e) = emissive {
+            mirror = mirror.emissive(e);
+        }
+        let lit = ObjectBuilder::new(MeshKind::Cube).position(Vec3::new(0.8, -0.3, -2.0)).scale(0.5);
+        let scene = Scene::builder(size.0, size.1)
+            .format(FORMATS[format])
+            .camera(Camera { position: Vec3::new(0.0, 0.0, 1.5), target: Vec3::new(0.0, 0.0, -1.0), ..Camera::default() })
+            .procedural_sky(SKIES[base.pattern], base.size)
+            .sky_sampling(f, levels, mf)
+            .sky_rotation(Vec3::new(0.3, 1.0, -0.2), base.degrees, 0.0)
+            .object(mirror)
+            .object(lit)
+            .build()
+            .unwrap();
+        let config = RasterConfig::default().with_threads(threads);
+        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
         simd::set_level(Level::Reference);
         let reference = scene.render(config).unwrap().color.to_bytes();
         for level in Level::available_levels() {
@@ -103,6 +164,7 @@ fn levels_are_the_cpus() {
     #[cfg(target_arch = "x86_64")]
     {
         assert_eq!(levels.contains(&Level::Avx2), std::arch::is_x86_feature_detected!("avx2"));
-        assert_eq!(levels.contains(&Level::Avx512), std::arch::is_x86_feature_detected!("avx512f"));
+        let avx512 = std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq");
+        assert_eq!(levels.contains(&Level::Avx512), avx512);
     }
 }
