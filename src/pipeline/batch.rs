@@ -247,7 +247,7 @@ impl<V: Varyings> Batch<V> {
         }
         let quads = &slots[..shaded];
         let depth_writes = pipeline.depth.is_some_and(|d| d.depth_write_enabled) && band.depth.is_some();
-        let direct = pipeline.blend.is_none() && !depth_writes && matches!(band.color, ColorBand::Eight(_));
+        let direct = pipeline.blend.is_none() && matches!(band.color, ColorBand::Eight(_));
         let lane_colours = S::READS_LANES && V::COMPONENTS <= MAX_LANE_COMPONENTS;
         if lane_colours {
             shader.fragment_lanes(quads, lanes, colours);
@@ -255,8 +255,8 @@ impl<V: Varyings> Batch<V> {
             shader.fragment_batch(quads, &mut out[..shaded]);
         }
         if direct {
-            // The sky's case (and any unblended draw that keeps depth): codes encoded as lanes and
-            // written straight.
+            // Every unblended draw into an 8-bit target (the sky, opaque objects): codes encoded as
+            // lanes and written straight, with the depth of the lanes written.
             if !lane_colours {
                 for (k, quad) in out[..shaded].iter().enumerate() {
                     for (i, colour) in quad.iter().enumerate() {
@@ -267,6 +267,7 @@ impl<V: Varyings> Batch<V> {
             encode_lanes(colours, n, band.format == TextureFormat::Rgba8UnormSrgb, codes, level);
             let ColorBand::Eight(target) = &mut band.color else { unreachable!("checked above") };
             let (y0, width) = (band.y0, band.width as usize);
+            let mut depth_target = if depth_writes { band.depth.as_deref_mut() } else { None };
             for (k, quad) in quads.iter().enumerate() {
                 let passed = quad.live.count_ones() as u64;
                 stats.fragments_shaded += passed;
@@ -275,11 +276,19 @@ impl<V: Varyings> Batch<V> {
                 if quad.live == 0b1111 {
                     target[row0..row0 + 2].copy_from_slice(&codes[4 * k..4 * k + 2]);
                     target[row0 + width..row0 + width + 2].copy_from_slice(&codes[4 * k + 2..4 * k + 4]);
+                    if let Some(d) = depth_target.as_deref_mut() {
+                        d[row0..row0 + 2].copy_from_slice(&quad.depth[..2]);
+                        d[row0 + width..row0 + width + 2].copy_from_slice(&quad.depth[2..]);
+                    }
                     continue;
                 }
                 for i in 0..4 {
                     if quad.live & (1 << i) != 0 {
-                        target[row0 + (i >> 1) * width + (i & 1)] = codes[4 * k + i];
+                        let idx = row0 + (i >> 1) * width + (i & 1);
+                        target[idx] = codes[4 * k + i];
+                        if let Some(d) = depth_target.as_deref_mut() {
+                            d[idx] = quad.depth[i];
+                        }
                     }
                 }
             }

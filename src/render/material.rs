@@ -139,7 +139,7 @@ pub fn normal_matrix(world: Mat4) -> Mat4 {
 }
 
 /// `x^n` by repeated squaring (deterministic, no `powf`).
-fn powi(mut x: f32, mut n: u32) -> f32 {
+pub(super) fn powi(mut x: f32, mut n: u32) -> f32 {
     let mut r = 1.0f32;
     while n > 0 {
         if n & 1 == 1 {

@@ -1,17 +1,17 @@
 //! Rendering scenes: the frame plan both renderers execute (`plan.rs`), the CPU executor
-//! (`frame.rs`), the shaders of the lecture's passes (`sky.rs`, `material.rs`, mirrors as lanes in
-//! `reflect_lanes.rs`), lights and shadow
+//! (`frame.rs`), the shaders of the lecture's passes (`sky.rs`, `material.rs`, lit and mirror materials as lanes in
+//! `material_lanes.rs`), lights and shadow
 //! cubes (`light.rs`), points of view (`camera.rs`, `view.rs`) and meshes (`mesh.rs`, `obj.rs`).
 
 pub(crate) mod camera;
 pub(crate) mod frame;
 pub(crate) mod light;
 pub(crate) mod material;
+mod material_lanes;
 pub(crate) mod memory;
 pub(crate) mod mesh;
 pub(crate) mod obj;
 pub mod plan;
-mod reflect_lanes;
 pub(crate) mod sky;
 pub(crate) mod view;
 

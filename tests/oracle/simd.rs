@@ -1,15 +1,15 @@
 //! The SIMD path writes the reference path's bytes (docs/DESIGN.md §7): random skies (every
 //! procedural pattern, face sizes, formats, filters, mip chains, rotations, layers, cameras, tile
 //! sizes and thread counts) rendered at every SIMD width this CPU has and through the per-quad
-//! reference, byte for byte; and mirrors beside lit objects. Only these tests change the process's level, so the other tests in
+//! reference, byte for byte; and mirrors and lit objects. Only these tests change the process's level, so the other tests in
 //! this binary see one level or another mid-run, which (this test shows) changes nothing.
 
 use proptest::prelude::*;
 use skyrast::glam::Vec3;
 use skyrast::simd::{self, Level};
 use skyrast::{
-    Camera, FilterMode, LayerBlend, MaterialKind, MeshKind, MipmapFilterMode, ObjectBuilder, ProceduralSky,
-    RasterConfig, Scene, TextureFormat,
+    Camera, FilterMode, LayerBlend, Light, MaterialKind, MeshKind, MipmapFilterMode, ObjectBuilder, ProceduralSky,
+    RasterConfig, Sampler, Scene, Texture2D, TextureFormat,
 };
 
 /// Held while a test sets levels, so that its reference frame is rendered at the reference level.
@@ -144,6 +144,68 @@ proptest! {
             .build()
             .unwrap();
         let config = RasterConfig::default().with_threads(threads);
+        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
+        simd::set_level(Level::Reference);
+        let reference = scene.render(config).unwrap().color.to_bytes();
+        for level in Level::available_levels() {
+            prop_assert_eq!(simd::set_level(level), level);
+            let bytes = scene.render(config).unwrap().color.to_bytes();
+            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Lit objects (the lighting as lanes: directional and point lights, shadow cubes, specular,
+    /// emissive, a mipmapped texture sampled quad by quad) at every width, byte for byte with the
+    /// reference.
+    #[test]
+    fn lit_objects_at_every_simd_width_write_the_reference_bytes(
+        point in [-2.0f32..2.0, 0.5f32..3.0, -2.0f32..1.0],
+        intensity in 0.1f32..3.0,
+        shadow in any::<bool>(),
+        direction in prop::option::of([-1.0f32..1.0, -1.0f32..-0.1, -1.0f32..1.0]),
+        specular in prop::option::of((0.1f32..1.0, 1u32..64)),
+        emissive in prop::option::of([0.0f32..0.5, 0.0f32..0.5, 0.0f32..0.5]),
+        textured in any::<bool>(),
+        size in (1u32..90, 1u32..70),
+        format in 0..FORMATS.len(),
+    ) {
+        let mut floor = ObjectBuilder::new(MeshKind::Plane).position(Vec3::new(0.0, -1.0, 0.0)).scale(6.0);
+        if textured {
+            let checker = Texture2D::try_from_fn(16, 16, TextureFormat::Rgba8UnormSrgb, |x, y| {
+                let on = (x / 4 + y / 4) % 2 == 0;
+                if on { [0.9, 0.8, 0.2, 1.0] } else { [0.1, 0.3, 0.7, 0.5] }
+            })
+            .unwrap()
+            .with_mip_levels(0);
+            floor = floor.texture(checker, Sampler::new(FilterMode::Linear, MipmapFilterMode::Linear));
+        }
+        let mut cube = ObjectBuilder::new(MeshKind::Cube).position(Vec3::new(0.3, -0.4, -1.0)).scale(0.6);
+        if let Some((strength, shininess)) = specular {
+            cube = cube.specular(strength, shininess);
+            floor = floor.specular(strength, shininess);
+        }
+        if let Some(e) = emissive {
+            cube = cube.emissive(e);
+        }
+        let mut light = Light::point(Vec3::from_array(point), intensity);
+        if shadow {
+            light.shadow_map_size = 16;
+        }
+        let mut b = Scene::builder(size.0, size.1)
+            .format(FORMATS[format])
+            .camera(Camera { position: Vec3::new(0.0, 0.5, 2.0), target: Vec3::new(0.0, -0.5, -1.0), ..Camera::default() })
+            .light(light)
+            .object(floor)
+            .object(cube);
+        if let Some(d) = direction {
+            b = b.light(Light::directional(Vec3::from_array(d), 0.7).with_color([1.0, 0.9, 0.8]));
+        }
+        let scene = b.build().unwrap();
+        let config = RasterConfig::default();
         let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
         simd::set_level(Level::Reference);
         let reference = scene.render(config).unwrap().color.to_bytes();

@@ -1,0 +1,252 @@
+//! Materials over a batch's lanes (docs/DESIGN.md §7), `MaterialShader::shade`'s operations in its
+//! order: the lit material's lighting as lane loops (a texture still sampled quad by quad, for its
+//! derivatives; shadow cubes looked up lane by lane), and a mirror with no texture whose
+//! environment has one level and a linear magnification filter (the usual sky as environment),
+//! its lookup through the cube map's lane kernel. Every other material, and the reference level,
+//! goes quad by quad through `fragment`.
+
+use glam::Vec3;
+
+use super::light::LightKind;
+use super::material::{powi, MaterialKind, MaterialShader};
+use crate::cube::{ColorLanes, CubeMap, Lanes3, MAX_LANES};
+use crate::math::{dot3, normalize3, reflect, rotate3};
+use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings};
+use crate::texture::sampler::FilterMode;
+
+impl MaterialShader<'_> {
+    /// The cube map a reflective material reads through the lane kernel, when it can.
+    fn lane_environment(&self) -> Option<&CubeMap> {
+        let (env, sampler) = self.env.as_ref()?;
+        let lanes = self.material.kind == MaterialKind::Reflective
+            && self.material.texture.is_none()
+            && env.level_count() == 1
+            && sampler.mag_filter == FilterMode::Linear
+            && crate::simd::level() != crate::simd::Level::Reference;
+        // One level: the level of detail is 0, which magnifies (`Sampler::select`).
+        lanes.then(|| env.base())
+    }
+
+    /// `fragment` of every quad, from the varyings as lanes, into colour lanes.
+    pub(super) fn shade_lanes(&self, quads: &[Quad<[f32; 8]>], lanes: &VaryingLanes, out: &mut ColorLanes) {
+        let n = 4 * quads.len();
+        let reference = crate::simd::level() == crate::simd::Level::Reference;
+        if self.material.kind == MaterialKind::Lit && !reference {
+            self.lit_lanes(quads, lanes, out);
+            return;
+        }
+        let Some(env) = self.lane_environment() else {
+            for k in 0..quads.len() {
+                for (i, colour) in self.fragment(&quad_of(quads, lanes, k)).iter().enumerate() {
+                    (0..4).for_each(|c| out[c][4 * k + i] = colour[c]);
+                }
+            }
+            return;
+        };
+        let mut dirs = Lanes3::new();
+        let mut cos = [0f32; MAX_LANES];
+        crate::simd::dispatch!(self.reflections(lanes, n, &mut dirs, &mut cos));
+        env.sample_linear_lanes(&dirs, out);
+        crate::simd::dispatch!(self.finish(&cos, n, out));
+    }
+
+    /// Each lane's reflected direction (turned into the environment's space) and, for Fresnel,
+    /// `max(-dot(incident, n), 0)`.
+    #[inline(always)]
+    fn reflections(&self, lanes: &VaryingLanes, n: usize, dirs: &mut Lanes3, cos: &mut [f32; MAX_LANES]) {
+        let eye = self.eye;
+        for k in 0..n.min(MAX_LANES) {
+            let p = Vec3::new(lanes[0][k], lanes[1][k], lanes[2][k]);
+            let normal = normalize3(Vec3::new(lanes[3][k], lanes[4][k], lanes[5][k]));
+            let incident = normalize3(Vec3::new(p.x - eye.x, p.y - eye.y, p.z - eye.z));
+            let r = reflect(incident, normal);
+            let r = match &self.env_rotation {
+                None => r,
+                Some(m) => rotate3(m, r),
+            };
+            (dirs.x[k], dirs.y[k], dirs.z[k]) = (r.x, r.y, r.z);
+            cos[k] = (-dot3(incident, normal)).max(0.0);
+        }
+        dirs.len = n;
+    }
+
+    /// Tint, Fresnel over the material's colour, its alpha, and the emissive term, lane by lane.
+    #[inline(always)]
+    fn finish(&self, cos: &[f32; MAX_LANES], n: usize, out: &mut ColorLanes) {
+        let m = self.material;
+        let (b, e) = (m.color, m.emissive);
+        let [r, g, bl, a] = out;
+        for k in 0..n.min(MAX_LANES) {
+            let env = [r[k] * m.tint[0], g[k] * m.tint[1], bl[k] * m.tint[2]];
+            let mut c = match m.fresnel {
+                None => env,
+                Some(f0) => {
+                    let k5 = 1.0 - cos[k];
+                    let f = f0 + (1.0 - f0) * (k5 * k5 * k5 * k5 * k5);
+                    [b[0] + (env[0] - b[0]) * f, b[1] + (env[1] - b[1]) * f, b[2] + (env[2] - b[2]) * f]
+                }
+            };
+            if e != [0.0; 3] {
+                c = [c[0] + e[0], c[1] + e[1], c[2] + e[2]];
+            }
+            (r[k], g[k], bl[k], a[k]) = (c[0], c[1], c[2], b[3]);
+        }
+    }
+}
+
+/// Quad `k` with its varyings taken from the lanes.
+fn quad_of(quads: &[Quad<[f32; 8]>], lanes: &VaryingLanes, k: usize) -> Quad<[f32; 8]> {
+    let varyings = std::array::from_fn(|i| <[f32; 8]>::from_components(|j| lanes[j][4 * k + i]));
+    Quad { varyings, ..quads[k] }
+}
+
+/// Lanes of three components.
+type Lanes3f = [[f32; MAX_LANES]; 3];
+
+impl MaterialShader<'_> {
+    /// The lit material: base colour (the texture's quad by quad), then every light's diffuse and
+    /// specular terms as lane loops, as `lit` adds them.
+    fn lit_lanes(&self, quads: &[Quad<[f32; 8]>], lanes: &VaryingLanes, out: &mut ColorLanes) {
+        let m = self.material;
+        let n = 4 * quads.len();
+        let mut base: ColorLanes = [[0.0; MAX_LANES]; 4];
+        match &m.texture {
+            None => (0..4).for_each(|c| base[c][..n].fill(m.color[c])),
+            Some((tex, sampler)) => {
+                for k in 0..quads.len() {
+                    let vs = quad_of(quads, lanes, k).varyings;
+                    let lod = tex.lod_quad(vs.map(|v| v[6]), vs.map(|v| v[7]));
+                    for i in 0..4 {
+                        let t = tex.sample([vs[i][6], vs[i][7]], lod[i], sampler);
+                        (0..4).for_each(|c| base[c][4 * k + i] = m.color[c] * t[c]);
+                    }
+                }
+            }
+        }
+        let mut normal: Lanes3f = [[0.0; MAX_LANES]; 3];
+        crate::simd::dispatch!(normals(lanes, n, &mut normal));
+        let mut diffuse: Lanes3f = [[0.0; MAX_LANES]; 3];
+        let mut spec: Lanes3f = [[0.0; MAX_LANES]; 3];
+        (0..3).for_each(|c| diffuse[c][..n].fill(self.ambient[c]));
+        let mut lit = [false; MAX_LANES];
+        let mut to_light: Lanes3f = [[0.0; MAX_LANES]; 3];
+        let mut strength = [0f32; MAX_LANES];
+        let mut ndl = [0f32; MAX_LANES];
+        for sl in self.lights {
+            let light = &sl.light;
+            crate::simd::dispatch!(light_lanes(
+                light.kind,
+                light.intensity,
+                lanes,
+                &normal,
+                n,
+                &mut to_light,
+                &mut strength,
+                &mut ndl,
+                &mut lit
+            ));
+            if let Some(shadow) = &sl.shadow {
+                for (k, lit) in lit.iter_mut().enumerate().take(n) {
+                    *lit = *lit && shadow.is_lit(lane3(lanes, k));
+                }
+            }
+            crate::simd::dispatch!(add_diffuse(light.color, &strength, &ndl, &lit, n, &mut diffuse));
+            if m.specular > 0.0 {
+                for k in (0..n).filter(|&k| lit[k]) {
+                    let (p, nn) = (lane3(lanes, k), Vec3::new(normal[0][k], normal[1][k], normal[2][k]));
+                    let l = Vec3::new(to_light[0][k], to_light[1][k], to_light[2][k]);
+                    let v = normalize3(Vec3::new(self.eye.x - p.x, self.eye.y - p.y, self.eye.z - p.z));
+                    let h = normalize3(Vec3::new(l.x + v.x, l.y + v.y, l.z + v.z));
+                    let s = powi(dot3(nn, h).max(0.0), m.shininess) * m.specular * strength[k];
+                    (0..3).for_each(|c| spec[c][k] += light.color[c] * s);
+                }
+            }
+        }
+        let e = m.emissive;
+        let [r, g, b, a] = out;
+        for k in 0..n.min(MAX_LANES) {
+            let mut c = [
+                base[0][k] * diffuse[0][k] + spec[0][k],
+                base[1][k] * diffuse[1][k] + spec[1][k],
+                base[2][k] * diffuse[2][k] + spec[2][k],
+            ];
+            if e != [0.0; 3] {
+                c = [c[0] + e[0], c[1] + e[1], c[2] + e[2]];
+            }
+            (r[k], g[k], b[k], a[k]) = (c[0], c[1], c[2], base[3][k]);
+        }
+    }
+}
+
+/// Lane `k`'s world position.
+fn lane3(lanes: &VaryingLanes, k: usize) -> Vec3 {
+    Vec3::new(lanes[0][k], lanes[1][k], lanes[2][k])
+}
+
+/// Each lane's normalised normal.
+#[inline(always)]
+fn normals(lanes: &VaryingLanes, n: usize, out: &mut Lanes3f) {
+    for k in 0..n.min(MAX_LANES) {
+        let v = normalize3(Vec3::new(lanes[3][k], lanes[4][k], lanes[5][k]));
+        (out[0][k], out[1][k], out[2][k]) = (v.x, v.y, v.z);
+    }
+}
+
+/// One light's direction, strength and `max(dot(n, l), 0)` per lane, and whether it lights the lane
+/// (before shadows): `lit`'s first half.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn light_lanes(
+    kind: LightKind,
+    intensity: f32,
+    lanes: &VaryingLanes,
+    normal: &Lanes3f,
+    n: usize,
+    to_light: &mut Lanes3f,
+    strength: &mut [f32; MAX_LANES],
+    ndl: &mut [f32; MAX_LANES],
+    lit: &mut [bool; MAX_LANES],
+) {
+    let directional = match kind {
+        LightKind::Directional { direction } => Some(normalize3(-direction)),
+        LightKind::Point { .. } => None,
+    };
+    let position = match kind {
+        LightKind::Point { position } => position,
+        LightKind::Directional { .. } => Vec3::ZERO,
+    };
+    for k in 0..n.min(MAX_LANES) {
+        let (l, s) = match directional {
+            Some(l) => (l, intensity),
+            None => {
+                let d = Vec3::new(position.x - lanes[0][k], position.y - lanes[1][k], position.z - lanes[2][k]);
+                let dist2 = dot3(d, d);
+                let inv = 1.0 / dist2.sqrt();
+                (Vec3::new(d.x * inv, d.y * inv, d.z * inv), intensity / dist2)
+            }
+        };
+        let nn = Vec3::new(normal[0][k], normal[1][k], normal[2][k]);
+        let d = dot3(nn, l).max(0.0);
+        (to_light[0][k], to_light[1][k], to_light[2][k]) = (l.x, l.y, l.z);
+        (strength[k], ndl[k]) = (s, d);
+        lit[k] = !(d <= 0.0);
+    }
+}
+
+/// `diffuse += colour * strength * ndl` on the lanes the light reaches.
+#[inline(always)]
+fn add_diffuse(
+    colour: [f32; 3],
+    strength: &[f32; MAX_LANES],
+    ndl: &[f32; MAX_LANES],
+    lit: &[bool; MAX_LANES],
+    n: usize,
+    diffuse: &mut Lanes3f,
+) {
+    for (d, lc) in diffuse.iter_mut().zip(colour) {
+        for k in 0..n.min(MAX_LANES) {
+            let added = d[k] + lc * strength[k] * ndl[k];
+            d[k] = if lit[k] { added } else { d[k] };
+        }
+    }
+}
