@@ -103,11 +103,7 @@ impl<V: Varyings> Batch<V> {
             }
         }
         let (start, lanes) = (4 * self.len, 4 * count);
-        for (e, (offsets, base)) in self.e.iter_mut().zip(self.run_offsets.iter().zip(base)) {
-            for (lane, o) in e[start..start + lanes].iter_mut().zip(&offsets[..lanes]) {
-                *lane = base + o;
-            }
-        }
+        crate::simd::dispatch!(run_lanes(&mut self.e, &self.run_offsets, base, start, lanes));
         for q in 0..count {
             (self.qx[self.len + q], self.covered[self.len + q]) = (qx + 2 * q as u32, 0b1111);
         }
@@ -301,6 +297,22 @@ impl<V: Varyings> Batch<V> {
         }
         for (quad, colours) in quads.iter().zip(&*out) {
             write_quad(quad, colours, pipeline, band, stats);
+        }
+    }
+}
+
+/// A run's lanes' edge values: `base + offset`, from lane `start`, `lanes` of them.
+#[inline(always)]
+fn run_lanes(
+    e: &mut [[i64; MAX_LANES]; 3],
+    offsets: &[[i64; MAX_LANES]; 3],
+    base: [i64; 3],
+    start: usize,
+    lanes: usize,
+) {
+    for (e, (offsets, base)) in e.iter_mut().zip(offsets.iter().zip(base)) {
+        for (lane, o) in e[start..start + lanes].iter_mut().zip(&offsets[..lanes]) {
+            *lane = base + o;
         }
     }
 }

@@ -3,8 +3,10 @@
 //! encoded, sRGB colour through the bucket table and one threshold comparison, linear channels as
 //! `x * 255 + 0.5` truncated: [`TextureFormat::encode8_clamped`]'s rules.
 //!
-//! On AVX2 and AVX-512 the two table reads are gathers (loads only) and the rest the same IEEE
-//! operations, so every level writes the codes of the plain loop, which is the reference.
+//! On AVX2 and AVX-512 the bucket and its threshold come in one gathered word (`bucket_words`:
+//! the threshold's comparison becomes one of the low 16 bits, exact because a threshold in the
+//! value's bucket shares its top 16 bits), and the rest are the same IEEE operations, so every
+//! level writes the codes of the plain loop, which is the reference.
 
 use super::shader::{ColorLanes, MAX_BATCH_LANES as MAX_LANES};
 use super::target::TextureFormat;
@@ -47,30 +49,33 @@ mod x86 {
     use std::arch::x86_64::*;
 
     use super::{ColorLanes, MAX_LANES};
-    use crate::texture::color::tables;
+    use crate::texture::color::bucket_words;
 
     /// # Safety
     /// The CPU has AVX-512F; `n` is a multiple of 16 and at most `MAX_LANES`.
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn encode_avx512(colour: &ColorLanes, n: usize, srgb: bool, codes: &mut [[u8; 4]; MAX_LANES]) {
-        let (_, _, thresholds, buckets) = tables();
+        let words = bucket_words();
         let (zero, one, scale, half) =
             (_mm512_setzero_ps(), _mm512_set1_ps(1.0), _mm512_set1_ps(255.0), _mm512_set1_ps(0.5));
-        let (byte, step) = (_mm512_set1_epi32(0xff), _mm512_set1_epi32(1));
+        let (low16, low17, step) = (_mm512_set1_epi32(0xffff), _mm512_set1_epi32(0x1_ffff), _mm512_set1_epi32(1));
         for k in (0..n).step_by(16) {
             let mut packed = _mm512_setzero_si512();
             for (c, channel) in colour.iter().enumerate() {
                 // SAFETY (loads, gathers, store): k + 16 <= n <= MAX_LANES; a bucket index is at
-                // most 1.0's (the value is clamped), and the table has three bytes after it; a
-                // code indexes the 256 thresholds.
+                // most 1.0's (the value is clamped): inside both bucket tables, the byte table
+                // having three bytes after it; a code indexes the 256 thresholds.
                 let v = _mm512_loadu_ps(channel.as_ptr().add(k));
                 // clamp_unorm: v > 0 (false for NaN) ? min(v, 1) : +0.
                 let x = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask::<_CMP_GT_OQ>(v, zero), _mm512_min_ps(v, one));
                 let code = if srgb && c < 3 {
-                    let bucket = _mm512_srli_epi32::<16>(_mm512_castps_si512(x));
-                    let low = _mm512_and_si512(_mm512_i32gather_epi32::<1>(bucket, buckets.as_ptr().cast()), byte);
-                    let threshold = _mm512_i32gather_ps::<4>(low, thresholds.as_ptr());
-                    _mm512_mask_add_epi32(low, _mm512_cmp_ps_mask::<_CMP_GE_OQ>(x, threshold), low, step)
+                    // One gather: the bucket's code and its threshold's low half (clamped, the
+                    // value's top and low halves are non-negative integers).
+                    let bits = _mm512_castps_si512(x);
+                    let word = _mm512_i32gather_epi32::<4>(_mm512_srli_epi32::<16>(bits), words.as_ptr().cast());
+                    let (code, t) = (_mm512_srli_epi32::<17>(word), _mm512_and_si512(word, low17));
+                    let up = _mm512_cmpge_epi32_mask(_mm512_and_si512(bits, low16), t);
+                    _mm512_mask_add_epi32(code, up, code, step)
                 } else {
                     _mm512_cvttps_epi32(_mm512_add_ps(_mm512_mul_ps(x, scale), half))
                 };
@@ -84,10 +89,10 @@ mod x86 {
     /// The CPU has AVX2; `n` is a multiple of 8 and at most `MAX_LANES`.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn encode_avx2(colour: &ColorLanes, n: usize, srgb: bool, codes: &mut [[u8; 4]; MAX_LANES]) {
-        let (_, _, thresholds, buckets) = tables();
+        let words = bucket_words();
         let (zero, one, scale, half) =
             (_mm256_setzero_ps(), _mm256_set1_ps(1.0), _mm256_set1_ps(255.0), _mm256_set1_ps(0.5));
-        let byte = _mm256_set1_epi32(0xff);
+        let (low16, low17, step) = (_mm256_set1_epi32(0xffff), _mm256_set1_epi32(0x1_ffff), _mm256_set1_epi32(1));
         for k in (0..n).step_by(8) {
             let mut packed = _mm256_setzero_si256();
             for (c, channel) in colour.iter().enumerate() {
@@ -95,11 +100,13 @@ mod x86 {
                 let v = _mm256_loadu_ps(channel.as_ptr().add(k));
                 let x = _mm256_and_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(v, zero), _mm256_min_ps(v, one));
                 let code = if srgb && c < 3 {
-                    let bucket = _mm256_srli_epi32::<16>(_mm256_castps_si256(x));
-                    let low = _mm256_and_si256(_mm256_i32gather_epi32::<1>(buckets.as_ptr().cast(), bucket), byte);
-                    let threshold = _mm256_i32gather_ps::<4>(thresholds.as_ptr(), low);
+                    // As in encode_avx512; `low16 >= t` as `low16 > t - 1` (both fit i32).
+                    let bits = _mm256_castps_si256(x);
+                    let word = _mm256_i32gather_epi32::<4>(words.as_ptr().cast(), _mm256_srli_epi32::<16>(bits));
+                    let (code, t) = (_mm256_srli_epi32::<17>(word), _mm256_and_si256(word, low17));
+                    let up = _mm256_cmpgt_epi32(_mm256_and_si256(bits, low16), _mm256_sub_epi32(t, step));
                     // The comparison's all-ones lanes are -1: subtracting adds one.
-                    _mm256_sub_epi32(low, _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GE_OQ>(x, threshold)))
+                    _mm256_sub_epi32(code, up)
                 } else {
                     _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(x, scale), half))
                 };
@@ -118,7 +125,7 @@ mod tests {
     /// infinities, every threshold and its neighbours, and random bits.
     #[test]
     fn every_level_encodes_as_the_reference() {
-        let (_, _, thresholds, _) = crate::texture::color::tables();
+        let (_, _, thresholds) = crate::texture::color::tables();
         let mut values: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 2.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5];
         for &t in &thresholds[..255] {
             values.extend([t, f32::from_bits(t.to_bits() - 1), f32::from_bits(t.to_bits() + 1)]);

@@ -42,9 +42,13 @@ struct Tables {
     unorm: [f32; 256],
     /// For each bucket of f32 values in [0, 1) sharing their top 16 bits, the code of the bucket's
     /// lowest value. No bucket holds two thresholds (checked when the table is built), so a code is
-    /// this plus one comparison with the next threshold. Three bytes of padding follow, so that a
-    /// 32-bit gather at any bucket's byte stays inside the table.
-    buckets: [u8; BUCKETS + 3],
+    /// this plus one comparison with the next threshold.
+    buckets: [u8; BUCKETS],
+    /// The buckets and their thresholds in one word, for the lane encoder's single gather:
+    /// `code << 17 | t`, where `t` is the low 16 bits of `thresholds[code]` when that threshold lies
+    /// in the bucket (then, the top 16 bits being equal, `x >= threshold` is `low16(x) >= t`), and
+    /// 0x10000 (never reached) when it lies beyond.
+    bucket_words: [u32; BUCKETS],
 }
 
 /// How many of the 255 finite thresholds are at or below `x` (for non-negative `x`).
@@ -74,7 +78,7 @@ const fn build_tables() -> Tables {
         }
         k += 1;
     }
-    let mut buckets = [0u8; BUCKETS + 3];
+    let mut buckets = [0u8; BUCKETS];
     // 1.0 and the bucket it opens encode to 255 (only 1.0 itself is reached: inputs are clamped).
     buckets[BUCKETS - 1] = 255;
     let mut b = 0;
@@ -86,7 +90,16 @@ const fn build_tables() -> Tables {
         buckets[b] = code as u8;
         b += 1;
     }
-    Tables { decode, thresholds, unorm, buckets }
+    let mut bucket_words = [0u32; BUCKETS];
+    let mut b = 0;
+    while b < BUCKETS {
+        let code = buckets[b] as u32;
+        let threshold = thresholds[code as usize].to_bits();
+        let t = if threshold >> 16 == b as u32 { threshold & 0xffff } else { 0x1_0000 };
+        bucket_words[b] = code << 17 | t;
+        b += 1;
+    }
+    Tables { decode, thresholds, unorm, buckets, bucket_words }
 }
 
 /// Built at compile time, with IEEE arithmetic.
@@ -134,11 +147,17 @@ pub fn clamped_to_unorm8(x: f32) -> u8 {
 }
 
 /// The tables behind the conversions, for the lane kernels that gather from them
-/// (`cube::gather`, `pipeline::encode`): the sRGB decode of each code, `code / 255`, the encode
-/// thresholds, and the buckets (followed by three bytes of padding).
+/// (`cube::gather`) and their tests: the sRGB decode of each code, `code / 255`, and the encode
+/// thresholds.
 #[must_use]
-pub(crate) fn tables() -> (&'static [f32; 256], &'static [f32; 256], &'static [f32; 256], &'static [u8; BUCKETS + 3]) {
-    (&TABLES.decode, &TABLES.unorm, &TABLES.thresholds, &TABLES.buckets)
+pub(crate) fn tables() -> (&'static [f32; 256], &'static [f32; 256], &'static [f32; 256]) {
+    (&TABLES.decode, &TABLES.unorm, &TABLES.thresholds)
+}
+
+/// The buckets with their thresholds, one word each (see `Tables::bucket_words`).
+#[must_use]
+pub(crate) fn bucket_words() -> &'static [u32; BUCKETS] {
+    &TABLES.bucket_words
 }
 
 /// An 8-bit unorm code to f32 (`code / 255`).
