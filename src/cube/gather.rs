@@ -156,11 +156,19 @@ mod x86 {
             let (a, b) = (_mm512_loadu_ps(taps.a.as_ptr().add(k)), _mm512_loadu_ps(taps.b.as_ptr().add(k)));
             for (c, table) in tables.iter().enumerate() {
                 let shift = _mm512_set1_epi32(8 * c as i32);
-                let v = t.map(|t| {
-                    let code = _mm512_and_si512(_mm512_srlv_epi32(t, shift), byte);
-                    _mm512_i32gather_ps::<4>(code, table.as_ptr())
-                });
-                let value = filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, a, b);
+                let codes = t.map(|t| _mm512_and_si512(_mm512_srlv_epi32(t, shift), byte));
+                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes[0]);
+                let differ = codes.iter().fold(0u16, |m, &code| m | _mm512_cmpneq_epi32_mask(code, first));
+                let value = if differ == 0 {
+                    // Every tap of every lane holds one code (an opaque alpha, a flat colour): the
+                    // filter of four equal values x is x exactly (x + (x - x) * w = x, the weights
+                    // being finite), so the value is the table's, with no gathers.
+                    let code = _mm_cvtsi128_si32(_mm512_castsi512_si128(codes[0])) as usize & 0xff;
+                    _mm512_set1_ps(table[code])
+                } else {
+                    let v = codes.map(|code| _mm512_i32gather_ps::<4>(code, table.as_ptr()));
+                    filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, a, b)
+                };
                 _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
             }
         }

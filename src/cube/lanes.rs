@@ -263,6 +263,13 @@ mod tests {
                 })
                 .unwrap()
             });
+        // And channels that hold one code everywhere (an opaque alpha, a flat green), which the
+        // AVX-512 kernel filters without gathers.
+        let flat = CubeMap::try_from_fn(16, TextureFormat::Rgba8UnormSrgb, |f, x, _| {
+            [f.index() as f32 * 0.1 + x as f32 * 0.03, 0.5, 0.02 * x as f32, 1.0]
+        })
+        .unwrap();
+        let cubes: Vec<CubeMap> = cubes.into_iter().chain([flat]).collect();
         let mut seed = 0x9e37_79b9u32;
         let mut rnd = || {
             seed ^= seed << 13;
