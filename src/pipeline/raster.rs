@@ -1,8 +1,9 @@
 //! The draw call: vertex stage, clipping, setup, binning into tiles, and rasterizing tiles in
 //! parallel in 2x2 quads (docs/DESIGN.md §2).
 //!
-//! Tiles are square, `tile_size` pixels (even, so quads never straddle tiles); each row of tiles is a
-//! contiguous band of the targets, handed to one rayon task. Within a tile the triangles that touch it
+//! Tiles are square, `tile_size` pixels (even, so quads never straddle tiles); each row of tiles (each
+//! half row, where halves hold whole quads: docs/DESIGN.md §7) is a contiguous band of the targets,
+//! handed to one rayon task. Within a tile the triangles that touch it
 //! apply in submission order, and nothing a pixel computes depends on its tile: edge functions are
 //! exact integers at absolute pixel positions and the plane equations are per triangle. So the bytes
 //! are the same for every thread count and tile size.
