@@ -451,16 +451,27 @@ impl TryFrom<String> for DepthFormat {
 }
 
 /// A depth buffer (`depth32float` unless made with another [`DepthFormat`]).
-#[derive(Clone, PartialEq)]
+#[derive(Clone)]
 pub struct DepthTarget {
     width: u32,
     height: u32,
     format: DepthFormat,
     texels: Vec<f32>,
-    /// A clear not yet written (`clear_deferred`): every texel holds this value, whatever `texels`
-    /// says. A pass that only tests depth compares with it and reads nothing; one that writes
-    /// depth, and the end of a frame, write it first (`resolve`).
+    /// A clear not yet written (`clear_deferred`), as a GPU's fast clear: every texel holds this
+    /// value, whatever `texels` says. A pass that only tests depth compares with it and reads
+    /// nothing; one that writes depth writes it first (`resolve`); a reader of the values gets
+    /// them written out once, in `written`.
     pending: Option<f32>,
+    written: std::sync::OnceLock<Vec<f32>>,
+}
+
+impl PartialEq for DepthTarget {
+    /// The same size, format and values (a deferred clear as the values it stands for).
+    fn eq(&self, other: &Self) -> bool {
+        let value = |d: &Self, i: usize| d.pending.unwrap_or_else(|| d.texels[i]);
+        (self.width, self.height, self.format) == (other.width, other.height, other.format)
+            && (0..self.texels.len()).all(|i| value(self, i) == value(other, i))
+    }
 }
 
 impl DepthTarget {
@@ -474,7 +485,7 @@ impl DepthTarget {
         check_size(width, height)?;
         let n = width as usize * height as usize;
         let texels = crate::limits::try_filled(n, format.quantize(clear_value), "a depth buffer")?;
-        Ok(Self { width, height, format, texels, pending: None })
+        Ok(Self { width, height, format, texels, pending: None, written: std::sync::OnceLock::new() })
     }
 
     /// The format.
@@ -486,18 +497,21 @@ impl DepthTarget {
     /// Sets every texel to `value`, as the format stores it.
     pub fn clear(&mut self, value: f32) {
         self.pending = None;
+        self.written = std::sync::OnceLock::new();
         par_fill(&mut self.texels, self.format.quantize(value));
     }
 
-    /// [`clear`](Self::clear), written only when a pass writes depth or at [`resolve`](Self::resolve):
-    /// a frame whose passes only test depth (a sky alone) then never reads the buffer.
+    /// [`clear`](Self::clear), written only when a pass writes depth (or when the values are read):
+    /// a frame whose passes only test depth (a sky alone) then neither reads nor writes the buffer.
     pub(crate) fn clear_deferred(&mut self, value: f32) {
         self.pending = Some(self.format.quantize(value));
+        self.written = std::sync::OnceLock::new();
     }
 
-    /// Writes a deferred clear.
+    /// Writes a deferred clear into the buffer.
     pub(crate) fn resolve(&mut self) {
         if let Some(value) = self.pending.take() {
+            self.written = std::sync::OnceLock::new();
             par_fill(&mut self.texels, value);
         }
     }
@@ -531,8 +545,11 @@ impl DepthTarget {
     /// The depth values, row-major.
     #[must_use]
     pub fn texels(&self) -> &[f32] {
-        assert!(self.pending.is_none(), "a deferred depth clear is resolved before the frame is returned");
-        &self.texels
+        match self.pending {
+            // A deferred clear, written out on the first read (a copy: `&self` cannot write).
+            Some(value) => self.written.get_or_init(|| vec![value; self.texels.len()]),
+            None => &self.texels,
+        }
     }
 
     /// The texels, without a copy.

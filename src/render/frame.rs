@@ -112,9 +112,8 @@ impl Scene {
             let resources = self.resources(&plan, config, &mut frame.draws)?;
             frame.color.clear(self.clear_color);
             frame.depth.clear_deferred(self.depth_clear);
-            let drawn = self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth);
-            frame.depth.resolve();
-            drawn
+            // A sky alone leaves the clear deferred; reading the frame's depth writes it out.
+            self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth)
         })
     }
 

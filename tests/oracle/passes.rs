@@ -238,8 +238,10 @@ fn rendering_into_a_frame_again_gives_the_same_frame() {
     let mut sky_only = scene.clone();
     sky_only.objects.clear();
     sky_only.render_into(&mut frame, config).unwrap();
-    assert!(frame.depth.texels().iter().all(|&d| d == 1.0), "the clear is written");
-    assert_eq!(frame.color, sky_only.render(config).unwrap().color);
+    let own = sky_only.render(config).unwrap();
+    assert_eq!(frame.depth, own.depth, "a deferred clear equals the values it stands for");
+    assert!(frame.depth.texels().iter().all(|&d| d == 1.0), "reading writes the clear out");
+    assert_eq!(frame.color, own.color);
     let small = Scene::builder(8, 8).build().unwrap();
     assert!(small.render_into(&mut frame, config).is_err());
     // The same budget as render's.
