@@ -15,6 +15,19 @@ use skyrast::{
 /// Held while a test sets levels, so that its reference frame is rendered at the reference level.
 static LEVEL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// `scene` renders the reference level's bytes at every level the CPU has.
+fn same_bytes_at_every_level(scene: &Scene, config: RasterConfig) -> Result<(), TestCaseError> {
+    let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
+    simd::set_level(Level::Reference);
+    let reference = scene.render(config).unwrap().color.to_bytes();
+    for level in Level::available_levels() {
+        prop_assert_eq!(simd::set_level(level), level);
+        let bytes = scene.render(config).unwrap().color.to_bytes();
+        prop_assert!(bytes == reference, "{:?} differs from the reference", level);
+    }
+    Ok(())
+}
+
 const SKIES: [ProceduralSky; 5] = [
     ProceduralSky::Daylight,
     ProceduralSky::Debug,
@@ -90,14 +103,7 @@ proptest! {
         prop_assume!(Vec3::from_array(target).length() > 1e-3);
         let scene = scene(&base, &layer, target, fov, size, format);
         let config = RasterConfig::try_new(tile).unwrap().with_threads(threads);
-        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
-        simd::set_level(Level::Reference);
-        let reference = scene.render(config).unwrap().color.to_bytes();
-        for level in Level::available_levels() {
-            prop_assert_eq!(simd::set_level(level), level);
-            let bytes = scene.render(config).unwrap().color.to_bytes();
-            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
-        }
+        same_bytes_at_every_level(&scene, config)?;
     }
 }
 
@@ -144,14 +150,7 @@ proptest! {
             .build()
             .unwrap();
         let config = RasterConfig::default().with_threads(threads);
-        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
-        simd::set_level(Level::Reference);
-        let reference = scene.render(config).unwrap().color.to_bytes();
-        for level in Level::available_levels() {
-            prop_assert_eq!(simd::set_level(level), level);
-            let bytes = scene.render(config).unwrap().color.to_bytes();
-            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
-        }
+        same_bytes_at_every_level(&scene, config)?;
     }
 }
 
@@ -206,14 +205,7 @@ proptest! {
         }
         let scene = b.build().unwrap();
         let config = RasterConfig::default();
-        let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
-        simd::set_level(Level::Reference);
-        let reference = scene.render(config).unwrap().color.to_bytes();
-        for level in Level::available_levels() {
-            prop_assert_eq!(simd::set_level(level), level);
-            let bytes = scene.render(config).unwrap().color.to_bytes();
-            prop_assert!(bytes == reference, "{:?} differs from the reference", level);
-        }
+        same_bytes_at_every_level(&scene, config)?;
     }
 }
 
