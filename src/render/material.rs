@@ -139,7 +139,7 @@ pub fn normal_matrix(world: Mat4) -> Mat4 {
 }
 
 /// `x^n` by repeated squaring (deterministic, no `powf`).
-pub(super) fn powi(mut x: f32, mut n: u32) -> f32 {
+fn powi(mut x: f32, mut n: u32) -> f32 {
     let mut r = 1.0f32;
     while n > 0 {
         if n & 1 == 1 {
@@ -158,15 +158,7 @@ impl MaterialShader<'_> {
         let mut spec = [0.0f32; 3];
         for sl in self.lights {
             let light = &sl.light;
-            let (l, strength) = match light.kind {
-                LightKind::Directional { direction } => (normalize3(-direction), light.intensity),
-                LightKind::Point { position } => {
-                    let d = Vec3::new(position.x - p.x, position.y - p.y, position.z - p.z);
-                    let dist2 = dot3(d, d);
-                    let inv = 1.0 / dist2.sqrt();
-                    (Vec3::new(d.x * inv, d.y * inv, d.z * inv), light.intensity / dist2)
-                }
-            };
+            let (l, strength) = toward_light(light.kind, light.intensity, p);
             let ndl = dot3(n, l).max(0.0);
             if ndl <= 0.0 || sl.shadow.as_ref().is_some_and(|s| !s.is_lit(p)) {
                 continue;
@@ -175,9 +167,7 @@ impl MaterialShader<'_> {
                 *d += lc * strength * ndl;
             }
             if self.material.specular > 0.0 {
-                let v = normalize3(Vec3::new(self.eye.x - p.x, self.eye.y - p.y, self.eye.z - p.z));
-                let h = normalize3(Vec3::new(l.x + v.x, l.y + v.y, l.z + v.z));
-                let s = powi(dot3(n, h).max(0.0), self.material.shininess) * self.material.specular * strength;
+                let s = self.specular_at(p, n, l, strength);
                 for (sp, lc) in spec.iter_mut().zip(light.color) {
                     *sp += lc * s;
                 }
@@ -189,6 +179,77 @@ impl MaterialShader<'_> {
             base[2] * diffuse[2] + spec[2],
             base[3],
         )
+    }
+}
+
+/// The unit direction from `p` to a light and the light's strength there (a point light falls off
+/// with 1 / distance^2).
+#[inline(always)]
+pub(super) fn toward_light(kind: LightKind, intensity: f32, p: Vec3) -> (Vec3, f32) {
+    match kind {
+        LightKind::Directional { direction } => (normalize3(-direction), intensity),
+        LightKind::Point { position } => {
+            let d = Vec3::new(position.x - p.x, position.y - p.y, position.z - p.z);
+            let dist2 = dot3(d, d);
+            let inv = 1.0 / dist2.sqrt();
+            (Vec3::new(d.x * inv, d.y * inv, d.z * inv), intensity / dist2)
+        }
+    }
+}
+
+/// Schlick's Fresnel weight `F0 + (1 - F0) (1 - cos)^5`.
+#[inline(always)]
+pub(super) fn schlick(f0: f32, cos: f32) -> f32 {
+    let k = 1.0 - cos;
+    f0 + (1.0 - f0) * (k * k * k * k * k)
+}
+
+impl MaterialShader<'_> {
+    /// The Blinn-Phong term at `p` (unit normal `n`, unit direction `l` to a light of `strength`),
+    /// before the light's colour.
+    #[inline(always)]
+    pub(super) fn specular_at(&self, p: Vec3, n: Vec3, l: Vec3, strength: f32) -> f32 {
+        let v = normalize3(Vec3::new(self.eye.x - p.x, self.eye.y - p.y, self.eye.z - p.z));
+        let h = normalize3(Vec3::new(l.x + v.x, l.y + v.y, l.z + v.z));
+        powi(dot3(n, h).max(0.0), self.material.shininess) * self.material.specular * strength
+    }
+
+    /// From the eye to the surface at `p`, and that direction reflected about the unit normal `n`
+    /// in world space, then turned into the sky's own space when it turns (a fixed order, no FMA).
+    #[inline(always)]
+    pub(super) fn reflection(&self, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+        let incident = normalize3(Vec3::new(p.x - self.eye.x, p.y - self.eye.y, p.z - self.eye.z));
+        let r = reflect(incident, n);
+        let r = match &self.env_rotation {
+            None => r,
+            Some(m) => crate::math::rotate3(m, r),
+        };
+        (incident, r)
+    }
+
+    /// The material's colour at each lane of a quad: times its texture's sample, if it has one.
+    pub(super) fn base_colours(&self, vs: &[[f32; 8]; 4]) -> [[f32; 4]; 4] {
+        let m = self.material;
+        let mut base = [m.color; 4];
+        if let Some((tex, sampler)) = &m.texture {
+            let lod = tex.lod_quad(vs.map(|v| v[6]), vs.map(|v| v[7]));
+            for i in 0..4 {
+                let t = tex.sample([vs[i][6], vs[i][7]], lod[i], sampler);
+                base[i] = std::array::from_fn(|c| m.color[c] * t[c]);
+            }
+        }
+        base
+    }
+
+    /// `rgb` plus the material's emission (nothing added when it emits nothing).
+    #[inline(always)]
+    pub(super) fn emit(&self, rgb: [f32; 3]) -> [f32; 3] {
+        let e = self.material.emissive;
+        if e == [0.0; 3] {
+            rgb
+        } else {
+            [rgb[0] + e[0], rgb[1] + e[1], rgb[2] + e[2]]
+        }
     }
 }
 
@@ -210,12 +271,10 @@ impl Shader for MaterialShader<'_> {
     }
 
     fn fragment(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {
-        let shaded = self.shade(quad);
-        let e = self.material.emissive;
-        if e == [0.0; 3] {
-            return shaded;
-        }
-        shaded.map(|c| Vec4::new(c.x + e[0], c.y + e[1], c.z + e[2], c.w))
+        self.shade(quad).map(|c| {
+            let [r, g, b] = self.emit([c.x, c.y, c.z]);
+            Vec4::new(r, g, b, c.w)
+        })
     }
 }
 
@@ -224,14 +283,7 @@ impl MaterialShader<'_> {
     fn shade(&self, quad: &Quad<[f32; 8]>) -> [Vec4; 4] {
         let m = self.material;
         let vs = &quad.varyings;
-        let mut base = [m.color; 4];
-        if let Some((tex, sampler)) = &m.texture {
-            let lod = tex.lod_quad(vs.map(|v| v[6]), vs.map(|v| v[7]));
-            for i in 0..4 {
-                let t = tex.sample([vs[i][6], vs[i][7]], lod[i], sampler);
-                base[i] = std::array::from_fn(|c| m.color[c] * t[c]);
-            }
-        }
+        let base = self.base_colours(vs);
         let p = vs.map(|v| Vec3::new(v[0], v[1], v[2]));
         let n = vs.map(|v| normalize3(Vec3::new(v[3], v[4], v[5])));
         match m.kind {
@@ -239,14 +291,8 @@ impl MaterialShader<'_> {
             MaterialKind::Lit => std::array::from_fn(|i| self.lit(base[i], p[i], n[i])),
             MaterialKind::Reflective => {
                 let Some((env, sampler)) = &self.env else { return base.map(Vec4::from_array) };
-                // From the eye to the surface, reflected about the normal, in world space.
-                let incident = p.map(|p| normalize3(Vec3::new(p.x - self.eye.x, p.y - self.eye.y, p.z - self.eye.z)));
-                let r: [Vec3; 4] = std::array::from_fn(|i| reflect(incident[i], n[i]));
-                // Into the sky's own space when it turns, in a fixed order (no FMA).
-                let r = match self.env_rotation {
-                    None => r,
-                    Some(m) => r.map(|v| crate::math::rotate3(&m, v)),
-                };
+                let reflected: [(Vec3, Vec3); 4] = std::array::from_fn(|i| self.reflection(p[i], n[i]));
+                let (incident, r) = (reflected.map(|(i, _)| i), reflected.map(|(_, r)| r));
                 let lod = if env.level_count() > 1 { env.lod_quad(r) } else { [0.0; 4] };
                 std::array::from_fn(|i| {
                     let e = env.sample(r[i], lod[i], sampler);
@@ -255,10 +301,8 @@ impl MaterialShader<'_> {
                     match m.fresnel {
                         None => Vec4::new(e[0], e[1], e[2], b[3]),
                         Some(f0) => {
-                            // Schlick: F = F0 + (1 - F0) (1 - cos)^5, cos = dot(-i, n).
-                            let cos = (-dot3(incident[i], n[i])).max(0.0);
-                            let k = 1.0 - cos;
-                            let f = f0 + (1.0 - f0) * (k * k * k * k * k);
+                            // Schlick, cos = dot(-i, n).
+                            let f = schlick(f0, (-dot3(incident[i], n[i])).max(0.0));
                             Vec4::new(
                                 b[0] + (e[0] - b[0]) * f,
                                 b[1] + (e[1] - b[1]) * f,

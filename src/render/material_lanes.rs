@@ -8,9 +8,9 @@
 use glam::Vec3;
 
 use super::light::LightKind;
-use super::material::{powi, MaterialKind, MaterialShader};
+use super::material::{schlick, toward_light, MaterialKind, MaterialShader};
 use crate::cube::{ColorLanes, CubeMap, Lanes3, MAX_LANES};
-use crate::math::{dot3, normalize3, reflect, rotate3};
+use crate::math::{dot3, normalize3};
 use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings};
 use crate::texture::sampler::FilterMode;
 
@@ -54,16 +54,9 @@ impl MaterialShader<'_> {
     /// `max(-dot(incident, n), 0)`.
     #[inline(always)]
     fn reflections(&self, lanes: &VaryingLanes, n: usize, dirs: &mut Lanes3, cos: &mut [f32; MAX_LANES]) {
-        let eye = self.eye;
         for k in 0..n.min(MAX_LANES) {
-            let p = Vec3::new(lanes[0][k], lanes[1][k], lanes[2][k]);
             let normal = normalize3(Vec3::new(lanes[3][k], lanes[4][k], lanes[5][k]));
-            let incident = normalize3(Vec3::new(p.x - eye.x, p.y - eye.y, p.z - eye.z));
-            let r = reflect(incident, normal);
-            let r = match &self.env_rotation {
-                None => r,
-                Some(m) => rotate3(m, r),
-            };
+            let (incident, r) = self.reflection(lane3(lanes, k), normal);
             (dirs.x[k], dirs.y[k], dirs.z[k]) = (r.x, r.y, r.z);
             cos[k] = (-dot3(incident, normal)).max(0.0);
         }
@@ -74,21 +67,18 @@ impl MaterialShader<'_> {
     #[inline(always)]
     fn finish(&self, cos: &[f32; MAX_LANES], n: usize, out: &mut ColorLanes) {
         let m = self.material;
-        let (b, e) = (m.color, m.emissive);
+        let b = m.color;
         let [r, g, bl, a] = out;
         for k in 0..n.min(MAX_LANES) {
             let env = [r[k] * m.tint[0], g[k] * m.tint[1], bl[k] * m.tint[2]];
-            let mut c = match m.fresnel {
+            let c = match m.fresnel {
                 None => env,
                 Some(f0) => {
-                    let k5 = 1.0 - cos[k];
-                    let f = f0 + (1.0 - f0) * (k5 * k5 * k5 * k5 * k5);
+                    let f = schlick(f0, cos[k]);
                     [b[0] + (env[0] - b[0]) * f, b[1] + (env[1] - b[1]) * f, b[2] + (env[2] - b[2]) * f]
                 }
             };
-            if e != [0.0; 3] {
-                c = [c[0] + e[0], c[1] + e[1], c[2] + e[2]];
-            }
+            let c = self.emit(c);
             (r[k], g[k], bl[k], a[k]) = (c[0], c[1], c[2], b[3]);
         }
     }
@@ -112,13 +102,10 @@ impl MaterialShader<'_> {
         let mut base: ColorLanes = [[0.0; MAX_LANES]; 4];
         match &m.texture {
             None => (0..4).for_each(|c| base[c][..n].fill(m.color[c])),
-            Some((tex, sampler)) => {
+            Some(_) => {
                 for k in 0..quads.len() {
-                    let vs = quad_of(quads, lanes, k).varyings;
-                    let lod = tex.lod_quad(vs.map(|v| v[6]), vs.map(|v| v[7]));
-                    for i in 0..4 {
-                        let t = tex.sample([vs[i][6], vs[i][7]], lod[i], sampler);
-                        (0..4).for_each(|c| base[c][4 * k + i] = m.color[c] * t[c]);
+                    for (i, colour) in self.base_colours(&quad_of(quads, lanes, k).varyings).iter().enumerate() {
+                        (0..4).for_each(|c| base[c][4 * k + i] = colour[c]);
                     }
                 }
             }
@@ -153,26 +140,20 @@ impl MaterialShader<'_> {
             crate::simd::dispatch!(add_diffuse(light.color, &strength, &ndl, &lit, n, &mut diffuse));
             if m.specular > 0.0 {
                 for k in (0..n).filter(|&k| lit[k]) {
-                    let (p, nn) = (lane3(lanes, k), Vec3::new(normal[0][k], normal[1][k], normal[2][k]));
+                    let nn = Vec3::new(normal[0][k], normal[1][k], normal[2][k]);
                     let l = Vec3::new(to_light[0][k], to_light[1][k], to_light[2][k]);
-                    let v = normalize3(Vec3::new(self.eye.x - p.x, self.eye.y - p.y, self.eye.z - p.z));
-                    let h = normalize3(Vec3::new(l.x + v.x, l.y + v.y, l.z + v.z));
-                    let s = powi(dot3(nn, h).max(0.0), m.shininess) * m.specular * strength[k];
+                    let s = self.specular_at(lane3(lanes, k), nn, l, strength[k]);
                     (0..3).for_each(|c| spec[c][k] += light.color[c] * s);
                 }
             }
         }
-        let e = m.emissive;
         let [r, g, b, a] = out;
         for k in 0..n.min(MAX_LANES) {
-            let mut c = [
+            let c = self.emit([
                 base[0][k] * diffuse[0][k] + spec[0][k],
                 base[1][k] * diffuse[1][k] + spec[1][k],
                 base[2][k] * diffuse[2][k] + spec[2][k],
-            ];
-            if e != [0.0; 3] {
-                c = [c[0] + e[0], c[1] + e[1], c[2] + e[2]];
-            }
+            ]);
             (r[k], g[k], b[k], a[k]) = (c[0], c[1], c[2], base[3][k]);
         }
     }
@@ -207,24 +188,8 @@ fn light_lanes(
     ndl: &mut [f32; MAX_LANES],
     lit: &mut [bool; MAX_LANES],
 ) {
-    let directional = match kind {
-        LightKind::Directional { direction } => Some(normalize3(-direction)),
-        LightKind::Point { .. } => None,
-    };
-    let position = match kind {
-        LightKind::Point { position } => position,
-        LightKind::Directional { .. } => Vec3::ZERO,
-    };
     for k in 0..n.min(MAX_LANES) {
-        let (l, s) = match directional {
-            Some(l) => (l, intensity),
-            None => {
-                let d = Vec3::new(position.x - lanes[0][k], position.y - lanes[1][k], position.z - lanes[2][k]);
-                let dist2 = dot3(d, d);
-                let inv = 1.0 / dist2.sqrt();
-                (Vec3::new(d.x * inv, d.y * inv, d.z * inv), intensity / dist2)
-            }
-        };
+        let (l, s) = toward_light(kind, intensity, lane3(lanes, k));
         let nn = Vec3::new(normal[0][k], normal[1][k], normal[2][k]);
         let d = dot3(nn, l).max(0.0);
         (to_light[0][k], to_light[1][k], to_light[2][k]) = (l.x, l.y, l.z);
