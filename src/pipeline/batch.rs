@@ -6,7 +6,9 @@ use glam::Vec4;
 
 use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::{Edge, Triangle};
-use crate::pipeline::shader::{ColorLanes, Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS};
+use crate::pipeline::shader::{
+    quad_from_lanes, store_quad, ColorLanes, Quad, Shader, VaryingLanes, Varyings, MAX_LANE_COMPONENTS,
+};
 use crate::pipeline::state::{CompareFunction, PipelineState};
 use crate::pipeline::stats::PipelineStatistics;
 use crate::pipeline::target::{ColorBand, DepthFormat, TextureFormat};
@@ -231,8 +233,8 @@ impl<V: Varyings> Batch<V> {
                 crate::simd::dispatch!(@ level, plane_lanes(v0, d1, d2, c1, c2, n, lane));
             }
             if !S::READS_LANES {
-                for (k, quad) in slots[..shaded].iter_mut().enumerate() {
-                    quad.varyings = std::array::from_fn(|i| V::from_components(|j| lanes[j][4 * k + i]));
+                for k in 0..shaded {
+                    slots[k] = quad_from_lanes(&slots[..shaded], lanes, k);
                 }
             }
         } else {
@@ -255,9 +257,7 @@ impl<V: Varyings> Batch<V> {
             // lanes and written straight, with the depth of the lanes written.
             if !lane_colours {
                 for (k, quad) in out[..shaded].iter().enumerate() {
-                    for (i, colour) in quad.iter().enumerate() {
-                        (0..4).for_each(|ch| colours[ch][4 * k + i] = colour[ch]);
-                    }
+                    store_quad(colours, k, quad.map(|c| c.to_array()));
                 }
             }
             encode_lanes(colours, n, band.format == TextureFormat::Rgba8UnormSrgb, codes, level);

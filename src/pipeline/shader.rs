@@ -140,12 +140,39 @@ pub trait Shader: Sync {
         let mut colours = [[Vec4::ZERO; 4]; MAX_BATCH_QUADS];
         self.fragment_batch(quads, &mut colours[..quads.len()]);
         for (k, quad) in colours[..quads.len()].iter().enumerate() {
-            for (i, colour) in quad.iter().enumerate() {
-                for (c, channel) in out.iter_mut().enumerate() {
-                    channel[4 * k + i] = colour[c];
-                }
-            }
+            store_quad(out, k, quad.map(|c| c.to_array()));
         }
+    }
+}
+
+/// Quad `k` of `quads` with its varyings read from `lanes` (the quads a shader that reads lanes is
+/// given leave their own `varyings` unset).
+#[must_use]
+pub(crate) fn quad_from_lanes<V: Varyings>(quads: &[Quad<V>], lanes: &VaryingLanes, k: usize) -> Quad<V> {
+    let varyings = std::array::from_fn(|i| V::from_components(|j| lanes[j][4 * k + i]));
+    Quad { varyings, ..quads[k] }
+}
+
+/// Quad `k`'s four colours into lanes `4 * k..4 * k + 4` of `out`.
+#[inline]
+pub(crate) fn store_quad(out: &mut ColorLanes, k: usize, colours: [[f32; 4]; 4]) {
+    for (i, colour) in colours.iter().enumerate() {
+        for (channel, &value) in out.iter_mut().zip(colour) {
+            channel[4 * k + i] = value;
+        }
+    }
+}
+
+/// `fragment` of every quad, its varyings read from `lanes`, into colour lanes: the quad-by-quad
+/// path of a shader that reads lanes (its reference level, and what its lane loops do not cover).
+pub(crate) fn fragment_from_lanes<S: Shader>(
+    shader: &S,
+    quads: &[Quad<S::Varyings>],
+    lanes: &VaryingLanes,
+    out: &mut ColorLanes,
+) {
+    for k in 0..quads.len() {
+        store_quad(out, k, shader.fragment(&quad_from_lanes(quads, lanes, k)).map(|c| c.to_array()));
     }
 }
 

@@ -11,7 +11,7 @@ use super::light::LightKind;
 use super::material::{schlick, toward_light, MaterialKind, MaterialShader};
 use crate::cube::{ColorLanes, CubeMap, Lanes3, MAX_LANES};
 use crate::math::{dot3, normalize3};
-use crate::pipeline::shader::{Quad, Shader, VaryingLanes, Varyings};
+use crate::pipeline::shader::{fragment_from_lanes, quad_from_lanes, store_quad, Quad, VaryingLanes};
 use crate::texture::sampler::FilterMode;
 
 impl MaterialShader<'_> {
@@ -36,11 +36,7 @@ impl MaterialShader<'_> {
             return;
         }
         let Some(env) = self.lane_environment() else {
-            for k in 0..quads.len() {
-                for (i, colour) in self.fragment(&quad_of(quads, lanes, k)).iter().enumerate() {
-                    (0..4).for_each(|c| out[c][4 * k + i] = colour[c]);
-                }
-            }
+            fragment_from_lanes(self, quads, lanes, out);
             return;
         };
         let mut dirs = Lanes3::new();
@@ -84,12 +80,6 @@ impl MaterialShader<'_> {
     }
 }
 
-/// Quad `k` with its varyings taken from the lanes.
-fn quad_of(quads: &[Quad<[f32; 8]>], lanes: &VaryingLanes, k: usize) -> Quad<[f32; 8]> {
-    let varyings = std::array::from_fn(|i| <[f32; 8]>::from_components(|j| lanes[j][4 * k + i]));
-    Quad { varyings, ..quads[k] }
-}
-
 /// Lanes of three components.
 type Lanes3f = [[f32; MAX_LANES]; 3];
 
@@ -104,9 +94,7 @@ impl MaterialShader<'_> {
             None => (0..4).for_each(|c| base[c][..n].fill(m.color[c])),
             Some(_) => {
                 for k in 0..quads.len() {
-                    for (i, colour) in self.base_colours(&quad_of(quads, lanes, k).varyings).iter().enumerate() {
-                        (0..4).for_each(|c| base[c][4 * k + i] = colour[c]);
-                    }
+                    store_quad(&mut base, k, self.base_colours(&quad_from_lanes(quads, lanes, k).varyings));
                 }
             }
         }

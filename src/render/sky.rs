@@ -14,7 +14,7 @@ use crate::cube::{ColorLanes, CubeTexture, Lanes3, MAX_LANES};
 use crate::error::Result;
 use crate::math::{rotate3, transform4};
 use crate::pipeline::raster::RenderPass;
-use crate::pipeline::shader::{Quad, Shader, VaryingLanes};
+use crate::pipeline::shader::{fragment_from_lanes, store_quad, Quad, Shader, VaryingLanes};
 use crate::pipeline::state::PipelineState;
 use crate::pipeline::stats::PipelineStatistics;
 use crate::render::camera::Camera;
@@ -114,10 +114,7 @@ impl SkySample<'_> {
         for q in 0..dirs.len / 4 {
             // Already turned: shade the quad unrotated.
             let quad: [Vec3; 4] = std::array::from_fn(|i| dirs.get(4 * q + i));
-            let colours = SkySample { rotation: None, ..*self }.shade(&quad);
-            for (i, colour) in colours.iter().enumerate() {
-                (0..4).for_each(|c| out[c][4 * q + i] = colour[c]);
-            }
+            store_quad(out, q, SkySample { rotation: None, ..*self }.shade(&quad));
         }
     }
 }
@@ -172,18 +169,13 @@ impl Shader for SkyShader<'_> {
     const READS_LANES: bool = true;
 
     fn fragment_lanes(&self, quads: &[Quad<[f32; 3]>], lanes: &VaryingLanes, out: &mut ColorLanes) {
-        let n = 4 * quads.len();
-        let dirs = Lanes3::from_slices(n, &lanes[0], &lanes[1], &lanes[2]);
         if crate::simd::level() == crate::simd::Level::Reference {
             // The reference path, quad by quad, on the same interpolated values.
-            for (k, q) in quads.iter().enumerate() {
-                let varyings = std::array::from_fn(|i| dirs.get(4 * k + i).to_array());
-                for (i, colour) in self.fragment(&Quad { varyings, ..*q }).iter().enumerate() {
-                    (0..4).for_each(|c| out[c][4 * k + i] = colour[c]);
-                }
-            }
+            fragment_from_lanes(self, quads, lanes, out);
             return;
         }
+        let n = 4 * quads.len();
+        let dirs = Lanes3::from_slices(n, &lanes[0], &lanes[1], &lanes[2]);
         let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
         first.shade_lanes(&dirs, out);
         if !layers.is_empty() {
