@@ -84,15 +84,55 @@ pub use texture::Texture2D;
 /// Runs `f` on a rayon pool of `threads` threads (>= 1), for work other than renders; a render takes
 /// its thread count from [`RasterConfig::with_threads`].
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
-    let threads = limits::check_threads(threads)?;
+    Ok(pool(limits::check_threads(threads)?)?.install(f))
+}
+
+/// The pool of the thread count asked for last, kept for the next call: starting a pool's threads
+/// (and their first touches of memory) would otherwise be paid by every frame of a benchmark or an
+/// animation, serially, as much as a tenth of a 1080p sky frame's time on two threads. One pool is
+/// kept, so a program that changes counts holds no more threads than its last count.
+fn pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    static LAST: KeptPool = std::sync::Mutex::new(None);
+    kept_pool(&LAST, threads)
+}
+
+type KeptPool = std::sync::Mutex<Option<(usize, std::sync::Arc<rayon::ThreadPool>)>>;
+
+/// [`pool`] with its slot passed in.
+fn kept_pool(slot: &KeptPool, threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    let mut last = slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((n, pool)) = last.as_ref() {
+        if *n == threads {
+            return Ok(pool.clone());
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| Error::Internal(format!("cannot start {threads} threads: {e}")))?;
-    Ok(pool.install(f))
+    let pool = std::sync::Arc::new(pool);
+    *last = Some((threads, pool.clone()));
+    Ok(pool)
 }
 
 /// The README's Rust examples, compiled and run as doc tests so they stay true.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+#[cfg(test)]
+mod pool_tests {
+    /// A frame after frame on the same thread count runs on the same threads: the pool is kept,
+    /// not started again per call; another count gets a pool of its own size.
+    #[test]
+    fn the_last_pool_is_kept() {
+        // A slot of the test's own, which no other test's renders replace meanwhile.
+        let slot = super::KeptPool::new(None);
+        let pool = |n| super::kept_pool(&slot, n).unwrap();
+        let first = pool(1);
+        assert!(std::sync::Arc::ptr_eq(&first, &pool(1)));
+        assert_eq!(pool(3).install(rayon::current_num_threads), 3);
+        assert!(!std::sync::Arc::ptr_eq(&first, &pool(1)));
+        assert_eq!(super::with_threads(2, rayon::current_num_threads).unwrap(), 2);
+    }
+}
