@@ -20,9 +20,12 @@ pub(super) const LANE_CHUNK: usize = 16;
 const _: () = assert!(MAX_LANES.is_multiple_of(LANE_CHUNK));
 
 /// Step 1's result: per lane, the storage index of its first tap (`t00`; 0 for a lane not
-/// `inside`), its weights, and whether all four taps lie on its face.
+/// `inside`), that tap's row and column in the storage seen as one image of six faces stacked
+/// (`face * N + j`, `i`), its weights, and whether all four taps lie on its face.
 pub(super) struct Taps {
     pub(super) first: [i32; MAX_LANES],
+    pub(super) row: [i32; MAX_LANES],
+    pub(super) col: [i32; MAX_LANES],
     pub(super) a: [f32; MAX_LANES],
     pub(super) b: [f32; MAX_LANES],
     pub(super) inside: [bool; MAX_LANES],
@@ -30,7 +33,14 @@ pub(super) struct Taps {
 
 impl Taps {
     pub(super) fn new() -> Self {
-        Self { first: [0; MAX_LANES], a: [0.0; MAX_LANES], b: [0.0; MAX_LANES], inside: [false; MAX_LANES] }
+        Self {
+            first: [0; MAX_LANES],
+            row: [0; MAX_LANES],
+            col: [0; MAX_LANES],
+            a: [0.0; MAX_LANES],
+            b: [0.0; MAX_LANES],
+            inside: [false; MAX_LANES],
+        }
     }
 }
 
@@ -134,8 +144,9 @@ mod x86 {
     }
 
     /// # Safety
-    /// The CPU has AVX-512F; every `first[k] + {0, 1, size, size + 1}` indexes `texels`; `n` is a
-    /// multiple of 16 and at most `MAX_LANES`.
+    /// The CPU has AVX-512F; every `first[k] + {0, 1, size, size + 1}` indexes `texels`, and
+    /// `row[k] * size + col[k] == first[k]` for every lane `inside`; `n` is a multiple of 16 and at
+    /// most `MAX_LANES`.
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn eight_avx512(
         texels: &[[u8; 4]],
@@ -147,27 +158,166 @@ mod x86 {
     ) {
         let base = texels.as_ptr().cast::<i32>();
         let (one, row, byte) = (_mm512_set1_epi32(1), _mm512_set1_epi32(size as i32), _mm512_set1_epi32(0xff));
+        // The storage as one image of six faces stacked: 6 * size rows of `size` texels.
+        let rows = 6 * size as i32;
         for k in (0..n).step_by(16) {
             // SAFETY (loads, gathers, stores): k + 16 <= n <= MAX_LANES, indices as the contract says.
+            let (a, b) = (_mm512_loadu_ps(taps.a.as_ptr().add(k)), _mm512_loadu_ps(taps.b.as_ptr().add(k)));
+            let inside = _mm512_cvtepu8_epi32(_mm_loadu_si128(taps.inside.as_ptr().add(k).cast()));
+            let inside = _mm512_test_epi32_mask(inside, inside);
+            let (r, c) = (
+                _mm512_loadu_si512(taps.row.as_ptr().add(k).cast()),
+                _mm512_loadu_si512(taps.col.as_ptr().add(k).cast()),
+            );
+            if inside != 0 && size >= 4 {
+                // Under magnification the 16 lanes' taps (8 x 2 pixels) lie in a few texels: read
+                // that window once, decode it once, and give each lane its taps by permutes, in
+                // place of four gathers of texels and a gather of values per tap and channel. The
+                // window is 4 x 4 or 8 x 4 texels at (r0, c0), moved inside the storage, holding
+                // every inside lane's taps (r..=r + 1, c..=c + 1); the other lanes' values are
+                // replaced by the caller, whatever they read.
+                let (rmin, rmax) = (_mm512_mask_reduce_min_epi32(inside, r), _mm512_mask_reduce_max_epi32(inside, r));
+                let (cmin, cmax) = (_mm512_mask_reduce_min_epi32(inside, c), _mm512_mask_reduce_max_epi32(inside, c));
+                let r0 = rmin.min(rows - 4);
+                if rmax - r0 <= 2 {
+                    let window = Window { r, c, r0, a, b };
+                    if cmax - cmin.min(size as i32 - 4) <= 2 {
+                        window.four(base, size, cmin.min(size as i32 - 4), tables, out, k);
+                        continue;
+                    }
+                    if size >= 8 && cmax - cmin.min(size as i32 - 8) <= 6 {
+                        window.eight(base, size, cmin.min(size as i32 - 8), tables, out, k);
+                        continue;
+                    }
+                }
+            }
             let i00 = _mm512_loadu_si512(taps.first.as_ptr().add(k).cast());
             let i01 = _mm512_add_epi32(i00, row);
             let idx = [i00, _mm512_add_epi32(i00, one), i01, _mm512_add_epi32(i01, one)];
             let t = idx.map(|i| _mm512_i32gather_epi32::<4>(i, base));
-            let (a, b) = (_mm512_loadu_ps(taps.a.as_ptr().add(k)), _mm512_loadu_ps(taps.b.as_ptr().add(k)));
             for (c, table) in tables.iter().enumerate() {
-                let shift = _mm512_set1_epi32(8 * c as i32);
-                let codes = t.map(|t| _mm512_and_si512(_mm512_srlv_epi32(t, shift), byte));
+                let codes = t.map(|t| channel(t, c, byte));
                 let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes[0]);
                 let differ = codes.iter().fold(0u16, |m, &code| m | _mm512_cmpneq_epi32_mask(code, first));
                 let value = if differ == 0 {
                     // Every tap of every lane holds one code (an opaque alpha, a flat colour): the
                     // filter of four equal values x is x exactly (x + (x - x) * w = x, the weights
                     // being finite), so the value is the table's, with no gathers.
-                    let code = _mm_cvtsi128_si32(_mm512_castsi512_si128(codes[0])) as usize & 0xff;
-                    _mm512_set1_ps(table[code])
+                    flat(codes[0], table)
                 } else {
                     let v = codes.map(|code| _mm512_i32gather_ps::<4>(code, table.as_ptr()));
                     filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, a, b)
+                };
+                _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
+            }
+        }
+    }
+
+    /// Channel `c`'s codes of packed texels.
+    #[inline(always)]
+    unsafe fn channel(t: __m512i, c: usize, byte: __m512i) -> __m512i {
+        _mm512_and_si512(_mm512_srlv_epi32(t, _mm512_set1_epi32(8 * c as i32)), byte)
+    }
+
+    /// The table's value of lane 0's code, in every lane.
+    #[inline(always)]
+    unsafe fn flat(codes: __m512i, table: &[f32; 256]) -> __m512 {
+        _mm512_set1_ps(table[_mm_cvtsi128_si32(_mm512_castsi512_si128(codes)) as usize & 0xff])
+    }
+
+    /// 16 lanes whose taps all lie in the rows `r0..r0 + 4` of the stacked storage.
+    struct Window {
+        r: __m512i,
+        c: __m512i,
+        r0: i32,
+        a: __m512,
+        b: __m512,
+    }
+
+    impl Window {
+        /// Each lane's window positions of its four taps, for a window `w` texels wide at column
+        /// `c0` (positions `row * w + column`).
+        #[inline(always)]
+        unsafe fn positions(&self, w: i32, c0: i32) -> [__m512i; 4] {
+            debug_assert!(w == 4 || w == 8);
+            let rows = _mm512_sub_epi32(self.r, _mm512_set1_epi32(self.r0));
+            let p00 = _mm512_add_epi32(
+                _mm512_sllv_epi32(rows, _mm512_set1_epi32(w.trailing_zeros() as i32)),
+                _mm512_sub_epi32(self.c, _mm512_set1_epi32(c0)),
+            );
+            let p01 = _mm512_add_epi32(p00, _mm512_set1_epi32(w));
+            let one = _mm512_set1_epi32(1);
+            [p00, _mm512_add_epi32(p00, one), p01, _mm512_add_epi32(p01, one)]
+        }
+
+        /// The 4 x 4 window at column `c0`: one vector of 16 texels, one gather of values per channel.
+        ///
+        /// # Safety
+        /// AVX-512F; rows `r0..r0 + 4` and columns `c0..c0 + 4` lie in the storage at `base`;
+        /// lanes `k..k + 16` of `out` exist.
+        #[inline(always)]
+        unsafe fn four(
+            &self,
+            base: *const i32,
+            size: usize,
+            c0: i32,
+            tables: &[&[f32; 256]; 4],
+            out: &mut ColorLanes,
+            k: usize,
+        ) {
+            debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + 4 <= size);
+            let origin = base.add(self.r0 as usize * size + c0 as usize);
+            let row = |i: usize| _mm_loadu_si128(origin.add(i * size).cast());
+            let win = _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row(0)), row(1));
+            let win = _mm512_inserti32x4::<3>(_mm512_inserti32x4::<2>(win, row(2)), row(3));
+            let p = self.positions(4, c0);
+            let byte = _mm512_set1_epi32(0xff);
+            for (c, table) in tables.iter().enumerate() {
+                let codes = channel(win, c, byte);
+                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes);
+                let value = if _mm512_cmpneq_epi32_mask(codes, first) == 0 {
+                    // One code in the whole window: every tap's (see eight_avx512).
+                    flat(codes, table)
+                } else {
+                    let values = _mm512_i32gather_ps::<4>(codes, table.as_ptr());
+                    let v = p.map(|p| _mm512_permutexvar_ps(p, values));
+                    filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, self.a, self.b)
+                };
+                _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
+            }
+        }
+
+        /// The 8 x 4 window at column `c0`: two vectors of 16 texels (rows 0-1, 2-3).
+        ///
+        /// # Safety
+        /// As [`four`](Self::four), with columns `c0..c0 + 8`.
+        #[inline(always)]
+        unsafe fn eight(
+            &self,
+            base: *const i32,
+            size: usize,
+            c0: i32,
+            tables: &[&[f32; 256]; 4],
+            out: &mut ColorLanes,
+            k: usize,
+        ) {
+            debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + 8 <= size);
+            let origin = base.add(self.r0 as usize * size + c0 as usize);
+            let row = |i: usize| _mm256_loadu_si256(origin.add(i * size).cast());
+            let low = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(0)), row(1));
+            let high = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(2)), row(3));
+            let p = self.positions(8, c0);
+            let byte = _mm512_set1_epi32(0xff);
+            for (c, table) in tables.iter().enumerate() {
+                let (cl, ch) = (channel(low, c, byte), channel(high, c, byte));
+                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), cl);
+                let value = if _mm512_cmpneq_epi32_mask(cl, first) | _mm512_cmpneq_epi32_mask(ch, first) == 0 {
+                    flat(cl, table)
+                } else {
+                    let (vl, vh) =
+                        (_mm512_i32gather_ps::<4>(cl, table.as_ptr()), _mm512_i32gather_ps::<4>(ch, table.as_ptr()));
+                    let v = p.map(|p| _mm512_permutex2var_ps(vl, p, vh));
+                    filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, self.a, self.b)
                 };
                 _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
             }

@@ -201,6 +201,8 @@ impl CubeMap {
             let j = unsafe { fv.max(-1.0).min(last).to_int_unchecked::<i32>() };
             let inside = (i >= 0) & (j >= 0) & (i + 1 < size) & (j + 1 < size);
             taps.inside[k] = inside;
+            taps.row[k] = face * size + j;
+            taps.col[k] = i;
             // At most 6 * 8192^2 + 8193: within i32 (MAX_FACE_SIZE).
             taps.first[k] = if inside { face * face_len + j * size + i } else { 0 };
         }
@@ -243,6 +245,75 @@ mod tests {
         });
         for x in specials.into_iter().chain(more) {
             assert_eq!(floor_lane(x).to_bits(), crate::math::floor(x).to_bits(), "{x:e}");
+        }
+    }
+
+    /// Lanes as a frame has them, 8 x 2 pixels of nearby directions, at spacings that put their
+    /// taps in a 4 x 4 window, an 8 x 4 one and neither (the AVX-512 kernel's three ways), across
+    /// face edges and across the rows where one face's storage follows another's: every lane gives
+    /// `sample_linear`'s bits.
+    #[test]
+    fn neighbouring_lanes_sample_exactly_as_the_scalar_path() {
+        let mut seed = 0x2545_f491u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed >> 8) as f32 / 16_777_216.0
+        };
+        for size in [4u32, 5, 8, 9, 32] {
+            for format in [TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba8Unorm] {
+                let cube = CubeMap::try_from_fn(size, format, |f, x, y| {
+                    let h = (f.index() as u32 * 7919 + x * 104_729 + y * 1_299_709) % 251;
+                    [
+                        h as f32 / 250.0,
+                        (x + y) as f32 / (2 * size) as f32,
+                        0.3,
+                        if h.is_multiple_of(3) { 1.0 } else { 0.5 },
+                    ]
+                })
+                .unwrap();
+                for k in 0..400 {
+                    // Texels between neighbouring pixels: 4 x 4 fits below about 0.4, 8 x 4 below
+                    // about 0.9 (8 pixels span 7 steps).
+                    let step = [0.1, 0.3, 0.45, 0.8, 0.95, 2.0][k % 6] * 2.0 / size as f32;
+                    let (x0, y0) = (rnd() * 2.0 - 1.0, rnd() * 2.0 - 1.0);
+                    let turn = rnd() * 0.5;
+                    let mut lanes = Lanes3::new();
+                    for lane in 0..MAX_LANES {
+                        let (q, i) = ((lane % 16) / 4, lane % 4);
+                        let (px, py) = ((2 * q + (i & 1)) as f32, (i >> 1) as f32 + (lane / 16) as f32 * 2.0);
+                        let (sx, sy) = (px * step, py * step);
+                        let (x, y) = (x0 + sx - sy * turn, y0 + sy + sx * turn);
+                        // On +Z mostly; every third chunk on -Y's last rows and -Z's first (which
+                        // follow each other in storage), every fifth across +Z's edges, every
+                        // seventh on -Z's last rows (the storage's last).
+                        let d = match (k % 3, k % 5) {
+                            _ if k % 7 == 0 => [x * 0.2, -1.0 + step * 0.3 * (py + 1.0), -1.0],
+                            (0, _) if lane % 2 == 0 => [x, -1.0, 1.0 - step * 0.5 * (py + 1.0)],
+                            (0, _) => [-x, -1.0 + step * 0.5 * (py + 1.0), -1.0],
+                            (_, 0) => [x * 1.5, y * 1.5, 1.0],
+                            _ => [x, y, 1.0],
+                        };
+                        lanes.push(d);
+                    }
+                    let want: Vec<[u32; 4]> =
+                        (0..MAX_LANES).map(|l| cube.sample_linear(lanes.get(l)).map(f32::to_bits)).collect();
+                    for level in [Level::Sse2, Level::Avx2, Level::Avx512].into_iter().filter(|l| l.available()) {
+                        let mut out = [[f32::NAN; MAX_LANES]; 4];
+                        cube.sample_linear_lanes_at(level, &lanes, &mut out);
+                        for (l, want) in want.iter().enumerate() {
+                            let got = [out[0][l], out[1][l], out[2][l], out[3][l]].map(f32::to_bits);
+                            assert_eq!(
+                                &got,
+                                want,
+                                "{level:?} {format} size {size} step {step} lane {l}: {:?}",
+                                lanes.get(l)
+                            );
+                        }
+                    }
+                }
+            }
         }
     }
 
