@@ -44,10 +44,12 @@ impl Level {
         match self {
             Level::Reference | Level::Sse2 => true,
             #[cfg(target_arch = "x86_64")]
-            Level::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            Level::Avx2 => std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("popcnt"),
             #[cfg(target_arch = "x86_64")]
             Level::Avx512 => {
-                std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq")
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && std::arch::is_x86_feature_detected!("popcnt")
             }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
@@ -102,11 +104,12 @@ macro_rules! dispatch {
     (@ $level:expr, $body:expr) => {{
         #[cfg(target_arch = "x86_64")]
         {
-            #[target_feature(enable = "avx2")]
+            // POPCNT (which every AVX2 CPU has) for the rasterizer's bookkeeping, compiled here too.
+            #[target_feature(enable = "avx2,popcnt")]
             unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
                 f()
             }
-            #[target_feature(enable = "avx512f,avx512dq")]
+            #[target_feature(enable = "avx512f,avx512dq,popcnt")]
             unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
                 f()
             }

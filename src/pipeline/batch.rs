@@ -36,6 +36,8 @@ pub(super) struct Batch<V> {
     len: usize,
     qx: [u32; BATCH],
     covered: [u8; BATCH],
+    /// Whether a quad pushed since the last flush has a lane uncovered.
+    partial: bool,
     /// Each lane's three edge values (four lanes a quad; helpers included, for their varyings).
     e: [[i64; MAX_LANES]; 3],
     /// The triangle's `1 / area`: `e * inv_area` are the screen-space barycentrics.
@@ -66,6 +68,7 @@ impl<V: Varyings> Batch<V> {
             len: 0,
             qx: [0; BATCH],
             covered: [0; BATCH],
+            partial: false,
             e: [[0; MAX_LANES]; 3],
             inv_area: 0.0,
             run_offsets: [[0; MAX_LANES]; 3],
@@ -118,6 +121,7 @@ impl<V: Varyings> Batch<V> {
     pub(super) fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
         let q = self.len;
         (self.qx[q], self.covered[q]) = (qx, covered);
+        self.partial |= covered != 0b1111;
         for (lanes, edge) in self.e.iter_mut().zip(&e) {
             lanes[4 * q..4 * q + 4].copy_from_slice(edge);
         }
@@ -138,11 +142,29 @@ impl<V: Varyings> Batch<V> {
         if self.len == 0 {
             return;
         }
+        // All of it compiled for the level: its lane loops, and its bookkeeping (POPCNT).
+        let level = crate::simd::level();
+        crate::simd::dispatch!(@ level, self.flush_at(level, tri, qy, pipeline, shader, band, stats));
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn flush_at<S: Shader<Varyings = V>>(
+        &mut self,
+        level: crate::simd::Level,
+        tri: &Triangle<V>,
+        qy: u32,
+        pipeline: &PipelineState,
+        shader: &S,
+        band: &mut Band<'_>,
+        stats: &mut PipelineStatistics,
+    ) {
         let n_lanes = 4 * self.len;
         let Self {
             len,
             qx: qxs,
             covered: coverage,
+            partial,
             e,
             inv_area,
             quads: slots,
@@ -156,7 +178,6 @@ impl<V: Varyings> Batch<V> {
             ..
         } = self;
         let [w1, w2] = w;
-        let level = crate::simd::level();
         crate::simd::dispatch!(@ level, lane_setup(tri, e, *inv_area, n_lanes, depth, w1, w2));
         // A unorm depth attachment tests and stores the fragment's depth as its own code.
         let has_depth = band.depth.is_some() || band.depth_clear.is_some();
@@ -189,7 +210,19 @@ impl<V: Varyings> Batch<V> {
         }
         let mut shaded = 0;
         let mut first_drop = None;
-        for q in 0..*len {
+        // Every lane covered and passing (a sky, a covered tile's quads in front): no quad to drop,
+        // every quad live, the statistics counted at once.
+        let all_live = !std::mem::take(partial) && pass[..n_lanes].iter().all(|&p| p);
+        if all_live {
+            stats.fragments_rasterized += n_lanes as u64;
+            stats.depth_passed += n_lanes as u64;
+            for (q, slot) in slots[..*len].iter_mut().enumerate() {
+                (slot.x, slot.y, slot.live) = (qxs[q], qy, 0b1111);
+                slot.depth.copy_from_slice(&depth[4 * q..4 * q + 4]);
+            }
+            shaded = *len;
+        }
+        for q in 0..if all_live { 0 } else { *len } {
             let (qx, covered) = (qxs[q], coverage[q]);
             stats.fragments_rasterized += covered.count_ones() as u64;
             let z: [f32; 4] = std::array::from_fn(|i| depth[4 * q + i]);
@@ -264,10 +297,15 @@ impl<V: Varyings> Batch<V> {
             let ColorBand::Eight(target) = &mut band.color else { unreachable!("checked above") };
             let (y0, width) = (band.y0, band.width as usize);
             let mut depth_target = if depth_writes { band.depth.as_deref_mut() } else { None };
+            if all_live {
+                stats.fragments_shaded += n as u64;
+            }
             for (k, quad) in quads.iter().enumerate() {
-                let passed = quad.live.count_ones() as u64;
-                stats.fragments_shaded += passed;
-                stats.helper_invocations += 4 - passed;
+                if !all_live {
+                    let passed = quad.live.count_ones() as u64;
+                    stats.fragments_shaded += passed;
+                    stats.helper_invocations += 4 - passed;
+                }
                 let row0 = (quad.y - y0) as usize * width + quad.x as usize;
                 if quad.live == 0b1111 {
                     target[row0..row0 + 2].copy_from_slice(&codes[4 * k..4 * k + 2]);
