@@ -107,29 +107,47 @@ impl CubeMap {
 
     /// [`sample_linear_lanes`](Self::sample_linear_lanes) at `level` (one the CPU has).
     pub(crate) fn sample_linear_lanes_at(&self, level: crate::simd::Level, dirs: &Lanes3, out: &mut ColorLanes) {
+        self.sample_linear_components(level, dirs.len, [&dirs.x, &dirs.y, &dirs.z], out);
+    }
+
+    /// [`sample_linear_lanes_at`](Self::sample_linear_lanes_at) of the first `len` lanes of three
+    /// component arrays (a shader's varyings, read in place).
+    pub(crate) fn sample_linear_components(
+        &self,
+        level: crate::simd::Level,
+        len: usize,
+        dirs: [&[f32; MAX_LANES]; 3],
+        out: &mut ColorLanes,
+    ) {
         assert!(level.available(), "{level:?} on a CPU without it");
-        let n = dirs.len.next_multiple_of(LANE_CHUNK).min(MAX_LANES);
+        let n = len.next_multiple_of(LANE_CHUNK).min(MAX_LANES);
         let mut taps = Taps::new();
-        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, &mut taps));
+        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, &mut taps));
         filter_taps(self, &taps, n, out, level);
-        // Lanes whose taps leave the face (edges and corners: a few in a frame) on the scalar path.
-        for (k, _) in taps.inside[..dirs.len].iter().enumerate().filter(|(_, &inside)| !inside) {
-            let c = self.sample_linear(dirs.get(k));
-            (0..4).for_each(|ch| out[ch][k] = c[ch]);
+        // Lanes whose taps leave the face (edges and corners: a few in a frame) on the scalar path,
+        // found 16 lanes at a time.
+        for (c, chunk) in taps.inside[..len].chunks(LANE_CHUNK).enumerate() {
+            if chunk.iter().fold(true, |all, &inside| all & inside) {
+                continue;
+            }
+            for (i, _) in chunk.iter().enumerate().filter(|(_, &inside)| !inside) {
+                let k = c * LANE_CHUNK + i;
+                let c = self.sample_linear(Vec3::new(dirs[0][k], dirs[1][k], dirs[2][k]));
+                (0..4).for_each(|ch| out[ch][k] = c[ch]);
+            }
         }
     }
 
     /// Step 1: each lane's face, weights and first tap, and whether all four taps lie on its face;
     /// `taps.first` is 0 for a lane whose taps do not (so every index read is in the storage).
     #[inline(always)]
-    fn setup_lanes(&self, dirs: &Lanes3, n: usize, taps: &mut Taps) {
+    fn setup_lanes(&self, [dx, dy, dz]: [&[f32; MAX_LANES]; 3], taps: &mut Taps) {
         let nf = self.size as f32;
         let last = (self.size - 1) as f32;
         let size = self.size as i32;
         let face_len = size * size;
-        let _ = n;
         for k in 0..MAX_LANES {
-            let (x, y, z) = (dirs.x[k], dirs.y[k], dirs.z[k]);
+            let (x, y, z) = (dx[k], dy[k], dz[k]);
             let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
             // select_face's three cases as selects.
             let zmaj = az >= ax && az >= ay;

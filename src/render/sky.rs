@@ -96,18 +96,26 @@ impl SkySample<'_> {
         std::array::from_fn(|i| self.cube.sample(dirs[i], lod[i], &self.sampler))
     }
 
-    /// [`shade`](Self::shade) of every quad of `world` (four lanes a quad), into `out`.
-    fn shade_lanes(&self, world: &Lanes3, out: &mut ColorLanes) {
+    /// [`shade`](Self::shade) of the first `n` lanes of `world` (four lanes a quad, components
+    /// as arrays), into `out`.
+    fn shade_lanes(&self, n: usize, world: [&[f32; MAX_LANES]; 3], out: &mut ColorLanes) {
+        let single = self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter;
+        let linear = single && self.sampler.mag_filter == FilterMode::Linear;
+        if linear && self.rotation.is_none() {
+            // The varyings read in place.
+            self.cube.base().sample_linear_components(crate::simd::level(), n, world, out);
+            return;
+        }
+        let world = Lanes3::from_slices(n, world[0], world[1], world[2]);
         let turned;
         let dirs = match &self.rotation {
-            None => world,
+            None => &world,
             Some(m) => {
                 turned = world.rotated(m);
                 &turned
             }
         };
-        let single = self.cube.level_count() == 1 && self.sampler.mag_filter == self.sampler.min_filter;
-        if single && self.sampler.mag_filter == FilterMode::Linear {
+        if linear {
             self.cube.base().sample_linear_lanes(dirs, out);
             return;
         }
@@ -175,13 +183,13 @@ impl Shader for SkyShader<'_> {
             return;
         }
         let n = 4 * quads.len();
-        let dirs = Lanes3::from_slices(n, &lanes[0], &lanes[1], &lanes[2]);
+        let dirs = [&lanes[0], &lanes[1], &lanes[2]];
         let (first, layers) = self.samples.split_first().expect("a sky shader samples at least one cube map");
-        first.shade_lanes(&dirs, out);
+        first.shade_lanes(n, dirs, out);
         if !layers.is_empty() {
             let mut over = [[0f32; MAX_LANES]; 4];
             for layer in layers {
-                layer.shade_lanes(&dirs, &mut over);
+                layer.shade_lanes(n, dirs, &mut over);
                 crate::simd::dispatch!(blend_lanes(layer.blend, out, &over, n));
             }
         }
