@@ -84,19 +84,13 @@ impl<V: Varyings> Batch<V> {
         }
     }
 
-    /// Whether it holds `BATCH` quads (flush before the next push).
-    pub(super) fn is_full(&self) -> bool {
-        self.len == BATCH
-    }
-
     /// How many more quads it takes.
     pub(super) fn room(&self) -> usize {
         BATCH - self.len
     }
 
-    /// Adds `count` (at most [`room`](Self::room)) whole covered quads side by side from column `qx`,
-    /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
-    pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
+    /// The lanes' offsets of a run for these edges.
+    fn run_offsets_for(&mut self, edges: &[Edge; 3]) {
         let ab = edges.map(|e| (e.a, e.b));
         if self.run_edges != ab {
             self.run_edges = ab;
@@ -107,6 +101,64 @@ impl<V: Varyings> Batch<V> {
                 }
             }
         }
+    }
+
+    /// The coverage of `count` (at most [`BATCH`]) quads side by side, lane 0 of the first at edge
+    /// values `base`, as lane loops: each quad's mask into `masks` (lane i at bit i), lanes past
+    /// the tile cleared (the second row unless `second_row`, the last quad's second column when
+    /// `cut_col`), no edge tested when the triangle covers the whole tile (`full`). Returns the
+    /// first and last quads that cover a pixel.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn span_coverage(
+        &mut self,
+        count: usize,
+        base: [i64; 3],
+        edges: &[Edge; 3],
+        full: bool,
+        second_row: bool,
+        cut_col: bool,
+        masks: &mut [u8; BATCH],
+    ) -> Option<(usize, usize)> {
+        debug_assert!((1..=BATCH).contains(&count));
+        if full {
+            masks[..count].fill(0b1111);
+        } else {
+            self.run_offsets_for(edges);
+            let mut inside = [0u8; MAX_LANES];
+            let thresholds = edges.map(|e| e.threshold);
+            crate::simd::dispatch!(cover_lanes(&self.run_offsets, base, thresholds, 4 * count, &mut inside));
+            for (q, mask) in masks[..count].iter_mut().enumerate() {
+                // Four 0-or-1 bytes to four bits: byte i (bit 8i) moves to bit 24 + i, and no two
+                // of the sixteen partial products meet.
+                let bytes =
+                    u32::from_le_bytes([inside[4 * q], inside[4 * q + 1], inside[4 * q + 2], inside[4 * q + 3]]);
+                *mask = (bytes.wrapping_mul(0x0102_0408) >> 24) as u8 & 0b1111;
+            }
+        }
+        if !second_row {
+            masks[..count].iter_mut().for_each(|m| *m &= 0b0011);
+        }
+        if cut_col {
+            masks[count - 1] &= 0b0101;
+        }
+        let first = masks[..count].iter().position(|&m| m != 0)?;
+        let last = masks[..count].iter().rposition(|&m| m != 0)?;
+        Some((first, last))
+    }
+
+    /// [`push_run`](Self::push_run) of quads with these coverage masks (dropped at the flush when
+    /// 0).
+    pub(super) fn push_masked(&mut self, qx: u32, base: [i64; 3], edges: &[Edge; 3], inv_area: f32, masks: &[u8]) {
+        let start = self.len;
+        self.push_run(qx, masks.len(), base, edges, inv_area);
+        self.covered[start..start + masks.len()].copy_from_slice(masks);
+        self.partial |= masks.iter().any(|&m| m != 0b1111);
+    }
+
+    /// Adds `count` (at most [`room`](Self::room)) whole covered quads side by side from column `qx`,
+    /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
+    pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
+        self.run_offsets_for(edges);
         let (start, lanes) = (4 * self.len, 4 * count);
         crate::simd::dispatch!(run_lanes(&mut self.e, &self.run_offsets, base, start, lanes));
         for q in 0..count {
@@ -114,19 +166,6 @@ impl<V: Varyings> Batch<V> {
         }
         self.inv_area = inv_area;
         self.len += count;
-    }
-
-    /// Adds a covered quad with its lanes' edge values.
-    #[inline]
-    pub(super) fn push(&mut self, qx: u32, covered: u8, e: [[i64; 4]; 3], inv_area: f32) {
-        let q = self.len;
-        (self.qx[q], self.covered[q]) = (qx, covered);
-        self.partial |= covered != 0b1111;
-        for (lanes, edge) in self.e.iter_mut().zip(&e) {
-            lanes[4 * q..4 * q + 4].copy_from_slice(edge);
-        }
-        self.inv_area = inv_area;
-        self.len += 1;
     }
 
     /// Depth-tests, shades and writes the waiting quads (of row `qy`).
@@ -352,6 +391,21 @@ fn run_lanes(
         for (lane, o) in e[start..start + lanes].iter_mut().zip(&offsets[..lanes]) {
             *lane = base + o;
         }
+    }
+}
+
+/// Whether each of `lanes` lanes, at `base + offsets`, is inside all three edges.
+#[inline(always)]
+fn cover_lanes(
+    offsets: &[[i64; MAX_LANES]; 3],
+    base: [i64; 3],
+    thresholds: [i64; 3],
+    lanes: usize,
+    inside: &mut [u8; MAX_LANES],
+) {
+    for k in 0..lanes.min(MAX_LANES) {
+        let each = |e: usize| base[e] + offsets[e][k] >= thresholds[e];
+        inside[k] = u8::from(each(0) & each(1) & each(2));
     }
 }
 

@@ -303,63 +303,40 @@ fn raster_triangle<S: Shader>(
     if qx0 > qx1 || qy0 > qy1 {
         return;
     }
-    let [e0, e1, e2] = tri.edges;
+    let mut masks = [0u8; crate::pipeline::batch::BATCH];
     let mut qy = qy0;
     while qy <= qy1 {
         // Edge values at lane 0 of the row's first quad; lanes add a (x + 1) and b (y + 1).
-        let mut r = [e0.at(qx0 as i64, qy as i64), e1.at(qx0 as i64, qy as i64), e2.at(qx0 as i64, qy as i64)];
+        let mut r = tri.edges.map(|e| e.at(qx0 as i64, qy as i64));
+        // The quads' second row, unless it lies past the tile (an odd target height's last row).
+        let second_row = qy + 1 < y1;
         let mut qx = qx0;
-        if full && qy + 1 < y1 {
-            // Whole quads of a tile the triangle covers (every quad up to the tile's last pair of
-            // columns): no test can fail, and their lanes' edge values are runs.
-            let last = (x1 - x1 % 2).checked_sub(2).map(|l| l.min(qx1));
-            let mut left = match last {
-                Some(last) if qx0 <= last => ((last - qx0) / 2 + 1) as usize,
-                _ => 0,
-            };
-            while left > 0 {
-                if batch.is_full() {
-                    batch.flush(tri, qy, pipeline, shader, band, stats);
-                }
-                let m = left.min(batch.room());
-                batch.push_run(qx, m, r, &tri.edges, tri.inv_area);
-                qx += 2 * m as u32;
-                for (r, e) in r.iter_mut().zip(&tri.edges) {
-                    *r += 2 * m as i64 * e.a;
-                }
-                left -= m;
-            }
-        }
         while qx <= qx1 {
-            let lane_e = |e: &crate::pipeline::setup::Edge, base: i64| [base, base + e.a, base + e.b, base + e.a + e.b];
-            let l0 = lane_e(&e0, r[0]);
-            let l1 = lane_e(&e1, r[1]);
-            let l2 = lane_e(&e2, r[2]);
-            let mut covered = 0u8;
-            if full && qx + 1 < x1 && qy + 1 < y1 {
-                // A whole quad inside a tile the triangle covers: no test can fail.
-                covered = 0b1111;
-            } else {
-                for i in 0..4 {
-                    let (px, py) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
-                    if px < x1
-                        && py < y1
-                        && (full || (l0[i] >= e0.threshold && l1[i] >= e1.threshold && l2[i] >= e2.threshold))
-                    {
-                        covered |= 1 << i;
-                    }
-                }
-            }
-            r[0] += 2 * e0.a;
-            r[1] += 2 * e1.a;
-            r[2] += 2 * e2.a;
-            if covered != 0 {
-                if batch.is_full() {
+            // Up to a batch of quads side by side; the last one's second column may lie past the
+            // tile (an odd target width's last column).
+            let count = (((qx1 - qx) / 2 + 1) as usize).min(crate::pipeline::batch::BATCH);
+            let cut_col = qx + 2 * count as u32 > x1;
+            if full && second_row && !cut_col {
+                // Whole quads of a tile the triangle covers: no test can fail.
+                if batch.room() < count {
                     batch.flush(tri, qy, pipeline, shader, band, stats);
                 }
-                batch.push(qx, covered, [l0, l1, l2], tri.inv_area);
+                batch.push_run(qx, count, r, &tri.edges, tri.inv_area);
+            } else if let Some((first, last)) =
+                batch.span_coverage(count, r, &tri.edges, full, second_row, cut_col, &mut masks)
+            {
+                // The quads from the first to the last that cover a pixel (a hole between, only in
+                // a sliver, is dropped at the flush).
+                if batch.room() < last - first + 1 {
+                    batch.flush(tri, qy, pipeline, shader, band, stats);
+                }
+                let at = std::array::from_fn(|i| r[i] + 2 * first as i64 * tri.edges[i].a);
+                batch.push_masked(qx + 2 * first as u32, at, &tri.edges, tri.inv_area, &masks[first..=last]);
             }
-            qx += 2;
+            qx += 2 * count as u32;
+            for (r, e) in r.iter_mut().zip(&tri.edges) {
+                *r += 2 * count as i64 * e.a;
+            }
         }
         // The quads of one row are distinct pixels: testing them all before writing any is the
         // same as one by one.
