@@ -38,8 +38,11 @@ pub(super) struct Batch<V> {
     covered: [u8; BATCH],
     /// Whether a quad pushed since the last flush has a lane uncovered.
     partial: bool,
-    /// Each lane's three edge values (four lanes a quad; helpers included, for their varyings).
-    e: [[i64; MAX_LANES]; 3],
+    /// The runs of quads side by side pushed since the last flush: each one's first quad and the
+    /// edge values at its lane 0; a lane's edge values are those plus its offsets in the run
+    /// (helpers included, for their varyings).
+    runs: [(usize, [i64; 3]); BATCH],
+    n_runs: usize,
     /// The triangle's `1 / area`: `e * inv_area` are the screen-space barycentrics.
     inv_area: f32,
     /// Each lane's edge values in a run of whole quads, relative to the run's first lane, and the
@@ -69,7 +72,8 @@ impl<V: Varyings> Batch<V> {
             qx: [0; BATCH],
             covered: [0; BATCH],
             partial: false,
-            e: [[0; MAX_LANES]; 3],
+            runs: [(0, [0; 3]); BATCH],
+            n_runs: 0,
             inv_area: 0.0,
             run_offsets: [[0; MAX_LANES]; 3],
             run_edges: [(0, 0); 3],
@@ -159,11 +163,13 @@ impl<V: Varyings> Batch<V> {
     /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
     pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
         self.run_offsets_for(edges);
-        let (start, lanes) = (4 * self.len, 4 * count);
-        crate::simd::dispatch!(run_lanes(&mut self.e, &self.run_offsets, base, start, lanes));
-        for q in 0..count {
-            (self.qx[self.len + q], self.covered[self.len + q]) = (qx + 2 * q as u32, 0b1111);
+        debug_assert!(count > 0 && self.len + count <= BATCH);
+        self.runs[self.n_runs] = (self.len, base);
+        self.n_runs += 1;
+        for (q, x) in self.qx[self.len..self.len + count].iter_mut().enumerate() {
+            *x = qx + 2 * q as u32;
         }
+        self.covered[self.len..self.len + count].fill(0b1111);
         self.inv_area = inv_area;
         self.len += count;
     }
@@ -204,7 +210,9 @@ impl<V: Varyings> Batch<V> {
             qx: qxs,
             covered: coverage,
             partial,
-            e,
+            runs,
+            n_runs,
+            run_offsets,
             inv_area,
             quads: slots,
             depth,
@@ -217,7 +225,8 @@ impl<V: Varyings> Batch<V> {
             ..
         } = self;
         let [w1, w2] = w;
-        crate::simd::dispatch!(@ level, lane_setup(tri, e, *inv_area, n_lanes, depth, w1, w2));
+        let runs = &runs[..std::mem::take(n_runs)];
+        crate::simd::dispatch!(@ level, lane_setup(tri, runs, *len, run_offsets, *inv_area, depth, w1, w2));
         // A unorm depth attachment tests and stores the fragment's depth as its own code.
         let has_depth = band.depth.is_some() || band.depth_clear.is_some();
         if band.depth_format != DepthFormat::Depth32Float && has_depth {
@@ -378,22 +387,6 @@ impl<V: Varyings> Batch<V> {
     }
 }
 
-/// A run's lanes' edge values: `base + offset`, from lane `start`, `lanes` of them.
-#[inline(always)]
-fn run_lanes(
-    e: &mut [[i64; MAX_LANES]; 3],
-    offsets: &[[i64; MAX_LANES]; 3],
-    base: [i64; 3],
-    start: usize,
-    lanes: usize,
-) {
-    for (e, (offsets, base)) in e.iter_mut().zip(offsets.iter().zip(base)) {
-        for (lane, o) in e[start..start + lanes].iter_mut().zip(&offsets[..lanes]) {
-            *lane = base + o;
-        }
-    }
-}
-
 /// Whether each of `lanes` lanes, at `base + offsets`, is inside all three edges.
 #[inline(always)]
 fn cover_lanes(
@@ -453,31 +446,41 @@ fn plane_lanes(
 }
 
 /// Each lane's depth (clamped to the viewport's [0, 1]) and perspective-correct barycentrics
-/// (docs/DESIGN.md §2.6), the scalar path's operations in its order, over `lanes` lanes.
+/// (docs/DESIGN.md §2.6), the scalar path's operations in its order, over the lanes of `quads`
+/// quads in `runs` (each one's first quad and edge values at its lane 0, its lanes' values those
+/// plus `offsets`).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn lane_setup<V>(
     tri: &Triangle<V>,
-    e: &[[i64; MAX_LANES]; 3],
+    runs: &[(usize, [i64; 3])],
+    quads: usize,
+    offsets: &[[i64; MAX_LANES]; 3],
     inv_area: f32,
-    lanes: usize,
     depth: &mut [f32; MAX_LANES],
     w1: &mut [f32; MAX_LANES],
     w2: &mut [f32; MAX_LANES],
 ) {
     let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
     let [iw0, iw1, iw2] = tri.inv_w;
-    for k in 0..lanes.min(MAX_LANES) {
-        // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area.
-        let b = [e[0][k] as f32 * inv_area, e[1][k] as f32 * inv_area, e[2][k] as f32 * inv_area];
-        let z = z0 + b[1] * dz1 + b[2] * dz2;
-        // A NaN (only from overflowing unclipped depth) becomes 0.
-        depth[k] = if z > 0.0 { z.min(1.0) } else { 0.0 };
-        let p0 = b[0] * iw0;
-        let p1 = b[1] * iw1;
-        let p2 = b[2] * iw2;
-        let sum = p0 + p1 + p2;
-        w1[k] = p1 / sum;
-        w2[k] = p2 / sum;
+    for (i, &(first, base)) in runs.iter().enumerate() {
+        let (start, end) = (4 * first, 4 * runs.get(i + 1).map_or(quads, |r| r.0));
+        let offsets = [&offsets[0][..end - start], &offsets[1][..end - start], &offsets[2][..end - start]];
+        let lanes = depth[start..end].iter_mut().zip(&mut w1[start..end]).zip(&mut w2[start..end]);
+        for (j, ((depth, w1), w2)) in lanes.enumerate() {
+            // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area.
+            let e = |n: usize| base[n] + offsets[n][j];
+            let b = [e(0) as f32 * inv_area, e(1) as f32 * inv_area, e(2) as f32 * inv_area];
+            let z = z0 + b[1] * dz1 + b[2] * dz2;
+            // A NaN (only from overflowing unclipped depth) becomes 0.
+            *depth = if z > 0.0 { z.min(1.0) } else { 0.0 };
+            let p0 = b[0] * iw0;
+            let p1 = b[1] * iw1;
+            let p2 = b[2] * iw2;
+            let sum = p0 + p1 + p2;
+            *w1 = p1 / sum;
+            *w2 = p2 / sum;
+        }
     }
 }
 
