@@ -122,7 +122,7 @@ impl CubeMap {
         assert!(level.available(), "{level:?} on a CPU without it");
         let n = len.next_multiple_of(LANE_CHUNK).min(MAX_LANES);
         let mut taps = Taps::new();
-        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, &mut taps));
+        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, &mut taps));
         filter_taps(self, &taps, n, out, level);
         // Lanes whose taps leave the face (edges and corners: a few in a frame) on the scalar path,
         // found 16 lanes at a time.
@@ -138,15 +138,16 @@ impl CubeMap {
         }
     }
 
-    /// Step 1: each lane's face, weights and first tap, and whether all four taps lie on its face;
-    /// `taps.first` is 0 for a lane whose taps do not (so every index read is in the storage).
+    /// Step 1, over the first `n` lanes: each lane's face, weights and first tap, and whether all
+    /// four taps lie on its face; `taps.first` is 0 for a lane whose taps do not (so every index
+    /// read is in the storage).
     #[inline(always)]
-    fn setup_lanes(&self, [dx, dy, dz]: [&[f32; MAX_LANES]; 3], taps: &mut Taps) {
+    fn setup_lanes(&self, [dx, dy, dz]: [&[f32; MAX_LANES]; 3], n: usize, taps: &mut Taps) {
         let nf = self.size as f32;
         let last = (self.size - 1) as f32;
         let size = self.size as i32;
         let face_len = size * size;
-        for k in 0..MAX_LANES {
+        for k in 0..n.min(MAX_LANES) {
             let (x, y, z) = (dx[k], dy[k], dz[k]);
             let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
             // select_face's three cases as selects.
