@@ -346,14 +346,27 @@ impl<V: Varyings> Batch<V> {
             let (y0, width) = (band.y0, band.width as usize);
             let mut depth_target = if depth_writes { band.depth.as_deref_mut() } else { None };
             if all_live {
+                // The batch's runs as they were pushed, every lane live: each run's two rows of
+                // codes (and depths) written as two spans.
                 stats.fragments_shaded += n as u64;
+                for (i, &(first, _)) in runs.iter().enumerate() {
+                    let end = runs.get(i + 1).map_or(shaded, |r| r.0);
+                    let row0 = (qy - y0) as usize * width + qxs[first] as usize;
+                    let lanes = &codes[4 * first..4 * end];
+                    write_run(&mut target[row0..row0 + 2 * (end - first)], lanes, 0);
+                    write_run(&mut target[row0 + width..row0 + width + 2 * (end - first)], lanes, 2);
+                    if let Some(d) = depth_target.as_deref_mut() {
+                        let lanes = &depth[4 * first..4 * end];
+                        write_run(&mut d[row0..row0 + 2 * (end - first)], lanes, 0);
+                        write_run(&mut d[row0 + width..row0 + width + 2 * (end - first)], lanes, 2);
+                    }
+                }
+                return;
             }
             for (k, quad) in quads.iter().enumerate() {
-                if !all_live {
-                    let passed = quad.live.count_ones() as u64;
-                    stats.fragments_shaded += passed;
-                    stats.helper_invocations += 4 - passed;
-                }
+                let passed = quad.live.count_ones() as u64;
+                stats.fragments_shaded += passed;
+                stats.helper_invocations += 4 - passed;
                 let row0 = (quad.y - y0) as usize * width + quad.x as usize;
                 if quad.live == 0b1111 {
                     target[row0..row0 + 2].copy_from_slice(&codes[4 * k..4 * k + 2]);
@@ -384,6 +397,14 @@ impl<V: Varyings> Batch<V> {
         for (quad, colours) in quads.iter().zip(&*out) {
             write_quad(quad, colours, pipeline, band, stats);
         }
+    }
+}
+
+/// One row of a run of quads from their lanes (four a quad): lanes `row` and `row + 1` of each.
+#[inline(always)]
+fn write_run<T: Copy>(span: &mut [T], lanes: &[T], row: usize) {
+    for (pair, quad) in span.chunks_exact_mut(2).zip(lanes.chunks_exact(4)) {
+        pair.copy_from_slice(&quad[row..row + 2]);
     }
 }
 
