@@ -32,7 +32,7 @@ pub(super) struct Taps {
 }
 
 impl Taps {
-    pub(super) fn new() -> Self {
+    pub(super) const fn new() -> Self {
         Self {
             first: [0; MAX_LANES],
             row: [0; MAX_LANES],

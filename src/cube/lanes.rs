@@ -121,11 +121,21 @@ impl CubeMap {
     ) {
         assert!(level.available(), "{level:?} on a CPU without it");
         let n = len.next_multiple_of(LANE_CHUNK).min(MAX_LANES);
-        let mut taps = Taps::new();
-        crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, &mut taps));
-        filter_taps(self, &taps, n, out, level);
-        // Lanes whose taps leave the face (edges and corners: a few in a frame) on the scalar path,
-        // found 16 lanes at a time.
+        // Each thread's step-1 scratch, kept: a call then clears none of its 3 KiB (step 1 writes
+        // every lane the others read).
+        thread_local! {
+            static TAPS: std::cell::RefCell<Taps> = const { std::cell::RefCell::new(Taps::new()) };
+        }
+        TAPS.with_borrow_mut(|taps| {
+            crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, taps));
+            filter_taps(self, taps, n, out, level);
+            self.fix_edge_lanes(taps, len, dirs, out);
+        });
+    }
+
+    /// Step 3: the lanes whose taps leave the face (edges and corners: a few in a frame) on the
+    /// scalar path, found 16 lanes at a time.
+    fn fix_edge_lanes(&self, taps: &Taps, len: usize, dirs: [&[f32; MAX_LANES]; 3], out: &mut ColorLanes) {
         for (c, chunk) in taps.inside[..len].chunks(LANE_CHUNK).enumerate() {
             if chunk.iter().fold(true, |all, &inside| all & inside) {
                 continue;
