@@ -197,6 +197,10 @@ impl<'a> RenderPass<'a> {
             .into_par_iter()
             .zip(depth_bands.into_par_iter())
             .enumerate()
+            // Every band a task of its own, so that a thread left without work takes the next
+            // band, not the half of a half: with cores of unequal speed (a shared machine) the
+            // bands go to whichever is free.
+            .with_max_len(1)
             .map(|(band_index, (mut color, mut depth))| {
                 let mut s = PipelineStatistics::default();
                 // One batch (and its scratch lanes) for the whole band, reused by every triangle.
