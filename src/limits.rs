@@ -212,6 +212,25 @@ pub(crate) fn try_filled<T: Clone>(n: usize, value: T, what: &str) -> Result<Vec
     Ok(v)
 }
 
+/// `n` zeros (0.0) in a fallibly allocated vector, asked of the allocator as zeroed memory: the
+/// system hands a large block out unmapped until it is touched, so a buffer never written (the
+/// depth of a frame whose clear stays deferred) costs no resident memory.
+pub(crate) fn try_zeroed_f32(n: usize, what: &str) -> Result<Vec<f32>> {
+    let error = || Error::OutOfMemory { what: what.to_string(), bytes: (n as u64).saturating_mul(4) };
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<f32>(n).map_err(|_| error())?;
+    // SAFETY: the layout's size is not zero.
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f32>();
+    if ptr.is_null() {
+        return Err(error());
+    }
+    // SAFETY: a block of the global allocator with the layout of n f32 (the one Vec frees it
+    // with), every byte zero, which is the f32 0.0: n initialised elements.
+    Ok(unsafe { Vec::from_raw_parts(ptr, n, n) })
+}
+
 /// The items of `iter` (exactly `n` of them) in a fallibly allocated vector.
 pub(crate) fn try_collect<T>(n: usize, iter: impl Iterator<Item = T>, what: &str) -> Result<Vec<T>> {
     let mut v = try_vec(n, what)?;
@@ -282,6 +301,19 @@ mod tests {
     fn refused_allocations_are_errors_not_aborts() {
         let e = try_vec::<[f32; 4]>(usize::MAX / 32, "a huge buffer").unwrap_err();
         assert!(matches!(e, Error::OutOfMemory { .. }), "{e}");
+        // Zeroed buffers too: too large for a layout, or for the allocator.
+        for n in [usize::MAX / 2, usize::MAX / 8] {
+            let e = try_zeroed_f32(n, "a huge depth buffer").unwrap_err();
+            assert!(matches!(e, Error::OutOfMemory { .. }), "{e}");
+        }
+    }
+
+    #[test]
+    fn zeroed_buffers_hold_zeros() {
+        assert!(try_zeroed_f32(0, "none").unwrap().is_empty());
+        let v = try_zeroed_f32(3 << 20, "a depth buffer").unwrap();
+        assert_eq!(v.len(), 3 << 20);
+        assert!(v.iter().all(|&x| x.to_bits() == 0));
     }
 
     #[test]

@@ -484,8 +484,11 @@ impl DepthTarget {
     pub fn try_new_with_format(width: u32, height: u32, clear_value: f32, format: DepthFormat) -> Result<Self> {
         check_size(width, height)?;
         let n = width as usize * height as usize;
-        let texels = crate::limits::try_filled(n, format.quantize(clear_value), "a depth buffer")?;
-        Ok(Self { width, height, format, texels, pending: None, written: std::sync::OnceLock::new() })
+        // The clear deferred from the start, over memory not touched until a pass writes depth: a
+        // sky-only frame's buffer then never becomes resident.
+        let texels = crate::limits::try_zeroed_f32(n, "a depth buffer")?;
+        let pending = Some(format.quantize(clear_value));
+        Ok(Self { width, height, format, texels, pending, written: std::sync::OnceLock::new() })
     }
 
     /// The format.

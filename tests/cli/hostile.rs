@@ -172,8 +172,9 @@ fn a_run_within_its_budget_stays_within_it() {
     write(d, "s.toml", "[output]\nwidth = 1024\nheight = 1024\n[sky]\nprocedural = \"daylight\"\nsize = 256\n");
     let m = run(d, &["render", "s.toml", "-o", "o.png", "--max-memory", "128M"]);
     assert_eq!(m.output.status.code(), Some(0), "{}", text(&m.output.stderr));
-    // Its colour and depth targets alone are 20 MiB: the measurement sees the binary's own memory.
-    assert!(m.peak_rss > 20 << 20 && m.peak_rss < 128 << 20, "peak {} MiB", m.peak_rss >> 20);
+    // Its colour target and the image written from it alone are 8 MiB (the depth buffer, which a
+    // sky alone never writes, is never resident): the measurement sees the process's memory.
+    assert!(m.peak_rss > 8 << 20 && m.peak_rss < 128 << 20, "peak {} MiB", m.peak_rss >> 20);
 }
 
 #[test]
