@@ -177,9 +177,9 @@ proptest! {
     }
 }
 
-/// Every golden camera frame (the oracle's own PNG) lies inside its intervals under both profiles,
-/// and the verdict of a 160x120 golden stays within its budget (about 0.03-0.25 s alone in release;
-/// the bound leaves room for the other tests running beside it on two cores).
+/// Every golden camera frame (the oracle's own PNG) lies inside its intervals under both profiles.
+/// (How long a verdict takes is the benchmarks' business: a wall-clock bound here failed a debug
+/// run whose two cores were shared with a build.)
 #[test]
 fn every_golden_frame_lies_inside_its_intervals() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
@@ -191,10 +191,8 @@ fn every_golden_frame_lies_inside_its_intervals() {
         }
         let png = skyrast::io::open_image(&path.with_extension("png"), u64::MAX).unwrap();
         for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
-            let t = std::time::Instant::now();
             let iv = verdict::intervals(&scene, &p).unwrap();
             let j = verdict::judge_image(&iv, &png, &path).unwrap();
-            let secs = t.elapsed().as_secs_f64();
             assert!(
                 j.passed(),
                 "{} under {}: {} failing, worst {:?}",
@@ -203,7 +201,6 @@ fn every_golden_frame_lies_inside_its_intervals() {
                 j.failing,
                 j.worst.first()
             );
-            assert!(secs < 3.0, "{}: {secs:.2} s", path.display());
         }
         judged += 1;
     }
