@@ -72,19 +72,23 @@ static LEVEL: AtomicU8 = AtomicU8::new(0);
 
 /// The level the lane loops run at: `SKYRAST_SIMD` if set and available, else the widest.
 #[must_use]
+#[inline]
 pub fn level() -> Level {
+    // Asked several times per batch of quads: the common case inline, the first choice out of line.
     match LEVEL.load(Ordering::Relaxed) {
-        0 => {
-            let chosen = std::env::var("SKYRAST_SIMD")
-                .ok()
-                .and_then(|name| Level::ALL.into_iter().find(|l| l.name() == name))
-                .filter(|l| l.available())
-                .unwrap_or_else(Level::widest);
-            set_level(chosen);
-            chosen
-        }
+        0 => choose_level(),
         k => Level::ALL[usize::from(k) - 1],
     }
+}
+
+#[cold]
+fn choose_level() -> Level {
+    let chosen = std::env::var("SKYRAST_SIMD")
+        .ok()
+        .and_then(|name| Level::ALL.into_iter().find(|l| l.name() == name))
+        .filter(|l| l.available())
+        .unwrap_or_else(Level::widest);
+    set_level(chosen)
 }
 
 /// Chooses the level for the whole process (tests compare levels); one the CPU lacks becomes the
