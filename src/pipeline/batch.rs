@@ -49,6 +49,8 @@ pub(super) struct Batch<V> {
     /// edges' (a, b) they were computed for.
     run_offsets: [[i64; MAX_LANES]; 3],
     run_edges: [(i64, i64); 3],
+    /// How many lanes of `run_offsets` hold those edges' offsets.
+    run_valid: usize,
     quads: [Quad<V>; BATCH],
     // Scratch of `flush`, kept here so that a flush does not clear kilobytes of stack each time.
     depth: [f32; MAX_LANES],
@@ -77,6 +79,7 @@ impl<V: Varyings> Batch<V> {
             inv_area: 0.0,
             run_offsets: [[0; MAX_LANES]; 3],
             run_edges: [(0, 0); 3],
+            run_valid: 0,
             quads: [empty; BATCH],
             depth: [0.0; MAX_LANES],
             w: [[0.0; MAX_LANES]; 2],
@@ -93,17 +96,22 @@ impl<V: Varyings> Batch<V> {
         BATCH - self.len
     }
 
-    /// The lanes' offsets of a run for these edges.
-    fn run_offsets_for(&mut self, edges: &[Edge; 3]) {
+    /// The first `lanes` lanes' offsets of a run for these edges (computed as far as asked: a
+    /// small triangle's runs are short).
+    fn run_offsets_for(&mut self, edges: &[Edge; 3], lanes: usize) {
         let ab = edges.map(|e| (e.a, e.b));
         if self.run_edges != ab {
             self.run_edges = ab;
+            self.run_valid = 0;
+        }
+        if self.run_valid < lanes {
             for (offsets, (a, b)) in self.run_offsets.iter_mut().zip(ab) {
-                for (k, o) in offsets.iter_mut().enumerate() {
+                for (k, o) in offsets.iter_mut().enumerate().take(lanes).skip(self.run_valid) {
                     // Lane i of quad q sits at (2q + (i & 1), i >> 1) from the run's first pixel.
                     *o = (2 * (k as i64 >> 2) + (k as i64 & 1)) * a + ((k as i64 >> 1) & 1) * b;
                 }
             }
+            self.run_valid = lanes;
         }
     }
 
@@ -127,7 +135,7 @@ impl<V: Varyings> Batch<V> {
         if full {
             masks[..count].fill(0b1111);
         } else {
-            self.run_offsets_for(edges);
+            self.run_offsets_for(edges, 4 * count);
             let mut inside = [0u8; MAX_LANES];
             let thresholds = edges.map(|e| e.threshold);
             crate::simd::dispatch!(cover_lanes(&self.run_offsets, base, thresholds, 4 * count, &mut inside));
@@ -162,7 +170,7 @@ impl<V: Varyings> Batch<V> {
     /// Adds `count` (at most [`room`](Self::room)) whole covered quads side by side from column `qx`,
     /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
     pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
-        self.run_offsets_for(edges);
+        self.run_offsets_for(edges, 4 * count);
         debug_assert!(count > 0 && self.len + count <= BATCH);
         self.runs[self.n_runs] = (self.len, base);
         self.n_runs += 1;
