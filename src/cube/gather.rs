@@ -270,21 +270,7 @@ mod x86 {
             let row = |i: usize| _mm_loadu_si128(origin.add(i * size).cast());
             let win = _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row(0)), row(1));
             let win = _mm512_inserti32x4::<3>(_mm512_inserti32x4::<2>(win, row(2)), row(3));
-            let p = self.positions(4, c0);
-            let byte = _mm512_set1_epi32(0xff);
-            for (c, table) in tables.iter().enumerate() {
-                let codes = channel(win, c, byte);
-                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes);
-                let value = if _mm512_cmpneq_epi32_mask(codes, first) == 0 {
-                    // One code in the whole window: every tap's (see eight_avx512).
-                    flat(codes, table)
-                } else {
-                    let values = _mm512_i32gather_ps::<4>(codes, table.as_ptr());
-                    let v = p.map(|p| _mm512_permutexvar_ps(p, values));
-                    filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, self.a, self.b)
-                };
-                _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
-            }
+            self.filter(&[win], self.positions(4, c0), tables, out, k);
         }
 
         /// The 8 x 4 window at column `c0`: two vectors of 16 texels (rows 0-1, 2-3).
@@ -306,17 +292,37 @@ mod x86 {
             let row = |i: usize| _mm256_loadu_si256(origin.add(i * size).cast());
             let low = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(0)), row(1));
             let high = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(2)), row(3));
-            let p = self.positions(8, c0);
+            self.filter(&[low, high], self.positions(8, c0), tables, out, k);
+        }
+
+        /// Each channel of the window's texels (one vector, or two for 8 x 4: positions 16-31 in
+        /// the second) filtered at the lanes' tap positions `p`, into lanes `k..k + 16` of `out`.
+        #[inline(always)]
+        unsafe fn filter(
+            &self,
+            win: &[__m512i],
+            p: [__m512i; 4],
+            tables: &[&[f32; 256]; 4],
+            out: &mut ColorLanes,
+            k: usize,
+        ) {
             let byte = _mm512_set1_epi32(0xff);
             for (c, table) in tables.iter().enumerate() {
-                let (cl, ch) = (channel(low, c, byte), channel(high, c, byte));
-                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), cl);
-                let value = if _mm512_cmpneq_epi32_mask(cl, first) | _mm512_cmpneq_epi32_mask(ch, first) == 0 {
-                    flat(cl, table)
+                // The last vector twice for a 4 x 4 window: the same test, no second gather.
+                let codes = [channel(win[0], c, byte), channel(win[win.len() - 1], c, byte)];
+                let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes[0]);
+                let differ = _mm512_cmpneq_epi32_mask(codes[0], first) | _mm512_cmpneq_epi32_mask(codes[1], first);
+                let value = if differ == 0 {
+                    // One code in the whole window: every tap's (see eight_avx512).
+                    flat(codes[0], table)
                 } else {
-                    let (vl, vh) =
-                        (_mm512_i32gather_ps::<4>(cl, table.as_ptr()), _mm512_i32gather_ps::<4>(ch, table.as_ptr()));
-                    let v = p.map(|p| _mm512_permutex2var_ps(vl, p, vh));
+                    let low = _mm512_i32gather_ps::<4>(codes[0], table.as_ptr());
+                    let v = if win.len() == 1 {
+                        p.map(|p| _mm512_permutexvar_ps(p, low))
+                    } else {
+                        let high = _mm512_i32gather_ps::<4>(codes[1], table.as_ptr());
+                        p.map(|p| _mm512_permutex2var_ps(low, p, high))
+                    };
                     filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, self.a, self.b)
                 };
                 _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
