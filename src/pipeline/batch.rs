@@ -168,7 +168,8 @@ impl<V: Varyings> Batch<V> {
     }
 
     /// Adds `count` (at most [`room`](Self::room)) whole covered quads side by side from column `qx`,
-    /// `base` the edge values at the first one's lane 0: the lanes' values as lane loops.
+    /// `base` the edge values at the first one's lane 0: a run, whose lanes' values the flush adds
+    /// up from `base` and the offsets.
     pub(super) fn push_run(&mut self, qx: u32, count: usize, base: [i64; 3], edges: &[Edge; 3], inv_area: f32) {
         self.run_offsets_for(edges, 4 * count);
         debug_assert!(count > 0 && self.len + count <= BATCH);
