@@ -182,11 +182,11 @@ mod x86 {
                 if rmax - r0 <= 2 {
                     let window = Window { r, c, r0, a, b };
                     if cmax - cmin.min(size as i32 - 4) <= 2 {
-                        window.four(base, size, cmin.min(size as i32 - 4), tables, out, k);
+                        window.read(base, size, 4, cmin.min(size as i32 - 4), tables, out, k);
                         continue;
                     }
                     if size >= 8 && cmax - cmin.min(size as i32 - 8) <= 6 {
-                        window.eight(base, size, cmin.min(size as i32 - 8), tables, out, k);
+                        window.read(base, size, 8, cmin.min(size as i32 - 8), tables, out, k);
                         continue;
                     }
                 }
@@ -250,49 +250,37 @@ mod x86 {
             [p00, _mm512_add_epi32(p00, one), p01, _mm512_add_epi32(p01, one)]
         }
 
-        /// The 4 x 4 window at column `c0`: one vector of 16 texels, one gather of values per channel.
+        /// The `w` x 4 window at column `c0` (`w` 4: one vector of 16 texels; 8: two, rows 0-1 and
+        /// 2-3), each channel filtered into lanes `k..k + 16` of `out`.
         ///
         /// # Safety
-        /// AVX-512F; rows `r0..r0 + 4` and columns `c0..c0 + 4` lie in the storage at `base`;
-        /// lanes `k..k + 16` of `out` exist.
+        /// AVX-512F; rows `r0..r0 + 4` and columns `c0..c0 + w` lie in the storage at `base`.
         #[inline(always)]
-        unsafe fn four(
+        #[allow(clippy::too_many_arguments)]
+        unsafe fn read(
             &self,
             base: *const i32,
             size: usize,
+            w: usize,
             c0: i32,
             tables: &[&[f32; 256]; 4],
             out: &mut ColorLanes,
             k: usize,
         ) {
-            debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + 4 <= size);
+            debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + w <= size);
             let origin = base.add(self.r0 as usize * size + c0 as usize);
-            let row = |i: usize| _mm_loadu_si128(origin.add(i * size).cast());
-            let win = _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row(0)), row(1));
-            let win = _mm512_inserti32x4::<3>(_mm512_inserti32x4::<2>(win, row(2)), row(3));
-            self.filter(&[win], self.positions(4, c0), tables, out, k);
-        }
-
-        /// The 8 x 4 window at column `c0`: two vectors of 16 texels (rows 0-1, 2-3).
-        ///
-        /// # Safety
-        /// As [`four`](Self::four), with columns `c0..c0 + 8`.
-        #[inline(always)]
-        unsafe fn eight(
-            &self,
-            base: *const i32,
-            size: usize,
-            c0: i32,
-            tables: &[&[f32; 256]; 4],
-            out: &mut ColorLanes,
-            k: usize,
-        ) {
-            debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + 8 <= size);
-            let origin = base.add(self.r0 as usize * size + c0 as usize);
-            let row = |i: usize| _mm256_loadu_si256(origin.add(i * size).cast());
-            let low = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(0)), row(1));
-            let high = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(2)), row(3));
-            self.filter(&[low, high], self.positions(8, c0), tables, out, k);
+            let p = self.positions(w as i32, c0);
+            if w == 4 {
+                let row = |i: usize| _mm_loadu_si128(origin.add(i * size).cast());
+                let win = _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row(0)), row(1));
+                let win = _mm512_inserti32x4::<3>(_mm512_inserti32x4::<2>(win, row(2)), row(3));
+                self.filter(&[win], p, tables, out, k);
+            } else {
+                let row = |i: usize| _mm256_loadu_si256(origin.add(i * size).cast());
+                let low = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(0)), row(1));
+                let high = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(2)), row(3));
+                self.filter(&[low, high], p, tables, out, k);
+            }
         }
 
         /// Each channel of the window's texels (one vector, or two for 8 x 4: positions 16-31 in
