@@ -37,6 +37,8 @@
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN handling is deliberate everywhere.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(feature = "backend")]
+pub mod backend;
 mod compare;
 pub mod cube;
 mod error;

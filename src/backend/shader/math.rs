@@ -1,0 +1,1 @@
+//! WGSL's scalar builtins (placeholder until the deterministic implementations land).

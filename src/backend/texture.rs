@@ -1,0 +1,1 @@
+//! Texture storage, formats and sampling (placeholder).
