@@ -121,19 +121,25 @@ impl CubeTexture {
         let comp = |k: usize| dirs.map(|d| d[k]);
         let dx = [dpdx_fine(comp(0)), dpdx_fine(comp(1)), dpdx_fine(comp(2))];
         let dy = [dpdy_fine(comp(0)), dpdy_fine(comp(1)), dpdy_fine(comp(2))];
-        std::array::from_fn(|i| {
-            let (face, ma, sc, tc) = select_face(dirs[i]);
-            let (m, ms, si, ss, ti, ts) = face_axes(face);
-            let ma2 = ma * ma;
-            let d = |dv: &[[f32; 4]; 3]| {
-                let dma = ms * dv[m][i];
-                let dsc = ss * dv[si][i];
-                let dtc = ts * dv[ti][i];
-                (0.5 * (dsc / ma - sc * dma / ma2) * n, 0.5 * (dtc / ma - tc * dma / ma2) * n)
-            };
-            let (dudx, dvdx) = d(&dx);
-            let (dudy, dvdy) = d(&dy);
-            lod_from_derivatives(dudx, dvdx, dudy, dvdy)
-        })
+        std::array::from_fn(|i| cube_lod(dirs[i], dx.map(|d| d[i]), dy.map(|d| d[i]), n))
     }
+}
+
+/// The level of detail of direction `dir` with screen derivatives `dx`, `dy` (per axis) on an
+/// `n`-texel level 0, on the face `dir` selects (Vulkan's cube-map derivative rule, docs/DESIGN.md
+/// §3.4): what [`CubeTexture::lod_quad`] computes per lane, and explicit gradients use.
+#[must_use]
+pub(crate) fn cube_lod(dir: Vec3, dx: [f32; 3], dy: [f32; 3], n: f32) -> f32 {
+    let (face, ma, sc, tc) = select_face(dir);
+    let (m, ms, si, ss, ti, ts) = face_axes(face);
+    let ma2 = ma * ma;
+    let d = |dv: [f32; 3]| {
+        let dma = ms * dv[m];
+        let dsc = ss * dv[si];
+        let dtc = ts * dv[ti];
+        (0.5 * (dsc / ma - sc * dma / ma2) * n, 0.5 * (dtc / ma - tc * dma / ma2) * n)
+    };
+    let (dudx, dvdx) = d(dx);
+    let (dudy, dvdy) = d(dy);
+    lod_from_derivatives(dudx, dvdx, dudy, dvdy)
 }

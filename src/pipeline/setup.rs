@@ -61,6 +61,8 @@ pub(crate) struct Triangle<V> {
     pub max_x: u32,
     pub max_y: u32,
     pub inv_area: f32,
+    /// Whether it faces the front (the snapped area's sign against `FrontFace`): WGSL `front_facing`.
+    pub front: bool,
     /// Screen-space depth plane: z = z0 + b1 * dz1 + b2 * dz2.
     pub z0: f32,
     pub dz1: f32,
@@ -84,8 +86,38 @@ pub(crate) enum Setup<V> {
     Triangle(Triangle<V>),
 }
 
+/// Where setup maps NDC to (wgpu `set_viewport`, docs/DESIGN.md §13.4) and which pixels it may cover
+/// (the viewport, the scissor rectangle and the target, intersected).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Viewport {
+    /// The viewport's origin and size in pixels.
+    pub x: f32,
+    pub y: f32,
+    pub width: f32,
+    pub height: f32,
+    /// The pixels that may be covered: columns `x0..x1`, rows `y0..y1`.
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Viewport {
+    /// The whole of a `width` x `height` target.
+    #[must_use]
+    pub fn full(width: u32, height: u32) -> Self {
+        let (w, h) = (width as f32, height as f32);
+        Viewport { x: 0.0, y: 0.0, width: w, height: h, x0: 0, y0: 0, x1: width, y1: height }
+    }
+}
+
 pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, width: u32, height: u32) -> Setup<V> {
-    let (w, h) = (width as f32, height as f32);
+    setup_in(v, prim, &Viewport::full(width, height))
+}
+
+/// [`setup`] through a viewport: the whole target's is the oracle's mapping, the same operations.
+pub(crate) fn setup_in<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, vp: &Viewport) -> Setup<V> {
+    let (w, h) = (vp.width, vp.height);
     let mut fx = [0i64; 3];
     let mut fy = [0i64; 3];
     let mut z = [0f32; 3];
@@ -103,8 +135,16 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         z[i] = (p[2] / p[3]).clamp(-Z_LIMIT, Z_LIMIT);
         inv_w[i] = 1.0 / p[3];
         // Viewport, docs/DESIGN.md §1: x_w = (x_ndc + 1) / 2 * width, y_w = (1 - y_ndc) / 2 * height.
-        let xw = (xn + 1.0) * 0.5 * w;
-        let yw = (1.0 - yn) * 0.5 * h;
+        let mut xw = (xn + 1.0) * 0.5 * w;
+        let mut yw = (1.0 - yn) * 0.5 * h;
+        // The origin is added only where there is one, so the whole target's mapping is the
+        // oracle's to the bit (adding 0.0 would turn -0.0 into 0.0).
+        if vp.x != 0.0 {
+            xw += vp.x;
+        }
+        if vp.y != 0.0 {
+            yw += vp.y;
+        }
         // Snap to n.8, round to nearest.
         let sx = floor(xw * ONE as f32 + 0.5);
         let sy = floor(yw * ONE as f32 + 0.5);
@@ -146,10 +186,10 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
     // Pixel X's centre is ONE * X + HALF: the covered range is ceil((min - HALF) / ONE) ..= floor(...).
     let lo = |m: i64| (m - HALF + ONE - 1).div_euclid(ONE);
     let hi = |m: i64| (m - HALF).div_euclid(ONE);
-    let min_x = lo(min_fx).max(0);
-    let min_y = lo(min_fy).max(0);
-    let max_x = hi(max_fx).min(width as i64 - 1);
-    let max_y = hi(max_fy).min(height as i64 - 1);
+    let min_x = lo(min_fx).max(vp.x0 as i64);
+    let min_y = lo(min_fy).max(vp.y0 as i64);
+    let max_x = hi(max_fx).min(vp.x1 as i64 - 1);
+    let max_y = hi(max_fy).min(vp.y1 as i64 - 1);
     if min_x > max_x || min_y > max_y {
         return Setup::Outside;
     }
@@ -164,6 +204,7 @@ pub(crate) fn setup<V: Varyings>(v: [ClipVertex<V>; 3], prim: &PrimitiveState, w
         max_x: max_x as u32,
         max_y: max_y as u32,
         inv_area: 1.0 / area as f32,
+        front,
         z0: zs[0],
         dz1,
         dz2,

@@ -43,6 +43,24 @@ pub(super) fn r11(block: &[u8; 8]) -> [u16; 16] {
     out
 }
 
+/// The sixteen values (-1023..=1023) of one signed R11 block (§21.4, "Format Signed R11 EAC"),
+/// row-major: the base codeword is a signed byte (-128 read as -127), no `+ 4`, a zero multiplier
+/// uses the modifier unscaled, and the result is clamped to [-1023, 1023]. Pixel order as [`r11`].
+pub(crate) fn s11(block: &[u8; 8]) -> [i16; 16] {
+    let base = i32::from((block[0] as i8).max(-127));
+    let multiplier = i32::from(block[1] >> 4);
+    let table = &MODIFIERS[usize::from(block[1] & 15)];
+    let bits = u64::from_be_bytes(*block);
+    let mut out = [0i16; 16];
+    for i in 0..16 {
+        let modifier = table[((bits >> (45 - 3 * i)) & 7) as usize];
+        let step = if multiplier == 0 { modifier } else { modifier * multiplier * 8 };
+        let v = (base * 8 + step).clamp(-1023, 1023);
+        out[(i % 4) * 4 + i / 4] = v as i16;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::r11;

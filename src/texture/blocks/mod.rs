@@ -23,6 +23,8 @@
 mod astc;
 mod eac;
 
+pub(crate) use eac::s11;
+
 use crate::pipeline::target::TextureFormat;
 use crate::texture::color::{srgb8_to_linear, unorm8_to_f32};
 

@@ -1,0 +1,176 @@
+//! Format rules the adapter's validation and rasterizer share (docs/DESIGN.md §13.2, §13.7): what a
+//! format can be used for (`TextureFormatFeatures`), which shader sample types may bind it, what a
+//! fragment output must be to write it, and texture descriptors' usage checks.
+
+use crate::backend::shader::ScalarKind;
+use crate::backend::texture::{format_info, FormatInfo, SampleKind};
+
+/// What `format` supports on this adapter, as `Adapter::get_texture_format_features` says it.
+#[must_use]
+pub(crate) fn format_features(format: wgpu::TextureFormat) -> wgpu::TextureFormatFeatures {
+    use wgpu::TextureFormatFeatureFlags as Flags;
+    use wgpu::TextureUsages as U;
+    let Some(info) = format_info(format) else {
+        return wgpu::TextureFormatFeatures { allowed_usages: U::empty(), flags: Flags::empty() };
+    };
+    let mut usages = U::COPY_SRC | U::COPY_DST | U::TEXTURE_BINDING;
+    if info.renderable {
+        usages |= U::RENDER_ATTACHMENT;
+    }
+    // Depth24Plus has no defined byte layout in wgpu: it cannot be copied.
+    if format == wgpu::TextureFormat::Depth24Plus {
+        usages -= U::COPY_SRC | U::COPY_DST;
+    }
+    let mut flags = Flags::empty();
+    if matches!(info.sample, SampleKind::Float { filterable: true }) {
+        flags |= Flags::FILTERABLE;
+    }
+    if info.blendable {
+        flags |= Flags::BLENDABLE;
+    }
+    wgpu::TextureFormatFeatures { allowed_usages: usages, flags }
+}
+
+/// The info of a supported format.
+fn info(format: wgpu::TextureFormat) -> Option<FormatInfo> {
+    format_info(format)
+}
+
+/// Bytes of one texel of an uncompressed format (the rasterizer's attachments).
+#[must_use]
+pub(crate) fn bytes_per_texel(format: wgpu::TextureFormat) -> usize {
+    info(format).map_or(4, |i| i.block_bytes as usize)
+}
+
+/// Whether the format stores unsigned normalized values (its blend inputs are clamped to [0, 1]).
+#[must_use]
+pub(crate) fn is_unorm(format: wgpu::TextureFormat) -> bool {
+    use wgpu::TextureFormat as F;
+    matches!(
+        format,
+        F::R8Unorm
+            | F::Rg8Unorm
+            | F::Rgba8Unorm
+            | F::Rgba8UnormSrgb
+            | F::Bgra8Unorm
+            | F::Bgra8UnormSrgb
+            | F::Rgb10a2Unorm
+    )
+}
+
+/// Whether the format holds integers (written with a fragment output's bits).
+#[must_use]
+pub(crate) fn is_integer(format: wgpu::TextureFormat) -> bool {
+    info(format).is_some_and(|i| matches!(i.sample, SampleKind::Uint | SampleKind::Sint))
+}
+
+/// The scalar kind a fragment output must have to write `format`.
+#[must_use]
+pub(crate) fn output_kind(format: wgpu::TextureFormat) -> ScalarKind {
+    match info(format).map(|i| i.sample) {
+        Some(SampleKind::Uint) => ScalarKind::U32,
+        Some(SampleKind::Sint) => ScalarKind::I32,
+        _ => ScalarKind::F32,
+    }
+}
+
+/// Whether a view of `format` may be bound where a layout says `sample_type` (WebGPU's table:
+/// unfilterable float binds filterable-float layouts only as unfilterable, depth binds depth or
+/// unfilterable float).
+#[must_use]
+pub(crate) fn sample_type_compatible(
+    format: wgpu::TextureFormat,
+    aspect: wgpu::TextureAspect,
+    sample_type: wgpu::TextureSampleType,
+) -> bool {
+    let _ = aspect;
+    let Some(i) = info(format) else { return false };
+    use wgpu::TextureSampleType as T;
+    match (i.sample, sample_type) {
+        (SampleKind::Float { filterable: true }, T::Float { .. }) => true,
+        (SampleKind::Float { filterable: false }, T::Float { filterable: false }) => true,
+        (SampleKind::Depth, T::Depth | T::Float { filterable: false }) => true,
+        (SampleKind::Uint, T::Uint) | (SampleKind::Sint, T::Sint) => true,
+        _ => false,
+    }
+}
+
+/// A texture descriptor's checks beyond the storage's own (`TextureData::new`): usages the format
+/// and the adapter allow, features for compressed formats, and the device's size limits.
+pub(crate) fn check_texture(
+    desc: &wgpu::TextureDescriptor<'_>,
+    limits: &wgpu::Limits,
+    features: wgpu::Features,
+) -> Result<(), String> {
+    let format = desc.format;
+    let name = desc.label.unwrap_or("");
+    if info(format).is_none() {
+        return Err(format!("texture `{name}`: format {format:?} is not supported by the skyrast adapter"));
+    }
+    if desc.usage.is_empty() {
+        return Err(format!("texture `{name}`: usage is empty"));
+    }
+    if desc.sample_count != 1 {
+        return Err(format!(
+            "texture `{name}`: multisampling ({} samples) is not supported by the skyrast adapter",
+            desc.sample_count
+        ));
+    }
+    let allowed = format_features(format).allowed_usages;
+    let unsupported = desc.usage - allowed;
+    if unsupported.contains(wgpu::TextureUsages::STORAGE_BINDING)
+        || unsupported.contains(wgpu::TextureUsages::STORAGE_ATOMIC)
+    {
+        return Err(format!("texture `{name}`: storage textures are not supported by the skyrast adapter"));
+    }
+    if !unsupported.is_empty() {
+        return Err(format!("texture `{name}`: format {format:?} does not allow usage {unsupported:?}"));
+    }
+    let needed = format.required_features();
+    if !features.contains(needed) {
+        return Err(format!("texture `{name}`: format {format:?} needs {:?}", needed - features));
+    }
+    let s = desc.size;
+    let max = match desc.dimension {
+        wgpu::TextureDimension::D1 => limits.max_texture_dimension_1d,
+        wgpu::TextureDimension::D2 => limits.max_texture_dimension_2d,
+        wgpu::TextureDimension::D3 => limits.max_texture_dimension_3d,
+    };
+    let over = match desc.dimension {
+        wgpu::TextureDimension::D3 => s.width > max || s.height > max || s.depth_or_array_layers > max,
+        _ => s.width > max || s.height > max || s.depth_or_array_layers > limits.max_texture_array_layers,
+    };
+    if over {
+        return Err(format!(
+            "texture `{name}`: size {}x{}x{} exceeds the device's limits",
+            s.width, s.height, s.depth_or_array_layers
+        ));
+    }
+    for f in desc.view_formats {
+        if f.remove_srgb_suffix() != format.remove_srgb_suffix() {
+            return Err(format!("texture `{name}`: view format {f:?} is not {format:?} or its sRGB twin"));
+        }
+    }
+    Ok(())
+}
+
+/// `u32` bit patterns of an integer texel as stored (for write masks on integer targets); signed
+/// channels sign-extended, missing ones 0 (alpha 1).
+#[must_use]
+pub(crate) fn decode_uint(format: wgpu::TextureFormat, bytes: &[u8]) -> [u32; 4] {
+    use wgpu::TextureFormat as F;
+    let u8_at = |k: usize| bytes.get(k).copied().unwrap_or(0);
+    let u32_at = |k: usize| {
+        let b: [u8; 4] = std::array::from_fn(|i| u8_at(4 * k + i));
+        u32::from_le_bytes(b)
+    };
+    match format {
+        F::R8Uint => [u32::from(u8_at(0)), 0, 0, 1],
+        F::Rgba8Uint => std::array::from_fn(|c| u32::from(u8_at(c))),
+        F::Rgba8Sint => std::array::from_fn(|c| u8_at(c) as i8 as i32 as u32),
+        F::R32Uint | F::R32Sint => [u32_at(0), 0, 0, 1],
+        F::Rg32Uint => [u32_at(0), u32_at(1), 0, 1],
+        F::Rgba32Uint => std::array::from_fn(u32_at),
+        _ => [0, 0, 0, 1],
+    }
+}

@@ -1,0 +1,493 @@
+//! The fragment half of a draw (docs/DESIGN.md §13.4): bands of rows in parallel, rows of 2x2 quads
+//! within a triangle, the fragment program over the quads' lanes (helpers included), depth tests,
+//! blending and the colour writes under their masks.
+
+use rayon::prelude::*;
+
+use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
+use crate::backend::shader::Invocations;
+use crate::backend::{formats, texture};
+use crate::pipeline::setup::Triangle;
+use crate::pipeline::shader::Varyings;
+use crate::pipeline::state::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, CullMode, FrontFace, PrimitiveState,
+};
+use crate::pipeline::target::DepthFormat;
+
+/// Quads of one fragment run (a row of a triangle within a band, at most this many at a time).
+const FRAGMENT_QUADS: usize = 32;
+
+/// Per-band views of the attachments.
+struct Band<'a> {
+    y0: u32,
+    colors: Vec<Option<(wgpu::TextureFormat, &'a mut [u8])>>,
+    depth: Option<(wgpu::TextureFormat, &'a mut [u8])>,
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn raster_bands<const N: usize>(
+    p: &PipelineDraw<'_>,
+    inputs: &DrawInputs<'_>,
+    triangles: &[(Triangle<[f32; N]>, usize, bool)],
+    flats: &[u32],
+    colors: &mut [Option<ColorAttachment<'_>>],
+    depth: Option<&mut DepthAttachment<'_>>,
+    (width, height, band_rows): (u32, u32, u32),
+) where
+    [f32; N]: Varyings,
+{
+    let rows = band_rows.max(2) & !1;
+    let band_count = height.div_ceil(rows) as usize;
+    let mut bands: Vec<Band<'_>> =
+        (0..band_count).map(|b| Band { y0: b as u32 * rows, colors: Vec::new(), depth: None }).collect();
+    for c in colors.iter_mut() {
+        match c {
+            Some(c) => {
+                let bpp = formats::bytes_per_texel(c.format);
+                let mut chunks = c.bytes.chunks_mut(rows as usize * width as usize * bpp);
+                for band in &mut bands {
+                    band.colors.push(chunks.next().map(|ch| (c.format, ch)));
+                }
+            }
+            None => bands.iter_mut().for_each(|b| b.colors.push(None)),
+        }
+    }
+    if let Some(d) = depth {
+        let bpp = formats::bytes_per_texel(d.format);
+        let mut chunks = d.bytes.chunks_mut(rows as usize * width as usize * bpp);
+        for band in &mut bands {
+            band.depth = chunks.next().map(|ch| (d.format, ch));
+        }
+    }
+    bands.into_par_iter().with_max_len(1).for_each(|mut band| {
+        let y1 = (band.y0 + rows).min(height);
+        let mut scratch = Scratch::default();
+        for (tri, flat, front) in triangles {
+            if tri.max_y < band.y0 || tri.min_y >= y1 {
+                continue;
+            }
+            raster_triangle(p, inputs, tri, &flats[*flat..], *front, &mut band, (width, y1), &mut scratch);
+        }
+    });
+}
+
+/// Per-band buffers reused by every quad run.
+#[derive(Default)]
+struct Scratch {
+    inv: Invocations,
+    quads: Vec<(u32, u32, u8)>,
+    depth: Vec<f32>,
+}
+
+/// One triangle within one band: rows of quads, up to [`FRAGMENT_QUADS`] at a time.
+#[allow(clippy::too_many_arguments)]
+fn raster_triangle<const N: usize>(
+    p: &PipelineDraw<'_>,
+    inputs: &DrawInputs<'_>,
+    tri: &Triangle<[f32; N]>,
+    flat: &[u32],
+    front: bool,
+    band: &mut Band<'_>,
+    (width, y1): (u32, u32),
+    scratch: &mut Scratch,
+) where
+    [f32; N]: Varyings,
+{
+    let qy0 = tri.min_y.max(band.y0) & !1;
+    let qy1 = tri.max_y.min(y1 - 1);
+    let qx0 = tri.min_x & !1;
+    let qx1 = tri.max_x;
+    let mut qy = qy0;
+    while qy <= qy1 {
+        scratch.quads.clear();
+        let mut qx = qx0;
+        while qx <= qx1 {
+            let mut mask = 0u8;
+            for i in 0..4u32 {
+                let (x, y) = (qx + (i & 1), qy + (i >> 1));
+                if x > tri.max_x || x < tri.min_x || y > tri.max_y || y < tri.min_y || y >= y1 || x >= width {
+                    continue;
+                }
+                if tri.edges.iter().all(|e| e.at(i64::from(x), i64::from(y)) >= e.threshold) {
+                    mask |= 1 << i;
+                }
+            }
+            if mask != 0 {
+                scratch.quads.push((qx, qy, mask));
+                if scratch.quads.len() == FRAGMENT_QUADS {
+                    shade_quads(p, inputs, tri, flat, front, band, width, scratch);
+                    scratch.quads.clear();
+                }
+            }
+            qx += 2;
+        }
+        if !scratch.quads.is_empty() {
+            shade_quads(p, inputs, tri, flat, front, band, width, scratch);
+        }
+        qy += 2;
+    }
+}
+
+/// Barycentrics of pixel (x, y): screen-space `b1, b2` and perspective-correct `w1, w2`, the depth
+/// and the interpolated `1 / w`, in the oracle's operations and order (`pipeline::batch`).
+#[inline]
+fn weights<V>(tri: &Triangle<V>, x: u32, y: u32) -> ([f32; 2], [f32; 2], f32, f32) {
+    let e = tri.edges.map(|e| e.at(i64::from(x), i64::from(y)));
+    let b = [e[0] as f32 * tri.inv_area, e[1] as f32 * tri.inv_area, e[2] as f32 * tri.inv_area];
+    let z = tri.z0 + b[1] * tri.dz1 + b[2] * tri.dz2;
+    let p0 = b[0] * tri.inv_w[0];
+    let p1 = b[1] * tri.inv_w[1];
+    let p2 = b[2] * tri.inv_w[2];
+    let sum = p0 + p1 + p2;
+    ([b[1], b[2]], [p1 / sum, p2 / sum], z, sum)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shade_quads<const N: usize>(
+    p: &PipelineDraw<'_>,
+    inputs: &DrawInputs<'_>,
+    tri: &Triangle<[f32; N]>,
+    flat: &[u32],
+    front: bool,
+    band: &mut Band<'_>,
+    width: u32,
+    scratch: &mut Scratch,
+) where
+    [f32; N]: Varyings,
+{
+    let (lo, hi) = inputs.depth_range;
+    let full_range = lo == 0.0 && hi == 1.0;
+    let depth_format = band.depth.as_ref().map(|d| d.0);
+    // Depth of each lane (clamped to the viewport's range), and the early test where the fragment
+    // stage can neither write depth nor discard: then testing first cannot be seen.
+    let lanes = 4 * scratch.quads.len();
+    scratch.depth.clear();
+    scratch.depth.resize(lanes, 0.0);
+    let mut live = vec![0u8; scratch.quads.len()];
+    let mut bias = 0.0f32;
+    if p.depth_bias.constant != 0 || p.depth_bias.slope_scale != 0.0 {
+        bias = depth_bias(tri, &p.depth_bias, depth_format);
+    }
+    for (k, &(qx, qy, mask)) in scratch.quads.iter().enumerate() {
+        live[k] = mask;
+        for i in 0..4 {
+            let (x, y) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
+            let (_, _, z, _) = weights(tri, x, y);
+            let z = if bias != 0.0 { z + bias } else { z };
+            // A NaN (only from overflowing unclipped depth) becomes the range's low end.
+            let z = if full_range {
+                if z > 0.0 {
+                    z.min(1.0)
+                } else {
+                    0.0
+                }
+            } else {
+                let z = lo + z * (hi - lo);
+                let (a, b) = (lo.min(hi), lo.max(hi));
+                if z > a {
+                    z.min(b)
+                } else {
+                    a
+                }
+            };
+            scratch.depth[4 * k + i] = match depth_format {
+                Some(f) => quantize_depth(f, z),
+                None => z,
+            };
+        }
+    }
+    let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
+    if let (Some((compare, _)), Some((format, bytes))) = (p.depth, band.depth.as_ref()) {
+        if !fragment_depth {
+            for (k, &(qx, qy, _)) in scratch.quads.iter().enumerate() {
+                for i in 0..4 {
+                    if live[k] & (1 << i) != 0 {
+                        let idx = index(qx, qy, i, band.y0, width);
+                        let stored = texture::decode_depth(*format, &bytes[idx * formats::bytes_per_texel(*format)..]);
+                        if !passes(compare, scratch.depth[4 * k + i], stored) {
+                            live[k] &= !(1 << i);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Quads left with no live lane are dropped.
+    let keep: Vec<usize> = (0..scratch.quads.len()).filter(|&k| live[k] != 0).collect();
+    if keep.is_empty() {
+        return;
+    }
+    let quads: Vec<(u32, u32, u8)> = keep.iter().map(|&k| (scratch.quads[k].0, scratch.quads[k].1, live[k])).collect();
+    let depths: Vec<f32> = keep.iter().flat_map(|&k| scratch.depth[4 * k..4 * k + 4].to_vec()).collect();
+    let lanes = 4 * quads.len();
+
+    // The fragment stage over the quads' lanes, helpers included.
+    let mut outputs_depth: Option<Vec<f32>> = None;
+    let mut discarded = vec![false; lanes];
+    let mut colours: Vec<Vec<u32>> = Vec::new();
+    if let Some(fs) = p.fragment {
+        let inv = &mut scratch.inv;
+        inv.lanes = lanes;
+        inv.helper.clear();
+        inv.helper.extend(quads.iter().flat_map(|&(_, _, m)| (0..4).map(move |i| m & (1 << i) == 0)));
+        inv.discarded.clear();
+        inv.inputs.resize(fs.inputs.len(), Vec::new());
+        for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {
+            let n = io.components as usize;
+            let values = &mut inv.inputs[slot];
+            values.clear();
+            values.resize(n * lanes, 0);
+            for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+                for i in 0..4 {
+                    let lane = 4 * k + i;
+                    let (x, y) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
+                    match *source {
+                        FragmentSource::Varying { first, perspective } => {
+                            let (b, w, _, _) = weights(tri, x, y);
+                            let (w1, w2) = if perspective { (w[0], w[1]) } else { (b[0], b[1]) };
+                            for c in 0..n {
+                                let j = first + c;
+                                let v = tri.v0.component(j) + w1 * tri.dv1.component(j) + w2 * tri.dv2.component(j);
+                                values[c * lanes + lane] = v.to_bits();
+                            }
+                        }
+                        FragmentSource::Flat { first } => {
+                            for c in 0..n {
+                                values[c * lanes + lane] = flat.get(first + c).copied().unwrap_or(0);
+                            }
+                        }
+                        FragmentSource::Position => {
+                            let (_, _, _, inv_w) = weights(tri, x, y);
+                            let v = [x as f32 + 0.5, y as f32 + 0.5, depths[lane], inv_w];
+                            for c in 0..n.min(4) {
+                                values[c * lanes + lane] = v[c].to_bits();
+                            }
+                        }
+                        FragmentSource::FrontFacing => values[lane] = u32::from(front),
+                        FragmentSource::SampleIndex => values[lane] = 0,
+                        FragmentSource::SampleMask => values[lane] = u32::MAX,
+                    }
+                }
+            }
+        }
+        fs.run(inv, inputs.resources);
+        for (l, d) in discarded.iter_mut().enumerate() {
+            *d = inv.discarded.get(l).copied().unwrap_or(false);
+        }
+        if let Some(slot) = p.linkage.depth_output {
+            outputs_depth = inv.outputs.get(slot).map(|o| o.iter().map(|&b| f32::from_bits(b)).collect());
+        }
+        colours = std::mem::take(&mut inv.outputs);
+    }
+
+    // Late tests and the writes, lane by lane in quad order.
+    for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
+        for i in 0..4 {
+            let lane = 4 * k + i;
+            if mask & (1 << i) == 0 || discarded[lane] {
+                continue;
+            }
+            let idx = index(qx, qy, i, band.y0, width);
+            let mut z = depths[lane];
+            if let Some(d) = &outputs_depth {
+                // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
+                // fragment depth), then stored in the attachment's format.
+                let v = d.get(lane).copied().unwrap_or(z);
+                let (a, b) = (lo.min(hi), lo.max(hi));
+                z = if v > a { v.min(b) } else { a };
+                if let Some(f) = depth_format {
+                    z = quantize_depth(f, z);
+                }
+            }
+            if let (Some((compare, write)), Some((format, bytes))) = (p.depth, band.depth.as_mut()) {
+                let bpp = formats::bytes_per_texel(*format);
+                let at = &mut bytes[idx * bpp..idx * bpp + bpp];
+                if fragment_depth && !passes(compare, z, texture::decode_depth(*format, at)) {
+                    continue;
+                }
+                if write {
+                    texture::encode_depth(*format, z, at);
+                }
+            }
+            for &(slot, location) in &p.linkage.color_outputs {
+                let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
+                let Some(Some((format, bytes))) = band.colors.get_mut(location as usize) else { continue };
+                let Some(out) = colours.get(slot) else { continue };
+                let bpp = formats::bytes_per_texel(*format);
+                let texel = &mut bytes[idx * bpp..idx * bpp + bpp];
+                let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + lane).copied().unwrap_or(0));
+                write_color(*format, texel, value, *blend, *mask, inputs.blend_constant);
+            }
+        }
+    }
+}
+
+/// Pixel `i` of the quad at (qx, qy) as an index into a band starting at row `y0`.
+#[inline]
+fn index(qx: u32, qy: u32, i: usize, y0: u32, width: u32) -> usize {
+    ((qy + (i as u32 >> 1) - y0) * width + qx + (i as u32 & 1)) as usize
+}
+
+/// `CompareFunction::passes` with wgpu's enum.
+pub(crate) fn passes(f: wgpu::CompareFunction, new: f32, stored: f32) -> bool {
+    use crate::pipeline::state::CompareFunction as C;
+    let f = match f {
+        wgpu::CompareFunction::Never => C::Never,
+        wgpu::CompareFunction::Less => C::Less,
+        wgpu::CompareFunction::Equal => C::Equal,
+        wgpu::CompareFunction::LessEqual => C::LessEqual,
+        wgpu::CompareFunction::Greater => C::Greater,
+        wgpu::CompareFunction::NotEqual => C::NotEqual,
+        wgpu::CompareFunction::GreaterEqual => C::GreaterEqual,
+        wgpu::CompareFunction::Always => C::Always,
+    };
+    f.passes(new, stored)
+}
+
+/// A fragment depth as the attachment holds it (the oracle's `DepthFormat::quantize`).
+fn quantize_depth(format: wgpu::TextureFormat, z: f32) -> f32 {
+    match format {
+        wgpu::TextureFormat::Depth24Plus | wgpu::TextureFormat::Depth24PlusStencil8 => {
+            DepthFormat::Depth24Plus.quantize(z)
+        }
+        wgpu::TextureFormat::Depth16Unorm => DepthFormat::Depth16Unorm.quantize(z),
+        _ => z,
+    }
+}
+
+/// Vulkan's depth bias (§ "Depth Bias"): `m * slope_scale + r * constant`, clamped by `clamp` when it
+/// is not 0, with `m` the triangle's largest depth slope in window space and `r` the format's
+/// minimum resolvable difference (2^-24 for depth24plus, 2^-16 for depth16unorm, and for
+/// depth32float 2^(e - 23) of the triangle's largest depth exponent e).
+fn depth_bias<V>(tri: &Triangle<V>, bias: &wgpu::DepthBiasState, format: Option<wgpu::TextureFormat>) -> f32 {
+    // Screen-space slopes from the barycentric plane: dz/dx = (dz1 * a1 + dz2 * a2) * inv_area * 256.
+    let a = [tri.edges[1].a as f32, tri.edges[2].a as f32];
+    let b = [tri.edges[1].b as f32, tri.edges[2].b as f32];
+    let dzdx = (tri.dz1 * a[0] + tri.dz2 * a[1]) * tri.inv_area;
+    let dzdy = (tri.dz1 * b[0] + tri.dz2 * b[1]) * tri.inv_area;
+    let m = dzdx.abs().max(dzdy.abs());
+    let r = match format {
+        Some(wgpu::TextureFormat::Depth16Unorm) => 1.0 / 65536.0,
+        Some(wgpu::TextureFormat::Depth32Float) => {
+            let zmax = tri.z0.abs().max((tri.z0 + tri.dz1).abs()).max((tri.z0 + tri.dz2).abs());
+            let e = ((zmax.to_bits() >> 23) & 0xff) as i32 - 127;
+            f32::from_bits((((e - 23).max(-126) + 127) as u32) << 23)
+        }
+        _ => 1.0 / 16_777_216.0,
+    };
+    let o = m * bias.slope_scale + r * bias.constant as f32;
+    if bias.clamp > 0.0 {
+        o.min(bias.clamp)
+    } else if bias.clamp < 0.0 {
+        o.max(bias.clamp)
+    } else {
+        o
+    }
+}
+
+/// Blends (float formats: in f32; unorm formats: the source and constant clamped first, as Vulkan
+/// clamps for fixed-point attachments) and writes one texel under the write mask.
+fn write_color(
+    format: wgpu::TextureFormat,
+    texel: &mut [u8],
+    value: [u32; 4],
+    blend: Option<BlendState>,
+    mask: wgpu::ColorWrites,
+    constant: [f32; 4],
+) {
+    let keep = |c: usize| {
+        !mask.contains(match c {
+            0 => wgpu::ColorWrites::RED,
+            1 => wgpu::ColorWrites::GREEN,
+            2 => wgpu::ColorWrites::BLUE,
+            _ => wgpu::ColorWrites::ALPHA,
+        })
+    };
+    if formats::is_integer(format) {
+        let mut v = value;
+        if mask != wgpu::ColorWrites::ALL {
+            let old = formats::decode_uint(format, texel);
+            for c in 0..4 {
+                if keep(c) {
+                    v[c] = old[c];
+                }
+            }
+        }
+        texture::encode_uint(format, v, texel);
+        return;
+    }
+    let mut src = value.map(f32::from_bits);
+    let unorm = formats::is_unorm(format);
+    if unorm {
+        src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+    }
+    let needs_dst = blend.is_some() || mask != wgpu::ColorWrites::ALL;
+    let dst = if needs_dst { texture::decode_color(format, texel) } else { [0.0; 4] };
+    let mut out = match blend {
+        Some(b) => {
+            let k = if unorm { constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 }) } else { constant };
+            b.blend(src, dst, k)
+        }
+        None => src,
+    };
+    for c in 0..4 {
+        if keep(c) {
+            out[c] = dst[c];
+        }
+    }
+    texture::encode_color(format, out, texel);
+}
+
+/// wgpu's blend state as the oracle's (the names are one to one; dual-source factors are refused when
+/// the pipeline is made).
+pub(crate) fn blend_state(b: &wgpu::BlendState) -> Option<BlendState> {
+    let factor = |f: wgpu::BlendFactor| -> Option<BlendFactor> {
+        Some(match f {
+            wgpu::BlendFactor::Zero => BlendFactor::Zero,
+            wgpu::BlendFactor::One => BlendFactor::One,
+            wgpu::BlendFactor::Src => BlendFactor::Src,
+            wgpu::BlendFactor::OneMinusSrc => BlendFactor::OneMinusSrc,
+            wgpu::BlendFactor::SrcAlpha => BlendFactor::SrcAlpha,
+            wgpu::BlendFactor::OneMinusSrcAlpha => BlendFactor::OneMinusSrcAlpha,
+            wgpu::BlendFactor::Dst => BlendFactor::Dst,
+            wgpu::BlendFactor::OneMinusDst => BlendFactor::OneMinusDst,
+            wgpu::BlendFactor::DstAlpha => BlendFactor::DstAlpha,
+            wgpu::BlendFactor::OneMinusDstAlpha => BlendFactor::OneMinusDstAlpha,
+            wgpu::BlendFactor::SrcAlphaSaturated => BlendFactor::SrcAlphaSaturated,
+            wgpu::BlendFactor::Constant => BlendFactor::Constant,
+            wgpu::BlendFactor::OneMinusConstant => BlendFactor::OneMinusConstant,
+            _ => return None,
+        })
+    };
+    let op = |o: wgpu::BlendOperation| match o {
+        wgpu::BlendOperation::Add => BlendOperation::Add,
+        wgpu::BlendOperation::Subtract => BlendOperation::Subtract,
+        wgpu::BlendOperation::ReverseSubtract => BlendOperation::ReverseSubtract,
+        wgpu::BlendOperation::Min => BlendOperation::Min,
+        wgpu::BlendOperation::Max => BlendOperation::Max,
+    };
+    let comp = |c: &wgpu::BlendComponent| -> Option<BlendComponent> {
+        Some(BlendComponent {
+            src_factor: factor(c.src_factor)?,
+            dst_factor: factor(c.dst_factor)?,
+            operation: op(c.operation),
+        })
+    };
+    Some(BlendState { color: comp(&b.color)?, alpha: comp(&b.alpha)? })
+}
+
+/// wgpu's primitive state as the oracle's.
+pub(crate) fn primitive_state(p: &wgpu::PrimitiveState) -> PrimitiveState {
+    PrimitiveState {
+        front_face: match p.front_face {
+            wgpu::FrontFace::Ccw => FrontFace::Ccw,
+            wgpu::FrontFace::Cw => FrontFace::Cw,
+        },
+        cull_mode: match p.cull_mode {
+            None => CullMode::None,
+            Some(wgpu::Face::Front) => CullMode::Front,
+            Some(wgpu::Face::Back) => CullMode::Back,
+        },
+        unclipped_depth: p.unclipped_depth,
+    }
+}

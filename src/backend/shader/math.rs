@@ -1,1 +1,0 @@
-//! WGSL's scalar builtins (placeholder until the deterministic implementations land).

@@ -1,1 +1,0 @@
-//! Texture storage, formats and sampling (placeholder).

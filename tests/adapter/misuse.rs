@@ -1,0 +1,253 @@
+//! Misuse is reported as wgpu reports it (docs/DESIGN.md §13.2): a validation error through the
+//! device's error channel naming the call and what is wrong, or out-of-memory past the budget; never
+//! a panic, and the frame's other work still runs.
+
+use skyrast::RasterConfig;
+
+use crate::{device, device_with, validation_error};
+
+fn buffer(device: &wgpu::Device, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage, mapped_at_creation: false })
+}
+
+/// Each case is one misuse wgpu-core rejects; the message names the call and the cause.
+#[test]
+fn misuse_gives_validation_errors_naming_the_call() {
+    let (device, queue) = device();
+    let expect = |what: &str, needle: &str, f: &dyn Fn()| {
+        let e = validation_error(&device, f).unwrap_or_else(|| panic!("{what}: no validation error"));
+        assert!(e.contains(needle), "{what}: {e}");
+    };
+    expect("a shader naga rejects", "create_shader_module", &|| {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("bad.wgsl"),
+            source: wgpu::ShaderSource::Wgsl("@fragment fn fs() -> @location(0) vec4<f32> { return 1; }".into()),
+        });
+    });
+    expect("a write past the end of a buffer", "write_buffer", &|| {
+        let b = buffer(&device, 16, wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::UNIFORM);
+        queue.write_buffer(&b, 8, &[0; 16]);
+    });
+    expect("a write without COPY_DST", "COPY_DST", &|| {
+        let b = buffer(&device, 16, wgpu::BufferUsages::UNIFORM);
+        queue.write_buffer(&b, 0, &[0; 16]);
+    });
+    expect("MAP_READ with other usages", "create_buffer", &|| {
+        buffer(&device, 16, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::VERTEX);
+    });
+    expect("a copy out of bounds", "copy_buffer_to_buffer", &|| {
+        let a = buffer(&device, 16, wgpu::BufferUsages::COPY_SRC);
+        let b = buffer(&device, 8, wgpu::BufferUsages::COPY_DST);
+        let mut e = device.create_command_encoder(&Default::default());
+        e.copy_buffer_to_buffer(&a, 0, &b, 0, 16);
+        queue.submit([e.finish()]);
+    });
+    expect("mapping for writing without MAP_WRITE", "MAP_WRITE", &|| {
+        let b = buffer(&device, 16, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+        b.slice(..).map_async(wgpu::MapMode::Write, |r| assert!(r.is_err(), "the callback gets the failure"));
+        device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    });
+    expect("a compute pipeline", "compute", &|| {
+        let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: None,
+            source: wgpu::ShaderSource::Wgsl("@compute @workgroup_size(1) fn main() {}".into()),
+        });
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: None,
+            layout: None,
+            module: &m,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+    });
+    expect("stages whose interfaces do not match", "location(1)", &|| {
+        let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: None,
+            source: wgpu::ShaderSource::Wgsl(
+                r#"@vertex fn vs() -> @builtin(position) vec4<f32> { return vec4<f32>(0.0); }
+                   @fragment fn fs(@location(1) c: vec4<f32>) -> @location(0) vec4<f32> { return c; }"#
+                    .into(),
+            ),
+        });
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: None,
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &m,
+                entry_point: Some("fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+    });
+    expect("a bind group whose buffer lacks UNIFORM", "UNIFORM", &|| {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let b = buffer(&device, 64, wgpu::BufferUsages::VERTEX);
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }],
+        });
+    });
+    expect("a multisampled texture", "multisampl", &|| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 4,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+    });
+}
+
+/// A draw past the end of its vertex buffer is refused at the draw (reported at `finish`), and the
+/// pass's attachments are left as they were.
+#[test]
+fn a_draw_past_the_end_of_a_vertex_buffer_is_refused() {
+    let (device, queue) = device();
+    let wgsl = r#"@vertex fn vs(@location(0) p: vec4<f32>) -> @builtin(position) vec4<f32> { return p; }
+                  @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
+    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &m,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 16,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+            })],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &m,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let vb = buffer(&device, 48, wgpu::BufferUsages::VERTEX);
+    let target = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = target.create_view(&Default::default());
+    let e = validation_error(&device, || {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::RED), store: wgpu::StoreOp::Store },
+                })],
+                ..Default::default()
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            // Three vertices fit in 48 bytes; six do not.
+            pass.draw(0..6, 0..1);
+        }
+        queue.submit([encoder.finish()]);
+    })
+    .expect("a validation error");
+    assert!(e.contains("vertex buffer 0"), "{e}");
+    // The whole pass was refused: the target still reads as zeros, not the clear colour.
+    assert_eq!(crate::read_texture(&device, &queue, &target, 4), vec![0; 64]);
+}
+
+/// Buffers and textures are charged to the memory budget: past it, creation is wgpu's out-of-memory
+/// error, caught by an `OutOfMemory` scope, and freeing gives the memory back.
+#[test]
+fn the_memory_budget_gives_out_of_memory_errors() {
+    let (device, _queue) = device_with(RasterConfig::default().with_max_memory(1 << 20));
+    let oom = |size: u64| {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let b = buffer(&device, size, wgpu::BufferUsages::VERTEX);
+        (pollster::block_on(scope.pop()), b)
+    };
+    let (e, small) = oom(600 << 10);
+    assert!(e.is_none(), "600 KiB fits a 1 MiB budget");
+    let (e, _) = oom(600 << 10);
+    assert!(matches!(e, Some(wgpu::Error::OutOfMemory { .. })), "a second 600 KiB does not: {e:?}");
+    drop(small);
+    let (e, _) = oom(600 << 10);
+    assert!(e.is_none(), "dropping the first gives its memory back");
+}
+
+/// Buffers round-trip through every path a frame uses: mapped at creation, written by the queue,
+/// copied, cleared, mapped for reading.
+#[test]
+fn buffers_map_write_copy_and_read_back() {
+    let (device, queue) = device();
+    let src = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 16,
+        usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: true,
+    });
+    src.slice(..)
+        .get_mapped_range_mut()
+        .unwrap()
+        .copy_from_slice(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]);
+    src.unmap();
+    queue.write_buffer(&src, 4, &[40, 50, 60, 70]);
+    let dst = buffer(&device, 16, wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ);
+    let mut e = device.create_command_encoder(&Default::default());
+    e.copy_buffer_to_buffer(&src, 0, &dst, 0, 16);
+    e.clear_buffer(&dst, 12, None);
+    queue.submit([e.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    dst.slice(..).map_async(wgpu::MapMode::Read, move |r| tx.send(r).unwrap());
+    assert!(rx.try_recv().is_err(), "the callback waits for poll, as in wgpu");
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    rx.recv().unwrap().unwrap();
+    assert_eq!(
+        &dst.slice(..).get_mapped_range().unwrap()[..],
+        &[1, 2, 3, 4, 40, 50, 60, 70, 9, 10, 11, 12, 0, 0, 0, 0]
+    );
+}
