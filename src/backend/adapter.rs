@@ -98,18 +98,7 @@ impl AdapterInterface for Adapter {
     }
 
     fn downlevel_capabilities(&self) -> wgpu::DownlevelCapabilities {
-        use wgpu::DownlevelFlags as D;
-        // Everything WebGPU requires of a render pipeline, less what needs compute, indirect draws
-        // or storage writes from the fragment stage.
-        let flags = D::all()
-            - D::COMPUTE_SHADERS
-            - D::INDIRECT_EXECUTION
-            - D::FRAGMENT_WRITABLE_STORAGE
-            - D::VERTEX_STORAGE
-            - D::FRAGMENT_STORAGE
-            - D::MULTISAMPLED_SHADING
-            - D::BUFFER_BINDINGS_NOT_16_BYTE_ALIGNED;
-        wgpu::DownlevelCapabilities { flags, limits: wgpu::DownlevelLimits {}, shader_model: wgpu::ShaderModel::Sm5 }
+        crate::backend::caps::downlevel()
     }
 
     fn get_info(&self) -> wgpu::AdapterInfo {

@@ -47,6 +47,7 @@ pub(crate) fn make_bind_group(
     layout: &BindGroupLayout,
     entries: &[wgpu::BindGroupEntry<'_>],
     limits: &wgpu::Limits,
+    features: wgpu::Features,
 ) -> Result<Vec<(u32, Bound)>, String> {
     if layout.0.invalid {
         return Err("the layout is invalid".into());
@@ -144,7 +145,7 @@ pub(crate) fn make_bind_group(
                         wgpu_dimension(view.dimension)
                     ));
                 }
-                if !crate::backend::formats::sample_type_compatible(view.format, view.aspect, sample_type) {
+                if !crate::backend::formats::sample_type_compatible(view.format, view.aspect, sample_type, features) {
                     return Err(format!(
                         "binding {}: format {:?} cannot be bound as {sample_type:?}",
                         e.binding, view.format

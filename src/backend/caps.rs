@@ -5,6 +5,7 @@
 #[must_use]
 pub(crate) fn features() -> wgpu::Features {
     wgpu::Features::DEPTH_CLIP_CONTROL
+        | wgpu::Features::FLOAT32_FILTERABLE
         | wgpu::Features::TEXTURE_COMPRESSION_BC
         | wgpu::Features::TEXTURE_COMPRESSION_ETC2
         | wgpu::Features::TEXTURE_COMPRESSION_ASTC
@@ -35,4 +36,20 @@ pub(crate) fn info() -> wgpu::AdapterInfo {
         backend: wgpu::Backend::Noop,
         ..wgpu::AdapterInfo::new(wgpu::DeviceType::Cpu, wgpu::Backend::Noop)
     }
+}
+
+/// The downlevel capabilities: everything WebGPU requires of a render pipeline, less what needs
+/// compute, indirect draws, storage from the vertex or fragment stage, or multisampling.
+#[must_use]
+pub(crate) fn downlevel() -> wgpu::DownlevelCapabilities {
+    use wgpu::DownlevelFlags as D;
+    let flags = D::all()
+        - D::COMPUTE_SHADERS
+        - D::INDIRECT_EXECUTION
+        - D::FRAGMENT_WRITABLE_STORAGE
+        - D::VERTEX_STORAGE
+        - D::FRAGMENT_STORAGE
+        - D::MULTISAMPLED_SHADING
+        - D::BUFFER_BINDINGS_NOT_16_BYTE_ALIGNED;
+    wgpu::DownlevelCapabilities { flags, limits: wgpu::DownlevelLimits {}, shader_model: wgpu::ShaderModel::Sm5 }
 }

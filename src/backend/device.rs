@@ -90,7 +90,7 @@ impl DeviceInterface for Device {
     fn create_bind_group(&self, desc: &wgpu::BindGroupDescriptor<'_>) -> DispatchBindGroup {
         let layout = desc.layout.as_custom::<BindGroupLayout>().cloned();
         let made = match &layout {
-            Some(l) => make_bind_group(l, desc.entries, &self.shared.limits),
+            Some(l) => make_bind_group(l, desc.entries, &self.shared.limits, self.shared.features),
             None => Err("the layout is not a skyrast object".to_string()),
         };
         let (entries, invalid) = match made {

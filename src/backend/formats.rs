@@ -22,7 +22,12 @@ pub(crate) fn format_features(format: wgpu::TextureFormat) -> wgpu::TextureForma
         usages -= U::COPY_SRC | U::COPY_DST;
     }
     let mut flags = Flags::empty();
-    if matches!(info.sample, SampleKind::Float { filterable: true }) {
+    // 32-bit floats filter with FLOAT32_FILTERABLE, which the adapter has.
+    let float32 = matches!(
+        format,
+        wgpu::TextureFormat::R32Float | wgpu::TextureFormat::Rg32Float | wgpu::TextureFormat::Rgba32Float
+    );
+    if matches!(info.sample, SampleKind::Float { filterable: true }) || float32 {
         flags |= Flags::FILTERABLE;
     }
     if info.blendable {
@@ -82,12 +87,15 @@ pub(crate) fn sample_type_compatible(
     format: wgpu::TextureFormat,
     aspect: wgpu::TextureAspect,
     sample_type: wgpu::TextureSampleType,
+    features: wgpu::Features,
 ) -> bool {
     let _ = aspect;
     let Some(i) = info(format) else { return false };
     use wgpu::TextureSampleType as T;
+    let float32_filterable = features.contains(wgpu::Features::FLOAT32_FILTERABLE);
     match (i.sample, sample_type) {
         (SampleKind::Float { filterable: true }, T::Float { .. }) => true,
+        (SampleKind::Float { filterable: false }, T::Float { .. }) if float32_filterable => true,
         (SampleKind::Float { filterable: false }, T::Float { filterable: false }) => true,
         (SampleKind::Depth, T::Depth | T::Float { filterable: false }) => true,
         (SampleKind::Uint, T::Uint) | (SampleKind::Sint, T::Sint) => true,

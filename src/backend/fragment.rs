@@ -76,7 +76,7 @@ pub(crate) fn raster_bands<const N: usize>(
 struct Scratch {
     inv: Invocations,
     quads: Vec<(u32, u32, u8)>,
-    depth: Vec<f32>,
+    lane: Vec<Lane>,
 }
 
 /// One triangle within one band: rows of quads, up to [`FRAGMENT_QUADS`] at a time.
@@ -158,23 +158,19 @@ fn shade_quads<const N: usize>(
     let (lo, hi) = inputs.depth_range;
     let full_range = lo == 0.0 && hi == 1.0;
     let depth_format = band.depth.as_ref().map(|d| d.0);
-    // Depth of each lane (clamped to the viewport's range), and the early test where the fragment
-    // stage can neither write depth nor discard: then testing first cannot be seen.
-    let lanes = 4 * scratch.quads.len();
-    scratch.depth.clear();
-    scratch.depth.resize(lanes, 0.0);
-    let mut live = vec![0u8; scratch.quads.len()];
-    let mut bias = 0.0f32;
-    if p.depth_bias.constant != 0 || p.depth_bias.slope_scale != 0.0 {
-        bias = depth_bias(tri, &p.depth_bias, depth_format);
-    }
-    for (k, &(qx, qy, mask)) in scratch.quads.iter().enumerate() {
-        live[k] = mask;
-        for i in 0..4 {
-            let (x, y) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
-            let (_, _, z, _) = weights(tri, x, y);
+    let bias = if p.depth_bias.constant != 0 || p.depth_bias.slope_scale != 0.0 {
+        depth_bias(tri, &p.depth_bias, depth_format)
+    } else {
+        0.0
+    };
+    // Each lane's weights and depth, once (clamped to the viewport's range; a NaN, only from
+    // overflowing unclipped depth, becomes the range's low end).
+    let Scratch { inv, quads, lane, .. } = scratch;
+    lane.clear();
+    for &(qx, qy, _) in quads.iter() {
+        for i in 0..4u32 {
+            let (b, w, z, inv_w) = weights(tri, qx + (i & 1), qy + (i >> 1));
             let z = if bias != 0.0 { z + bias } else { z };
-            // A NaN (only from overflowing unclipped depth) becomes the range's low end.
             let z = if full_range {
                 if z > 0.0 {
                     z.min(1.0)
@@ -190,111 +186,134 @@ fn shade_quads<const N: usize>(
                     a
                 }
             };
-            scratch.depth[4 * k + i] = match depth_format {
+            let z = match depth_format {
                 Some(f) => quantize_depth(f, z),
                 None => z,
             };
+            lane.push(Lane { b, w, z, inv_w });
         }
     }
+    // The early depth test where the fragment stage can neither write depth nor discard: then
+    // testing first cannot be seen. Lanes that fail become helpers; quads left with none are dropped.
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
-    if let (Some((compare, _)), Some((format, bytes))) = (p.depth, band.depth.as_ref()) {
-        if !fragment_depth {
-            for (k, &(qx, qy, _)) in scratch.quads.iter().enumerate() {
-                for i in 0..4 {
-                    if live[k] & (1 << i) != 0 {
-                        let idx = index(qx, qy, i, band.y0, width);
-                        let stored = texture::decode_depth(*format, &bytes[idx * formats::bytes_per_texel(*format)..]);
-                        if !passes(compare, scratch.depth[4 * k + i], stored) {
-                            live[k] &= !(1 << i);
-                        }
+    if let (Some((compare, _)), Some((format, bytes)), false) = (p.depth, band.depth.as_ref(), fragment_depth) {
+        let bpp = formats::bytes_per_texel(*format);
+        let mut kept = 0;
+        for k in 0..quads.len() {
+            let (qx, qy, mut mask) = quads[k];
+            for i in 0..4 {
+                if mask & (1 << i) != 0 {
+                    let idx = index(qx, qy, i, band.y0, width);
+                    let stored = texture::decode_depth(*format, &bytes[idx * bpp..idx * bpp + bpp]);
+                    if !passes(compare, lane[4 * k + i].z, stored) {
+                        mask &= !(1 << i);
                     }
                 }
             }
+            if mask != 0 {
+                quads[kept] = (qx, qy, mask);
+                lane.copy_within(4 * k..4 * k + 4, 4 * kept);
+                kept += 1;
+            }
+        }
+        quads.truncate(kept);
+        lane.truncate(4 * kept);
+        if kept == 0 {
+            return;
         }
     }
-    // Quads left with no live lane are dropped.
-    let keep: Vec<usize> = (0..scratch.quads.len()).filter(|&k| live[k] != 0).collect();
-    if keep.is_empty() {
-        return;
-    }
-    let quads: Vec<(u32, u32, u8)> = keep.iter().map(|&k| (scratch.quads[k].0, scratch.quads[k].1, live[k])).collect();
-    let depths: Vec<f32> = keep.iter().flat_map(|&k| scratch.depth[4 * k..4 * k + 4].to_vec()).collect();
     let lanes = 4 * quads.len();
 
     // The fragment stage over the quads' lanes, helpers included.
-    let mut outputs_depth: Option<Vec<f32>> = None;
-    let mut discarded = vec![false; lanes];
-    let mut colours: Vec<Vec<u32>> = Vec::new();
-    if let Some(fs) = p.fragment {
-        let inv = &mut scratch.inv;
-        inv.lanes = lanes;
-        inv.helper.clear();
-        inv.helper.extend(quads.iter().flat_map(|&(_, _, m)| (0..4).map(move |i| m & (1 << i) == 0)));
-        inv.discarded.clear();
-        inv.inputs.resize(fs.inputs.len(), Vec::new());
-        for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {
-            let n = io.components as usize;
-            let values = &mut inv.inputs[slot];
-            values.clear();
-            values.resize(n * lanes, 0);
-            for (k, &(qx, qy, _)) in quads.iter().enumerate() {
-                for i in 0..4 {
-                    let lane = 4 * k + i;
-                    let (x, y) = (qx + (i as u32 & 1), qy + (i as u32 >> 1));
-                    match *source {
-                        FragmentSource::Varying { first, perspective } => {
-                            let (b, w, _, _) = weights(tri, x, y);
-                            let (w1, w2) = if perspective { (w[0], w[1]) } else { (b[0], b[1]) };
-                            for c in 0..n {
-                                let j = first + c;
-                                let v = tri.v0.component(j) + w1 * tri.dv1.component(j) + w2 * tri.dv2.component(j);
-                                values[c * lanes + lane] = v.to_bits();
-                            }
-                        }
-                        FragmentSource::Flat { first } => {
-                            for c in 0..n {
-                                values[c * lanes + lane] = flat.get(first + c).copied().unwrap_or(0);
-                            }
-                        }
-                        FragmentSource::Position => {
-                            let (_, _, _, inv_w) = weights(tri, x, y);
-                            let v = [x as f32 + 0.5, y as f32 + 0.5, depths[lane], inv_w];
-                            for c in 0..n.min(4) {
-                                values[c * lanes + lane] = v[c].to_bits();
-                            }
-                        }
-                        FragmentSource::FrontFacing => values[lane] = u32::from(front),
-                        FragmentSource::SampleIndex => values[lane] = 0,
-                        FragmentSource::SampleMask => values[lane] = u32::MAX,
+    let Some(fs) = p.fragment else {
+        write_lanes(p, inputs, quads, lane, None, band, width);
+        return;
+    };
+    inv.lanes = lanes;
+    inv.helper.clear();
+    inv.helper.extend(quads.iter().flat_map(|&(_, _, m)| (0..4).map(move |i| m & (1 << i) == 0)));
+    inv.discarded.clear();
+    inv.inputs.resize(fs.inputs.len(), Vec::new());
+    for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {
+        let n = io.components as usize;
+        let values = &mut inv.inputs[slot];
+        values.clear();
+        values.resize(n * lanes, 0);
+        match *source {
+            FragmentSource::Varying { first, perspective } => {
+                for c in 0..n {
+                    let j = first + c;
+                    let (v0, d1, d2) = (tri.v0.component(j), tri.dv1.component(j), tri.dv2.component(j));
+                    for (out, l) in values[c * lanes..(c + 1) * lanes].iter_mut().zip(lane.iter()) {
+                        let (w1, w2) = if perspective { (l.w[0], l.w[1]) } else { (l.b[0], l.b[1]) };
+                        *out = (v0 + w1 * d1 + w2 * d2).to_bits();
                     }
                 }
             }
+            FragmentSource::Flat { first } => {
+                for c in 0..n {
+                    values[c * lanes..(c + 1) * lanes].fill(flat.get(first + c).copied().unwrap_or(0));
+                }
+            }
+            FragmentSource::Position => {
+                for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+                    for i in 0..4usize {
+                        let l = &lane[4 * k + i];
+                        let v = [(qx + (i as u32 & 1)) as f32 + 0.5, (qy + (i as u32 >> 1)) as f32 + 0.5, l.z, l.inv_w];
+                        for c in 0..n.min(4) {
+                            values[c * lanes + 4 * k + i] = v[c].to_bits();
+                        }
+                    }
+                }
+            }
+            FragmentSource::FrontFacing => values[..lanes].fill(u32::from(front)),
+            FragmentSource::SampleIndex => values[..lanes].fill(0),
+            FragmentSource::SampleMask => values[..lanes].fill(u32::MAX),
         }
-        fs.run(inv, inputs.resources);
-        for (l, d) in discarded.iter_mut().enumerate() {
-            *d = inv.discarded.get(l).copied().unwrap_or(false);
-        }
-        if let Some(slot) = p.linkage.depth_output {
-            outputs_depth = inv.outputs.get(slot).map(|o| o.iter().map(|&b| f32::from_bits(b)).collect());
-        }
-        colours = std::mem::take(&mut inv.outputs);
     }
+    fs.run(inv, inputs.resources);
+    write_lanes(p, inputs, quads, lane, Some(&*inv), band, width);
+}
 
-    // Late tests and the writes, lane by lane in quad order.
+/// A lane's barycentrics (screen-space and perspective-correct), depth and interpolated `1 / w`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Lane {
+    b: [f32; 2],
+    w: [f32; 2],
+    z: f32,
+    inv_w: f32,
+}
+
+/// Late tests and the writes, lane by lane in quad order: depth (after `frag_depth` where the stage
+/// writes it), then each target's blend and write.
+fn write_lanes(
+    p: &PipelineDraw<'_>,
+    inputs: &DrawInputs<'_>,
+    quads: &[(u32, u32, u8)],
+    lane: &[Lane],
+    shaded: Option<&Invocations>,
+    band: &mut Band<'_>,
+    width: u32,
+) {
+    let (lo, hi) = inputs.depth_range;
+    let (dlo, dhi) = (lo.min(hi), lo.max(hi));
+    let depth_format = band.depth.as_ref().map(|d| d.0);
+    let lanes = lane.len();
+    let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
+    let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
         for i in 0..4 {
-            let lane = 4 * k + i;
-            if mask & (1 << i) == 0 || discarded[lane] {
+            let l = 4 * k + i;
+            if mask & (1 << i) == 0 || shaded.is_some_and(|s| s.discarded.get(l).copied().unwrap_or(false)) {
                 continue;
             }
             let idx = index(qx, qy, i, band.y0, width);
-            let mut z = depths[lane];
-            if let Some(d) = &outputs_depth {
+            let mut z = lane[l].z;
+            if let Some(d) = depth_output {
                 // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
                 // fragment depth), then stored in the attachment's format.
-                let v = d.get(lane).copied().unwrap_or(z);
-                let (a, b) = (lo.min(hi), lo.max(hi));
-                z = if v > a { v.min(b) } else { a };
+                let v = d.get(l).map_or(z, |&b| f32::from_bits(b));
+                z = if v > dlo { v.min(dhi) } else { dlo };
                 if let Some(f) = depth_format {
                     z = quantize_depth(f, z);
                 }
@@ -309,13 +328,14 @@ fn shade_quads<const N: usize>(
                     texture::encode_depth(*format, z, at);
                 }
             }
+            let Some(shaded) = shaded else { continue };
             for &(slot, location) in &p.linkage.color_outputs {
                 let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
                 let Some(Some((format, bytes))) = band.colors.get_mut(location as usize) else { continue };
-                let Some(out) = colours.get(slot) else { continue };
+                let Some(out) = shaded.outputs.get(slot) else { continue };
                 let bpp = formats::bytes_per_texel(*format);
                 let texel = &mut bytes[idx * bpp..idx * bpp + bpp];
-                let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + lane).copied().unwrap_or(0));
+                let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + l).copied().unwrap_or(0));
                 write_color(*format, texel, value, *blend, *mask, inputs.blend_constant);
             }
         }

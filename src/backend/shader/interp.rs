@@ -24,7 +24,7 @@
 //!
 //! - `dot(a, b)` = `((a.x*b.x + a.y*b.y) + a.z*b.z) + a.w*b.w` (left to right); integer dot wraps.
 //! - `length(v)` = `sqrt(dot(v, v))`; scalar `length(x)` = `sqrt(x*x)`; `distance(a, b)` = `length(a - b)`.
-//! - `normalize(v)` = `v / length(v)` (one division per component).
+//! - `normalize(v)` = `v * (1.0 / sqrt(dot(v, v)))`: one reciprocal, then a multiply per component.
 //! - `reflect(e1, e2)` = `e1 - (2.0 * dot(e2, e1)) * e2`.
 //! - `refract(e1, e2, eta)`: `d = dot(e2, e1)`, `k = 1.0 - (eta*eta) * (1.0 - d*d)`; `k < 0` gives 0, else
 //!   `(eta*e1) - ((eta*d) + sqrt(k)) * e2`.
@@ -64,7 +64,7 @@ use std::sync::Arc;
 /// The lanes one chunk of a run holds.
 pub(crate) const LANES: usize = compile::LANES;
 
-use super::{Interpolation, Invocations, IoBinding, IoSlot, Module, Program, Resources, ScalarKind};
+use super::{Invocations, IoBinding, Module, Program, Resources};
 
 /// The most iterations one execution of a loop may run (see the module documentation).
 pub(crate) const MAX_LOOP_ITERATIONS: u32 = 1 << 20;
@@ -143,39 +143,4 @@ impl Program {
     pub(crate) fn run(&self, inv: &mut Invocations, resources: &dyn Resources) {
         exec::run(&self.state.code, inv, resources);
     }
-}
-
-/// The contract's scalar kind of an interpreter kind.
-fn scalar_kind(kind: compile::Kind) -> ScalarKind {
-    match kind {
-        compile::Kind::F => ScalarKind::F32,
-        compile::Kind::I => ScalarKind::I32,
-        compile::Kind::U => ScalarKind::U32,
-        compile::Kind::B => ScalarKind::Bool,
-    }
-}
-
-/// The contract's interpolation of a fragment input at a location. naga's front end writes WGSL's
-/// defaults in and its validator insists on them, so `None` only comes from unvalidated IR.
-fn interpolation(kind: compile::Kind, given: Option<naga::Interpolation>) -> Result<Interpolation, String> {
-    Ok(match given {
-        Some(naga::Interpolation::Perspective) => Interpolation::Perspective,
-        Some(naga::Interpolation::Linear) => Interpolation::Linear,
-        Some(naga::Interpolation::Flat) => Interpolation::Flat,
-        Some(naga::Interpolation::PerVertex) => {
-            return Err("skyrast: @interpolate(per_vertex) is not supported".into());
-        }
-        None if kind == compile::Kind::F => Interpolation::Perspective,
-        None => Interpolation::Flat,
-    })
-}
-
-/// One input or output slot and where its components live.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct SlotMap {
-    pub slot: IoSlot,
-    /// The first register of its components (consecutive).
-    pub reg: u32,
-    /// What an input reads when the caller's `inputs` lack it (sample_mask: all ones).
-    pub default: u32,
 }

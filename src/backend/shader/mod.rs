@@ -19,11 +19,15 @@ pub(crate) struct Module {
 }
 
 impl Module {
-    /// Parses and validates `source`; the error is naga's own message, with the source's lines.
+    /// Parses and validates `source` with the capabilities wgpu-core grants the adapter's features
+    /// and downlevel flags; the error is naga's own message, with the source's lines.
     pub(crate) fn from_wgsl(source: &str, label: &str) -> Result<Module, String> {
         let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string_with_path(source, label))?;
-        let mut validator =
-            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty());
+        let mut validator = wgpu_naga_bridge::create_validator(
+            crate::backend::caps::features(),
+            crate::backend::caps::downlevel().flags,
+            naga::valid::ValidationFlags::all(),
+        );
         let info = validator.validate(&module).map_err(|e| e.emit_to_string_with_path(source, label))?;
         Ok(Module { module, info })
     }

@@ -173,9 +173,8 @@ impl TextureData {
     }
 
     /// `copy_texture_to_texture` from `src` (level `src_mip` at `src_origin`) into this texture:
-    /// formats equal up to sRGB, the region block-aligned and inside both levels. The source may be
-    /// this texture's own contents (`src` a snapshot the caller read through [`Self::read`] is not
-    /// needed: the bytes are gathered first).
+    /// formats equal up to sRGB, the region block-aligned and inside both levels. A copy within one
+    /// texture is [`copy_within`](Self::copy_within).
     pub(crate) fn copy_from(
         &mut self,
         dst_mip: u32,

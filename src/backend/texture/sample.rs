@@ -223,7 +223,7 @@ fn layer_of(view: &BoundView<'_>, layer: i32) -> u32 {
     match view.view.dimension {
         ViewDimension::D2Array | ViewDimension::CubeArray => {
             let count = crate::backend::shader::SampledView::layer_count(view);
-            layer.clamp(0, count.saturating_sub(1) as i32) as u32
+            layer.clamp(0, i32::try_from(count.saturating_sub(1)).unwrap_or(i32::MAX)) as u32
         }
         _ => 0,
     }

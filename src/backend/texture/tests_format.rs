@@ -81,6 +81,8 @@ fn unorm8_and_srgb_codes_round_trip_through_the_oracle_rules() {
         let mut b = [0u8; 4];
         encode_color(F::Rgba8UnormSrgb, [x, x, x, x], &mut b);
         assert_eq!(b, [linear_to_srgb8(x), linear_to_srgb8(x), linear_to_srgb8(x), f32_to_unorm8(x)], "{x}");
+        encode_color(F::Rgba8Unorm, [x, -x, x, 1.0 - x], &mut b);
+        assert_eq!(b, [f32_to_unorm8(x), f32_to_unorm8(-x), f32_to_unorm8(x), f32_to_unorm8(1.0 - x)], "{x}");
         encode_color(F::Bgra8Unorm, [x, 0.0, 1.0, x], &mut b);
         assert_eq!(b, [255, 0, f32_to_unorm8(x), f32_to_unorm8(x)], "bgra order at {x}");
     }
@@ -170,6 +172,12 @@ fn format_info_covers_the_supported_formats() {
         assert_eq!(i.block, (1, 1));
         assert_eq!(i.renderable, !matches!(f, F::Rgba8Snorm | F::Rgb9e5Ufloat), "{f:?}");
         assert_eq!(is_integer(f), matches!(i.sample, SampleKind::Uint | SampleKind::Sint));
+    }
+    for f in [F::R32Float, F::Rg32Float] {
+        assert_eq!(
+            format_info(f).map(|i| (i.sample, i.blendable)),
+            Some((SampleKind::Float { filterable: false }, false))
+        );
     }
     assert_eq!(
         format_info(F::Rgba32Float).map(|i| (i.sample, i.blendable)),

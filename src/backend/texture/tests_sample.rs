@@ -115,18 +115,11 @@ fn sampling_2d_equals_the_oracle() {
                 for mag in filters {
                     for min in filters {
                         for mip in [WM::Nearest, WM::Linear] {
-                            let clamps = if r.next() % 3 == 0 { (0.5, 2.25) } else { (0.0, 32.0) };
+                            let clamps = if r.next().is_multiple_of(3) { (0.5, 2.25) } else { (0.0, 32.0) };
                             let s = state([mu, mv], mag, min, mip, clamps);
-                            // 32-bit floats cannot be filtered in wgpu: the adapter reads them nearest.
-                            let mut o = oracle_sampler(&s);
-                            if format == F::Rgba32Float {
-                                o = Sampler {
-                                    mag_filter: FilterMode::Nearest,
-                                    min_filter: FilterMode::Nearest,
-                                    mipmap_filter: MipmapFilterMode::Nearest,
-                                    ..o
-                                };
-                            }
+                            // 32-bit floats filter as the oracle's do (the adapter has FLOAT32_FILTERABLE;
+                            // bind groups refuse them as filterable on a device without it).
+                            let o = oracle_sampler(&s);
                             for _ in 0..60 {
                                 let c = [r.range(-1.5, 2.5), r.range(-1.5, 2.5), 0.0];
                                 let step = r.range(-6.0, 1.0);
@@ -148,6 +141,11 @@ fn sampling_2d_equals_the_oracle() {
                                 let ddy = std::array::from_fn(|l| [sy[l], ty[l], 0.0]);
                                 let grad = bound.sample_quad(&s, &q, [0; 4], Lod::Gradient { ddx, ddy }, [0; 3], None);
                                 assert_eq!(bits(grad), bits(expected), "explicit gradients");
+                                let bias = [0.5, -1.0, 2.0, 0.0];
+                                let biased: [[f32; 4]; 4] =
+                                    std::array::from_fn(|l| tex.sample([q[l][0], q[l][1]], lambda[l] + bias[l], &o));
+                                let got = bound.sample_quad(&s, &q, [0; 4], Lod::Implicit { bias }, [0; 3], None);
+                                assert_eq!(bits(got), bits(biased), "bias");
                             }
                         }
                     }
@@ -314,6 +312,10 @@ fn comparison_samples_compare_each_tap_then_filter() {
     assert_eq!(got[0][0], 0.5, "0.6 and 0.8 pass");
     let g = v.gather_quad(&s, &centre, [0; 4], 3, [0; 3], Some([0.5; 4]))[0];
     assert_eq!(g, [1.0, 1.0, 0.0, 0.0], "gather compare: (0, 1) and (1, 1) pass");
+    // Without a comparison a depth format is unfilterable: a linear sampler reads the nearest texel.
+    let plain = SamplerState { compare: None, ..s };
+    let got = v.sample_quad(&plain, &centre, [0; 4], Lod::Level([0.0; 4]), [0; 3], None)[0];
+    assert_eq!(got, [0.8, 0.0, 0.0, 1.0], "texel (1, 1), nearest");
     let d = v.gather_quad(&s, &centre, [0; 4], 2, [0; 3], None)[0];
     assert_eq!(d, [0.6, 0.8, 0.4, 0.2], "a depth gather reads depth whatever the component");
     // A unorm depth format clamps the reference to [0, 1]; depth32float does not.

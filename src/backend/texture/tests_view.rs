@@ -184,3 +184,24 @@ fn no_input_panics() {
         }
     }
 }
+
+#[test]
+fn cube_arrays_and_cube_gathers() {
+    // Two cubes of 2x2 faces; texel (x, y) of layer l holds l * 8 + y * 2 + x.
+    let mut t = TextureData::new(&descriptor(F::R8Unorm, [2, 2, 12], 1, D::D2)).expect("valid");
+    for l in 0..12u8 {
+        put(&mut t, 0, u32::from(l), &[l * 8, l * 8 + 1, l * 8 + 2, l * 8 + 3]);
+    }
+    let value = |id: u8| crate::texture::unorm8_to_f32(id);
+    let d = TextureViewDescriptor { dimension: Some(V::CubeArray), ..Default::default() };
+    let v = BoundView { data: &t, view: ViewDesc::new(&t, &d).expect("valid") };
+    assert_eq!((v.layer_count(), v.size(0)), (2, [2, 2, 2]));
+    let s = sampler(WF::Nearest, WM::Nearest);
+    // -Y is face 3; (0.1, -1, 0.1) reads its texel (1, 0): sc = x, tc = -z.
+    let c = [[0.1, -1.0, 0.1]; 4];
+    let got = v.sample_quad(&s, &c, [0, 1, 2, -1], Lod::Level([0.0; 4]), [0; 3], None);
+    assert_eq!(got.map(|t| t[0]), [value(3 * 8 + 1), value(9 * 8 + 1), value(9 * 8 + 1), value(3 * 8 + 1)]);
+    // Towards +X's centre the footprint is the face's four texels, in WGSL's order.
+    let g = v.gather_quad(&s, &[[1.0, 0.0, 0.0]; 4], [1; 4], 0, [0; 3], None)[0];
+    assert_eq!(g, [value(6 * 8 + 2), value(6 * 8 + 3), value(6 * 8 + 1), value(6 * 8)]);
+}

@@ -136,13 +136,13 @@ impl BoundView<'_> {
         })
     }
 
-    /// Whether taps are read without filtering: integer formats, and the 32-bit floats and depth
-    /// outside comparisons, which wgpu lets no filtering sampler reach (so nearest, never a panic).
+    /// Whether taps are read without filtering: integer formats, and depth outside comparisons, which
+    /// wgpu lets no filtering sampler reach (so nearest, never a panic).
     pub(super) fn unfilterable(&self, compare: bool) -> bool {
         let f = self.view.format;
-        is_integer(f)
-            || (is_depth(f) && !compare)
-            || super::format_info(f).is_some_and(|i| i.sample == super::SampleKind::Float { filterable: false })
+        // 32-bit floats filter: the adapter has FLOAT32_FILTERABLE, and a bind group on a device
+        // without it refuses them where a filtering sampler could reach them.
+        is_integer(f) || (is_depth(f) && !compare)
     }
 }
 
