@@ -21,7 +21,6 @@ pub(crate) enum MapState {
 
 #[derive(Debug)]
 pub(crate) struct BufferInner {
-    pub id: u64,
     pub size: u64,
     pub usage: wgpu::BufferUsages,
     pub data: RwLock<Vec<u8>>,

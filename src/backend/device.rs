@@ -81,7 +81,6 @@ impl DeviceInterface for Device {
             }
         };
         DispatchBindGroupLayout::custom(BindGroupLayout(Arc::new(BindGroupLayoutInner {
-            id: next_id(),
             entries: desc.entries.to_vec(),
             invalid,
         })))
@@ -100,9 +99,8 @@ impl DeviceInterface for Device {
                 (Vec::new(), true)
             }
         };
-        let layout = layout.unwrap_or_else(|| {
-            BindGroupLayout(Arc::new(BindGroupLayoutInner { id: next_id(), entries: Vec::new(), invalid: true }))
-        });
+        let layout = layout
+            .unwrap_or_else(|| BindGroupLayout(Arc::new(BindGroupLayoutInner { entries: Vec::new(), invalid: true })));
         DispatchBindGroup::custom(BindGroup(Arc::new(BindGroupInner { layout, entries, invalid })))
     }
 
@@ -128,11 +126,7 @@ impl DeviceInterface for Device {
             .into_iter()
             .map(|g| {
                 g.unwrap_or_else(|| {
-                    BindGroupLayout(Arc::new(BindGroupLayoutInner {
-                        id: next_id(),
-                        entries: Vec::new(),
-                        invalid: false,
-                    }))
+                    BindGroupLayout(Arc::new(BindGroupLayoutInner { entries: Vec::new(), invalid: false }))
                 })
             })
             .collect::<Vec<_>>();
@@ -232,7 +226,6 @@ impl DeviceInterface for Device {
             MapState::Unmapped
         };
         DispatchBuffer::custom(Buffer(Arc::new(BufferInner {
-            id: next_id(),
             size,
             usage: desc.usage,
             data: RwLock::new(data),
@@ -259,7 +252,15 @@ impl DeviceInterface for Device {
         let made = (|| -> Result<(TextureData, Charge), wgpu::Error> {
             crate::backend::formats::check_texture(desc, &self.shared.limits, self.shared.features)
                 .map_err(|e| validation(call, e))?;
-            let bytes = TextureData::byte_size(desc).ok_or_else(|| validation(call, "the texture's size overflows"))?;
+            let mut bytes =
+                TextureData::byte_size(desc).ok_or_else(|| validation(call, "the texture's size overflows"))?;
+            // A texture that can be sampled may hold a decoded copy of each plane as well (16 bytes a
+            // texel, built on first sample): charged with it, so sampling can never exceed the budget.
+            if desc.usage.contains(wgpu::TextureUsages::TEXTURE_BINDING) {
+                let decoded = TextureData::decoded_byte_size(desc)
+                    .ok_or_else(|| validation(call, "the texture's size overflows"))?;
+                bytes = bytes.saturating_add(decoded);
+            }
             let charge = self.shared.charge(bytes).map_err(|e| out_of_memory(call, e))?;
             let data = TextureData::new(desc).map_err(|e| validation(call, e))?;
             Ok((data, charge))

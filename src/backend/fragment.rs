@@ -300,11 +300,16 @@ fn write_lanes(
     let depth_format = band.depth.as_ref().map(|d| d.0);
     let lanes = lane.len();
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
+    let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
+    let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
+    let target_formats: Vec<Option<TargetFormat>> =
+        band.colors.iter().map(|c| c.as_ref().map(|(f, _)| TargetFormat::of(*f))).collect();
     for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
         for i in 0..4 {
             let l = 4 * k + i;
-            if mask & (1 << i) == 0 || shaded.is_some_and(|s| s.discarded.get(l).copied().unwrap_or(false)) {
+            if mask & (1 << i) == 0 || discards && shaded.is_some_and(|s| s.discarded.get(l).copied().unwrap_or(false))
+            {
                 continue;
             }
             let idx = index(qx, qy, i, band.y0, width);
@@ -319,7 +324,7 @@ fn write_lanes(
                 }
             }
             if let (Some((compare, write)), Some((format, bytes))) = (p.depth, band.depth.as_mut()) {
-                let bpp = formats::bytes_per_texel(*format);
+                let bpp = depth_bpp;
                 let at = &mut bytes[idx * bpp..idx * bpp + bpp];
                 if fragment_depth && !passes(compare, z, texture::decode_depth(*format, at)) {
                     continue;
@@ -331,12 +336,13 @@ fn write_lanes(
             let Some(shaded) = shaded else { continue };
             for &(slot, location) in &p.linkage.color_outputs {
                 let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
-                let Some(Some((format, bytes))) = band.colors.get_mut(location as usize) else { continue };
+                let Some(Some((_, bytes))) = band.colors.get_mut(location as usize) else { continue };
+                let Some(Some(t)) = target_formats.get(location as usize) else { continue };
                 let Some(out) = shaded.outputs.get(slot) else { continue };
-                let bpp = formats::bytes_per_texel(*format);
+                let bpp = t.bpp;
                 let texel = &mut bytes[idx * bpp..idx * bpp + bpp];
                 let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + l).copied().unwrap_or(0));
-                write_color(*format, texel, value, *blend, *mask, inputs.blend_constant);
+                write_color(*t, texel, value, *blend, *mask, inputs.blend_constant);
             }
         }
     }
@@ -405,16 +411,38 @@ fn depth_bias<V>(tri: &Triangle<V>, bias: &wgpu::DepthBiasState, format: Option<
     }
 }
 
+/// What the colour write needs of a target's format, worked out once per row of quads, not per
+/// pixel.
+#[derive(Clone, Copy, Debug)]
+struct TargetFormat {
+    format: wgpu::TextureFormat,
+    bpp: usize,
+    integer: bool,
+    unorm: bool,
+}
+
+impl TargetFormat {
+    fn of(format: wgpu::TextureFormat) -> Self {
+        TargetFormat {
+            format,
+            bpp: formats::bytes_per_texel(format),
+            integer: formats::is_integer(format),
+            unorm: formats::is_unorm(format),
+        }
+    }
+}
+
 /// Blends (float formats: in f32; unorm formats: the source and constant clamped first, as Vulkan
 /// clamps for fixed-point attachments) and writes one texel under the write mask.
 fn write_color(
-    format: wgpu::TextureFormat,
+    t: TargetFormat,
     texel: &mut [u8],
     value: [u32; 4],
     blend: Option<BlendState>,
     mask: wgpu::ColorWrites,
     constant: [f32; 4],
 ) {
+    let format = t.format;
     let keep = |c: usize| {
         !mask.contains(match c {
             0 => wgpu::ColorWrites::RED,
@@ -423,7 +451,7 @@ fn write_color(
             _ => wgpu::ColorWrites::ALPHA,
         })
     };
-    if formats::is_integer(format) {
+    if t.integer {
         let mut v = value;
         if mask != wgpu::ColorWrites::ALL {
             let old = formats::decode_uint(format, texel);
@@ -437,22 +465,23 @@ fn write_color(
         return;
     }
     let mut src = value.map(f32::from_bits);
-    let unorm = formats::is_unorm(format);
-    if unorm {
+    if t.unorm {
         src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
     }
     let needs_dst = blend.is_some() || mask != wgpu::ColorWrites::ALL;
     let dst = if needs_dst { texture::decode_color(format, texel) } else { [0.0; 4] };
     let mut out = match blend {
         Some(b) => {
-            let k = if unorm { constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 }) } else { constant };
+            let k = if t.unorm { constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 }) } else { constant };
             b.blend(src, dst, k)
         }
         None => src,
     };
-    for c in 0..4 {
-        if keep(c) {
-            out[c] = dst[c];
+    if mask != wgpu::ColorWrites::ALL {
+        for c in 0..4 {
+            if keep(c) {
+                out[c] = dst[c];
+            }
         }
     }
     texture::encode_color(format, out, texel);

@@ -127,7 +127,7 @@ pub(crate) fn make_render_pipeline(
                         }
                     }
                     entries.sort_by_key(|e| e.binding);
-                    BindGroupLayout(Arc::new(BindGroupLayoutInner { id: next_id(), entries, invalid: false }))
+                    BindGroupLayout(Arc::new(BindGroupLayoutInner { entries, invalid: false }))
                 })
                 .collect()
         }

@@ -93,7 +93,6 @@ impl SamplerInterface for Sampler {}
 
 #[derive(Debug)]
 pub(crate) struct BindGroupLayoutInner {
-    pub id: u64,
     pub entries: Vec<wgpu::BindGroupLayoutEntry>,
     pub invalid: bool,
 }
@@ -212,7 +211,6 @@ impl RenderPipelineInterface for RenderPipeline {
                     format!("the pipeline has no bind group {index}"),
                 ));
                 DispatchBindGroupLayout::custom(BindGroupLayout(Arc::new(BindGroupLayoutInner {
-                    id: next_id(),
                     entries: Vec::new(),
                     invalid: true,
                 })))
@@ -229,7 +227,6 @@ pub(crate) struct Unsupported;
 impl ComputePipelineInterface for Unsupported {
     fn get_bind_group_layout(&self, _index: u32) -> DispatchBindGroupLayout {
         DispatchBindGroupLayout::custom(BindGroupLayout(Arc::new(BindGroupLayoutInner {
-            id: next_id(),
             entries: Vec::new(),
             invalid: true,
         })))

@@ -37,6 +37,16 @@ fn the_lecture_program_renders_the_same_bytes_on_every_configuration() {
         let config = RasterConfig::try_new(tile).unwrap().with_threads(threads);
         assert_eq!(oracle_frames(config), reference, "{threads} threads, bands of {tile} rows");
     }
+    // And every SIMD level this CPU has (the adapter's shared clipper and setup run at each).
+    let levels = skyrast::simd::Level::available_levels();
+    eprintln!("SIMD levels run: {:?}", levels.iter().map(|l| l.name()).collect::<Vec<_>>());
+    let before = skyrast::simd::level();
+    for level in levels {
+        skyrast::simd::set_level(level);
+        let frames = oracle_frames(RasterConfig::default());
+        skyrast::simd::set_level(before);
+        assert_eq!(frames, reference, "SIMD level {}", level.name());
+    }
 }
 
 /// The same program on a native adapter, or `None` (printed) when there is none and the GPU is not

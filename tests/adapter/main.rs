@@ -7,6 +7,7 @@ mod draw;
 mod goldens;
 mod lecture;
 mod misuse;
+mod state;
 
 use skyrast::RasterConfig;
 

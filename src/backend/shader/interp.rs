@@ -1,10 +1,10 @@
-//! The lane interpreter: runs a vertex or fragment entry point's naga IR over up to [`LANES`] lanes at
+//! The lane interpreter: runs a vertex or fragment entry point's naga IR over up to `LANES` (128) lanes at
 //! once (SIMT), deterministically.
 //!
 //! # Execution model
 //!
 //! Every value is structure-of-arrays: each scalar component of an expression's value is one register,
-//! an array of [`LANES`] 32-bit patterns (f32 as bits, bool as 0 or 1). Since WGSL has no recursion, every
+//! an array of `LANES` (128) 32-bit patterns (f32 as bits, bool as 0 or 1). Since WGSL has no recursion, every
 //! expression of every function, every argument, result, local and private variable has a register or
 //! memory slot fixed when the program is made (`compile`); a run only executes. An `Emit` evaluates its
 //! expressions for all lanes of the run, active or not (inactive lanes compute values nobody reads,
@@ -14,7 +14,7 @@
 //! returns look at the mask. `discard` demotes: the lane is recorded in `Invocations::discarded` and keeps
 //! running (for its quad's derivatives). Helper lanes run exactly like the others.
 //!
-//! A run of more than [`LANES`] lanes is split into chunks of [`LANES`] (a multiple of 4, so quads stay
+//! A run of more than `LANES` (128) lanes is split into chunks of `LANES` (128) (a multiple of 4, so quads stay
 //! whole).
 //!
 //! # Evaluation order (for docs/DESIGN.md)
@@ -62,8 +62,6 @@ mod tests;
 use std::sync::Arc;
 
 /// The lanes one chunk of a run holds.
-pub(crate) const LANES: usize = compile::LANES;
-
 use super::{Invocations, IoBinding, Module, Program, Resources};
 
 /// The most iterations one execution of a loop may run (see the module documentation).
@@ -136,7 +134,7 @@ impl Program {
         let writes_depth =
             code.outputs.iter().any(|s| matches!(s.slot.binding, IoBinding::BuiltIn(naga::BuiltIn::FragDepth)));
         let may_discard = code.may_discard;
-        Ok(Program { module, stage, entry, inputs, outputs, writes_depth, may_discard, state: State { code } })
+        Ok(Program { module, entry, inputs, outputs, writes_depth, may_discard, state: State { code } })
     }
 
     /// Runs `inv.lanes` invocations; deterministic, never panics.

@@ -180,14 +180,14 @@ pub(crate) trait Resources: Sync {
 /// An entry point made ready to run: its interface worked out once, at pipeline creation.
 pub(crate) struct Program {
     pub module: Arc<Module>,
-    pub stage: naga::ShaderStage,
     /// Index into `module.module.entry_points`.
     pub entry: usize,
     pub inputs: Vec<IoSlot>,
     pub outputs: Vec<IoSlot>,
-    /// Whether the fragment stage writes `frag_depth` or can `discard` (so depth cannot be tested
-    /// before it runs).
+    /// Whether the fragment stage writes `frag_depth` (so depth is tested after it runs; a stage that
+    /// may discard is tested before, which no fragment can tell apart: only survivors write).
     pub writes_depth: bool,
+    /// Whether the stage can `discard` (a draw reads `Invocations::discarded` only then).
     pub may_discard: bool,
     /// The module's overrides as the pipeline set them, evaluated (naga's `process_overrides`).
     pub(crate) state: interp::State,

@@ -69,13 +69,6 @@ pub(crate) fn first_trailing_bit_u32(e: u32) -> u32 {
     }
 }
 
-/// WGSL `firstTrailingBit` on i32: as [`first_trailing_bit_u32`] on the bits; -1 for 0.
-#[must_use]
-#[inline]
-pub(crate) fn first_trailing_bit_i32(e: i32) -> i32 {
-    first_trailing_bit_u32(e as u32) as i32
-}
-
 /// WGSL's clamping of `offset` and `count`: `o = min(offset, 32)`, `c = min(count, 32 - o)`.
 #[inline]
 fn bit_range(offset: u32, count: u32) -> (u32, u32) {
@@ -146,7 +139,6 @@ mod tests {
             assert_eq!(count_one_bits(e), ones.len() as u32);
             assert_eq!(first_leading_bit_u32(e), ones.last().copied().unwrap_or(u32::MAX));
             assert_eq!(first_trailing_bit_u32(e), ones.first().copied().unwrap_or(u32::MAX));
-            assert_eq!(first_trailing_bit_i32(e as i32), ones.first().map_or(-1, |&b| b as i32));
             assert_eq!(count_leading_zeros(e), ones.last().map_or(32, |&b| 31 - b));
             assert_eq!(count_trailing_zeros(e), ones.first().copied().unwrap_or(32));
             let rev = (0..32).fold(0u32, |r, b| r | ((e >> b & 1) << (31 - b)));

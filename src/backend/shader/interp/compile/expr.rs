@@ -239,12 +239,11 @@ impl Cx<'_> {
                 let Ti::Image { class, .. } = ity else {
                     return Err("skyrast: internal: sampling a non-image".into());
                 };
-                let result_kind = match class {
-                    ImageClass::Sampled { kind, .. } => kind_of_scalar(naga::Scalar { kind, width: 4 })?,
-                    ImageClass::Depth { .. } => Kind::F,
+                match class {
+                    ImageClass::Sampled { .. } | ImageClass::Depth { .. } => {}
                     ImageClass::External => return Err("skyrast: external textures are not supported".into()),
                     ImageClass::Storage { .. } => return Err("skyrast: sampling a storage texture".into()),
-                };
+                }
                 let level = match level {
                     naga::SampleLevel::Auto => Level::Auto,
                     naga::SampleLevel::Zero => Level::Zero,
@@ -262,7 +261,6 @@ impl Cx<'_> {
                     depth_ref: depth_ref.map(r).transpose()?,
                     gather: gather.map(|g| g as u32),
                     clamp_to_edge,
-                    kind: result_kind,
                 }))
             }
             Ex::ImageLoad { image, coordinate, array_index, sample: _, level } => {

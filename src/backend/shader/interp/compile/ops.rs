@@ -120,8 +120,6 @@ pub(crate) struct SampleOp {
     pub depth_ref: Option<R>,
     pub gather: Option<u32>,
     pub clamp_to_edge: bool,
-    /// The kind of the result's components (gathers from integer textures give integers).
-    pub kind: Kind,
 }
 
 #[derive(Clone, Debug)]
