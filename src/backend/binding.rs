@@ -73,12 +73,12 @@ pub(crate) fn make_bind_group(
                     wgpu::BufferBindingType::Uniform => (
                         wgpu::BufferUsages::UNIFORM,
                         limits.min_uniform_buffer_offset_alignment,
-                        u64::from(limits.max_uniform_buffer_binding_size),
+                        limits.max_uniform_buffer_binding_size,
                     ),
                     _ => (
                         wgpu::BufferUsages::STORAGE,
                         limits.min_storage_buffer_offset_alignment,
-                        u64::from(limits.max_storage_buffer_binding_size),
+                        limits.max_storage_buffer_binding_size,
                     ),
                 };
                 if !buffer.0.usage.contains(usage) {

@@ -69,7 +69,9 @@ impl BufferInterface for Buffer {
             if !b.usage.contains(needed) {
                 return Err(format!("mapping for {mode:?} needs usage {needed:?}; the buffer has {:?}", b.usage));
             }
-            if range.start % wgpu::MAP_ALIGNMENT != 0 || (range.end - range.start) % wgpu::COPY_BUFFER_ALIGNMENT != 0 {
+            if !range.start.is_multiple_of(wgpu::MAP_ALIGNMENT)
+                || !(range.end - range.start).is_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT)
+            {
                 return Err(format!("range {range:?} is not aligned (offset to 8 bytes, size to 4)"));
             }
             if range.start > range.end || range.end > b.size {

@@ -6,6 +6,8 @@
 pub(crate) fn features() -> wgpu::Features {
     wgpu::Features::DEPTH_CLIP_CONTROL
         | wgpu::Features::FLOAT32_FILTERABLE
+        | wgpu::Features::ADDRESS_MODE_CLAMP_TO_BORDER
+        | wgpu::Features::ADDRESS_MODE_CLAMP_TO_ZERO
         | wgpu::Features::TEXTURE_COMPRESSION_BC
         | wgpu::Features::TEXTURE_COMPRESSION_ETC2
         | wgpu::Features::TEXTURE_COMPRESSION_ASTC

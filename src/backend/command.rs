@@ -46,7 +46,7 @@ fn check_buffer_layout(
         return Err("bytes_per_row is required for copies of more than one row".into());
     }
     let block = t.texture.0.desc.format.block_copy_size(Some(t.aspect)).unwrap_or(1);
-    if layout.offset % u64::from(block) != 0 {
+    if !layout.offset.is_multiple_of(u64::from(block)) {
         return Err(format!("offset {} is not a multiple of the texel block size {block}", layout.offset));
     }
     Ok(())
@@ -66,7 +66,7 @@ impl CommandEncoderInterface for CommandEncoder {
             needs(&src, wgpu::BufferUsages::COPY_SRC, "source")?;
             needs(&dst, wgpu::BufferUsages::COPY_DST, "destination")?;
             let size = copy_size.unwrap_or(src.0.size.saturating_sub(source_offset));
-            if source_offset % 4 != 0 || destination_offset % 4 != 0 || size % 4 != 0 {
+            if !source_offset.is_multiple_of(4) || !destination_offset.is_multiple_of(4) || !size.is_multiple_of(4) {
                 return Err("offsets and size must be multiples of 4".into());
             }
             if source_offset.checked_add(size).is_none_or(|e| e > src.0.size)
@@ -191,7 +191,10 @@ impl CommandEncoderInterface for CommandEncoder {
             let buffer = buffer(b)?;
             needs(&buffer, wgpu::BufferUsages::COPY_DST, "clear_buffer")?;
             let size = size.unwrap_or(buffer.0.size.saturating_sub(offset));
-            if offset % 4 != 0 || size % 4 != 0 || offset.checked_add(size).is_none_or(|e| e > buffer.0.size) {
+            if !offset.is_multiple_of(4)
+                || !size.is_multiple_of(4)
+                || offset.checked_add(size).is_none_or(|e| e > buffer.0.size)
+            {
                 return Err(format!("range {offset}+{size} is misaligned or outside the buffer"));
             }
             Ok(Command::ClearBuffer { buffer, offset, size })

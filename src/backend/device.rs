@@ -188,7 +188,7 @@ impl DeviceInterface for Device {
             if u.intersects(unsupported) {
                 return Err(format!("usage {:?} is not supported by the skyrast adapter", u & unsupported));
             }
-            if desc.mapped_at_creation && desc.size % wgpu::COPY_BUFFER_ALIGNMENT != 0 {
+            if desc.mapped_at_creation && !desc.size.is_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT) {
                 return Err(format!("a buffer mapped at creation must have a size multiple of 4 ({})", desc.size));
             }
             if desc.size > self.shared.limits.max_buffer_size {
@@ -325,6 +325,16 @@ impl DeviceInterface for Device {
                 "Device::create_sampler",
                 "anisotropy_clamp > 1 needs linear mag, min and mipmap filters (and 0 is invalid)",
             );
+            invalid = true;
+        }
+        let border =
+            [desc.address_mode_u, desc.address_mode_v, desc.address_mode_w].contains(&wgpu::AddressMode::ClampToBorder);
+        let needed = match desc.border_color {
+            Some(wgpu::SamplerBorderColor::Zero) => wgpu::Features::ADDRESS_MODE_CLAMP_TO_ZERO,
+            _ => wgpu::Features::ADDRESS_MODE_CLAMP_TO_BORDER,
+        };
+        if border && !self.shared.features.contains(needed) {
+            self.report("Device::create_sampler", format!("AddressMode::ClampToBorder needs {needed:?}"));
             invalid = true;
         }
         let state = SamplerState {

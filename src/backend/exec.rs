@@ -209,7 +209,7 @@ fn run_draw(
                 t.usable("draw")?;
                 if let Some(k) = textures.iter().position(|u| Arc::ptr_eq(&u.0, &t.0)) {
                     if !copies.iter().any(|(id, _)| *id == t.0.id) {
-                        copies.push((t.0.id, snapshot(&guards[k], &t.0.desc)?));
+                        copies.push((t.0.id, snapshot(guards[k], &t.0.desc)?));
                     }
                 } else if !texture_guards.iter().any(|(id, _)| *id == t.0.id) {
                     texture_guards.push((t.0.id, read(&t.0.data)));

@@ -231,7 +231,7 @@ impl RenderPassInterface for RenderPass {
                 wgpu::IndexFormat::Uint16 => 2,
                 wgpu::IndexFormat::Uint32 => 4,
             };
-            if offset % align != 0 {
+            if !offset.is_multiple_of(align) {
                 return Err(format!("offset {offset} is not a multiple of the index size"));
             }
             Ok((b, index_format, offset, size))
@@ -258,7 +258,7 @@ impl RenderPassInterface for RenderPass {
             let b = buffer(b)?;
             needs(&b, wgpu::BufferUsages::VERTEX, "set_vertex_buffer")?;
             let size = size.map_or(b.0.size.saturating_sub(offset), |s| s.get());
-            if offset % 4 != 0 || offset.checked_add(size).is_none_or(|e| e > b.0.size) {
+            if !offset.is_multiple_of(4) || offset.checked_add(size).is_none_or(|e| e > b.0.size) {
                 return Err("the range is misaligned or outside the buffer".into());
             }
             Ok(Some((b, offset, size)))

@@ -38,7 +38,7 @@ impl Queue {
         if !b.0.usage.contains(wgpu::BufferUsages::COPY_DST) {
             return Err(format!("the buffer lacks usage COPY_DST ({:?})", b.0.usage));
         }
-        if offset % wgpu::COPY_BUFFER_ALIGNMENT != 0 || size % wgpu::COPY_BUFFER_ALIGNMENT != 0 {
+        if !offset.is_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT) || !size.is_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT) {
             return Err(format!("offset {offset} and size {size} must be multiples of 4"));
         }
         if offset.checked_add(size).is_none_or(|e| e > b.0.size) {
@@ -120,8 +120,8 @@ impl QueueInterface for Queue {
                 }
             }
         }
-        let index = self.shared.submissions.fetch_add(1, Ordering::Relaxed) + 1;
-        index
+
+        self.shared.submissions.fetch_add(1, Ordering::Relaxed) + 1
     }
 
     fn get_timestamp_period(&self) -> f32 {

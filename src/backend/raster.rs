@@ -57,27 +57,28 @@ fn draw_n<const N: usize>(
 ) where
     [f32; N]: Varyings,
 {
-    let (vertex_ids, instances, indexed) = match call {
-        DrawCall::Vertices { vertices, instances } => {
-            (vertices.clone().collect::<Vec<u32>>(), instances.clone(), false)
-        }
+    let (vertex_ids, instances) = match call {
+        DrawCall::Vertices { vertices, instances } => (vertices.clone().collect::<Vec<u32>>(), instances.clone()),
         DrawCall::Indexed { indices, base_vertex, instances } => {
-            let ids = indices.clone().map(|i| read_index(inputs.index, i)).collect::<Vec<Option<u32>>>();
-            // Primitive restart (strips only, as wgpu has it) is `None`; indices add the base vertex
-            // with wrapping, as a GPU's 32-bit adder does.
+            // Primitive restart (strips only, as WebGPU has it) at the format's all-ones value;
+            // other indices add the base vertex with wrapping, as a GPU's 32-bit adder does.
             let restart = matches!(p.topology, wgpu::PrimitiveTopology::TriangleStrip);
-            let ids = ids
-                .into_iter()
-                .filter_map(|i| match i {
-                    Some(i) => Some(i.wrapping_add(*base_vertex as u32)),
-                    None if restart => Some(u32::MAX),
-                    None => Some(0),
+            let all_ones = match inputs.index.map(|i| i.1) {
+                Some(wgpu::IndexFormat::Uint16) => u32::from(u16::MAX),
+                _ => u32::MAX,
+            };
+            let ids = indices
+                .clone()
+                .map(|i| match read_index(inputs.index, i) {
+                    Some(v) if restart && v == all_ones => u32::MAX,
+                    Some(v) => v.wrapping_add(*base_vertex as u32),
+                    // Past the end (refused when the draw was recorded): vertex 0.
+                    None => 0,
                 })
                 .collect();
-            (ids, instances.clone(), true)
+            (ids, instances.clone())
         }
     };
-    let _ = indexed;
     let mut triangles: Vec<(Triangle<[f32; N]>, usize, bool)> = Vec::new();
     let mut flats: Vec<u32> = Vec::new();
     for instance in instances {
@@ -93,20 +94,17 @@ fn draw_n<const N: usize>(
     raster_bands(p, inputs, &triangles, &flats, colors, depth, (width, height, band_rows));
 }
 
-/// Index `i` of the bound index buffer; `None` for the primitive-restart value or past the end
-/// (a draw reading past the buffer was refused before it ran; `None` keeps this total).
+/// Index `i` of the bound index buffer, `None` past its end.
 fn read_index(index: Option<(&[u8], wgpu::IndexFormat)>, i: u32) -> Option<u32> {
     let (bytes, format) = index?;
     match format {
         wgpu::IndexFormat::Uint16 => {
             let at = i as usize * 2;
-            let v = u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?);
-            (v != u16::MAX).then_some(u32::from(v))
+            Some(u32::from(u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?)))
         }
         wgpu::IndexFormat::Uint32 => {
             let at = i as usize * 4;
-            let v = u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?);
-            (v != u32::MAX).then_some(v)
+            Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?))
         }
     }
 }
