@@ -31,25 +31,14 @@ impl CommandEncoder {
     }
 }
 
-/// A buffer side of a texel copy: rows aligned to 256 bytes in a command encoder (wgpu's
-/// `COPY_BYTES_PER_ROW_ALIGNMENT`), offsets to the texel block size.
+/// A buffer side of a texel copy in an encoder: the texture module's rule (256-byte rows, the offset a
+/// multiple of the texel block), the same the queue's `write_texture` does not have.
 fn check_buffer_layout(
     layout: &wgpu::TexelCopyBufferLayout,
     t: &TexelTarget,
-    size: &wgpu::Extent3d,
+    _size: &wgpu::Extent3d,
 ) -> Result<(), String> {
-    if let Some(bpr) = layout.bytes_per_row {
-        if bpr % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT != 0 {
-            return Err(format!("bytes_per_row {bpr} is not a multiple of 256"));
-        }
-    } else if size.height > 1 || size.depth_or_array_layers > 1 {
-        return Err("bytes_per_row is required for copies of more than one row".into());
-    }
-    let block = t.texture.0.desc.format.block_copy_size(Some(t.aspect)).unwrap_or(1);
-    if !layout.offset.is_multiple_of(u64::from(block)) {
-        return Err(format!("offset {} is not a multiple of the texel block size {block}", layout.offset));
-    }
-    Ok(())
+    crate::backend::texture::check_buffer_copy_layout(t.texture.0.desc.format, layout)
 }
 
 impl CommandEncoderInterface for CommandEncoder {

@@ -129,6 +129,7 @@ impl CubeTexture {
 /// `n`-texel level 0, on the face `dir` selects (Vulkan's cube-map derivative rule, docs/DESIGN.md
 /// §3.4): what [`CubeTexture::lod_quad`] computes per lane, and explicit gradients use.
 #[must_use]
+#[inline(always)]
 pub(crate) fn cube_lod(dir: Vec3, dx: [f32; 3], dy: [f32; 3], n: f32) -> f32 {
     let (face, ma, sc, tc) = select_face(dir);
     let (m, ms, si, ss, ti, ts) = face_axes(face);

@@ -19,7 +19,7 @@ fn misuse_gives_validation_errors_naming_the_call() {
         assert!(e.contains(needle), "{what}: {e}");
     };
     expect("a shader naga rejects", "create_shader_module", &|| {
-        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let _ = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("bad.wgsl"),
             source: wgpu::ShaderSource::Wgsl("@fragment fn fs() -> @location(0) vec4<f32> { return 1; }".into()),
         });
@@ -52,7 +52,7 @@ fn misuse_gives_validation_errors_naming_the_call() {
             label: None,
             source: wgpu::ShaderSource::Wgsl("@compute @workgroup_size(1) fn main() {}".into()),
         });
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        let _ = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: None,
             layout: None,
             module: &m,
@@ -70,7 +70,7 @@ fn misuse_gives_validation_errors_naming_the_call() {
                     .into(),
             ),
         });
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let _ = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: None,
             layout: None,
             vertex: wgpu::VertexState {
@@ -107,14 +107,14 @@ fn misuse_gives_validation_errors_naming_the_call() {
             }],
         });
         let b = buffer(&device, 64, wgpu::BufferUsages::VERTEX);
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let _ = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &layout,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }],
         });
     });
     expect("a multisampled texture", "multisampl", &|| {
-        device.create_texture(&wgpu::TextureDescriptor {
+        let _ = device.create_texture(&wgpu::TextureDescriptor {
             label: None,
             size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
             mip_level_count: 1,

@@ -134,7 +134,6 @@ pub(crate) enum ViewDimension {
 /// No call may panic, whatever the values (NaN, out of range): out-of-range loads give zeros, as
 /// WGSL allows.
 pub(crate) trait SampledView: Send + Sync {
-    fn dimension(&self) -> ViewDimension;
     /// Width, height and depth-or-layers of `level` (zeros past the last level).
     fn size(&self, level: u32) -> [u32; 3];
     fn level_count(&self) -> u32;

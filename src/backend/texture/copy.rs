@@ -17,7 +17,6 @@ struct Region {
     y: usize,
     z: u32,
     /// Blocks per row, rows, planes.
-    width_blocks: usize,
     height_blocks: usize,
     depth: u32,
     /// Bytes of one row of the copy.
@@ -73,7 +72,6 @@ impl TextureData {
             x: (origin.x / bw) as usize,
             y: (origin.y / bh) as usize,
             z: origin.z,
-            width_blocks,
             height_blocks: (size.height / bh) as usize,
             depth: size.depth_or_array_layers,
             row_bytes: width_blocks * self.info.block_bytes as usize,

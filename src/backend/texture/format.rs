@@ -293,6 +293,14 @@ fn to_snorm8(x: f32) -> u8 {
 }
 
 fn put(out: &mut [u8], bytes: &[u8]) {
+    // The common 4-byte texel as a fixed-size copy (a variable-length one is a memmove call per
+    // pixel).
+    if let (Some(o), Some(b)) = (out.get_mut(..4), bytes.get(..4)) {
+        if bytes.len() == 4 {
+            o.copy_from_slice(b);
+            return;
+        }
+    }
     let n = bytes.len().min(out.len());
     out[..n].copy_from_slice(&bytes[..n]);
 }
@@ -302,28 +310,69 @@ fn put(out: &mut [u8], bytes: &[u8]) {
 /// even, f32 as is, bgra swizzled. Integer, depth, compressed and unsupported formats write
 /// nothing (see [`encode_uint`], [`encode_depth`]); a short `out` gets what fits.
 pub(crate) fn encode_color(format: F, v: [f32; 4], out: &mut [u8]) {
-    let unorm8 = |n: usize| -> Vec<u8> { v[..n].iter().map(|&c| f32_to_unorm8(c)).collect() };
-    let srgb = [linear_to_srgb8(v[0]), linear_to_srgb8(v[1]), linear_to_srgb8(v[2]), f32_to_unorm8(v[3])];
-    let halves = |n: usize| -> Vec<u8> {
-        v[..n].iter().flat_map(|&c| ::half::f16::from_f32(c).to_bits().to_le_bytes()).collect()
+    // Each encoding made only for the format that needs it, on the stack (this runs per pixel).
+    let unorm8 = |n: usize| -> ([u8; 4], usize) { (v.map(f32_to_unorm8), n) };
+    let srgb = || [linear_to_srgb8(v[0]), linear_to_srgb8(v[1]), linear_to_srgb8(v[2]), f32_to_unorm8(v[3])];
+    let halves = |n: usize| -> ([u8; 8], usize) {
+        let mut b = [0u8; 8];
+        for (c, &x) in v[..n].iter().enumerate() {
+            b[2 * c..2 * c + 2].copy_from_slice(&::half::f16::from_f32(x).to_bits().to_le_bytes());
+        }
+        (b, 2 * n)
     };
-    let floats = |n: usize| -> Vec<u8> { v[..n].iter().flat_map(|c| c.to_le_bytes()).collect() };
+    let floats = |n: usize| -> ([u8; 16], usize) {
+        let mut b = [0u8; 16];
+        for (c, &x) in v[..n].iter().enumerate() {
+            b[4 * c..4 * c + 4].copy_from_slice(&x.to_le_bytes());
+        }
+        (b, 4 * n)
+    };
     match format {
-        F::R8Unorm => put(out, &unorm8(1)),
-        F::Rg8Unorm => put(out, &unorm8(2)),
-        F::Rgba8Unorm => put(out, &unorm8(4)),
+        F::R8Unorm => {
+            let (b, n) = unorm8(1);
+            put(out, &b[..n])
+        }
+        F::Rg8Unorm => {
+            let (b, n) = unorm8(2);
+            put(out, &b[..n])
+        }
+        F::Rgba8Unorm => {
+            let (b, n) = unorm8(4);
+            put(out, &b[..n])
+        }
         F::Bgra8Unorm => {
             put(out, &[f32_to_unorm8(v[2]), f32_to_unorm8(v[1]), f32_to_unorm8(v[0]), f32_to_unorm8(v[3])])
         }
-        F::Rgba8UnormSrgb => put(out, &srgb),
-        F::Bgra8UnormSrgb => put(out, &[srgb[2], srgb[1], srgb[0], srgb[3]]),
+        F::Rgba8UnormSrgb => put(out, &srgb()),
+        F::Bgra8UnormSrgb => {
+            let s = srgb();
+            put(out, &[s[2], s[1], s[0], s[3]])
+        }
         F::Rgba8Snorm => put(out, &v.map(to_snorm8)),
-        F::R16Float => put(out, &halves(1)),
-        F::Rg16Float => put(out, &halves(2)),
-        F::Rgba16Float => put(out, &halves(4)),
-        F::R32Float => put(out, &floats(1)),
-        F::Rg32Float => put(out, &floats(2)),
-        F::Rgba32Float => put(out, &floats(4)),
+        F::R16Float => {
+            let (b, n) = halves(1);
+            put(out, &b[..n])
+        }
+        F::Rg16Float => {
+            let (b, n) = halves(2);
+            put(out, &b[..n])
+        }
+        F::Rgba16Float => {
+            let (b, n) = halves(4);
+            put(out, &b[..n])
+        }
+        F::R32Float => {
+            let (b, n) = floats(1);
+            put(out, &b[..n])
+        }
+        F::Rg32Float => {
+            let (b, n) = floats(2);
+            put(out, &b[..n])
+        }
+        F::Rgba32Float => {
+            let (b, n) = floats(4);
+            put(out, &b[..n])
+        }
         F::Rgb10a2Unorm => {
             let p =
                 unorm(v[0], 1023.0) | unorm(v[1], 1023.0) << 10 | unorm(v[2], 1023.0) << 20 | unorm(v[3], 3.0) << 30;
@@ -367,11 +416,13 @@ pub(crate) fn encode_depth(format: F, z: f32, out: &mut [u8]) {
 }
 
 /// The depth a texel of depth `format` holds (0 for other formats or short input).
-pub(crate) fn decode_depth(format: F, bytes: &[u8]) -> f32 {
-    if is_depth(format) {
-        f32::from_bits(decode_texel(format, bytes)[0])
-    } else {
-        0.0
+pub(crate) fn decode_depth(format: F, b: &[u8]) -> f32 {
+    // `decode_texel`'s depth arms without its `format_info`: the depth test reads one per fragment.
+    match format {
+        F::Depth16Unorm if b.len() >= 2 => unorm_depth(u32::from(u16_at(b, 0)), 65_535.0),
+        F::Depth24Plus if b.len() >= 4 => unorm_depth(u32_at(b, 0) & 0xff_ffff, 16_777_215.0),
+        F::Depth32Float if b.len() >= 4 => f32::from_bits(u32_at(b, 0)),
+        _ => 0.0,
     }
 }
 

@@ -254,6 +254,7 @@ impl TextureData {
     }
 
     /// A clear of an integer colour attachment with `value` (each truncated to the channel).
+    #[cfg(test)]
     pub(crate) fn clear_uint(&mut self, mip: u32, z: u32, value: [u32; 4]) {
         let mut texel = vec![0u8; self.info.block_bytes as usize];
         encode_uint(self.format, value, &mut texel);

@@ -5,17 +5,22 @@
 //! `Sampler::select`; plus what wgpu samplers add: clamp-to-border, texel offsets, comparison and
 //! gathers. Only IEEE + - * / floor min max and comparisons, in a fixed order (§7).
 
+use std::cell::Cell;
+
 use glam::Vec3;
 use wgpu::{AddressMode as Wrap, CompareFunction, SamplerBorderColor, TextureFormat};
 
 use super::BoundView;
 use crate::backend::shader::{Lod, SamplerState, ViewDimension};
-use crate::cube::{cube_lod, direction_to_face, nearest_texel, resolve_texel};
+use crate::cube::{cube_lod, direction_to_face, resolve_texel, CubeFace};
 use crate::math::{filter_weight, floor};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::texture::{lod_from_derivatives, log2, AddressMode, FilterMode, MipmapFilterMode, Sampler};
 
-/// One sample's fixed state: the view, how taps wrap, the border, and the comparison.
+/// A plane looked up: (view level, plane, texels).
+type PlaneMemo<'b> = Cell<(u32, u32, &'b [[u32; 4]])>;
+
+/// One call's fixed state: the view, how taps wrap, the border, and the lane's comparison.
 struct Taps<'a, 'b> {
     view: &'b BoundView<'a>,
     /// Per axis; `None` is clamp-to-border.
@@ -23,6 +28,13 @@ struct Taps<'a, 'b> {
     border: [f32; 4],
     /// The compare function and the (clamped) reference: each tap becomes (pass, 0, 0, 0).
     compare: Option<(CompareFunction, f32)>,
+    /// Whether the format is fixed-point depth (its reference clamps to [0, 1]).
+    unorm_depth: bool,
+    compare_fn: CompareFunction,
+    /// The last plane and extent read per level parity: a trilinear lane alternates two adjacent
+    /// levels, and a quad's taps mostly share them; the lookups (a `OnceLock` each) are not free.
+    planes: [PlaneMemo<'b>; 2],
+    extents: [Cell<(u32, [u32; 3])>; 2],
 }
 
 fn lerp(x: [f32; 4], y: [f32; 4], w: f32) -> [f32; 4] {
@@ -48,7 +60,7 @@ fn passes(f: CompareFunction, r: f32, d: f32) -> bool {
 }
 
 impl<'a, 'b> Taps<'a, 'b> {
-    fn new(view: &'b BoundView<'a>, sampler: &SamplerState, depth_ref: Option<f32>) -> Self {
+    fn new(view: &'b BoundView<'a>, sampler: &SamplerState) -> Self {
         let modes = sampler.address_modes.map(|m| match m {
             Wrap::ClampToEdge => Some(AddressMode::ClampToEdge),
             Wrap::Repeat => Some(AddressMode::Repeat),
@@ -57,25 +69,67 @@ impl<'a, 'b> Taps<'a, 'b> {
         });
         let format = view.view.format;
         // Integer formats hold bit patterns: their border's 1 is the integer 1.
-        let one = if super::format::is_integer(format) { f32::from_bits(1) } else { 1.0 };
+        let one = if view.is_integer() { f32::from_bits(1) } else { 1.0 };
         let border = match sampler.border_color {
             Some(SamplerBorderColor::OpaqueBlack) => [0.0, 0.0, 0.0, one],
             Some(SamplerBorderColor::OpaqueWhite) => [one; 4],
             _ => [0.0; 4],
         };
-        let compare = depth_ref.map(|r| {
-            // Vulkan: a fixed-point depth format clamps the reference to [0, 1].
-            let unorm = matches!(format, TextureFormat::Depth16Unorm | TextureFormat::Depth24Plus);
-            let r = if !unorm {
+        // Vulkan: a fixed-point depth format clamps the reference to [0, 1].
+        let unorm_depth = matches!(format, TextureFormat::Depth16Unorm | TextureFormat::Depth24Plus);
+        Taps {
+            view,
+            modes,
+            border,
+            compare: None,
+            unorm_depth,
+            compare_fn: sampler.compare.unwrap_or(CompareFunction::Always),
+            planes: std::array::from_fn(|_| Cell::new((u32::MAX, u32::MAX, &[][..]))),
+            extents: std::array::from_fn(|_| Cell::new((u32::MAX, [0; 3]))),
+        }
+    }
+
+    /// Sets the lane's depth reference (`None`: no comparison).
+    fn set_reference(&mut self, depth_ref: Option<f32>) {
+        self.compare = depth_ref.map(|r| {
+            let r = if !self.unorm_depth {
                 r
             } else if r > 0.0 {
                 r.min(1.0)
             } else {
                 0.0
             };
-            (sampler.compare.unwrap_or(CompareFunction::Always), r)
+            (self.compare_fn, r)
         });
-        Taps { view, modes, border, compare }
+    }
+
+    /// [`BoundView::plane`], remembered.
+    fn plane(&self, level: u32, z: u32) -> &'b [[u32; 4]] {
+        let memo = &self.planes[(level & 1) as usize];
+        let (l, k, p) = memo.get();
+        if l == level && k == z {
+            return p;
+        }
+        let p = self.view.plane(level, z);
+        memo.set((level, z, p));
+        p
+    }
+
+    /// [`BoundView::extent`], remembered.
+    fn extent(&self, level: u32) -> [u32; 3] {
+        let memo = &self.extents[(level & 1) as usize];
+        let (l, e) = memo.get();
+        if l == level {
+            return e;
+        }
+        let e = self.view.extent(level);
+        memo.set((level, e));
+        e
+    }
+
+    /// Texel `i` of plane `p`, as the filter sees it.
+    fn texel(&self, p: &[[u32; 4]], i: usize) -> [f32; 4] {
+        self.map(p.get(i).copied().unwrap_or([0; 4]).map(f32::from_bits))
     }
 
     /// A tap's value as the filter sees it.
@@ -89,8 +143,7 @@ impl<'a, 'b> Taps<'a, 'b> {
     /// Texel (x, y) of plane `z` of view level `level`; `None` coordinates read the border.
     fn fetch(&self, level: u32, z: u32, x: Option<i64>, y: Option<i64>, w: u32) -> [f32; 4] {
         let (Some(x), Some(y)) = (x, y) else { return self.map(self.border) };
-        let t = self.view.plane(level, z).get(y as usize * w as usize + x as usize).copied().unwrap_or([0; 4]);
-        self.map(t.map(f32::from_bits))
+        self.texel(self.plane(level, z), y as usize * w as usize + x as usize)
     }
 
     fn wrap(&self, axis: usize, i: i64, n: u32) -> Option<i64> {
@@ -112,7 +165,7 @@ impl<'a, 'b> Taps<'a, 'b> {
 
     /// One level of a 1D, 2D (array `layer`) or 3D view at `c` with `filter`.
     fn level(&self, level: u32, layer: u32, c: [f32; 3], filter: FilterMode, off: [i32; 3]) -> [f32; 4] {
-        let [w, h, d] = self.view.extent(level);
+        let [w, h, d] = self.extent(level);
         if w == 0 || h == 0 || d == 0 {
             return [0.0; 4];
         }
@@ -162,11 +215,11 @@ impl<'a, 'b> Taps<'a, 'b> {
         }
     }
 
-    /// The bilinear footprint of face coordinates on an `n`-texel cube level: the four taps (i0j0,
-    /// i1j0, i0j1, i1j1), cube `cube`'s faces, with the corner rule, and the weights
-    /// (`CubeMap::sample_linear`, docs/DESIGN.md §3.3).
-    fn cube_footprint(&self, level: u32, cube: u32, dir: Vec3, n: u32) -> ([[f32; 4]; 4], f32, f32) {
-        let (face, s, t) = direction_to_face(dir);
+    /// The bilinear footprint of face coordinates `(face, s, t)` (`direction_to_face`) on an
+    /// `n`-texel cube level: the four taps (i0j0, i1j0, i0j1, i1j1), cube `cube`'s faces, with the
+    /// corner rule, and the weights (`CubeMap::sample_linear`, docs/DESIGN.md §3.3).
+    fn cube_footprint(&self, level: u32, cube: u32, fst: FaceCoord, n: u32) -> ([[f32; 4]; 4], f32, f32) {
+        let (face, s, t) = fst;
         let size = i64::from(n);
         let nf = n as f32;
         let u = s * nf - 0.5;
@@ -177,6 +230,13 @@ impl<'a, 'b> Taps<'a, 'b> {
         let b = filter_weight(v, fv);
         let i0 = (fu as i64).clamp(-1, size - 1);
         let j0 = (fv as i64).clamp(-1, size - 1);
+        if i0 >= 0 && j0 >= 0 && i0 + 1 < size && j0 + 1 < size {
+            // All four inside the face: `resolve_texel` would return each unchanged.
+            let p = self.plane(level, cube * 6 + face.index() as u32);
+            let (w, i, j) = (n as usize, i0 as usize, j0 as usize);
+            let (r0, r1) = (j * w + i, (j + 1) * w + i);
+            return ([self.texel(p, r0), self.texel(p, r0 + 1), self.texel(p, r1), self.texel(p, r1 + 1)], a, b);
+        }
         let taps = [(i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1)];
         let mut t = [[0.0f32; 4]; 4];
         let mut corner = None;
@@ -194,24 +254,31 @@ impl<'a, 'b> Taps<'a, 'b> {
         (t, a, b)
     }
 
-    /// One level of a cube (array) view in direction `dir`.
-    fn cube_level(&self, level: u32, cube: u32, dir: Vec3, filter: FilterMode) -> [f32; 4] {
-        let n = self.view.extent(level)[0];
+    /// One level of a cube (array) view at face coordinates `fst` (`direction_to_face`).
+    fn cube_level(&self, level: u32, cube: u32, fst: FaceCoord, filter: FilterMode) -> [f32; 4] {
+        let n = self.extent(level)[0];
         if n == 0 {
             return [0.0; 4];
         }
         match filter {
             FilterMode::Nearest => {
-                let (face, x, y) = nearest_texel(dir, n);
-                self.fetch(level, cube * 6 + face.index() as u32, Some(i64::from(x)), Some(i64::from(y)), n)
+                // `nearest_texel`, from the lane's face coordinates.
+                let (face, s, t) = fst;
+                let (nf, last) = (n as f32, i64::from(n) - 1);
+                let i = (floor(s * nf) as i64).clamp(0, last);
+                let j = (floor(t * nf) as i64).clamp(0, last);
+                self.fetch(level, cube * 6 + face.index() as u32, Some(i), Some(j), n)
             }
             FilterMode::Linear => {
-                let ([t00, t10, t01, t11], a, b) = self.cube_footprint(level, cube, dir, n);
+                let ([t00, t10, t01, t11], a, b) = self.cube_footprint(level, cube, fst, n);
                 lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)
             }
         }
     }
 }
+
+/// A direction's face and face coordinates (s, t), as `direction_to_face` gives them.
+type FaceCoord = (CubeFace, f32, f32);
 
 /// Whether `dimension` is a cube or cube array.
 fn is_cube(dimension: ViewDimension) -> bool {
@@ -230,10 +297,11 @@ fn layer_of(view: &BoundView<'_>, layer: i32) -> u32 {
 }
 
 /// The level of detail of one lane from its screen derivatives `dx`, `dy` (texture coordinates, or
-/// a cube's direction), in texels of the view's level 0.
-fn lambda(view: &BoundView<'_>, c: [f32; 3], dx: [f32; 3], dy: [f32; 3]) -> f32 {
-    let [w, h, d] = view.extent(0).map(|v| v as f32);
-    match view.view.dimension {
+/// a cube's direction), in texels of the view's level 0, of size `size`.
+#[inline(always)]
+fn lambda(dimension: ViewDimension, size: [f32; 3], c: [f32; 3], dx: [f32; 3], dy: [f32; 3]) -> f32 {
+    let [w, h, d] = size;
+    match dimension {
         ViewDimension::Cube | ViewDimension::CubeArray => cube_lod(Vec3::from_array(c), dx, dy, w),
         ViewDimension::D1 => lod_from_derivatives(dx[0] * w, 0.0, dy[0] * w, 0.0),
         ViewDimension::D2 | ViewDimension::D2Array => lod_from_derivatives(dx[0] * w, dx[1] * h, dy[0] * w, dy[1] * h),
@@ -283,24 +351,29 @@ pub(super) fn sample_quad(
     if dimension == ViewDimension::D1 {
         coords.iter_mut().for_each(|c| [c[1], c[2]] = [0.0, 0.0]);
     }
+    let size = view.extent(0).map(|v| v as f32);
     let lambdas: [f32; 4] = match lod {
         Lod::Implicit { bias } => {
             let comp = |k: usize| coords.map(|c| c[k]);
             let dx = [dpdx_fine(comp(0)), dpdx_fine(comp(1)), dpdx_fine(comp(2))];
             let dy = [dpdy_fine(comp(0)), dpdy_fine(comp(1)), dpdy_fine(comp(2))];
-            std::array::from_fn(|l| lambda(view, coords[l], dx.map(|d| d[l]), dy.map(|d| d[l])) + bias[l])
+            std::array::from_fn(|l| lambda(dimension, size, coords[l], dx.map(|d| d[l]), dy.map(|d| d[l])) + bias[l])
         }
         Lod::Level(level) => level,
-        Lod::Gradient { ddx, ddy } => std::array::from_fn(|l| lambda(view, coords[l], ddx[l], ddy[l])),
+        Lod::Gradient { ddx, ddy } => std::array::from_fn(|l| lambda(dimension, size, coords[l], ddx[l], ddy[l])),
     };
     let oracle = oracle_sampler(sampler, view.unfilterable(depth_ref.is_some()));
     let levels = view.view.mip_count as usize;
+    let mut taps = Taps::new(view, sampler);
+    let cube = is_cube(dimension);
     std::array::from_fn(|l| {
-        let taps = Taps::new(view, sampler, depth_ref.map(|r| r[l]));
+        taps.set_reference(depth_ref.map(|r| r[l]));
         let layer = layer_of(view, layers[l]);
+        // The face is the same at every level: select it once.
+        let fst = if cube { direction_to_face(Vec3::from_array(coords[l])) } else { (CubeFace::PositiveX, 0.0, 0.0) };
         let at = |level: usize, filter: FilterMode| {
-            if is_cube(dimension) {
-                taps.cube_level(level as u32, layer, Vec3::from_array(coords[l]), filter)
+            if cube {
+                taps.cube_level(level as u32, layer, fst, filter)
             } else {
                 taps.level(level as u32, layer, coords[l], filter, offset)
             }
@@ -331,15 +404,16 @@ pub(super) fn gather_quad(
     let dimension = view.view.dimension;
     let c =
         if depth_ref.is_some() || super::format::is_depth(view.view.format) { 0 } else { component.min(3) as usize };
+    let mut taps = Taps::new(view, sampler);
     std::array::from_fn(|l| {
-        let taps = Taps::new(view, sampler, depth_ref.map(|r| r[l]));
+        taps.set_reference(depth_ref.map(|r| r[l]));
         let layer = layer_of(view, layers[l]);
         let [t00, t10, t01, t11] = if is_cube(dimension) {
             let n = view.extent(0)[0];
             if n == 0 {
                 return [0.0; 4];
             }
-            taps.cube_footprint(0, layer, Vec3::from_array(coords[l]), n).0
+            taps.cube_footprint(0, layer, direction_to_face(Vec3::from_array(coords[l])), n).0
         } else if matches!(dimension, ViewDimension::D2 | ViewDimension::D2Array) {
             let [w, h, _] = view.extent(0);
             if w == 0 || h == 0 {

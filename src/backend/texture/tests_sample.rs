@@ -177,7 +177,7 @@ fn sampling_cubes_equals_the_oracle() {
             }
         }
         let bound = BoundView { data: &t, view: view_of(&t, Some(wgpu::TextureViewDimension::Cube)) };
-        assert_eq!(bound.dimension(), ViewDimension::Cube);
+        assert_eq!(bound.view.dimension, ViewDimension::Cube);
         for mag in [WF::Nearest, WF::Linear] {
             for min in [WF::Nearest, WF::Linear] {
                 for mip in [WM::Nearest, WM::Linear] {

@@ -122,7 +122,7 @@ fn one_and_three_dimensional_views() {
     let mut t = TextureData::new(&descriptor(F::R8Unorm, [4, 1, 1], 1, D::D1)).expect("1D");
     put(&mut t, 0, 0, &[0, 85, 170, 255]);
     let v = BoundView { data: &t, view: ViewDesc::new(&t, &TextureViewDescriptor::default()).expect("valid") };
-    assert_eq!(v.dimension(), ViewDimension::D1);
+    assert_eq!(v.view.dimension, ViewDimension::D1);
     let s = sampler(WF::Linear, WM::Nearest);
     // Halfway between texels 1 and 2, whatever the unused coordinates say.
     let got = v.sample_quad(&s, &[[0.5, 0.9, 7.0]; 4], [0; 4], Lod::Level([0.0; 4]), [0; 3], None)[0];

@@ -5,7 +5,7 @@
 use wgpu::{TextureAspect, TextureDimension, TextureFormat, TextureViewDimension};
 
 use super::format::{is_depth, is_integer};
-use super::TextureData;
+use super::{SampleKind, TextureData};
 use crate::backend::shader::{Lod, SampledView, SamplerState, ViewDimension};
 
 /// The part of a texture a view selects, and how it reads it.
@@ -139,18 +139,24 @@ impl BoundView<'_> {
     /// Whether taps are read without filtering: integer formats, and depth outside comparisons, which
     /// wgpu lets no filtering sampler reach (so nearest, never a panic).
     pub(super) fn unfilterable(&self, compare: bool) -> bool {
-        let f = self.view.format;
         // 32-bit floats filter: the adapter has FLOAT32_FILTERABLE, and a bind group on a device
         // without it refuses them where a filtering sampler could reach them.
-        is_integer(f) || (is_depth(f) && !compare)
+        self.is_integer() || (is_depth(self.view.format) && !compare)
+    }
+
+    /// Whether the view's format holds integers: from the texture's stored info when the view reads
+    /// the texture's own format (`format_info` is a long match, and sampling asks per call).
+    pub(super) fn is_integer(&self) -> bool {
+        let f = self.view.format;
+        if f == self.data.format() {
+            matches!(self.data.format_info().sample, SampleKind::Uint | SampleKind::Sint)
+        } else {
+            is_integer(f)
+        }
     }
 }
 
 impl SampledView for BoundView<'_> {
-    fn dimension(&self) -> ViewDimension {
-        self.view.dimension
-    }
-
     /// Depth-or-layers: a 3D level's depth, a 2D array's layers, a cube array's cubes, else 1.
     fn size(&self, level: u32) -> [u32; 3] {
         let [w, h, d] = self.extent(level);

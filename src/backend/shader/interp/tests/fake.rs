@@ -29,9 +29,6 @@ impl FakeView {
 }
 
 impl SampledView for FakeView {
-    fn dimension(&self) -> ViewDimension {
-        self.dim
-    }
     fn size(&self, level: u32) -> [u32; 3] {
         if level >= 5 {
             [0; 3]
@@ -43,7 +40,12 @@ impl SampledView for FakeView {
         5
     }
     fn layer_count(&self) -> u32 {
-        6
+        // Cube arrays count cubes (the contract); every other fake counts six layers.
+        if self.dim == ViewDimension::CubeArray {
+            1
+        } else {
+            6
+        }
     }
     fn load(&self, coords: [i32; 3], layer: i32, level: i32) -> [u32; 4] {
         self.calls.lock().unwrap().push(Call::Load { coords, layer, level });
