@@ -274,3 +274,76 @@ fn blend_constant_and_write_mask() {
     let want = [90, 51, 173, 102];
     assert!(colour.chunks(4).all(|t| t == want), "{:?}", &colour[..4]);
 }
+
+/// Vulkan's depth bias for a float attachment: `m * slope_scale + r * constant` with `r =
+/// 2^(e - 23)` for the primitive's largest depth exponent `e`; here a flat quad at depth 0.5
+/// (`m = 0`, `r = 2^-24`), read back from the depth32float attachment.
+#[test]
+fn depth_bias_follows_vulkans_formula() {
+    let (device, queue) = device();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+    });
+    let depth_of = |constant: i32| {
+        let vb = buffer(&device, &queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
+        let shift = buffer(&device, &queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: None,
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: 8,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![0 => Float32x2],
+                    }),
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: 4,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &wgpu::vertex_attr_array![1 => Float32],
+                    }),
+                ],
+            },
+            primitive: Default::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Always),
+                stencil: Default::default(),
+                bias: wgpu::DepthBiasState { constant, slope_scale: 0.0, clamp: 0.0 },
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        let depth = texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float);
+        let view = depth.create_view(&Default::default());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            pass.set_vertex_buffer(1, shift.slice(..));
+            pass.draw(0..6, 0..1);
+        }
+        queue.submit([encoder.finish()]);
+        let bytes = read_texture(&device, &queue, &depth, 4);
+        f32::from_le_bytes(bytes[..4].try_into().unwrap())
+    };
+    assert_eq!(depth_of(0), 0.5, "no bias");
+    let r = 1.0f32 / 16_777_216.0;
+    assert_eq!(depth_of(1000), 0.5 + (0.0 * 0.0 + r * 1000.0), "0.5 + 1000 * 2^-24");
+    assert_eq!(depth_of(-1000), 0.5 + (0.0 * 0.0 + r * -1000.0));
+}
