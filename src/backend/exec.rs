@@ -4,7 +4,7 @@
 use std::sync::{Arc, RwLockReadGuard, RwLockWriteGuard};
 
 use crate::backend::buffer::Buffer;
-use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, PipelineDraw};
+use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawCall, DrawInputs, PipelineDraw};
 use crate::backend::error::lock;
 use crate::backend::record::*;
 use crate::backend::resource::*;
@@ -178,6 +178,22 @@ fn run_draw(
     shared: &DeviceShared,
 ) -> Result<(), String> {
     let p = draw.pipeline.inner.as_ref().ok_or("the pipeline is invalid")?;
+    // A draw's working memory grows with its vertices and instances (each shaded vertex, each set-up
+    // triangle): bounded by the budget before anything is allocated, never an abort.
+    let (vertices, instances) = match &draw.call {
+        DrawCall::Vertices { vertices, instances } => (vertices.len() as u64, instances.len() as u64),
+        DrawCall::Indexed { indices, instances, .. } => (indices.len() as u64, instances.len() as u64),
+    };
+    let per_vertex = 16 + 4 * (p.linkage.varyings as u64 + p.linkage.flats as u64) + 4 * 64;
+    let need = vertices
+        .saturating_mul(per_vertex)
+        .saturating_add(vertices.saturating_mul(instances).saturating_mul(100 + 12 * p.linkage.varyings as u64));
+    if need > shared.config.max_memory {
+        return Err(format!(
+            "out of memory: a draw of {vertices} vertices and {instances} instances needs about {need} bytes, over the memory budget of {} bytes",
+            shared.config.max_memory
+        ));
+    }
     // Bound resources: buffers read-locked; textures read-locked, or copied when a texture is also an
     // attachment of this pass (sampling one mip level while rendering another).
     let mut buffer_guards: Vec<(Buffer, RwLockReadGuard<'_, Vec<u8>>)> = Vec::new();

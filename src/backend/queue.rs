@@ -115,8 +115,12 @@ impl QueueInterface for Queue {
     fn submit(&self, command_buffers: &mut dyn Iterator<Item = DispatchCommandBuffer>) -> u64 {
         for cb in command_buffers {
             if let Some(cb) = cb.as_custom::<crate::backend::record::CommandBuffer>() {
-                if let Err(e) = cb.execute(&self.shared) {
-                    self.shared.errors.report(validation("Queue::submit", e));
+                match cb.execute(&self.shared) {
+                    Ok(()) => {}
+                    Err(e) if e.starts_with("out of memory") => {
+                        self.shared.errors.report(out_of_memory("Queue::submit", e))
+                    }
+                    Err(e) => self.shared.errors.report(validation("Queue::submit", e)),
                 }
             }
         }

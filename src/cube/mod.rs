@@ -16,6 +16,7 @@ pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WI
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
 pub use lanes::{ColorLanes, Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
+#[cfg(feature = "backend")]
 pub(crate) use mip::cube_lod;
 pub use mip::CubeTexture;
 pub use procedural::ProceduralSky;

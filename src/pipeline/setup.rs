@@ -62,6 +62,7 @@ pub(crate) struct Triangle<V> {
     pub max_y: u32,
     pub inv_area: f32,
     /// Whether it faces the front (the snapped area's sign against `FrontFace`): WGSL `front_facing`.
+    #[cfg_attr(not(feature = "backend"), allow(dead_code))]
     pub front: bool,
     /// Screen-space depth plane: z = z0 + b1 * dz1 + b2 * dz2.
     pub z0: f32,

@@ -251,3 +251,67 @@ fn buffers_map_write_copy_and_read_back() {
         &[1, 2, 3, 4, 40, 50, 60, 70, 9, 10, 11, 12, 0, 0, 0, 0]
     );
 }
+
+/// A draw of four billion procedural vertices is within WebGPU's rules (no vertex buffer bounds it)
+/// but not within the memory budget: it is refused with an out-of-memory error before anything is
+/// allocated, never an abort.
+#[test]
+fn a_draw_too_large_for_the_budget_is_out_of_memory() {
+    let (device, queue) = device();
+    let wgsl = r#"@vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> { return vec4<f32>(f32(i), 0.0, 0.0, 1.0); }
+                  @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
+    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &m,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &m,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let target = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = target.create_view(&Default::default());
+    let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+            })],
+            ..Default::default()
+        });
+        pass.set_pipeline(&pipeline);
+        pass.draw(0..u32::MAX - 2, 0..1);
+    }
+    queue.submit([encoder.finish()]);
+    let e = pollster::block_on(scope.pop());
+    assert!(matches!(&e, Some(wgpu::Error::OutOfMemory { .. })), "{e:?}");
+}

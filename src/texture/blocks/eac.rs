@@ -46,6 +46,7 @@ pub(super) fn r11(block: &[u8; 8]) -> [u16; 16] {
 /// The sixteen values (-1023..=1023) of one signed R11 block (§21.4, "Format Signed R11 EAC"),
 /// row-major: the base codeword is a signed byte (-128 read as -127), no `+ 4`, a zero multiplier
 /// uses the modifier unscaled, and the result is clamped to [-1023, 1023]. Pixel order as [`r11`].
+#[cfg(feature = "backend")]
 pub(crate) fn s11(block: &[u8; 8]) -> [i16; 16] {
     let base = i32::from((block[0] as i8).max(-127));
     let multiplier = i32::from(block[1] >> 4);

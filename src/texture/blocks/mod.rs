@@ -23,6 +23,7 @@
 mod astc;
 mod eac;
 
+#[cfg(feature = "backend")]
 pub(crate) use eac::s11;
 
 use crate::pipeline::target::TextureFormat;
