@@ -315,3 +315,89 @@ fn a_draw_too_large_for_the_budget_is_out_of_memory() {
     let e = pollster::block_on(scope.pop());
     assert!(matches!(&e, Some(wgpu::Error::OutOfMemory { .. })), "{e:?}");
 }
+
+/// A draw whose bind group does not match the pipeline's layout is refused (reported at `finish`),
+/// as is one with no bind group set where the layout has one.
+#[test]
+fn a_bind_group_not_matching_the_pipeline_is_refused() {
+    let (device, queue) = device();
+    let wgsl = r#"@group(0) @binding(0) var<uniform> k: vec4<f32>;
+                  @vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> { return k + vec4<f32>(f32(i)); }
+                  @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
+    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &m,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &m,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    // A layout with a sampler at binding 0: a different layout from the pipeline's uniform buffer.
+    let other = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: None,
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        }],
+    });
+    let sampler = device.create_sampler(&Default::default());
+    let wrong = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &other,
+        entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::Sampler(&sampler) }],
+    });
+    let target = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = target.create_view(&Default::default());
+    for (what, group) in [("does not match", Some(&wrong)), ("is not set", None)] {
+        let e = validation_error(&device, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+                    })],
+                    ..Default::default()
+                });
+                pass.set_pipeline(&pipeline);
+                if let Some(g) = group {
+                    pass.set_bind_group(0, g, &[]);
+                }
+                pass.draw(0..3, 0..1);
+            }
+            queue.submit([encoder.finish()]);
+        })
+        .unwrap_or_else(|| panic!("a bind group that {what}: no error"));
+        assert!(e.contains(&format!("bind group 0 {what}")), "{e}");
+    }
+}
