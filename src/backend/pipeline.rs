@@ -72,6 +72,18 @@ pub(crate) fn make_render_pipeline(
     if let Some(f) = &fragment {
         used.extend(used_bindings(f));
     }
+    // wgpu-core's limits on the shader's own numbers, before a layout is derived from them.
+    for &(group, binding, _) in &used {
+        if group >= shared.limits.max_bind_groups {
+            return Err(format!("@group({group}) is not below max_bind_groups ({})", shared.limits.max_bind_groups));
+        }
+        if binding >= shared.limits.max_bindings_per_bind_group {
+            return Err(format!(
+                "@binding({binding}) is not below max_bindings_per_bind_group ({})",
+                shared.limits.max_bindings_per_bind_group
+            ));
+        }
+    }
     let layout: Vec<BindGroupLayout> = match desc.layout {
         Some(l) => {
             let l = l.as_custom::<PipelineLayout>().ok_or("not a skyrast pipeline layout")?;

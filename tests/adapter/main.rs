@@ -4,6 +4,7 @@
 #![cfg(feature = "backend")]
 
 mod draw;
+mod fuzz;
 mod goldens;
 mod lecture;
 mod misuse;

@@ -92,6 +92,34 @@ fn misuse_gives_validation_errors_naming_the_call() {
             cache: None,
         });
     });
+    // Found by tests/adapter/fuzz.rs: an automatic layout derived from a group number of 2^31 - 1
+    // once tried to make that many bind group layouts.
+    expect("a group number past max_bind_groups", "max_bind_groups", &|| {
+        let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: None,
+            source: wgpu::ShaderSource::Wgsl(
+                r#"@group(2147483647) @binding(0) var<uniform> k: vec4<f32>;
+                   @vertex fn vs() -> @builtin(position) vec4<f32> { return k; }"#
+                    .into(),
+            ),
+        });
+        let _ = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: None,
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+    });
     expect("a bind group whose buffer lacks UNIFORM", "UNIFORM", &|| {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: None,
