@@ -108,9 +108,10 @@ fn raster_triangle<const N: usize>(
                 if x > tri.max_x || x < tri.min_x || y > tri.max_y || y < tri.min_y || y >= y1 || x >= width {
                     continue;
                 }
-                if tri.edges.iter().all(|e| e.at(i64::from(x), i64::from(y)) >= e.threshold) {
-                    mask |= 1 << i;
-                }
+                // All three edges, without short-circuit branches (the result is the same).
+                let (x, y) = (i64::from(x), i64::from(y));
+                let inside = tri.edges.iter().fold(true, |ok, e| ok & (e.at(x, y) >= e.threshold));
+                mask |= u8::from(inside) << i;
             }
             if mask != 0 {
                 scratch.quads.push((qx, qy, mask));
@@ -231,7 +232,9 @@ fn shade_quads<const N: usize>(
     };
     inv.lanes = lanes;
     inv.helper.clear();
-    inv.helper.extend(quads.iter().flat_map(|&(_, _, m)| (0..4).map(move |i| m & (1 << i) == 0)));
+    for &(_, _, m) in quads.iter() {
+        inv.helper.extend_from_slice(&[m & 1 == 0, m & 2 == 0, m & 4 == 0, m & 8 == 0]);
+    }
     inv.discarded.clear();
     inv.inputs.resize(fs.inputs.len(), Vec::new());
     for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {

@@ -93,7 +93,13 @@ pub fn select_face(dir: Vec3) -> (CubeFace, f32, f32, f32) {
 #[inline]
 #[must_use]
 pub fn direction_to_face(dir: Vec3) -> (CubeFace, f32, f32) {
-    let (face, ma, sc, tc) = select_face(dir);
+    face_coords(select_face(dir))
+}
+
+/// [`direction_to_face`] from a [`select_face`] already made (the level of detail uses it too).
+#[inline]
+#[must_use]
+pub(crate) fn face_coords((face, ma, sc, tc): (CubeFace, f32, f32, f32)) -> (CubeFace, f32, f32) {
     (face, (sc / ma) * 0.5 + 0.5, (tc / ma) * 0.5 + 0.5)
 }
 

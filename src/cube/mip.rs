@@ -144,3 +144,81 @@ pub(crate) fn cube_lod(dir: Vec3, dx: [f32; 3], dy: [f32; 3], n: f32) -> f32 {
     let (dudy, dvdy) = d(dy);
     lod_from_derivatives(dudx, dvdx, dudy, dvdy)
 }
+
+/// [`cube_lod`] of four lanes whose faces `sel` ([`select_face`] of each direction) are known: the
+/// same operations per lane, laid out as arrays so the divisions and the log run four wide.
+#[cfg(feature = "backend")]
+#[must_use]
+#[inline]
+pub(crate) fn cube_lod_x4(
+    sel: [(CubeFace, f32, f32, f32); 4],
+    dx: [[f32; 3]; 4],
+    dy: [[f32; 3]; 4],
+    n: f32,
+) -> [f32; 4] {
+    // Per lane, the face's axes picked out (scalar), then the arithmetic four wide.
+    let mut ma = [0.0f32; 4];
+    let mut sc = [0.0f32; 4];
+    let mut tc = [0.0f32; 4];
+    let mut d = [[0.0f32; 4]; 6];
+    for l in 0..4 {
+        let (face, a, s, t) = sel[l];
+        let (m, ms, si, ss, ti, ts) = face_axes(face);
+        (ma[l], sc[l], tc[l]) = (a, s, t);
+        let (x, y) = (dx[l], dy[l]);
+        [d[0][l], d[1][l], d[2][l]] = [ms * x[m], ss * x[si], ts * x[ti]];
+        [d[3][l], d[4][l], d[5][l]] = [ms * y[m], ss * y[si], ts * y[ti]];
+    }
+    let mut r = [0.0f32; 4];
+    for l in 0..4 {
+        let ma2 = ma[l] * ma[l];
+        let (dmax, dscx, dtcx, dmay, dscy, dtcy) = (d[0][l], d[1][l], d[2][l], d[3][l], d[4][l], d[5][l]);
+        let dudx = 0.5 * (dscx / ma[l] - sc[l] * dmax / ma2) * n;
+        let dvdx = 0.5 * (dtcx / ma[l] - tc[l] * dmax / ma2) * n;
+        let dudy = 0.5 * (dscy / ma[l] - sc[l] * dmay / ma2) * n;
+        let dvdy = 0.5 * (dtcy / ma[l] - tc[l] * dmay / ma2) * n;
+        // `lod_from_derivatives`, up to its log.
+        let rx = dudx * dudx + dvdx * dvdx;
+        let ry = dudy * dudy + dvdy * dvdy;
+        r[l] = rx.max(ry);
+    }
+    crate::texture::log2_x4(r).map(|v| 0.5 * v)
+}
+
+#[cfg(all(test, feature = "backend"))]
+mod tests {
+    use super::*;
+
+    /// The four-wide rule is the per-lane rule, bit for bit, on every face, at ties, on degenerate
+    /// directions and derivatives.
+    #[test]
+    fn cube_lod_x4_is_cube_lod() {
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            match seed % 16 {
+                0 => 0.0,
+                1 => -0.0,
+                2 => 1.0,
+                3 => -1.0,
+                4 => f32::NAN,
+                5 => f32::INFINITY,
+                6 => 1e-30,
+                _ => (seed >> 8) as f32 / (1 << 23) as f32 * 4.0 - 2.0,
+            }
+        };
+        for _ in 0..20000 {
+            let dirs: [Vec3; 4] = std::array::from_fn(|_| Vec3::new(next(), next(), next()));
+            let dx: [[f32; 3]; 4] = std::array::from_fn(|_| [next(), next(), next()].map(|v| v * 0.01));
+            let dy: [[f32; 3]; 4] = std::array::from_fn(|_| [next(), next(), next()].map(|v| v * 0.01));
+            let n = 256.0;
+            let got = cube_lod_x4(dirs.map(select_face), dx, dy, n);
+            for l in 0..4 {
+                let want = cube_lod(dirs[l], dx[l], dy[l], n);
+                assert_eq!(got[l].to_bits(), want.to_bits(), "{:?} {:?} {:?}", dirs[l], dx[l], dy[l]);
+            }
+        }
+    }
+}

@@ -13,12 +13,14 @@ mod save;
 
 pub use container::{container_bytes, probe_container, Container, ContainerInfo};
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
+#[cfg(feature = "backend")]
+pub(crate) use face::face_coords;
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
 pub use lanes::{ColorLanes, Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
-#[cfg(feature = "backend")]
-pub(crate) use mip::cube_lod;
 pub use mip::CubeTexture;
+#[cfg(feature = "backend")]
+pub(crate) use mip::{cube_lod, cube_lod_x4};
 pub use procedural::ProceduralSky;
 pub use sample::nearest_texel;
 pub use save::FileLayout;

@@ -9,7 +9,7 @@ pub(crate) mod sampler;
 mod texture2d;
 
 pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
-pub use sampler::{lod_from_derivatives, log2};
+pub use sampler::{lod_from_derivatives, log2, log2_x4};
 pub use sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub(crate) use texture2d::{downsample, mip_count};
 pub use texture2d::{full_mip_count, Texture2D, MAX_TEXTURE_DIMENSION};

@@ -161,6 +161,32 @@ pub fn log2(x: f32) -> f32 {
     e as f32 + series * (2.0 / std::f32::consts::LN_2)
 }
 
+/// [`log2`] of four values, bit for bit: both of its branches computed and selected, so the lanes
+/// run side by side (the selected path's operations are the scalar ones).
+#[must_use]
+#[inline]
+pub fn log2_x4(x: [f32; 4]) -> [f32; 4] {
+    let mut out = [0.0f32; 4];
+    for l in 0..4 {
+        let v = x[l];
+        let sub = v < f32::MIN_POSITIVE;
+        let s = if sub { v * 16_777_216.0 } else { v };
+        let bits = s.to_bits();
+        let e = ((bits >> 23) & 0xff) as i32 - 127 - if sub { 24 } else { 0 };
+        let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+        let big = m > std::f32::consts::SQRT_2;
+        let m = if big { m * 0.5 } else { m };
+        let e = e + i32::from(big);
+        let z = (m - 1.0) / (m + 1.0);
+        let z2 = z * z;
+        let series = z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0)))));
+        let r = e as f32 + series * (2.0 / std::f32::consts::LN_2);
+        let r = if v == f32::INFINITY { f32::INFINITY } else { r };
+        out[l] = if v > 0.0 { r } else { f32::NEG_INFINITY };
+    }
+    out
+}
+
 /// Vulkan's scale factor from texel-space derivatives: `log2(max(|(du, dv)/dx|, |(du, dv)/dy|))`.
 #[inline]
 #[must_use]
@@ -198,6 +224,25 @@ mod tests {
         }
         assert_eq!(log2(0.0), f32::NEG_INFINITY);
         assert_eq!(log2(f32::NAN), f32::NEG_INFINITY);
+    }
+
+    /// The four-wide log is the scalar one, bit for bit, on normals, subnormals and specials.
+    #[test]
+    fn log2_x4_is_log2() {
+        let mut bits = 0u32;
+        let mut xs = vec![0.0, -0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, f32::MAX];
+        while let Some(b) = bits.checked_add(0x0000_9e37) {
+            xs.push(f32::from_bits(b));
+            bits = b;
+        }
+        for c in xs.chunks(4) {
+            let mut q = [1.0f32; 4];
+            q[..c.len()].copy_from_slice(c);
+            let got = log2_x4(q);
+            for l in 0..4 {
+                assert_eq!(got[l].to_bits(), log2(q[l]).to_bits(), "log2({:e})", q[l]);
+            }
+        }
     }
 
     #[test]

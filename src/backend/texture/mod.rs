@@ -235,8 +235,16 @@ impl TextureData {
         if texel.is_empty() {
             return;
         }
-        for chunk in self.subresource_mut(mip, z).chunks_exact_mut(texel.len()) {
-            chunk.copy_from_slice(texel);
+        let bytes = self.subresource_mut(mip, z);
+        let len = bytes.len() / texel.len() * texel.len();
+        let Some(first) = bytes.get_mut(..texel.len()) else { return };
+        first.copy_from_slice(texel);
+        // Doubling copies of whole texels: a few large memcpys instead of one small one per texel.
+        let mut done = texel.len();
+        while done < len {
+            let n = done.min(len - done);
+            bytes.copy_within(..n, done);
+            done += n;
         }
     }
 

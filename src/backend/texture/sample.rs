@@ -12,7 +12,7 @@ use wgpu::{AddressMode as Wrap, CompareFunction, SamplerBorderColor, TextureForm
 
 use super::BoundView;
 use crate::backend::shader::{Lod, SamplerState, ViewDimension};
-use crate::cube::{cube_lod, direction_to_face, resolve_texel, CubeFace};
+use crate::cube::{cube_lod, cube_lod_x4, direction_to_face, face_coords, resolve_texel, select_face, CubeFace};
 use crate::math::{filter_weight, floor};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::texture::{lod_from_derivatives, log2, AddressMode, FilterMode, MipmapFilterMode, Sampler};
@@ -352,25 +352,41 @@ pub(super) fn sample_quad(
         coords.iter_mut().for_each(|c| [c[1], c[2]] = [0.0, 0.0]);
     }
     let size = view.extent(0).map(|v| v as f32);
+    let cube = is_cube(dimension);
+    // A cube lane's face, selected once for its level of detail and its taps.
+    let sel =
+        if cube { coords.map(|c| select_face(Vec3::from_array(c))) } else { [(CubeFace::PositiveX, 0.0, 0.0, 0.0); 4] };
     let lambdas: [f32; 4] = match lod {
         Lod::Implicit { bias } => {
             let comp = |k: usize| coords.map(|c| c[k]);
             let dx = [dpdx_fine(comp(0)), dpdx_fine(comp(1)), dpdx_fine(comp(2))];
             let dy = [dpdy_fine(comp(0)), dpdy_fine(comp(1)), dpdy_fine(comp(2))];
-            std::array::from_fn(|l| lambda(dimension, size, coords[l], dx.map(|d| d[l]), dy.map(|d| d[l])) + bias[l])
+            if cube {
+                let lod = cube_lod_x4(
+                    sel,
+                    std::array::from_fn(|l| dx.map(|d| d[l])),
+                    std::array::from_fn(|l| dy.map(|d| d[l])),
+                    size[0],
+                );
+                std::array::from_fn(|l| lod[l] + bias[l])
+            } else {
+                std::array::from_fn(|l| {
+                    lambda(dimension, size, coords[l], dx.map(|d| d[l]), dy.map(|d| d[l])) + bias[l]
+                })
+            }
         }
         Lod::Level(level) => level,
+        Lod::Gradient { ddx, ddy } if cube => cube_lod_x4(sel, ddx, ddy, size[0]),
         Lod::Gradient { ddx, ddy } => std::array::from_fn(|l| lambda(dimension, size, coords[l], ddx[l], ddy[l])),
     };
     let oracle = oracle_sampler(sampler, view.unfilterable(depth_ref.is_some()));
     let levels = view.view.mip_count as usize;
     let mut taps = Taps::new(view, sampler);
-    let cube = is_cube(dimension);
     std::array::from_fn(|l| {
         taps.set_reference(depth_ref.map(|r| r[l]));
         let layer = layer_of(view, layers[l]);
-        // The face is the same at every level: select it once.
-        let fst = if cube { direction_to_face(Vec3::from_array(coords[l])) } else { (CubeFace::PositiveX, 0.0, 0.0) };
+        // The face is the same at every level.
+        let fst = face_coords(sel[l]);
         let at = |level: usize, filter: FilterMode| {
             if cube {
                 taps.cube_level(level as u32, layer, fst, filter)
