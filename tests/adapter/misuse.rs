@@ -429,3 +429,96 @@ fn a_bind_group_not_matching_the_pipeline_is_refused() {
         assert!(e.contains(&format!("bind group 0 {what}")), "{e}");
     }
 }
+
+/// Texel copies both ways and texture to texture, at wgpu's byte level: a region written by the
+/// queue, copied into a second texture at an offset, and back out through a buffer with 256-byte
+/// rows; a buffer copied into a texture.
+#[test]
+fn texture_copies_both_ways_and_between_textures() {
+    let (device, queue) = device();
+    let texture = |w: u32, h: u32| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        })
+    };
+    let (a, b) = (texture(4, 4), texture(8, 8));
+    let texels: Vec<u8> = (0..64).collect();
+    queue.write_texture(
+        a.as_image_copy(),
+        &texels,
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(16), rows_per_image: None },
+        a.size(),
+    );
+    let mut e = device.create_command_encoder(&Default::default());
+    e.copy_texture_to_texture(
+        a.as_image_copy(),
+        wgpu::TexelCopyTextureInfo {
+            texture: &b,
+            mip_level: 0,
+            origin: wgpu::Origin3d { x: 2, y: 3, z: 0 },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::Extent3d { width: 2, height: 1, depth_or_array_layers: 1 },
+    );
+    // A buffer's bytes into row 0 of `b` (256-byte rows in an encoder).
+    let src = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 256,
+        usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    queue.write_buffer(&src, 0, &[9; 32]);
+    e.copy_buffer_to_texture(
+        wgpu::TexelCopyBufferInfo {
+            buffer: &src,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(256), rows_per_image: None },
+        },
+        b.as_image_copy(),
+        wgpu::Extent3d { width: 8, height: 1, depth_or_array_layers: 1 },
+    );
+    queue.submit([e.finish()]);
+    let out = crate::read_texture(&device, &queue, &b, 4);
+    assert_eq!(&out[..32], &[9; 32], "row 0 from the buffer");
+    let at = |x: usize, y: usize| &out[(y * 8 + x) * 4..(y * 8 + x) * 4 + 4];
+    assert_eq!(at(2, 3), &texels[0..4], "texel (0, 0) of a at (2, 3)");
+    assert_eq!(at(3, 3), &texels[4..8], "texel (1, 0) of a at (3, 3)");
+    assert_eq!(at(4, 3), &[0; 4], "past the copied region: zeros (a new texture)");
+    assert_eq!(at(2, 4), &[0; 4]);
+    // Out of bounds and misaligned copies are refused.
+    let err = crate::validation_error(&device, || {
+        let mut e = device.create_command_encoder(&Default::default());
+        e.copy_texture_to_texture(
+            a.as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: &b,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 6, y: 0, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d { width: 4, height: 1, depth_or_array_layers: 1 },
+        );
+        queue.submit([e.finish()]);
+    });
+    assert!(err.is_some(), "a copy past the destination's edge");
+    let err = crate::validation_error(&device, || {
+        let mut e = device.create_command_encoder(&Default::default());
+        e.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: &src,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(32), rows_per_image: None },
+            },
+            b.as_image_copy(),
+            wgpu::Extent3d { width: 8, height: 2, depth_or_array_layers: 1 },
+        );
+        queue.submit([e.finish()]);
+    })
+    .expect("bytes_per_row not a multiple of 256");
+    assert!(err.contains("256"), "{err}");
+}
