@@ -13,9 +13,6 @@ pub(crate) fn check_layout_entries(entries: &[wgpu::BindGroupLayoutEntry]) -> Re
         if e.count.is_some() {
             return Err(format!("binding {}: binding arrays are not supported by the skyrast adapter", e.binding));
         }
-        if e.visibility.contains(wgpu::ShaderStages::COMPUTE) {
-            // Visible to compute is allowed by wgpu; the adapter simply never runs compute.
-        }
         match e.ty {
             wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, .. } => {}
             wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, .. } => {}
@@ -145,7 +142,7 @@ pub(crate) fn make_bind_group(
                         wgpu_dimension(view.dimension)
                     ));
                 }
-                if !crate::backend::formats::sample_type_compatible(view.format, view.aspect, sample_type, features) {
+                if !crate::backend::formats::sample_type_compatible(view.format, sample_type, features) {
                     return Err(format!(
                         "binding {}: format {:?} cannot be bound as {sample_type:?}",
                         e.binding, view.format

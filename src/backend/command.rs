@@ -31,16 +31,6 @@ impl CommandEncoder {
     }
 }
 
-/// A buffer side of a texel copy in an encoder: the texture module's rule (256-byte rows, the offset a
-/// multiple of the texel block), the same the queue's `write_texture` does not have.
-fn check_buffer_layout(
-    layout: &wgpu::TexelCopyBufferLayout,
-    t: &TexelTarget,
-    _size: &wgpu::Extent3d,
-) -> Result<(), String> {
-    crate::backend::texture::check_buffer_copy_layout(t.texture.0.desc.format, layout)
-}
-
 impl CommandEncoderInterface for CommandEncoder {
     fn copy_buffer_to_buffer(
         &self,
@@ -90,7 +80,7 @@ impl CommandEncoderInterface for CommandEncoder {
             if !dst.texture.0.desc.usage.contains(wgpu::TextureUsages::COPY_DST) {
                 return Err("the texture lacks usage COPY_DST".into());
             }
-            check_buffer_layout(&source.layout, &dst, &copy_size)?;
+            crate::backend::texture::check_buffer_copy_layout(dst.texture.0.desc.format, &source.layout)?;
             Ok(Command::CopyBufferToTexture { src, layout: source.layout, dst, size: copy_size })
         });
     }
@@ -109,7 +99,7 @@ impl CommandEncoderInterface for CommandEncoder {
             if !src.texture.0.desc.usage.contains(wgpu::TextureUsages::COPY_SRC) {
                 return Err("the texture lacks usage COPY_SRC".into());
             }
-            check_buffer_layout(&destination.layout, &src, &copy_size)?;
+            crate::backend::texture::check_buffer_copy_layout(src.texture.0.desc.format, &destination.layout)?;
             Ok(Command::CopyTextureToBuffer { src, dst, layout: destination.layout, size: copy_size })
         });
     }

@@ -115,9 +115,6 @@ impl DeviceInterface for Device {
             );
             invalid = true;
         }
-        if !desc.immediate_size == 0 {
-            invalid = true;
-        }
         if desc.immediate_size != 0 {
             self.unsupported("Device::create_pipeline_layout", "immediates (push constants)");
             invalid = true;

@@ -3,7 +3,7 @@
 //! fragment output must be to write it, and texture descriptors' usage checks.
 
 use crate::backend::shader::ScalarKind;
-use crate::backend::texture::{format_info, FormatInfo, SampleKind};
+use crate::backend::texture::{format_info, SampleKind};
 
 /// What `format` supports on this adapter, as `Adapter::get_texture_format_features` says it.
 #[must_use]
@@ -36,15 +36,10 @@ pub(crate) fn format_features(format: wgpu::TextureFormat) -> wgpu::TextureForma
     wgpu::TextureFormatFeatures { allowed_usages: usages, flags }
 }
 
-/// The info of a supported format.
-fn info(format: wgpu::TextureFormat) -> Option<FormatInfo> {
-    format_info(format)
-}
-
 /// Bytes of one texel of an uncompressed format (the rasterizer's attachments).
 #[must_use]
 pub(crate) fn bytes_per_texel(format: wgpu::TextureFormat) -> usize {
-    info(format).map_or(4, |i| i.block_bytes as usize)
+    format_info(format).map_or(4, |i| i.block_bytes as usize)
 }
 
 /// Whether the format stores unsigned normalized values (its blend inputs are clamped to [0, 1]).
@@ -63,16 +58,10 @@ pub(crate) fn is_unorm(format: wgpu::TextureFormat) -> bool {
     )
 }
 
-/// Whether the format holds integers (written with a fragment output's bits).
-#[must_use]
-pub(crate) fn is_integer(format: wgpu::TextureFormat) -> bool {
-    info(format).is_some_and(|i| matches!(i.sample, SampleKind::Uint | SampleKind::Sint))
-}
-
 /// The scalar kind a fragment output must have to write `format`.
 #[must_use]
 pub(crate) fn output_kind(format: wgpu::TextureFormat) -> ScalarKind {
-    match info(format).map(|i| i.sample) {
+    match format_info(format).map(|i| i.sample) {
         Some(SampleKind::Uint) => ScalarKind::U32,
         Some(SampleKind::Sint) => ScalarKind::I32,
         _ => ScalarKind::F32,
@@ -85,12 +74,10 @@ pub(crate) fn output_kind(format: wgpu::TextureFormat) -> ScalarKind {
 #[must_use]
 pub(crate) fn sample_type_compatible(
     format: wgpu::TextureFormat,
-    aspect: wgpu::TextureAspect,
     sample_type: wgpu::TextureSampleType,
     features: wgpu::Features,
 ) -> bool {
-    let _ = aspect;
-    let Some(i) = info(format) else { return false };
+    let Some(i) = format_info(format) else { return false };
     use wgpu::TextureSampleType as T;
     let float32_filterable = features.contains(wgpu::Features::FLOAT32_FILTERABLE);
     match (i.sample, sample_type) {
@@ -112,7 +99,7 @@ pub(crate) fn check_texture(
 ) -> Result<(), String> {
     let format = desc.format;
     let name = desc.label.unwrap_or("");
-    if info(format).is_none() {
+    if format_info(format).is_none() {
         return Err(format!("texture `{name}`: format {format:?} is not supported by the skyrast adapter"));
     }
     if desc.usage.is_empty() {
@@ -160,25 +147,4 @@ pub(crate) fn check_texture(
         }
     }
     Ok(())
-}
-
-/// `u32` bit patterns of an integer texel as stored (for write masks on integer targets); signed
-/// channels sign-extended, missing ones 0 (alpha 1).
-#[must_use]
-pub(crate) fn decode_uint(format: wgpu::TextureFormat, bytes: &[u8]) -> [u32; 4] {
-    use wgpu::TextureFormat as F;
-    let u8_at = |k: usize| bytes.get(k).copied().unwrap_or(0);
-    let u32_at = |k: usize| {
-        let b: [u8; 4] = std::array::from_fn(|i| u8_at(4 * k + i));
-        u32::from_le_bytes(b)
-    };
-    match format {
-        F::R8Uint => [u32::from(u8_at(0)), 0, 0, 1],
-        F::Rgba8Uint => std::array::from_fn(|c| u32::from(u8_at(c))),
-        F::Rgba8Sint => std::array::from_fn(|c| u8_at(c) as i8 as i32 as u32),
-        F::R32Uint | F::R32Sint => [u32_at(0), 0, 0, 1],
-        F::Rg32Uint => [u32_at(0), u32_at(1), 0, 1],
-        F::Rgba32Uint => std::array::from_fn(u32_at),
-        _ => [0, 0, 0, 1],
-    }
 }

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
 use crate::backend::{formats, texture};
+use crate::pipeline::encode::clamp_unorm;
 use crate::pipeline::setup::Triangle;
 use crate::pipeline::shader::Varyings;
 use crate::pipeline::state::{
@@ -20,7 +21,7 @@ const FRAGMENT_QUADS: usize = 32;
 /// Per-band views of the attachments.
 struct Band<'a> {
     y0: u32,
-    colors: Vec<Option<(wgpu::TextureFormat, &'a mut [u8])>>,
+    colors: Vec<Option<(TargetFormat, &'a mut [u8])>>,
     depth: Option<(wgpu::TextureFormat, &'a mut [u8])>,
 }
 
@@ -43,10 +44,10 @@ pub(crate) fn raster_bands<const N: usize>(
     for c in colors.iter_mut() {
         match c {
             Some(c) => {
-                let bpp = formats::bytes_per_texel(c.format);
-                let mut chunks = c.bytes.chunks_mut(rows as usize * width as usize * bpp);
+                let t = TargetFormat::of(c.format, inputs.blend_constant);
+                let mut chunks = c.bytes.chunks_mut(rows as usize * width as usize * t.bpp);
                 for band in &mut bands {
-                    band.colors.push(chunks.next().map(|ch| (c.format, ch)));
+                    band.colors.push(chunks.next().map(|ch| (t, ch)));
                 }
             }
             None => bands.iter_mut().for_each(|b| b.colors.push(None)),
@@ -157,36 +158,22 @@ fn shade_quads<const N: usize>(
     [f32; N]: Varyings,
 {
     let (lo, hi) = inputs.depth_range;
-    let full_range = lo == 0.0 && hi == 1.0;
     let depth_format = band.depth.as_ref().map(|d| d.0);
     let bias = if p.depth_bias.constant != 0 || p.depth_bias.slope_scale != 0.0 {
         depth_bias(tri, &p.depth_bias, depth_format)
     } else {
         0.0
     };
-    // Each lane's weights and depth, once (clamped to the viewport's range; a NaN, only from
-    // overflowing unclipped depth, becomes the range's low end).
+    // Each lane's weights and depth, once: mapped to the viewport's depth range and clamped to it. For
+    // the default range 0..1 that is the oracle's clamp to [0, 1] to the bit (`0 + z * 1` is `z`,
+    // but for -0, which clamps to 0 either way).
     let Scratch { inv, quads, lane, .. } = scratch;
     lane.clear();
     for &(qx, qy, _) in quads.iter() {
         for i in 0..4u32 {
             let (b, w, z, inv_w) = weights(tri, qx + (i & 1), qy + (i >> 1));
             let z = if bias != 0.0 { z + bias } else { z };
-            let z = if full_range {
-                if z > 0.0 {
-                    z.min(1.0)
-                } else {
-                    0.0
-                }
-            } else {
-                let z = lo + z * (hi - lo);
-                let (a, b) = (lo.min(hi), lo.max(hi));
-                if z > a {
-                    z.min(b)
-                } else {
-                    a
-                }
-            };
+            let z = clamp_depth(lo + z * (hi - lo), lo, hi);
             let z = match depth_format {
                 Some(f) => quantize_depth(f, z),
                 None => z,
@@ -299,15 +286,12 @@ fn write_lanes(
     width: u32,
 ) {
     let (lo, hi) = inputs.depth_range;
-    let (dlo, dhi) = (lo.min(hi), lo.max(hi));
     let depth_format = band.depth.as_ref().map(|d| d.0);
     let lanes = lane.len();
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
-    let target_formats: Vec<Option<TargetFormat>> =
-        band.colors.iter().map(|c| c.as_ref().map(|(f, _)| TargetFormat::of(*f))).collect();
     for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
         for i in 0..4 {
             let l = 4 * k + i;
@@ -321,7 +305,7 @@ fn write_lanes(
                 // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
                 // fragment depth), then stored in the attachment's format.
                 let v = d.get(l).map_or(z, |&b| f32::from_bits(b));
-                z = if v > dlo { v.min(dhi) } else { dlo };
+                z = clamp_depth(v, lo, hi);
                 if let Some(f) = depth_format {
                     z = quantize_depth(f, z);
                 }
@@ -339,15 +323,25 @@ fn write_lanes(
             let Some(shaded) = shaded else { continue };
             for &(slot, location) in &p.linkage.color_outputs {
                 let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
-                let Some(Some((_, bytes))) = band.colors.get_mut(location as usize) else { continue };
-                let Some(Some(t)) = target_formats.get(location as usize) else { continue };
+                let Some(Some((t, bytes))) = band.colors.get_mut(location as usize) else { continue };
                 let Some(out) = shaded.outputs.get(slot) else { continue };
                 let bpp = t.bpp;
                 let texel = &mut bytes[idx * bpp..idx * bpp + bpp];
                 let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + l).copied().unwrap_or(0));
-                write_color(*t, texel, value, *blend, *mask, inputs.blend_constant);
+                write_color(*t, texel, value, *blend, *mask);
             }
         }
+    }
+}
+
+/// `z` clamped to `[lo, hi]` (the viewport's depth range; set_viewport checks `lo <= hi`), a NaN to
+/// `lo`: the oracle's depth clamp, `if z > 0 { z.min(1) } else { 0 }`, for any range.
+#[inline]
+fn clamp_depth(z: f32, lo: f32, hi: f32) -> f32 {
+    if z > lo {
+        z.min(hi)
+    } else {
+        lo
     }
 }
 
@@ -359,18 +353,7 @@ fn index(qx: u32, qy: u32, i: usize, y0: u32, width: u32) -> usize {
 
 /// `CompareFunction::passes` with wgpu's enum.
 pub(crate) fn passes(f: wgpu::CompareFunction, new: f32, stored: f32) -> bool {
-    use crate::pipeline::state::CompareFunction as C;
-    let f = match f {
-        wgpu::CompareFunction::Never => C::Never,
-        wgpu::CompareFunction::Less => C::Less,
-        wgpu::CompareFunction::Equal => C::Equal,
-        wgpu::CompareFunction::LessEqual => C::LessEqual,
-        wgpu::CompareFunction::Greater => C::Greater,
-        wgpu::CompareFunction::NotEqual => C::NotEqual,
-        wgpu::CompareFunction::GreaterEqual => C::GreaterEqual,
-        wgpu::CompareFunction::Always => C::Always,
-    };
-    f.passes(new, stored)
+    crate::pipeline::state::CompareFunction::from_wgpu(f).passes(new, stored)
 }
 
 /// A fragment depth as the attachment holds it (the oracle's `DepthFormat::quantize`).
@@ -414,37 +397,34 @@ fn depth_bias<V>(tri: &Triangle<V>, bias: &wgpu::DepthBiasState, format: Option<
     }
 }
 
-/// What the colour write needs of a target's format, worked out once per row of quads, not per
-/// pixel.
+/// What the colour write needs of a target, worked out once per draw, not per pixel: its format's
+/// layout and the blend constant as it applies (Vulkan clamps it to [0, 1] for fixed-point
+/// attachments, as the oracle's `RenderPass::draw` does once per draw).
 #[derive(Clone, Copy, Debug)]
 struct TargetFormat {
     format: wgpu::TextureFormat,
     bpp: usize,
     integer: bool,
     unorm: bool,
+    constant: [f32; 4],
 }
 
 impl TargetFormat {
-    fn of(format: wgpu::TextureFormat) -> Self {
+    fn of(format: wgpu::TextureFormat, constant: [f32; 4]) -> Self {
+        let unorm = formats::is_unorm(format);
         TargetFormat {
             format,
             bpp: formats::bytes_per_texel(format),
-            integer: formats::is_integer(format),
-            unorm: formats::is_unorm(format),
+            integer: texture::is_integer(format),
+            unorm,
+            constant: if unorm { clamp_unorm(constant) } else { constant },
         }
     }
 }
 
-/// Blends (float formats: in f32; unorm formats: the source and constant clamped first, as Vulkan
-/// clamps for fixed-point attachments) and writes one texel under the write mask.
-fn write_color(
-    t: TargetFormat,
-    texel: &mut [u8],
-    value: [u32; 4],
-    blend: Option<BlendState>,
-    mask: wgpu::ColorWrites,
-    constant: [f32; 4],
-) {
+/// Blends (float formats: in f32; unorm formats: the source clamped first, as Vulkan clamps for
+/// fixed-point attachments) and writes one texel under the write mask.
+fn write_color(t: TargetFormat, texel: &mut [u8], value: [u32; 4], blend: Option<BlendState>, mask: wgpu::ColorWrites) {
     let format = t.format;
     let keep = |c: usize| {
         !mask.contains(match c {
@@ -457,7 +437,7 @@ fn write_color(
     if t.integer {
         let mut v = value;
         if mask != wgpu::ColorWrites::ALL {
-            let old = formats::decode_uint(format, texel);
+            let old = texture::decode_texel(format, texel);
             for c in 0..4 {
                 if keep(c) {
                     v[c] = old[c];
@@ -469,15 +449,12 @@ fn write_color(
     }
     let mut src = value.map(f32::from_bits);
     if t.unorm {
-        src = src.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 });
+        src = clamp_unorm(src);
     }
     let needs_dst = blend.is_some() || mask != wgpu::ColorWrites::ALL;
     let dst = if needs_dst { texture::decode_color(format, texel) } else { [0.0; 4] };
     let mut out = match blend {
-        Some(b) => {
-            let k = if t.unorm { constant.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 }) } else { constant };
-            b.blend(src, dst, k)
-        }
+        Some(b) => b.blend(src, dst, t.constant),
         None => src,
     };
     if mask != wgpu::ColorWrites::ALL {

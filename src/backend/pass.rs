@@ -96,7 +96,7 @@ impl RenderPass {
             let (vertices, instances) = match &call {
                 DrawCall::Vertices { vertices, instances } => (Some(vertices.clone()), instances.clone()),
                 DrawCall::Indexed { indices, instances, .. } => {
-                    let (b, format, offset, size) = state.index.as_ref().ok_or("no index buffer is set")?;
+                    let (_, format, offset, size) = state.index.as_ref().ok_or("no index buffer is set")?;
                     let stride = match format {
                         wgpu::IndexFormat::Uint16 => 2,
                         wgpu::IndexFormat::Uint32 => 4,
@@ -113,7 +113,6 @@ impl RenderPass {
                             ));
                         }
                     }
-                    let _ = b;
                     (None, instances.clone())
                 }
             };

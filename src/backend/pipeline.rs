@@ -214,10 +214,7 @@ pub(crate) fn make_render_pipeline(
     let position = vertex
         .outputs
         .iter()
-        .position(|s| {
-            s.binding == IoBinding::BuiltIn(naga::BuiltIn::Position { invariant: false })
-                || matches!(s.binding, IoBinding::BuiltIn(naga::BuiltIn::Position { .. }))
-        })
+        .position(|s| matches!(s.binding, IoBinding::BuiltIn(naga::BuiltIn::Position { .. })))
         .ok_or("the vertex stage does not write @builtin(position)")?;
     let mut linkage = Linkage { position, ..Default::default() };
     if let Some(f) = &fragment {

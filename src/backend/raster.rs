@@ -41,6 +41,7 @@ pub(crate) fn draw(
 }
 
 /// A shaded vertex: clip position, interpolated and flat components.
+#[derive(Clone, Copy)]
 struct Shaded<const N: usize> {
     pos: [f32; 4],
     var: [f32; N],
@@ -184,13 +185,9 @@ fn shade_vertices<const N: usize>(
     // Ids to table rows by binary search over the sorted distinct ids.
     let mut table: Vec<Option<Shaded<N>>> = Vec::with_capacity(ids.len());
     for &id in ids {
-        table.push(distinct.binary_search(&id).ok().map(|k| Shaded { ..copy_shaded(&out_of[k]) }));
+        table.push(distinct.binary_search(&id).ok().map(|k| out_of[k]));
     }
     table
-}
-
-fn copy_shaded<const N: usize>(s: &Shaded<N>) -> Shaded<N> {
-    Shaded { pos: s.pos, var: s.var, flat_start: s.flat_start }
 }
 
 /// Reads one attribute for every vertex of `ids` into `values` (component-major), as the shader's

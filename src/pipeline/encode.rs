@@ -40,7 +40,7 @@ fn encode_plain(colour: &ColorLanes, n: usize, srgb: bool, codes: &mut [[u8; 4];
 /// Vulkan: blend inputs (and the blend constant) of fixed-point attachments are clamped to [0, 1],
 /// NaN to 0.
 #[inline]
-pub(super) fn clamp_unorm(v: [f32; 4]) -> [f32; 4] {
+pub(crate) fn clamp_unorm(v: [f32; 4]) -> [f32; 4] {
     v.map(|c| if c > 0.0 { c.min(1.0) } else { 0.0 })
 }
 

@@ -67,6 +67,22 @@ impl CompareFunction {
         CompareFunction::Always,
     ];
 
+    /// The same function by wgpu's name (the adapter's depth tests and comparison samplers).
+    #[cfg(feature = "backend")]
+    #[must_use]
+    pub(crate) fn from_wgpu(f: wgpu::CompareFunction) -> Self {
+        match f {
+            wgpu::CompareFunction::Never => CompareFunction::Never,
+            wgpu::CompareFunction::Less => CompareFunction::Less,
+            wgpu::CompareFunction::Equal => CompareFunction::Equal,
+            wgpu::CompareFunction::LessEqual => CompareFunction::LessEqual,
+            wgpu::CompareFunction::Greater => CompareFunction::Greater,
+            wgpu::CompareFunction::NotEqual => CompareFunction::NotEqual,
+            wgpu::CompareFunction::GreaterEqual => CompareFunction::GreaterEqual,
+            wgpu::CompareFunction::Always => CompareFunction::Always,
+        }
+    }
+
     /// Does a fragment at depth `new` pass against `stored`? IEEE comparisons: a NaN passes only
     /// `NotEqual` and `Always`, as on hardware that compares in IEEE float.
     #[inline]

@@ -346,4 +346,7 @@ fn depth_bias_follows_vulkans_formula() {
     let r = 1.0f32 / 16_777_216.0;
     assert_eq!(depth_of(1000), 0.5 + (0.0 * 0.0 + r * 1000.0), "0.5 + 1000 * 2^-24");
     assert_eq!(depth_of(-1000), 0.5 + (0.0 * 0.0 + r * -1000.0));
+    // A bias past the far plane: the fragment's depth is clamped to the viewport's range [0, 1].
+    assert_eq!(depth_of(1 << 26), 1.0, "clamped to 1");
+    assert_eq!(depth_of(-(1 << 26)), 0.0, "clamped to 0");
 }

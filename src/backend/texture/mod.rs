@@ -26,13 +26,11 @@ use std::sync::OnceLock;
 use wgpu::{Extent3d, TextureDimension, TextureFormat};
 
 // The adapter's API: what the device code (render targets, bind groups, format features) calls.
-#[allow(unused_imports)]
 pub(crate) use copy::check_buffer_copy_layout;
-#[allow(unused_imports)]
 pub(crate) use format::{
-    decode_color, decode_depth, encode_color, encode_depth, encode_uint, format_info, FormatInfo, SampleKind,
+    decode_color, decode_depth, decode_texel, encode_color, encode_depth, encode_uint, format_info, is_integer,
+    FormatInfo, SampleKind,
 };
-#[allow(unused_imports)]
 pub(crate) use view::{BoundView, ViewDesc};
 
 /// One plane: a layer or depth slice of one mip level.

@@ -46,17 +46,10 @@ fn coord(v: f32) -> i64 {
     (floor(v) as i64).clamp(-(1 << 40), 1 << 40)
 }
 
+/// Vulkan's depth comparison `reference OP texel`: the oracle's `CompareFunction::passes`, the rule the
+/// depth test uses too.
 fn passes(f: CompareFunction, r: f32, d: f32) -> bool {
-    match f {
-        CompareFunction::Never => false,
-        CompareFunction::Less => r < d,
-        CompareFunction::Equal => r == d,
-        CompareFunction::LessEqual => r <= d,
-        CompareFunction::Greater => r > d,
-        CompareFunction::NotEqual => r != d,
-        CompareFunction::GreaterEqual => r >= d,
-        CompareFunction::Always => true,
-    }
+    crate::pipeline::state::CompareFunction::from_wgpu(f).passes(r, d)
 }
 
 impl<'a, 'b> Taps<'a, 'b> {
