@@ -140,31 +140,7 @@ fn mutate(src: &str, rng: &mut Rng) -> String {
 /// with mips and a sampler; returns whether it rendered (errors go to the collected list).
 fn draw(device: &wgpu::Device, queue: &wgpu::Queue, wgsl: &str, uniforms: &[u8]) -> bool {
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("fuzz.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: None,
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::TextureFormat::Rgba8UnormSrgb.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let pipeline = crate::pipeline(device, wgsl, &[], Some(wgpu::TextureFormat::Rgba8UnormSrgb), None);
     let compiled = pollster::block_on(scope.pop()).is_none();
     if !compiled {
         return false;
@@ -209,26 +185,13 @@ fn draw(device: &wgpu::Device, queue: &wgpu::Queue, wgsl: &str, uniforms: &[u8])
     }
     let group =
         device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
-    let target = device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: 16, height: 16, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+    let target = crate::texture(device, (16, 16), wgpu::TextureFormat::Rgba8UnormSrgb, usage);
     let view = target.create_view(&Default::default());
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
+            color_attachments: &[crate::attachment(&view, wgpu::LoadOp::Clear(wgpu::Color::BLACK))],
             ..Default::default()
         });
         pass.set_pipeline(&pipeline);

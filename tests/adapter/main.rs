@@ -90,3 +90,72 @@ fn the_adapter_is_the_oracle_and_advertises_only_what_it_does() {
     let (device, _queue) = device();
     assert_eq!(device.adapter_info().name, "skyrast");
 }
+
+/// A 2D `format` texture of `w` x `h`, one level, with `usage`.
+pub fn texture(
+    device: &wgpu::Device,
+    (w, h): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// A render pipeline of `wgsl`'s `vs` and `fs` with an automatic layout: `fs` into one `target` when
+/// there is one (none: a depth-only pipeline), `depth` as given.
+pub fn pipeline(
+    device: &wgpu::Device,
+    wgsl: &str,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    target: Option<wgpu::TextureFormat>,
+    depth: Option<wgpu::DepthStencilState>,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let targets = [target.map(wgpu::ColorTargetState::from)];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers,
+        },
+        primitive: Default::default(),
+        depth_stencil: depth,
+        multisample: Default::default(),
+        fragment: target.map(|_| wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A stored colour attachment of `view` with `load`.
+pub fn attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations { load, store: wgpu::StoreOp::Store },
+    })
+}

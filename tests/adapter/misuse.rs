@@ -62,63 +62,16 @@ fn misuse_gives_validation_errors_naming_the_call() {
         });
     });
     expect("stages whose interfaces do not match", "location(1)", &|| {
-        let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: None,
-            source: wgpu::ShaderSource::Wgsl(
-                r#"@vertex fn vs() -> @builtin(position) vec4<f32> { return vec4<f32>(0.0); }
-                   @fragment fn fs(@location(1) c: vec4<f32>) -> @location(0) vec4<f32> { return c; }"#
-                    .into(),
-            ),
-        });
-        let _ = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: None,
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &m,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &m,
-                entry_point: Some("fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let wgsl = r#"@vertex fn vs() -> @builtin(position) vec4<f32> { return vec4<f32>(0.0); }
+                      @fragment fn fs(@location(1) c: vec4<f32>) -> @location(0) vec4<f32> { return c; }"#;
+        let _ = crate::pipeline(&device, wgsl, &[], Some(wgpu::TextureFormat::Rgba8Unorm), None);
     });
     // Found by tests/adapter/fuzz.rs: an automatic layout derived from a group number of 2^31 - 1
     // once tried to make that many bind group layouts.
     expect("a group number past max_bind_groups", "max_bind_groups", &|| {
-        let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: None,
-            source: wgpu::ShaderSource::Wgsl(
-                r#"@group(2147483647) @binding(0) var<uniform> k: vec4<f32>;
-                   @vertex fn vs() -> @builtin(position) vec4<f32> { return k; }"#
-                    .into(),
-            ),
-        });
-        let _ = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: None,
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &m,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
+        let wgsl = r#"@group(2147483647) @binding(0) var<uniform> k: vec4<f32>;
+                      @vertex fn vs() -> @builtin(position) vec4<f32> { return k; }"#;
+        let _ = crate::pipeline(&device, wgsl, &[], None, None);
     });
     expect("a bind group whose buffer lacks UNIFORM", "UNIFORM", &|| {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -162,57 +115,30 @@ fn a_draw_past_the_end_of_a_vertex_buffer_is_refused() {
     let (device, queue) = device();
     let wgsl = r#"@vertex fn vs(@location(0) p: vec4<f32>) -> @builtin(position) vec4<f32> { return p; }
                   @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
-    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: None,
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &m,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: 16,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x4],
-            })],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &m,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let pipeline = crate::pipeline(
+        &device,
+        wgsl,
+        &[Some(wgpu::VertexBufferLayout {
+            array_stride: 16,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+        })],
+        Some(wgpu::TextureFormat::Rgba8Unorm),
+        None,
+    );
     let vb = buffer(&device, 48, wgpu::BufferUsages::VERTEX);
-    let target = device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let target = crate::texture(
+        &device,
+        (4, 4),
+        wgpu::TextureFormat::Rgba8Unorm,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
     let view = target.create_view(&Default::default());
     let e = validation_error(&device, || {
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::RED), store: wgpu::StoreOp::Store },
-                })],
+                color_attachments: &[crate::attachment(&view, wgpu::LoadOp::Clear(wgpu::Color::RED))],
                 ..Default::default()
             });
             pass.set_pipeline(&pipeline);
@@ -288,52 +214,15 @@ fn a_draw_too_large_for_the_budget_is_out_of_memory() {
     let (device, queue) = device();
     let wgsl = r#"@vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> { return vec4<f32>(f32(i), 0.0, 0.0, 1.0); }
                   @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
-    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: None,
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &m,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &m,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let target = device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
+    let pipeline = crate::pipeline(&device, wgsl, &[], Some(wgpu::TextureFormat::Rgba8Unorm), None);
+    let target =
+        crate::texture(&device, (4, 4), wgpu::TextureFormat::Rgba8Unorm, wgpu::TextureUsages::RENDER_ATTACHMENT);
     let view = target.create_view(&Default::default());
     let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-            })],
+            color_attachments: &[crate::attachment(&view, wgpu::LoadOp::Load)],
             ..Default::default()
         });
         pass.set_pipeline(&pipeline);
@@ -352,31 +241,7 @@ fn a_bind_group_not_matching_the_pipeline_is_refused() {
     let wgsl = r#"@group(0) @binding(0) var<uniform> k: vec4<f32>;
                   @vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> { return k + vec4<f32>(f32(i)); }
                   @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0); }"#;
-    let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: None,
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &m,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &m,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let pipeline = crate::pipeline(&device, wgsl, &[], Some(wgpu::TextureFormat::Rgba8Unorm), None);
     // A layout with a sampler at binding 0: a different layout from the pipeline's uniform buffer.
     let other = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: None,
@@ -393,28 +258,15 @@ fn a_bind_group_not_matching_the_pipeline_is_refused() {
         layout: &other,
         entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::Sampler(&sampler) }],
     });
-    let target = device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
+    let target =
+        crate::texture(&device, (4, 4), wgpu::TextureFormat::Rgba8Unorm, wgpu::TextureUsages::RENDER_ATTACHMENT);
     let view = target.create_view(&Default::default());
     for (what, group) in [("does not match", Some(&wrong)), ("is not set", None)] {
         let e = validation_error(&device, || {
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-                    })],
+                    color_attachments: &[crate::attachment(&view, wgpu::LoadOp::Load)],
                     ..Default::default()
                 });
                 pass.set_pipeline(&pipeline);
@@ -436,18 +288,8 @@ fn a_bind_group_not_matching_the_pipeline_is_refused() {
 #[test]
 fn texture_copies_both_ways_and_between_textures() {
     let (device, queue) = device();
-    let texture = |w: u32, h: u32| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8Unorm,
-            usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        })
-    };
+    let usage = wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
+    let texture = |w, h| crate::texture(&device, (w, h), wgpu::TextureFormat::Rgba8Unorm, usage);
     let (a, b) = (texture(4, 4), texture(8, 8));
     let texels: Vec<u8> = (0..64).collect();
     queue.write_texture(

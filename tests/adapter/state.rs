@@ -15,17 +15,17 @@ struct Targets { @location(0) colour: vec4<f32>, @location(1) id: vec4<u32> }
 }
 "#;
 
-fn texture(device: &wgpu::Device, (w, h): (u32, u32), format: wgpu::TextureFormat) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
+/// A target of the tests here: rendered into and read back.
+/// Positions per vertex, a shift per instance: the layouts every draw here uses.
+const POSITION: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x2];
+const SHIFT: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32];
+const BUFFERS: [Option<wgpu::VertexBufferLayout<'static>>; 2] = [
+    Some(wgpu::VertexBufferLayout { array_stride: 8, step_mode: wgpu::VertexStepMode::Vertex, attributes: &POSITION }),
+    Some(wgpu::VertexBufferLayout { array_stride: 4, step_mode: wgpu::VertexStepMode::Instance, attributes: &SHIFT }),
+];
+
+fn texture(device: &wgpu::Device, size: (u32, u32), format: wgpu::TextureFormat) -> wgpu::Texture {
+    crate::texture(device, size, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC)
 }
 
 fn buffer(device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -91,18 +91,7 @@ fn run(vertices: &[[f32; 2]], shifts: &[f32], s: &Setup) -> (Vec<u8>, Vec<u8>) {
             module: &module,
             entry_point: Some("vs"),
             compilation_options: Default::default(),
-            buffers: &[
-                Some(wgpu::VertexBufferLayout {
-                    array_stride: 8,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x2],
-                }),
-                Some(wgpu::VertexBufferLayout {
-                    array_stride: 4,
-                    step_mode: wgpu::VertexStepMode::Instance,
-                    attributes: &wgpu::vertex_attr_array![1 => Float32],
-                }),
-            ],
+            buffers: &BUFFERS,
         },
         primitive: wgpu::PrimitiveState {
             topology: s.topology,
@@ -281,46 +270,17 @@ fn blend_constant_and_write_mask() {
 #[test]
 fn depth_bias_follows_vulkans_formula() {
     let (device, queue) = device();
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-    });
     let depth_of = |constant: i32| {
         let vb = buffer(&device, &queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
         let shift = buffer(&device, &queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: None,
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: 8,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &wgpu::vertex_attr_array![0 => Float32x2],
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: 4,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &wgpu::vertex_attr_array![1 => Float32],
-                    }),
-                ],
-            },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: Default::default(),
-                bias: wgpu::DepthBiasState { constant, slope_scale: 0.0, clamp: 0.0 },
-            }),
-            multisample: Default::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
+        let depth = wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: wgpu::DepthBiasState { constant, slope_scale: 0.0, clamp: 0.0 },
+        };
+        let pipeline = crate::pipeline(&device, SHADER, &BUFFERS, None, Some(depth));
         let depth = texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float);
         let view = depth.create_view(&Default::default());
         let mut encoder = device.create_command_encoder(&Default::default());
