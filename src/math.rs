@@ -89,6 +89,21 @@ pub fn floor(x: f32) -> f32 {
     }
 }
 
+/// The largest magnitude [`i64_to_f32`] takes: 2^51.
+pub const I64_TO_F32_LIMIT: i64 = 1 << 51;
+
+/// `x as f32` for `|x| <= 2^51`, through f64: adding `x` to the bits of 2^52 + 2^51 and subtracting
+/// that value gives `x` exactly as f64, whose one rounding to f32 is `x as f32`'s. The same value
+/// in a form SSE2 and AVX2 vectorise (they have no i64-to-float conversion, so `as f32` in a lane
+/// loop becomes one scalar conversion per lane).
+#[inline(always)]
+#[must_use]
+pub fn i64_to_f32(x: i64) -> f32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    debug_assert!(x.abs() <= I64_TO_F32_LIMIT);
+    (f64::from_bits((x as u64).wrapping_add(MAGIC.to_bits())) - MAGIC) as f32
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +124,35 @@ mod tests {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor({x:e})");
         }
         assert!(floor(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn i64_to_f32_is_as_f32_bit_for_bit() {
+        let limit = I64_TO_F32_LIMIT;
+        let mut edges = vec![0, 1, -1, limit, -limit, limit - 1, 1 - limit, 1 << 24, (1 << 24) + 1, -(1 << 24) - 1];
+        // Halfway cases of every exponent: the tie must go to even, as `as f32` does.
+        for e in 24..51 {
+            edges.extend([
+                (1i64 << e) + (1 << (e - 24)),
+                (1i64 << e) + 3 * (1 << (e - 24)),
+                -(1i64 << e) - (1 << (e - 24)),
+            ]);
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let random = (0..1_000_000).map(|k| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // Every magnitude up to the limit.
+            let x = (seed >> (13 + k % 51)) as i64;
+            if k % 2 == 0 {
+                x
+            } else {
+                -x
+            }
+        });
+        for x in edges.into_iter().chain(random) {
+            assert_eq!(i64_to_f32(x).to_bits(), (x as f32).to_bits(), "{x}");
+        }
     }
 }

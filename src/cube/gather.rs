@@ -3,7 +3,8 @@
 //!
 //! On AVX2 and AVX-512 the taps are gathered, 8 or 16 lanes an instruction: the texels from the
 //! one array that holds all six faces, then, for 8-bit storage, each channel's linear value from
-//! the exact decode table. A gather only loads, so it reads the same values a plain loop does; the
+//! the exact decode table. Lanes whose taps lie in a few texels (a magnified sky) take them by
+//! permutes from a window of texels read and decoded once instead. A gather only loads, so it reads the same values a plain loop does; the
 //! filter is `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)` with `lerp(x, y, w) = x + (y - x) * w`
 //! per channel, `sample_linear`'s operations in its order, as separate multiplies and adds (the
 //! compiler never fuses intrinsics into FMA). The plain loop is the reference of both and runs on
@@ -331,13 +332,56 @@ mod x86 {
     ) {
         let base = texels.as_ptr().cast::<i32>();
         let (one, row, byte) = (_mm256_set1_epi32(1), _mm256_set1_epi32(size as i32), _mm256_set1_epi32(0xff));
+        let rows = 6 * size as i32;
+        // The last window read, kept while the next lanes' taps lie in it: under magnification
+        // neighbouring quads read the same few texels, so a window is read and decoded once for
+        // several groups of 8 lanes.
+        let mut window: Option<Rows8> = None;
+        let (mut back, mut last) = ([false; 2], [i32::MIN; 2]);
         for k in (0..n).step_by(8) {
-            // SAFETY: as in eight_avx512.
+            // SAFETY (loads, gathers, stores): k + 8 <= n <= MAX_LANES, indices as the contract says.
+            let (a, b) = (_mm256_loadu_ps(taps.a.as_ptr().add(k)), _mm256_loadu_ps(taps.b.as_ptr().add(k)));
+            let inside = _mm256_cvtepu8_epi32(_mm_loadl_epi64(taps.inside.as_ptr().add(k).cast()));
+            let inside = _mm256_cmpgt_epi32(inside, _mm256_setzero_si256());
+            if _mm256_movemask_epi8(inside) != 0 && size >= 8 {
+                // Under magnification the 8 lanes (4 x 2 pixels) read a few texels, and the next
+                // lanes mostly the same ones: a window of 3 rows of 8 texels at (r0, c0), moved
+                // inside the storage, is read and decoded once and kept while the lanes' taps lie
+                // in it (first taps in rows r0..=r0 + 1, columns c0..=c0 + 6); each lane's taps
+                // are permutes of its rows. That replaces four gathers of texels and a gather of
+                // values per tap and channel (each about 10 cycles on Zen 3). Lanes not inside
+                // are left out of the window's bounds; the caller replaces their values.
+                let (r, c) = (
+                    _mm256_loadu_si256(taps.row.as_ptr().add(k).cast()),
+                    _mm256_loadu_si256(taps.col.as_ptr().add(k).cast()),
+                );
+                let (rmin, rmax) = span(r, inside);
+                let (cmin, cmax) = span(c, inside);
+                let fits = |r0: i32, c0: i32| rmin >= r0 && rmax - r0 <= 1 && cmin >= c0 && cmax - c0 <= 6;
+                let holds = |w: &Rows8| fits(w.r0, w.c0);
+                // Which way the lanes move through the face, from the last group's position (a
+                // face's rows and columns may run against the screen's); kept while they stand.
+                let at = [rmin + rmax, cmin + cmax];
+                for ((back, now), then) in back.iter_mut().zip(at).zip(last) {
+                    *back = if now == then { *back } else { now < then };
+                }
+                last = at;
+                if !window.as_ref().is_some_and(holds) {
+                    // Placed with room on the side the lanes move to.
+                    let r0 = if back[0] { rmax - 1 } else { rmin };
+                    let c0 = if back[1] { cmax - 6 } else { cmin };
+                    let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
+                    window = fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables));
+                }
+                if let Some(w) = window.as_ref().filter(|w| holds(w)) {
+                    w.filter(r, c, a, b, out, k);
+                    continue;
+                }
+            }
             let i00 = _mm256_loadu_si256(taps.first.as_ptr().add(k).cast());
             let i01 = _mm256_add_epi32(i00, row);
             let idx = [i00, _mm256_add_epi32(i00, one), i01, _mm256_add_epi32(i01, one)];
             let t = idx.map(|i| _mm256_i32gather_epi32::<4>(base, i));
-            let (a, b) = (_mm256_loadu_ps(taps.a.as_ptr().add(k)), _mm256_loadu_ps(taps.b.as_ptr().add(k)));
             for (c, table) in tables.iter().enumerate() {
                 let shift = _mm256_set1_epi32(8 * c as i32);
                 let v = t.map(|t| {
@@ -346,6 +390,83 @@ mod x86 {
                 });
                 let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
                 _mm256_storeu_ps(out[c].as_mut_ptr().add(k), value);
+            }
+        }
+    }
+
+    /// The least and greatest of the lanes of `x` where `mask` is set (at least one).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn span(x: __m256i, mask: __m256i) -> (i32, i32) {
+        let low = _mm256_blendv_epi8(_mm256_set1_epi32(i32::MAX), x, mask);
+        let high = _mm256_blendv_epi8(_mm256_set1_epi32(i32::MIN), x, mask);
+        // Halves, then pairs, then neighbours: lane 0 ends with the minimum (maximum) of all.
+        let (low, high) = (
+            _mm256_min_epi32(low, _mm256_permute2x128_si256::<1>(low, low)),
+            _mm256_max_epi32(high, _mm256_permute2x128_si256::<1>(high, high)),
+        );
+        let (low, high) = (
+            _mm256_min_epi32(low, _mm256_shuffle_epi32::<0b0100_1110>(low)),
+            _mm256_max_epi32(high, _mm256_shuffle_epi32::<0b0100_1110>(high)),
+        );
+        let (low, high) = (
+            _mm256_min_epi32(low, _mm256_shuffle_epi32::<0b1011_0001>(low)),
+            _mm256_max_epi32(high, _mm256_shuffle_epi32::<0b1011_0001>(high)),
+        );
+        (_mm256_cvtsi256_si32(low), _mm256_cvtsi256_si32(high))
+    }
+
+    /// Three rows of 8 texels of the stacked storage from row `r0`, column `c0`, decoded: one
+    /// vector per channel and row.
+    struct Rows8 {
+        r0: i32,
+        c0: i32,
+        values: [[__m256; 3]; 4],
+    }
+
+    impl Rows8 {
+        /// # Safety
+        /// AVX2; rows `r0..r0 + 3` and columns `c0..c0 + 8` lie in the storage at `base`.
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn read(base: *const i32, size: usize, r0: i32, c0: i32, tables: &[&[f32; 256]; 4]) -> Self {
+            debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && c0 >= 0 && c0 as usize + 8 <= size);
+            let origin = base.add(r0 as usize * size + c0 as usize);
+            let texels = [0, 1, 2].map(|i| _mm256_loadu_si256(origin.add(i * size).cast()));
+            let byte = _mm256_set1_epi32(0xff);
+            let mut values = [[_mm256_setzero_ps(); 3]; 4];
+            for (c, value) in values.iter_mut().enumerate() {
+                let shift = _mm_cvtsi32_si128(8 * c as i32);
+                for (v, &t) in value.iter_mut().zip(&texels) {
+                    let code = _mm256_and_si256(_mm256_srl_epi32(t, shift), byte);
+                    *v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+                }
+            }
+            Self { r0, c0, values }
+        }
+
+        /// Each channel filtered at the taps of lanes with first taps at rows `r`, columns `c`
+        /// (every inside lane's taps in the window), into lanes `k..k + 8` of `out`.
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn filter(&self, r: __m256i, c: __m256i, a: __m256, b: __m256, out: &mut ColorLanes, k: usize) {
+            // A lane's first tap is in the window's row 0 or 1 (its second row's taps in 1 or 2):
+            // both rows permuted, the right one blended in. Permutes read a column's low 3 bits.
+            let col = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
+            let next = _mm256_add_epi32(col, _mm256_set1_epi32(1));
+            let lower = _mm256_castsi256_ps(_mm256_cmpeq_epi32(r, _mm256_set1_epi32(self.r0 + 1)));
+            for (ch, [row0, row1, row2]) in self.values.iter().enumerate() {
+                let pick = |top: __m256, bottom: __m256, at: __m256i| {
+                    _mm256_blendv_ps(_mm256_permutevar8x32_ps(top, at), _mm256_permutevar8x32_ps(bottom, at), lower)
+                };
+                let v = [
+                    pick(*row0, *row1, col),
+                    pick(*row0, *row1, next),
+                    pick(*row1, *row2, col),
+                    pick(*row1, *row2, next),
+                ];
+                let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
+                _mm256_storeu_ps(out[ch].as_mut_ptr().add(k), value);
             }
         }
     }

@@ -278,8 +278,9 @@ mod tests {
     }
 
     /// Lanes as a frame has them, 8 x 2 pixels of nearby directions, at spacings that put their
-    /// taps in a 4 x 4 window, an 8 x 4 one and neither (the AVX-512 kernel's three ways), across
-    /// face edges and across the rows where one face's storage follows another's: every lane gives
+    /// taps in a 4 x 4 window, an 8 x 4 one and neither (the AVX-512 kernel's three ways; AVX2's
+    /// 3 x 8 window kept across lanes moving either way through a face), across face edges and
+    /// across the rows where one face's storage follows another's: every lane gives
     /// `sample_linear`'s bits.
     #[test]
     fn neighbouring_lanes_sample_exactly_as_the_scalar_path() {

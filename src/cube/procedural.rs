@@ -1,6 +1,6 @@
 //! Built-in cube maps, computed per texel with only IEEE +, -, *, /, sqrt and floor, so they are the
 //! same bytes everywhere: a daylight sky for the default scene, a night sky and clouds to layer
-//! over it, and two test patterns.
+//! over it, two test patterns, and white noise for benchmarks.
 
 use serde::Deserialize;
 
@@ -28,6 +28,10 @@ pub enum ProceduralSky {
     /// White clouds with straight alpha over a clear (alpha 0) sky and ground: a layer to draw over
     /// a backdrop with `mode = "over"`.
     Clouds,
+    /// White noise: each texel's four channels (alpha too) from a hash of its face and position, so
+    /// neighbouring texels almost never share a code. The worst case for a sampler's shortcuts
+    /// (one decode for a flat window, say): `benches/scenes/sky_1080p_noise.toml` times it.
+    Noise,
 }
 
 type Rgb = [f32; 3];
@@ -118,6 +122,11 @@ fn clouds(d: glam::Vec3) -> [f32; 4] {
     [shade, shade, (shade * 1.02).min(1.0), a]
 }
 
+fn noise(face: CubeFace, x: u32, y: u32) -> [f32; 4] {
+    let seed = 0x0715_e000 + 4 * face.index() as u32;
+    [0, 1, 2, 3].map(|c| hash(x as i32, y as i32, seed + c))
+}
+
 fn debug(face: CubeFace, s: f32, t: f32) -> Rgb {
     const BASE: [Rgb; 6] =
         [[0.9, 0.2, 0.2], [0.2, 0.8, 0.8], [0.2, 0.9, 0.2], [0.8, 0.2, 0.8], [0.2, 0.3, 0.95], [0.9, 0.85, 0.2]];
@@ -144,8 +153,33 @@ impl ProceduralSky {
                 ProceduralSky::Direction => [d.x * 0.5 + 0.5, d.y * 0.5 + 0.5, d.z * 0.5 + 0.5],
                 ProceduralSky::Night => night(face, x, y, d),
                 ProceduralSky::Clouds => return clouds(d),
+                ProceduralSky::Noise => return noise(face, x, y),
             };
             [c[0], c[1], c[2], 1.0]
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cube::Faces;
+
+    /// The noise sky is what its benchmark needs: each channel of a texel almost never repeats its
+    /// neighbour's code (white noise: about 1 in 256), so no flat-window shortcut applies; and it
+    /// is the same bytes on every build.
+    #[test]
+    fn the_noise_sky_has_no_two_neighbours_alike() {
+        let cube = ProceduralSky::Noise.build(64, TextureFormat::Rgba8Unorm).unwrap();
+        let Faces::Eight(texels) = &cube.faces else { panic!("8-bit storage") };
+        let (mut same, mut pairs) = (0usize, 0usize);
+        for pair in texels.windows(2) {
+            same += pair[0].iter().zip(&pair[1]).filter(|(a, b)| a == b).count();
+            pairs += 4;
+        }
+        assert!(same * 100 < pairs, "{same} of {pairs} neighbouring codes equal");
+        let distinct: std::collections::HashSet<u8> = texels.iter().map(|t| t[3]).collect();
+        assert!(distinct.len() > 250, "alpha spans the codes: {}", distinct.len());
+        assert!(ProceduralSky::Noise.build(64, TextureFormat::Rgba8Unorm).unwrap().faces == cube.faces);
     }
 }

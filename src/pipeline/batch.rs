@@ -4,6 +4,7 @@
 
 use glam::Vec4;
 
+use crate::math::i64_to_f32;
 use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::{Edge, Triangle};
 use crate::pipeline::shader::{
@@ -498,9 +499,10 @@ fn lane_setup<V>(
         let offsets = [&offsets[0][..end - start], &offsets[1][..end - start], &offsets[2][..end - start]];
         let lanes = depth[start..end].iter_mut().zip(&mut w1[start..end]).zip(&mut w2[start..end]);
         for (j, ((depth, w1), w2)) in lanes.enumerate() {
-            // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area.
+            // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area (edge
+            // values stay far inside i64_to_f32's range: setup's EDGE_LIMIT).
             let e = |n: usize| base[n] + offsets[n][j];
-            let b = [e(0) as f32 * inv_area, e(1) as f32 * inv_area, e(2) as f32 * inv_area];
+            let b = [e(0), e(1), e(2)].map(|e| i64_to_f32(e) * inv_area);
             let z = z0 + b[1] * dz1 + b[2] * dz2;
             // A NaN (only from overflowing unclipped depth) becomes 0.
             *depth = if z > 0.0 { z.min(1.0) } else { 0.0 };

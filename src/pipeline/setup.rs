@@ -15,6 +15,14 @@ const HALF: i64 = ONE / 2;
 /// (NaNs, overflowing arithmetic) is rejected so the i64 edge functions can never overflow.
 const MAX_FIXED: i64 = ((crate::pipeline::target::MAX_TARGET_DIMENSION as i64) + 2 * GUARD_BAND_PX as i64) * ONE;
 
+/// The largest magnitude of an edge function at any lane of a quad on the target:
+/// `dx * (p'.y - p.y) - dy * (p'.x - p.x)` with both deltas of snapped vertices at most
+/// `2 * MAX_FIXED` and a lane at most a quad's width past the target. Lane loops convert edge
+/// values with `math::i64_to_f32`, exact up to 2^51.
+pub(crate) const EDGE_LIMIT: i64 =
+    4 * MAX_FIXED * (MAX_FIXED + (crate::pipeline::target::MAX_TARGET_DIMENSION as i64 + 2) * ONE);
+const _: () = assert!(EDGE_LIMIT <= crate::math::I64_TO_F32_LIMIT);
+
 /// The bound on a vertex's z / w: 2^100, exact, so the depth plane's deltas stay finite.
 const Z_LIMIT: f32 = (1u128 << 100) as f32;
 
