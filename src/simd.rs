@@ -62,6 +62,12 @@ impl Level {
         Self::ALL.into_iter().filter(|l| l.available()).collect()
     }
 
+    /// The level of a `SKYRAST_SIMD` (or `SKYRAST_REQUIRE_SIMD`) name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Level> {
+        Self::ALL.into_iter().find(|l| l.name() == name)
+    }
+
     fn widest() -> Level {
         Self::ALL.into_iter().rev().find(|l| l.available()).unwrap_or(Level::Sse2)
     }
@@ -85,7 +91,7 @@ pub fn level() -> Level {
 fn choose_level() -> Level {
     let chosen = std::env::var("SKYRAST_SIMD")
         .ok()
-        .and_then(|name| Level::ALL.into_iter().find(|l| l.name() == name))
+        .and_then(|name| Level::from_name(&name))
         .filter(|l| l.available())
         .unwrap_or_else(Level::widest);
     set_level(chosen)
@@ -98,6 +104,53 @@ pub fn set_level(level: Level) -> Level {
     let k = Level::ALL.iter().position(|&l| l == level).expect("a level of ALL");
     LEVEL.store(k as u8 + 1, Ordering::Relaxed);
     level
+}
+
+/// Every level this CPU has, for a test that compares them, so that a test never passes silently
+/// over a level it could not run: the first call in a process says on stderr, past the test
+/// harness's capture, which levels run and which this CPU lacks; and `SKYRAST_REQUIRE_SIMD=avx2`
+/// (or `avx512`: that level and every narrower one) turns a missing level into a panic, as
+/// `SKYRAST_REQUIRE_GPU=1` does for a missing adapter.
+///
+/// # Panics
+/// When `SKYRAST_REQUIRE_SIMD` names a level this CPU lacks, or is not a level's name.
+#[must_use]
+pub fn levels_under_test() -> Vec<Level> {
+    let available = Level::available_levels();
+    let required = std::env::var("SKYRAST_REQUIRE_SIMD").ok();
+    if let Err(e) = check_required(required.as_deref(), &available) {
+        panic!("{e}");
+    }
+    static SAID: std::sync::Once = std::sync::Once::new();
+    SAID.call_once(|| {
+        use std::io::Write;
+        let names = |levels: &mut dyn Iterator<Item = Level>| levels.map(Level::name).collect::<Vec<_>>().join(", ");
+        let missing = names(&mut Level::ALL.into_iter().filter(|l| !available.contains(l)));
+        let line = format!(
+            "skyrast: SIMD levels tested: {}; not on this CPU (untested here): {}\n",
+            names(&mut available.iter().copied()),
+            if missing.is_empty() { "none" } else { &missing }
+        );
+        // Written to the stream itself: `eprintln!` is captured for a passing test.
+        let _ = std::io::stderr().write_all(line.as_bytes());
+    });
+    available
+}
+
+/// `SKYRAST_REQUIRE_SIMD`'s rule: the named level and every narrower one are among `available`.
+fn check_required(required: Option<&str>, available: &[Level]) -> Result<(), String> {
+    let Some(name) = required.filter(|n| !n.is_empty()) else { return Ok(()) };
+    let level = Level::from_name(name)
+        .ok_or_else(|| format!("SKYRAST_REQUIRE_SIMD={name} is not a level: reference, sse2, avx2 or avx512"))?;
+    let needed = Level::ALL.iter().take_while(|&&l| l != level).chain([&level]);
+    match needed.filter(|l| !available.contains(l)).map(|l| l.name()).collect::<Vec<_>>() {
+        missing if missing.is_empty() => Ok(()),
+        missing => Err(format!(
+            "SKYRAST_REQUIRE_SIMD={name} but this CPU lacks {} (it has {})",
+            missing.join(", "),
+            available.iter().map(|l| l.name()).collect::<Vec<_>>().join(", ")
+        )),
+    }
 }
 
 /// Runs `body` (an `#[inline(always)]` lane loop) compiled for the current level's instruction set.
@@ -132,3 +185,26 @@ macro_rules! dispatch {
     }};
 }
 pub(crate) use dispatch;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A required level fails the run where the CPU lacks it or a narrower one, and a misspelt one
+    /// fails rather than requiring nothing.
+    #[test]
+    fn a_required_level_the_cpu_lacks_is_an_error() {
+        let avx2 = [Level::Reference, Level::Sse2, Level::Avx2];
+        assert_eq!(check_required(None, &avx2), Ok(()));
+        assert_eq!(check_required(Some(""), &avx2), Ok(()));
+        assert_eq!(check_required(Some("avx2"), &avx2), Ok(()));
+        assert_eq!(check_required(Some("sse2"), &avx2), Ok(()));
+        let e = check_required(Some("avx512"), &avx2).unwrap_err();
+        assert!(e.contains("lacks avx512 (it has reference, sse2, avx2)"), "{e}");
+        let gap = [Level::Reference, Level::Sse2, Level::Avx512];
+        assert!(check_required(Some("avx512"), &gap).unwrap_err().contains("lacks avx2"));
+        assert!(check_required(Some("avx-512"), &avx2).unwrap_err().contains("is not a level"));
+        assert_eq!(Level::from_name("avx512"), Some(Level::Avx512));
+        assert_eq!(Level::ALL.map(|l| Level::from_name(l.name())), Level::ALL.map(Some));
+    }
+}

@@ -329,7 +329,7 @@ mod tests {
                     }
                     let want: Vec<[u32; 4]> =
                         (0..MAX_LANES).map(|l| cube.sample_linear(lanes.get(l)).map(f32::to_bits)).collect();
-                    for level in [Level::Sse2, Level::Avx2, Level::Avx512].into_iter().filter(|l| l.available()) {
+                    for level in crate::simd::levels_under_test().into_iter().filter(|&l| l != Level::Reference) {
                         let mut out = [[f32::NAN; MAX_LANES]; 4];
                         cube.sample_linear_lanes_at(level, &lanes, &mut out);
                         for (l, want) in want.iter().enumerate() {
@@ -394,9 +394,9 @@ mod tests {
             let mut lanes = Lanes3::new();
             chunk.iter().for_each(|&d| lanes.push(d));
             // Each width the CPU has, chosen per call (so other tests' levels do not matter).
-            let all: Vec<(Level, ColorLanes)> = [Level::Sse2, Level::Avx2, Level::Avx512]
+            let all: Vec<(Level, ColorLanes)> = crate::simd::levels_under_test()
                 .into_iter()
-                .filter(|l| l.available())
+                .filter(|&l| l != Level::Reference)
                 .map(|level| {
                     let mut out = [[f32::NAN; MAX_LANES]; 4];
                     cube.sample_linear_lanes_at(level, &lanes, &mut out);

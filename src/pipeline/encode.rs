@@ -156,7 +156,7 @@ mod tests {
             for srgb in [true, false] {
                 let mut want = [[0u8; 4]; MAX_LANES];
                 encode_plain(&colour, MAX_LANES, srgb, &mut want);
-                for level in [Level::Sse2, Level::Avx2, Level::Avx512].into_iter().filter(|l| l.available()) {
+                for level in crate::simd::levels_under_test().into_iter().filter(|&l| l != Level::Reference) {
                     let mut got = [[7u8; 4]; MAX_LANES];
                     encode_lanes(&colour, chunk.len(), srgb, &mut got, level);
                     assert_eq!(got[..chunk.len()], want[..chunk.len()], "{level:?} srgb {srgb}");

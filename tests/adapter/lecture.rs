@@ -38,8 +38,7 @@ fn the_lecture_program_renders_the_same_bytes_on_every_configuration() {
         assert_eq!(oracle_frames(config), reference, "{threads} threads, bands of {tile} rows");
     }
     // And every SIMD level this CPU has (the adapter's shared clipper and setup run at each).
-    let levels = skyrast::simd::Level::available_levels();
-    eprintln!("SIMD levels run: {:?}", levels.iter().map(|l| l.name()).collect::<Vec<_>>());
+    let levels = skyrast::simd::levels_under_test();
     let before = skyrast::simd::level();
     for level in levels {
         skyrast::simd::set_level(level);

@@ -20,7 +20,7 @@ fn same_bytes_at_every_level(scene: &Scene, config: RasterConfig) -> Result<(), 
     let _only_this_test = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
     simd::set_level(Level::Reference);
     let reference = scene.render(config).unwrap().color.to_bytes();
-    for level in Level::available_levels() {
+    for level in simd::levels_under_test() {
         prop_assert_eq!(simd::set_level(level), level);
         let bytes = scene.render(config).unwrap().color.to_bytes();
         prop_assert!(bytes == reference, "{:?} differs from the reference", level);
@@ -28,12 +28,13 @@ fn same_bytes_at_every_level(scene: &Scene, config: RasterConfig) -> Result<(), 
     Ok(())
 }
 
-const SKIES: [ProceduralSky; 5] = [
+const SKIES: [ProceduralSky; 6] = [
     ProceduralSky::Daylight,
     ProceduralSky::Debug,
     ProceduralSky::Direction,
     ProceduralSky::Night,
     ProceduralSky::Clouds,
+    ProceduralSky::Noise,
 ];
 const FORMATS: [TextureFormat; 4] =
     [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float, TextureFormat::Rgba32Float];
@@ -209,8 +210,8 @@ proptest! {
     }
 }
 
-/// The levels are what the CPU has (CI's and this machine's have AVX2 and AVX-512, so the
-/// property above runs all four paths there).
+/// The levels are what the CPU has (the property above runs all four paths only on a CPU with
+/// AVX-512; `levels_under_test` says which ran, and `SKYRAST_REQUIRE_SIMD` makes a missing one fail).
 #[test]
 fn levels_are_the_cpus() {
     let levels = Level::available_levels();
