@@ -198,7 +198,10 @@ proptest! {
     }
 
     /// The same with unsnapped float vertices: whatever they snap to, the shared edge is the same edge
-    /// for both triangles, so every pixel is covered at most once.
+    /// for both triangles, so every pixel is covered at most once; and the pair draws what it
+    /// covers (a test of "at most once" alone passes a rasterizer that draws nothing): every pixel
+    /// centre inside either triangle by more than snapping can move an edge is covered, every one
+    /// outside both by as much is not.
     #[test]
     fn shared_edge_unsnapped_never_double_covers(
         p in [float_point(), float_point(), float_point(), float_point()],
@@ -224,6 +227,31 @@ proptest! {
             ones += (c == 1.0) as u64;
         }
         prop_assert_eq!(ones, stats.fragments_rasterized);
+        // Distances past 1/64 px: a snap moves a vertex by at most 1/512 px.
+        let margin = 1.0 / 64.0;
+        let depth = |t: &[P; 3], x: f64, y: f64| {
+            let area = side(t[0], t[1], t[2]);
+            (0..3)
+                .map(|e| {
+                    let (u, v) = (t[e], t[(e + 1) % 3]);
+                    let len = (((v.0 - u.0) as f64).powi(2) + ((v.1 - u.1) as f64).powi(2)).sqrt();
+                    let at = ((v.0 - u.0) as f64 * (y - u.1 as f64) - (v.1 - u.1) as f64 * (x - u.0 as f64)) * area.signum();
+                    if len > 0.0 { at / len } else { f64::NEG_INFINITY }
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut inside = 0;
+        for (i, &c) in counts.iter().enumerate() {
+            let (x, y) = ((i as u32 % W) as f64 + 0.5, (i as u32 / W) as f64 + 0.5);
+            let deepest = tris.iter().map(|t| depth(t, x, y)).fold(f64::NEG_INFINITY, f64::max);
+            if deepest > margin {
+                prop_assert_eq!(c, 1.0, "pixel ({}, {}) inside by {} not drawn", x, y, deepest);
+                inside += 1;
+            } else if deepest < -margin {
+                prop_assert_eq!(c, 0.0, "pixel ({}, {}) outside by {} drawn", x, y, -deepest);
+            }
+        }
+        prop_assert!(ones >= inside);
     }
 
     /// A fan of triangles around a centre vertex, closing a full (star-shaped) polygon: every pixel
