@@ -192,23 +192,27 @@ pub fn load_pair(reference: &Path, actual: &Path) -> Result<(RgbaImage, RgbaImag
 
 /// [`load_pair`] within a memory budget of `max_memory` bytes for both images, decoded and converted.
 pub fn load_pair_within(reference: &Path, actual: &Path, max_memory: u64) -> Result<(RgbaImage, RgbaImage)> {
+    let different = |(wa, ha): (u32, u32), (wb, hb): (u32, u32)| Error::Input {
+        path: actual.to_path_buf(),
+        message: format!("is {wb}x{hb} but {} is {wa}x{ha}: images of different sizes", reference.display()),
+    };
+    // Both headers first: images of different sizes are refused before either is decoded (a
+    // 2.7 KB EXR can claim gigabytes of texels, tests/fuzz/findings/README.md).
+    let (info_a, info_b) = (crate::io::probe_image(reference)?, crate::io::probe_image(actual)?);
+    if (info_a.width, info_a.height) != (info_b.width, info_b.height) {
+        return Err(different((info_a.width, info_a.height), (info_b.width, info_b.height)));
+    }
     let mut budget = crate::limits::Budget::new(max_memory);
-    let mut open = |p: &Path| {
-        let info = crate::io::probe_image(p)?;
+    let mut open = |p: &Path, info: &crate::io::ImageInfo| {
         // The decoder's buffer is transient; the 8-bit copy compared stays, charged once made.
         let copy = u64::from(info.width) * u64::from(info.height) * 4;
         let img = crate::io::decode_within(p, &budget, copy)?.to_rgba8();
         budget.charge("the 8-bit copy", copy, p)?;
         Ok::<_, Error>(img)
     };
-    let (a, b) = (open(reference)?, open(actual)?);
+    let (a, b) = (open(reference, &info_a)?, open(actual, &info_b)?);
     if a.dimensions() != b.dimensions() {
-        let (wa, ha) = a.dimensions();
-        let (wb, hb) = b.dimensions();
-        return Err(Error::Input {
-            path: actual.to_path_buf(),
-            message: format!("is {wb}x{hb} but {} is {wa}x{ha}: images of different sizes", reference.display()),
-        });
+        return Err(different(a.dimensions(), b.dimensions()));
     }
     Ok((a, b))
 }

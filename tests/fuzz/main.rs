@@ -17,8 +17,10 @@
 //!   panic fails the campaign. `SKYRAST_FUZZ_SELFTEST_PANIC=<text>` makes inputs containing the text
 //!   panic, to see the harness catch, shrink and report.
 //! - `cargo test --test fuzz -- --ignored write_seed_corpus`: regenerates the binary seeds.
-//! - `cargo test --test fuzz -- --ignored replay_findings --nocapture`: reruns `tests/fuzz/findings/`
-//!   (see its README.md).
+//! - `replay_findings` (in the default run): reruns `tests/fuzz/findings/`, the inputs that once
+//!   panicked, aborted or took gigabytes, each in a child under a 1 GiB address-space cap
+//!   (`SKYRAST_FUZZ_PROBE_CAP_GIB` to change it); any panic, abort or hang fails it (see its
+//!   README.md, the regression list).
 
 mod corpus;
 mod dict;
@@ -227,10 +229,11 @@ fn write_seed_corpus() {
     corpus::write_all();
 }
 
-/// Reruns `tests/fuzz/findings/<format>-<kind>-....<ext>`: panics in process (failing on one),
-/// memory and time findings as probes.
+/// Reruns `tests/fuzz/findings/<format>-<kind>-....<ext>`, the regression list: panics in process,
+/// memory and time findings as probes under a 1 GiB cap, where each must end in `Ok` or a clean
+/// error (each once aborted or panicked when memory ran out). Fails on a panic, an abort or a hang,
+/// and on a folder with no findings (a replay of nothing passes silently).
 #[test]
-#[ignore = "the findings are library bugs to fix first: cargo test --test fuzz -- --ignored replay_findings --nocapture"]
 fn replay_findings() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz/findings");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -240,10 +243,19 @@ fn replay_findings() {
     engine::install_hook();
     let mut failed = Vec::new();
     let mut probes = Vec::new();
+    let mut panics = 0;
     for path in files {
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
-        let Some(format) = name.split('-').next().and_then(Format::from_name) else { continue };
+        let Some(format) = name.split('-').next().and_then(Format::from_name) else {
+            // Only the list itself may be there without a target's name: anything else would be
+            // skipped without a word.
+            if name != "README.md" {
+                failed.push(format!("{name}: not <target>-<kind>-<what>.<ext>"));
+            }
+            continue;
+        };
         if name.split('-').nth(1) == Some("panic") {
+            panics += 1;
             let bytes = std::fs::read(&path).expect("read a finding");
             if let Err(p) = engine::catch(|| targets::run(format, &bytes)) {
                 failed.push(format!("{name}: {} at {}", p.message, p.location));
@@ -252,9 +264,17 @@ fn replay_findings() {
             probes.push(probe::Probe { name, path });
         }
     }
-    for p in probe::run(&probes) {
+    assert!(probes.len() + panics > 0, "no findings in {}", dir.display());
+    for p in probe::run_capped(&probes, probe::cap_gib_or(1)) {
         println!("{}", p.describe());
+        for (call, result, seconds, mb) in &p.steps {
+            println!("    {call}: {seconds:.2} s, {mb} MB: {}", result.chars().take(160).collect::<String>());
+        }
         failed.extend(p.panics().iter().map(|s| format!("{}: `{}` {}", p.name, s.0, s.1)));
+        failed.extend(p.died.iter().map(|d| format!("{}: {d}", p.name)));
+        if p.steps.is_empty() && p.died.is_none() {
+            failed.push(format!("{}: no call ran", p.name));
+        }
     }
-    assert!(failed.is_empty(), "findings still panic:\n{}", failed.join("\n"));
+    assert!(failed.is_empty(), "findings fail again:\n{}", failed.join("\n"));
 }

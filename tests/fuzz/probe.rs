@@ -18,7 +18,12 @@ use crate::targets::{self, Step};
 /// The child's address-space cap in GiB: `SKYRAST_FUZZ_PROBE_CAP_GIB`, 8 unless set (a lower cap
 /// shows which inputs abort instead of failing cleanly when memory runs out).
 pub fn cap_gib() -> u64 {
-    std::env::var("SKYRAST_FUZZ_PROBE_CAP_GIB").ok().and_then(|v| v.parse().ok()).unwrap_or(8)
+    cap_gib_or(8)
+}
+
+/// `SKYRAST_FUZZ_PROBE_CAP_GIB`, `default` unless set.
+pub fn cap_gib_or(default: u64) -> u64 {
+    std::env::var("SKYRAST_FUZZ_PROBE_CAP_GIB").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 /// The most one probe may take.
 const PROBE_TIMEOUT: Duration = Duration::from_secs(90);
@@ -193,6 +198,11 @@ impl ProbeResult {
 
 /// Runs `probes` in memory-capped children, restarting after a crash or hang.
 pub fn run(probes: &[Probe]) -> Vec<ProbeResult> {
+    run_capped(probes, cap_gib())
+}
+
+/// [`run`] with each child's address space capped at `cap` GiB.
+pub fn run_capped(probes: &[Probe], cap: u64) -> Vec<ProbeResult> {
     let list: String = probes.iter().map(|p| format!("{}\n", p.path.display())).collect();
     let list_path = write("list.txt", list.as_bytes());
     let mut results: Vec<ProbeResult> = probes
@@ -206,19 +216,19 @@ pub fn run(probes: &[Probe]) -> Vec<ProbeResult> {
         .collect();
     let mut start = 0;
     while start < probes.len() {
-        start = run_child(&list_path, start, &mut results);
+        start = run_child(&list_path, start, cap, &mut results);
     }
     results
 }
 
 /// One child from probe `start`; returns where the next child starts.
-fn run_child(list: &Path, start: usize, results: &mut [ProbeResult]) -> usize {
+fn run_child(list: &Path, start: usize, cap: u64, results: &mut [ProbeResult]) -> usize {
     let exe = std::env::current_exe().expect("the test binary");
     let mut child = Command::new("sh")
         .arg("-c")
         .arg("ulimit -v \"$1\" && shift && exec \"$@\"")
         .arg("sh")
-        .arg((cap_gib() << 20).to_string())
+        .arg((cap << 20).to_string())
         .arg(exe)
         .args(["probe_child", "--exact", "--ignored", "--nocapture", "--test-threads=1"])
         .env("SKYRAST_FUZZ_PROBE_LIST", list)

@@ -144,3 +144,19 @@ fn objects_sharing_a_file_share_one_parse_and_one_texture() {
     assert_eq!(textures, 1);
     assert_eq!(scene.files.iter().filter(|f| f.ends_with("m.obj")).count(), 3);
 }
+
+/// Two images of different sizes are refused from their headers, before either is decoded: a
+/// 49-byte PNG claiming 16384x16384 texels (a fuzz finding) against an 8x8 reference gives the
+/// size message within a 1 MiB budget, where decoding it first would have met the budget (or,
+/// before the budget, aborted).
+#[test]
+fn a_pair_of_different_sizes_is_refused_before_decoding() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let claim = root.join("tests/fuzz/findings/png-oom-abort-claim-16384x16384.png");
+    let small = root.join("tests/fuzz/corpus/png/checker.png");
+    for (reference, actual) in [(&small, &claim), (&claim, &small)] {
+        let e = skyrast::diff::load_pair_within(reference, actual, 1 << 20).unwrap_err();
+        assert!(matches!(&e, Error::Input { path, .. } if path == actual), "{e}");
+        assert!(e.to_string().contains("images of different sizes"), "{e}");
+    }
+}
