@@ -24,6 +24,21 @@ pub(crate) trait CubeTexels: Sync {
     fn size(&self, k: usize) -> u32;
     /// Texel (x, y) of `face` on level `k`, as a range per channel.
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4;
+    /// The hull of the texels `x0..=x1` x `y0..=y1` (inside the face) of `face` on level `k`;
+    /// `None` where one of them is not finite (which min and max would skip).
+    fn rect_hull(&self, k: usize, face: CubeFace, [x0, x1]: [u32; 2], [y0, y1]: [u32; 2]) -> Option<Range4> {
+        let mut out = EMPTY;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let t = self.texel(k, face, x, y);
+                if t.iter().flatten().any(|v| !v.is_finite()) {
+                    return None;
+                }
+                hull(&mut out, &t);
+            }
+        }
+        Some(out)
+    }
 }
 
 impl CubeTexels for CubeTexture {
@@ -253,6 +268,9 @@ fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
     out
 }
 
+/// Footprints of more cells than this take their interior cells as one hull of texels.
+const BIG_FOOTPRINT: i64 = 64;
+
 /// The lookup's range on one level with one filter, for face coordinates `st` ([lo, hi] each).
 fn level_range(
     cube: &dyn CubeTexels,
@@ -274,6 +292,13 @@ fn level_range(
             // Nearest reads one face, clamped to its edges (Vulkan "Cube Map Edge Handling").
             let (i0, i1) = ((u[0].floor() as i64).clamp(0, last), (u[1].floor() as i64).clamp(0, last));
             let (j0, j1) = ((v[0].floor() as i64).clamp(0, last), (v[1].floor() as i64).clamp(0, last));
+            // The texels' hull at once where all are finite (the loop's result then), else the loop.
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > BIG_FOOTPRINT {
+                let rect = |a: i64, b: i64| [a as u32, b as u32];
+                if let Some(texels) = cube.rect_hull(level, face, rect(i0, i1), rect(j0, j1)) {
+                    return texels;
+                }
+            }
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     hull(&mut out, &cube.texel(level, face, i as u32, j as u32));
@@ -285,11 +310,33 @@ fn level_range(
                 (((u[0] - 0.5).floor() as i64).clamp(-1, last), ((u[1] - 0.5).floor() as i64).clamp(-1, last));
             let (j0, j1) =
                 (((v[0] - 0.5).floor() as i64).clamp(-1, last), ((v[1] - 0.5).floor() as i64).clamp(-1, last));
+            let w = |x: [f64; 2], k: i64| {
+                [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
+            };
+            // A footprint of many cells (coarse precision, a huge derivative): a cell strictly
+            // inside the footprint's range (weights taking every value in [0, 1]) with its four
+            // taps on the face contributes exactly its taps' hull (a bilinear's extremes are at
+            // its corners, weights 0 and 1 giving the taps' values exactly), so one hull of the
+            // texels under those cells stands for them: a read a texel instead of four taps and a
+            // filter a cell. Cells at the range's border and those reading a neighbour face keep
+            // their own ranges. The same range, so the same verdict (a texel that is not finite,
+            // which a filter's zero weights turn into NaN, takes the cells' way), in time that
+            // grows as the texels do.
+            let (xa, xb) = ((i0 + 1).max(0), (i1 - 1).min(last - 1));
+            let (ya, yb) = ((j0 + 1).max(0), (j1 - 1).min(last - 1));
+            let mut inner = (i1 - i0 + 1) * (j1 - j0 + 1) > BIG_FOOTPRINT && xa <= xb && ya <= yb;
+            if inner {
+                let rect = |a: i64, b: i64| [a as u32, b as u32 + 1];
+                match cube.rect_hull(level, face, rect(xa, xb), rect(ya, yb)) {
+                    Some(texels) => hull(&mut out, &texels),
+                    None => inner = false,
+                }
+            }
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    let w = |x: [f64; 2], k: i64| {
-                        [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
-                    };
+                    if inner && (xa..=xb).contains(&i) && (ya..=yb).contains(&j) {
+                        continue;
+                    }
                     hull(&mut out, &bilinear(&cell(cube, level, face, i, j), w(u, i), w(v, j)));
                 }
             }
@@ -389,6 +436,80 @@ pub(super) fn widen_for_filter(out: &mut Range4) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `level_range` as it was before footprints of many cells took their interior as a hull: every
+    /// cell's bilinear, every texel of a nearest footprint. The reference of the shortcut.
+    fn level_range_cell_by_cell(
+        cube: &dyn CubeTexels,
+        level: usize,
+        face: CubeFace,
+        st: [[f64; 2]; 2],
+        filter: FilterMode,
+        p: &Precision,
+    ) -> Range4 {
+        let n = f64::from(cube.size(level));
+        let sub = ulp_bits(p.sub_texel_bits);
+        let (u, v) = ([st[0][0] * n - sub, st[0][1] * n + sub], [st[1][0] * n - sub, st[1][1] * n + sub]);
+        let last = i64::from(cube.size(level)) - 1;
+        let mut out = EMPTY;
+        let (lo, k) = if filter == FilterMode::Linear { (-1, 0.5) } else { (0, 0.0) };
+        let range =
+            |x: [f64; 2]| (((x[0] - k).floor() as i64).clamp(lo, last), ((x[1] - k).floor() as i64).clamp(lo, last));
+        let ((i0, i1), (j0, j1)) = (range(u), range(v));
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if filter == FilterMode::Nearest {
+                    hull(&mut out, &cube.texel(level, face, i as u32, j as u32));
+                } else {
+                    let w = |x: [f64; 2], k: i64| {
+                        [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
+                    };
+                    hull(&mut out, &bilinear(&cell(cube, level, face, i, j), w(u, i), w(v, j)));
+                }
+            }
+        }
+        out
+    }
+
+    /// Footprints from a few cells to more than a face, across the face's edges and corners, on
+    /// cube maps with and without non-finite texels, directly and through block hulls: every range
+    /// is the cell-by-cell one, bit for bit.
+    #[test]
+    fn big_footprints_give_the_cell_by_cell_range() {
+        let p = Precision::VULKAN_CORE;
+        for nan in [false, true] {
+            let base = crate::cube::CubeMap::try_from_fn(21, TextureFormat::Rgba32Float, |f, x, y| {
+                let h = (f.index() as u32 * 7919 + x * 104_729 + y * 1_299_709) % 1009;
+                let v = if nan && h % 97 == 17 { f32::NAN } else { h as f32 / 1009.0 };
+                [v, (x + y) as f32 / 42.0, (x * y % 13) as f32 / 13.0, 1.0 - h as f32 / 2000.0]
+            })
+            .unwrap();
+            let cube = CubeTexture::try_new(base, 0).unwrap();
+            let blocked = super::super::hulls::Blocked::new(&cube);
+            let mut seed = 0x9e37_79b9u32;
+            let mut rnd = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 17;
+                seed ^= seed << 5;
+                f64::from(seed >> 8) / 16_777_216.0
+            };
+            for case in 0..3000 {
+                let face = CubeFace::ALL[case % 6];
+                let level = case % cube.levels();
+                let (s0, t0) = (rnd() * 1.4 - 0.2, rnd() * 1.4 - 0.2);
+                let (ds, dt) = (rnd() * [0.02, 0.3, 1.5][case % 3], rnd() * [0.02, 0.3, 1.5][(case / 3) % 3]);
+                let st = [[s0, s0 + ds], [t0, t0 + dt]];
+                for filter in [FilterMode::Nearest, FilterMode::Linear] {
+                    let want =
+                        level_range_cell_by_cell(&cube, level, face, st, filter, &p).map(|c| c.map(f64::to_bits));
+                    for (name, texels) in [("direct", &cube as &dyn CubeTexels), ("blocked", &blocked)] {
+                        let got = level_range(texels, level, face, st, filter, &p).map(|c| c.map(f64::to_bits));
+                        assert_eq!(got, want, "{name} {filter:?} nan {nan} level {level} {face:?} {st:?}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn ties_allow_every_face_that_may_be_largest() {

@@ -255,6 +255,7 @@ impl Ctx<'_> {
                         })
                         .collect();
                     let geo = geometry::setup(&verts, &ob.indices, &d.pipeline.primitive, w, h, sub_pixel);
+                    let blocked;
                     let shading = if depth_only {
                         None
                     } else {
@@ -270,13 +271,15 @@ impl Ctx<'_> {
                                 }
                                 _ => (None, None),
                             };
+                        // Block hulls for this draw's lookups (built on first use).
+                        blocked = env.map(|(cube, sampler)| (super::hulls::Blocked::new(cube), sampler));
                         Some(ObjectShading {
                             material: &ob.material,
                             eye: plan.view.eye.as_dvec3(),
                             lights: &scene.lights,
                             shadows: &res.shadows,
                             ambient: scene.ambient,
-                            env,
+                            env: blocked.as_ref().map(|(cube, sampler)| (cube as &dyn CubeTexels, *sampler)),
                             env_rotation,
                         })
                     };

@@ -22,6 +22,7 @@ mod cube;
 mod formats;
 mod frame;
 mod geometry;
+mod hulls;
 mod interval;
 mod precision;
 mod shade;

@@ -7,6 +7,7 @@
 use glam::{DMat3, DVec3};
 
 use super::cube::{lookup_range, Footprint, Range4};
+use super::hulls::Blocked;
 use super::precision::{ulp_bits, Precision};
 use crate::render::View;
 use crate::scene::LayerBlend;
@@ -22,7 +23,7 @@ fn ray(inv: &DMat3, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
 
 /// One cube map of the sky (the sky's or a layer's) with its directions at the grid's points.
 struct Sampled<'a> {
-    cube: &'a crate::cube::CubeTexture,
+    cube: Blocked<'a>,
     sampler: crate::texture::sampler::Sampler,
     grid: Vec<DVec3>,
     rotated: bool,
@@ -88,15 +89,18 @@ pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precisi
                 None => world.clone(),
                 Some(m) => world.iter().map(|&d| m * d).collect(),
             };
-            Sampled { cube, sampler, grid, rotated: m.is_some(), blend }
+            Sampled { cube: Blocked::new(cube.as_ref()), sampler, grid, rotated: m.is_some(), blend }
         })
         .collect();
     let gi = |x: i64, y: i64| (y + 1) as usize * gw + (x + 1) as usize;
     let snap = ulp_bits(p.sub_pixel_bits);
     let coord = ulp_bits(p.coord_bits);
-    let mut out = Vec::with_capacity(w as usize * h as usize);
-    for y in 0..i64::from(h) {
-        for x in 0..i64::from(w) {
+    // Each pixel's range depends on the grids alone: rows in parallel, collected in order.
+    use rayon::prelude::*;
+    (0..i64::from(h))
+        .into_par_iter()
+        .flat_map_iter(|y| (0..i64::from(w)).map(move |x| (x, y)))
+        .map(|(x, y)| {
             let mut range: Option<Range4> = None;
             for sm in &samples {
                 let at = |x: i64, y: i64| sm.grid[gi(x, y)];
@@ -125,7 +129,7 @@ pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precisi
                 // planes, where the major component is 1.)
                 let ed = coord * 8.0;
                 let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
-                let Some(this) = lookup_range(sm.cube, &sm.sampler, p, &footprint) else {
+                let Some(this) = lookup_range(&sm.cube, &sm.sampler, p, &footprint) else {
                     range = None;
                     break;
                 };
@@ -134,8 +138,7 @@ pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precisi
                     _ => this,
                 });
             }
-            out.push(range);
-        }
-    }
-    out
+            range
+        })
+        .collect()
 }

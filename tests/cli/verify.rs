@@ -55,3 +55,20 @@ fn verify_judges_frames_by_the_spec_and_writes_a_mask() {
         assert!(text(&o.stderr).contains(needle), "{args:?}: {}", text(&o.stderr));
     }
 }
+
+/// The coarsest precision the CLI takes gives lookups footprints of whole faces; the verdict's
+/// work grows with a footprint's border, not its area (block hulls, `verdict/hulls.rs`), so the
+/// lecture's frame is judged in seconds (146 s before, on the development machine), with the same
+/// intervals: 95,998 pixels relaxed and a mean interval of 2.96 levels, as the cell-by-cell
+/// verdict gave.
+#[test]
+fn verify_at_the_coarsest_precision_finishes_with_the_same_intervals() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, image) = (golden("default/lecture.toml"), golden("default/lecture.png"));
+    let o = skyrast_in(dir.path(), &["verify", &scene, &image, "--precision", "1,1,1"]);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", text(&o.stderr));
+    for line in ["518400 checked, 95998 relaxed", "mean interval 2.96 levels", "failing       0 pixels"] {
+        assert!(out.contains(line), "{line:?} not in {out}");
+    }
+}
