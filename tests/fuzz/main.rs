@@ -1,6 +1,7 @@
 //! A stable-Rust fuzz harness: one target per input format (scene TOML, OBJ, PNG, JPEG, Radiance
 //! HDR, OpenEXR, and the cube-map containers KTX2 and DDS), each a function of the file's bytes
-//! that must never panic.
+//! that must never panic; and the spec verdict, judging random images against random scenes
+//! (`verdict.rs`).
 //!
 //! Inputs are proptest strategies: arbitrary bytes, and seeds of `tests/fuzz/corpus/<format>/`
 //! with structured mutations (bit flips, interesting bytes, inserted and deleted runs, truncation,
@@ -31,6 +32,7 @@ mod pngwrite;
 mod probe;
 mod targets;
 mod text;
+mod verdict;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
