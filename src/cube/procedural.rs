@@ -139,6 +139,16 @@ fn debug(face: CubeFace, s: f32, t: f32) -> Rgb {
 }
 
 impl ProceduralSky {
+    /// Every pattern, in declaration order.
+    pub const ALL: [ProceduralSky; 6] = [
+        ProceduralSky::Daylight,
+        ProceduralSky::Debug,
+        ProceduralSky::Direction,
+        ProceduralSky::Night,
+        ProceduralSky::Clouds,
+        ProceduralSky::Noise,
+    ];
+
     /// Renders the pattern into an `size`-texel cube map of `format`, each texel at its centre's
     /// direction.
     pub fn build(self, size: u32, format: TextureFormat) -> Result<CubeMap> {
@@ -164,6 +174,21 @@ impl ProceduralSky {
 mod tests {
     use super::*;
     use crate::cube::Faces;
+
+    /// `ALL` holds every pattern once: the match fails to compile when a pattern is added, and the
+    /// assertion when `ALL` is not extended with it.
+    #[test]
+    fn all_lists_every_pattern() {
+        let index = |s: ProceduralSky| match s {
+            ProceduralSky::Daylight => 0,
+            ProceduralSky::Debug => 1,
+            ProceduralSky::Direction => 2,
+            ProceduralSky::Night => 3,
+            ProceduralSky::Clouds => 4,
+            ProceduralSky::Noise => 5,
+        };
+        assert_eq!(ProceduralSky::ALL.map(index), [0, 1, 2, 3, 4, 5]);
+    }
 
     /// The noise sky is what its benchmark needs: each channel of a texel almost never repeats its
     /// neighbour's code (white noise: about 1 in 256), so no flat-window shortcut applies; and it

@@ -40,16 +40,6 @@ impl Rng {
     }
 }
 
-const SKIES: [ProceduralSky; 7] = [
-    ProceduralSky::Daylight,
-    ProceduralSky::Debug,
-    ProceduralSky::Direction,
-    ProceduralSky::Night,
-    ProceduralSky::Clouds,
-    ProceduralSky::Noise,
-    ProceduralSky::Daylight,
-];
-
 fn scene(rng: &mut Rng) -> Scene {
     let (w, h) = (16 + rng.below(33) as u32, 12 + rng.below(25) as u32);
     let format = rng.pick(&[TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb]);
@@ -69,7 +59,7 @@ fn scene(rng: &mut Rng) -> Scene {
     let mut b = Scene::builder(w, h)
         .format(format)
         .camera(camera)
-        .procedural_sky(rng.pick(&SKIES), 4 + rng.below(29) as u32)
+        .procedural_sky(rng.pick(&ProceduralSky::ALL), 4 + rng.below(29) as u32)
         .sky_sampling(filter, mips, mip_filter);
     if rng.below(2) == 0 {
         b = b.light(Light::directional(Vec3::new(-0.3, -1.0, -0.4), 0.4 + rng.unit()));

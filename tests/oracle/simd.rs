@@ -28,14 +28,7 @@ fn same_bytes_at_every_level(scene: &Scene, config: RasterConfig) -> Result<(), 
     Ok(())
 }
 
-const SKIES: [ProceduralSky; 6] = [
-    ProceduralSky::Daylight,
-    ProceduralSky::Debug,
-    ProceduralSky::Direction,
-    ProceduralSky::Night,
-    ProceduralSky::Clouds,
-    ProceduralSky::Noise,
-];
+const SKIES: [ProceduralSky; 6] = ProceduralSky::ALL;
 const FORMATS: [TextureFormat; 4] =
     [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float, TextureFormat::Rgba32Float];
 
