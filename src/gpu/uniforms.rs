@@ -128,7 +128,7 @@ pub(super) fn sky_variant(sky: &Sky, t: f32) -> super::pipelines::PipelineKind {
     super::pipelines::PipelineKind::Sky { layers: sky.layers.len() as u32, rotated }
 }
 
-/// The sky block for `sky` at time `t` through a direction-to-clip matrix, as `SkyShader::of_sky`
+/// The sky block for `sky` at time `t` through a direction-to-clip matrix, as `Sky::shader`
 /// sets it up on the CPU.
 pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock {
     let mut samples = [SkySampleBlock::zeroed(); 1 + MAX_SKY_LAYERS];

@@ -2,7 +2,7 @@
 //! `golden/<area>/<case>.png` (decoded pixels, so PNG encoder versions don't matter), by the same
 //! code as `skyrast golden verify` (`skyrast::golden`).
 //!
-//! `SKYRAST_BLESS=1 cargo test --test golden` rewrites the PNGs. A missing golden fails. A mismatch
+//! `SKYRAST_BLESS=1 cargo test --test oracle golden` rewrites the PNGs. A missing golden fails. A mismatch
 //! writes `<case>-actual.png` and `<case>-diff.png` (heat map) under `target/golden-failures/<area>/`.
 //! Scenes that must render identical bytes to another scene say so in `identical_pairs` below. A scene
 //! with a `[bake]` table is baked into a cube map from that point and compared in the table's layout.
