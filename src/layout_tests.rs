@@ -51,19 +51,43 @@ fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
         let mut uses = BTreeSet::new();
         for (prefix, base) in [("crate::", String::new()), ("super::", parent.to_string())] {
             for (i, _) in text.match_indices(prefix) {
-                let rest: String = text[i + prefix.len()..]
-                    .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
-                    .collect();
-                let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
-                if let Some(m) = longest_module(path.trim_end_matches(':')).filter(|m| m != module && !m.is_empty()) {
-                    uses.insert(m);
+                for rest in paths_at(&text[i + prefix.len()..]) {
+                    let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
+                    if let Some(m) = longest_module(path.trim_end_matches(':')).filter(|m| m != module && !m.is_empty())
+                    {
+                        uses.insert(m);
+                    }
                 }
             }
         }
         graph.insert(module.clone(), uses);
     }
     graph
+}
+
+/// The paths a `use` names from here on: `a::b::C`, or each of a group's, nested groups too
+/// (`{a::b, c::{d, e}}` is `a::b`, `c::d` and `c::e`).
+fn paths_at(text: &str) -> Vec<String> {
+    let head: String = text.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
+    let Some(group) = text[head.len()..].strip_prefix('{') else { return vec![head] };
+    // The group's items, split at its own commas.
+    let (mut depth, mut items, mut start) = (0usize, Vec::new(), 0);
+    for (k, c) in group.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => {
+                items.push(&group[start..k]);
+                break;
+            }
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                items.push(&group[start..k]);
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    items.iter().flat_map(|item| paths_at(item.trim())).map(|p| format!("{head}{p}")).collect()
 }
 
 /// A cycle through `start`, if there is one.
@@ -81,6 +105,15 @@ fn cycle_from(graph: &BTreeMap<String, BTreeSet<String>>, start: &str) -> Option
         }
     }
     None
+}
+
+#[test]
+fn grouped_imports_are_read() {
+    assert_eq!(paths_at("cube::CubeFace;"), ["cube::CubeFace"]);
+    assert_eq!(
+        paths_at("{cube::{self, CubeFace}, pipeline::target::TextureFormat};"),
+        ["cube::self", "cube::CubeFace", "pipeline::target::TextureFormat"]
+    );
 }
 
 #[test]
