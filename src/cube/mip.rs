@@ -83,6 +83,16 @@ impl CubeTexture {
         self.levels
     }
 
+    /// The same texels viewed as their format's sRGB (`srgb`) or linear twin
+    /// ([`TextureFormat::srgb_twin`](crate::TextureFormat::srgb_twin)), every level; `None` for a
+    /// format without one.
+    #[must_use]
+    pub fn viewed_as_srgb(self, srgb: bool) -> Option<Self> {
+        let format = self.base().format().srgb_twin(srgb)?;
+        let levels = self.levels.into_iter().map(|l| l.viewed_as(format)).collect();
+        Some(Self { levels })
+    }
+
     /// Level 0.
     #[must_use]
     pub fn base(&self) -> &CubeMap {

@@ -88,6 +88,12 @@ impl CubeMap {
         Self { size, format, faces }
     }
 
+    /// The same texels under `format`, a twin of this one's ([`TextureFormat::srgb_twin`]).
+    pub(crate) fn viewed_as(self, format: TextureFormat) -> Self {
+        debug_assert_eq!(self.format.srgb_twin(false), format.srgb_twin(false), "a twin of the same storage");
+        Self { format, ..self }
+    }
+
     /// Face width and height in texels.
     #[must_use]
     pub fn size(&self) -> u32 {

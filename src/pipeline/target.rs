@@ -30,6 +30,17 @@ pub enum TextureFormat {
 }
 
 impl TextureFormat {
+    /// The format with the same storage decoded as sRGB (`srgb`) or linear: what wgpu's
+    /// `view_formats` allows a view of (`rgba8unorm` and `rgba8unorm-srgb`); `None` for a format
+    /// without a twin.
+    #[must_use]
+    pub fn srgb_twin(self, srgb: bool) -> Option<Self> {
+        match self {
+            Self::Rgba8Unorm | Self::Rgba8UnormSrgb => Some(if srgb { Self::Rgba8UnormSrgb } else { Self::Rgba8Unorm }),
+            Self::Rgba16Float | Self::Rgba32Float => None,
+        }
+    }
+
     /// wgpu's name for the format.
     #[must_use]
     pub fn name(self) -> &'static str {

@@ -232,6 +232,9 @@ pub(super) struct SkyFile {
     pub(super) size: Option<u32>,
     /// `None`: rgba8unorm-srgb, except for a container, whose file says its format.
     pub(super) format: Option<TextureFormat>,
+    /// A container's texels viewed as its format's sRGB (`true`) or linear twin, as a wgpu view
+    /// with `view_formats` does.
+    pub(super) srgb: Option<bool>,
     #[serde(default)]
     pub(super) filter: FilterMode,
     #[serde(default)]
@@ -283,6 +286,9 @@ pub(super) struct SkyLayerFile {
     pub(super) size: Option<u32>,
     /// `None`: rgba8unorm-srgb, except for a container, whose file says its format.
     pub(super) format: Option<TextureFormat>,
+    /// A container's texels viewed as its format's sRGB (`true`) or linear twin, as a wgpu view
+    /// with `view_formats` does.
+    pub(super) srgb: Option<bool>,
     #[serde(default)]
     pub(super) filter: FilterMode,
     #[serde(default)]

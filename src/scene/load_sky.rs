@@ -26,6 +26,7 @@ struct SourceKeys<'a> {
     size: Option<u32>,
     /// As written: `None` when the table does not say.
     format: Option<crate::pipeline::target::TextureFormat>,
+    srgb: Option<bool>,
     code_cube: Option<&'a CubeMap>,
 }
 
@@ -40,6 +41,7 @@ impl<'a> SourceKeys<'a> {
             procedural: s.procedural,
             size: s.size,
             format: s.format,
+            srgb: s.srgb,
             code_cube: s.code_cube.as_ref(),
         }
     }
@@ -54,6 +56,7 @@ impl<'a> SourceKeys<'a> {
             procedural: l.procedural,
             size: l.size,
             format: l.format,
+            srgb: l.srgb,
             code_cube: l.code_cube.as_ref(),
         }
     }
@@ -120,7 +123,16 @@ fn load_container(k: &SourceKeys, image: &Path, inputs: &mut Inputs) -> Result<C
         .with_key(format!("{t} format")));
     }
     let file = inputs.file(image);
-    CubeTexture::load_container_within(&file, inputs.budget)
+    let cube = CubeTexture::load_container_within(&file, inputs.budget)?;
+    let Some(srgb) = k.srgb else { return Ok(cube) };
+    let stored = cube.base().format();
+    cube.viewed_as_srgb(srgb).ok_or_else(|| {
+        Error::scene(
+            path,
+            format!("{t} srgb = {srgb} does not apply to {}: its format, {stored}, has no sRGB twin", image.display()),
+        )
+        .with_key(format!("{t} srgb"))
+    })
 }
 
 /// The base level of a source that is not a container.
@@ -128,6 +140,16 @@ fn load_image_source(k: &SourceKeys, inputs: &mut Inputs) -> Result<CubeMap> {
     let path = inputs.path;
     let format = k.format.unwrap_or(crate::pipeline::target::TextureFormat::Rgba8UnormSrgb);
     let t = &k.table;
+    if let Some(srgb) = k.srgb {
+        return Err(Error::scene(
+            path,
+            format!(
+                "{t} srgb = {srgb} applies to a KTX2 or DDS image, whose file says its format; this source's \
+                 format is `format` (\"{format}\")"
+            ),
+        )
+        .with_key(format!("{t} srgb")));
+    }
     let key = |name: &str| format!("{t} {name}");
     if k.layout.is_some() != k.image.is_some() {
         return Err(Error::scene(path, format!("{t} `image` and `layout` go together")).with_key(key("layout")));

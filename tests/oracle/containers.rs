@@ -348,6 +348,69 @@ fn layout_size_and_format_keys_with_a_container_are_errors() {
     assert_eq!(sky.layers[0].cube.base().format(), TextureFormat::Rgba8Unorm);
 }
 
+/// `srgb = true | false` views a container's texels as its format's sRGB or linear twin, as a wgpu
+/// program does with `view_formats` (wgpu's skybox example uploads a file labelled BC7_UNORM as
+/// `Bc7RgbaUnormSrgb`): the same codes, every level, decoded the other way, so the frame is the
+/// one the twin-labelled file gives; on the sky and on a layer. Where there is no twin (a float
+/// format) or the source is not a container (its `format` key says it), the key is an error naming
+/// the table.
+#[test]
+fn srgb_views_a_container_as_its_twin() {
+    let dir = tmp();
+    let chain = |format| {
+        let levels = (0..3).map(|k| cube(4 >> k, format)).collect();
+        CubeTexture::from_levels(levels).unwrap()
+    };
+    chain(TextureFormat::Rgba8Unorm).save_container(&dir.path().join("unorm.ktx2")).unwrap();
+    // The same codes labelled sRGB.
+    let twin = chain(TextureFormat::Rgba8Unorm).viewed_as_srgb(true).unwrap();
+    twin.save_container(&dir.path().join("srgb.dds")).unwrap();
+    chain(TextureFormat::Rgba16Float).save_container(&dir.path().join("half.ktx2")).unwrap();
+    let frame = |sky: &str| scene(dir.path(), sky).render(RasterConfig::default()).unwrap().color.to_bytes();
+    let viewed = scene(dir.path(), "image = \"unorm.ktx2\"\nsrgb = true\nmip_levels = 0");
+    let sky = viewed.sky.as_ref().unwrap();
+    let stored = chain(TextureFormat::Rgba8Unorm);
+    assert_eq!(sky.cube.level_count(), 3);
+    for k in 0..3 {
+        assert_eq!(sky.cube.level(k).format(), TextureFormat::Rgba8UnormSrgb, "level {k}");
+        for face in CubeFace::ALL {
+            assert_eq!(sky.cube.level(k).face_bytes(face), stored.level(k).face_bytes(face), "level {k} {face:?}");
+        }
+    }
+    assert_eq!(frame("image = \"unorm.ktx2\"\nsrgb = true"), frame("image = \"srgb.dds\""));
+    assert_eq!(frame("image = \"srgb.dds\"\nsrgb = false"), frame("image = \"unorm.ktx2\""));
+    assert_eq!(frame("image = \"unorm.ktx2\"\nsrgb = false"), frame("image = \"unorm.ktx2\""));
+    assert_ne!(frame("image = \"unorm.ktx2\"\nsrgb = true"), frame("image = \"unorm.ktx2\""));
+    let layered = |srgb: &str| {
+        frame(&format!(
+            "procedural = \"daylight\"\nsize = 4\n[[sky.layer]]\nimage = \"unorm.ktx2\"\n{srgb}mode = \"cross-fade\"\nfactor = 0.5"
+        ))
+    };
+    assert_ne!(layered("srgb = true\n"), layered(""));
+    // The verdict reads the view's format too: the viewed frame lies inside the viewed scene's
+    // intervals and outside the stored format's.
+    let image = viewed.render(RasterConfig::default()).unwrap().color.to_image().to_rgba8();
+    let judged = |scene: &Scene| {
+        let iv = skyrast::verdict::intervals(scene, &skyrast::verdict::Precision::VULKAN_CORE).unwrap();
+        skyrast::verdict::judge(&iv, &image, Path::new("viewed.png")).unwrap().passed()
+    };
+    assert!(judged(&viewed));
+    assert!(!judged(&scene(dir.path(), "image = \"unorm.ktx2\"\nmip_levels = 0")));
+    let base = "[output]\nwidth = 8\nheight = 8\n";
+    for (sky, needle) in [
+        ("image = \"half.ktx2\"\nsrgb = true", "[sky] srgb = true does not apply to"),
+        ("procedural = \"daylight\"\nsize = 4\nsrgb = false", "[sky] srgb = false applies to a KTX2 or DDS image"),
+        (
+            "procedural = \"daylight\"\nsize = 4\n[[sky.layer]]\nimage = \"half.ktx2\"\nsrgb = false\nmode = \"over\"",
+            "[[sky.layer]] 1 srgb = false does not apply to",
+        ),
+    ] {
+        let text = format!("{base}[sky]\n{sky}\n");
+        let e = Scene::from_toml(&text, Path::new("scene.toml"), dir.path()).unwrap_err();
+        assert!(e.to_string().contains(needle), "{needle}: {e}");
+    }
+}
+
 /// A KTX2 file whose levels libzstd compressed (tests/oracle/zstd/gen.py: python-zstandard 0.26.0,
 /// level 19, with checksums) reads as the plain file it was made from, which is skyrast's own
 /// output of the cube below (so the fixture stays in step with the writer).
