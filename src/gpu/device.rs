@@ -163,17 +163,23 @@ impl GpuRenderer {
         if info.backend == wgpu::Backend::Gl {
             enable_seamless_cube_maps(&device);
         }
-        let module = |label: &'static str, source: &'static str| {
+        let module = |label: &'static str, source: Cow<'static, str>| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                source: wgpu::ShaderSource::Wgsl(source),
             })
         };
-        let sky_module = module("sky.wgsl", include_str!("sky.wgsl"));
-        let object_module = module("object.wgsl", include_str!("object.wgsl"));
-        let mip_module = module("mip.wgsl", include_str!("mip.wgsl"));
+        let sky_module = module("sky.wgsl", Cow::Borrowed(include_str!("sky.wgsl")));
+        let object_module = module("object.wgsl", Cow::Owned(object_wgsl()));
+        let mip_module = module("mip.wgsl", Cow::Borrowed(include_str!("mip.wgsl")));
         let layouts = Layouts::new(&device);
         let pipelines = Default::default();
         Self { device, queue, info, sky_module, object_module, mip_module, layouts, pipelines }
     }
+}
+
+/// `object.wgsl` with the shadow bias from the CPU's constants (render/light.rs) declared ahead of
+/// it.
+pub(super) fn object_wgsl() -> String {
+    crate::render::light::shadow_bias_wgsl() + include_str!("object.wgsl")
 }

@@ -104,7 +104,8 @@ fn shadow_texel(d: vec3<f32>, n: f32) -> ShadowTexel {
     return ShadowTexel(face, i, j, ma);
 }
 
-// ShadowCube::is_lit: the texel nearest to d, then lit unless |ma| > stored + 0.05 + 0.01 |ma|.
+// ShadowCube::is_lit: the texel nearest to d, then lit unless |ma| > stored + bias + slope |ma|
+// (SHADOW_BIAS_CONSTANT and SHADOW_BIAS_SLOPE, declared from render/light.rs before this file).
 fn is_lit(light: Light, p: vec3<f32>) -> bool {
     let t = shadow_texel(p - light.vector.xyz, light.shadow.y);
     if (!(t.ma > 0.0)) {
@@ -113,7 +114,7 @@ fn is_lit(light: Light, p: vec3<f32>) -> bool {
     let tile = i32(light.shadow.w);
     let z = bitcast<f32>(textureLoad(shadow_atlas, vec2<i32>(t.face * tile + t.i, i32(light.shadow.z) + t.j), 0).r);
     let stored = object.extra.z / (z - object.extra.y);
-    return !(t.ma > stored + 0.05 + 0.01 * t.ma);
+    return !(t.ma > stored + SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * t.ma);
 }
 
 fn lit(base: vec4<f32>, p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {

@@ -38,7 +38,7 @@ impl GpuRenderer {
             )));
         }
         self.scoped(|| {
-            let source = format!("{}{SHADOW_TEXEL_PROBE}", include_str!("object.wgsl"));
+            let source = format!("{}{SHADOW_TEXEL_PROBE}", super::device::object_wgsl());
             let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("shadow texel probe"),
                 source: wgpu::ShaderSource::Wgsl(Cow::Owned(source)),

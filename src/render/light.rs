@@ -80,6 +80,23 @@ impl Light {
     }
 }
 
+/// The shadow test's constant bias: a point is lit unless `|ma| > stored + SHADOW_BIAS_CONSTANT +
+/// SHADOW_BIAS_SLOPE * |ma|` (module docs). One place for the CPU, the WGSL (which gets both as
+/// `const`s from [`shadow_bias_wgsl`]) and the verdict.
+pub const SHADOW_BIAS_CONSTANT: f32 = 0.05;
+/// The shadow test's bias per unit of distance along the face's axis.
+pub const SHADOW_BIAS_SLOPE: f32 = 0.01;
+
+/// The WGSL declarations of the shadow bias, prepended to `object.wgsl`: each constant's shortest
+/// decimal form, which parses back to the same f32.
+#[cfg(any(feature = "gpu", test))]
+#[must_use]
+pub fn shadow_bias_wgsl() -> String {
+    format!(
+        "const SHADOW_BIAS_CONSTANT: f32 = {SHADOW_BIAS_CONSTANT:?};\nconst SHADOW_BIAS_SLOPE: f32 = {SHADOW_BIAS_SLOPE:?};\n"
+    )
+}
+
 /// Near and far planes of shadow-map faces.
 pub const SHADOW_NEAR: f32 = 0.05;
 /// The far plane of shadow cube faces.
@@ -111,6 +128,24 @@ impl ShadowCube {
         let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
         // Cleared texels (1.0) are the far plane: lit.
         let stored = b / (z - a);
-        !(ma > stored + 0.05 + 0.01 * ma)
+        !(ma > stored + SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * ma)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The WGSL's bias constants are the CPU's to the bit: each declaration parses back to its f32.
+    #[test]
+    fn the_wgsl_bias_is_the_cpus() {
+        let wgsl = shadow_bias_wgsl();
+        for (name, value) in [("SHADOW_BIAS_CONSTANT", SHADOW_BIAS_CONSTANT), ("SHADOW_BIAS_SLOPE", SHADOW_BIAS_SLOPE)]
+        {
+            let line = wgsl.lines().find(|l| l.starts_with(&format!("const {name}: f32 = "))).expect(name);
+            let written = line.rsplit("= ").next().unwrap().trim_end_matches(';');
+            assert_eq!(written.parse::<f32>().unwrap().to_bits(), value.to_bits(), "{line}");
+        }
+        assert!(include_str!("../gpu/object.wgsl").contains("SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * t.ma"));
     }
 }

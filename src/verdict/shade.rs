@@ -13,7 +13,7 @@ use super::geometry::NV;
 use super::interval::{self as iv, I, V3};
 use super::precision::{ulp_bits, Precision};
 use super::tex2d::{self, Footprint2};
-use crate::render::light::{Light, LightKind, SHADOW_FAR, SHADOW_NEAR};
+use crate::render::light::{Light, LightKind, SHADOW_BIAS_CONSTANT, SHADOW_BIAS_SLOPE, SHADOW_FAR, SHADOW_NEAR};
 use crate::render::material::{Material, MaterialKind};
 use crate::texture::sampler::Sampler;
 
@@ -27,7 +27,8 @@ pub(crate) struct ShadowRanges {
 
 impl ShadowRanges {
     /// Whether `p` may be lit and whether it may be in shadow (`ShadowCube::is_lit`: the texel
-    /// nearest to p's direction, lit unless `|ma| > stored + 0.05 + 0.01 |ma|`). Every face and
+    /// nearest to p's direction, lit unless `|ma| > stored + bias + slope |ma|`, the constants of
+    /// `render/light.rs`). Every face and
     /// texel the direction's error reaches is tried, each with its depth range.
     fn may_be_lit(&self, p: &V3, prec: &Precision) -> (bool, bool) {
         let c = iv::v3_point(self.center);
@@ -60,7 +61,8 @@ impl ShadowRanges {
                     let z = self.faces[face.index()][(j * (last + 1) + i) as usize];
                     // stored = b / (z - a) rises with z (b < 0, z < a); 2.5 ULP for the division.
                     let stored = I::new(b / (z[0] - a), b / (z[1] - a)).round(4.0);
-                    let rhs = stored.add(I::point(0.05)).add(I::point(f64::from(0.01f32)).mul(ma));
+                    let (bias, slope) = (f64::from(SHADOW_BIAS_CONSTANT), f64::from(SHADOW_BIAS_SLOPE));
+                    let rhs = stored.add(I::point(bias)).add(I::point(slope).mul(ma));
                     lit |= ma.lo <= rhs.hi;
                     dark |= ma.hi > rhs.lo;
                 }
