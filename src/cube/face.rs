@@ -62,6 +62,37 @@ impl CubeFace {
     }
 }
 
+/// One face's row of Vulkan's cube map face selection table ("Cube Map Face Selection"): the
+/// major axis and its sign, and the axes and signs of sc and tc. The one table the oracle's face
+/// arithmetic reads (directions from face coordinates, texel points, derivatives along a face, a
+/// face's view); `select_face` writes the same table as its branches, which also fix the ties, and
+/// the verdict writes its own from the spec.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct FaceAxes {
+    pub major: usize,
+    pub major_sign: i8,
+    pub s: usize,
+    pub s_sign: i8,
+    pub t: usize,
+    pub t_sign: i8,
+}
+
+impl CubeFace {
+    /// The face's row of the selection table.
+    #[must_use]
+    pub(crate) const fn axes(self) -> FaceAxes {
+        let (major, major_sign, s, s_sign, t, t_sign) = match self {
+            CubeFace::PositiveX => (0, 1, 2, -1, 1, -1),
+            CubeFace::NegativeX => (0, -1, 2, 1, 1, -1),
+            CubeFace::PositiveY => (1, 1, 0, 1, 2, 1),
+            CubeFace::NegativeY => (1, -1, 0, 1, 2, -1),
+            CubeFace::PositiveZ => (2, 1, 0, 1, 1, -1),
+            CubeFace::NegativeZ => (2, -1, 0, -1, 1, -1),
+        };
+        FaceAxes { major, major_sign, s, s_sign, t, t_sign }
+    }
+}
+
 /// Selects the face of `dir` and its major-axis magnitude and (sc, tc), per Vulkan's table.
 #[inline]
 #[must_use]
@@ -110,27 +141,21 @@ pub(crate) fn face_coords((face, ma, sc, tc): (CubeFace, f32, f32, f32)) -> (Cub
 pub fn face_to_direction(face: CubeFace, s: f32, t: f32) -> Vec3 {
     let sc = 2.0 * s - 1.0;
     let tc = 2.0 * t - 1.0;
-    match face {
-        CubeFace::PositiveX => Vec3::new(1.0, -tc, -sc),
-        CubeFace::NegativeX => Vec3::new(-1.0, -tc, sc),
-        CubeFace::PositiveY => Vec3::new(sc, 1.0, tc),
-        CubeFace::NegativeY => Vec3::new(sc, -1.0, -tc),
-        CubeFace::PositiveZ => Vec3::new(sc, -tc, 1.0),
-        CubeFace::NegativeZ => Vec3::new(-sc, -tc, -1.0),
-    }
+    // Signs as negations, not products, so a NaN keeps the bits it had.
+    let signed = |v: f32, sign: i8| if sign < 0 { -v } else { v };
+    let a = face.axes();
+    let mut d = [0.0f32; 3];
+    (d[a.major], d[a.s], d[a.t]) = (signed(1.0, a.major_sign), signed(sc, a.s_sign), signed(tc, a.t_sign));
+    Vec3::from_array(d)
 }
 
 /// The same mapping on integers: texel centres of an `n`-texel face as points on a cube of half-side
 /// `n` (units of half a texel), so edge crossings are exact.
 fn texel_to_point(face: CubeFace, sc: i64, tc: i64, n: i64) -> [i64; 3] {
-    match face {
-        CubeFace::PositiveX => [n, -tc, -sc],
-        CubeFace::NegativeX => [-n, -tc, sc],
-        CubeFace::PositiveY => [sc, n, tc],
-        CubeFace::NegativeY => [sc, -n, -tc],
-        CubeFace::PositiveZ => [sc, -tc, n],
-        CubeFace::NegativeZ => [-sc, -tc, -n],
-    }
+    let a = face.axes();
+    let mut p = [0i64; 3];
+    (p[a.major], p[a.s], p[a.t]) = (i64::from(a.major_sign) * n, i64::from(a.s_sign) * sc, i64::from(a.t_sign) * tc);
+    p
 }
 
 /// Texel `(i, j)` of `face` where at most one of i, j may be one step outside `0..n`: the texel it
@@ -156,4 +181,25 @@ pub fn resolve_texel(face: CubeFace, i: i64, j: i64, n: i64) -> Option<(CubeFace
     // select_face works on f32; these integers are far below 2^24 so the conversion is exact.
     let (sc, tc) = (sc as i64, tc as i64);
     Some((nf, (sc + n - 1) / 2, (tc + n - 1) / 2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `select_face`'s branches and the table agree: a direction inside each face selects it, with
+    /// |ma| its major component and sc, tc its table axes times their signs.
+    #[test]
+    fn the_table_is_select_faces() {
+        for face in CubeFace::ALL {
+            let a = face.axes();
+            let mut d = [0.0f32; 3];
+            (d[a.major], d[a.s], d[a.t]) = (f32::from(a.major_sign) * 2.0, 0.7, -0.4);
+            let (got, ma, sc, tc) = select_face(Vec3::from_array(d));
+            assert_eq!(got, face);
+            assert_eq!((ma, sc, tc), (2.0, f32::from(a.s_sign) * 0.7, f32::from(a.t_sign) * -0.4), "{face:?}");
+            let back = face_to_direction(face, 0.25, 0.875);
+            assert_eq!(direction_to_face(back), (face, 0.25, 0.875), "{face:?}");
+        }
+    }
 }

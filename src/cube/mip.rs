@@ -20,16 +20,11 @@ pub struct CubeTexture {
     levels: Vec<CubeMap>,
 }
 
-/// For each face: (major axis, its sign, sc's axis and sign, tc's axis and sign), the Vulkan table.
+/// (major axis, its sign, sc's axis and sign, tc's axis and sign) of `face` (`CubeFace::axes`),
+/// the signs as the f32 factors the derivatives take.
 fn face_axes(face: CubeFace) -> (usize, f32, usize, f32, usize, f32) {
-    match face {
-        CubeFace::PositiveX => (0, 1.0, 2, -1.0, 1, -1.0),
-        CubeFace::NegativeX => (0, -1.0, 2, 1.0, 1, -1.0),
-        CubeFace::PositiveY => (1, 1.0, 0, 1.0, 2, 1.0),
-        CubeFace::NegativeY => (1, -1.0, 0, 1.0, 2, -1.0),
-        CubeFace::PositiveZ => (2, 1.0, 0, 1.0, 1, -1.0),
-        CubeFace::NegativeZ => (2, -1.0, 0, -1.0, 1, -1.0),
-    }
+    let a = face.axes();
+    (a.major, f32::from(a.major_sign), a.s, f32::from(a.s_sign), a.t, f32::from(a.t_sign))
 }
 
 impl CubeTexture {

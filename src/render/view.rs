@@ -23,15 +23,18 @@ pub struct View {
 
 /// The face table (docs/DESIGN.md §3) as rows: (sc, -tc, |ma|) as linear functions of the direction.
 fn face_rows(face: CubeFace) -> [Vec3; 3] {
-    let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
-    match face {
-        CubeFace::PositiveX => [-z, y, x],
-        CubeFace::NegativeX => [z, y, -x],
-        CubeFace::PositiveY => [x, -z, y],
-        CubeFace::NegativeY => [x, z, -y],
-        CubeFace::PositiveZ => [x, y, z],
-        CubeFace::NegativeZ => [-x, y, -z],
-    }
+    // s runs along the image's x, t down its rows (so up is -t), the major axis forward.
+    // Negated unit vectors, as the table was written (their zeros negative too).
+    let a = face.axes();
+    let unit = |axis: usize, sign: i8| {
+        let e = [Vec3::X, Vec3::Y, Vec3::Z][axis];
+        if sign < 0 {
+            -e
+        } else {
+            e
+        }
+    };
+    [unit(a.s, a.s_sign), unit(a.t, -a.t_sign), unit(a.major, a.major_sign)]
 }
 
 /// The depth of a cube-face view (`View::cube_face`) as `z / w = a + b / w`: `(a, b)` for `near` and
