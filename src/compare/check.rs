@@ -159,7 +159,8 @@ fn judge_against_oracle(
 ) -> Result<CheckResult> {
     let actual = full.to_rgba8();
     let mut result = empty_result(scene, path, adapter)?;
-    let reference = crate::compare::golden::render_scene_image(path, config)?.to_rgba8();
+    // The scene loaded once: its oracle frame from the same model the other renderer was given.
+    let reference = crate::compare::golden::render_loaded_scene(scene, path, config)?.to_rgba8();
     if reference.dimensions() != actual.dimensions() {
         let (w, h) = actual.dimensions();
         return Err(Error::Input {

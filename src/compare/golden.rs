@@ -35,6 +35,15 @@ pub enum GoldenOutcome {
 /// The image a scene renders: its frame, or its baked cube map for a scene with `[bake]`.
 pub fn render_scene_image(scene_path: &Path, config: RasterConfig) -> Result<image::DynamicImage> {
     let scene = Scene::load_within(scene_path, config.max_memory)?;
+    render_loaded_scene(&scene, scene_path, config)
+}
+
+/// [`render_scene_image`] of a scene already loaded from `scene_path` (named in errors).
+pub(crate) fn render_loaded_scene(
+    scene: &Scene,
+    scene_path: &Path,
+    config: RasterConfig,
+) -> Result<image::DynamicImage> {
     let (mut need, image) = match scene.bake {
         Some(job) => {
             let (w, h) = job.layout.image_size(job.size);
