@@ -327,7 +327,7 @@ impl GpuRenderer {
                     let (env, env_sampler, has_env, env_rotation) = match &res.envs[i] {
                         Some((v, s)) => (v, s, true, glam::Mat3::IDENTITY),
                         _ => {
-                            let r = scene.sky_rotation().map_or(glam::Mat3::IDENTITY, |r| r.transpose());
+                            let r = scene.sky_inverse_rotation().unwrap_or(glam::Mat3::IDENTITY);
                             (&res.sky_env.0, &res.sky_env.1, res.has_sky, r)
                         }
                     };

@@ -135,7 +135,7 @@ pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock
     let rotations =
         std::iter::once((&sky.rotation, None)).chain(sky.layers.iter().map(|l| (&l.rotation, Some(l.blend))));
     for (block, (rotation, blend)) in samples.iter_mut().zip(rotations) {
-        let m = rotation.matrix_at(t).map(|m| m.transpose());
+        let m = rotation.inverse_at(t);
         let (mode, factor) = match blend {
             Some(LayerBlend::Over) => (1.0, 0.0),
             Some(LayerBlend::CrossFade { factor }) => (0.0, factor),

@@ -253,7 +253,7 @@ impl Scene {
                         shader.env = match (&resources.envs[i], &ob.dynamic_env, &self.sky) {
                             (Some(env), Some(d), _) => Some((env.as_ref(), d.sampler)),
                             (_, _, Some(sky)) => {
-                                shader.env_rotation = self.sky_rotation().map(|r| r.transpose());
+                                shader.env_rotation = self.sky_inverse_rotation();
                                 Some((sky.cube.as_ref(), sky.sampler))
                             }
                             _ => None,

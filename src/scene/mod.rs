@@ -109,7 +109,7 @@ impl Sky {
     #[must_use]
     pub fn shader(&self, view_projection: glam::Mat4, t: f32) -> crate::render::sky::SkyShader<'_> {
         use crate::render::sky::{SkySample, SkyShader};
-        let inverse = |r: &SkyRotation| r.matrix_at(t).map(|m| m.transpose());
+        let inverse = |r: &SkyRotation| r.inverse_at(t);
         let mut shader = SkyShader::from_view(view_projection, &self.cube, self.sampler);
         shader.samples[0].rotation = inverse(&self.rotation);
         shader.samples.extend(self.layers.iter().map(|l| SkySample {
@@ -173,6 +173,14 @@ impl SkyRotation {
     pub fn matrix_at(&self, t: f32) -> Option<glam::Mat3> {
         let a = self.degrees_at(t);
         (a != 0.0).then(|| glam::Mat3::from_axis_angle(self.axis.normalize(), a.to_radians()))
+    }
+
+    /// The world-to-sky rotation at time `t`, the matrix every sampler of the sky applies to a
+    /// world direction: the inverse (transpose) of [`matrix_at`](Self::matrix_at), `None` at
+    /// angle 0. Written once for the CPU, the GPU uniforms and the verdict.
+    #[must_use]
+    pub fn inverse_at(&self, t: f32) -> Option<glam::Mat3> {
+        self.matrix_at(t).map(|m| m.transpose())
     }
 }
 /// A dynamic environment's settings.
@@ -257,6 +265,13 @@ impl Scene {
     #[must_use]
     pub fn sky_rotation(&self) -> Option<glam::Mat3> {
         self.sky.as_ref().and_then(|s| s.rotation.matrix_at(self.time))
+    }
+
+    /// The world-to-sky rotation at the scene's time ([`SkyRotation::inverse_at`]): what a
+    /// reflection's sky lookup applies.
+    #[must_use]
+    pub fn sky_inverse_rotation(&self) -> Option<glam::Mat3> {
+        self.sky.as_ref().and_then(|s| s.rotation.inverse_at(self.time))
     }
 
     /// This scene at time `t` seconds (`render --time`).

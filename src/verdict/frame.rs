@@ -263,8 +263,8 @@ impl Ctx<'_> {
                             match (&res.envs[oi], &ob.dynamic_env, &scene.sky) {
                                 (Some(env), Some(dy), _) => (Some((env as &dyn CubeTexels, dy.sampler)), None),
                                 (_, _, Some(sky)) => {
-                                    let rows = scene.sky_rotation().map(|r| {
-                                        let m = r.transpose().as_dmat3();
+                                    let rows = scene.sky_inverse_rotation().map(|r| {
+                                        let m = r.as_dmat3();
                                         [m.row(0), m.row(1), m.row(2)]
                                     });
                                     (Some((sky.cube.as_ref() as &dyn CubeTexels, sky.sampler)), rows)

@@ -84,7 +84,7 @@ pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precisi
     let samples: Vec<Sampled> = std::iter::once((&sky.cube, sky.sampler, &sky.rotation, None))
         .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, &l.rotation, Some(l.blend))))
         .map(|(cube, sampler, rotation, blend)| {
-            let m = rotation.matrix_at(scene.time).map(|m| m.transpose().as_dmat3());
+            let m = rotation.inverse_at(scene.time).map(|m| m.as_dmat3());
             let grid = match m {
                 None => world.clone(),
                 Some(m) => world.iter().map(|&d| m * d).collect(),
