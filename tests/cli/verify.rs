@@ -58,7 +58,7 @@ fn verify_judges_frames_by_the_spec_and_writes_a_mask() {
 
 /// The coarsest precision the CLI takes gives lookups footprints of whole faces; the verdict's
 /// work grows with a footprint's border, not its area (block hulls, `verdict/hulls.rs`), so the
-/// lecture's frame is judged in seconds (146 s before, on the development machine), with the same
+/// lecture's frame is judged in seconds (146 s before, on an AMD EPYC, Zen 3), with the same
 /// intervals: 95,998 pixels relaxed and a mean interval of 2.96 levels, as the cell-by-cell
 /// verdict gave.
 #[test]
