@@ -135,7 +135,7 @@ fn raster_triangle<const N: usize>(
 #[inline]
 fn weights<V>(tri: &Triangle<V>, x: u32, y: u32) -> ([f32; 2], [f32; 2], f32, f32) {
     let e = tri.edges.map(|e| e.at(i64::from(x), i64::from(y)));
-    let b = [e[0] as f32 * tri.inv_area, e[1] as f32 * tri.inv_area, e[2] as f32 * tri.inv_area];
+    let b = e.map(|e| crate::math::i64_to_f32(e) * tri.inv_area);
     let z = tri.z0 + b[1] * tri.dz1 + b[2] * tri.dz2;
     let p0 = b[0] * tri.inv_w[0];
     let p1 = b[1] * tri.inv_w[1];

@@ -4,11 +4,11 @@
 //! On AVX2 and AVX-512 the taps are gathered, 8 or 16 lanes an instruction: the texels from the
 //! one array that holds all six faces, then, for 8-bit storage, each channel's linear value from
 //! the exact decode table. Lanes whose taps lie in a few texels (a magnified sky) take them by
-//! permutes from a window of texels read and decoded once instead. A gather only loads, so it reads the same values a plain loop does; the
-//! filter is `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)` with `lerp(x, y, w) = x + (y - x) * w`
-//! per channel, `sample_linear`'s operations in its order, as separate multiplies and adds (the
-//! compiler never fuses intrinsics into FMA). The plain loop is the reference of both and runs on
-//! every other level.
+//! permutes from a window of texels read and decoded once instead. A gather only loads, so it reads
+//! the same values a plain loop does; the filter is `lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)`
+//! with `lerp(x, y, w) = x + (y - x) * w` per channel, `sample_linear`'s operations in its order,
+//! as separate multiplies and adds (the compiler never fuses intrinsics into FMA). The plain loop
+//! is the reference of both and runs on every other level.
 
 use super::{CubeMap, Faces};
 use crate::pipeline::shader::{ColorLanes, MAX_BATCH_LANES as MAX_LANES};
