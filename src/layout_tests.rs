@@ -119,7 +119,29 @@ fn grouped_imports_are_read() {
 #[test]
 fn no_module_imports_itself_through_others() {
     let graph = module_graph();
-    assert!(graph.contains_key("pipeline::clip") && graph["render::frame"].contains("render::plan"), "{graph:?}");
+    assert!(graph.contains_key("pipeline::clip") && graph["frame::cpu"].contains("frame::plan"), "{graph:?}");
+    for module in graph.keys() {
+        assert!(cycle_from(&graph, module).is_none(), "import cycle: {:?}", cycle_from(&graph, module));
+    }
+}
+
+/// The graph between top-level modules (`frame::plan` counts as `frame`), self-uses left out.
+fn top_level(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BTreeSet<String>> {
+    let top = |m: &str| m.split("::").next().unwrap_or("").to_string();
+    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (m, uses) in graph {
+        let entry = out.entry(top(m)).or_default();
+        entry.extend(uses.iter().map(|u| top(u)).filter(|u| *u != top(m)));
+    }
+    out
+}
+
+/// Nor between top-level modules: a module's files may use each other, but `scene` using `render`
+/// while `render` uses `scene` is a cycle even when no two files close it.
+#[test]
+fn no_top_level_module_imports_itself_through_others() {
+    let graph = top_level(&module_graph());
+    assert!(graph["frame"].contains("scene") && !graph["pipeline"].contains("pipeline"), "{graph:?}");
     for module in graph.keys() {
         assert!(cycle_from(&graph, module).is_none(), "import cycle: {:?}", cycle_from(&graph, module));
     }

@@ -39,9 +39,11 @@
 
 #[cfg(feature = "backend")]
 pub mod backend;
+pub(crate) mod color;
 mod compare;
 pub mod cube;
 mod error;
+pub mod frame;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod io;
@@ -65,6 +67,9 @@ pub use compare::check;
 pub use compare::{diff, flip, golden, report};
 pub use cube::{CubeFace, CubeMap, CubeTexture, FileLayout, ProceduralSky};
 pub use error::{Error, Result};
+pub use frame::cpu::{DrawStats, Frame};
+pub use frame::plan;
+pub use frame::plan::{DrawId, DrawItem, FramePlan, Pass, ViewTarget};
 /// The math types of skyrast's signatures (`Vec3`, `Mat4`), at the version skyrast uses.
 pub use glam;
 /// The image types of skyrast's signatures (`RgbaImage`, `DynamicImage`), at the version skyrast uses.
@@ -73,12 +78,12 @@ pub use pipeline::raster::RasterConfig;
 pub use pipeline::stats::PipelineStatistics;
 pub use pipeline::target::{ColorTarget, DepthFormat, DepthTarget, TextureFormat};
 pub use render::camera::Camera;
-pub use render::frame::{DrawStats, Frame};
 pub use render::light::{Light, LightKind};
 pub use render::material::MaterialKind;
 pub use render::mesh::{Mesh, MeshKind};
-pub use render::plan;
-pub use render::plan::{DrawId, DrawItem, FramePlan, Pass, Target};
+/// The old name of [`ViewTarget`], which `pipeline::target` (colour and depth targets) made ambiguous.
+#[deprecated(note = "renamed `ViewTarget`")]
+pub type Target = ViewTarget;
 pub use scene::{BlendMode, EnvSource, LayerBlend, ObjectBuilder, Scene, SceneBuilder, SkyLayer, SkyRotation};
 pub use texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub use texture::Texture2D;

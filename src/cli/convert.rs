@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use skyrast::cube::{container_bytes, find_face_files, probe_container, Container, MAX_EQUIRECT_WIDTH, MAX_FACE_SIZE};
+use skyrast::frame::image_output_bytes;
 use skyrast::io::check_not_input;
 use skyrast::limits::{texels_bytes, Budget};
-use skyrast::render::image_output_bytes;
 use skyrast::texture::full_mip_count;
 use skyrast::{CubeFace, CubeMap, CubeTexture, Error, FileLayout, TextureFormat};
 

@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use skyrast::cube::MAX_FACE_SIZE;
+use skyrast::frame::image_output_bytes;
 use skyrast::io::{check_not_input, check_output_extension};
 use skyrast::limits::{texels_bytes, Budget};
-use skyrast::render::image_output_bytes;
 use skyrast::{CubeMap, Error, FileLayout, Scene};
 
 use crate::progress::Progress;

@@ -105,24 +105,9 @@ pub fn heatmap_with_background(a: &RgbaImage, b: &RgbaImage, background: Option<
     })
 }
 
-/// How far two images may differ and still match, as the Khronos CTS states tolerances: a channel
-/// difference per pixel, a share of pixels allowed over it, and a position deviation at geometry
-/// edges (a pixel also matches when a pixel within this many pixels of it in the other image does,
-/// both ways).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tolerance {
-    /// The largest channel difference (8-bit levels) a pixel may have and still match.
-    pub max_diff: u8,
-    /// In [0, 1].
-    pub max_share: f64,
-    /// Pixels: a pixel also matches a neighbour within this distance in the other image.
-    pub position_deviation: u32,
-}
-
-impl Tolerance {
-    /// Byte-exact.
-    pub const EXACT: Self = Self { max_diff: 0, max_share: 0.0, position_deviation: 0 };
-}
+/// How far two images may differ and still match: a scene's `[check]` says it, so it is the scene's
+/// type (`scene/check.rs`), used here.
+pub use crate::scene::Tolerance;
 
 /// The outcome of [`compare_with_tolerance`].
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -47,9 +47,9 @@ pub(crate) fn render_loaded_scene(
     let (mut need, image) = match scene.bake {
         Some(job) => {
             let (w, h) = job.layout.image_size(job.size);
-            (scene.bake_memory_estimate(job.at, job.size), crate::render::image_output_bytes(w, h, 16))
+            (scene.bake_memory_estimate(job.at, job.size), crate::frame::image_output_bytes(w, h, 16))
         }
-        None => (scene.memory_estimate(), crate::render::image_output_bytes(scene.width, scene.height, 8)),
+        None => (scene.memory_estimate(), crate::frame::image_output_bytes(scene.width, scene.height, 8)),
     };
     // The image written, or the golden read back beside it for comparison.
     need.add("the golden image and the one read back", 2 * image);

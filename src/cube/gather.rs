@@ -47,7 +47,7 @@ impl Taps {
 
 /// Each channel's decode table of an 8-bit format: sRGB colour and linear alpha, or all linear.
 fn decode_tables(format: TextureFormat) -> [&'static [f32; 256]; 4] {
-    let (srgb, unorm, _) = crate::texture::color::tables();
+    let (srgb, unorm, _) = crate::color::tables();
     if format == TextureFormat::Rgba8UnormSrgb {
         [srgb, srgb, srgb, unorm]
     } else {

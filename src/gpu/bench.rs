@@ -20,8 +20,9 @@ impl GpuRenderer {
         self.render_frame(scene, false)?;
         self.scoped(|| {
             let uploads = self.uploads(scene)?;
-            let (w, h) = (scene.width, scene.height);
-            let color = self.target("bench target", w, h, scene.format.into(), wgpu::TextureUsages::COPY_SRC);
+            let view = &plan.views[0];
+            let (w, h) = (view.width, view.height);
+            let color = self.target("bench target", w, h, view.color_format().into(), wgpu::TextureUsages::COPY_SRC);
             let target = color.create_view(&Default::default());
             let mut times = Vec::with_capacity(frames);
             for _ in 0..frames {

@@ -11,27 +11,30 @@ use super::upload::MeshBuffers;
 use super::GpuRenderer;
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
+use crate::frame::plan::{
+    DrawInputs, DrawItem, Environment, EnvironmentPlan, FramePlan, LoadOp, Operations, StoreOp, ViewPlan,
+};
 use crate::pipeline::target::TextureFormat;
 use crate::render::light::{SHADOW_FAR, SHADOW_NEAR};
 use crate::render::mesh::Mesh;
-use crate::render::plan::{DrawItem, EnvironmentPlan, FramePlan, ViewPlan};
 use crate::scene::{Scene, MAX_SKY_LAYERS};
 use crate::texture::sampler::FilterMode;
 use crate::texture::sampler::Sampler;
 use crate::texture::{mip_count, Texture2D};
 
-/// What the passes of one frame share (mirrors `frame.rs`'s `Resources`).
-pub(super) struct Resources {
+/// What the passes of one frame share (the CPU executor's `CpuResources`, `frame/cpu.rs`).
+pub(super) struct GpuResources {
     /// Per object, and the sky box.
     pub(super) meshes: Vec<MeshBuffers>,
     pub(super) sky_box: MeshBuffers,
     /// The sky's cube (the environment of reflective objects) or a 1x1 stand-in, with its sampler.
     pub(super) sky_env: (wgpu::TextureView, wgpu::Sampler),
+    /// A sampler for draws that bind the stand-in and sample nothing.
+    pub(super) unused_sampler: wgpu::Sampler,
     /// The sky's layers' cubes and samplers, in order.
     pub(super) sky_layers: Vec<(wgpu::TextureView, wgpu::Sampler)>,
-    pub(super) has_sky: bool,
     /// Per object: its dynamic environment, when it has one and it has been rendered.
-    pub(super) envs: Vec<Option<(wgpu::TextureView, wgpu::Sampler)>>,
+    pub(super) envs: Vec<Option<wgpu::TextureView>>,
     /// Per object: its base-colour texture, or a white 1x1 stand-in.
     pub(super) textures: Vec<(wgpu::TextureView, wgpu::Sampler, bool)>,
     /// The shadow atlas (1x1 cleared to 1.0 without shadowed lights) and each light's `shadow` vec4.
@@ -64,7 +67,7 @@ impl GpuRenderer {
         scene: &Scene,
         plan: &FramePlan,
         rec: &mut Recorder,
-    ) -> Result<Resources> {
+    ) -> Result<GpuResources> {
         let uploads = self.uploads(scene)?;
         self.resources_from(encoder, scene, plan, uploads, rec)
     }
@@ -117,15 +120,15 @@ impl GpuRenderer {
         plan: &FramePlan,
         uploads: Uploads,
         rec: &mut Recorder,
-    ) -> Result<Resources> {
+    ) -> Result<GpuResources> {
         let Uploads { meshes, sky_box, sky_env, sky_layers, textures } = uploads;
         let (shadow_atlas, light_shadows) = self.encode_shadows(encoder, scene, plan, &meshes, rec);
-        let mut res = Resources {
+        let mut res = GpuResources {
             meshes,
             sky_box,
             sky_env,
+            unused_sampler: self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())),
             sky_layers,
-            has_sky: scene.sky.is_some(),
             envs: vec![None; scene.objects.len()],
             textures,
             shadow_atlas,
@@ -134,9 +137,7 @@ impl GpuRenderer {
         // Environments see the other objects with the sky as their own environment (no recursion).
         let mut envs = vec![None; scene.objects.len()];
         for env in &plan.environments {
-            let dynamic = scene.objects[env.object].dynamic_env.as_ref().expect("planned for an object that has one");
-            let sampler = self.sampler(&dynamic.sampler);
-            envs[env.object] = Some((self.encode_environment(encoder, scene, env, &res, rec), sampler));
+            envs[env.object] = Some(self.encode_environment(encoder, scene, env, &res, rec));
         }
         res.envs = envs;
         Ok(res)
@@ -157,13 +158,22 @@ impl GpuRenderer {
         let atlas =
             self.target("shadow atlas", aw, ah, wgpu::TextureFormat::R32Uint, wgpu::TextureUsages::TEXTURE_BINDING);
         let atlas_view = atlas.create_view(&Default::default());
-        let depth =
-            self.target("shadow depth", aw, ah, wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::empty());
+        // Every shadow face of a plan has the same depth attachment (depth32float, cleared to the
+        // far plane): one atlas holds them all, cleared once; each face then draws into its tile.
+        let faces = plan.shadows.iter().flat_map(|s| &s.faces);
+        let attachment = faces.clone().next().map(|f| f.attachments.depth);
+        debug_assert!(faces.clone().all(|f| Some(f.attachments.depth) == attachment), "one shadow attachment");
+        let (format, clear) = match attachment.map(|a| (a.format, a.ops.load)) {
+            Some((format, LoadOp::Clear(d))) => (format, d),
+            Some((format, LoadOp::Load)) => (format, 0.0),
+            None => (crate::pipeline::target::DepthFormat::Depth32Float, 1.0),
+        };
+        let depth_format = super::pipelines::wgpu_depth_format(format);
+        let depth = self.target("shadow depth", aw, ah, depth_format, wgpu::TextureUsages::empty());
         let depth_view = depth.create_view(&Default::default());
         let mut light_shadows = vec![[0.0; 4]; scene.lights.len()];
-        // Cleared once to the far plane; each face then draws into its own tile.
         {
-            let _clear = self.depth_pass(encoder, &atlas_view, &depth_view, true);
+            let _clear = self.depth_pass(encoder, &atlas_view, &depth_view, Some(clear));
         }
         for (row, shadow) in plan.shadows.iter().enumerate() {
             let size = shadow.size;
@@ -191,7 +201,7 @@ impl GpuRenderer {
                     .collect();
                 let queries = self.query_set(rec, view.draws.iter().map(|d| d.id).collect());
                 {
-                    let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, false);
+                    let mut pass = self.depth_pass(encoder, &atlas_view, &depth_view, None);
                     let (x, y) = (face.index() as u32 * tile, row as u32 * tile);
                     pass.set_viewport(x as f32, y as f32, size as f32, size as f32, 0.0, 1.0);
                     pass.set_scissor_rect(x, y, size, size);
@@ -207,21 +217,22 @@ impl GpuRenderer {
         (atlas_view, light_shadows)
     }
 
-    /// A pass over the shadow atlas (its r32uint copy of depth and its depth buffer), cleared to
-    /// the far plane when `clear` is set.
+    /// A pass over the shadow atlas (its r32uint copy of depth and its depth buffer), both cleared
+    /// to `clear` when it is given.
     pub(super) fn depth_pass<'e>(
         &self,
         encoder: &'e mut wgpu::CommandEncoder,
         atlas: &wgpu::TextureView,
         depth: &wgpu::TextureView,
-        clear: bool,
+        clear: Option<f32>,
     ) -> wgpu::RenderPass<'e> {
-        let (color_load, depth_load) = if clear {
-            // 1.0's bits: the far plane.
-            let far = f64::from(1.0f32.to_bits());
-            (wgpu::LoadOp::Clear(wgpu::Color { r: far, g: 0.0, b: 0.0, a: 0.0 }), wgpu::LoadOp::Clear(1.0))
-        } else {
-            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
+        let (color_load, depth_load) = match clear {
+            // The depth's bits, as the atlas keeps them.
+            Some(d) => {
+                let bits = f64::from(d.to_bits());
+                (wgpu::LoadOp::Clear(wgpu::Color { r: bits, g: 0.0, b: 0.0, a: 0.0 }), wgpu::LoadOp::Clear(d))
+            }
+            None => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
         };
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow face"),
@@ -247,10 +258,10 @@ impl GpuRenderer {
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
         env: &EnvironmentPlan,
-        res: &Resources,
+        res: &GpuResources,
         rec: &mut Recorder,
     ) -> wgpu::TextureView {
-        let format = env.faces[0].target.color_format(scene).expect("an environment face is a colour view");
+        let format = env.faces[0].color_format();
         let levels = mip_count(env.mip_levels, env.size, env.size);
         let texture =
             self.renderable_cube("dynamic environment", env.size, levels, format, wgpu::TextureUsages::empty());
@@ -273,12 +284,13 @@ impl GpuRenderer {
         scene: &Scene,
         plan: &ViewPlan,
         target: &wgpu::TextureView,
-        res: &Resources,
+        res: &GpuResources,
         rec: &mut Recorder,
     ) {
-        let format = plan.target.color_format(scene).expect("colour passes draw only into colour views");
+        let color = plan.attachments.color.expect("colour passes draw only into colour views");
+        let (format, depth_attachment) = (color.format, plan.attachments.depth);
         let (w, h, view) = (plan.width, plan.height, &plan.view);
-        let depth_format = super::pipelines::wgpu_depth_format(scene.depth_format);
+        let depth_format = super::pipelines::wgpu_depth_format(depth_attachment.format);
         let depth = self.target("depth", w, h, depth_format, wgpu::TextureUsages::empty());
         let depth_view = depth.create_view(&Default::default());
 
@@ -294,10 +306,11 @@ impl GpuRenderer {
             match d.id.item {
                 DrawItem::Sky => {
                     let sky = scene.sky.as_ref().expect("a sky draw only when the scene has a sky");
-                    let kind = super::uniforms::sky_variant(sky, scene.time);
-                    let pipeline = self.pipeline(kind, &d.pipeline, format, scene.depth_format);
+                    let DrawInputs::Sky { rotations } = &d.inputs else { unreachable!("a sky draw has sky inputs") };
+                    let kind = super::uniforms::sky_variant(sky, rotations);
+                    let pipeline = self.pipeline(kind, &d.pipeline, format, depth_attachment.format);
                     let uniforms =
-                        self.uniforms(&super::uniforms::sky_uniforms(view.sky_view_projection, sky, scene.time));
+                        self.uniforms(&super::uniforms::sky_uniforms(view.sky_view_projection, sky, rotations));
                     // The sky's cube map, its layers, and the sky's again in the slots no layer uses.
                     let cubes: Vec<&(wgpu::TextureView, wgpu::Sampler)> = std::iter::once(&res.sky_env)
                         .chain(&res.sky_layers)
@@ -323,13 +336,20 @@ impl GpuRenderer {
                 }
                 DrawItem::Object(i) => {
                     let ob = &scene.objects[i];
-                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format, scene.depth_format);
-                    let (env, env_sampler, has_env, env_rotation) = match &res.envs[i] {
-                        Some((v, s)) => (v, s, true, glam::Mat3::IDENTITY),
-                        _ => {
-                            let r = scene.sky_inverse_rotation().unwrap_or(glam::Mat3::IDENTITY);
-                            (&res.sky_env.0, &res.sky_env.1, res.has_sky, r)
+                    let pipeline = self.pipeline(PipelineKind::Object, &d.pipeline, format, depth_attachment.format);
+                    let DrawInputs::Object { env } = &d.inputs else {
+                        unreachable!("an object draw has object inputs")
+                    };
+                    // The stand-in cube where nothing is reflected: bound, never sampled.
+                    let (env, env_sampler, has_env, env_rotation) = match *env {
+                        Environment::Dynamic { object, sampler } => {
+                            let v = res.envs[object].as_ref().expect("environments are encoded before their views");
+                            (v, self.sampler(&sampler), true, glam::Mat3::IDENTITY)
                         }
+                        Environment::Sky { rotation, sampler } => {
+                            (&res.sky_env.0, self.sampler(&sampler), true, rotation.unwrap_or(glam::Mat3::IDENTITY))
+                        }
+                        Environment::None => (&res.sky_env.0, res.unused_sampler.clone(), false, glam::Mat3::IDENTITY),
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
                     let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
@@ -342,7 +362,7 @@ impl GpuRenderer {
                         entries: &[
                             wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
                             wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
-                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(env_sampler) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&env_sampler) },
                             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(texture) },
                             wgpu::BindGroupEntry {
                                 binding: 4,
@@ -365,29 +385,23 @@ impl GpuRenderer {
         }
         let queries = self.query_set(rec, plan.draws.iter().map(|d| d.id).collect());
         {
-            let c = scene.clear_color;
+            let color_ops = wgpu_ops(color.ops, |c| wgpu::Color {
+                r: f64::from(c[0]),
+                g: f64::from(c[1]),
+                b: f64::from(c[2]),
+                a: f64::from(c[3]),
+            });
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("colour passes"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                     view: target,
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: c[0] as f64,
-                            g: c[1] as f64,
-                            b: c[2] as f64,
-                            a: c[3] as f64,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
+                    ops: color_ops,
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(scene.depth_clear),
-                        store: wgpu::StoreOp::Store,
-                    }),
+                    depth_ops: Some(wgpu_ops(depth_attachment.ops, |d| d)),
                     stencil_ops: None,
                 }),
                 ..Default::default()
@@ -401,5 +415,19 @@ impl GpuRenderer {
             }
         }
         self.resolve(encoder, queries);
+    }
+}
+
+/// The plan's load and store as wgpu's, the clear value converted by `value`.
+fn wgpu_ops<V: Copy, W>(ops: Operations<V>, value: impl Fn(V) -> W) -> wgpu::Operations<W> {
+    wgpu::Operations {
+        load: match ops.load {
+            LoadOp::Clear(v) => wgpu::LoadOp::Clear(value(v)),
+            LoadOp::Load => wgpu::LoadOp::Load,
+        },
+        store: match ops.store {
+            StoreOp::Store => wgpu::StoreOp::Store,
+            StoreOp::Discard => wgpu::StoreOp::Discard,
+        },
     }
 }

@@ -37,8 +37,8 @@ use queries::Recorder;
 
 use crate::cube::{CubeFace, CubeMap};
 use crate::error::{Error, Result};
+use crate::frame::plan::{DrawId, FramePlan};
 use crate::pipeline::target::{ColorTarget, TextureFormat};
-use crate::render::plan::{DrawId, FramePlan};
 use crate::scene::Scene;
 
 /// The most lights `object.wgsl` takes.
@@ -150,19 +150,25 @@ impl GpuRenderer {
     /// [`GpuRenderer::render`], with each draw's pipeline statistics when `stats` is set and the
     /// adapter has the queries.
     pub fn render_frame(&self, scene: &Scene, stats: bool) -> Result<GpuFrame> {
-        let plan = scene.plan();
-        self.check_supported(scene, &plan)?;
+        self.render_plan(scene, &scene.plan(), stats)
+    }
+
+    /// Executes `plan`, a camera plan of `scene` (the GPU's [`Scene::render_plan`]), and reads its
+    /// first view back.
+    pub fn render_plan(&self, scene: &Scene, plan: &FramePlan, stats: bool) -> Result<GpuFrame> {
+        self.check_supported(scene, plan)?;
         self.scoped(|| {
             let mut rec = Recorder::new(stats && self.has_pipeline_statistics());
             let mut encoder = self.encoder("frame");
-            let res = self.resources(&mut encoder, scene, &plan, &mut rec)?;
-            let (w, h) = (scene.width, scene.height);
-            let color = self.target("colour target", w, h, scene.format.into(), wgpu::TextureUsages::COPY_SRC);
+            let res = self.resources(&mut encoder, scene, plan, &mut rec)?;
+            let view = &plan.views[0];
+            let (w, h, format) = (view.width, view.height, view.color_format());
+            let color = self.target("colour target", w, h, format.into(), wgpu::TextureUsages::COPY_SRC);
             let target = color.create_view(&Default::default());
-            self.encode_view(&mut encoder, scene, &plan.views[0], &target, &res, &mut rec);
-            let bytes = self.read_back(encoder, &[&color], w, h, scene.format)?;
+            self.encode_view(&mut encoder, scene, view, &target, &res, &mut rec);
+            let bytes = self.read_back(encoder, &[&color], w, h, format)?;
             let draws = self.read_stats(rec)?;
-            Ok(GpuFrame { color: ColorTarget::try_from_bytes(w, h, scene.format, &bytes[0])?, draws })
+            Ok(GpuFrame { color: ColorTarget::try_from_bytes(w, h, format, &bytes[0])?, draws })
         })
     }
 
@@ -174,6 +180,7 @@ impl GpuRenderer {
             let mut rec = Recorder::new(self.has_pipeline_statistics());
             let mut encoder = self.encoder("bake");
             let res = self.resources(&mut encoder, scene, &plan, &mut rec)?;
+            let format = plan.views[0].color_format();
             let faces: Vec<wgpu::Texture> = CubeFace::ALL
                 .iter()
                 .map(|f| {
@@ -181,7 +188,7 @@ impl GpuRenderer {
                         &format!("face {}", f.short_name()),
                         size,
                         size,
-                        scene.format.into(),
+                        format.into(),
                         wgpu::TextureUsages::COPY_SRC,
                     )
                 })
@@ -191,12 +198,12 @@ impl GpuRenderer {
                 self.encode_view(&mut encoder, scene, view, &target, &res, &mut rec);
             }
             let refs: Vec<&wgpu::Texture> = faces.iter().collect();
-            let bytes = self.read_back(encoder, &refs, size, size, scene.format)?;
+            let bytes = self.read_back(encoder, &refs, size, size, format)?;
             let mut texels = Vec::with_capacity(6);
             for b in &bytes {
-                texels.push(ColorTarget::try_from_bytes(size, size, scene.format, b)?.into_texels());
+                texels.push(ColorTarget::try_from_bytes(size, size, format, b)?.into_texels());
             }
-            let cube = CubeMap::from_face_texels(size, scene.format, texels.try_into().expect("six faces"));
+            let cube = CubeMap::from_face_texels(size, format, texels.try_into().expect("six faces"));
             Ok((cube, self.read_stats(rec)?))
         })
     }

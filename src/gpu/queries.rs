@@ -3,7 +3,7 @@
 
 use super::{GpuDrawStats, GpuPipelineStatistics, GpuRenderer};
 use crate::error::Result;
-use crate::render::plan::DrawId;
+use crate::frame::plan::DrawId;
 
 /// Pipeline-statistics queries of a frame: one query set per render pass, resolved after it.
 pub(super) struct Recorder {

@@ -121,21 +121,19 @@ pub(super) struct SkyBlock {
 const _: () = assert!(std::mem::offset_of!(SkyBlock, samples) == 80);
 const _: () = assert!(std::mem::size_of::<SkySampleBlock>() == 80);
 
-/// The sky pipeline's variant for `sky` at time `t`: its layer count, and which cube maps turn.
-pub(super) fn sky_variant(sky: &Sky, t: f32) -> super::pipelines::PipelineKind {
-    let rotations = std::iter::once(&sky.rotation).chain(sky.layers.iter().map(|l| &l.rotation));
-    let rotated: u32 = rotations.enumerate().filter(|(_, r)| r.matrix_at(t).is_some()).map(|(k, _)| 1 << k).sum();
+/// The sky pipeline's variant for `sky` with the plan's `rotations` (one per cube map): its layer
+/// count, and which cube maps turn.
+pub(super) fn sky_variant(sky: &Sky, rotations: &[Option<glam::Mat3>]) -> super::pipelines::PipelineKind {
+    let rotated: u32 = rotations.iter().enumerate().filter(|(_, r)| r.is_some()).map(|(k, _)| 1 << k).sum();
     super::pipelines::PipelineKind::Sky { layers: sky.layers.len() as u32, rotated }
 }
 
-/// The sky block for `sky` at time `t` through a direction-to-clip matrix, as `Sky::shader`
-/// sets it up on the CPU.
-pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, t: f32) -> SkyBlock {
+/// The sky block for `sky` with the plan's `rotations` through a direction-to-clip matrix, as
+/// `Sky::shader` sets it up on the CPU.
+pub(super) fn sky_uniforms(view_proj: glam::Mat4, sky: &Sky, rotations: &[Option<glam::Mat3>]) -> SkyBlock {
     let mut samples = [SkySampleBlock::zeroed(); 1 + MAX_SKY_LAYERS];
-    let rotations =
-        std::iter::once((&sky.rotation, None)).chain(sky.layers.iter().map(|l| (&l.rotation, Some(l.blend))));
-    for (block, (rotation, blend)) in samples.iter_mut().zip(rotations) {
-        let m = rotation.inverse_at(t);
+    let blends = std::iter::once(None).chain(sky.layers.iter().map(|l| Some(l.blend)));
+    for (block, (&m, blend)) in samples.iter_mut().zip(rotations.iter().zip(blends)) {
         let (mode, factor) = match blend {
             Some(LayerBlend::Over) => (1.0, 0.0),
             Some(LayerBlend::CrossFade { factor }) => (0.0, factor),

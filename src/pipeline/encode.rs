@@ -49,7 +49,7 @@ mod x86 {
     use std::arch::x86_64::*;
 
     use super::{ColorLanes, MAX_LANES};
-    use crate::texture::color::bucket_words;
+    use crate::color::bucket_words;
 
     /// # Safety
     /// The CPU has AVX-512F; `n` is a multiple of 16 and at most `MAX_LANES`.
@@ -125,7 +125,7 @@ mod tests {
     /// infinities, every threshold and its neighbours, and random bits.
     #[test]
     fn every_level_encodes_as_the_reference() {
-        let (_, _, thresholds) = crate::texture::color::tables();
+        let (_, _, thresholds) = crate::color::tables();
         let mut values: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 2.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5];
         for &t in &thresholds[..255] {
             values.extend([t, f32::from_bits(t.to_bits() - 1), f32::from_bits(t.to_bits() + 1)]);

@@ -6,9 +6,9 @@
 
 use serde::Deserialize;
 
+use crate::color;
 use crate::error::{Error, Result};
 use crate::limits::try_collect;
-use crate::texture::color;
 
 /// The largest width or height of a target; with the guard band this keeps snapped n.8 coordinates
 /// and i64 edge functions far from overflow.

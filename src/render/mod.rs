@@ -1,17 +1,13 @@
-//! Rendering scenes: the frame plan both renderers execute (`plan.rs`), the CPU executor
-//! (`frame.rs`), the shaders of the lecture's passes (`sky.rs`, `material.rs`, lit and mirror materials as lanes in
+//! What the CPU draws with: the shaders of the lecture's passes (`sky.rs`, `material.rs`, lit and mirror materials as lanes in
 //! `material_lanes.rs`), lights and shadow
 //! cubes (`light.rs`), points of view (`camera.rs`, `view.rs`) and meshes (`mesh.rs`, `obj.rs`).
 
 pub(crate) mod camera;
-pub(crate) mod frame;
 pub(crate) mod light;
 pub(crate) mod material;
 mod material_lanes;
-pub(crate) mod memory;
 pub(crate) mod mesh;
 pub(crate) mod obj;
-pub mod plan;
 pub(crate) mod sky;
 pub(crate) mod view;
 
@@ -20,7 +16,6 @@ pub use light::{ShadowCube, DEFAULT_LIGHT_DIR, SHADOW_FAR, SHADOW_NEAR};
 pub use material::{
     normal_matrix, DepthOnlyShader, Material, MaterialShader, MeshVertex, ShadedLight, DEFAULT_AMBIENT,
 };
-pub use memory::image_output_bytes;
 pub use obj::{MAX_OBJ_TRIANGLES, MAX_OBJ_VERTICES};
 pub use sky::{draw_sky, SkyOrder, SkySample, SkyShader};
 pub use view::View;

@@ -9,7 +9,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 
 use super::file::SceneFile;
 use super::file::{LightFile, LightType, ObjectFile};
-use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene};
+use super::{BakeJob, BlendMode, CheckSpec, DynamicEnv, EnvSource, Object, Scene, Tolerance};
 use crate::cube::MAX_FACE_SIZE;
 use crate::error::{Error, Result};
 use crate::limits::{Budget, MAX_COORDINATE, MAX_DYNAMIC_ENVIRONMENTS, MAX_LIGHTS, MAX_OBJECTS, MAX_SCALE};
@@ -151,7 +151,7 @@ impl Scene {
             .with_key("[check] position_deviation"));
         }
         let check = CheckSpec {
-            tolerance: crate::compare::diff::Tolerance {
+            tolerance: Tolerance {
                 max_diff: ch.max_diff as u8,
                 max_share: ch.max_share,
                 position_deviation: ch.position_deviation,

@@ -4,6 +4,7 @@
 //! and the same checks.
 
 mod builder;
+mod check;
 mod file;
 mod inputs;
 mod load;
@@ -27,29 +28,10 @@ use crate::texture::sampler::Sampler;
 
 pub use crate::render::sky::LayerBlend;
 pub use builder::{ObjectBuilder, SceneBuilder};
+pub use check::{CheckSpec, Tolerance};
 
 /// The built-in default scene (what `skyrast render` draws without a scene file).
 pub const DEFAULT_SCENE: &str = include_str!("../../golden/default/lecture.toml");
-
-/// A scene's `[check]` table: how far a GPU's rendering of it may differ from the oracle's
-/// (`skyrast check`, `tests/gpu/main.rs`), and why, where it is looser than the default.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CheckSpec {
-    /// How far a GPU's image may differ from the oracle's.
-    pub tolerance: crate::compare::diff::Tolerance,
-    /// The scene's explanation of where and why GPUs legitimately differ.
-    pub why: Option<String>,
-}
-
-impl CheckSpec {
-    /// One level (the GPU's filter weights and sRGB conversion round differently from the oracle's
-    /// exact f32 arithmetic), one pixel of position deviation (coverage ties at geometry edges and
-    /// nearest-filter texel boundaries), on at most 0.1% of the pixels.
-    pub const DEFAULT: Self = Self {
-        tolerance: crate::compare::diff::Tolerance { max_diff: 1, max_share: 0.001, position_deviation: 1 },
-        why: None,
-    };
-}
 
 /// A scene's `[bake]` table: the defaults of `skyrast bake-cube`, and what bake goldens render.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,18 +86,23 @@ pub struct Sky {
 }
 
 impl Sky {
-    /// The sky's shader through a direction-to-clip matrix at time `t` (seconds): its cube map
-    /// turned by its rotation, then its layers, each turned by its own.
+    /// The sky's shader through a direction-to-clip matrix: its cube map, then its layers, each
+    /// turned by its world-to-sky rotation in `rotations` (the frame plan's
+    /// `DrawInputs::Sky`, one per cube map).
     #[must_use]
-    pub fn shader(&self, view_projection: glam::Mat4, t: f32) -> crate::render::sky::SkyShader<'_> {
+    pub fn shader(
+        &self,
+        view_projection: glam::Mat4,
+        rotations: &[Option<glam::Mat3>],
+    ) -> crate::render::sky::SkyShader<'_> {
         use crate::render::sky::{SkySample, SkyShader};
-        let inverse = |r: &SkyRotation| r.inverse_at(t);
+        debug_assert_eq!(rotations.len(), 1 + self.layers.len(), "a rotation per cube map");
         let mut shader = SkyShader::from_view(view_projection, &self.cube, self.sampler);
-        shader.samples[0].rotation = inverse(&self.rotation);
-        shader.samples.extend(self.layers.iter().map(|l| SkySample {
+        shader.samples[0].rotation = rotations[0];
+        shader.samples.extend(self.layers.iter().zip(&rotations[1..]).map(|(l, &rotation)| SkySample {
             cube: &l.cube,
             sampler: l.sampler,
-            rotation: inverse(&l.rotation),
+            rotation,
             blend: l.blend,
         }));
         shader

@@ -1,14 +1,13 @@
 //! Textures: 2D textures with mip chains (`texture2d.rs`), sampler state and level-of-detail
-//! selection (`sampler.rs`), colour conversions, sRGB and unorm (`color.rs`), and the texel encodings
-//! of cube-map containers with their block decoders (`blocks/`). Cube maps, which build on these, are
-//! in `cube/`.
+//! selection (`sampler.rs`), and the texel encodings of cube-map containers with their block decoders
+//! (`blocks/`). Cube maps, which build on these, are in `cube/`; the colour conversions every texel
+//! goes through (sRGB, unorm, binary16) are `crate::color`, below both this and `pipeline`.
 
 pub mod blocks;
-pub(crate) mod color;
 pub(crate) mod sampler;
 mod texture2d;
 
-pub use color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
+pub use crate::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
 pub use sampler::{lod_from_derivatives, log2, log2_x4};
 pub use sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 pub(crate) use texture2d::{downsample, mip_count};

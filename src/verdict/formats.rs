@@ -2,9 +2,9 @@
 //! rounded either way into the format (8-bit codes, sRGB through the exact table, binary16, binary32,
 //! unorm depth), and depth tests of two ranges (docs/DESIGN.md §11.6, §11.9).
 
+use crate::color;
 use crate::pipeline::state::CompareFunction;
 use crate::pipeline::target::{DepthFormat, TextureFormat};
-use crate::texture::color;
 
 /// Per channel, the lowest and highest linear value.
 pub type Range4 = [[f64; 2]; 4];

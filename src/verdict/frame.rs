@@ -16,9 +16,9 @@ use super::sky;
 use super::{Bounds, Intervals};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
+use crate::frame::plan::{DrawInputs, DrawItem, Environment, FramePlan, LoadOp, ViewPlan};
 use crate::pipeline::state::{factor, BlendOperation, BlendState, CullMode, PipelineState};
 use crate::pipeline::target::{DepthFormat, TextureFormat};
-use crate::render::plan::{DrawItem, Target, ViewPlan};
 use crate::scene::Scene;
 
 /// Beyond this a range is unbounded (an unverifiable lookup somewhere upstream).
@@ -92,13 +92,13 @@ struct Frag {
     relaxed: bool,
 }
 
-/// How one view is drawn into.
-struct Pass<'a> {
+/// How one draw writes into its view: the target's format and the draw's pipeline state.
+struct DrawWrite<'a> {
     format: TextureFormat,
     pipeline: &'a PipelineState,
 }
 
-impl Pass<'_> {
+impl DrawWrite<'_> {
     /// `frag` applied to every candidate of one pixel: covered or not (`Maybe`), passing its depth
     /// test or not, each outcome a candidate.
     fn apply(&self, cands: &mut Vec<Cand>, frag: &Frag, cover: Cover) {
@@ -191,7 +191,7 @@ fn merge(cands: &mut Vec<Cand>) {
 
 /// What the views of a frame share: the shadow cubes' ranges (per light) and the dynamic
 /// environments' (per object).
-struct Resources {
+struct RangeResources {
     shadows: Vec<Option<ShadowRanges>>,
     envs: Vec<Option<RangeCube>>,
 }
@@ -203,24 +203,31 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// Runs one view's draws; returns each pixel's candidates.
-    fn run_view(&self, plan: &ViewPlan, res: &Resources) -> Result<Vec<Vec<Cand>>> {
+    fn run_view(&self, plan: &ViewPlan, res: &RangeResources) -> Result<Vec<Vec<Cand>>> {
         let scene = self.scene;
         let (w, h) = (plan.width, plan.height);
-        let depth_only = matches!(plan.target, Target::ShadowFace { .. });
-        let format = if depth_only {
-            TextureFormat::Rgba8Unorm
-        } else {
-            plan.target.color_format(scene).expect("a colour view")
+        // A depth-only view's colour is a scratch nobody reads; its state is kept at zero.
+        let depth_only = plan.attachments.color.is_none();
+        let (format, color_load) = match plan.attachments.color {
+            Some(c) => (c.format, c.ops.load),
+            None => (TextureFormat::Rgba8Unorm, LoadOp::Load),
         };
-        let (depth_format, depth_clear) =
-            if depth_only { (DepthFormat::Depth32Float, 1.0) } else { (scene.depth_format, scene.depth_clear) };
-        let clear = round_either_way(format, &point(scene.clear_color));
-        let clear_depth = depth_either_way(depth_format, [f64::from(depth_clear); 2]);
+        let depth_format = plan.attachments.depth.format;
+        // `Load` of a texture nothing wrote: zeros (V-FUND: wgpu initialises every texture).
+        let loaded = |op: LoadOp<f32>| match op {
+            LoadOp::Clear(d) => d,
+            LoadOp::Load => 0.0,
+        };
+        let clear = match color_load {
+            LoadOp::Clear(c) => round_either_way(format, &point(c)),
+            LoadOp::Load => point([0.0; 4]),
+        };
+        let clear_depth = depth_either_way(depth_format, [f64::from(loaded(plan.attachments.depth.ops.load)); 2]);
         let mut state: Vec<Vec<Cand>> =
             vec![vec![Cand { color: clear, depth: clear_depth, applied: false, relaxed: false }]; (w * h) as usize];
         let sub_pixel = ulp_bits(self.p.sub_pixel_bits);
         for d in &plan.draws {
-            let pass = Pass { format, pipeline: &d.pipeline };
+            let pass = DrawWrite { format, pipeline: &d.pipeline };
             match d.id.item {
                 DrawItem::Sky => {
                     // The box surrounds the eye and covers every pixel, unless the pipeline culls
@@ -228,7 +235,8 @@ impl Ctx<'_> {
                     if d.pipeline.primitive.cull_mode == CullMode::Back {
                         continue;
                     }
-                    let ranges = sky::sky_ranges(scene, &plan.view, w, h, self.p);
+                    let DrawInputs::Sky { rotations } = &d.inputs else { unreachable!("a sky draw has sky inputs") };
+                    let ranges = sky::sky_ranges(scene, rotations, &plan.view, w, h, self.p);
                     // Depth 1.0, or just below it: V-FUND does not promise w / w = 1.
                     let depth = depth_either_way(depth_format, [1.0 - 1e-6, 1.0]);
                     for (i, r) in ranges.iter().enumerate() {
@@ -259,18 +267,25 @@ impl Ctx<'_> {
                     let shading = if depth_only {
                         None
                     } else {
-                        let (env, env_rotation): (Option<(&dyn CubeTexels, _)>, _) =
-                            match (&res.envs[oi], &ob.dynamic_env, &scene.sky) {
-                                (Some(env), Some(dy), _) => (Some((env as &dyn CubeTexels, dy.sampler)), None),
-                                (_, _, Some(sky)) => {
-                                    let rows = scene.sky_inverse_rotation().map(|r| {
-                                        let m = r.as_dmat3();
-                                        [m.row(0), m.row(1), m.row(2)]
-                                    });
-                                    (Some((sky.cube.as_ref() as &dyn CubeTexels, sky.sampler)), rows)
-                                }
-                                _ => (None, None),
-                            };
+                        let DrawInputs::Object { env } = &d.inputs else {
+                            unreachable!("an object draw has object inputs")
+                        };
+                        let (env, env_rotation): (Option<(&dyn CubeTexels, _)>, _) = match *env {
+                            Environment::Dynamic { object, sampler } => {
+                                let cube =
+                                    res.envs[object].as_ref().expect("environments are judged before their views");
+                                (Some((cube as &dyn CubeTexels, sampler)), None)
+                            }
+                            Environment::Sky { rotation, sampler } => {
+                                let sky = scene.sky.as_ref().expect("the plan reflects a sky only when there is one");
+                                let rows = rotation.map(|r| {
+                                    let m = r.as_dmat3();
+                                    [m.row(0), m.row(1), m.row(2)]
+                                });
+                                (Some((sky.cube.as_ref() as &dyn CubeTexels, sampler)), rows)
+                            }
+                            Environment::None => (None, None),
+                        };
                         // Block hulls for this draw's lookups (built on first use).
                         blocked = env.map(|(cube, sampler)| (super::hulls::Blocked::new(cube), sampler));
                         Some(ObjectShading {
@@ -366,8 +381,9 @@ impl Ctx<'_> {
     }
 }
 
-/// The intervals of `scene` under `p`.
-pub(crate) fn frame_intervals(scene: &Scene, p: &Precision) -> Result<Intervals> {
+/// The intervals of `plan`, a camera plan of `scene`, under `p`: the plan's first view judged after
+/// its shadows and environments.
+pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) -> Result<Intervals> {
     if scene.bake.is_some() {
         return Err(Error::Input {
             path: scene.path().to_path_buf(),
@@ -375,8 +391,7 @@ pub(crate) fn frame_intervals(scene: &Scene, p: &Precision) -> Result<Intervals>
         });
     }
     let ctx = Ctx { scene, p };
-    let plan = scene.plan();
-    let mut res = Resources { shadows: (0..scene.lights.len()).map(|_| None).collect(), envs: Vec::new() };
+    let mut res = RangeResources { shadows: (0..scene.lights.len()).map(|_| None).collect(), envs: Vec::new() };
     res.envs = (0..scene.objects.len()).map(|_| None).collect();
     for sp in &plan.shadows {
         let mut faces: [Vec<[f64; 2]>; 6] = Default::default();
@@ -413,15 +428,16 @@ pub(crate) fn frame_intervals(scene: &Scene, p: &Precision) -> Result<Intervals>
                 })
                 .collect();
         }
-        envs.push((ep.object, RangeCube::new(ep.size, faces, ep.mip_levels, TextureFormat::Rgba16Float)));
+        envs.push((ep.object, RangeCube::new(ep.size, faces, ep.mip_levels, ep.faces[0].color_format())));
     }
     for (i, cube) in envs {
         res.envs[i] = Some(cube);
     }
     let view = &plan.views[0];
     let state = ctx.run_view(view, &res)?;
-    let mut out = Intervals::new(view.width, view.height, scene.format);
-    let unorm = scene.format.is_unorm();
+    let format = view.color_format();
+    let mut out = Intervals::new(view.width, view.height, format);
+    let unorm = format.is_unorm();
     for (i, cands) in state.iter().enumerate() {
         if cands.iter().any(|c| c.color.iter().any(|ch| !(ch[0] > -BIG && ch[1] < BIG))) {
             out.set_unverifiable(i);

@@ -157,9 +157,16 @@ impl Intervals {
     }
 }
 
-/// The intervals of `scene` under `precision`.
+/// The intervals of `scene`'s camera frame under `precision`: [`plan_intervals`] of
+/// [`Scene::plan`].
 pub fn intervals(scene: &Scene, precision: &Precision) -> Result<Intervals> {
-    frame::frame_intervals(scene, precision)
+    plan_intervals(scene, &scene.plan(), precision)
+}
+
+/// The intervals of the frame `plan` (a camera plan of `scene`) draws under `precision`, judged
+/// with the plan's attachments, environments and rotations.
+pub fn plan_intervals(scene: &Scene, plan: &crate::frame::plan::FramePlan, precision: &Precision) -> Result<Intervals> {
+    frame::frame_intervals(scene, plan, precision)
 }
 
 /// One pixel outside its interval.

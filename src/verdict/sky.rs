@@ -64,7 +64,14 @@ fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
 
 /// Per pixel of a `w` x `h` view, the linear range of the sky's colour (its layers blended), or
 /// `None` where a direction is too short to select a face (anything goes).
-pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precision) -> Vec<Option<Range4>> {
+pub(crate) fn sky_ranges(
+    scene: &Scene,
+    rotations: &[Option<glam::Mat3>],
+    view: &View,
+    w: u32,
+    h: u32,
+    p: &Precision,
+) -> Vec<Option<Range4>> {
     let sky = scene.sky.as_ref().expect("a sky draw only where the scene has a sky");
     let m = view.sky_view_projection.as_dmat4();
     let rows = DMat3::from_cols(m.row(0).truncate(), m.row(1).truncate(), m.row(3).truncate()).transpose();
@@ -81,10 +88,11 @@ pub(crate) fn sky_ranges(scene: &Scene, view: &View, w: u32, h: u32, p: &Precisi
     }
     // Each cube map's own directions: the world's turned by the rotation the shader applies (its
     // f32 matrix, exactly), which adds the arithmetic of one more product to the error.
-    let samples: Vec<Sampled> = std::iter::once((&sky.cube, sky.sampler, &sky.rotation, None))
-        .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, &l.rotation, Some(l.blend))))
-        .map(|(cube, sampler, rotation, blend)| {
-            let m = rotation.inverse_at(scene.time).map(|m| m.as_dmat3());
+    let samples: Vec<Sampled> = std::iter::once((&sky.cube, sky.sampler, None))
+        .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, Some(l.blend))))
+        .zip(rotations)
+        .map(|((cube, sampler, blend), rotation)| {
+            let m = rotation.map(|m| m.as_dmat3());
             let grid = match m {
                 None => world.clone(),
                 Some(m) => world.iter().map(|&d| m * d).collect(),

@@ -429,3 +429,36 @@ fn goldens_pass_the_spec_verdict_on_gpus() {
         }
     }
 }
+
+/// The GPU executor reads the plan it is given, as the CPU's does: a camera view cleared to another
+/// colour, and reflective objects whose plan says they reflect nothing, render on both as the plan
+/// says (within the scene's tolerance), and differ from the scene's own frame.
+#[test]
+fn the_gpu_follows_the_plan_it_is_given() {
+    use skyrast::plan::{DrawInputs, Environment, LoadOp};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/envmap/dynamic.toml");
+    let scene = Scene::load(&path).unwrap();
+    let mut plan = scene.plan();
+    plan.views[0].attachments.color.as_mut().unwrap().ops.load = LoadOp::Clear([1.0, 0.0, 0.0, 1.0]);
+    // Without the camera's sky draw the clear shows.
+    plan.views[0].draws.retain(|d| d.id.item != skyrast::DrawItem::Sky);
+    for d in &mut plan.views[0].draws {
+        if let DrawInputs::Object { env } = &mut d.inputs {
+            *env = Environment::None;
+        }
+    }
+    let config = RasterConfig::default();
+    let cpu = scene.render_plan(&plan, config).unwrap().color.to_image().to_rgba8();
+    assert_eq!(cpu.get_pixel(0, 0).0, [255, 0, 0, 255], "the plan's clear");
+    let own = scene.render(config).unwrap().color.to_image().to_rgba8();
+    assert_ne!(cpu, own, "the plan changes the frame");
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        let Some(gpu) = gpu(backends) else { continue };
+        let g = gpu.render_plan(&scene, &plan, false).unwrap().color.to_image().to_rgba8();
+        assert_eq!(g.get_pixel(0, 0).0, [255, 0, 0, 255], "{}: the plan's clear", gpu.adapter_name());
+        let c = diff::compare_with_background(&cpu, &g, scene.check.tolerance, None).unwrap();
+        assert!(c.within_tolerance, "{}: {c:?}", gpu.adapter_name());
+        let c = diff::compare_with_background(&own, &g, scene.check.tolerance, None).unwrap();
+        assert!(!c.within_tolerance, "{}: the GPU drew the scene's frame, not the plan's", gpu.adapter_name());
+    }
+}

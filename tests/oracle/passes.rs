@@ -134,7 +134,7 @@ fn scene_file(rel: &str) -> Scene {
 /// view in the lecture's order; the frame reports its statistics under exactly the plan's ids.
 #[test]
 fn the_plan_orders_shadows_environments_and_the_camera() {
-    use skyrast::{DrawItem, Target};
+    use skyrast::{DrawItem, ViewTarget};
     let mut scene = scene_file("envmap/dynamic.toml");
     let lit = scene_file("shadows/sphere_on_floor.toml");
     scene.lights = lit.lights.clone();
@@ -143,7 +143,7 @@ fn the_plan_orders_shadows_environments_and_the_camera() {
     assert_eq!(plan.environments.len(), 1);
     assert_eq!(plan.views.len(), 1);
     for (k, face) in plan.shadows[0].faces.iter().enumerate() {
-        assert_eq!(face.target, Target::ShadowFace { light: 0, face: skyrast::CubeFace::ALL[k] });
+        assert_eq!(face.target, ViewTarget::ShadowFace { light: 0, face: skyrast::CubeFace::ALL[k] });
         let items: Vec<DrawItem> = face.draws.iter().map(|d| d.id.item).collect();
         assert_eq!(items, (0..5).map(DrawItem::Object).collect::<Vec<_>>(), "every opaque object, no sky");
         for d in &face.draws {
@@ -173,7 +173,7 @@ fn the_plan_orders_shadows_environments_and_the_camera() {
 #[test]
 fn statistics_are_found_by_id_not_by_name() {
     use skyrast::glam::Vec3;
-    use skyrast::{DrawId, DrawItem, Target};
+    use skyrast::{DrawId, DrawItem, ViewTarget};
     let camera = skyrast::Camera { position: Vec3::new(0.0, 0.0, 6.0), ..skyrast::Camera::default() };
     let mut builder = Scene::builder(64, 48)
         .camera(camera)
@@ -185,24 +185,24 @@ fn statistics_are_found_by_id_not_by_name() {
     }
     let scene = builder.build().unwrap();
     let frame = scene.render(RasterConfig::default()).unwrap();
-    let camera_sky = frame.stats(DrawId { pass: Pass::Sky, target: Target::Camera, item: DrawItem::Sky }).unwrap();
+    let camera_sky = frame.stats(DrawId { pass: Pass::Sky, target: ViewTarget::Camera, item: DrawItem::Sky }).unwrap();
     assert_eq!(frame.stats_of(DrawItem::Sky), camera_sky);
     assert_eq!(frame.pass_stats(Pass::Sky), camera_sky, "environment faces' sky draws are in their own pass");
     let env_sky: u64 = frame
         .draws
         .iter()
-        .filter(|d| d.id.item == DrawItem::Sky && d.id.target != Target::Camera)
+        .filter(|d| d.id.item == DrawItem::Sky && d.id.target != ViewTarget::Camera)
         .map(|d| d.stats.fragments_shaded)
         .sum();
     assert!(env_sky > 0, "the environment faces draw the sky too, so a lookup by the name \"sky\" would add them");
-    let first = DrawId { pass: Pass::Opaque, target: Target::Camera, item: DrawItem::Object(0) };
+    let first = DrawId { pass: Pass::Opaque, target: ViewTarget::Camera, item: DrawItem::Object(0) };
     assert_eq!(frame.stats_of(DrawItem::Object(0)), frame.stats(first).unwrap());
     assert_eq!(scene.objects[0].name, "object 1 (sphere)");
     assert_eq!(scene.objects[10].name, "object 11 (cube)");
     assert_eq!(first.label(&scene), "object 1 (sphere)");
     let in_env = DrawId {
         pass: Pass::Environment,
-        target: Target::EnvironmentFace { object: 0, face: skyrast::CubeFace::NegativeZ },
+        target: ViewTarget::EnvironmentFace { object: 0, face: skyrast::CubeFace::NegativeZ },
         item: DrawItem::Sky,
     };
     assert_eq!(in_env.label(&scene), "sky (face nz) for object 1 (sphere)");
@@ -292,5 +292,144 @@ fn depth_formats_quantize_what_they_test_and_store() {
     for z in d24.depth.texels() {
         let k = (f64::from(*z) * 16_777_215.0).round();
         assert_eq!(*z, (k / 16_777_215.0) as f32, "{z} is not a 24-bit code");
+    }
+}
+
+/// Two reflective spheres with environments of their own under a turning, layered sky, and a cube.
+fn two_mirrors(sky: bool) -> Scene {
+    use skyrast::glam::Vec3;
+    let camera = skyrast::Camera { position: Vec3::new(0.0, 0.5, 5.0), ..skyrast::Camera::default() };
+    let mut b = Scene::builder(48, 32).camera(camera).clear_color([0.1, 0.2, 0.3, 1.0]);
+    if sky {
+        b = b
+            .procedural_sky(skyrast::ProceduralSky::Debug, 8)
+            .sky_rotation(Vec3::Y, 30.0, 0.0)
+            .procedural_sky_layer(skyrast::ProceduralSky::Clouds, 8, skyrast::LayerBlend::Over)
+            .layer_rotation(Vec3::X, 10.0, 0.0);
+    }
+    b.object(
+        ObjectBuilder::new(MeshKind::Sphere)
+            .material(MaterialKind::Reflective)
+            .dynamic_env(8)
+            .position(Vec3::new(-1.2, 0.0, 0.0)),
+    )
+    .object(
+        ObjectBuilder::new(MeshKind::Sphere)
+            .material(MaterialKind::Reflective)
+            .dynamic_env(8)
+            .position(Vec3::new(1.2, 0.0, 0.0)),
+    )
+    .object(ObjectBuilder::new(MeshKind::Cube).scale(0.4).position(Vec3::new(0.0, 1.4, -1.0)))
+    .build()
+    .unwrap()
+}
+
+/// The plan says once what every executor used to work out from the scene: each view's attachments
+/// (the camera's in the scene's formats and clears, environments in rgba16float with their depth
+/// discarded, shadow faces depth only) and each draw's inputs (a reflective object's own environment
+/// in the camera's view and the sky's in the environments, no recursion; the sky's rotations as the
+/// world-to-sky matrices the shaders apply).
+#[test]
+fn the_plan_resolves_attachments_and_draw_inputs() {
+    use skyrast::plan::{DrawInputs, Environment, LoadOp, Operations, StoreOp};
+    use skyrast::{DepthFormat, DrawItem, TextureFormat};
+    let mut scene = two_mirrors(true);
+    scene.lights = scene_file("shadows/sphere_on_floor.toml").lights;
+    let plan = scene.plan();
+    let sky = scene.sky.as_ref().unwrap();
+    let camera = plan.views[0].attachments;
+    let color = camera.color.unwrap();
+    assert_eq!(
+        (color.format, color.ops),
+        (scene.format, Operations { load: LoadOp::Clear(scene.clear_color), store: StoreOp::Store })
+    );
+    assert_eq!(camera.depth.format, scene.depth_format);
+    assert_eq!(camera.depth.ops, Operations { load: LoadOp::Clear(scene.depth_clear), store: StoreOp::Store });
+    assert_eq!(plan.environments.len(), 2);
+    for env in &plan.environments {
+        for face in &env.faces {
+            let a = face.attachments;
+            assert_eq!(a.color.unwrap().format, TextureFormat::Rgba16Float);
+            assert_eq!(a.color.unwrap().ops.load, LoadOp::Clear(scene.clear_color));
+            assert_eq!(a.depth.ops.store, StoreOp::Discard);
+            for d in &face.draws {
+                if let DrawItem::Object(i) = d.id.item {
+                    // The other mirror too: environments see the sky, not each other's.
+                    let want = Environment::Sky { rotation: scene.sky_inverse_rotation(), sampler: sky.sampler };
+                    assert_eq!(d.inputs, DrawInputs::Object { env: want }, "object {i}");
+                }
+            }
+        }
+    }
+    assert!(scene.sky_inverse_rotation().is_some());
+    let rotations = vec![sky.rotation.inverse_at(scene.time), sky.layers[0].rotation.inverse_at(scene.time)];
+    assert!(rotations.iter().all(Option::is_some) && rotations[0] != rotations[1]);
+    for d in &plan.views[0].draws {
+        let want = match d.id.item {
+            DrawItem::Sky => DrawInputs::Sky { rotations: rotations.clone() },
+            DrawItem::Object(i) if i < 2 => {
+                let sampler = scene.objects[i].dynamic_env.unwrap().sampler;
+                DrawInputs::Object { env: Environment::Dynamic { object: i, sampler } }
+            }
+            DrawItem::Object(_) => {
+                DrawInputs::Object { env: Environment::Sky { rotation: rotations[0], sampler: sky.sampler } }
+            }
+        };
+        assert_eq!(d.inputs, want);
+    }
+    assert_eq!(plan.shadows.len(), 1);
+    for face in &plan.shadows[0].faces {
+        assert_eq!(face.attachments.color, None, "shadow faces are depth only");
+        assert_eq!(face.attachments.depth.format, DepthFormat::Depth32Float);
+        assert_eq!(face.attachments.depth.ops, Operations { load: LoadOp::Clear(1.0), store: StoreOp::Store });
+        assert!(face.draws.iter().all(|d| d.inputs == DrawInputs::Object { env: Environment::None }));
+    }
+    // Without a sky nothing is reflected but the objects' own environments.
+    let bare = two_mirrors(false).plan();
+    for d in bare.environments.iter().flat_map(|e| &e.faces).flat_map(|f| &f.draws) {
+        assert_eq!(d.inputs, DrawInputs::Object { env: Environment::None });
+    }
+}
+
+/// The CPU executor and the verdict read the plan, not the scene: a plan whose camera view clears to
+/// another colour, loads instead of clearing, or reflects nothing where the scene has an
+/// environment, gives that frame, and the verdict of that plan accepts it and rejects the scene's.
+#[test]
+fn executors_follow_the_plan_they_are_given() {
+    use skyrast::plan::{DrawInputs, Environment, LoadOp};
+    use skyrast::verdict::{judge_target, plan_intervals, Precision};
+    let scene = two_mirrors(false);
+    let config = RasterConfig::default();
+    let original = scene.render(config).unwrap();
+    let background = original.color.texels()[0];
+    assert_ne!(background, [1.0, 0.0, 0.0, 1.0], "the scene clears to another colour");
+    assert_ne!(background, [0.0; 4]);
+
+    let mut red = scene.plan();
+    let c = red.views[0].attachments.color.as_mut().unwrap();
+    c.ops.load = LoadOp::Clear([1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(scene.render_plan(&red, config).unwrap().color.texels()[0], [1.0, 0.0, 0.0, 1.0]);
+
+    let mut load = scene.plan();
+    load.views[0].attachments.color.as_mut().unwrap().ops.load = LoadOp::Load;
+    assert_eq!(scene.render_plan(&load, config).unwrap().color.texels()[0], [0.0; 4], "a new texture holds zeros");
+
+    let mut blind = scene.plan();
+    for d in &mut blind.views[0].draws {
+        if let DrawInputs::Object { env } = &mut d.inputs {
+            *env = Environment::None;
+        }
+    }
+    let dark = scene.render_plan(&blind, config).unwrap();
+    let changed =
+        (0..dark.color.texels().len()).filter(|&i| dark.color.texels()[i] != original.color.texels()[i]).count();
+    assert!(changed > 20, "the spheres reflect nothing: {changed} pixels changed");
+
+    let p = Precision::VULKAN_CORE;
+    let path = Path::new("<plan>");
+    for (plan, frame) in [(&red, scene.render_plan(&red, config).unwrap()), (&blind, dark)] {
+        let iv = plan_intervals(&scene, plan, &p).unwrap();
+        assert!(judge_target(&iv, &frame.color, path).unwrap().passed(), "the plan's frame is inside its intervals");
+        assert!(!judge_target(&iv, &original.color, path).unwrap().passed(), "the scene's frame is not");
     }
 }

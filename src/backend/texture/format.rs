@@ -1,6 +1,6 @@
 //! wgpu texel formats: what each one is ([`format_info`]), and its texels' bytes to values and back
 //! (docs/DESIGN.md §1, §5): sRGB through the exact tables, unorm as `code / max` and rounded to
-//! nearest on write (`texture::color`), binary16 to nearest even, depth as `DepthFormat` keeps it.
+//! nearest on write (`color`), binary16 to nearest even, depth as `DepthFormat` keeps it.
 //!
 //! Decoded texels are four 32-bit patterns: f32 bits for float, normalized and depth formats (a
 //! depth value in component 0), the integer's bits for the integer formats. Missing channels read
@@ -8,8 +8,8 @@
 
 use wgpu::{AstcBlock, AstcChannel, TextureFormat as F};
 
+use crate::color::{f32_to_unorm8, linear_to_srgb8, srgb8_to_linear, unorm8_to_f32};
 use crate::texture::blocks::Encoding;
-use crate::texture::color::{f32_to_unorm8, linear_to_srgb8, srgb8_to_linear, unorm8_to_f32};
 
 /// How a shader reads a format (WebGPU's texture sample types).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

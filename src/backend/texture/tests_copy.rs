@@ -200,7 +200,7 @@ fn texture_to_texture_copies() {
 fn clears_and_render_target_writes() {
     let mut t = TextureData::new(&descriptor(F::Bgra8UnormSrgb, [4, 2, 2], 1, D::D2)).expect("valid");
     t.clear_color(0, 1, wgpu::Color { r: 1.0, g: 0.5, b: 0.0, a: 0.25 });
-    let s = crate::texture::color::linear_to_srgb8(0.5);
+    let s = crate::color::linear_to_srgb8(0.5);
     assert!(t.subresource(0, 1).chunks_exact(4).all(|c| c == [0, s, 255, 64]));
     assert!(t.subresource(0, 0).iter().all(|&b| b == 0), "other layers untouched");
     // A write through subresource_mut drops the decoded copy.

@@ -5,9 +5,9 @@ use wgpu::TextureFormat as F;
 
 use super::format::{decode_texel, is_integer};
 use super::*;
+use crate::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
 use crate::pipeline::target::DepthFormat;
 use crate::texture::blocks::Encoding;
-use crate::texture::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
 
 /// Every format the module supports uncompressed, and a sample of the compressed ones.
 pub(super) const UNCOMPRESSED: [F; 25] = [

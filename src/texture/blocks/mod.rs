@@ -26,8 +26,8 @@ mod eac;
 #[cfg(feature = "backend")]
 pub(crate) use eac::s11;
 
+use crate::color::{srgb8_to_linear, unorm8_to_f32};
 use crate::pipeline::target::TextureFormat;
-use crate::texture::color::{srgb8_to_linear, unorm8_to_f32};
 
 /// How a container's texels are encoded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

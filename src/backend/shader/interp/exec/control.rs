@@ -3,7 +3,7 @@
 use naga::Statement as St;
 
 use super::lanes::{g, ZERO};
-use super::machine::{Machine, Target};
+use super::machine::{BranchTarget, Machine};
 use crate::backend::shader::interp::compile::{Expr, Func, R};
 use crate::backend::shader::interp::MAX_LOOP_ITERATIONS;
 
@@ -117,7 +117,7 @@ impl Machine<'_> {
                         *m = unmatched;
                     }
                 }
-                self.targets.push(Target { is_loop: false, brk: 0, cont: 0 });
+                self.targets.push(BranchTarget { is_loop: false, brk: 0, cont: 0 });
                 let (mut fall, mut after) = (0u128, 0u128);
                 for (case, &m) in cases.iter().zip(&entry) {
                     *active = m | fall;
@@ -135,7 +135,7 @@ impl Machine<'_> {
                 *active = after | fall | t;
             }
             St::Loop { body, continuing, break_if } => {
-                self.targets.push(Target { is_loop: true, brk: 0, cont: 0 });
+                self.targets.push(BranchTarget { is_loop: true, brk: 0, cont: 0 });
                 let ti = self.targets.len() - 1;
                 let mut iterations = 0;
                 loop {

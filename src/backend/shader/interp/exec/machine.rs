@@ -4,7 +4,7 @@ use crate::backend::shader::interp::compile::{Code, Reg};
 use crate::backend::shader::Resources;
 
 /// A construct `break` or `continue` leaves: the lanes that left it so far.
-pub(super) struct Target {
+pub(super) struct BranchTarget {
     pub(super) is_loop: bool,
     pub(super) brk: u128,
     pub(super) cont: u128,
@@ -18,5 +18,5 @@ pub(super) struct Machine<'a> {
     pub(super) n: usize,
     pub(super) res: &'a dyn Resources,
     pub(super) discarded: u128,
-    pub(super) targets: Vec<Target>,
+    pub(super) targets: Vec<BranchTarget>,
 }

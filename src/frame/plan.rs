@@ -7,16 +7,22 @@
 //! environments of reflective objects that ask for one (six colour views each, then a mip chain),
 //! and the views the caller asked for (the camera's, or six faces baked from a point). Execute them
 //! in that order: environments read the shadow cubes, the final views read both.
+//!
+//! The plan also says once what executors would otherwise each work out from the scene: every view's
+//! attachments (formats, how they load and store) and every draw's inputs (the environment a
+//! reflection samples, the sky's rotations as the matrices the shaders apply). Executors read those
+//! here, and the scene only for what is drawn (meshes, materials, lights, textures).
 
-use glam::Vec3;
+use glam::{Mat3, Vec3};
 
 use crate::cube::CubeFace;
 use crate::pipeline::state::{CompareFunction, DepthState, FrontFace, PipelineState};
-use crate::pipeline::target::TextureFormat;
+use crate::pipeline::target::{DepthFormat, TextureFormat};
 use crate::render::light::{LightKind, SHADOW_FAR, SHADOW_NEAR};
 use crate::render::sky::SkyOrder;
 use crate::render::view::View;
 use crate::scene::Scene;
+use crate::texture::sampler::Sampler;
 
 /// The pass a draw belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -58,7 +64,7 @@ pub enum DrawItem {
 
 /// Where a view's draws go.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Target {
+pub enum ViewTarget {
     /// The frame the camera sees.
     Camera,
     /// One face of a cube map baked from a point ([`Scene::bake_cube`]).
@@ -79,17 +85,99 @@ pub enum Target {
     },
 }
 
-impl Target {
-    /// The colour format the view renders into, or `None` for depth-only shadow faces.
-    /// Dynamic environments are `rgba16float` whatever the scene's output format.
-    #[must_use]
-    pub fn color_format(self, scene: &Scene) -> Option<TextureFormat> {
-        match self {
-            Target::Camera | Target::BakeFace(_) => Some(scene.format),
-            Target::EnvironmentFace { .. } => Some(TextureFormat::Rgba16Float),
-            Target::ShadowFace { .. } => None,
-        }
-    }
+/// How an attachment starts a view, as wgpu's `LoadOp`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LoadOp<V> {
+    /// Every texel set to the value (linear RGBA for colour, a depth for depth).
+    Clear(V),
+    /// What the texture held; a texture nothing wrote yet holds zeros (wgpu initialises it so).
+    Load,
+}
+
+/// What happens to an attachment at the end of a view, as wgpu's `StoreOp`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StoreOp {
+    /// Kept: read later in the frame, or the frame's result.
+    Store,
+    /// Not needed after the view (a cube face's depth buffer).
+    Discard,
+}
+
+/// An attachment's load and store, as wgpu's `Operations`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Operations<V> {
+    /// How it starts.
+    pub load: LoadOp<V>,
+    /// How it ends.
+    pub store: StoreOp,
+}
+
+/// A view's colour attachment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColorAttachment {
+    /// Its format: the scene's for the camera and baked faces, `rgba16float` for dynamic
+    /// environments whatever the scene's output format.
+    pub format: TextureFormat,
+    /// Its load (a linear RGBA clear) and store.
+    pub ops: Operations<[f32; 4]>,
+}
+
+/// A view's depth attachment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthAttachment {
+    /// Its format: the scene's for colour views, `depth32float` for shadow faces.
+    pub format: DepthFormat,
+    /// Its load and store.
+    pub ops: Operations<f32>,
+}
+
+/// What a view draws into.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attachments {
+    /// The colour attachment; `None` for depth-only views (shadow faces).
+    pub color: Option<ColorAttachment>,
+    /// The depth attachment.
+    pub depth: DepthAttachment,
+}
+
+/// The cube map a reflection samples, resolved by the plan: the object's own dynamic environment
+/// where it has one and the view is not one of the environments (no recursion), else the sky with
+/// the sky's rotation, else nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Environment {
+    /// Nothing to reflect: no sky and no dynamic environment.
+    None,
+    /// The sky's cube map, through its sampler; directions turned by `rotation` (world to sky, the
+    /// matrix the shader applies; `None`: unrotated, applied as no product).
+    Sky {
+        /// World-to-sky rotation.
+        rotation: Option<Mat3>,
+        /// The sky's sampler.
+        sampler: Sampler,
+    },
+    /// The dynamic environment of `Scene::objects[object]`, rendered earlier in the frame.
+    Dynamic {
+        /// The reflective object whose environment it is.
+        object: usize,
+        /// The sampler its reflection uses.
+        sampler: Sampler,
+    },
+}
+
+/// What a draw reads besides its mesh, material and the lights, resolved by the plan.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DrawInputs {
+    /// The sky box: the world-to-sky rotation of each of its cube maps, the sky's first, then its
+    /// layers' in order (`None`: unrotated).
+    Sky {
+        /// One per cube map.
+        rotations: Vec<Option<Mat3>>,
+    },
+    /// An object.
+    Object {
+        /// What its reflection samples (`Environment::None` in depth-only views).
+        env: Environment,
+    },
 }
 
 /// A draw's identity in a frame: which pass, which view, what is drawn. Both renderers report their
@@ -99,7 +187,7 @@ pub struct DrawId {
     /// The pass it belongs to.
     pub pass: Pass,
     /// The view it draws into.
-    pub target: Target,
+    pub target: ViewTarget,
     /// What it draws.
     pub item: DrawItem,
 }
@@ -114,41 +202,57 @@ impl DrawId {
             DrawItem::Object(i) => scene.objects.get(i).map_or_else(|| format!("object {}", i + 1), |o| o.name.clone()),
         };
         match self.target {
-            Target::Camera => item,
-            Target::BakeFace(face) => format!("{item} (face {})", face.short_name()),
-            Target::ShadowFace { face, .. } => format!("{item} into shadow {}", face.short_name()),
-            Target::EnvironmentFace { object, face } => {
+            ViewTarget::Camera => item,
+            ViewTarget::BakeFace(face) => format!("{item} (face {})", face.short_name()),
+            ViewTarget::ShadowFace { face, .. } => format!("{item} into shadow {}", face.short_name()),
+            ViewTarget::EnvironmentFace { object, face } => {
                 let owner = DrawItem::Object(object);
-                let owner = DrawId { pass: self.pass, target: Target::Camera, item: owner }.label(scene);
+                let owner = DrawId { pass: self.pass, target: ViewTarget::Camera, item: owner }.label(scene);
                 format!("{item} (face {}) for {owner}", face.short_name())
             }
         }
     }
 }
 
-/// One draw of a view: its id and the pipeline state it runs with, already as the view needs it
-/// (front face flipped in mirrored cube-face views; depth-only state in shadow faces).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One draw of a view: its id, the pipeline state it runs with, already as the view needs it
+/// (front face flipped in mirrored cube-face views; depth-only state in shadow faces), and its
+/// inputs.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PlannedDraw {
     /// The draw.
     pub id: DrawId,
     /// Its pipeline state, as the view needs it.
     pub pipeline: PipelineState,
+    /// What it reads.
+    pub inputs: DrawInputs,
 }
 
 /// One view: a point of view, a target of `width` x `height`, and its draws in order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewPlan {
     /// Where it draws.
-    pub target: Target,
+    pub target: ViewTarget,
     /// The point of view.
     pub view: View,
     /// Target width in pixels.
     pub width: u32,
     /// Target height in pixels.
     pub height: u32,
+    /// What it draws into.
+    pub attachments: Attachments,
     /// Its draws, in order.
     pub draws: Vec<PlannedDraw>,
+}
+
+impl ViewPlan {
+    /// The colour attachment's format, for the colour views every colour pass draws into.
+    ///
+    /// # Panics
+    /// On a depth-only view: the plan gives colour draws only to views with colour.
+    #[must_use]
+    pub fn color_format(&self) -> TextureFormat {
+        self.attachments.color.expect("colour passes draw only into colour views").format
+    }
 }
 
 /// A shadowed point light's depth cube.
@@ -216,7 +320,7 @@ impl Scene {
     #[must_use]
     pub fn plan(&self) -> FramePlan {
         let view = View::from_camera(&self.camera, self.width, self.height);
-        let main = self.color_view(Target::Camera, view, self.width, self.height, None);
+        let main = self.color_view(ViewTarget::Camera, view, self.width, self.height, None);
         FramePlan { shadows: self.shadow_plans(), environments: self.environment_plans(), views: vec![main] }
     }
 
@@ -228,7 +332,7 @@ impl Scene {
             .into_iter()
             .map(|face| {
                 let view = View::cube_face(at, face, self.camera.near, self.camera.far);
-                self.color_view(Target::BakeFace(face), view, size, size, None)
+                self.color_view(ViewTarget::BakeFace(face), view, size, size, None)
             })
             .collect();
         FramePlan { shadows: self.shadow_plans(), environments: self.environment_plans(), views }
@@ -262,20 +366,62 @@ impl Scene {
     }
 
     /// A colour view; draws of an environment face belong to the environment pass.
-    fn color_view(&self, target: Target, view: View, width: u32, height: u32, exclude: Option<usize>) -> ViewPlan {
+    fn color_view(&self, target: ViewTarget, view: View, width: u32, height: u32, exclude: Option<usize>) -> ViewPlan {
         let draws = self
             .draw_order(&view, exclude)
             .into_iter()
             .map(|(pass, item)| {
-                let state = match item {
-                    DrawItem::Sky => &self.sky.as_ref().expect("a sky draw only when the scene has a sky").pipeline,
-                    DrawItem::Object(i) => &self.objects[i].pipeline,
+                let (state, inputs) = match item {
+                    DrawItem::Sky => {
+                        let sky = self.sky.as_ref().expect("a sky draw only when the scene has a sky");
+                        (&sky.pipeline, DrawInputs::Sky { rotations: self.sky_rotations() })
+                    }
+                    DrawItem::Object(i) => {
+                        (&self.objects[i].pipeline, DrawInputs::Object { env: self.environment(i, target) })
+                    }
                 };
-                let pass = if matches!(target, Target::EnvironmentFace { .. }) { Pass::Environment } else { pass };
-                PlannedDraw { id: DrawId { pass, target, item }, pipeline: through(&view, state) }
+                let pass = if matches!(target, ViewTarget::EnvironmentFace { .. }) { Pass::Environment } else { pass };
+                PlannedDraw { id: DrawId { pass, target, item }, pipeline: through(&view, state), inputs }
             })
             .collect();
-        ViewPlan { target, view, width, height, draws }
+        let color_format = match target {
+            ViewTarget::EnvironmentFace { .. } => TextureFormat::Rgba16Float,
+            _ => self.format,
+        };
+        // A cube face's depth is not read after its view; the camera's is part of the frame.
+        let depth_store = if target == ViewTarget::Camera { StoreOp::Store } else { StoreOp::Discard };
+        let attachments = Attachments {
+            color: Some(ColorAttachment {
+                format: color_format,
+                ops: Operations { load: LoadOp::Clear(self.clear_color), store: StoreOp::Store },
+            }),
+            depth: DepthAttachment {
+                format: self.depth_format,
+                ops: Operations { load: LoadOp::Clear(self.depth_clear), store: depth_store },
+            },
+        };
+        ViewPlan { target, view, width, height, attachments, draws }
+    }
+
+    /// The world-to-sky rotation of each of the sky's cube maps (the sky's, then its layers').
+    fn sky_rotations(&self) -> Vec<Option<Mat3>> {
+        let Some(sky) = &self.sky else { return Vec::new() };
+        std::iter::once(&sky.rotation)
+            .chain(sky.layers.iter().map(|l| &l.rotation))
+            .map(|r| r.inverse_at(self.time))
+            .collect()
+    }
+
+    /// What object `i`'s reflection samples in a view into `target`: environments are rendered
+    /// before the views that read them, and each sees the sky (no recursion).
+    fn environment(&self, i: usize, target: ViewTarget) -> Environment {
+        match (&self.objects[i].dynamic_env, &self.sky) {
+            (Some(dynamic), _) if !matches!(target, ViewTarget::EnvironmentFace { .. }) => {
+                Environment::Dynamic { object: i, sampler: dynamic.sampler }
+            }
+            (_, Some(sky)) => Environment::Sky { rotation: self.sky_inverse_rotation(), sampler: sky.sampler },
+            _ => Environment::None,
+        }
     }
 
     /// Shadow cubes of shadowed point lights, in light order: the opaque objects, depth only.
@@ -291,7 +437,7 @@ impl Scene {
                 .into_iter()
                 .map(|face| {
                     let view = View::cube_face(position, face, SHADOW_NEAR, SHADOW_FAR);
-                    let target = Target::ShadowFace { light, face };
+                    let target = ViewTarget::ShadowFace { light, face };
                     let draws = (0..self.objects.len())
                         .filter(|&i| self.objects[i].blend.is_none())
                         .map(|i| {
@@ -302,10 +448,19 @@ impl Scene {
                             PlannedDraw {
                                 id: DrawId { pass: Pass::Shadow, target, item: DrawItem::Object(i) },
                                 pipeline,
+                                inputs: DrawInputs::Object { env: Environment::None },
                             }
                         })
                         .collect();
-                    ViewPlan { target, view, width: size, height: size, draws }
+                    // Depth only, cleared to the far plane; the depth is the shadow map.
+                    let attachments = Attachments {
+                        color: None,
+                        depth: DepthAttachment {
+                            format: DepthFormat::Depth32Float,
+                            ops: Operations { load: LoadOp::Clear(1.0), store: StoreOp::Store },
+                        },
+                    };
+                    ViewPlan { target, view, width: size, height: size, attachments, draws }
                 })
                 .collect();
             plans.push(ShadowPlan { light, at: position, size, faces });
@@ -322,7 +477,13 @@ impl Scene {
                 .into_iter()
                 .map(|face| {
                     let view = View::cube_face(ob.center, face, self.camera.near, self.camera.far);
-                    self.color_view(Target::EnvironmentFace { object, face }, view, env.size, env.size, Some(object))
+                    self.color_view(
+                        ViewTarget::EnvironmentFace { object, face },
+                        view,
+                        env.size,
+                        env.size,
+                        Some(object),
+                    )
                 })
                 .collect();
             plans.push(EnvironmentPlan { object, size: env.size, mip_levels: env.mip_levels, faces });

@@ -7,12 +7,12 @@ use glam::Vec3;
 
 use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
+use crate::frame::plan::{DrawId, DrawInputs, DrawItem, Environment, FramePlan, LoadOp, Pass, ViewPlan, ViewTarget};
 use crate::pipeline::raster::{RasterConfig, RenderPass};
 use crate::pipeline::stats::PipelineStatistics;
 use crate::pipeline::target::{ColorTarget, DepthTarget, TextureFormat};
 use crate::render::light::ShadowCube;
 use crate::render::material::{DepthOnlyShader, MaterialShader, ShadedLight};
-use crate::render::plan::{DrawId, DrawItem, FramePlan, Pass, Target, ViewPlan};
 use crate::render::sky::draw_sky;
 use crate::scene::Scene;
 
@@ -47,7 +47,7 @@ impl Frame {
     /// environment faces); zero when it was not drawn there.
     #[must_use]
     pub fn stats_of(&self, item: DrawItem) -> PipelineStatistics {
-        sum(self.draws.iter().filter(|d| d.id.target == Target::Camera && d.id.item == item))
+        sum(self.draws.iter().filter(|d| d.id.target == ViewTarget::Camera && d.id.item == item))
     }
 
     /// The statistics of one pass, summed over its draws in every view.
@@ -66,20 +66,27 @@ fn sum<'a>(draws: impl Iterator<Item = &'a DrawStats>) -> PipelineStatistics {
 }
 
 /// What the passes of one view share: shadow maps per light and dynamic environments per object.
-struct Resources {
+struct CpuResources {
     lights: Vec<ShadedLight>,
     /// Indexed like `Scene::objects`; `None` where the object uses the sky (or is not reflective).
     envs: Vec<Option<Arc<CubeTexture>>>,
 }
 
 impl Scene {
-    /// Renders the frame the camera sees, on `config.threads` threads (0: rayon's current pool).
+    /// Renders the frame the camera sees, on `config.threads` threads (0: rayon's current pool):
+    /// [`render_plan`](Self::render_plan) of [`plan`](Self::plan).
     pub fn render(&self, config: RasterConfig) -> Result<Frame> {
-        let plan = self.plan();
-        self.check_plan_memory(&plan, config)?;
+        self.render_plan(&self.plan(), config)
+    }
+
+    /// Executes `plan`, a plan of this scene (its shadows, environments, then its first view, the
+    /// frame returned): attachments, environments and rotations as the plan says, meshes,
+    /// materials and lights from the scene.
+    pub fn render_plan(&self, plan: &FramePlan, config: RasterConfig) -> Result<Frame> {
+        self.check_plan_memory(plan, config)?;
         config.install(|| {
             let mut draws = Vec::new();
-            let resources = self.resources(&plan, config, &mut draws)?;
+            let resources = self.resources(plan, config, &mut draws)?;
             let (color, depth) = self.render_view(&plan.views[0], &resources, config, &mut draws)?;
             Ok(Frame { color, depth, draws })
         })
@@ -93,9 +100,10 @@ impl Scene {
         // The frame's own targets exist already; the plan's resources are allocated anew.
         self.check_plan_memory(&plan, config)?;
         let view = &plan.views[0];
-        if (frame.color.width(), frame.color.height(), frame.color.format()) != (view.width, view.height, self.format)
+        let (color_format, depth_format) = (view.color_format(), view.attachments.depth.format);
+        if (frame.color.width(), frame.color.height(), frame.color.format()) != (view.width, view.height, color_format)
             || (frame.depth.width(), frame.depth.height(), frame.depth.format())
-                != (view.width, view.height, self.depth_format)
+                != (view.width, view.height, depth_format)
         {
             return Err(crate::error::Error::InvalidArgument(format!(
                 "render_into: the frame is {}x{} {}, the scene renders {}x{} {}",
@@ -104,14 +112,19 @@ impl Scene {
                 frame.color.format(),
                 view.width,
                 view.height,
-                self.format
+                color_format
             )));
         }
         config.install(|| {
             frame.draws.clear();
             let resources = self.resources(&plan, config, &mut frame.draws)?;
-            frame.color.clear(self.clear_color);
-            frame.depth.clear_deferred(self.depth_clear);
+            // `Load` keeps what the reused frame holds, as a reused texture would.
+            if let LoadOp::Clear(c) = view.attachments.color.expect("the camera's view has colour").ops.load {
+                frame.color.clear(c);
+            }
+            if let LoadOp::Clear(d) = view.attachments.depth.ops.load {
+                frame.depth.clear_deferred(d);
+            }
             // A sky alone leaves the clear deferred; reading the frame's depth writes it out.
             self.draw_view(view, &resources, config, &mut frame.draws, &mut frame.color, &mut frame.depth)
         })
@@ -144,13 +157,8 @@ impl Scene {
         need.check(config.max_memory, self.path())
     }
 
-    /// The colour format the plan gives a view (dynamic environments are rgba16float).
-    fn color_format(&self, view: &ViewPlan) -> TextureFormat {
-        view.target.color_format(self).expect("colour passes draw only into colour views")
-    }
-
     /// Shadow maps and dynamic environments.
-    fn resources(&self, plan: &FramePlan, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<Resources> {
+    fn resources(&self, plan: &FramePlan, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<CpuResources> {
         let mut lights: Vec<ShadedLight> =
             self.lights.iter().map(|l| ShadedLight { light: *l, shadow: None }).collect();
         for shadow in &plan.shadows {
@@ -160,7 +168,7 @@ impl Scene {
             }
             lights[shadow.light].shadow = Some(Arc::new(ShadowCube { center: shadow.at, size: shadow.size, faces }));
         }
-        let mut resources = Resources { lights, envs: vec![None; self.objects.len()] };
+        let mut resources = CpuResources { lights, envs: vec![None; self.objects.len()] };
         // Every environment sees the others' objects with the sky as their environment (the plan
         // leaves the object itself out), so they are rendered against `resources` without any.
         let mut envs = vec![None; self.objects.len()];
@@ -174,8 +182,9 @@ impl Scene {
 
     /// One shadow face: its draws, depth only. Returns the depth texels.
     fn render_depth(&self, view: &ViewPlan, config: RasterConfig, draws: &mut Vec<DrawStats>) -> Result<Vec<f32>> {
+        // The pass writes colour somewhere: a scratch target nobody reads (the view has none).
         let mut color = ColorTarget::try_new(view.width, view.height, TextureFormat::Rgba8Unorm)?;
-        let mut depth = DepthTarget::try_new(view.width, view.height, 1.0)?;
+        let mut depth = new_depth(view)?;
         {
             let mut pass = RenderPass::try_new(&mut color, Some(&mut depth), config)?;
             for d in &view.draws {
@@ -195,7 +204,7 @@ impl Scene {
         &self,
         views: &[ViewPlan],
         size: u32,
-        resources: &Resources,
+        resources: &CpuResources,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
         progress: &mut dyn FnMut(CubeFace),
@@ -206,7 +215,7 @@ impl Scene {
             faces.push(color.into_texels());
             progress(face);
         }
-        let format = self.color_format(&views[0]);
+        let format = views[0].color_format();
         Ok(CubeMap::from_face_texels(size, format, faces.try_into().expect("six faces")))
     }
 
@@ -214,13 +223,17 @@ impl Scene {
     fn render_view(
         &self,
         plan: &ViewPlan,
-        resources: &Resources,
+        resources: &CpuResources,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
     ) -> Result<(ColorTarget, DepthTarget)> {
-        let mut color = ColorTarget::try_new(plan.width, plan.height, self.color_format(plan))?;
-        color.clear(self.clear_color);
-        let mut depth = DepthTarget::try_new_with_format(plan.width, plan.height, self.depth_clear, self.depth_format)?;
+        let attachment = plan.attachments.color.expect("colour passes draw only into colour views");
+        // A new target holds zeros, which is what `Load` of a texture nothing wrote gives.
+        let mut color = ColorTarget::try_new(plan.width, plan.height, attachment.format)?;
+        if let LoadOp::Clear(c) = attachment.ops.load {
+            color.clear(c);
+        }
+        let mut depth = new_depth(plan)?;
         self.draw_view(plan, resources, config, draws, &mut color, &mut depth)?;
         Ok((color, depth))
     }
@@ -229,7 +242,7 @@ impl Scene {
     fn draw_view(
         &self,
         plan: &ViewPlan,
-        resources: &Resources,
+        resources: &CpuResources,
         config: RasterConfig,
         draws: &mut Vec<DrawStats>,
         color: &mut ColorTarget,
@@ -242,7 +255,10 @@ impl Scene {
                 let stats = match d.id.item {
                     DrawItem::Sky => {
                         let sky = self.sky.as_ref().expect("the plan draws a sky only when the scene has one");
-                        let shader = sky.shader(view.sky_view_projection, self.time);
+                        let DrawInputs::Sky { rotations } = &d.inputs else {
+                            unreachable!("a sky draw has sky inputs")
+                        };
+                        let shader = sky.shader(view.sky_view_projection, rotations);
                         draw_sky(&mut pass, &d.pipeline, &shader)?
                     }
                     DrawItem::Object(i) => {
@@ -250,13 +266,21 @@ impl Scene {
                         let mut shader = MaterialShader::new(ob.world, view.view_projection, view.eye, &ob.material);
                         shader.lights = &resources.lights;
                         shader.ambient = self.ambient;
-                        shader.env = match (&resources.envs[i], &ob.dynamic_env, &self.sky) {
-                            (Some(env), Some(d), _) => Some((env.as_ref(), d.sampler)),
-                            (_, _, Some(sky)) => {
-                                shader.env_rotation = self.sky_inverse_rotation();
-                                Some((sky.cube.as_ref(), sky.sampler))
+                        let DrawInputs::Object { env } = &d.inputs else {
+                            unreachable!("an object draw has object inputs")
+                        };
+                        shader.env = match *env {
+                            Environment::Dynamic { object, sampler } => {
+                                let cube =
+                                    resources.envs[object].as_ref().expect("environments render before their views");
+                                Some((cube.as_ref(), sampler))
                             }
-                            _ => None,
+                            Environment::Sky { rotation, sampler } => {
+                                let sky = self.sky.as_ref().expect("the plan reflects a sky only when there is one");
+                                shader.env_rotation = rotation;
+                                Some((sky.cube.as_ref(), sampler))
+                            }
+                            Environment::None => None,
                         };
                         pass.draw(&d.pipeline, &shader, &ob.vertices, &ob.indices)?
                     }
@@ -266,4 +290,14 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// A view's depth target, as its depth attachment says (a clear; `Load` of a new one: zeros).
+fn new_depth(view: &ViewPlan) -> Result<DepthTarget> {
+    let a = view.attachments.depth;
+    let clear = match a.ops.load {
+        LoadOp::Clear(d) => d,
+        LoadOp::Load => 0.0,
+    };
+    DepthTarget::try_new_with_format(view.width, view.height, clear, a.format)
 }

@@ -9,9 +9,9 @@
 use std::collections::HashSet;
 
 use crate::cube::CubeFace;
+use crate::frame::plan::FramePlan;
 use crate::limits::{texels_bytes, MemoryEstimate, TEXEL_BYTES};
 use crate::render::material::MeshVertex;
-use crate::render::plan::FramePlan;
 use crate::scene::Scene;
 
 impl Scene {
@@ -67,7 +67,7 @@ impl Scene {
         // Colour (four f32) and depth (one f32), and for a cube or shadow face the copy it keeps.
         let per_view = views
             .map(|v| {
-                let copy = if v.target == crate::render::plan::Target::Camera { 0 } else { TEXEL_BYTES };
+                let copy = if v.target == crate::frame::plan::ViewTarget::Camera { 0 } else { TEXEL_BYTES };
                 pixels(v.width, v.height) * (TEXEL_BYTES + 4 + copy)
             })
             .max();
