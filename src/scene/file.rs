@@ -421,6 +421,9 @@ pub(super) struct ObjectFile {
     pub(super) texture: Option<PathBuf>,
     #[serde(default = "default_srgb")]
     pub(super) texture_format: TextureFormat,
+    /// The texture, stored as `texture_format`, viewed as that format's sRGB (`true`) or linear
+    /// twin, as a wgpu view with `view_formats` does.
+    pub(super) srgb: Option<bool>,
     #[serde(default)]
     pub(super) address_mode: AddressMode,
     #[serde(default = "default_uv_scale")]

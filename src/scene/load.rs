@@ -287,6 +287,10 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
         Quat::from_euler(EulerRot::XYZ, r[0], r[1], r[2]),
         Vec3::from_array(ob.position),
     );
+    if ob.srgb.is_some() && ob.texture.is_none() {
+        return Err(Error::scene(path, format!("{what} srgb views a texture file and there is no `texture`"))
+            .with_key(format!("{what} srgb")));
+    }
     if ob.texture.is_some() && ob.code_texture.is_some() {
         return Err(Error::scene(path, format!("{what} has a texture file and a texture given in code"))
             .with_key(format!("{what} texture")));
@@ -303,6 +307,19 @@ fn load_object(ob: &ObjectFile, i: usize, has_sky: bool, inputs: &mut Inputs) ->
                     inputs.textures.insert(key, tex.clone());
                     tex
                 }
+            };
+            let tex = match ob.srgb {
+                None => tex,
+                Some(srgb) => Arc::new(tex.viewed_as_srgb(srgb).ok_or_else(|| {
+                    let format = ob.texture_format;
+                    Error::scene(
+                        path,
+                        format!(
+                            "{what} srgb = {srgb} does not apply to texture_format \"{format}\": it has no sRGB twin"
+                        ),
+                    )
+                    .with_key(format!("{what} srgb"))
+                })?),
             };
             let sampler = Sampler {
                 address_mode_u: ob.address_mode,

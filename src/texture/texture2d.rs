@@ -146,6 +146,25 @@ impl Texture2D {
         Ok(self)
     }
 
+    /// The same stored codes, every level, decoded as the format's sRGB (`srgb`) or linear twin,
+    /// as a wgpu view with `view_formats` reads them; `None` for a format without a twin (the float
+    /// ones). The chain is not rebuilt: a view reinterprets what the levels hold.
+    #[must_use]
+    pub fn viewed_as_srgb(&self, srgb: bool) -> Option<Self> {
+        let twin = self.format.srgb_twin(srgb)?;
+        let levels = self
+            .levels
+            .iter()
+            .map(|l| Level {
+                width: l.width,
+                height: l.height,
+                // Every held value is a code's decoding, so encoding gives that code back exactly.
+                texels: l.texels.iter().map(|&t| twin.decode8(self.format.encode8(t))).collect(),
+            })
+            .collect();
+        Some(Self { format: twin, levels })
+    }
+
     /// Width of level 0.
     #[must_use]
     pub fn width(&self) -> u32 {

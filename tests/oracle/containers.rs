@@ -411,6 +411,66 @@ fn srgb_views_a_container_as_its_twin() {
     }
 }
 
+/// `[[object]] srgb` views an object's texture, stored as `texture_format`, as that format's sRGB
+/// or linear twin, every level: the same codes decoded the other way (its mip chain is the stored
+/// format's, not rebuilt), which a verdict of the viewed scene accepts and one of the stored format
+/// rejects. Without a texture, or on a float format, it is an error naming the key.
+#[test]
+fn srgb_views_an_object_texture_as_its_twin() {
+    let dir = tmp();
+    // Mid-tones, where sRGB and linear decodings differ (0 and 255 decode the same both ways).
+    let img = image::RgbaImage::from_fn(16, 16, |x, y| image::Rgba([(x * 16) as u8, (y * 16) as u8, 128, 255]));
+    img.save(dir.path().join("ramp.png")).unwrap();
+    let object = |keys: &str| {
+        let text = format!(
+            "[output]\nwidth = 32\nheight = 24\n[camera]\nposition = [0.0, 0.6, 3.0]\ntarget = [0.0, 0.3, -3.0]\n\
+             [[object]]\nmesh = \"plane\"\nscale = 6.0\nmaterial = \"unlit\"\ntexture = \"ramp.png\"\n\
+             filter = \"linear\"\nmipmap_filter = \"linear\"\n{keys}\n"
+        );
+        Scene::from_toml(&text, Path::new("scene.toml"), dir.path())
+    };
+    let frame = |keys: &str| object(keys).unwrap().render(RasterConfig::default()).unwrap().color.to_bytes();
+    let unorm = "texture_format = \"rgba8unorm\"";
+    let srgb = "texture_format = \"rgba8unorm-srgb\"";
+    // One level: viewing is the same as naming the twin.
+    assert_eq!(frame(&format!("{unorm}\nsrgb = true")), frame(srgb));
+    assert_eq!(frame(&format!("{srgb}\nsrgb = false")), frame(unorm));
+    assert_eq!(frame(&format!("{unorm}\nsrgb = false")), frame(unorm));
+    assert_ne!(frame(srgb), frame(unorm));
+    // A chain: each level holds the stored format's codes, decoded through the twin.
+    let viewed = object(&format!("{unorm}\nsrgb = true\nmip_levels = 0")).unwrap();
+    let stored = object(&format!("{unorm}\nmip_levels = 0")).unwrap();
+    let (tv, ts) =
+        (viewed.objects[0].material.texture.as_ref().unwrap(), stored.objects[0].material.texture.as_ref().unwrap());
+    let (tv, ts) = (&tv.0, &ts.0);
+    assert_eq!((tv.format(), tv.level_count()), (TextureFormat::Rgba8UnormSrgb, 5));
+    for k in 0..5 {
+        let (_, _, v) = tv.level_texels(k);
+        let (_, _, s) = ts.level_texels(k);
+        let codes = |t: &[[f32; 4]], f: TextureFormat| t.iter().map(|&x| f.encode8(x)).collect::<Vec<_>>();
+        assert_eq!(codes(v, TextureFormat::Rgba8UnormSrgb), codes(s, TextureFormat::Rgba8Unorm), "level {k}");
+    }
+    let built_srgb = object(&format!("{srgb}\nmip_levels = 0")).unwrap();
+    let (_, _, b1) = built_srgb.objects[0].material.texture.as_ref().unwrap().0.level_texels(1);
+    assert_ne!(tv.level_texels(1).2, b1, "a view keeps the stored chain; an sRGB texture averages in linear");
+    // The verdict samples the view.
+    let image = viewed.render(RasterConfig::default()).unwrap().color.to_image().to_rgba8();
+    let judged = |scene: &Scene| {
+        let iv = skyrast::verdict::intervals(scene, &skyrast::verdict::Precision::VULKAN_CORE).unwrap();
+        skyrast::verdict::judge(&iv, &image, Path::new("viewed.png")).unwrap().passed()
+    };
+    assert!(judged(&viewed));
+    assert!(!judged(&stored));
+    let e = object("texture_format = \"rgba16float\"\nsrgb = true").unwrap_err();
+    assert!(
+        e.to_string().contains("[[object]] #1 srgb = true does not apply to texture_format \"rgba16float\""),
+        "{e}"
+    );
+    let text = "[output]\nwidth = 8\nheight = 8\n[[object]]\nmesh = \"cube\"\nsrgb = true\n";
+    let e = Scene::from_toml(text, Path::new("scene.toml"), dir.path()).unwrap_err();
+    assert!(e.to_string().contains("srgb views a texture file and there is no `texture`"), "{e}");
+}
+
 /// A KTX2 file whose levels libzstd compressed (tests/oracle/zstd/gen.py: python-zstandard 0.26.0,
 /// level 19, with checksums) reads as the plain file it was made from, which is skyrast's own
 /// output of the cube below (so the fixture stays in step with the writer).
