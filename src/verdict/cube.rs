@@ -6,14 +6,14 @@
 
 use glam::DVec3;
 
+use super::lookup::{
+    bilinear, cell_weights, face_of, face_row, filtered, hull, log2, point, remap_edge, widen_for_filter, FaceRow,
+    Range4, EMPTY,
+};
 use super::precision::{ulp_bits, Precision};
-use crate::cube::{resolve_texel, CubeFace, CubeTexture};
+use crate::cube::{CubeFace, CubeTexture};
 use crate::pipeline::target::TextureFormat;
-use crate::texture::sampler::{FilterMode, MipmapFilterMode, Sampler};
-
-pub use super::formats::Range4;
-
-pub(crate) const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+use crate::texture::sampler::{FilterMode, Sampler};
 
 /// The texels a lookup reads: a cube map's own (points), or the ranges of a cube map some
 /// implementation rendered itself (a dynamic environment), per level.
@@ -106,33 +106,6 @@ impl CubeTexels for RangeCube {
     }
 }
 
-pub(crate) fn hull(a: &mut Range4, b: &Range4) {
-    for c in 0..4 {
-        a[c][0] = a[c][0].min(b[c][0]);
-        a[c][1] = a[c][1].max(b[c][1]);
-    }
-}
-
-pub(crate) fn point(v: [f32; 4]) -> Range4 {
-    v.map(|c| [f64::from(c), f64::from(c)])
-}
-
-/// Vulkan's face table: (major axis, sc's axis and sign, tc's axis and sign) for a face.
-fn axes(face: CubeFace) -> (usize, usize, f64, usize, f64) {
-    match face {
-        CubeFace::PositiveX => (0, 2, -1.0, 1, -1.0),
-        CubeFace::NegativeX => (0, 2, 1.0, 1, -1.0),
-        CubeFace::PositiveY => (1, 0, 1.0, 2, 1.0),
-        CubeFace::NegativeY => (1, 0, 1.0, 2, -1.0),
-        CubeFace::PositiveZ => (2, 0, 1.0, 1, -1.0),
-        CubeFace::NegativeZ => (2, 0, -1.0, 1, -1.0),
-    }
-}
-
-fn face_of(axis: usize, negative: bool) -> CubeFace {
-    CubeFace::from_index(2 * axis + usize::from(negative))
-}
-
 /// The faces a direction `r` known to within `e` per component may select: its major axis when it
 /// beats both others by more than the error, otherwise every axis that may be the largest, with the
 /// sign of its component (the spec leaves only the tie rule free; CTS's TVU `getPossibleCubeFaces`).
@@ -145,7 +118,7 @@ pub(crate) fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
 
 /// The face coordinates (s, t) in [0, 1] over the box `r +- e`, each as [lo, hi].
 pub(crate) fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[f64; 2]; 2] {
-    let (ma, s_axis, s_sign, t_axis, t_sign) = axes(face);
+    let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
     let r = r.to_array();
     let m_lo = (r[ma].abs() - e).max(f64::MIN_POSITIVE);
     let m_hi = r[ma].abs() + e;
@@ -177,7 +150,7 @@ pub(crate) fn lod_range(
     size: u32,
     p: &Precision,
 ) -> [f64; 2] {
-    let (ma, s_axis, s_sign, t_axis, t_sign) = axes(face);
+    let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
     let on_plane = |v: DVec3| v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE);
     let r = on_plane(r);
     let ra = r.to_array();
@@ -208,23 +181,6 @@ pub(crate) fn lod_range(
     [log2(x_lo.max(y_lo)) - lod_err, log2(x_hi.max(y_hi)) + lod_err]
 }
 
-/// log2 without libm: the exponent, and the crate's series on the mantissa (accurate to 2e-6),
-/// widened by 1e-5 by the caller's mipmap slack. Zero gives -inf.
-pub(crate) fn log2(x: f64) -> f64 {
-    if !(x > 0.0) {
-        return f64::NEG_INFINITY;
-    }
-    if x.is_infinite() {
-        return f64::INFINITY;
-    }
-    let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
-    if e == -1023 {
-        return log2(x * 2f64.powi(60)) - 60.0;
-    }
-    let m = f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    e as f64 + f64::from(crate::texture::sampler::log2(m as f32))
-}
-
 /// A texel of `level` as a point range; a cube corner (no texel) from its three neighbours: their
 /// value when they are equal (the spec's "must"), otherwise anything between their min and max.
 fn cell(cube: &dyn CubeTexels, level: usize, face: CubeFace, i: i64, j: i64) -> [Range4; 4] {
@@ -232,7 +188,7 @@ fn cell(cube: &dyn CubeTexels, level: usize, face: CubeFace, i: i64, j: i64) -> 
     let taps = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)];
     let mut t: [Option<Range4>; 4] = [None; 4];
     for (k, &(a, b)) in taps.iter().enumerate() {
-        t[k] = resolve_texel(face, a, b, n).map(|(f, x, y)| cube.texel(level, f, x as u32, y as u32));
+        t[k] = remap_edge(face, a, b, n).map(|(f, x, y)| cube.texel(level, f, x as u32, y as u32));
     }
     let mut out = [EMPTY; 4];
     for k in 0..4 {
@@ -246,24 +202,6 @@ fn cell(cube: &dyn CubeTexels, level: usize, face: CubeFace, i: i64, j: i64) -> 
                 r
             }
         };
-    }
-    out
-}
-
-/// Bilinear over the weight box: per channel the extremes at the box's corners, texel lows for the
-/// minimum and highs for the maximum (the weights are non-negative).
-fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
-    let mut out = EMPTY;
-    for c in 0..4 {
-        for &aa in &a {
-            for &bb in &b {
-                let w = [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb];
-                let lo: f64 = (0..4).map(|k| w[k] * t[k][c][0]).sum();
-                let hi: f64 = (0..4).map(|k| w[k] * t[k][c][1]).sum();
-                out[c][0] = out[c][0].min(lo);
-                out[c][1] = out[c][1].max(hi);
-            }
-        }
     }
     out
 }
@@ -310,9 +248,7 @@ fn level_range(
                 (((u[0] - 0.5).floor() as i64).clamp(-1, last), ((u[1] - 0.5).floor() as i64).clamp(-1, last));
             let (j0, j1) =
                 (((v[0] - 0.5).floor() as i64).clamp(-1, last), ((v[1] - 0.5).floor() as i64).clamp(-1, last));
-            let w = |x: [f64; 2], k: i64| {
-                [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
-            };
+            let w = cell_weights;
             // A footprint of many cells (coarse precision, a huge derivative): a cell strictly
             // inside the footprint's range (weights taking every value in [0, 1]) with its four
             // taps on the face contributes exactly its taps' hull (a bilinear's extremes are at
@@ -367,70 +303,16 @@ pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precisi
     if faces.is_empty() {
         return None;
     }
-    let q = cube.levels() - 1;
     let mut out = EMPTY;
     for face in faces {
         let st = face_coords(face, r, e, p);
-        let [l_lo, l_hi] = lod_range(face, r, dxs, dys, ed, cube.size(0), p);
-        let clamp = |l: f64| l.clamp(f64::from(sampler.lod_min_clamp), f64::from(sampler.lod_max_clamp));
-        let (l_lo, l_hi) = (clamp(l_lo), clamp(l_hi));
-        // lambda <= 0 magnifies; an interval across 0 tries both filters.
-        let mut filters = Vec::new();
-        if l_lo <= 0.0 {
-            filters.push(sampler.mag_filter);
-        }
-        if l_hi > 0.0 {
-            filters.push(sampler.min_filter);
-        }
-        let (l_lo, l_hi) = (l_lo.clamp(0.0, q as f64), l_hi.clamp(0.0, q as f64));
-        for &filter in &filters {
-            match sampler.mipmap_filter {
-                MipmapFilterMode::Nearest => {
-                    // Either rounding of lambda + 1/2 (Vulkan "Image Level(s) Selection").
-                    let d_lo = ((l_lo + 0.5).ceil() - 1.0).clamp(0.0, q as f64) as usize;
-                    let d_hi = (l_hi + 0.5).floor().clamp(0.0, q as f64) as usize;
-                    for d in d_lo..=d_hi.max(d_lo) {
-                        hull(&mut out, &level_range(cube, d, face, st, filter, p));
-                    }
-                }
-                MipmapFilterMode::Linear => {
-                    let (d_lo, d_hi) = (l_lo.floor() as usize, (l_hi.floor() as usize).min(q));
-                    for d in d_lo..=d_hi.max(d_lo) {
-                        let a = level_range(cube, d, face, st, filter, p);
-                        if d + 1 > q {
-                            hull(&mut out, &a);
-                            continue;
-                        }
-                        let b = level_range(cube, d + 1, face, st, filter, p);
-                        hull_between_levels(&mut out, &a, &b, [l_lo - d as f64, l_hi - d as f64]);
-                    }
-                }
-            }
-        }
+        let lod = lod_range(face, r, dxs, dys, ed, cube.size(0), p);
+        let range =
+            filtered(sampler, lod, cube.levels(), |level, filter| level_range(cube, level, face, st, filter, p));
+        hull(&mut out, &range);
     }
     widen_for_filter(&mut out);
     Some(out)
-}
-
-/// Widens `out` by the blends of two levels' ranges `a` and `b` at fractions `frac` (each clamped
-/// to [0, 1]): the linear mip filter between them, at either end of the level-of-detail interval.
-pub(super) fn hull_between_levels(out: &mut Range4, a: &Range4, b: &Range4, frac: [f64; 2]) {
-    let delta = frac.map(|f| f.clamp(0.0, 1.0));
-    for c in 0..4 {
-        for &dl in &delta {
-            out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
-            out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
-        }
-    }
-}
-
-/// Widens a filtered range by the filter's arithmetic: about 1 part in 10^5 (Vulkan
-/// "Floating-Point Computation").
-pub(super) fn widen_for_filter(out: &mut Range4) {
-    for c in out.iter_mut() {
-        c[0] -= 1e-5 * c[0].abs().max(1.0);
-        c[1] += 1e-5 * c[1].abs().max(1.0);
-    }
 }
 
 #[cfg(test)]
@@ -518,13 +400,5 @@ mod tests {
         near_edge.sort_by_key(|f| f.index());
         assert_eq!(near_edge, [CubeFace::PositiveX, CubeFace::NegativeZ]);
         assert!(candidate_faces(DVec3::ZERO, 1e-3).is_empty());
-    }
-
-    #[test]
-    fn log2_matches_std_within_its_slack() {
-        for x in [1e-300, 1e-9, 0.3, 1.0, 7.5, 1e12] {
-            assert!((log2(x) - x.log2()).abs() < 1e-5, "{x}");
-        }
-        assert_eq!(log2(0.0), f64::NEG_INFINITY);
     }
 }

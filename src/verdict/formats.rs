@@ -6,8 +6,7 @@ use crate::color;
 use crate::pipeline::state::CompareFunction;
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 
-/// Per channel, the lowest and highest linear value.
-pub type Range4 = [[f64; 2]; 4];
+pub(crate) use super::lookup::Range4;
 
 /// The decoded value of every sRGB code, increasing.
 pub(crate) fn srgb_table() -> &'static [f64; 256] {

@@ -6,10 +6,11 @@
 //! ranges overlap), blending over its inputs' box, and every write rounds either way into the
 //! target's format.
 
-use super::cube::{point, CubeTexels, Range4, RangeCube};
+use super::cube::{CubeTexels, RangeCube};
 use super::formats::{decode, depth_either_way, depth_test, f32_dir, round_either_way, widen_lsb};
 use super::geometry::{self, Cover, Vert, NV};
 use super::interval::I;
+use super::lookup::{point, Range4};
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
 use super::sky;

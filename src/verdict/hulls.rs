@@ -5,7 +5,8 @@
 
 use std::sync::OnceLock;
 
-use super::cube::{hull, CubeTexels, Range4, EMPTY};
+use super::cube::CubeTexels;
+use super::lookup::{hull, Range4, EMPTY};
 use crate::cube::CubeFace;
 
 /// A block's side in texels.

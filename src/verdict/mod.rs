@@ -24,6 +24,7 @@ mod frame;
 mod geometry;
 mod hulls;
 mod interval;
+mod lookup;
 mod precision;
 mod shade;
 mod sky;

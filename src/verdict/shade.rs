@@ -8,9 +8,10 @@
 
 use glam::DVec3;
 
-use super::cube::{self, lookup_range, CubeTexels, Footprint, Range4};
+use super::cube::{self, lookup_range, CubeTexels, Footprint};
 use super::geometry::NV;
 use super::interval::{self as iv, I, V3};
+use super::lookup::{derivative_pairs, Pairs, Range4};
 use super::precision::{ulp_bits, Precision};
 use super::tex2d::{self, Footprint2};
 use crate::render::light::{Light, LightKind, SHADOW_BIAS_CONSTANT, SHADOW_BIAS_SLOPE, SHADOW_FAR, SHADOW_NEAR};
@@ -111,22 +112,9 @@ fn reflected(v: &[f64; NV], eye: DVec3, rot: Option<&[DVec3; 3]>) -> DVec3 {
     }
 }
 
-/// Derivative candidates: pairs (from, to) along x, and along y.
-type Pairs<T> = (Vec<(T, T)>, Vec<(T, T)>);
-
-/// Derivative candidates from a 3x3 grid of values around the pixel (index `(dy + 1) * 3 + dx + 1`):
-/// fine differences of either quad alignment and coarse ones from the neighbouring row or column.
+/// Derivative candidates from a 3x3 grid of values around the pixel (index `(dy + 1) * 3 + dx + 1`).
 fn candidates<T: Copy>(grid: &[T; 9]) -> Pairs<T> {
-    let at = |dx: i32, dy: i32| grid[((dy + 1) * 3 + dx + 1) as usize];
-    let mut dxs = Vec::with_capacity(6);
-    let mut dys = Vec::with_capacity(6);
-    for o in [-1, 0, 1] {
-        dxs.push((at(0, o), at(1, o)));
-        dxs.push((at(-1, o), at(0, o)));
-        dys.push((at(o, 0), at(o, 1)));
-        dys.push((at(o, -1), at(o, 0)));
-    }
-    (dxs, dys)
+    derivative_pairs(|dx, dy| grid[((dy + 1) * 3 + dx + 1) as usize])
 }
 
 impl ObjectShading<'_> {

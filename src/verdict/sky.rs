@@ -6,8 +6,9 @@
 
 use glam::{DMat3, DVec3};
 
-use super::cube::{lookup_range, Footprint, Range4};
+use super::cube::{lookup_range, Footprint};
 use super::hulls::Blocked;
+use super::lookup::{derivative_pairs, Range4};
 use super::precision::{ulp_bits, Precision};
 use crate::render::View;
 use crate::scene::LayerBlend;
@@ -123,14 +124,7 @@ pub(crate) fn sky_ranges(
                 let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
                 // Fine derivatives of either quad alignment, and coarse ones from the quad's other row
                 // or column (Vulkan leaves both open).
-                let mut dxs = Vec::with_capacity(6);
-                let mut dys = Vec::with_capacity(6);
-                for o in [-1, 0, 1] {
-                    dxs.push((at(x, y + o), at(x + 1, y + o)));
-                    dxs.push((at(x - 1, y + o), at(x, y + o)));
-                    dys.push((at(x + o, y), at(x + o, y + 1)));
-                    dys.push((at(x + o, y - 1), at(x + o, y)));
-                }
+                let (dxs, dys) = derivative_pairs(|dx, dy| at(x + dx, y + dy));
                 // Derivatives are differences along one snapped triangle's attribute plane: snapping
                 // moves the plane with the vertices but hardly tilts it on the box's large triangles,
                 // so their error is the arithmetic's, not twice the direction's. (Taken on the box's

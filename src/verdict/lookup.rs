@@ -1,0 +1,307 @@
+//! The judge's texture-lookup rules, in one place for 2D and cube lookups (docs/DESIGN.md §11.2,
+//! §11.5), after the CTS's `tcuTexVerifierUtil` and `tcuTexLookupVerifier`: the range type texels
+//! and lookups are held in, the wrap of an integer texel coordinate (Vulkan "Wrapping Operation"),
+//! the cube's face table and its edge remap (Vulkan "Cube Map Face Selection", "Cube Map Edge
+//! Handling"), the bilinear extremes over a weight box, the level-and-filter driver (Vulkan "Image
+//! Level(s) Selection", "Texel Filtering"), and the derivative candidates of a quad.
+//!
+//! Each rule is written here from the spec, not borrowed from the renderer it judges
+//! (`AddressMode::wrap`, `cube::resolve_texel`, `CubeFace::axes`): a bug there must not pass both.
+//! Tests cross-check the two.
+
+use crate::cube::CubeFace;
+use crate::texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
+
+/// Per channel, the lowest and highest linear value.
+pub type Range4 = [[f64; 2]; 4];
+
+/// The empty range: the identity of [`hull`].
+pub(crate) const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+
+/// `a` widened to hold `b`.
+pub(crate) fn hull(a: &mut Range4, b: &Range4) {
+    for c in 0..4 {
+        a[c][0] = a[c][0].min(b[c][0]);
+        a[c][1] = a[c][1].max(b[c][1]);
+    }
+}
+
+/// An exact texel value as a range.
+pub(crate) fn point(v: [f32; 4]) -> Range4 {
+    v.map(|c| [f64::from(c), f64::from(c)])
+}
+
+/// The texel index in `0..n` that integer coordinate `i` reads under `mode` (Vulkan "Wrapping
+/// Operation", with the spec's own formulas: `mirror(a) = a` for `a >= 0`, else `-(1 + a)`).
+pub(crate) fn wrap(mode: AddressMode, i: i64, n: i64) -> i64 {
+    match mode {
+        AddressMode::Repeat => i.rem_euclid(n),
+        AddressMode::MirrorRepeat => {
+            let a = i.rem_euclid(2 * n) - n;
+            let mirror = if a >= 0 { a } else { -(1 + a) };
+            (n - 1) - mirror
+        }
+        AddressMode::ClampToEdge => i.clamp(0, n - 1),
+    }
+}
+
+/// One face's row of Vulkan's "Cube Map Face Selection" table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FaceRow {
+    /// The major axis (0 x, 1 y, 2 z).
+    pub ma: usize,
+    /// Whether the face is the major axis's negative side.
+    pub negative: bool,
+    /// sc's axis and sign: sc = s_sign * r[s_axis].
+    pub s_axis: usize,
+    pub s_sign: f64,
+    /// tc's axis and sign.
+    pub t_axis: usize,
+    pub t_sign: f64,
+}
+
+/// The face table: `s = (sc / |ma| + 1) / 2`, `t = (tc / |ma| + 1) / 2`.
+pub(crate) fn face_row(face: CubeFace) -> FaceRow {
+    let (ma, negative, s_axis, s_sign, t_axis, t_sign) = match face {
+        CubeFace::PositiveX => (0, false, 2, -1.0, 1, -1.0),
+        CubeFace::NegativeX => (0, true, 2, 1.0, 1, -1.0),
+        CubeFace::PositiveY => (1, false, 0, 1.0, 2, 1.0),
+        CubeFace::NegativeY => (1, true, 0, 1.0, 2, -1.0),
+        CubeFace::PositiveZ => (2, false, 0, 1.0, 1, -1.0),
+        CubeFace::NegativeZ => (2, true, 0, -1.0, 1, -1.0),
+    };
+    FaceRow { ma, negative, s_axis, s_sign, t_axis, t_sign }
+}
+
+/// The face on the `negative` or positive side of `axis`.
+pub(crate) fn face_of(axis: usize, negative: bool) -> CubeFace {
+    CubeFace::from_index(2 * axis + usize::from(negative))
+}
+
+/// Texel `(i, j)` of an `n` x `n` `face`, where each coordinate is at most one step outside `0..n`:
+/// the texel it stands for. Inside, itself; across one edge, the adjacent face's edge texel (Vulkan
+/// "Cube Map Edge Handling"); across both (a cube corner, which has no texel), `None`.
+///
+/// The cube's texels are taken as the lattice `0..n` on each axis: a face is the lattice's side at
+/// 0 or `n - 1` on its major axis, its (s, t) the other two axes, read the way the face table
+/// orients them. A tap one step outside its face is the lattice point at -1 or `n` on one of
+/// those axes, which lies on that axis's face; its coordinates there are read the same way.
+pub(crate) fn remap_edge(face: CubeFace, i: i64, j: i64, n: i64) -> Option<(CubeFace, i64, i64)> {
+    let inside = |c: i64| (0..n).contains(&c);
+    match (inside(i), inside(j)) {
+        (true, true) => return Some((face, i, j)),
+        (false, false) => return None,
+        _ => {}
+    }
+    // Along an axis read with a negative sign, texel k is lattice point n - 1 - k, both ways.
+    let orient = |c: i64, sign: f64| if sign > 0.0 { c } else { n - 1 - c };
+    let row = face_row(face);
+    let mut lattice = [0i64; 3];
+    lattice[row.ma] = if row.negative { 0 } else { n - 1 };
+    lattice[row.s_axis] = orient(i, row.s_sign);
+    lattice[row.t_axis] = orient(j, row.t_sign);
+    let axis = (0..3).find(|&k| !inside(lattice[k])).expect("one coordinate is outside");
+    let to = face_of(axis, lattice[axis] < 0);
+    let r = face_row(to);
+    Some((to, orient(lattice[r.s_axis], r.s_sign), orient(lattice[r.t_axis], r.t_sign)))
+}
+
+/// Bilinear over the weight box `a` x `b` (each [lo, hi] in [0, 1]) of taps `t` (00, 10, 01, 11):
+/// per channel the extremes at the box's corners, texel lows for the minimum and highs for the
+/// maximum (the weights are non-negative and the form is affine in each weight).
+pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    let mut out = EMPTY;
+    for c in 0..4 {
+        for &aa in &a {
+            for &bb in &b {
+                let w = [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb];
+                let lo: f64 = (0..4).map(|k| w[k] * t[k][c][0]).sum();
+                let hi: f64 = (0..4).map(|k| w[k] * t[k][c][1]).sum();
+                out[c][0] = out[c][0].min(lo);
+                out[c][1] = out[c][1].max(hi);
+            }
+        }
+    }
+    out
+}
+
+/// A bilinear cell's weight range along one axis: coordinate range `x` (in texels) against the
+/// cell whose first tap is `k`.
+pub(crate) fn cell_weights(x: [f64; 2], k: i64) -> [f64; 2] {
+    [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
+}
+
+/// The level-and-filter driver of a lookup whose level of detail lies in `lod` (before the
+/// sampler's clamps) on a texture of `levels` levels: the hull of `level_range(level, filter)` over
+/// every level and filter the spec allows. `lambda <= 0` magnifies and `> 0` minifies, so an
+/// interval across 0 takes both filters; a nearest mip filter takes either rounding of
+/// `lambda + 1/2`, a linear one the blends of each pair of neighbouring levels at the interval's
+/// fractions. The filter's own arithmetic is the caller's ([`widen_for_filter`]).
+pub(crate) fn filtered(
+    sampler: &Sampler,
+    lod: [f64; 2],
+    levels: usize,
+    mut level_range: impl FnMut(usize, FilterMode) -> Range4,
+) -> Range4 {
+    let clamp = |l: f64| l.clamp(f64::from(sampler.lod_min_clamp), f64::from(sampler.lod_max_clamp));
+    let (l_lo, l_hi) = (clamp(lod[0]), clamp(lod[1]));
+    let mut filters = Vec::new();
+    if l_lo <= 0.0 {
+        filters.push(sampler.mag_filter);
+    }
+    if l_hi > 0.0 {
+        filters.push(sampler.min_filter);
+    }
+    let q = levels - 1;
+    let (l_lo, l_hi) = (l_lo.clamp(0.0, q as f64), l_hi.clamp(0.0, q as f64));
+    let mut out = EMPTY;
+    for &filter in &filters {
+        match sampler.mipmap_filter {
+            MipmapFilterMode::Nearest => {
+                let d_lo = ((l_lo + 0.5).ceil() - 1.0).clamp(0.0, q as f64) as usize;
+                let d_hi = (l_hi + 0.5).floor().clamp(0.0, q as f64) as usize;
+                for d in d_lo..=d_hi.max(d_lo) {
+                    hull(&mut out, &level_range(d, filter));
+                }
+            }
+            MipmapFilterMode::Linear => {
+                let (d_lo, d_hi) = (l_lo.floor() as usize, (l_hi.floor() as usize).min(q));
+                for d in d_lo..=d_hi.max(d_lo) {
+                    let a = level_range(d, filter);
+                    if d + 1 > q {
+                        hull(&mut out, &a);
+                        continue;
+                    }
+                    let b = level_range(d + 1, filter);
+                    hull_between_levels(&mut out, &a, &b, [l_lo - d as f64, l_hi - d as f64]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Widens `out` by the blends of two levels' ranges `a` and `b` at fractions `frac` (each clamped
+/// to [0, 1]): the linear mip filter between them, at either end of the level-of-detail interval.
+fn hull_between_levels(out: &mut Range4, a: &Range4, b: &Range4, frac: [f64; 2]) {
+    let delta = frac.map(|f| f.clamp(0.0, 1.0));
+    for c in 0..4 {
+        for &dl in &delta {
+            out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
+            out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
+        }
+    }
+}
+
+/// Widens a filtered range by the filter's arithmetic: about 1 part in 10^5 (Vulkan
+/// "Floating-Point Computation").
+pub(crate) fn widen_for_filter(out: &mut Range4) {
+    for c in out.iter_mut() {
+        c[0] -= 1e-5 * c[0].abs().max(1.0);
+        c[1] += 1e-5 * c[1].abs().max(1.0);
+    }
+}
+
+/// Derivative candidates: pairs (from, to) along x, and along y.
+pub(crate) type Pairs<T> = (Vec<(T, T)>, Vec<(T, T)>);
+
+/// The derivatives a quad may give a pixel, from the values `at(dx, dy)` around it: fine
+/// differences of either quad alignment, and coarse ones from the quad's other row or column
+/// (Vulkan leaves both open: "Derivative Operations").
+pub(crate) fn derivative_pairs<T: Copy>(at: impl Fn(i64, i64) -> T) -> Pairs<T> {
+    let mut dxs = Vec::with_capacity(6);
+    let mut dys = Vec::with_capacity(6);
+    for o in [-1, 0, 1] {
+        dxs.push((at(0, o), at(1, o)));
+        dxs.push((at(-1, o), at(0, o)));
+        dys.push((at(o, 0), at(o, 1)));
+        dys.push((at(o, -1), at(o, 0)));
+    }
+    (dxs, dys)
+}
+
+/// log2 without libm: the exponent, and the crate's series on the mantissa (accurate to 2e-6),
+/// widened by 1e-5 by the caller's mipmap slack. Zero gives -inf.
+pub(crate) fn log2(x: f64) -> f64 {
+    if !(x > 0.0) {
+        return f64::NEG_INFINITY;
+    }
+    if x.is_infinite() {
+        return f64::INFINITY;
+    }
+    let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    if e == -1023 {
+        return log2(x * 2f64.powi(60)) - 60.0;
+    }
+    let m = f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    e as f64 + f64::from(crate::texture::sampler::log2(m as f32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The judge's wrap and the renderer's are written apart; they agree on every coordinate near
+    /// and far from the texture, for sizes with and without a power of two.
+    #[test]
+    fn wrap_agrees_with_the_renderers() {
+        for mode in [AddressMode::ClampToEdge, AddressMode::Repeat, AddressMode::MirrorRepeat] {
+            for n in [1, 2, 3, 5, 8, 13, 64] {
+                for i in (-70..70).chain([i64::from(i32::MIN), -(1 << 40), 1 << 40, i64::from(i32::MAX)]) {
+                    assert_eq!(wrap(mode, i, n), mode.wrap(i, n), "{mode:?} {i} of {n}");
+                }
+            }
+        }
+        // The spec's mirrored repeat of 3 texels from -4: -4..=-1 read 2 2 1 0, then 0 1 2 | 2 1 0 | 0 1 2.
+        let m: Vec<i64> = (-4..9).map(|i| wrap(AddressMode::MirrorRepeat, i, 3)).collect();
+        assert_eq!(m, [2, 2, 1, 0, 0, 1, 2, 2, 1, 0, 0, 1, 2]);
+    }
+
+    /// The judge's edge remap (the texel lattice) and the renderer's (folding a point over the
+    /// edge) are written apart; they agree on every tap one step outside every face, and a tap
+    /// across an edge lands on a texel of the face that edge borders.
+    #[test]
+    fn edge_remap_agrees_with_the_renderers() {
+        for n in 1..=9i64 {
+            for face in CubeFace::ALL {
+                for i in -1..=n {
+                    for j in -1..=n {
+                        let got = remap_edge(face, i, j, n);
+                        assert_eq!(got, crate::cube::resolve_texel(face, i, j, n), "{face:?} ({i}, {j}) of {n}");
+                        if let Some((to, x, y)) = got {
+                            assert!((0..n).contains(&x) && (0..n).contains(&y));
+                            assert!((to == face) == ((0..n).contains(&i) && (0..n).contains(&j)));
+                            assert!(to == face || face_row(to).ma != face_row(face).ma, "never the opposite face");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The face table is the spec's: a direction inside each face gives that face's s and t.
+    #[test]
+    fn the_face_table_is_vulkans() {
+        // +X: sc = -rz, tc = -ry; -Y: sc = +rx, tc = -rz; -Z: sc = -rx, tc = -ry.
+        let sc_tc = |face: CubeFace, r: [f64; 3]| {
+            let row = face_row(face);
+            (row.s_sign * r[row.s_axis], row.t_sign * r[row.t_axis])
+        };
+        assert_eq!(sc_tc(CubeFace::PositiveX, [1.0, 0.25, 0.5]), (-0.5, -0.25));
+        assert_eq!(sc_tc(CubeFace::NegativeY, [0.5, -1.0, 0.25]), (0.5, -0.25));
+        assert_eq!(sc_tc(CubeFace::NegativeZ, [0.5, 0.25, -1.0]), (-0.5, -0.25));
+        assert_eq!(sc_tc(CubeFace::PositiveY, [0.5, 1.0, 0.25]), (0.5, 0.25));
+        for face in CubeFace::ALL {
+            let row = face_row(face);
+            assert_eq!(face_of(row.ma, row.negative), face);
+        }
+    }
+
+    #[test]
+    fn log2_matches_std_within_its_slack() {
+        for x in [1e-300, 1e-9, 0.3, 1.0, 7.5, 1e12] {
+            assert!((log2(x) - x.log2()).abs() < 1e-5, "{x}");
+        }
+        assert_eq!(log2(0.0), f64::NEG_INFINITY);
+    }
+}
