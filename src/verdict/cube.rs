@@ -6,6 +6,7 @@
 
 use glam::DVec3;
 
+use super::interval::I;
 use super::lookup::{
     bilinear, cell_weights, face_of, face_row, filtered, hull, log2, point, remap_edge, widen_for_filter, FaceRow,
     Range4, EMPTY,
@@ -31,7 +32,7 @@ pub(crate) trait CubeTexels: Sync {
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let t = self.texel(k, face, x, y);
-                if t.iter().flatten().any(|v| !v.is_finite()) {
+                if t.iter().any(|v| !(v.lo.is_finite() && v.hi.is_finite())) {
                     return None;
                 }
                 hull(&mut out, &t);
@@ -77,11 +78,11 @@ impl RangeCube {
                     .map(|i| {
                         let (x, y) = (2 * (i % size), 2 * (i / size));
                         let q = [at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1)];
-                        let mut r = [[0.0; 2]; 4];
+                        let mut r = [I::ZERO; 4];
                         for c in 0..4 {
-                            for e in 0..2 {
-                                r[c][e] = 0.25 * ((q[0][c][e] + q[1][c][e]) + (q[2][c][e] + q[3][c][e]));
-                            }
+                            let at =
+                                |e: fn(&I) -> f64| 0.25 * ((e(&q[0][c]) + e(&q[1][c])) + (e(&q[2][c]) + e(&q[3][c])));
+                            r[c] = I { lo: at(|i| i.lo), hi: at(|i| i.hi) };
                         }
                         super::formats::round_either_way(format, &r)
                     })
@@ -382,10 +383,10 @@ mod tests {
                 let (ds, dt) = (rnd() * [0.02, 0.3, 1.5][case % 3], rnd() * [0.02, 0.3, 1.5][(case / 3) % 3]);
                 let st = [[s0, s0 + ds], [t0, t0 + dt]];
                 for filter in [FilterMode::Nearest, FilterMode::Linear] {
-                    let want =
-                        level_range_cell_by_cell(&cube, level, face, st, filter, &p).map(|c| c.map(f64::to_bits));
+                    let want = level_range_cell_by_cell(&cube, level, face, st, filter, &p)
+                        .map(|c| c.ends().map(f64::to_bits));
                     for (name, texels) in [("direct", &cube as &dyn CubeTexels), ("blocked", &blocked)] {
-                        let got = level_range(texels, level, face, st, filter, &p).map(|c| c.map(f64::to_bits));
+                        let got = level_range(texels, level, face, st, filter, &p).map(|c| c.ends().map(f64::to_bits));
                         assert_eq!(got, want, "{name} {filter:?} nan {nan} level {level} {face:?} {st:?}");
                     }
                 }

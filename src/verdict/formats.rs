@@ -6,6 +6,7 @@ use crate::color;
 use crate::pipeline::state::CompareFunction;
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 
+use super::interval::I;
 pub(crate) use super::lookup::Range4;
 
 /// The decoded value of every sRGB code, increasing.
@@ -85,10 +86,10 @@ pub(super) fn f32_dir(v: f64, up: bool) -> f64 {
 /// each end (clamped, V-FUND "Conversion from Floating-Point to Normalized Fixed-Point"; sRGB
 /// through the exact decode table), or the binary16 / binary32 values either side of each end.
 pub(crate) fn round_either_way(format: TextureFormat, r: &Range4) -> Range4 {
-    let mut out = [[0.0; 2]; 4];
+    let mut out = [I::ZERO; 4];
     for c in 0..4 {
-        let (a, b) = (r[c][0], r[c][1]);
-        out[c] = match format {
+        let (a, b) = (r[c].lo, r[c].hi);
+        let [lo, hi] = match format {
             TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
                 let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
                 if format == TextureFormat::Rgba8UnormSrgb && c < 3 {
@@ -100,6 +101,7 @@ pub(crate) fn round_either_way(format: TextureFormat, r: &Range4) -> Range4 {
             TextureFormat::Rgba16Float => [f16_dir(a, false), f16_dir(b, true)],
             TextureFormat::Rgba32Float => [f32_dir(a, false), f32_dir(b, true)],
         };
+        out[c] = I { lo, hi };
     }
     out
 }
@@ -109,11 +111,15 @@ pub(super) fn decode(format: TextureFormat, r: &Range4) -> Range4 {
     let mut out = *r;
     if format.is_unorm() {
         for c in 0..4 {
-            for e in 0..2 {
-                let k = r[c][e].clamp(0.0, 255.0);
-                out[c][e] =
-                    if format == TextureFormat::Rgba8UnormSrgb && c < 3 { srgb_table()[k as usize] } else { k / 255.0 };
-            }
+            let linear = |v: f64| {
+                let k = v.clamp(0.0, 255.0);
+                if format == TextureFormat::Rgba8UnormSrgb && c < 3 {
+                    srgb_table()[k as usize]
+                } else {
+                    k / 255.0
+                }
+            };
+            out[c] = I { lo: linear(r[c].lo), hi: linear(r[c].hi) };
         }
     }
     out
@@ -125,16 +131,16 @@ pub(super) fn widen_lsb(format: TextureFormat, r: &mut Range4) {
     for c in r.iter_mut() {
         match format {
             TextureFormat::Rgba8Unorm | TextureFormat::Rgba8UnormSrgb => {
-                c[0] = (c[0] - 1.0).max(0.0);
-                c[1] = (c[1] + 1.0).min(255.0);
+                c.lo = (c.lo - 1.0).max(0.0);
+                c.hi = (c.hi + 1.0).min(255.0);
             }
             TextureFormat::Rgba16Float => {
-                c[0] = f16_dir(c[0] - f64::MIN_POSITIVE, false);
-                c[1] = f16_dir(c[1] + f64::MIN_POSITIVE, true);
+                c.lo = f16_dir(c.lo - f64::MIN_POSITIVE, false);
+                c.hi = f16_dir(c.hi + f64::MIN_POSITIVE, true);
             }
             TextureFormat::Rgba32Float => {
-                c[0] = f32_dir(c[0] - f64::MIN_POSITIVE, false);
-                c[1] = f32_dir(c[1] + f64::MIN_POSITIVE, true);
+                c.lo = f32_dir(c.lo - f64::MIN_POSITIVE, false);
+                c.hi = f32_dir(c.hi + f64::MIN_POSITIVE, true);
             }
         }
     }
@@ -142,11 +148,11 @@ pub(super) fn widen_lsb(format: TextureFormat, r: &mut Range4) {
 
 /// A fragment depth range as the depth attachment tests and stores it: clamped to the viewport's
 /// [0, 1], then the format's neighbouring values either side.
-pub(super) fn depth_either_way(format: DepthFormat, z: [f64; 2]) -> [f64; 2] {
-    let (a, b) = (z[0].clamp(0.0, 1.0), z[1].clamp(0.0, 1.0));
-    let unorm = |max: f64| [(a * max).floor() / max, (b * max).ceil() / max];
+pub(super) fn depth_either_way(format: DepthFormat, z: I) -> I {
+    let (a, b) = (z.lo.clamp(0.0, 1.0), z.hi.clamp(0.0, 1.0));
+    let unorm = |max: f64| I { lo: (a * max).floor() / max, hi: (b * max).ceil() / max };
     match format {
-        DepthFormat::Depth32Float => [f32_dir(a, false), f32_dir(b, true)],
+        DepthFormat::Depth32Float => I { lo: f32_dir(a, false), hi: f32_dir(b, true) },
         DepthFormat::Depth24Plus => unorm(16_777_215.0),
         DepthFormat::Depth16Unorm => unorm(65_535.0),
     }
@@ -154,16 +160,16 @@ pub(super) fn depth_either_way(format: DepthFormat, z: [f64; 2]) -> [f64; 2] {
 
 /// Whether a depth in `new` passes `f` against a stored depth in `stored`: surely, and possibly
 /// (Vulkan "Depth Test": the comparison of two values each known to within its precision).
-pub(super) fn depth_test(f: CompareFunction, new: [f64; 2], stored: [f64; 2]) -> (bool, bool) {
-    let point = new[0] == new[1] && stored[0] == stored[1] && new[0] == stored[0];
-    let overlap = new[0] <= stored[1] && stored[0] <= new[1];
+pub(super) fn depth_test(f: CompareFunction, new: I, stored: I) -> (bool, bool) {
+    let point = new.lo == new.hi && stored.lo == stored.hi && new.lo == stored.lo;
+    let overlap = new.lo <= stored.hi && stored.lo <= new.hi;
     match f {
         CompareFunction::Never => (false, false),
         CompareFunction::Always => (true, true),
-        CompareFunction::Less => (new[1] < stored[0], new[0] < stored[1]),
-        CompareFunction::LessEqual => (new[1] <= stored[0], new[0] <= stored[1]),
-        CompareFunction::Greater => (new[0] > stored[1], new[1] > stored[0]),
-        CompareFunction::GreaterEqual => (new[0] >= stored[1], new[1] >= stored[0]),
+        CompareFunction::Less => (new.hi < stored.lo, new.lo < stored.hi),
+        CompareFunction::LessEqual => (new.hi <= stored.lo, new.lo <= stored.hi),
+        CompareFunction::Greater => (new.lo > stored.hi, new.hi > stored.lo),
+        CompareFunction::GreaterEqual => (new.lo >= stored.hi, new.hi >= stored.lo),
         CompareFunction::Equal => (point, overlap),
         CompareFunction::NotEqual => (!overlap, !point),
     }

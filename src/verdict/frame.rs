@@ -10,7 +10,7 @@ use super::cube::{CubeTexels, RangeCube};
 use super::formats::{decode, depth_either_way, depth_test, f32_dir, round_either_way, widen_lsb};
 use super::geometry::{self, Cover, Vert, NV};
 use super::interval::I;
-use super::lookup::{point, Range4};
+use super::lookup::{hull, point, Range4, EMPTY};
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
 use super::sky;
@@ -32,7 +32,7 @@ const MAX_CANDIDATES: usize = 8;
 struct Cand {
     /// Colour in the target's own values (8-bit codes or float values).
     color: Range4,
-    depth: [f64; 2],
+    depth: I,
     /// Whether the current draw's coverage was taken on the way to this state.
     applied: bool,
     /// A hull of more than one outcome.
@@ -45,20 +45,20 @@ struct Cand {
 /// adds its crease, where a = 1 - da.
 fn blend_range(state: &BlendState, src: &Range4, dst: &Range4, constant: [f32; 4]) -> Range4 {
     let k = constant.map(f64::from);
-    let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+    let mut out = [I::EMPTY; 4];
     for (c, o) in out.iter_mut().enumerate() {
         let comp = if c < 3 { &state.color } else { &state.alpha };
-        let mut alphas: Vec<f64> = src[3].to_vec();
-        for &da in &dst[3] {
+        let mut alphas: Vec<f64> = src[3].ends().to_vec();
+        for da in dst[3].ends() {
             let crease = 1.0 - da;
-            if crease > src[3][0] && crease < src[3][1] {
+            if crease > src[3].lo && crease < src[3].hi {
                 alphas.push(crease);
             }
         }
-        for &s in &src[c] {
-            for &d in &dst[c] {
+        for s in src[c].ends() {
+            for d in dst[c].ends() {
                 for &sa in &alphas {
-                    for &da in &dst[3] {
+                    for da in dst[3].ends() {
                         let mut sv = [0.0; 4];
                         let mut dv = [0.0; 4];
                         (sv[c], sv[3], dv[c], dv[3]) = (s, sa, d, da);
@@ -74,8 +74,7 @@ fn blend_range(state: &BlendState, src: &Range4, dst: &Range4, constant: [f32; 4
                             BlendOperation::Min => sv[c].min(dv[c]),
                             BlendOperation::Max => sv[c].max(dv[c]),
                         };
-                        o[0] = o[0].min(v);
-                        o[1] = o[1].max(v);
+                        *o = o.hull(I::point(v));
                     }
                 }
             }
@@ -89,7 +88,7 @@ struct Frag {
     /// Linear colour (the shader's output).
     color: Range4,
     /// Depth as the attachment tests it.
-    depth: [f64; 2],
+    depth: I,
     relaxed: bool,
 }
 
@@ -124,7 +123,7 @@ impl DrawWrite<'_> {
                         if self.format.is_unorm() {
                             // Vulkan clamps the blend inputs of fixed-point attachments to [0, 1].
                             for ch in &mut src {
-                                *ch = [ch[0].clamp(0.0, 1.0), ch[1].clamp(0.0, 1.0)];
+                                *ch = I { lo: ch.lo.clamp(0.0, 1.0), hi: ch.hi.clamp(0.0, 1.0) };
                             }
                         }
                         let dst = decode(self.format, &c.color);
@@ -164,10 +163,9 @@ fn merge(cands: &mut Vec<Cand>) {
     }
     while cands.len() > MAX_CANDIDATES {
         let growth = |a: &Cand, b: &Cand| -> f64 {
-            let w = |r: &Range4| r.iter().map(|c| (c[1] - c[0]).min(BIG)).sum::<f64>();
-            let h: Range4 =
-                std::array::from_fn(|c| [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])]);
-            let d = (a.depth[0].min(b.depth[0]) - a.depth[1].max(b.depth[1])).abs();
+            let w = |r: &Range4| r.iter().map(|c| (c.hi - c.lo).min(BIG)).sum::<f64>();
+            let h: Range4 = std::array::from_fn(|c| a.color[c].hull(b.color[c]));
+            let d = (a.depth.lo.min(b.depth.lo) - a.depth.hi.max(b.depth.hi)).abs();
             w(&h) - w(&a.color).max(w(&b.color)) + d + if a.applied == b.applied { 0.0 } else { 1e6 }
         };
         let mut best = (f64::INFINITY, 0, 1);
@@ -182,9 +180,9 @@ fn merge(cands: &mut Vec<Cand>) {
         let b = cands.remove(best.2);
         let a = &mut cands[best.1];
         for c in 0..4 {
-            a.color[c] = [a.color[c][0].min(b.color[c][0]), a.color[c][1].max(b.color[c][1])];
+            a.color[c] = a.color[c].hull(b.color[c]);
         }
-        a.depth = [a.depth[0].min(b.depth[0]), a.depth[1].max(b.depth[1])];
+        a.depth = a.depth.hull(b.depth);
         a.applied |= b.applied;
         a.relaxed = true;
     }
@@ -223,7 +221,7 @@ impl Ctx<'_> {
             LoadOp::Clear(c) => round_either_way(format, &point(c)),
             LoadOp::Load => point([0.0; 4]),
         };
-        let clear_depth = depth_either_way(depth_format, [f64::from(loaded(plan.attachments.depth.ops.load)); 2]);
+        let clear_depth = depth_either_way(depth_format, I::point(f64::from(loaded(plan.attachments.depth.ops.load))));
         let mut state: Vec<Vec<Cand>> =
             vec![vec![Cand { color: clear, depth: clear_depth, applied: false, relaxed: false }]; (w * h) as usize];
         let sub_pixel = ulp_bits(self.p.sub_pixel_bits);
@@ -239,9 +237,9 @@ impl Ctx<'_> {
                     let DrawInputs::Sky { rotations } = &d.inputs else { unreachable!("a sky draw has sky inputs") };
                     let ranges = sky::sky_ranges(scene, rotations, &plan.view, w, h, self.p);
                     // Depth 1.0, or just below it: V-FUND does not promise w / w = 1.
-                    let depth = depth_either_way(depth_format, [1.0 - 1e-6, 1.0]);
+                    let depth = depth_either_way(depth_format, I { lo: 1.0 - 1e-6, hi: 1.0 });
                     for (i, r) in ranges.iter().enumerate() {
-                        let color = r.unwrap_or([[-BIG, BIG]; 4]);
+                        let color = r.unwrap_or([I { lo: -BIG, hi: BIG }; 4]);
                         pass.apply(&mut state[i], &Frag { color, depth, relaxed: false }, Cover::In);
                         for c in &mut state[i] {
                             c.applied = false;
@@ -362,19 +360,18 @@ impl Ctx<'_> {
         let move_by = 1.5 * t.delta * centre.spread;
         let zg = grad(&|k| samples[k].1);
         let z_mag = t.z.iter().fold(0.0f64, |a, z| a.max(z.abs()));
-        let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag)
-            .meet(I::new(t.z_hull[0], t.z_hull[1]).round(2.0));
-        let depth = depth_either_way(depth_format, [z.lo, z.hi]);
+        let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag).meet(t.z_hull.round(2.0));
+        let depth = depth_either_way(depth_format, z);
         let Some(shading) = shading else {
-            return Frag { color: [[0.0; 2]; 4], depth, relaxed: false };
+            return Frag { color: [I::ZERO; 4], depth, relaxed: false };
         };
         let var: [I; NV] = std::array::from_fn(|k| {
             let g = grad(&|j| samples[j].0[k]);
-            let mag = t.hull[k][0].abs().max(t.hull[k][1].abs());
+            let mag = t.hull[k].mag();
             // The vertex stage's f32 transform and the interpolation's arithmetic: a few ULPs of
             // the attributes' magnitude.
             let arith = 16.0 * super::interval::ULP * mag;
-            I::around(centre.var[k], move_by * g + arith).meet(I::new(t.hull[k][0], t.hull[k][1]).round(16.0))
+            I::around(centre.var[k], move_by * g + arith).meet(t.hull[k].round(16.0))
         });
         let grid = samples.map(|s| s.0);
         let s = shading.shade(&var, &grid, self.p);
@@ -395,16 +392,10 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
     let mut res = RangeResources { shadows: (0..scene.lights.len()).map(|_| None).collect(), envs: Vec::new() };
     res.envs = (0..scene.objects.len()).map(|_| None).collect();
     for sp in &plan.shadows {
-        let mut faces: [Vec<[f64; 2]>; 6] = Default::default();
+        let mut faces: [Vec<I>; 6] = Default::default();
         for (face, view) in CubeFace::ALL.into_iter().zip(&sp.faces) {
             let st = ctx.run_view(view, &res)?;
-            faces[face.index()] = st
-                .iter()
-                .map(|cs| {
-                    cs.iter()
-                        .fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| [a[0].min(c.depth[0]), a[1].max(c.depth[1])])
-                })
-                .collect();
+            faces[face.index()] = st.iter().map(|cs| cs.iter().fold(I::EMPTY, |a, c| a.hull(c.depth))).collect();
         }
         res.shadows[sp.light] = Some(ShadowRanges { center: sp.at.as_dvec3(), size: sp.size, faces });
     }
@@ -418,14 +409,12 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
             faces[face.index()] = st
                 .iter()
                 .map(|cs| {
-                    let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+                    let mut r = EMPTY;
                     for c in cs {
-                        for (r, v) in r.iter_mut().zip(&c.color) {
-                            *r = [r[0].min(v[0]), r[1].max(v[1])];
-                        }
+                        hull(&mut r, &c.color);
                     }
                     // Unbounded texels stay finite so that zero weights give zero, not NaN.
-                    r.map(|ch| [ch[0].max(-BIG), ch[1].min(BIG)])
+                    r.map(|ch| I { lo: ch.lo.max(-BIG), hi: ch.hi.min(BIG) })
                 })
                 .collect();
         }
@@ -440,7 +429,7 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
     let mut out = Intervals::new(view.width, view.height, format);
     let unorm = format.is_unorm();
     for (i, cands) in state.iter().enumerate() {
-        if cands.iter().any(|c| c.color.iter().any(|ch| !(ch[0] > -BIG && ch[1] < BIG))) {
+        if cands.iter().any(|c| c.color.iter().any(|ch| !(ch.lo > -BIG && ch.hi < BIG))) {
             out.set_unverifiable(i);
             continue;
         }
@@ -450,7 +439,7 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
                 let mut lo = [0f32; 4];
                 let mut hi = [0f32; 4];
                 for ch in 0..4 {
-                    let [a, b] = c.color[ch];
+                    let [a, b] = c.color[ch].ends();
                     if unorm {
                         let s = f64::from(p.code_slack);
                         lo[ch] = (a - s).clamp(0.0, 255.0) as f32;

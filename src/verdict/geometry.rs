@@ -9,6 +9,7 @@
 
 use glam::{DVec2, DVec4};
 
+use super::interval::I;
 use crate::pipeline::clip::GUARD_BAND_PX;
 use crate::pipeline::state::{CullMode, FrontFace, PrimitiveState};
 
@@ -41,8 +42,8 @@ pub(crate) struct Tri {
     pub var: [[f64; NV]; 3],
     /// The hull of the source triangle's varyings (before clipping): every covered fragment's
     /// attribute is a convex combination of them, wherever the snapping puts the vertices.
-    pub hull: [[f64; 2]; NV],
-    pub z_hull: [f64; 2],
+    pub hull: [I; NV],
+    pub z_hull: I,
     /// Per-axis movement of a vertex in pixels: the snapping and the vertex stage's f32 arithmetic.
     pub delta: f64,
     /// Twice the signed area's magnitude.
@@ -191,10 +192,10 @@ pub(crate) fn setup(
     let mut tris = Vec::new();
     for t in indices.chunks_exact(3) {
         let src = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
-        let mut hull = [[f64::INFINITY, f64::NEG_INFINITY]; NV];
+        let mut hull = [I::EMPTY; NV];
         for v in &src {
             for (h, &x) in hull.iter_mut().zip(&v.var) {
-                *h = [h[0].min(x), h[1].max(x)];
+                *h = h.hull(I::point(x));
             }
         }
         let poly = clip(src.to_vec(), width, height, !prim.unclipped_depth);
@@ -215,7 +216,7 @@ pub(crate) fn setup(
         if win.iter().any(|(p, z, iw, _)| !(p.is_finite() && z.is_finite() && iw.is_finite())) {
             continue;
         }
-        let z_hull = win.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |a, v| [a[0].min(v.1), a[1].max(v.1)]);
+        let z_hull = win.iter().fold(I::EMPTY, |a, v| a.hull(I::point(v.1)));
         for k in 1..poly.len() - 1 {
             let idx = [0, k, k + 1];
             let p = idx.map(|i| win[i].0);

@@ -21,6 +21,10 @@ pub(crate) struct I {
 
 impl I {
     pub const ZERO: I = I { lo: 0.0, hi: 0.0 };
+    /// The empty interval, `[inf, -inf]`: the identity of [`hull`](Self::hull).
+    pub const EMPTY: I = I { lo: f64::INFINITY, hi: f64::NEG_INFINITY };
+    /// Every value.
+    pub const ALL: I = I { lo: f64::NEG_INFINITY, hi: f64::INFINITY };
     pub const ONE: I = I { lo: 1.0, hi: 1.0 };
 
     pub fn new(lo: f64, hi: f64) -> Self {
@@ -36,6 +40,11 @@ impl I {
     /// `c +- r`.
     pub fn around(c: f64, r: f64) -> Self {
         I { lo: c - r, hi: c + r }
+    }
+
+    /// Its two ends, low first: what the extremes of a form affine in it are taken over.
+    pub fn ends(self) -> [f64; 2] {
+        [self.lo, self.hi]
     }
 
     pub fn mid(self) -> f64 {

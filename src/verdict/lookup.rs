@@ -9,26 +9,27 @@
 //! (`AddressMode::wrap`, `cube::resolve_texel`, `CubeFace::axes`): a bug there must not pass both.
 //! Tests cross-check the two.
 
+use super::interval::I;
 use crate::cube::CubeFace;
 use crate::texture::sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
 
-/// Per channel, the lowest and highest linear value.
-pub type Range4 = [[f64; 2]; 4];
+/// Per channel, the interval of linear values (or of a target's own values: codes, binary16 or
+/// binary32 values): the judge's one interval type, [`I`], four times.
+pub type Range4 = [I; 4];
 
 /// The empty range: the identity of [`hull`].
-pub(crate) const EMPTY: Range4 = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
+pub(crate) const EMPTY: Range4 = [I::EMPTY; 4];
 
 /// `a` widened to hold `b`.
 pub(crate) fn hull(a: &mut Range4, b: &Range4) {
     for c in 0..4 {
-        a[c][0] = a[c][0].min(b[c][0]);
-        a[c][1] = a[c][1].max(b[c][1]);
+        a[c] = a[c].hull(b[c]);
     }
 }
 
 /// An exact texel value as a range.
 pub(crate) fn point(v: [f32; 4]) -> Range4 {
-    v.map(|c| [f64::from(c), f64::from(c)])
+    v.map(|c| I::point(f64::from(c)))
 }
 
 /// The texel index in `0..n` that integer coordinate `i` reads under `mode` (Vulkan "Wrapping
@@ -115,10 +116,9 @@ pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
         for &aa in &a {
             for &bb in &b {
                 let w = [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb];
-                let lo: f64 = (0..4).map(|k| w[k] * t[k][c][0]).sum();
-                let hi: f64 = (0..4).map(|k| w[k] * t[k][c][1]).sum();
-                out[c][0] = out[c][0].min(lo);
-                out[c][1] = out[c][1].max(hi);
+                let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
+                let hi: f64 = (0..4).map(|k| w[k] * t[k][c].hi).sum();
+                out[c] = out[c].hull(I { lo, hi });
             }
         }
     }
@@ -187,8 +187,8 @@ fn hull_between_levels(out: &mut Range4, a: &Range4, b: &Range4, frac: [f64; 2])
     let delta = frac.map(|f| f.clamp(0.0, 1.0));
     for c in 0..4 {
         for &dl in &delta {
-            out[c][0] = out[c][0].min((1.0 - dl) * a[c][0] + dl * b[c][0]);
-            out[c][1] = out[c][1].max((1.0 - dl) * a[c][1] + dl * b[c][1]);
+            let blend = I { lo: (1.0 - dl) * a[c].lo + dl * b[c].lo, hi: (1.0 - dl) * a[c].hi + dl * b[c].hi };
+            out[c] = out[c].hull(blend);
         }
     }
 }
@@ -197,8 +197,8 @@ fn hull_between_levels(out: &mut Range4, a: &Range4, b: &Range4, frac: [f64; 2])
 /// "Floating-Point Computation").
 pub(crate) fn widen_for_filter(out: &mut Range4) {
     for c in out.iter_mut() {
-        c[0] -= 1e-5 * c[0].abs().max(1.0);
-        c[1] += 1e-5 * c[1].abs().max(1.0);
+        c.lo -= 1e-5 * c.lo.abs().max(1.0);
+        c.hi += 1e-5 * c.hi.abs().max(1.0);
     }
 }
 

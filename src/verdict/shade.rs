@@ -23,7 +23,7 @@ use crate::texture::sampler::Sampler;
 pub(crate) struct ShadowRanges {
     pub center: DVec3,
     pub size: u32,
-    pub faces: [Vec<[f64; 2]>; 6],
+    pub faces: [Vec<I>; 6],
 }
 
 impl ShadowRanges {
@@ -61,7 +61,7 @@ impl ShadowRanges {
                 for i in i0..=i1 {
                     let z = self.faces[face.index()][(j * (last + 1) + i) as usize];
                     // stored = b / (z - a) rises with z (b < 0, z < a); 2.5 ULP for the division.
-                    let stored = I::new(b / (z[0] - a), b / (z[1] - a)).round(4.0);
+                    let stored = I::new(b / (z.lo - a), b / (z.hi - a)).round(4.0);
                     let (bias, slope) = (f64::from(SHADOW_BIAS_CONSTANT), f64::from(SHADOW_BIAS_SLOPE));
                     let rhs = stored.add(I::point(bias)).add(I::point(slope).mul(ma));
                     lit |= ma.lo <= rhs.hi;
@@ -132,7 +132,7 @@ impl ObjectShading<'_> {
             let (dxs, dys) = (d(&dxs), d(&dys));
             let t = tex2d::lookup_range(tex, sampler, p, &Footprint2 { uv, e, dxs: &dxs, dys: &dys });
             for c in 0..4 {
-                base[c] = base[c].mul(I::new(t[c][0], t[c][1]));
+                base[c] = base[c].mul(t[c]);
             }
         }
         let pos: V3 = [var[0], var[1], var[2]];
@@ -160,9 +160,9 @@ impl ObjectShading<'_> {
                     let ed = coord * 8.0 + 2.0 * iv::rad3(&r) / scale;
                     let fp = Footprint { r: rm, e, dxs: &dxs, dys: &dys, ed };
                     let Some(env_c) = lookup_range(*env, sampler, p, &fp) else {
-                        return Shaded { color: [[f64::NEG_INFINITY, f64::INFINITY]; 4], relaxed: true };
+                        return Shaded { color: [I::ALL; 4], relaxed: true };
                     };
-                    let e3: [I; 3] = std::array::from_fn(|c| I::new(env_c[c][0], env_c[c][1]).mul(pt(m.tint[c])));
+                    let e3: [I; 3] = std::array::from_fn(|c| env_c[c].mul(pt(m.tint[c])));
                     match m.fresnel {
                         None => [e3[0], e3[1], e3[2], base[3]],
                         Some(f0) => {
@@ -183,7 +183,7 @@ impl ObjectShading<'_> {
         } else {
             [out[0].add(pt(em[0])), out[1].add(pt(em[1])), out[2].add(pt(em[2])), out[3]]
         };
-        Shaded { color: out.map(|c| [c.lo, c.hi]), relaxed }
+        Shaded { color: out, relaxed }
     }
 
     /// Ambient plus, per light, Lambert and Blinn-Phong, skipped where `n . l <= 0` or in shadow.

@@ -8,6 +8,7 @@ use glam::{DMat3, DVec3};
 
 use super::cube::{lookup_range, Footprint};
 use super::hulls::Blocked;
+use super::interval::I;
 use super::lookup::{derivative_pairs, Range4};
 use super::precision::{ulp_bits, Precision};
 use crate::render::View;
@@ -37,21 +38,18 @@ struct Sampled<'a> {
 /// extremes lie at the corners of the input box; the arithmetic's rounding is below a thousandth of
 /// a code and the 8-bit encode's allowance covers it.
 fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
-    let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; 4];
-    let widen = |o: &mut [f64; 2], v: f64| {
-        o[0] = o[0].min(v);
-        o[1] = o[1].max(v);
-    };
+    let mut out = [I::EMPTY; 4];
+    let widen = |o: &mut I, v: f64| *o = o.hull(I::point(v));
     for c in 0..4 {
-        for &b in &below[c] {
-            for &l in &layer[c] {
+        for b in below[c].ends() {
+            for l in layer[c].ends() {
                 match blend {
                     LayerBlend::CrossFade { factor } => {
                         let f = f64::from(factor);
                         widen(&mut out[c], b * (1.0 - f) + l * f);
                     }
                     LayerBlend::Over => {
-                        for &a in &layer[3] {
+                        for a in layer[3].ends() {
                             let v = if c == 3 { b * (1.0 - a) + a } else { b * (1.0 - a) + l * a };
                             widen(&mut out[c], v);
                         }
