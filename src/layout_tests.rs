@@ -156,3 +156,35 @@ fn no_source_file_is_over_600_lines() {
         assert!(lines <= 600, "{} has {lines} lines: split it by concept", f.display());
     }
 }
+
+/// What a command writes by default into the working folder (a `PathBuf` argument's default in
+/// the CLI, an example's default output) is ignored by git, so a run's output cannot land in a
+/// commit unnoticed (`check-failures/` once did).
+#[test]
+fn default_outputs_are_ignored() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let ignored: BTreeSet<String> =
+        std::fs::read_to_string(root.join(".gitignore")).unwrap().lines().map(|l| l.trim().to_string()).collect();
+    let mut defaults = Vec::new();
+    let cli = std::fs::read_to_string(root.join("src/cli/main.rs")).unwrap();
+    let lines: Vec<&str> = cli.lines().collect();
+    for (k, line) in lines.iter().enumerate() {
+        let Some(rest) = line.split("default_value = \"").nth(1) else { continue };
+        let value = rest.split('"').next().unwrap();
+        // The field the attribute belongs to: the next line that is not an attribute or a comment.
+        let field = lines[k + 1..].iter().map(|l| l.trim()).find(|l| !l.starts_with("#[") && !l.starts_with("///"));
+        if field.is_some_and(|f| f.ends_with("PathBuf,")) {
+            defaults.push(value.to_string());
+        }
+    }
+    for entry in std::fs::read_dir(root.join("examples")).unwrap() {
+        let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        for part in text.split("output: \"").skip(1) {
+            defaults.push(part.split('"').next().unwrap().to_string());
+        }
+    }
+    assert!(defaults.contains(&"check-failures".to_string()) && defaults.len() >= 3, "{defaults:?}");
+    for d in defaults {
+        assert!(ignored.contains(&format!("/{d}")), "{d} is written by default and not in .gitignore");
+    }
+}
