@@ -6,6 +6,7 @@
 //! ranges overlap), blending over its inputs' box, and every write rounds either way into the
 //! target's format.
 
+use super::blend::blend_range;
 use super::cube::{CubeTexels, RangeCube};
 use super::formats::{decode, depth_either_way, depth_test, f32_dir, round_either_way, widen_lsb};
 use super::geometry::{self, Cover, Vert, NV};
@@ -18,7 +19,7 @@ use super::{Bounds, Intervals};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
 use crate::frame::plan::{DrawInputs, DrawItem, Environment, FramePlan, LoadOp, ViewPlan};
-use crate::pipeline::state::{factor, BlendOperation, BlendState, CullMode, PipelineState};
+use crate::pipeline::state::{CullMode, PipelineState};
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 use crate::scene::Scene;
 
@@ -37,50 +38,6 @@ struct Cand {
     applied: bool,
     /// A hull of more than one outcome.
     relaxed: bool,
-}
-
-/// The blend equations (V-FB "Blend Factors", "Blend Operations", `pipeline/state.rs`) over the box
-/// of `src` and `dst`: each equation is affine in every input it reads, or a min / max of such,
-/// so its extremes over the box lie at the box's corners; `src-alpha-saturated`'s min(a, 1 - da)
-/// adds its crease, where a = 1 - da.
-fn blend_range(state: &BlendState, src: &Range4, dst: &Range4, constant: [f32; 4]) -> Range4 {
-    let k = constant.map(f64::from);
-    let mut out = [I::EMPTY; 4];
-    for (c, o) in out.iter_mut().enumerate() {
-        let comp = if c < 3 { &state.color } else { &state.alpha };
-        let mut alphas: Vec<f64> = src[3].ends().to_vec();
-        for da in dst[3].ends() {
-            let crease = 1.0 - da;
-            if crease > src[3].lo && crease < src[3].hi {
-                alphas.push(crease);
-            }
-        }
-        for s in src[c].ends() {
-            for d in dst[c].ends() {
-                for &sa in &alphas {
-                    for da in dst[3].ends() {
-                        let mut sv = [0.0; 4];
-                        let mut dv = [0.0; 4];
-                        (sv[c], sv[3], dv[c], dv[3]) = (s, sa, d, da);
-                        if c == 3 {
-                            (sv[3], dv[3]) = (s, d);
-                        }
-                        let sf = factor(comp.src_factor, c, &sv, &dv, &k);
-                        let df = factor(comp.dst_factor, c, &sv, &dv, &k);
-                        let v = match comp.operation {
-                            BlendOperation::Add => sv[c] * sf + dv[c] * df,
-                            BlendOperation::Subtract => sv[c] * sf - dv[c] * df,
-                            BlendOperation::ReverseSubtract => dv[c] * df - sv[c] * sf,
-                            BlendOperation::Min => sv[c].min(dv[c]),
-                            BlendOperation::Max => sv[c].max(dv[c]),
-                        };
-                        *o = o.hull(I::point(v));
-                    }
-                }
-            }
-        }
-    }
-    out
 }
 
 /// What a fragment brings to a pixel.
