@@ -8,8 +8,8 @@ use glam::DVec3;
 
 use super::interval::I;
 use super::lookup::{
-    bilinear, cell_weights, face_of, face_row, filtered, hull, log2, point, remap_edge, widen_for_filter, FaceRow,
-    Range4, EMPTY,
+    bilinear, capped, cell_weights, face_of, face_row, filtered, hull, log2, point, remap_edge, widen_for_filter,
+    FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
 };
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{CubeFace, CubeTexture};
@@ -37,6 +37,15 @@ pub(crate) trait CubeTexels: Sync {
                 }
                 hull(&mut out, &t);
             }
+        }
+        Some(out)
+    }
+    /// The hull of every texel of level `k`, all six faces; `None` where one is not finite.
+    fn level_hull(&self, k: usize) -> Option<Range4> {
+        let last = self.size(k) - 1;
+        let mut out = EMPTY;
+        for face in CubeFace::ALL {
+            hull(&mut out, &self.rect_hull(k, face, [0, last], [0, last])?);
         }
         Some(out)
     }
@@ -231,6 +240,9 @@ fn level_range(
             // Nearest reads one face, clamped to its edges (Vulkan "Cube Map Edge Handling").
             let (i0, i1) = ((u[0].floor() as i64).clamp(0, last), (u[1].floor() as i64).clamp(0, last));
             let (j0, j1) = ((v[0].floor() as i64).clamp(0, last), (v[1].floor() as i64).clamp(0, last));
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
+                return capped(cube.level_hull(level));
+            }
             // The texels' hull at once where all are finite (the loop's result then), else the loop.
             if (i1 - i0 + 1) * (j1 - j0 + 1) > BIG_FOOTPRINT {
                 let rect = |a: i64, b: i64| [a as u32, b as u32];
@@ -249,6 +261,9 @@ fn level_range(
                 (((u[0] - 0.5).floor() as i64).clamp(-1, last), ((u[1] - 0.5).floor() as i64).clamp(-1, last));
             let (j0, j1) =
                 (((v[0] - 0.5).floor() as i64).clamp(-1, last), ((v[1] - 0.5).floor() as i64).clamp(-1, last));
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
+                return capped(cube.level_hull(level));
+            }
             let w = cell_weights;
             // A footprint of many cells (coarse precision, a huge derivative): a cell strictly
             // inside the footprint's range (weights taking every value in [0, 1]) with its four
@@ -390,6 +405,37 @@ mod tests {
                         assert_eq!(got, want, "{name} {filter:?} nan {nan} level {level} {face:?} {st:?}");
                     }
                 }
+            }
+        }
+    }
+
+    /// Past the cap a lookup takes the level's hull: it holds the cell-by-cell range (sound) and,
+    /// on a level whose brightest texel lies outside the footprint, that texel too (the cap is what
+    /// bounds the work: without it the range would stop short of it).
+    #[test]
+    fn footprints_past_the_cap_take_the_levels_hull() {
+        let p = Precision::VULKAN_CORE;
+        let n = 160u32;
+        let base = crate::cube::CubeMap::try_from_fn(n, TextureFormat::Rgba32Float, |f, x, y| {
+            let bright = f == CubeFace::NegativeZ && (x, y) == (3, 3);
+            let v = if bright { 7.0 } else { ((f.index() as u32 * 31 + x * 7 + y * 13) % 97) as f32 / 97.0 };
+            [v, 0.5, 0.25, 1.0]
+        })
+        .unwrap();
+        let cube = CubeTexture::try_new(base, 1).unwrap();
+        let blocked = super::super::hulls::Blocked::new(&cube);
+        // 150 x 150 texels of +X, away from the bright texel of -Z: past the cap.
+        let st = [[0.03, 0.97], [0.03, 0.97]];
+        const { assert!(150 * 150 > CAPPED_FOOTPRINT) };
+        for filter in [FilterMode::Nearest, FilterMode::Linear] {
+            let exact = level_range_cell_by_cell(&cube, 0, CubeFace::PositiveX, st, filter, &p);
+            assert!(exact[0].hi < 1.0, "{filter:?}: the footprint does not reach the bright texel");
+            for texels in [&cube as &dyn CubeTexels, &blocked] {
+                let got = level_range(texels, 0, CubeFace::PositiveX, st, filter, &p);
+                for c in 0..4 {
+                    assert!(got[c].lo <= exact[c].lo && got[c].hi >= exact[c].hi, "{filter:?} channel {c}");
+                }
+                assert_eq!(got[0].hi, 7.0, "{filter:?}: the level's hull");
             }
         }
     }

@@ -252,6 +252,9 @@ impl Ctx<'_> {
                             ambient: scene.ambient,
                             env: blocked.as_ref().map(|(cube, sampler)| (cube as &dyn CubeTexels, *sampler)),
                             env_rotation,
+                            texture_hulls: super::tex2d::LevelHulls::new(
+                                ob.material.texture.as_ref().map(|t| t.0.as_ref()),
+                            ),
                         })
                     };
                     let mut touched = vec![false; (w * h) as usize];

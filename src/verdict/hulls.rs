@@ -18,11 +18,18 @@ pub(crate) struct Blocked<'a> {
     /// Per level and face, per block (row-major), its hull, or `None` where a texel of it is not
     /// finite.
     blocks: Vec<[OnceLock<Vec<Option<Range4>>>; 6]>,
+    /// Per level, the hull of all its texels (built on first use).
+    levels: Vec<OnceLock<Option<Range4>>>,
 }
 
 impl<'a> Blocked<'a> {
     pub fn new(inner: &'a dyn CubeTexels) -> Self {
-        Self { inner, blocks: (0..inner.levels()).map(|_| Default::default()).collect() }
+        let n = inner.levels();
+        Self {
+            inner,
+            blocks: (0..n).map(|_| Default::default()).collect(),
+            levels: (0..n).map(|_| OnceLock::new()).collect(),
+        }
     }
 
     /// Level `k`'s blocks per row, and its blocks of `face`.
@@ -51,6 +58,18 @@ impl CubeTexels for Blocked<'_> {
     }
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
         self.inner.texel(k, face, x, y)
+    }
+
+    /// Built once per level, from the faces' blocks.
+    fn level_hull(&self, k: usize) -> Option<Range4> {
+        *self.levels[k].get_or_init(|| {
+            let last = self.size(k) - 1;
+            let mut out = EMPTY;
+            for face in CubeFace::ALL {
+                hull(&mut out, &self.rect_hull(k, face, [0, last], [0, last])?);
+            }
+            Some(out)
+        })
     }
 
     /// The blocks wholly inside the rectangle from their hulls, the texels around them one by

@@ -27,6 +27,19 @@ pub(crate) fn hull(a: &mut Range4, b: &Range4) {
     }
 }
 
+/// A lookup whose footprint on a level covers more cells than this takes the hull of every texel of
+/// that level instead (all six faces of a cube): sound, as each of its taps reads a texel of the
+/// level and a filter's result lies within its taps' hull, and it bounds the work of one lookup on
+/// one level to this many cells whatever the precision profile or the derivatives (§10.2, §11.2).
+/// No golden's footprint reaches 128 x 128 cells under the default profile, vulkan-2022 or 2,2,2.
+pub(crate) const CAPPED_FOOTPRINT: i64 = 128 * 128;
+
+/// What a lookup past [`CAPPED_FOOTPRINT`] gives: the level's hull, or every value where a texel of
+/// the level is not finite.
+pub(crate) fn capped(level_hull: Option<Range4>) -> Range4 {
+    level_hull.unwrap_or([I::ALL; 4])
+}
+
 /// An exact texel value as a range.
 pub(crate) fn point(v: [f32; 4]) -> Range4 {
     v.map(|c| I::point(f64::from(c)))

@@ -84,6 +84,8 @@ pub(crate) struct ObjectShading<'a> {
     pub env: Option<(&'a dyn CubeTexels, Sampler)>,
     /// World to environment, by rows (the animated sky's inverse).
     pub env_rotation: Option<[DVec3; 3]>,
+    /// The material's texture's level hulls.
+    pub texture_hulls: tex2d::LevelHulls,
 }
 
 /// A shaded fragment: its linear colour range, and whether the range covers two outcomes.
@@ -130,7 +132,8 @@ impl ObjectShading<'_> {
             let (dxs, dys) = candidates(&grid.map(|g| [g[6], g[7]]));
             let d = |v: &[([f64; 2], [f64; 2])]| v.iter().map(|(a, b)| [b[0] - a[0], b[1] - a[1]]).collect::<Vec<_>>();
             let (dxs, dys) = (d(&dxs), d(&dys));
-            let t = tex2d::lookup_range(tex, sampler, p, &Footprint2 { uv, e, dxs: &dxs, dys: &dys });
+            let fp = Footprint2 { uv, e, dxs: &dxs, dys: &dys };
+            let t = tex2d::lookup_range(tex, &self.texture_hulls, sampler, p, &fp);
             for c in 0..4 {
                 base[c] = base[c].mul(t[c]);
             }

@@ -2,7 +2,12 @@
 //! cube lookup's closed form without faces, with the sampler's address modes (Vulkan "Wrapping
 //! Operation": repeat, mirrored repeat, clamp to edge, applied to each tap's integer coordinate).
 
-use super::lookup::{bilinear, cell_weights, filtered, hull, log2, point, widen_for_filter, wrap, Range4, EMPTY};
+use std::sync::OnceLock;
+
+use super::lookup::{
+    bilinear, capped, cell_weights, filtered, hull, log2, point, widen_for_filter, wrap, Range4, CAPPED_FOOTPRINT,
+    EMPTY,
+};
 use super::precision::{ulp_bits, Precision};
 use crate::texture::sampler::{FilterMode, Sampler};
 use crate::texture::Texture2D;
@@ -14,8 +19,40 @@ fn coord_range(s: f64, e: f64, p: &Precision) -> [f64; 2] {
     [s - e - coord, s + e + coord]
 }
 
+/// Per level of a 2D texture, the hull of all its texels (`None` where one is not finite), built on
+/// first use: what a lookup past [`CAPPED_FOOTPRINT`] takes.
+pub(crate) struct LevelHulls(Vec<OnceLock<Option<Range4>>>);
+
+impl LevelHulls {
+    /// Empty hulls for `tex`'s levels (none without a texture).
+    pub fn new(tex: Option<&Texture2D>) -> Self {
+        Self((0..tex.map_or(0, Texture2D::level_count)).map(|_| OnceLock::new()).collect())
+    }
+
+    fn level(&self, tex: &Texture2D, level: usize) -> Option<Range4> {
+        *self.0[level].get_or_init(|| {
+            let (_, _, texels) = tex.level_texels(level);
+            let mut out = EMPTY;
+            for t in texels {
+                if !t.iter().all(|v| v.is_finite()) {
+                    return None;
+                }
+                hull(&mut out, &point(*t));
+            }
+            Some(out)
+        })
+    }
+}
+
 /// The lookup's range on one level with one filter.
-fn level_range(tex: &Texture2D, level: usize, st: [[f64; 2]; 2], filter: FilterMode, sampler: &Sampler) -> Range4 {
+fn level_range(
+    tex: &Texture2D,
+    hulls: &LevelHulls,
+    level: usize,
+    st: [[f64; 2]; 2],
+    filter: FilterMode,
+    sampler: &Sampler,
+) -> Range4 {
     let (w, h, _) = tex.level_texels(level);
     let (wi, hi) = (i64::from(w), i64::from(h));
     let fetch = |i: i64, j: i64| {
@@ -39,6 +76,9 @@ fn level_range(tex: &Texture2D, level: usize, st: [[f64; 2]; 2], filter: FilterM
         FilterMode::Nearest => {
             let (i0, i1) = span(u[0], u[1], wi);
             let (j0, j1) = span(v[0], v[1], hi);
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
+                return capped(hulls.level(tex, level));
+            }
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     hull(&mut out, &fetch(i, j));
@@ -48,6 +88,9 @@ fn level_range(tex: &Texture2D, level: usize, st: [[f64; 2]; 2], filter: FilterM
         FilterMode::Linear => {
             let (i0, i1) = span(u[0] - 0.5, u[1] - 0.5, wi);
             let (j0, j1) = span(v[0] - 0.5, v[1] - 0.5, hi);
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
+                return capped(hulls.level(tex, level));
+            }
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     let t = [fetch(i, j), fetch(i + 1, j), fetch(i, j + 1), fetch(i + 1, j + 1)];
@@ -71,8 +114,14 @@ pub(crate) struct Footprint2<'a> {
     pub dys: &'a [[f64; 2]],
 }
 
-/// The range of a lookup of `tex` with `sampler` at `f`.
-pub(crate) fn lookup_range(tex: &Texture2D, sampler: &Sampler, p: &Precision, f: &Footprint2) -> Range4 {
+/// The range of a lookup of `tex` (its level hulls in `hulls`) with `sampler` at `f`.
+pub(crate) fn lookup_range(
+    tex: &Texture2D,
+    hulls: &LevelHulls,
+    sampler: &Sampler,
+    p: &Precision,
+    f: &Footprint2,
+) -> Range4 {
     let (w, h) = (f64::from(tex.width()), f64::from(tex.height()));
     let rel = ulp_bits(p.derivative_bits);
     // The scale factor's envelope, max(|m_u|, |m_v|) <= rho <= sqrt(2) (|m_u| + |m_v|) (Vulkan "Scale
@@ -96,8 +145,45 @@ pub(crate) fn lookup_range(tex: &Texture2D, sampler: &Sampler, p: &Precision, f:
         let sub_v = ulp_bits(p.sub_texel_bits) / f64::from(lh);
         [[st[0][0] - sub_u, st[0][1] + sub_u], [st[1][0] - sub_v, st[1][1] + sub_v]]
     };
-    let mut out =
-        filtered(sampler, [l_lo, l_hi], tex.level_count(), |d, filter| level_range(tex, d, st_at(d), filter, sampler));
+    let mut out = filtered(sampler, [l_lo, l_hi], tex.level_count(), |d, filter| {
+        level_range(tex, hulls, d, st_at(d), filter, sampler)
+    });
     widen_for_filter(&mut out);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::target::TextureFormat;
+    use crate::texture::sampler::{AddressMode, MipmapFilterMode};
+
+    /// A footprint that wraps around a repeating texture many times reads each texel once per
+    /// wrap, so past the cap it takes the level's hull: the same range here (every texel is under
+    /// it), at the cost of one pass over the level for the whole draw instead of one per lookup.
+    /// Under the cap it is the cells' own, which a texel outside the footprint does not reach.
+    #[test]
+    fn footprints_past_the_cap_take_the_levels_hull() {
+        let tex = Texture2D::try_from_fn(200, 200, TextureFormat::Rgba32Float, |x, y| {
+            let v = if (x, y) == (150, 150) { 9.0 } else { ((x * 7 + y * 13) % 101) as f32 / 101.0 };
+            [v, 0.5, 0.25, 1.0]
+        })
+        .unwrap();
+        let hulls = LevelHulls::new(Some(&tex));
+        let sampler = Sampler {
+            address_mode_u: AddressMode::Repeat,
+            address_mode_v: AddressMode::Repeat,
+            ..Sampler::new(FilterMode::Linear, MipmapFilterMode::Nearest)
+        };
+        // 130 x 130 texels from the corner: past the cap, away from the bright texel.
+        let far = level_range(&tex, &hulls, 0, [[0.0, 0.65], [0.0, 0.65]], FilterMode::Linear, &sampler);
+        const { assert!(130 * 130 > CAPPED_FOOTPRINT) };
+        assert_eq!(far[0].hi, 9.0, "past the cap: the level's hull");
+        // 60 x 60: the cells' own range.
+        let near = level_range(&tex, &hulls, 0, [[0.0, 0.3], [0.0, 0.3]], FilterMode::Linear, &sampler);
+        assert!(near[0].hi < 1.0 && near[0].lo >= 0.0);
+        for c in 0..4 {
+            assert!(far[c].lo <= near[c].lo && far[c].hi >= near[c].hi);
+        }
+    }
 }
