@@ -31,6 +31,8 @@ pub(super) struct GpuResources {
     pub(super) sky_env: (wgpu::TextureView, wgpu::Sampler),
     /// A sampler for draws that bind the stand-in and sample nothing.
     pub(super) unused_sampler: wgpu::Sampler,
+    /// The samplers the plan's environments name, made once a frame (not once a draw).
+    pub(super) env_samplers: Vec<(Sampler, wgpu::Sampler)>,
     /// The sky's layers' cubes and samplers, in order.
     pub(super) sky_layers: Vec<(wgpu::TextureView, wgpu::Sampler)>,
     /// Per object: its dynamic environment, when it has one and it has been rendered.
@@ -59,7 +61,31 @@ pub(super) fn shadow_atlas_layout(plan: &FramePlan) -> (u32, u32) {
     (plan.shadows.len() as u32, tile)
 }
 
+impl GpuResources {
+    /// The sampler made for `s` ([`GpuRenderer::env_samplers`] made one for every environment of
+    /// the plan).
+    fn env_sampler(&self, s: &Sampler) -> &wgpu::Sampler {
+        &self.env_samplers.iter().find(|(k, _)| k == s).expect("a sampler for every planned environment").1
+    }
+}
+
 impl GpuRenderer {
+    /// One sampler for each distinct sampler the plan's environments name.
+    fn env_samplers(&self, plan: &FramePlan) -> Vec<(Sampler, wgpu::Sampler)> {
+        let mut out: Vec<(Sampler, wgpu::Sampler)> = Vec::new();
+        let views = plan.shadows.iter().flat_map(|s| &s.faces).chain(plan.environments.iter().flat_map(|e| &e.faces));
+        for d in views.chain(&plan.views).flat_map(|v| &v.draws) {
+            if let DrawInputs::Object { env: Environment::Sky { sampler, .. } | Environment::Dynamic { sampler, .. } } =
+                d.inputs
+            {
+                if !out.iter().any(|(k, _)| *k == sampler) {
+                    out.push((sampler, self.sampler(&sampler)));
+                }
+            }
+        }
+        out
+    }
+
     /// Shadow maps, textures and dynamic environments, encoded into `encoder` in the CPU's order.
     pub(super) fn resources(
         &self,
@@ -128,6 +154,7 @@ impl GpuRenderer {
             sky_box,
             sky_env,
             unused_sampler: self.sampler(&Sampler::new(FilterMode::Nearest, Default::default())),
+            env_samplers: self.env_samplers(plan),
             sky_layers,
             envs: vec![None; scene.objects.len()],
             textures,
@@ -344,12 +371,12 @@ impl GpuRenderer {
                     let (env, env_sampler, has_env, env_rotation) = match *env {
                         Environment::Dynamic { object, sampler } => {
                             let v = res.envs[object].as_ref().expect("environments are encoded before their views");
-                            (v, self.sampler(&sampler), true, glam::Mat3::IDENTITY)
+                            (v, res.env_sampler(&sampler), true, glam::Mat3::IDENTITY)
                         }
                         Environment::Sky { rotation, sampler } => {
-                            (&res.sky_env.0, self.sampler(&sampler), true, rotation.unwrap_or(glam::Mat3::IDENTITY))
+                            (&res.sky_env.0, res.env_sampler(&sampler), true, rotation.unwrap_or(glam::Mat3::IDENTITY))
                         }
-                        Environment::None => (&res.sky_env.0, res.unused_sampler.clone(), false, glam::Mat3::IDENTITY),
+                        Environment::None => (&res.sky_env.0, &res.unused_sampler, false, glam::Mat3::IDENTITY),
                     };
                     let (texture, texture_sampler, textured) = &res.textures[i];
                     let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
@@ -362,7 +389,7 @@ impl GpuRenderer {
                         entries: &[
                             wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
                             wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(env) },
-                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&env_sampler) },
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(env_sampler) },
                             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(texture) },
                             wgpu::BindGroupEntry {
                                 binding: 4,
