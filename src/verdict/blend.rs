@@ -110,4 +110,49 @@ mod tests {
         assert_eq!(factor(BlendFactor::SrcAlphaSaturated, 0, &s, &d, &k), 0.75);
         assert_eq!(factor(BlendFactor::SrcAlphaSaturated, 3, &s, &d, &k), 1.0);
     }
+
+    /// With `src-alpha-saturated` and another factor that reads the source alpha, the blend is not
+    /// monotone in that alpha: `s * min(As, 1 - Ad) + d * (1 - As)` rises until `As = 1 - Ad` and
+    /// falls after it, so its largest value over an alpha range lies at the crease, not at an end.
+    /// Here (s = 1, d = 0.5, Ad = 0.5, As anywhere in [0, 1]) both ends give 0.5 and the crease
+    /// 0.75: a GPU writing 0.75 is right, and a range without the crease would reject it.
+    #[test]
+    fn a_saturated_blend_peaks_at_its_crease() {
+        use crate::pipeline::state::BlendComponent;
+        let color = BlendComponent {
+            src_factor: BlendFactor::SrcAlphaSaturated,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+            operation: BlendOperation::Add,
+        };
+        let state = BlendState { color, alpha: BlendComponent::REPLACE };
+        let src = [I::point(1.0), I::point(1.0), I::point(1.0), I { lo: 0.0, hi: 1.0 }];
+        let dst = [I::point(0.5), I::point(0.5), I::point(0.5), I::point(0.5)];
+        let r = blend_range(&state, &src, &dst, [0.0; 4]);
+        for (c, r) in r.iter().take(3).enumerate() {
+            assert_eq!((r.lo, r.hi), (0.5, 0.75), "channel {c}");
+        }
+    }
+
+    /// Each operation of Vulkan's "Blend Operations" table, with factors that are not 1 (so a
+    /// factor divided instead of multiplied shows): `subtract` is `s * Sf - d * Df`,
+    /// `reverse-subtract` `d * Df - s * Sf`, `min` and `max` ignore the factors.
+    #[test]
+    fn blend_operations_are_vulkans() {
+        use crate::pipeline::state::BlendComponent;
+        let range = |operation| {
+            let color =
+                BlendComponent { src_factor: BlendFactor::SrcAlpha, dst_factor: BlendFactor::DstAlpha, operation };
+            let state = BlendState { color, alpha: BlendComponent::REPLACE };
+            let src = [I::point(0.75), I::point(0.75), I::point(0.75), I::point(0.5)];
+            let dst = [I::point(0.5), I::point(0.5), I::point(0.5), I::point(0.25)];
+            let r = blend_range(&state, &src, &dst, [0.0; 4]);
+            assert_eq!(r[0].lo, r[0].hi, "points give a point");
+            r[0].lo
+        };
+        assert_eq!(range(BlendOperation::Add), 0.75 * 0.5 + 0.5 * 0.25);
+        assert_eq!(range(BlendOperation::Subtract), 0.75 * 0.5 - 0.5 * 0.25);
+        assert_eq!(range(BlendOperation::ReverseSubtract), 0.5 * 0.25 - 0.75 * 0.5);
+        assert_eq!(range(BlendOperation::Min), 0.5);
+        assert_eq!(range(BlendOperation::Max), 0.75);
+    }
 }

@@ -310,9 +310,105 @@ mod tests {
         }
     }
 
+    /// The driver picks levels and filters as Vulkan's "Texel Filtering" and "Image Level(s)
+    /// Selection" say: magnification at `lambda <= 0` after the sampler's clamps (so a `lod_max_clamp`
+    /// of 0 always magnifies), either rounding of `lambda + 1/2` for a nearest mip filter (0.5 is a
+    /// tie between levels 0 and 1), and for a linear one the blend of each level with the next,
+    /// the last level alone. Level k's texels are the value k here.
+    #[test]
+    fn the_driver_selects_levels_and_filters_as_vulkan() {
+        let run = |sampler: &Sampler, lod: [f64; 2], levels: usize| {
+            let mut calls = Vec::new();
+            let r = filtered(sampler, lod, levels, |level, filter| {
+                calls.push((level, filter));
+                [I::point(level as f64); 4]
+            });
+            (calls, (r[0].lo, r[0].hi))
+        };
+        let split = |mipmap| Sampler {
+            mag_filter: FilterMode::Nearest,
+            min_filter: FilterMode::Linear,
+            ..Sampler::new(FilterMode::Linear, mipmap)
+        };
+        let nearest = split(MipmapFilterMode::Nearest);
+        // lambda <= 0 magnifies, > 0 minifies, an interval across 0 takes both.
+        assert_eq!(run(&nearest, [-1.0, -0.5], 3).0, [(0, FilterMode::Nearest)]);
+        assert_eq!(run(&nearest, [0.0, 0.0], 3).0, [(0, FilterMode::Nearest)]);
+        assert_eq!(run(&nearest, [-0.25, 0.25], 3).0, [(0, FilterMode::Nearest), (0, FilterMode::Linear)]);
+        // Clamped to lod_max_clamp = 0 first: magnified whatever the derivatives say.
+        let clamped = Sampler { lod_max_clamp: 0.0, ..nearest };
+        assert_eq!(run(&clamped, [1.5, 2.5], 3).0, [(0, FilterMode::Nearest)]);
+        // Nearest mip filter: 0.7 is level 1; 0.5 may round either way; the top level caps.
+        assert_eq!(run(&nearest, [0.7, 0.7], 3), (vec![(1, FilterMode::Linear)], (1.0, 1.0)));
+        assert_eq!(run(&nearest, [0.5, 0.5], 3), (vec![(0, FilterMode::Linear), (1, FilterMode::Linear)], (0.0, 1.0)));
+        assert_eq!(run(&nearest, [5.0, 9.0], 3).1, (2.0, 2.0));
+        // Linear mip filter: level 0 blended with level 1 at 0.5 gives 0.5; at the top, the top alone.
+        let linear = split(MipmapFilterMode::Linear);
+        assert_eq!(run(&linear, [0.5, 0.5], 2).1, (0.5, 0.5));
+        assert_eq!(run(&linear, [0.25, 0.75], 3).1, (0.25, 0.75));
+        assert_eq!(run(&linear, [1.0, 4.0], 2).1, (1.0, 1.0));
+        assert_eq!(run(&linear, [1.25, 1.75], 3).1, (1.25, 1.75));
+    }
+
+    /// A texture unit filters in f32 and rounds: the f64 extremes of the weights' box do not hold
+    /// its result, the range widened for the filter's arithmetic does (Vulkan "Floating-Point
+    /// Computation").
+    #[test]
+    fn the_filters_own_rounding_is_allowed() {
+        // Unit values, and HDR values a thousand times larger (the error grows with the value).
+        for scale in [1.0f32, 1000.0] {
+            filter_rounding_is_inside(scale);
+        }
+    }
+
+    fn filter_rounding_is_inside(scale: f32) {
+        let taps = [[0.1, 0.2, 0.3, 0.4], [0.9, 0.7, 0.6, 0.5], [0.35, 0.8, 0.15, 0.45], [0.6, 0.05, 0.95, 0.25f32]]
+            .map(|t| t.map(|v| v * scale));
+        let t = taps.map(point);
+        let (a, b) = (1.0f32 / 3.0, 2.0f32 / 7.0);
+        let exact = bilinear(&t, [f64::from(a); 2], [f64::from(b); 2]);
+        let mut widened = exact;
+        widen_for_filter(&mut widened);
+        let mut outside = 0;
+        for c in 0..4 {
+            let w = [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b];
+            let v = f64::from(w[0] * taps[0][c] + w[1] * taps[1][c] + w[2] * taps[2][c] + w[3] * taps[3][c]);
+            outside += usize::from(!(exact[c].lo <= v && v <= exact[c].hi));
+            assert!(widened[c].lo <= v && v <= widened[c].hi, "channel {c}: {v} outside {:?}", widened[c]);
+        }
+        assert!(outside > 0, "the f32 filter rounds away from the exact extremes");
+    }
+
+    /// The derivatives a pixel may get (Vulkan "Derivative Operations"): fine ones of either quad
+    /// alignment along its own row or column, and coarse ones taken on the quad's other row or
+    /// column, above or below (left or right), so every pair one step apart in the 3 x 3
+    /// neighbourhood along the axis.
+    #[test]
+    fn derivative_candidates_are_every_neighbouring_pair() {
+        let (dxs, dys) = derivative_pairs(|dx, dy| (dx, dy));
+        let x = [
+            ((0, -1), (1, -1)),
+            ((-1, -1), (0, -1)),
+            ((0, 0), (1, 0)),
+            ((-1, 0), (0, 0)),
+            ((0, 1), (1, 1)),
+            ((-1, 1), (0, 1)),
+        ];
+        let y = [
+            ((-1, 0), (-1, 1)),
+            ((-1, -1), (-1, 0)),
+            ((0, 0), (0, 1)),
+            ((0, -1), (0, 0)),
+            ((1, 0), (1, 1)),
+            ((1, -1), (1, 0)),
+        ];
+        assert_eq!((dxs.as_slice(), dys.as_slice()), (x.as_slice(), y.as_slice()));
+    }
+
     #[test]
     fn log2_matches_std_within_its_slack() {
-        for x in [1e-300, 1e-9, 0.3, 1.0, 7.5, 1e12] {
+        // 1e-310 and 5e-324 are subnormal: the exponent field is 0 there.
+        for x in [5e-324, 1e-310, 1e-300, 1e-9, 0.3, 1.0, 7.5, 1e12] {
             assert!((log2(x) - x.log2()).abs() < 1e-5, "{x}");
         }
         assert_eq!(log2(0.0), f64::NEG_INFINITY);
