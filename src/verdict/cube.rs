@@ -42,13 +42,18 @@ pub(crate) trait CubeTexels: Sync {
     }
     /// The hull of every texel of level `k`, all six faces; `None` where one is not finite.
     fn level_hull(&self, k: usize) -> Option<Range4> {
-        let last = self.size(k) - 1;
-        let mut out = EMPTY;
-        for face in CubeFace::ALL {
-            hull(&mut out, &self.rect_hull(k, face, [0, last], [0, last])?);
-        }
-        Some(out)
+        faces_hull(self, k)
     }
+}
+
+/// The hull of the six faces of `texels`' level `k`, each from [`CubeTexels::rect_hull`].
+pub(crate) fn faces_hull(texels: &(impl CubeTexels + ?Sized), k: usize) -> Option<Range4> {
+    let last = texels.size(k) - 1;
+    let mut out = EMPTY;
+    for face in CubeFace::ALL {
+        hull(&mut out, &texels.rect_hull(k, face, [0, last], [0, last])?);
+    }
+    Some(out)
 }
 
 impl CubeTexels for CubeTexture {

@@ -62,14 +62,7 @@ impl CubeTexels for Blocked<'_> {
 
     /// Built once per level, from the faces' blocks.
     fn level_hull(&self, k: usize) -> Option<Range4> {
-        *self.levels[k].get_or_init(|| {
-            let last = self.size(k) - 1;
-            let mut out = EMPTY;
-            for face in CubeFace::ALL {
-                hull(&mut out, &self.rect_hull(k, face, [0, last], [0, last])?);
-            }
-            Some(out)
-        })
+        *self.levels[k].get_or_init(|| super::cube::faces_hull(self, k))
     }
 
     /// The blocks wholly inside the rectangle from their hulls, the texels around them one by
