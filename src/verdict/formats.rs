@@ -174,3 +174,72 @@ pub(super) fn depth_test(f: CompareFunction, new: I, stored: I) -> (bool, bool) 
         CompareFunction::NotEqual => (!overlap, !point),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every sRGB code's own decoded value rounds to that code both ways, and a value between two
+    /// codes' decoded values to the one below (floor) and the one above (ceil).
+    #[test]
+    fn srgb_floor_and_ceil_bracket_the_codes() {
+        let t = srgb_table();
+        for k in 0..256 {
+            assert_eq!((srgb_floor(t[k]), srgb_ceil(t[k])), (k as f64, k as f64), "code {k}");
+            if k < 255 {
+                let mid = 0.5 * (t[k] + t[k + 1]);
+                assert_eq!((srgb_floor(mid), srgb_ceil(mid)), (k as f64, (k + 1) as f64), "between {k} and {}", k + 1);
+            }
+        }
+    }
+
+    /// Directed rounding to binary16 and binary32: the nearest representable value on the asked
+    /// side, for every finite binary16 (and values just off each, and the midpoints), both signs
+    /// and zero included; NaN goes to the infinity on that side.
+    #[test]
+    fn directed_rounding_is_to_the_neighbour_on_that_side() {
+        let mut values: Vec<f64> = Vec::new();
+        for bits in 0..=0xffffu16 {
+            let h = half::f16::from_bits(bits);
+            if h.is_finite() {
+                let v = h.to_f64();
+                values.extend([v, v + v.abs() * 1e-6 + 1e-12, v - v.abs() * 1e-6 - 1e-12]);
+            }
+        }
+        for v in values {
+            let (down, up) = (f16_dir(v, false), f16_dir(v, true));
+            assert!(down <= v && v <= up, "{v}: [{down}, {up}]");
+            let representable = |x: f64| half::f16::from_f64(x).to_f64() == x;
+            assert!(representable(down) && representable(up), "{v}: binary16 results");
+            // Nothing representable lies strictly between the result and v.
+            if down < v {
+                assert!(f16_step(half::f16::from_f64(down), true).to_f64() > v, "{v}: down {down} is not the nearest");
+            }
+            if up > v {
+                assert!(f16_step(half::f16::from_f64(up), false).to_f64() < v, "{v}: up {up} is not the nearest");
+            }
+            let (d32, u32_) = (f32_dir(v, false), f32_dir(v, true));
+            assert!(d32 <= v && v <= u32_ && f64::from(d32 as f32) == d32 && f64::from(u32_ as f32) == u32_, "{v}");
+        }
+        assert_eq!(f16_dir(f64::NAN, true), f64::INFINITY);
+        assert_eq!(f16_dir(f64::NAN, false), f64::NEG_INFINITY);
+    }
+
+    /// The binary16 one step up or down from `h` (towards +inf or -inf).
+    fn f16_step(h: half::f16, up: bool) -> half::f16 {
+        let b = h.to_bits();
+        let negative = b & 0x8000 != 0;
+        let nb = if b & 0x7fff == 0 {
+            if up {
+                0x0001
+            } else {
+                0x8001
+            }
+        } else if up != negative {
+            b + 1
+        } else {
+            b - 1
+        };
+        half::f16::from_bits(nb)
+    }
+}
