@@ -24,12 +24,14 @@ pub(crate) fn verify(
         inputs.push(image.to_path_buf());
         check_not_input(m, &inputs)?;
     }
-    let intervals = verdict::intervals(&scene, precision)?;
+    // What the verdict refuses is refused before the image is read; then the image is judged band
+    // by band as the intervals are made (the frame's intervals are never held whole).
+    verdict::judgeable(&scene)?;
     let img = skyrast::io::open_image(image, max_memory)?;
-    let j = verdict::judge_image(&intervals, &img, image)?;
+    let j = verdict::judge_scene(&scene, precision, &img, image)?;
     println!("precision     {}", precision.describe());
     println!("pixels        {} checked, {} relaxed, {} unverifiable", j.checked, j.relaxed, j.unverifiable);
-    println!("mean interval {:.2} levels", intervals.mean_width());
+    println!("mean interval {:.2} levels", j.mean_interval);
     println!("failing       {} pixels ({:.4}%)", j.failing, 100.0 * j.share_failing());
     for f in &j.worst {
         println!("  ({}, {}): {:?} outside [{:?}, {:?}] by {:.1} levels", f.x, f.y, f.value, f.lo, f.hi, f.distance);

@@ -171,10 +171,9 @@ fn judge_against_oracle(
     let c = diff::compare_with_background(&reference, &actual, result.tolerance, Some(result.background))?;
     result.verdict = if c.within_tolerance { Verdict::Pass } else { Verdict::Fail };
     if let Some(p) = spec {
-        let spec_verdict = match crate::verdict::intervals(scene, p) {
-            Ok(iv) => {
-                let j = crate::verdict::judge_image(&iv, &full, path)?;
-                result.spec = Some((j.failing, iv.mean_width(), j.relaxed));
+        let spec_verdict = match crate::verdict::judge_scene(scene, p, &full, path) {
+            Ok(j) => {
+                result.spec = Some((j.failing, j.mean_interval, j.relaxed));
                 let v = if j.passed() { Verdict::Pass } else { Verdict::Fail };
                 result.spec_mask = Some(j.mask);
                 v

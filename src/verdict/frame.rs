@@ -9,12 +9,13 @@
 use super::blend::blend_range;
 use super::cube::{CubeTexels, RangeCube};
 use super::formats::{decode, depth_either_way, depth_test, f32_dir, round_either_way, widen_lsb};
-use super::geometry::{self, Cover, Vert, NV};
+use super::geometry::{self, Cover, Geometry, Vert, NV};
+use super::hulls::Blocked;
 use super::interval::I;
 use super::lookup::{hull, point, Range4, EMPTY};
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
-use super::sky;
+use super::sky::SkyDraw;
 use super::{Bounds, Intervals};
 use crate::cube::CubeFace;
 use crate::error::{Error, Result};
@@ -22,44 +23,52 @@ use crate::frame::plan::{DrawInputs, DrawItem, Environment, FramePlan, LoadOp, V
 use crate::pipeline::state::{CullMode, PipelineState};
 use crate::pipeline::target::{DepthFormat, TextureFormat};
 use crate::scene::Scene;
+use crate::texture::sampler::Sampler;
 
 /// Beyond this a range is unbounded (an unverifiable lookup somewhere upstream).
-const BIG: f64 = 1e30;
+pub(super) const BIG: f64 = 1e30;
 /// Candidates kept per pixel; more are merged into hulls (relaxed).
 const MAX_CANDIDATES: usize = 8;
+/// Rows of a band: a view runs band by band, every draw over a band before the next band, since
+/// each pixel's states depend on its own fragments alone (and the sky's on one ring of
+/// neighbours' directions). A band's states are all the judge holds of a view at a time.
+pub(super) const BAND: u32 = 16;
+/// Bands run in parallel at a time; their results are handed on in order between groups, so what
+/// is kept at once is bounded by the group, not the view.
+pub(super) const GROUP: usize = 16;
 
 /// One state a pixel may be in.
 #[derive(Clone, Debug, PartialEq)]
-struct Cand {
+pub(super) struct Cand {
     /// Colour in the target's own values (8-bit codes or float values).
     color: Range4,
-    depth: I,
+    pub depth: I,
     /// Whether the current draw's coverage was taken on the way to this state.
-    applied: bool,
+    pub applied: bool,
     /// A hull of more than one outcome.
     relaxed: bool,
 }
 
 /// What a fragment brings to a pixel.
-struct Frag {
+pub(super) struct Frag {
     /// Linear colour (the shader's output).
-    color: Range4,
+    pub color: Range4,
     /// Depth as the attachment tests it.
-    depth: I,
-    relaxed: bool,
+    pub depth: I,
+    pub relaxed: bool,
 }
 
 /// How one draw writes into its view: the target's format and the draw's pipeline state.
-struct DrawWrite<'a> {
-    format: TextureFormat,
-    pipeline: &'a PipelineState,
+pub(super) struct DrawWrite<'a> {
+    pub format: TextureFormat,
+    pub pipeline: &'a PipelineState,
 }
 
 impl DrawWrite<'_> {
     /// `frag` applied to every candidate of one pixel: covered or not (`Maybe`), passing its depth
-    /// test or not, each outcome a candidate.
-    fn apply(&self, cands: &mut Vec<Cand>, frag: &Frag, cover: Cover) {
-        let mut out = Vec::with_capacity(cands.len() * 2);
+    /// test or not, each outcome a candidate. `out` is scratch (its allocation is reused).
+    pub fn apply(&self, cands: &mut Vec<Cand>, out: &mut Vec<Cand>, frag: &Frag, cover: Cover) {
+        out.clear();
         let ds = self.pipeline.depth;
         for c in cands.drain(..) {
             let (sure, maybe) = match ds {
@@ -102,7 +111,7 @@ impl DrawWrite<'_> {
                 out.push(Cand { color, depth, applied: true, relaxed });
             }
         }
-        *cands = out;
+        std::mem::swap(cands, out);
         merge(cands);
     }
 }
@@ -147,23 +156,29 @@ fn merge(cands: &mut Vec<Cand>) {
 
 /// What the views of a frame share: the shadow cubes' ranges (per light) and the dynamic
 /// environments' (per object).
-struct RangeResources {
-    shadows: Vec<Option<ShadowRanges>>,
-    envs: Vec<Option<RangeCube>>,
+pub(super) struct RangeResources {
+    pub shadows: Vec<Option<ShadowRanges>>,
+    pub envs: Vec<Option<RangeCube>>,
 }
 
-struct Ctx<'a> {
-    scene: &'a Scene,
-    p: &'a Precision,
+pub(super) struct Ctx<'a> {
+    pub scene: &'a Scene,
+    pub p: &'a Precision,
+    /// Rows per band and bands per group ([`BAND`] and [`GROUP`]; tests vary them: the result
+    /// must not depend on them).
+    pub band: u32,
+    pub group: usize,
 }
 
-impl Ctx<'_> {
-    /// Runs one view's draws; returns each pixel's candidates.
-    fn run_view(&self, plan: &ViewPlan, res: &RangeResources) -> Result<Vec<Vec<Cand>>> {
-        let scene = self.scene;
-        let (w, h) = (plan.width, plan.height);
+impl<'a> Ctx<'a> {
+    pub fn new(scene: &'a Scene, p: &'a Precision) -> Self {
+        Self { scene, p, band: BAND, group: GROUP }
+    }
+
+    /// The first candidate of every pixel of `plan`'s view: its attachments' clears (or what
+    /// `Load` finds), in the target's values.
+    pub fn cleared(plan: &ViewPlan) -> (TextureFormat, DepthFormat, Cand) {
         // A depth-only view's colour is a scratch nobody reads; its state is kept at zero.
-        let depth_only = plan.attachments.color.is_none();
         let (format, color_load) = match plan.attachments.color {
             Some(c) => (c.format, c.ops.load),
             None => (TextureFormat::Rgba8Unorm, LoadOp::Load),
@@ -179,102 +194,207 @@ impl Ctx<'_> {
             LoadOp::Load => point([0.0; 4]),
         };
         let clear_depth = depth_either_way(depth_format, I::point(f64::from(loaded(plan.attachments.depth.ops.load))));
-        let mut state: Vec<Vec<Cand>> =
-            vec![vec![Cand { color: clear, depth: clear_depth, applied: false, relaxed: false }]; (w * h) as usize];
-        let sub_pixel = ulp_bits(self.p.sub_pixel_bits);
-        for d in &plan.draws {
-            let pass = DrawWrite { format, pipeline: &d.pipeline };
-            match d.id.item {
-                DrawItem::Sky => {
-                    // The box surrounds the eye and covers every pixel, unless the pipeline culls
-                    // its inside (the plan flips the front face of mirrored views to keep it).
-                    if d.pipeline.primitive.cull_mode == CullMode::Back {
-                        continue;
-                    }
-                    let DrawInputs::Sky { rotations } = &d.inputs else { unreachable!("a sky draw has sky inputs") };
-                    let ranges = sky::sky_ranges(scene, rotations, &plan.view, w, h, self.p);
-                    // Depth 1.0, or just below it: V-FUND does not promise w / w = 1.
-                    let depth = depth_either_way(depth_format, I { lo: 1.0 - 1e-6, hi: 1.0 });
-                    for (i, r) in ranges.iter().enumerate() {
-                        let color = r.unwrap_or([I { lo: -BIG, hi: BIG }; 4]);
-                        pass.apply(&mut state[i], &Frag { color, depth, relaxed: false }, Cover::In);
-                        for c in &mut state[i] {
-                            c.applied = false;
-                        }
-                    }
+        (format, depth_format, Cand { color: clear, depth: clear_depth, applied: false, relaxed: false })
+    }
+
+    /// The depth a sky draw brings: 1.0, or just below it (V-FUND does not promise w / w = 1).
+    pub fn sky_depth(depth_format: DepthFormat) -> I {
+        depth_either_way(depth_format, I { lo: 1.0 - 1e-6, hi: 1.0 })
+    }
+
+    /// An object draw's vertices through the plan's world and view-projection, in f64.
+    pub fn object_geometry(&self, oi: usize, plan: &ViewPlan, pipeline: &PipelineState) -> Geometry {
+        let ob = &self.scene.objects[oi];
+        let world = ob.world.as_dmat4();
+        let vp = plan.view.view_projection.as_dmat4();
+        let nm = crate::render::normal_matrix(ob.world).as_dmat4();
+        let verts: Vec<Vert> = ob
+            .vertices
+            .iter()
+            .map(|v| {
+                let wp = world * v.position.as_dvec3().extend(1.0);
+                let n = nm.transform_vector3(v.normal.as_dvec3());
+                let uv = v.uv.map(f64::from);
+                Vert { clip: vp * wp, var: [wp.x, wp.y, wp.z, n.x, n.y, n.z, uv[0], uv[1]] }
+            })
+            .collect();
+        geometry::setup(
+            &verts,
+            &ob.indices,
+            &pipeline.primitive,
+            plan.width,
+            plan.height,
+            ulp_bits(self.p.sub_pixel_bits),
+        )
+    }
+
+    /// The environment an object draw reflects, as the plan resolved it: its cube's texels, the
+    /// sampler, and the sky's world-to-sky rows.
+    pub fn environment<'r>(
+        &self,
+        env: &Environment,
+        res: &'r RangeResources,
+    ) -> (Option<(&'r dyn CubeTexels, Sampler)>, Option<SkyRows>)
+    where
+        'a: 'r,
+    {
+        match *env {
+            Environment::Dynamic { object, sampler } => {
+                let cube = res.envs[object].as_ref().expect("environments are judged before their views");
+                (Some((cube as &dyn CubeTexels, sampler)), None)
+            }
+            Environment::Sky { rotation, sampler } => {
+                let sky = self.scene.sky.as_ref().expect("the plan reflects a sky only when there is one");
+                let rows = rotation.map(|r| {
+                    let m = r.as_dmat3();
+                    [m.row(0), m.row(1), m.row(2)]
+                });
+                (Some((sky.cube.as_ref() as &dyn CubeTexels, sampler)), rows)
+            }
+            Environment::None => (None, None),
+        }
+    }
+
+    /// Runs one view's draws band by band (every draw over a band, then the next band), bands in
+    /// parallel; each band's candidates go through `finish` (given the band's first row), and
+    /// what it makes is handed to `sink` in the bands' order.
+    fn run_view<T: Send>(
+        &self,
+        plan: &ViewPlan,
+        res: &RangeResources,
+        finish: impl Fn(u32, &[Vec<Cand>]) -> T + Sync,
+        mut sink: impl FnMut(T),
+    ) {
+        use rayon::prelude::*;
+        let scene = self.scene;
+        let (w, h) = (plan.width, plan.height);
+        let depth_only = plan.attachments.color.is_none();
+        let (format, depth_format, clear) = Self::cleared(plan);
+        // What each draw's lookups read, owned here so that the draws below may borrow it: block
+        // hulls of the environment an object reflects.
+        let envs: Vec<Option<(Blocked, Sampler, Option<SkyRows>)>> = plan
+            .draws
+            .iter()
+            .map(|d| match (&d.id.item, &d.inputs) {
+                (DrawItem::Object(_), DrawInputs::Object { env }) if !depth_only => {
+                    let (env, rotation) = self.environment(env, res);
+                    env.map(|(cube, sampler)| (Blocked::new(cube), sampler, rotation))
                 }
-                DrawItem::Object(oi) => {
-                    let ob = &scene.objects[oi];
-                    let world = ob.world.as_dmat4();
-                    let vp = plan.view.view_projection.as_dmat4();
-                    let nm = crate::render::normal_matrix(ob.world).as_dmat4();
-                    let verts: Vec<Vert> = ob
-                        .vertices
-                        .iter()
-                        .map(|v| {
-                            let wp = world * v.position.as_dvec3().extend(1.0);
-                            let n = nm.transform_vector3(v.normal.as_dvec3());
-                            let uv = v.uv.map(f64::from);
-                            Vert { clip: vp * wp, var: [wp.x, wp.y, wp.z, n.x, n.y, n.z, uv[0], uv[1]] }
-                        })
-                        .collect();
-                    let geo = geometry::setup(&verts, &ob.indices, &d.pipeline.primitive, w, h, sub_pixel);
-                    let blocked;
-                    let shading = if depth_only {
-                        None
-                    } else {
-                        let DrawInputs::Object { env } = &d.inputs else {
-                            unreachable!("an object draw has object inputs")
+                (DrawItem::Object(_), _) if !depth_only => unreachable!("an object draw has object inputs"),
+                _ => None,
+            })
+            .collect();
+        let draws: Vec<(DrawWrite, Ready)> = plan
+            .draws
+            .iter()
+            .zip(&envs)
+            .filter_map(|(d, env)| {
+                let pass = DrawWrite { format, pipeline: &d.pipeline };
+                let ready = match d.id.item {
+                    DrawItem::Sky => {
+                        // The box surrounds the eye and covers every pixel, unless the pipeline
+                        // culls its inside (the plan flips the front face of mirrored views to
+                        // keep it).
+                        if d.pipeline.primitive.cull_mode == CullMode::Back {
+                            return None;
+                        }
+                        let DrawInputs::Sky { rotations } = &d.inputs else {
+                            unreachable!("a sky draw has sky inputs")
                         };
-                        let (env, env_rotation): (Option<(&dyn CubeTexels, _)>, _) = match *env {
-                            Environment::Dynamic { object, sampler } => {
-                                let cube =
-                                    res.envs[object].as_ref().expect("environments are judged before their views");
-                                (Some((cube as &dyn CubeTexels, sampler)), None)
-                            }
-                            Environment::Sky { rotation, sampler } => {
-                                let sky = scene.sky.as_ref().expect("the plan reflects a sky only when there is one");
-                                let rows = rotation.map(|r| {
-                                    let m = r.as_dmat3();
-                                    [m.row(0), m.row(1), m.row(2)]
-                                });
-                                (Some((sky.cube.as_ref() as &dyn CubeTexels, sampler)), rows)
-                            }
-                            Environment::None => (None, None),
-                        };
-                        // Block hulls for this draw's lookups (built on first use).
-                        blocked = env.map(|(cube, sampler)| (super::hulls::Blocked::new(cube), sampler));
-                        Some(ObjectShading {
+                        Ready::Sky(
+                            SkyDraw::new(scene, rotations, &plan.view, w, h, self.p),
+                            Self::sky_depth(depth_format),
+                        )
+                    }
+                    DrawItem::Object(oi) => {
+                        let ob = &scene.objects[oi];
+                        let shading = (!depth_only).then(|| ObjectShading {
                             material: &ob.material,
                             eye: plan.view.eye.as_dvec3(),
                             lights: &scene.lights,
                             shadows: &res.shadows,
                             ambient: scene.ambient,
-                            env: blocked.as_ref().map(|(cube, sampler)| (cube as &dyn CubeTexels, *sampler)),
-                            env_rotation,
+                            env: env.as_ref().map(|(cube, sampler, _)| (cube as &dyn CubeTexels, *sampler)),
+                            env_rotation: env.as_ref().and_then(|e| e.2),
                             texture_hulls: super::tex2d::LevelHulls::new(
                                 ob.material.texture.as_ref().map(|t| t.0.as_ref()),
                             ),
-                        })
-                    };
-                    let mut touched = vec![false; (w * h) as usize];
-                    let mut inside = vec![false; (w * h) as usize];
-                    geo.each_fragment(|x, y, cover, ti| {
-                        let i = (y * w + x) as usize;
+                        });
+                        Ready::Object(self.object_geometry(oi, plan, &d.pipeline), shading)
+                    }
+                };
+                Some((pass, ready))
+            })
+            .collect();
+        let starts: Vec<u32> = (0..h).step_by(self.band as usize).collect();
+        for group in starts.chunks(self.group) {
+            let out: Vec<T> = group
+                .par_iter()
+                .map_init(Band::default, |band, &y0| {
+                    let y1 = (y0 + self.band).min(h);
+                    self.run_band(&draws, &clear, depth_format, band, w, y0, y1);
+                    finish(y0, &band.cands[..(w * (y1 - y0)) as usize])
+                })
+                .collect();
+            out.into_iter().for_each(&mut sink);
+        }
+    }
+
+    /// Rows `y0..y1` of a `w`-wide view through every draw, into `band`'s candidates.
+    #[allow(clippy::too_many_arguments)]
+    fn run_band(
+        &self,
+        draws: &[(DrawWrite, Ready)],
+        clear: &Cand,
+        depth_format: DepthFormat,
+        band: &mut Band,
+        w: u32,
+        y0: u32,
+        y1: u32,
+    ) {
+        let n = (w * (y1 - y0)) as usize;
+        let Band { cands, scratch, touched, inside, sky, grids } = band;
+        if cands.len() < n {
+            cands.resize_with(n, Vec::new);
+        }
+        for c in &mut cands[..n] {
+            c.clear();
+            c.push(clear.clone());
+        }
+        let cands = &mut cands[..n];
+        for (pass, ready) in draws {
+            match ready {
+                Ready::Sky(draw, depth) => {
+                    draw.rows(y0, y1, grids, sky);
+                    for (state, r) in cands.iter_mut().zip(sky.iter()) {
+                        let color = r.unwrap_or([I { lo: -BIG, hi: BIG }; 4]);
+                        pass.apply(state, scratch, &Frag { color, depth: *depth, relaxed: false }, Cover::In);
+                        for c in state.iter_mut() {
+                            c.applied = false;
+                        }
+                    }
+                }
+                Ready::Object(geo, shading) => {
+                    touched.clear();
+                    touched.resize(n, false);
+                    inside.clear();
+                    inside.resize(n, false);
+                    geo.each_fragment(y0..y1, |x, y, cover, ti| {
+                        let i = ((y - y0) * w + x) as usize;
                         touched[i] = true;
                         inside[i] |= geo.inside(ti, x, y);
                         let frag = self.fragment(&geo.tris[ti], x, y, shading.as_ref(), depth_format);
-                        pass.apply(&mut state[i], &frag, cover);
+                        pass.apply(&mut cands[i], scratch, &frag, cover);
                     });
-                    // A centre inside the union of the draw's triangles and away from its silhouette
-                    // is covered by one of them: the states that took no coverage go.
-                    for i in 0..state.len() {
+                    // A centre inside the union of the draw's triangles and away from its
+                    // silhouette is covered by one of them: the states that took no coverage go.
+                    for (i, state) in cands.iter_mut().enumerate() {
                         if touched[i] {
-                            let (x, y) = (i as u32 % w, i as u32 / w);
-                            if inside[i] && !geo.near_silhouette(x, y) && state[i].iter().any(|c| c.applied) {
-                                state[i].retain(|c| c.applied);
+                            let (x, y) = (i as u32 % w, y0 + i as u32 / w);
+                            if inside[i] && !geo.near_silhouette(x, y) && state.iter().any(|c| c.applied) {
+                                state.retain(|c| c.applied);
                             }
-                            for c in &mut state[i] {
+                            for c in state.iter_mut() {
                                 c.applied = false;
                             }
                         }
@@ -282,11 +402,10 @@ impl Ctx<'_> {
                 }
             }
         }
-        Ok(state)
     }
 
     /// One triangle's fragment at pixel (x, y): its varyings within the snapping's reach, shaded.
-    fn fragment(
+    pub fn fragment(
         &self,
         t: &geometry::Tri,
         x: u32,
@@ -339,23 +458,58 @@ impl Ctx<'_> {
     }
 }
 
-/// The intervals of `plan`, a camera plan of `scene`, under `p`: the plan's first view judged after
-/// its shadows and environments.
-pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) -> Result<Intervals> {
+/// A world-to-sky rotation by rows, as the shading reads it.
+type SkyRows = [glam::DVec3; 3];
+
+/// A draw made ready for its view's bands, built once per view.
+enum Ready<'a> {
+    /// The sky's lookups, and the depth it brings.
+    Sky(SkyDraw<'a>, I),
+    /// An object's triangles, and its shading (none in a depth-only view).
+    Object(Geometry, Option<ObjectShading<'a>>),
+}
+
+/// One worker's state for a band, kept from one band to the next so that a pixel's candidates
+/// are not allocated again for every band.
+#[derive(Default)]
+struct Band {
+    cands: Vec<Vec<Cand>>,
+    scratch: Vec<Cand>,
+    touched: Vec<bool>,
+    inside: Vec<bool>,
+    sky: Vec<Option<Range4>>,
+    grids: Vec<glam::DVec3>,
+}
+
+/// Refuses what the verdict does not judge (bake plans), naming the scene.
+pub(crate) fn judgeable(scene: &Scene) -> Result<()> {
     if scene.bake.is_some() {
         return Err(Error::Input {
             path: scene.path().to_path_buf(),
             message: "spec verdicts: the scene bakes a cube map; this version judges camera frames".into(),
         });
     }
-    let ctx = Ctx { scene, p };
-    let mut res = RangeResources { shadows: (0..scene.lights.len()).map(|_| None).collect(), envs: Vec::new() };
-    res.envs = (0..scene.objects.len()).map(|_| None).collect();
+    Ok(())
+}
+
+/// The shadow cubes' and the dynamic environments' ranges of `plan`, judged view by view before
+/// the camera's.
+pub(super) fn resources(ctx: &Ctx, plan: &FramePlan) -> RangeResources {
+    let scene = ctx.scene;
+    let mut res = RangeResources {
+        shadows: (0..scene.lights.len()).map(|_| None).collect(),
+        envs: (0..scene.objects.len()).map(|_| None).collect(),
+    };
     for sp in &plan.shadows {
         let mut faces: [Vec<I>; 6] = Default::default();
         for (face, view) in CubeFace::ALL.into_iter().zip(&sp.faces) {
-            let st = ctx.run_view(view, &res)?;
-            faces[face.index()] = st.iter().map(|cs| cs.iter().fold(I::EMPTY, |a, c| a.hull(c.depth))).collect();
+            let out = &mut faces[face.index()];
+            ctx.run_view(
+                view,
+                &res,
+                |_, band| band.iter().map(|cs| cs.iter().fold(I::EMPTY, |a, c| a.hull(c.depth))).collect::<Vec<_>>(),
+                |depths| out.extend(depths),
+            );
         }
         res.shadows[sp.light] = Some(ShadowRanges { center: sp.at.as_dvec3(), size: sp.size, faces });
     }
@@ -365,28 +519,62 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
     for ep in &plan.environments {
         let mut faces: [Vec<Range4>; 6] = Default::default();
         for (face, view) in CubeFace::ALL.into_iter().zip(&ep.faces) {
-            let st = ctx.run_view(view, &res)?;
-            faces[face.index()] = st
-                .iter()
-                .map(|cs| {
-                    let mut r = EMPTY;
-                    for c in cs {
-                        hull(&mut r, &c.color);
-                    }
-                    // Unbounded texels stay finite so that zero weights give zero, not NaN.
-                    r.map(|ch| I { lo: ch.lo.max(-BIG), hi: ch.hi.min(BIG) })
-                })
-                .collect();
+            let out = &mut faces[face.index()];
+            ctx.run_view(
+                view,
+                &res,
+                |_, band| band.iter().map(|cs| texel_hull(cs)).collect::<Vec<_>>(),
+                |texels| out.extend(texels),
+            );
         }
         envs.push((ep.object, RangeCube::new(ep.size, faces, ep.mip_levels, ep.faces[0].color_format())));
     }
     for (i, cube) in envs {
         res.envs[i] = Some(cube);
     }
+    res
+}
+
+/// An environment texel: the hull of its pixel's candidates' colours, kept finite so that zero
+/// weights give zero, not NaN.
+pub(super) fn texel_hull(cands: &[Cand]) -> Range4 {
+    let mut r = EMPTY;
+    for c in cands {
+        hull(&mut r, &c.color);
+    }
+    r.map(|ch| I { lo: ch.lo.max(-BIG), hi: ch.hi.min(BIG) })
+}
+
+/// The intervals of `plan`, a camera plan of `scene`, under `p`: the plan's first view judged after
+/// its shadows and environments, band by band; each band's intervals (`width` x its rows, top to
+/// bottom) go to `sink` in order.
+pub(crate) fn frame_bands(scene: &Scene, plan: &FramePlan, p: &Precision, sink: impl FnMut(Intervals)) -> Result<()> {
+    frame_bands_in(&Ctx::new(scene, p), plan, sink)
+}
+
+/// [`frame_bands`] with `ctx`'s bands.
+pub(super) fn frame_bands_in(ctx: &Ctx, plan: &FramePlan, mut sink: impl FnMut(Intervals)) -> Result<()> {
+    let (scene, p) = (ctx.scene, ctx.p);
+    judgeable(scene)?;
+    let res = resources(ctx, plan);
     let view = &plan.views[0];
-    let state = ctx.run_view(view, &res)?;
     let format = view.color_format();
-    let mut out = Intervals::new(view.width, view.height, format);
+    ctx.run_view(view, &res, |_, band| band_intervals(band, view.width, format, p), &mut sink);
+    Ok(())
+}
+
+/// [`frame_bands`] collected into the whole frame's intervals.
+pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) -> Result<Intervals> {
+    let view = &plan.views[0];
+    let mut out = Intervals::new(view.width, 0, view.color_format());
+    frame_bands(scene, plan, p, |band| out.append(band))?;
+    Ok(out)
+}
+
+/// Rows of a `width`-wide view's final candidates as intervals in `format`'s values, widened by
+/// the profile's code slack.
+pub(super) fn band_intervals(state: &[Vec<Cand>], width: u32, format: TextureFormat, p: &Precision) -> Intervals {
+    let mut out = Intervals::new(width, state.len() as u32 / width, format);
     let unorm = format.is_unorm();
     for (i, cands) in state.iter().enumerate() {
         if cands.iter().any(|c| c.color.iter().any(|ch| !(ch.lo > -BIG && ch.hi < BIG))) {
@@ -417,5 +605,5 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
             .collect();
         out.set(i, &boxes, cands.iter().any(|c| c.relaxed));
     }
-    Ok(out)
+    out
 }

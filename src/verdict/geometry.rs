@@ -46,8 +46,6 @@ pub(crate) struct Tri {
     pub z_hull: I,
     /// Per-axis movement of a vertex in pixels: the snapping and the vertex stage's f32 arithmetic.
     pub delta: f64,
-    /// Twice the signed area's magnitude.
-    area2: f64,
     /// The facing may come out either way (an edge-on triangle): every pixel is `Maybe`.
     pub optional: bool,
 }
@@ -249,7 +247,6 @@ pub(crate) fn setup(
                 hull,
                 z_hull,
                 delta,
-                area2: area.abs(),
                 optional,
             });
         }
@@ -312,9 +309,13 @@ fn silhouette(tris: &[Tri], width: u32, height: u32, eps: f64) -> Vec<bool> {
 }
 
 impl Geometry {
-    /// Calls `f(x, y, cover, triangle index)` for every pixel centre a triangle may cover, triangle
-    /// by triangle in submission order.
-    pub fn each_fragment(&self, mut f: impl FnMut(u32, u32, Cover, usize)) {
+    /// Calls `f(x, y, cover, triangle index)` for every pixel centre in `rows` a triangle may cover,
+    /// triangle by triangle in submission order (so each pixel sees its fragments in that order,
+    /// whatever the rows).
+    pub fn each_fragment(&self, rows: std::ops::Range<u32>, mut f: impl FnMut(u32, u32, Cover, usize)) {
+        if rows.is_empty() {
+            return;
+        }
         let eps = self.eps;
         for (ti, t) in self.tris.iter().enumerate() {
             let lo = |v: f64| (v - eps - 1.0).floor().max(0.0);
@@ -329,8 +330,7 @@ impl Geometry {
             if x1 < x0 || y1 < y0 {
                 continue;
             }
-            let _ = t.area2;
-            for y in y0 as u32..=y1 as u32 {
+            for y in (y0 as u32).max(rows.start)..=(y1 as u32).min(rows.end.saturating_sub(1)) {
                 for x in x0 as u32..=x1 as u32 {
                     let q = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
                     if let Some(c) = t.cover(q, eps) {

@@ -27,6 +27,7 @@ mod hulls;
 mod interval;
 mod lookup;
 mod precision;
+mod reference;
 mod shade;
 mod sky;
 mod tex2d;
@@ -104,6 +105,16 @@ impl Intervals {
         }
     }
 
+    /// `band`'s rows (as wide as these) below these.
+    fn append(&mut self, band: Intervals) {
+        debug_assert_eq!((band.width, band.format), (self.width, self.format));
+        self.height += band.height;
+        self.lo.extend(band.lo);
+        self.hi.extend(band.hi);
+        self.alternatives.extend(band.alternatives);
+        self.class.extend(band.class);
+    }
+
     fn set_unverifiable(&mut self, i: usize) {
         self.lo[i] = [f32::NEG_INFINITY; 4];
         self.hi[i] = [f32::INFINITY; 4];
@@ -141,20 +152,56 @@ impl Intervals {
     /// the colour channels of the pixels with one interval: how tight the verdict is.
     #[must_use]
     pub fn mean_width(&self) -> f64 {
-        let scale = if self.format.is_unorm() { 1.0 } else { 255.0 };
-        let (mut sum, mut n) = (0f64, 0u64);
-        for i in 0..self.lo.len() {
-            if self.class[i] == Class::Exact {
+        let mut m = MeanWidth::default();
+        m.add(self);
+        m.mean()
+    }
+
+    /// Whether `other` allows exactly what these allow: the same size, format, classes, and the
+    /// same bits in every bound and every outcome's box.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn same_as(&self, other: &Intervals) -> bool {
+        let bits = |v: &[[f32; 4]]| v.iter().flat_map(|b| b.map(f32::to_bits)).collect::<Vec<_>>();
+        let boxes = |v: &[Vec<Bounds>]| {
+            v.iter()
+                .map(|bs| bs.iter().map(|(lo, hi)| (lo.map(f32::to_bits), hi.map(f32::to_bits))).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        };
+        (self.width, self.height, self.format) == (other.width, other.height, other.format)
+            && self.class == other.class
+            && bits(&self.lo) == bits(&other.lo)
+            && bits(&self.hi) == bits(&other.hi)
+            && boxes(&self.alternatives) == boxes(&other.alternatives)
+    }
+}
+
+/// The running mean of [`Intervals::mean_width`], fed pixels in order (band after band gives the
+/// same sum, term for term, as the whole frame).
+#[derive(Default)]
+struct MeanWidth {
+    sum: f64,
+    n: u64,
+}
+
+impl MeanWidth {
+    fn add(&mut self, iv: &Intervals) {
+        let scale = if iv.format.is_unorm() { 1.0 } else { 255.0 };
+        for i in 0..iv.lo.len() {
+            if iv.class[i] == Class::Exact {
                 for c in 0..3 {
-                    sum += f64::from(self.hi[i][c] - self.lo[i][c]) * scale;
-                    n += 1;
+                    self.sum += f64::from(iv.hi[i][c] - iv.lo[i][c]) * scale;
+                    self.n += 1;
                 }
             }
         }
-        if n == 0 {
+    }
+
+    fn mean(&self) -> f64 {
+        if self.n == 0 {
             0.0
         } else {
-            sum / n as f64
+            self.sum / self.n as f64
         }
     }
 }
@@ -169,6 +216,48 @@ pub fn intervals(scene: &Scene, precision: &Precision) -> Result<Intervals> {
 /// with the plan's attachments, environments and rotations.
 pub fn plan_intervals(scene: &Scene, plan: &crate::frame::plan::FramePlan, precision: &Precision) -> Result<Intervals> {
     frame::frame_intervals(scene, plan, precision)
+}
+
+/// [`plan_intervals`] as the executor before bands computed them (the whole view at once): the
+/// reference the banded executor is tested against. Not for use beyond tests.
+#[doc(hidden)]
+pub fn reference_intervals(
+    scene: &Scene,
+    plan: &crate::frame::plan::FramePlan,
+    precision: &Precision,
+) -> Result<Intervals> {
+    reference::reference_intervals(scene, plan, precision)
+}
+
+/// Refuses a scene the verdict does not judge (one that bakes a cube map), naming its file: what
+/// [`intervals`] and [`judge_scene`] would refuse, before any work.
+pub fn judgeable(scene: &Scene) -> Result<()> {
+    frame::judgeable(scene)
+}
+
+/// Judges `image` against the intervals of `scene`'s camera frame under `precision`, as
+/// [`judge_image`] of [`intervals`] does, with the same result, but band by band: the frame's
+/// intervals are never held whole, so the judge's memory is the image's and the mask's plus a
+/// few bands. An image of another size is refused before any work, naming `path`.
+pub fn judge_scene(
+    scene: &Scene,
+    precision: &Precision,
+    image: &image::DynamicImage,
+    path: &std::path::Path,
+) -> Result<Judgement> {
+    frame::judgeable(scene)?;
+    let plan = scene.plan();
+    let view = &plan.views[0];
+    let format = view.color_format();
+    let source = Source::of(format, image);
+    let mut judge = Judge::new(path, (image.width(), image.height()), (view.width, view.height), source.units())?;
+    let mut values = Vec::new();
+    frame::frame_bands(scene, &plan, precision, |band| {
+        let y0 = judge.rows;
+        source.rows(y0, band.height, &mut values);
+        judge.feed(&band, &values);
+    })?;
+    Ok(judge.finish())
 }
 
 /// One pixel outside its interval.
@@ -199,6 +288,9 @@ pub struct Judgement {
     pub unverifiable: u64,
     /// Pixels outside what the spec allows.
     pub failing: u64,
+    /// The mean interval width in 8-bit levels over the colour channels of the pixels judged with
+    /// one interval ([`Intervals::mean_width`]): how tight the verdict was.
+    pub mean_interval: f64,
     /// The worst failures, farthest first (at most 10).
     pub worst: Vec<Failure>,
     /// Failures red, relaxed pixels yellow, the rest a dimmed copy of the image.
@@ -268,26 +360,10 @@ pub fn judge(intervals: &Intervals, image: &image::RgbaImage, path: &std::path::
 /// PNG codes (the values clamped to [0, 1], as skyrast writes float frames), 8-bit codes, or float
 /// values (an `Rgba32F` image, such as a float target's texels).
 pub fn judge_image(intervals: &Intervals, image: &image::DynamicImage, path: &std::path::Path) -> Result<Judgement> {
-    use image::DynamicImage as D;
-    let dims = (image.width(), image.height());
-    if intervals.format.is_unorm() {
-        return judge(intervals, &image.to_rgba8(), path);
-    }
-    match image {
-        D::ImageRgba32F(_) | D::ImageRgb32F(_) => {
-            let img = image.to_rgba32f();
-            let values = img.pixels().map(|p| p.0).collect::<Vec<_>>();
-            judge_values(intervals, dims, &values, Units::Values, path)
-        }
-        D::ImageRgba8(_) | D::ImageRgb8(_) | D::ImageLuma8(_) | D::ImageLumaA8(_) => {
-            judge(intervals, &image.to_rgba8(), path)
-        }
-        _ => {
-            let img = image.to_rgba16();
-            let values = img.pixels().map(|p| p.0.map(f32::from)).collect::<Vec<_>>();
-            judge_values(intervals, dims, &values, Units::Unorm(65535.0), path)
-        }
-    }
+    let source = Source::of(intervals.format, image);
+    let mut values = Vec::new();
+    source.rows(0, image.height(), &mut values);
+    judge_values(intervals, (image.width(), image.height()), &values, source.units(), path)
 }
 
 /// Judges a rendered target (a GPU's readback) in its own values: codes for 8-bit formats, the
@@ -300,70 +376,248 @@ pub fn judge_target(intervals: &Intervals, target: &ColorTarget, path: &std::pat
     judge_values(intervals, dims, &target.texels(), Units::Values, path)
 }
 
+/// An image's pixels as the judge compares them, for a target format: 8-bit codes for 8-bit
+/// targets; for float targets float values, or 8- or 16-bit unorm codes of the values clamped.
+enum Source {
+    Codes8(image::RgbaImage, Units),
+    Codes16(image::ImageBuffer<image::Rgba<u16>, Vec<u16>>),
+    Values(image::Rgba32FImage),
+}
+
+impl Source {
+    fn of(format: TextureFormat, image: &image::DynamicImage) -> Self {
+        use image::DynamicImage as D;
+        if format.is_unorm() {
+            return Source::Codes8(image.to_rgba8(), Units::Codes);
+        }
+        match image {
+            D::ImageRgba32F(_) | D::ImageRgb32F(_) => Source::Values(image.to_rgba32f()),
+            D::ImageRgba8(_) | D::ImageRgb8(_) | D::ImageLuma8(_) | D::ImageLumaA8(_) => {
+                Source::Codes8(image.to_rgba8(), Units::Unorm(255.0))
+            }
+            _ => Source::Codes16(image.to_rgba16()),
+        }
+    }
+
+    fn units(&self) -> Units {
+        match self {
+            Source::Codes8(_, u) => *u,
+            Source::Codes16(_) => Units::Unorm(65535.0),
+            Source::Values(_) => Units::Values,
+        }
+    }
+
+    /// Rows `y0..y0 + rows` as values, into `out`.
+    fn rows(&self, y0: u32, rows: u32, out: &mut Vec<[f32; 4]>) {
+        out.clear();
+        let row_range = |w: u32| (y0 * w) as usize..((y0 + rows) * w) as usize;
+        match self {
+            Source::Codes8(img, _) => {
+                let r = row_range(img.width());
+                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0.map(f32::from)));
+            }
+            Source::Codes16(img) => {
+                let r = row_range(img.width());
+                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0.map(f32::from)));
+            }
+            Source::Values(img) => {
+                let r = row_range(img.width());
+                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0));
+            }
+        }
+    }
+}
+
 fn judge_values(
     intervals: &Intervals,
-    (width, height): (u32, u32),
+    dims: (u32, u32),
     values: &[[f32; 4]],
     units: Units,
     path: &std::path::Path,
 ) -> Result<Judgement> {
-    if (width, height) != (intervals.width, intervals.height) {
-        return Err(Error::Input {
-            path: path.to_path_buf(),
-            message: format!("is {width}x{height} but the scene renders {}x{}", intervals.width, intervals.height),
-        });
-    }
-    let mut j = Judgement {
-        checked: 0,
-        relaxed: 0,
-        unverifiable: 0,
-        failing: 0,
-        worst: Vec::new(),
-        mask: image::RgbaImage::new(width, height),
-    };
-    let mut failures = Vec::new();
-    let distance =
-        |b: &Bounds, v: &[f32; 4]| (0..4).map(|c| (b.0[c] - v[c]).max(v[c] - b.1[c]).max(0.0)).fold(0.0f32, f32::max);
-    let to8 = |v: f32| -> u8 {
-        match units {
-            Units::Codes => v as u8,
-            Units::Unorm(max) => (f64::from(v) / max * 255.0).round() as u8,
-            Units::Values => (v.clamp(0.0, 1.0) * 255.0).round() as u8,
+    let mut judge = Judge::new(path, dims, (intervals.width, intervals.height), units)?;
+    judge.feed(intervals, values);
+    Ok(judge.finish())
+}
+
+/// The worst failures kept while judging: past this many the list is cut to the 10 a judgement
+/// reports (the order is total, so cutting early keeps the same 10).
+const FAILURES_KEPT: usize = 4096;
+
+/// A judgement being made, fed the frame's intervals and the image's values band by band, top to
+/// bottom.
+struct Judge {
+    units: Units,
+    width: u32,
+    /// Rows judged so far.
+    rows: u32,
+    j: Judgement,
+    failures: Vec<Failure>,
+    mean: MeanWidth,
+}
+
+impl Judge {
+    /// A judgement of an image of `dims` against intervals of `frame`'s size (another size is bad
+    /// input, naming `path`).
+    fn new(path: &std::path::Path, dims: (u32, u32), frame: (u32, u32), units: Units) -> Result<Self> {
+        let (width, height) = dims;
+        if dims != frame {
+            return Err(Error::Input {
+                path: path.to_path_buf(),
+                message: format!("is {width}x{height} but the scene renders {}x{}", frame.0, frame.1),
+            });
         }
-    };
-    for (i, v) in values.iter().enumerate() {
-        let (x, y) = (i as u32 % width, i as u32 / width);
-        let class = intervals.class[i];
-        let hull = units.map(&(intervals.lo[i], intervals.hi[i]));
-        let boxes = &intervals.alternatives[i];
-        j.checked += 1;
-        let d = if boxes.is_empty() {
-            distance(&hull, v)
-        } else {
-            boxes.iter().map(|b| distance(&units.map(b), v)).fold(f32::INFINITY, f32::min)
+        let j = Judgement {
+            checked: 0,
+            relaxed: 0,
+            unverifiable: 0,
+            failing: 0,
+            mean_interval: 0.0,
+            worst: Vec::new(),
+            mask: image::RgbaImage::new(width, height),
         };
-        // NaN written by an implementation is outside every interval.
-        let ok = class == Class::Unverifiable || d == 0.0 && v.iter().all(|c| !c.is_nan());
-        let dim = |c: f32| (u16::from(to8(c)) * 2 / 5) as u8;
-        let colour = if !ok {
-            let distance = if d.is_nan() { f32::INFINITY } else { d * units.levels() };
-            failures.push(Failure { x, y, value: *v, lo: hull.0, hi: hull.1, distance });
-            [255, 0, 0, 255]
-        } else if class != Class::Exact {
-            [255, 220, 0, 255]
-        } else {
-            [dim(v[0]), dim(v[1]), dim(v[2]), 255]
-        };
-        match class {
-            Class::Relaxed => j.relaxed += 1,
-            Class::Unverifiable => j.unverifiable += 1,
-            Class::Exact => {}
-        }
-        j.mask.put_pixel(x, y, image::Rgba(colour));
+        Ok(Self { units, width, rows: 0, j, failures: Vec::new(), mean: MeanWidth::default() })
     }
-    j.failing = failures.len() as u64;
-    failures.sort_by(|a, b| b.distance.total_cmp(&a.distance).then(a.y.cmp(&b.y)).then(a.x.cmp(&b.x)));
-    failures.truncate(10);
-    j.worst = failures;
-    Ok(j)
+
+    /// The next rows: `intervals` as wide as the image, `values` their pixels.
+    fn feed(&mut self, intervals: &Intervals, values: &[[f32; 4]]) {
+        let (units, width, y0) = (self.units, self.width, self.rows);
+        let j = &mut self.j;
+        let distance = |b: &Bounds, v: &[f32; 4]| {
+            (0..4).map(|c| (b.0[c] - v[c]).max(v[c] - b.1[c]).max(0.0)).fold(0.0f32, f32::max)
+        };
+        let to8 = |v: f32| -> u8 {
+            match units {
+                Units::Codes => v as u8,
+                Units::Unorm(max) => (f64::from(v) / max * 255.0).round() as u8,
+                Units::Values => (v.clamp(0.0, 1.0) * 255.0).round() as u8,
+            }
+        };
+        for (i, v) in values.iter().enumerate() {
+            let (x, y) = (i as u32 % width, y0 + i as u32 / width);
+            let class = intervals.class[i];
+            let hull = units.map(&(intervals.lo[i], intervals.hi[i]));
+            let boxes = &intervals.alternatives[i];
+            j.checked += 1;
+            let d = if boxes.is_empty() {
+                distance(&hull, v)
+            } else {
+                boxes.iter().map(|b| distance(&units.map(b), v)).fold(f32::INFINITY, f32::min)
+            };
+            // NaN written by an implementation is outside every interval.
+            let ok = class == Class::Unverifiable || d == 0.0 && v.iter().all(|c| !c.is_nan());
+            let dim = |c: f32| (u16::from(to8(c)) * 2 / 5) as u8;
+            let colour = if !ok {
+                let distance = if d.is_nan() { f32::INFINITY } else { d * units.levels() };
+                j.failing += 1;
+                self.failures.push(Failure { x, y, value: *v, lo: hull.0, hi: hull.1, distance });
+                if self.failures.len() > FAILURES_KEPT {
+                    cut_failures(&mut self.failures);
+                }
+                [255, 0, 0, 255]
+            } else if class != Class::Exact {
+                [255, 220, 0, 255]
+            } else {
+                [dim(v[0]), dim(v[1]), dim(v[2]), 255]
+            };
+            match class {
+                Class::Relaxed => j.relaxed += 1,
+                Class::Unverifiable => j.unverifiable += 1,
+                Class::Exact => {}
+            }
+            j.mask.put_pixel(x, y, image::Rgba(colour));
+        }
+        self.mean.add(intervals);
+        self.rows += intervals.height;
+    }
+
+    fn finish(mut self) -> Judgement {
+        cut_failures(&mut self.failures);
+        self.j.mean_interval = self.mean.mean();
+        self.j.worst = self.failures;
+        self.j
+    }
+}
+
+/// Keeps the 10 worst failures, farthest first (ties by row, then column).
+fn cut_failures(f: &mut Vec<Failure>) {
+    f.sort_by(|a, b| b.distance.total_cmp(&a.distance).then(a.y.cmp(&b.y)).then(a.x.cmp(&b.x)));
+    f.truncate(10);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A judgement fed band by band is the judgement of the whole: counts, the mask, the mean
+    /// width, and the 10 worst failures, with far more failures than the judge keeps at once (the
+    /// list is cut early, and the cut must keep the true 10 worst, ties by row and column).
+    #[test]
+    fn a_judgement_made_band_by_band_is_the_whole_ones() {
+        let (w, h) = (97u32, 103u32);
+        let mut iv = Intervals::new(w, h, TextureFormat::Rgba8Unorm);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for i in 0..(w * h) as usize {
+            match next() % 5 {
+                0 => iv.set_unverifiable(i),
+                1 => iv.set(i, &[([0.0; 4], [10.0; 4]), ([200.0; 4], [255.0; 4])], false),
+                k => iv.set(i, &[([40.0; 4], [40.0 + k as f32; 4])], k == 2),
+            }
+        }
+        // Few distinct values: many failures tie in distance, so the order's row and column
+        // decide which are worst.
+        let values: Vec<[f32; 4]> = (0..w * h).map(|_| [(next() % 8 * 30) as f32; 4]).collect();
+        let path = std::path::Path::new("t.png");
+        let whole = judge_values(&iv, (w, h), &values, Units::Codes, path).unwrap();
+        assert!(whole.failing as usize > FAILURES_KEPT, "{} failures", whole.failing);
+        for band in [1u32, 7, 16, 103] {
+            let mut judge = Judge::new(path, (w, h), (w, h), Units::Codes).unwrap();
+            for y0 in (0..h).step_by(band as usize) {
+                let rows = band.min(h - y0);
+                let mut part = Intervals::new(w, rows, iv.format);
+                let r = (y0 * w) as usize..((y0 + rows) * w) as usize;
+                part.lo = iv.lo[r.clone()].to_vec();
+                part.hi = iv.hi[r.clone()].to_vec();
+                part.alternatives = iv.alternatives[r.clone()].to_vec();
+                part.class = iv.class[r.clone()].to_vec();
+                judge.feed(&part, &values[r]);
+            }
+            let j = judge.finish();
+            assert_eq!(
+                (j.checked, j.relaxed, j.unverifiable, j.failing),
+                (whole.checked, whole.relaxed, whole.unverifiable, whole.failing)
+            );
+            assert_eq!(j.worst, whole.worst, "bands of {band}");
+            assert_eq!(j.mask, whole.mask);
+            assert_eq!(j.mean_interval.to_bits(), whole.mean_interval.to_bits());
+        }
+        // The 10 worst, found the slow way.
+        let mut all: Vec<(f32, u32, u32)> = (0..w * h)
+            .filter_map(|i| {
+                let v = values[i as usize][0];
+                let (lo, hi) = (iv.lo[i as usize][0], iv.hi[i as usize][0]);
+                let d = match iv.class[i as usize] {
+                    Class::Unverifiable => 0.0,
+                    _ if !iv.alternatives[i as usize].is_empty() => iv.alternatives[i as usize]
+                        .iter()
+                        .map(|b| (b.0[0] - v).max(v - b.1[0]).max(0.0))
+                        .fold(f32::INFINITY, f32::min),
+                    _ => (lo - v).max(v - hi).max(0.0),
+                };
+                (d > 0.0).then_some((d, i / w, i % w))
+            })
+            .collect();
+        assert_eq!(all.len() as u64, whole.failing);
+        all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let want: Vec<(f32, u32, u32)> = all[..10].to_vec();
+        let got: Vec<(f32, u32, u32)> = whole.worst.iter().map(|f| (f.distance, f.y, f.x)).collect();
+        assert_eq!(got, want);
+        assert_eq!(iv.mean_width().to_bits(), whole.mean_interval.to_bits());
+    }
 }

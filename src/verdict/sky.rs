@@ -19,25 +19,15 @@ use crate::scene::Scene;
 /// view-projection's x, y and w rows (the clip position of a direction d is those rows times d, so
 /// the NDC point (x, y) is the direction `inv (x, y, 1)`; this works for the camera's perspective
 /// and for cube faces, whose z row is a multiple of the w row).
-fn ray(inv: &DMat3, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
+pub(super) fn ray(inv: &DMat3, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
     *inv * DVec3::new(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h, 1.0)
-}
-
-/// One cube map of the sky (the sky's or a layer's) with its directions at the grid's points.
-struct Sampled<'a> {
-    cube: Blocked<'a>,
-    sampler: crate::texture::sampler::Sampler,
-    grid: Vec<DVec3>,
-    rotated: bool,
-    /// `None` for the sky itself.
-    blend: Option<LayerBlend>,
 }
 
 /// The values `blend` may give for a layer in `layer` over a sky in `below`. Both modes are linear
 /// in each of their inputs (over: in the layer's colour, its alpha and the colour below), so the
 /// extremes lie at the corners of the input box; the arithmetic's rounding is below a thousandth of
 /// a code and the 8-bit encode's allowance covers it.
-fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
+pub(super) fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
     let mut out = [I::EMPTY; 4];
     let widen = |o: &mut I, v: f64| *o = o.hull(I::point(v));
     for c in 0..4 {
@@ -61,84 +51,122 @@ fn blend_range(blend: LayerBlend, below: &Range4, layer: &Range4) -> Range4 {
     out
 }
 
-/// Per pixel of a `w` x `h` view, the linear range of the sky's colour (its layers blended), or
-/// `None` where a direction is too short to select a face (anything goes).
-pub(crate) fn sky_ranges(
-    scene: &Scene,
-    rotations: &[Option<glam::Mat3>],
-    view: &View,
-    w: u32,
-    h: u32,
-    p: &Precision,
-) -> Vec<Option<Range4>> {
-    let sky = scene.sky.as_ref().expect("a sky draw only where the scene has a sky");
-    let m = view.sky_view_projection.as_dmat4();
-    let rows = DMat3::from_cols(m.row(0).truncate(), m.row(1).truncate(), m.row(3).truncate()).transpose();
-    let inv = rows.inverse();
-    let (wf, hf) = (f64::from(w), f64::from(h));
-    // World directions at every pixel centre and one ring outside, for the neighbours' derivatives.
-    let (gw, gh) = (w as usize + 3, h as usize + 3);
-    let mut world = vec![DVec3::ZERO; gw * gh];
-    for gy in 0..gh {
-        for gx in 0..gw {
-            let (x, y) = (gx as f64 - 1.0 + 0.5, gy as f64 - 1.0 + 0.5);
-            world[gy * gw + gx] = ray(&inv, x, y, wf, hf);
+/// One cube map of the sky (the sky's or a layer's): its block hulls, its sampler, the rotation
+/// the shader applies to the world's directions (its f32 matrix, exactly) and how it blends.
+struct SkyMap<'a> {
+    cube: Blocked<'a>,
+    sampler: crate::texture::sampler::Sampler,
+    rotation: Option<DMat3>,
+    /// `None` for the sky itself.
+    blend: Option<LayerBlend>,
+}
+
+/// A sky draw made ready for its view's bands of rows: each band's ranges depend on its own rows'
+/// directions and one ring around them, so bands are independent, and the block hulls built by
+/// one band serve the others.
+pub(crate) struct SkyDraw<'a> {
+    maps: Vec<SkyMap<'a>>,
+    /// The inverse of the sky view-projection's x, y and w rows.
+    inv: DMat3,
+    width: u32,
+    height: u32,
+    p: &'a Precision,
+}
+
+impl<'a> SkyDraw<'a> {
+    /// The sky of `scene` drawn in `view` (`w` x `h`), its cube maps turned by `rotations` (the
+    /// sky's, then each layer's).
+    pub fn new(
+        scene: &'a Scene,
+        rotations: &[Option<glam::Mat3>],
+        view: &View,
+        w: u32,
+        h: u32,
+        p: &'a Precision,
+    ) -> Self {
+        let sky = scene.sky.as_ref().expect("a sky draw only where the scene has a sky");
+        let m = view.sky_view_projection.as_dmat4();
+        let rows = DMat3::from_cols(m.row(0).truncate(), m.row(1).truncate(), m.row(3).truncate()).transpose();
+        let maps = std::iter::once((&sky.cube, sky.sampler, None))
+            .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, Some(l.blend))))
+            .zip(rotations)
+            .map(|((cube, sampler, blend), rotation)| SkyMap {
+                cube: Blocked::new(cube.as_ref()),
+                sampler,
+                rotation: rotation.map(|m| m.as_dmat3()),
+                blend,
+            })
+            .collect();
+        Self { maps, inv: rows.inverse(), width: w, height: h, p }
+    }
+
+    /// Rows `y0..y1`'s linear ranges of the sky's colour (its layers blended), row by row into
+    /// `out`, `None` where a direction is too short to select a face (anything goes). `grids` is
+    /// scratch.
+    pub fn rows(&self, y0: u32, y1: u32, grids: &mut Vec<DVec3>, out: &mut Vec<Option<Range4>>) {
+        let p = self.p;
+        let (w, inv) = (self.width, &self.inv);
+        let (wf, hf) = (f64::from(w), f64::from(self.height));
+        // World directions at the band's pixel centres and one ring outside, for the neighbours'
+        // derivatives; then each cube map's own, turned by its rotation (which adds the
+        // arithmetic of one more product to the error).
+        let (gw, gh) = (w as usize + 3, (y1 - y0) as usize + 3);
+        let plane = gw * gh;
+        grids.clear();
+        grids.resize(plane * (1 + self.maps.len()), DVec3::ZERO);
+        let (world, turned) = grids.split_at_mut(plane);
+        for gy in 0..gh {
+            for gx in 0..gw {
+                let (x, y) = (gx as f64 - 1.0 + 0.5, (gy as i64 - 1 + i64::from(y0)) as f64 + 0.5);
+                world[gy * gw + gx] = ray(inv, x, y, wf, hf);
+            }
+        }
+        for (sm, grid) in self.maps.iter().zip(turned.chunks_exact_mut(plane)) {
+            match sm.rotation {
+                None => grid.copy_from_slice(world),
+                Some(m) => grid.iter_mut().zip(world.iter()).for_each(|(g, &d)| *g = m * d),
+            }
+        }
+        let grids = &grids[plane..];
+        let gi = |x: i64, y: i64| (y + 1 - i64::from(y0)) as usize * gw + (x + 1) as usize;
+        let snap = ulp_bits(p.sub_pixel_bits);
+        let coord = ulp_bits(p.coord_bits);
+        out.clear();
+        for y in i64::from(y0)..i64::from(y1) {
+            for x in 0..i64::from(w) {
+                let mut range: Option<Range4> = None;
+                for (k, sm) in self.maps.iter().enumerate() {
+                    let grid = &grids[k * plane..(k + 1) * plane];
+                    let at = |x: i64, y: i64| grid[gi(x, y)];
+                    let r = at(x, y);
+                    let dx = at(x + 1, y) - r;
+                    let dy = at(x, y + 1) - r;
+                    let scale = r.abs().max_element();
+                    // Snapping moves the box's vertices, and with them the direction at this
+                    // centre, by up to `snap` pixels per axis; the interpolation's arithmetic (and
+                    // a rotation's) adds its relative error.
+                    let arithmetic = if sm.rotation.is_some() { 6.0 } else { 4.0 };
+                    let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
+                    // Fine derivatives of either quad alignment, and coarse ones from the quad's
+                    // other row or column (Vulkan leaves both open).
+                    let (dxs, dys) = derivative_pairs(|dx, dy| at(x + dx, y + dy));
+                    // Derivatives are differences along one snapped triangle's attribute plane:
+                    // snapping moves the plane with the vertices but hardly tilts it on the box's
+                    // large triangles, so their error is the arithmetic's, not twice the
+                    // direction's. (Taken on the box's planes, where the major component is 1.)
+                    let ed = coord * 8.0;
+                    let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
+                    let Some(this) = lookup_range(&sm.cube, &sm.sampler, p, &footprint) else {
+                        range = None;
+                        break;
+                    };
+                    range = Some(match (range, sm.blend) {
+                        (Some(below), Some(blend)) => blend_range(blend, &below, &this),
+                        _ => this,
+                    });
+                }
+                out.push(range);
+            }
         }
     }
-    // Each cube map's own directions: the world's turned by the rotation the shader applies (its
-    // f32 matrix, exactly), which adds the arithmetic of one more product to the error.
-    let samples: Vec<Sampled> = std::iter::once((&sky.cube, sky.sampler, None))
-        .chain(sky.layers.iter().map(|l| (&l.cube, l.sampler, Some(l.blend))))
-        .zip(rotations)
-        .map(|((cube, sampler, blend), rotation)| {
-            let m = rotation.map(|m| m.as_dmat3());
-            let grid = match m {
-                None => world.clone(),
-                Some(m) => world.iter().map(|&d| m * d).collect(),
-            };
-            Sampled { cube: Blocked::new(cube.as_ref()), sampler, grid, rotated: m.is_some(), blend }
-        })
-        .collect();
-    let gi = |x: i64, y: i64| (y + 1) as usize * gw + (x + 1) as usize;
-    let snap = ulp_bits(p.sub_pixel_bits);
-    let coord = ulp_bits(p.coord_bits);
-    // Each pixel's range depends on the grids alone: rows in parallel, collected in order.
-    use rayon::prelude::*;
-    (0..i64::from(h))
-        .into_par_iter()
-        .flat_map_iter(|y| (0..i64::from(w)).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let mut range: Option<Range4> = None;
-            for sm in &samples {
-                let at = |x: i64, y: i64| sm.grid[gi(x, y)];
-                let r = at(x, y);
-                let dx = at(x + 1, y) - r;
-                let dy = at(x, y + 1) - r;
-                let scale = r.abs().max_element();
-                // Snapping moves the box's vertices, and with them the direction at this centre, by up
-                // to `snap` pixels per axis; the interpolation's arithmetic (and a rotation's) adds its
-                // relative error.
-                let arithmetic = if sm.rotated { 6.0 } else { 4.0 };
-                let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
-                // Fine derivatives of either quad alignment, and coarse ones from the quad's other row
-                // or column (Vulkan leaves both open).
-                let (dxs, dys) = derivative_pairs(|dx, dy| at(x + dx, y + dy));
-                // Derivatives are differences along one snapped triangle's attribute plane: snapping
-                // moves the plane with the vertices but hardly tilts it on the box's large triangles,
-                // so their error is the arithmetic's, not twice the direction's. (Taken on the box's
-                // planes, where the major component is 1.)
-                let ed = coord * 8.0;
-                let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
-                let Some(this) = lookup_range(&sm.cube, &sm.sampler, p, &footprint) else {
-                    range = None;
-                    break;
-                };
-                range = Some(match (range, sm.blend) {
-                    (Some(below), Some(blend)) => blend_range(blend, &below, &this),
-                    _ => this,
-                });
-            }
-            range
-        })
-        .collect()
 }

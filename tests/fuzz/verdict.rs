@@ -3,7 +3,9 @@
 //! both profiles against the oracle's own frame, mutations of it (scattered pixels moved, the frame
 //! shifted by a pixel, channels swapped, every code one up) and random images (noise, black,
 //! white). A judgement may pass or fail, and a scene may be refused with an error; the judge must
-//! not panic or hang, and the oracle's frame must always lie inside its intervals.
+//! not panic or hang, and the oracle's frame must always lie inside its intervals. Every scene's
+//! intervals are also held to the reference executor's (the whole-view one the bands replaced), bit
+//! for bit, and every judgement to the same judgement made band by band (`judge_scene`).
 //! `SKYRAST_FUZZ_VERDICT_CASES` sets the number of scenes (60 unless set).
 
 use std::sync::mpsc;
@@ -127,8 +129,29 @@ fn case(seed: u64) -> Result<Vec<(&'static str, &'static str, String)>, String> 
                     continue;
                 }
             };
+            // The banded executor against the whole-view one it replaced (kept as the reference):
+            // the same intervals, bit for bit.
+            let reference = verdict::reference_intervals(&scene, &scene.plan(), &p).expect("the reference judges");
+            assert!(iv.same_as(&reference), "the banded intervals differ from the reference's under {}", p.name);
             for (name, img) in &images {
-                let outcome = match verdict::judge(&iv, img, std::path::Path::new("fuzz.png")) {
+                let path = std::path::Path::new("fuzz.png");
+                let outcome = match verdict::judge(&iv, img, path) {
+                    Ok(j) if *name == "scattered" => {
+                        // Judged band by band as the intervals are made: the same judgement (on the
+                        // image with both failing and passing pixels; each such judgement makes the
+                        // intervals again).
+                        let dynamic = skyrast::image::DynamicImage::ImageRgba8(img.clone());
+                        let s = verdict::judge_scene(&scene, &p, &dynamic, path).expect("judged band by band");
+                        let same = (s.checked, s.relaxed, s.unverifiable, s.failing, &s.worst, s.mask.as_raw())
+                            == (j.checked, j.relaxed, j.unverifiable, j.failing, &j.worst, j.mask.as_raw())
+                            && s.mean_interval.to_bits() == j.mean_interval.to_bits();
+                        assert!(same, "{name} under {}: judged band by band, the judgement differs", p.name);
+                        if j.passed() {
+                            "inside".to_string()
+                        } else {
+                            format!("outside {}", j.failing)
+                        }
+                    }
                     Ok(j) if j.passed() => "inside".to_string(),
                     Ok(j) => format!("outside {}", j.failing),
                     Err(e) => format!("refused: {e}"),
