@@ -8,8 +8,8 @@ use glam::DVec3;
 
 use super::interval::I;
 use super::lookup::{
-    bilinear, capped, cell_weights, face_of, face_row, filtered, hull, log2, point, remap_edge, widen_for_filter,
-    FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
+    bilinear, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, hull, log2, point, remap_edge,
+    widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
 };
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{CubeFace, CubeTexture};
@@ -124,11 +124,11 @@ impl CubeTexels for RangeCube {
 /// The faces a direction `r` known to within `e` per component may select: its major axis when it
 /// beats both others by more than the error, otherwise every axis that may be the largest, with the
 /// sign of its component (the spec leaves only the tie rule free; CTS's TVU `getPossibleCubeFaces`).
-pub(crate) fn candidate_faces(r: DVec3, e: f64) -> Vec<CubeFace> {
+pub(crate) fn candidate_faces(r: DVec3, e: f64) -> impl Iterator<Item = CubeFace> + Clone {
     let a = r.abs().to_array();
     let r = r.to_array();
     let max_lo = (0..3).map(|k| a[k] - e).fold(f64::NEG_INFINITY, f64::max);
-    (0..3).filter(|&k| a[k] + e >= max_lo && a[k] > e).map(|k| face_of(k, r[k] < 0.0)).collect()
+    (0..3).filter(move |&k| a[k] + e >= max_lo && a[k] > e).map(move |k| face_of(k, r[k] < 0.0))
 }
 
 /// The face coordinates (s, t) in [0, 1] over the box `r +- e`, each as [lo, hi].
@@ -147,24 +147,19 @@ pub(crate) fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[
     [range(s_sign * r[s_axis]), range(t_sign * r[t_axis])]
 }
 
-/// The level of detail's interval on `face` for the derivative candidates `dxs` (dr/dx) and `dys`
-/// (dr/dy), known to within `ed` per component: the scale factor's envelope
-/// `max(|m_u|, |m_v|) <= rho <= sqrt(2) (|m_u| + |m_v|)` (Vulkan "Scale Factor Operation") over
-/// every candidate, then `mipmapPrecisionBits`. The two directions' candidates combine freely, as a
-/// lane may take its x derivative from one pair and its y derivative from another.
+/// The level of detail's interval on `face` for the directions `around` the lookup's pixel (the
+/// 3 x 3 neighbourhood, index `(dy + 1) * 3 + dx + 1`), whose neighbouring pairs are the derivative
+/// candidates ([`derivative_pairs`]), each direction known to within `ed` per component: the
+/// scale factor's envelope `max(|m_u|, |m_v|) <= rho <= sqrt(2) (|m_u| + |m_v|)` (Vulkan "Scale
+/// Factor Operation") over every candidate, then `mipmapPrecisionBits`. The two directions'
+/// candidates combine freely, as a lane may take its x derivative from one pair and its y
+/// derivative from another.
 ///
-/// Each candidate is a pair of directions (from, to). The sky's attribute is the point on the box,
-/// interpolated over the triangle of the lane's own box face, helper lanes included: so both ends
-/// are taken on that face's plane (scaled to unit major component) before they are differenced.
-pub(crate) fn lod_range(
-    face: CubeFace,
-    r: DVec3,
-    dxs: &[(DVec3, DVec3)],
-    dys: &[(DVec3, DVec3)],
-    ed: f64,
-    size: u32,
-    p: &Precision,
-) -> [f64; 2] {
+/// The sky's attribute is the point on the box, interpolated over the triangle of the lane's own
+/// box face, helper lanes included: so each direction is taken on that face's plane (scaled to
+/// unit major component) before the pairs are differenced (once per direction, not per pair: the
+/// same values).
+pub(crate) fn lod_range(face: CubeFace, r: DVec3, around: &[DVec3; 9], ed: f64, size: u32, p: &Precision) -> [f64; 2] {
     let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
     let on_plane = |v: DVec3| v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE);
     let r = on_plane(r);
@@ -174,24 +169,37 @@ pub(crate) fn lod_range(
     let (sc, tc) = (s_sign * ra[s_axis], t_sign * ra[t_axis]);
     let half = 0.5 * f64::from(size);
     let rel = ulp_bits(p.derivative_bits);
+    let planar = around.map(on_plane);
+    let (dxs, dys) = derivative_pairs(|dx, dy| planar[((dy + 1) * 3 + dx + 1) as usize]);
     // For one derivative: the lowest and highest footprint it allows along its axis.
-    let footprint = |&(from, to): &(DVec3, DVec3)| {
-        let d = (on_plane(to) - on_plane(from)).to_array();
+    // For one derivative: the lowest and highest footprint it allows along its axis. On the plane
+    // the major component is exactly 1 (unless it was below the smallest normal), and then the
+    // products and quotients by m are exact identities: the same values without the divisions.
+    let footprint = |&(from, to): &(DVec3, DVec3), unit: bool| {
+        let d = (to - from).to_array();
         let dm = m_sign * d[ma];
-        let du = half * (s_sign * d[s_axis] * m - sc * dm) / (m * m);
-        let dv = half * (t_sign * d[t_axis] * m - tc * dm) / (m * m);
+        let (du, dv, base_u, base_v) = if unit {
+            let du = half * (s_sign * d[s_axis] - sc * dm);
+            let dv = half * (t_sign * d[t_axis] - tc * dm);
+            (du, dv, half * ed * (1.0 + sc.abs()), half * ed * (1.0 + tc.abs()))
+        } else {
+            let du = half * (s_sign * d[s_axis] * m - sc * dm) / (m * m);
+            let dv = half * (t_sign * d[t_axis] * m - tc * dm) / (m * m);
+            (du, dv, half * ed * (m + sc.abs()) / (m * m), half * ed * (m + tc.abs()) / (m * m))
+        };
         // The derivative's own error, through the same formula, and its float precision.
-        let err_u = half * ed * (m + sc.abs()) / (m * m) + du.abs() * rel;
-        let err_v = half * ed * (m + tc.abs()) / (m * m) + dv.abs() * rel;
+        let err_u = base_u + du.abs() * rel;
+        let err_v = base_v + dv.abs() * rel;
         let (au, av) = (du.abs(), dv.abs());
         let lo = (au - err_u).max(0.0).max((av - err_v).max(0.0));
         let hi = std::f64::consts::SQRT_2 * (au + err_u + av + err_v);
         (lo, hi)
     };
+    let unit = m == 1.0;
     let fold = |ds: &[(DVec3, DVec3)]| {
-        ds.iter().map(footprint).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+        ds.iter().map(|d| footprint(d, unit)).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
     };
-    let ((x_lo, x_hi), (y_lo, y_hi)) = (fold(dxs), fold(dys));
+    let ((x_lo, x_hi), (y_lo, y_hi)) = (fold(&dxs), fold(&dys));
     let lod_err = ulp_bits(p.mipmap_bits);
     [log2(x_lo.max(y_lo)) - lod_err, log2(x_hi.max(y_hi)) + lod_err]
 }
@@ -308,10 +316,9 @@ pub(crate) struct Footprint<'a> {
     pub r: DVec3,
     /// Its error per component, in its own scale.
     pub e: f64,
-    /// Candidate pairs (from, to) for dr/dx.
-    pub dxs: &'a [(DVec3, DVec3)],
-    /// Candidate pairs for dr/dy.
-    pub dys: &'a [(DVec3, DVec3)],
+    /// The directions at the 3 x 3 neighbourhood's centres (index `(dy + 1) * 3 + dx + 1`), on
+    /// the same triangle's planes: the derivative candidates are their neighbouring pairs.
+    pub around: &'a [DVec3; 9],
     /// The derivatives' error per component, on the box's planes (unit major component).
     pub ed: f64,
 }
@@ -319,15 +326,13 @@ pub(crate) struct Footprint<'a> {
 /// The range of a lookup of `cube` with `sampler` at `f`. `None` when the direction is too small
 /// for any face (the result is undefined: anything goes).
 pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precision, f: &Footprint) -> Option<Range4> {
-    let Footprint { r, e, dxs, dys, ed } = *f;
-    let faces = candidate_faces(r, e);
-    if faces.is_empty() {
-        return None;
-    }
+    let Footprint { r, e, around, ed } = *f;
+    let mut faces = candidate_faces(r, e).peekable();
+    faces.peek()?;
     let mut out = EMPTY;
     for face in faces {
         let st = face_coords(face, r, e, p);
-        let lod = lod_range(face, r, dxs, dys, ed, cube.size(0), p);
+        let lod = lod_range(face, r, around, ed, cube.size(0), p);
         let range =
             filtered(sampler, lod, cube.levels(), |level, filter| level_range(cube, level, face, st, filter, p));
         hull(&mut out, &range);
@@ -340,6 +345,82 @@ pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precisi
 mod tests {
     use super::*;
 
+    /// `lod_range` as it was before it projected each direction once: from the derivative pairs,
+    /// each end projected per pair. The reference of the new form.
+    fn lod_range_from_pairs(
+        face: CubeFace,
+        r: DVec3,
+        dxs: &[(DVec3, DVec3)],
+        dys: &[(DVec3, DVec3)],
+        ed: f64,
+        size: u32,
+        p: &Precision,
+    ) -> [f64; 2] {
+        let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
+        let on_plane = |v: DVec3| v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE);
+        let r = on_plane(r);
+        let ra = r.to_array();
+        let m = ra[ma].abs();
+        let m_sign = ra[ma].signum();
+        let (sc, tc) = (s_sign * ra[s_axis], t_sign * ra[t_axis]);
+        let half = 0.5 * f64::from(size);
+        let rel = ulp_bits(p.derivative_bits);
+        // For one derivative: the lowest and highest footprint it allows along its axis.
+        let footprint = |&(from, to): &(DVec3, DVec3)| {
+            let d = (on_plane(to) - on_plane(from)).to_array();
+            let dm = m_sign * d[ma];
+            let du = half * (s_sign * d[s_axis] * m - sc * dm) / (m * m);
+            let dv = half * (t_sign * d[t_axis] * m - tc * dm) / (m * m);
+            // The derivative's own error, through the same formula, and its float precision.
+            let err_u = half * ed * (m + sc.abs()) / (m * m) + du.abs() * rel;
+            let err_v = half * ed * (m + tc.abs()) / (m * m) + dv.abs() * rel;
+            let (au, av) = (du.abs(), dv.abs());
+            let lo = (au - err_u).max(0.0).max((av - err_v).max(0.0));
+            let hi = std::f64::consts::SQRT_2 * (au + err_u + av + err_v);
+            (lo, hi)
+        };
+        let fold = |ds: &[(DVec3, DVec3)]| {
+            ds.iter().map(footprint).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+        };
+        let ((x_lo, x_hi), (y_lo, y_hi)) = (fold(dxs), fold(dys));
+        let lod_err = ulp_bits(p.mipmap_bits);
+        [log2(x_lo.max(y_lo)) - lod_err, log2(x_hi.max(y_hi)) + lod_err]
+    }
+
+    /// The LOD from each direction projected once equals the LOD from the pairs projected per
+    /// end, bit for bit, on random neighbourhoods of every face, sizes and precisions.
+    #[test]
+    fn the_lod_projects_each_direction_once_with_the_same_bits() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for k in 0..20_000 {
+            let face = CubeFace::from_index(k % 6);
+            let row = face_row(face);
+            let mut r = [unit(), unit(), unit()];
+            // Mostly a normal major component (exactly 1 on the plane); sometimes one below the
+            // smallest normal, which the plane cannot scale to 1.
+            let major = if k % 97 == 0 { 1e-310 } else { 1.0 + unit().abs() };
+            r[row.ma] = if row.negative { -1.0 } else { 1.0 } * major;
+            let r = DVec3::from_array(r);
+            let step = 10f64.powf(-1.0 - 4.0 * unit().abs());
+            let around: [DVec3; 9] = std::array::from_fn(|i| {
+                let (dx, dy) = ((i % 3) as f64 - 1.0, (i / 3) as f64 - 1.0);
+                r + DVec3::new(unit(), unit(), unit()) * step * 0.1 + DVec3::new(dx, dy, dx * dy) * step
+            });
+            let (dxs, dys) = derivative_pairs(|dx, dy| around[((dy + 1) * 3 + dx + 1) as usize]);
+            let p = [Precision::VULKAN_CORE, Precision::VULKAN_2022][k % 2];
+            let ed = unit().abs() * 1e-6;
+            let size = [1, 7, 64, 512][k / 6 % 4];
+            let new = lod_range(face, r, &around, ed, size, &p);
+            let old = lod_range_from_pairs(face, r, &dxs, &dys, ed, size, &p);
+            assert_eq!(new.map(f64::to_bits), old.map(f64::to_bits), "{face:?} {r} {around:?}");
+        }
+    }
     /// `level_range` as it was before footprints of many cells took their interior as a hull: every
     /// cell's bilinear, every texel of a nearest footprint. The reference of the shortcut.
     fn level_range_cell_by_cell(
@@ -447,10 +528,11 @@ mod tests {
 
     #[test]
     fn ties_allow_every_face_that_may_be_largest() {
-        assert_eq!(candidate_faces(DVec3::new(1.0, 0.2, -0.3), 1e-3), [CubeFace::PositiveX]);
-        let mut near_edge = candidate_faces(DVec3::new(1.0, 0.0, -0.9999), 1e-3);
+        let faces = |r, e| candidate_faces(r, e).collect::<Vec<_>>();
+        assert_eq!(faces(DVec3::new(1.0, 0.2, -0.3), 1e-3), [CubeFace::PositiveX]);
+        let mut near_edge = faces(DVec3::new(1.0, 0.0, -0.9999), 1e-3);
         near_edge.sort_by_key(|f| f.index());
         assert_eq!(near_edge, [CubeFace::PositiveX, CubeFace::NegativeZ]);
-        assert!(candidate_faces(DVec3::ZERO, 1e-3).is_empty());
+        assert!(faces(DVec3::ZERO, 1e-3).is_empty());
     }
 }

@@ -15,15 +15,43 @@ pub(crate) fn srgb_table() -> &'static [f64; 256] {
     TABLE.get_or_init(|| std::array::from_fn(|k| f64::from(color::srgb8_to_linear(k as u8))))
 }
 
+/// Buckets of [0, 1] for the sRGB search: bucket `b` holds `[b, b + 1) / BUCKETS`.
+const BUCKETS: usize = 4096;
+
+/// Per bucket, the number of decoded values below its start: where a search for a value in it
+/// begins (a code's decoded value is rarely more than a bucket or two away).
+fn srgb_buckets() -> &'static [u16; BUCKETS + 1] {
+    static STARTS: std::sync::OnceLock<[u16; BUCKETS + 1]> = std::sync::OnceLock::new();
+    STARTS.get_or_init(|| {
+        let t = srgb_table();
+        std::array::from_fn(|b| t.partition_point(|&d| d < b as f64 / BUCKETS as f64) as u16)
+    })
+}
+
+/// The number of decoded values for which `below(d)` holds (`below` true on a prefix of the
+/// increasing table): `partition_point`, started from `v`'s bucket.
+fn srgb_count(v: f64, below: impl Fn(f64) -> bool) -> usize {
+    let t = srgb_table();
+    if !(v >= 0.0 && v < 1.0) {
+        return t.partition_point(|&d| below(d));
+    }
+    // Every decoded value below the bucket's start is below v; those from the next bucket's end
+    // on are not (they are at least the bucket's end, which is above v).
+    let b = (v * BUCKETS as f64) as usize;
+    let starts = srgb_buckets();
+    let (lo, hi) = (usize::from(starts[b]), usize::from(starts[b + 1]));
+    lo + t[lo..hi].partition_point(|&d| below(d))
+}
+
 /// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
 /// the exact decode table: monotone, no libm.
 pub(crate) fn srgb_floor(v: f64) -> f64 {
-    (srgb_table().partition_point(|&d| d <= v).max(1) - 1) as f64
+    (srgb_count(v, |d| d <= v).max(1) - 1) as f64
 }
 
 /// The smallest sRGB code whose decoded value is at least `v`.
 pub(crate) fn srgb_ceil(v: f64) -> f64 {
-    srgb_table().partition_point(|&d| d < v).min(255) as f64
+    srgb_count(v, |d| d < v).min(255) as f64
 }
 
 /// `v` rounded down (`up` false) or up to a binary16 value.
@@ -190,6 +218,25 @@ mod tests {
                 let mid = 0.5 * (t[k] + t[k + 1]);
                 assert_eq!((srgb_floor(mid), srgb_ceil(mid)), (k as f64, (k + 1) as f64), "between {k} and {}", k + 1);
             }
+        }
+    }
+
+    /// The bucketed search gives the whole table's answer: at every code's value and its f64
+    /// neighbours, at every bucket's edges and their neighbours, and outside [0, 1] (NaN too).
+    #[test]
+    fn the_bucketed_srgb_search_is_the_tables() {
+        let t = srgb_table();
+        let floor = |v: f64| (t.partition_point(|&d| d <= v).max(1) - 1) as f64;
+        let ceil = |v: f64| t.partition_point(|&d| d < v).min(255) as f64;
+        let near = |v: f64| [v, v.next_down(), v.next_up()];
+        let values = t
+            .iter()
+            .flat_map(|&d| near(d))
+            .chain((0..=BUCKETS).flat_map(|b| near(b as f64 / BUCKETS as f64)))
+            .chain([-1.0, -0.0, 2.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MIN_POSITIVE]);
+        for v in values {
+            assert_eq!(srgb_floor(v).to_bits(), floor(v).to_bits(), "floor of {v:e}");
+            assert_eq!(srgb_ceil(v).to_bits(), ceil(v).to_bits(), "ceil of {v:e}");
         }
     }
 

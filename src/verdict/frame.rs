@@ -576,33 +576,32 @@ pub(crate) fn frame_intervals(scene: &Scene, plan: &FramePlan, p: &Precision) ->
 pub(super) fn band_intervals(state: &[Vec<Cand>], width: u32, format: TextureFormat, p: &Precision) -> Intervals {
     let mut out = Intervals::new(width, state.len() as u32 / width, format);
     let unorm = format.is_unorm();
+    let mut boxes: Vec<Bounds> = Vec::with_capacity(MAX_CANDIDATES);
     for (i, cands) in state.iter().enumerate() {
         if cands.iter().any(|c| c.color.iter().any(|ch| !(ch.lo > -BIG && ch.hi < BIG))) {
             out.set_unverifiable(i);
             continue;
         }
-        let boxes: Vec<Bounds> = cands
-            .iter()
-            .map(|c| {
-                let mut lo = [0f32; 4];
-                let mut hi = [0f32; 4];
-                for ch in 0..4 {
-                    let [a, b] = c.color[ch].ends();
-                    if unorm {
-                        let s = f64::from(p.code_slack);
-                        lo[ch] = (a - s).clamp(0.0, 255.0) as f32;
-                        hi[ch] = (b + s).clamp(0.0, 255.0) as f32;
-                    } else {
-                        // The CTS's threshold as a linear value on float targets; f32 bounds
-                        // rounded outward.
-                        let s = f64::from(p.code_slack) / 255.0;
-                        lo[ch] = f32_dir(a - s, false) as f32;
-                        hi[ch] = f32_dir(b + s, true) as f32;
-                    }
+        boxes.clear();
+        boxes.extend(cands.iter().map(|c| {
+            let mut lo = [0f32; 4];
+            let mut hi = [0f32; 4];
+            for ch in 0..4 {
+                let [a, b] = c.color[ch].ends();
+                if unorm {
+                    let s = f64::from(p.code_slack);
+                    lo[ch] = (a - s).clamp(0.0, 255.0) as f32;
+                    hi[ch] = (b + s).clamp(0.0, 255.0) as f32;
+                } else {
+                    // The CTS's threshold as a linear value on float targets; f32 bounds
+                    // rounded outward.
+                    let s = f64::from(p.code_slack) / 255.0;
+                    lo[ch] = f32_dir(a - s, false) as f32;
+                    hi[ch] = f32_dir(b + s, true) as f32;
                 }
-                (lo, hi)
-            })
-            .collect();
+            }
+            (lo, hi)
+        }));
         out.set(i, &boxes, cands.iter().any(|c| c.relaxed));
     }
     out

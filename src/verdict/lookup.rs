@@ -124,15 +124,17 @@ pub(crate) fn remap_edge(face: CubeFace, i: i64, j: i64, n: i64) -> Option<(Cube
 /// per channel the extremes at the box's corners, texel lows for the minimum and highs for the
 /// maximum (the weights are non-negative and the form is affine in each weight).
 pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    // The weights of the box's four corners (a's ends by b's), the same for every channel.
+    let corners: [[f64; 4]; 4] = std::array::from_fn(|k| {
+        let (aa, bb) = (a[k / 2], b[k % 2]);
+        [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb]
+    });
     let mut out = EMPTY;
     for c in 0..4 {
-        for &aa in &a {
-            for &bb in &b {
-                let w = [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb];
-                let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
-                let hi: f64 = (0..4).map(|k| w[k] * t[k][c].hi).sum();
-                out[c] = out[c].hull(I { lo, hi });
-            }
+        for w in &corners {
+            let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
+            let hi: f64 = (0..4).map(|k| w[k] * t[k][c].hi).sum();
+            out[c] = out[c].hull(I { lo, hi });
         }
     }
     out
@@ -158,17 +160,15 @@ pub(crate) fn filtered(
 ) -> Range4 {
     let clamp = |l: f64| l.clamp(f64::from(sampler.lod_min_clamp), f64::from(sampler.lod_max_clamp));
     let (l_lo, l_hi) = (clamp(lod[0]), clamp(lod[1]));
-    let mut filters = Vec::new();
-    if l_lo <= 0.0 {
-        filters.push(sampler.mag_filter);
-    }
-    if l_hi > 0.0 {
-        filters.push(sampler.min_filter);
-    }
+    // Both filters when the range straddles 0; one pass when they are the same filter (the same
+    // levels and blends again would add nothing to the hull).
+    let mag = (l_lo <= 0.0).then_some(sampler.mag_filter);
+    let min = (l_hi > 0.0).then_some(sampler.min_filter).filter(|&f| mag != Some(f));
+    let filters = [mag, min];
     let q = levels - 1;
     let (l_lo, l_hi) = (l_lo.clamp(0.0, q as f64), l_hi.clamp(0.0, q as f64));
     let mut out = EMPTY;
-    for &filter in &filters {
+    for filter in filters.into_iter().flatten() {
         match sampler.mipmap_filter {
             MipmapFilterMode::Nearest => {
                 let d_lo = ((l_lo + 0.5).ceil() - 1.0).clamp(0.0, q as f64) as usize;
@@ -216,20 +216,30 @@ pub(crate) fn widen_for_filter(out: &mut Range4) {
 }
 
 /// Derivative candidates: pairs (from, to) along x, and along y.
-pub(crate) type Pairs<T> = (Vec<(T, T)>, Vec<(T, T)>);
+pub(crate) type Pairs<T> = ([(T, T); 6], [(T, T); 6]);
 
 /// The derivatives a quad may give a pixel, from the values `at(dx, dy)` around it: fine
 /// differences of either quad alignment, and coarse ones from the quad's other row or column
 /// (Vulkan leaves both open: "Derivative Operations").
 pub(crate) fn derivative_pairs<T: Copy>(at: impl Fn(i64, i64) -> T) -> Pairs<T> {
-    let mut dxs = Vec::with_capacity(6);
-    let mut dys = Vec::with_capacity(6);
-    for o in [-1, 0, 1] {
-        dxs.push((at(0, o), at(1, o)));
-        dxs.push((at(-1, o), at(0, o)));
-        dys.push((at(o, 0), at(o, 1)));
-        dys.push((at(o, -1), at(o, 0)));
-    }
+    // Row (column) o = k / 2 - 1: the fine pair to the right (below), then the one to the left
+    // (above).
+    let dxs = std::array::from_fn(|k| {
+        let o = k as i64 / 2 - 1;
+        if k % 2 == 0 {
+            (at(0, o), at(1, o))
+        } else {
+            (at(-1, o), at(0, o))
+        }
+    });
+    let dys = std::array::from_fn(|k| {
+        let o = k as i64 / 2 - 1;
+        if k % 2 == 0 {
+            (at(o, 0), at(o, 1))
+        } else {
+            (at(o, -1), at(o, 0))
+        }
+    });
     (dxs, dys)
 }
 

@@ -12,7 +12,7 @@ use super::frame::{self, band_intervals, texel_hull, Cand, Ctx, DrawWrite, Frag,
 use super::geometry::Cover;
 use super::hulls::Blocked;
 use super::interval::I;
-use super::lookup::{derivative_pairs, Range4};
+use super::lookup::Range4;
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
 use super::sky::{blend_range, ray};
@@ -84,9 +84,9 @@ fn sky_ranges(
                 let scale = r.abs().max_element();
                 let arithmetic = if sm.rotated { 6.0 } else { 4.0 };
                 let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
-                let (dxs, dys) = derivative_pairs(|dx, dy| at(x + dx, y + dy));
+                let around: [DVec3; 9] = std::array::from_fn(|i| at(x + i as i64 % 3 - 1, y + i as i64 / 3 - 1));
                 let ed = coord * 8.0;
-                let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
+                let footprint = Footprint { r, e, around: &around, ed };
                 let Some(this) = lookup_range(&sm.cube, &sm.sampler, p, &footprint) else {
                     range = None;
                     break;

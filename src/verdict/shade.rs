@@ -37,8 +37,8 @@ impl ShadowRanges {
         let (dm, e) = (iv::mid3(&d), iv::rad3(&d));
         // The shader's arithmetic on the face coordinates (a division and a few products) is far
         // below the texture unit's coordinate bits, which face_coords adds.
-        let faces = cube::candidate_faces(dm, e);
-        if faces.is_empty() {
+        let mut faces = cube::candidate_faces(dm, e).peekable();
+        if faces.peek().is_none() {
             return (true, true);
         }
         let (a, b) = crate::render::view::cube_face_depth(SHADOW_NEAR, SHADOW_FAR);
@@ -153,7 +153,6 @@ impl ObjectShading<'_> {
                     }
                     let rot = self.env_rotation.as_ref();
                     let dirs = grid.map(|g| reflected(&g, self.eye, rot));
-                    let (dxs, dys) = candidates(&dirs);
                     let rm = iv::mid3(&r);
                     let coord = ulp_bits(p.coord_bits);
                     let scale = rm.abs().max_element().max(f64::MIN_POSITIVE);
@@ -161,7 +160,7 @@ impl ObjectShading<'_> {
                     // Derivatives: differences of two lanes' directions, each within its own error;
                     // on the box's planes (unit major component).
                     let ed = coord * 8.0 + 2.0 * iv::rad3(&r) / scale;
-                    let fp = Footprint { r: rm, e, dxs: &dxs, dys: &dys, ed };
+                    let fp = Footprint { r: rm, e, around: &dirs, ed };
                     let Some(env_c) = lookup_range(*env, sampler, p, &fp) else {
                         return Shaded { color: [I::ALL; 4], relaxed: true };
                     };

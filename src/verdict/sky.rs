@@ -9,7 +9,7 @@ use glam::{DMat3, DVec3};
 use super::cube::{lookup_range, Footprint};
 use super::hulls::Blocked;
 use super::interval::I;
-use super::lookup::{derivative_pairs, Range4};
+use super::lookup::Range4;
 use super::precision::{ulp_bits, Precision};
 use crate::render::View;
 use crate::scene::LayerBlend;
@@ -149,13 +149,13 @@ impl<'a> SkyDraw<'a> {
                     let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
                     // Fine derivatives of either quad alignment, and coarse ones from the quad's
                     // other row or column (Vulkan leaves both open).
-                    let (dxs, dys) = derivative_pairs(|dx, dy| at(x + dx, y + dy));
+                    let around: [DVec3; 9] = std::array::from_fn(|i| at(x + i as i64 % 3 - 1, y + i as i64 / 3 - 1));
                     // Derivatives are differences along one snapped triangle's attribute plane:
                     // snapping moves the plane with the vertices but hardly tilts it on the box's
                     // large triangles, so their error is the arithmetic's, not twice the
                     // direction's. (Taken on the box's planes, where the major component is 1.)
                     let ed = coord * 8.0;
-                    let footprint = Footprint { r, e, dxs: &dxs, dys: &dys, ed };
+                    let footprint = Footprint { r, e, around: &around, ed };
                     let Some(this) = lookup_range(&sm.cube, &sm.sampler, p, &footprint) else {
                         range = None;
                         break;
