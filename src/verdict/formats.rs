@@ -32,7 +32,7 @@ fn srgb_buckets() -> &'static [u16; BUCKETS + 1] {
 /// increasing table): `partition_point`, started from `v`'s bucket.
 fn srgb_count(v: f64, below: impl Fn(f64) -> bool) -> usize {
     let t = srgb_table();
-    if !(v >= 0.0 && v < 1.0) {
+    if !(0.0..1.0).contains(&v) {
         return t.partition_point(|&d| below(d));
     }
     // Every decoded value below the bucket's start is below v; those from the next bucket's end
