@@ -162,13 +162,16 @@ pub(super) fn widen_lsb(format: TextureFormat, r: &mut Range4) {
                 c.lo = (c.lo - 1.0).max(0.0);
                 c.hi = (c.hi + 1.0).min(255.0);
             }
+            // The ends are the format's values already: the nearest f64 past each, rounded on,
+            // is the format's next value. (Subtracting a fixed tiny amount instead is absorbed by
+            // any normal value and widens nothing.)
             TextureFormat::Rgba16Float => {
-                c.lo = f16_dir(c.lo - f64::MIN_POSITIVE, false);
-                c.hi = f16_dir(c.hi + f64::MIN_POSITIVE, true);
+                c.lo = f16_dir(c.lo.next_down(), false);
+                c.hi = f16_dir(c.hi.next_up(), true);
             }
             TextureFormat::Rgba32Float => {
-                c.lo = f32_dir(c.lo - f64::MIN_POSITIVE, false);
-                c.hi = f32_dir(c.hi + f64::MIN_POSITIVE, true);
+                c.lo = f32_dir(c.lo.next_down(), false);
+                c.hi = f32_dir(c.hi.next_up(), true);
             }
         }
     }
@@ -270,6 +273,112 @@ mod tests {
         }
         assert_eq!(f16_dir(f64::NAN, true), f64::INFINITY);
         assert_eq!(f16_dir(f64::NAN, false), f64::NEG_INFINITY);
+    }
+
+    /// Directed rounding to binary32 gives the nearest binary32 on the asked side, not merely one
+    /// on it, and past the largest finite value rounds down to it and up to infinity (or the
+    /// reverse below the most negative). A survivor that stepped past the nearest value widened
+    /// every float target's interval by an ULP; one that took infinity as the down side of a huge
+    /// value accepted any frame there.
+    #[test]
+    fn directed_rounding_to_binary32_is_to_the_nearest_and_handles_overflow() {
+        let step = |f: f32, up: bool| {
+            let b = f.to_bits();
+            let nb = if b & 0x7fff_ffff == 0 {
+                if up {
+                    1
+                } else {
+                    0x8000_0001
+                }
+            } else if up != (b & 0x8000_0000 != 0) {
+                b + 1
+            } else {
+                b - 1
+            };
+            f64::from(f32::from_bits(nb))
+        };
+        let mut state = 0x1234_5678_9abc_def1u64;
+        for k in 0..200_000u64 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let f = f32::from_bits(state as u32);
+            if !f.is_finite() {
+                continue;
+            }
+            let x = f64::from(f);
+            // The value itself, and values strictly between it and its neighbours.
+            let off = [x, x + (step(f, true) - x) * 0.25, x + (step(f, false) - x) * 0.75];
+            let v = off[(k % 3) as usize];
+            let (down, up) = (f32_dir(v, false), f32_dir(v, true));
+            assert!(down <= v && v <= up, "{v:e}: [{down:e}, {up:e}]");
+            if down < v && down.is_finite() {
+                assert!(step(down as f32, true) > v, "{v:e}: down {down:e} is not the nearest");
+            }
+            if up > v && up.is_finite() {
+                assert!(step(up as f32, false) < v, "{v:e}: up {up:e} is not the nearest");
+            }
+            if v == x {
+                assert_eq!((down, up), (x, x), "a binary32 value is its own rounding");
+            }
+        }
+        let max = f64::from(f32::MAX);
+        for v in [1e39, max * (1.0 + 1e-9), 1e300] {
+            assert_eq!((f32_dir(v, false), f32_dir(v, true)), (max, f64::INFINITY), "{v:e}");
+            assert_eq!((f32_dir(-v, false), f32_dir(-v, true)), (f64::NEG_INFINITY, -max), "{:e}", -v);
+        }
+        assert_eq!((f32_dir(f64::NAN, false), f32_dir(f64::NAN, true)), (f64::NEG_INFINITY, f64::INFINITY));
+    }
+
+    /// An 8-bit unorm write may be either code around each end (V-FUND "Conversion from
+    /// Floating-Point to Normalized Fixed-Point"), clamped to [0, 1] first: the floor of the low end
+    /// times 255 and the ceiling of the high end, for the colour channels of `rgba8unorm` and for
+    /// alpha in both 8-bit formats. A survivor that added 255 for the ceiling accepted every code
+    /// above the low end.
+    #[test]
+    fn unorm_writes_round_to_the_neighbouring_codes() {
+        let r = |lo: f64, hi: f64| [I { lo, hi }; 4];
+        for format in [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb] {
+            let out = round_either_way(format, &r(0.5, 0.5));
+            assert_eq!((out[3].lo, out[3].hi), (127.0, 128.0), "alpha of {format:?}");
+            let out = round_either_way(format, &r(-0.25, 1.5));
+            assert_eq!((out[3].lo, out[3].hi), (0.0, 255.0), "clamped alpha of {format:?}");
+        }
+        for k in 0..=255 {
+            let v = f64::from(k) / 255.0;
+            let out = round_either_way(TextureFormat::Rgba8Unorm, &r(v, v));
+            let code = f64::from(k);
+            // k / 255 times 255 lands on k or within an ULP of it; either way the codes hold it.
+            assert!(out[0].lo <= code && code <= out[0].hi && out[0].hi - out[0].lo <= 1.0, "{k}: {:?}", out[0]);
+            let between = round_either_way(TextureFormat::Rgba8Unorm, &r(v + 0.4 / 255.0, v + 0.4 / 255.0));
+            if k < 255 {
+                assert_eq!((between[1].lo, between[1].hi), (code, code + 1.0), "between {k} and {}", k + 1);
+            }
+        }
+    }
+
+    /// A blend's result may be one more LSB off either way before the write (V-FB "Blend
+    /// Operations": precision no lower than the destination's): one code for the 8-bit formats
+    /// (clamped to the codes), one binary16 or binary32 step for the float ones. Without it a
+    /// right blended frame is rejected wherever the blend rounds the other way.
+    #[test]
+    fn a_blend_may_be_one_more_lsb_off() {
+        let widened = |format, lo: f64, hi: f64| {
+            let mut r = [I { lo, hi }; 4];
+            widen_lsb(format, &mut r);
+            (r[0].lo, r[0].hi)
+        };
+        assert_eq!(widened(TextureFormat::Rgba8Unorm, 10.0, 20.0), (9.0, 21.0));
+        assert_eq!(widened(TextureFormat::Rgba8UnormSrgb, 0.0, 255.0), (0.0, 255.0));
+        let f16_below_1 = 1.0 - 1.0 / 2048.0;
+        let f16_above_1 = 1.0 + 1.0 / 1024.0;
+        assert_eq!(widened(TextureFormat::Rgba16Float, 1.0, 1.0), (f16_below_1, f16_above_1));
+        let (f32_below_1, f32_above_1) = (1.0 - 2f64.powi(-24), 1.0 + 2f64.powi(-23));
+        assert_eq!(widened(TextureFormat::Rgba32Float, 1.0, 1.0), (f32_below_1, f32_above_1));
+        assert_eq!(
+            widened(TextureFormat::Rgba32Float, -2.0, 0.0),
+            (-2.0 - 2f64.powi(-22), f64::from(f32::from_bits(1)))
+        );
     }
 
     /// The binary16 one step up or down from `h` (towards +inf or -inf).
