@@ -381,6 +381,32 @@ mod tests {
         );
     }
 
+    /// A unorm depth is stored as one of the codes either side of the value (Vulkan "Depth
+    /// Test": the fixed-point conversion of V-FUND), clamped to [0, 1] first: each end's code
+    /// divided back. A survivor that made either end looser (a low end of 0, a high end past
+    /// 1) let a draw pass or fail its depth test where every conformant result is decided.
+    #[test]
+    fn unorm_depths_round_to_the_neighbouring_codes() {
+        for (format, max) in [(DepthFormat::Depth16Unorm, 65_535.0), (DepthFormat::Depth24Plus, 16_777_215.0)] {
+            for k in [0.0, 1.0, 1234.0, max / 2.0, max - 1.0, max] {
+                let code: f64 = f64::floor(k);
+                for z in [code / max, (code + 0.3) / max, (code + 0.7) / max].into_iter().filter(|&z| z <= 1.0) {
+                    let d = depth_either_way(format, I { lo: z, hi: z });
+                    assert!(d.lo <= z && z <= d.hi, "{format:?} {z}: {d:?}");
+                    assert!(d.hi - d.lo <= 1.0 / max * (1.0 + 1e-9), "{format:?} {z}: {d:?} wider than a code");
+                    for end in [d.lo, d.hi] {
+                        let c = end * max;
+                        assert!((c - c.round()).abs() < 1e-6, "{format:?} {z}: {end} is not a code");
+                    }
+                }
+            }
+            let d = depth_either_way(format, I { lo: -0.5, hi: 1.5 });
+            assert_eq!((d.lo, d.hi), (0.0, 1.0), "{format:?} clamps");
+        }
+        let d = depth_either_way(DepthFormat::Depth32Float, I { lo: 0.1, hi: 0.1 });
+        assert_eq!((d.lo, d.hi), (f32_dir(0.1, false), f32_dir(0.1, true)));
+    }
+
     /// The binary16 one step up or down from `h` (towards +inf or -inf).
     fn f16_step(h: half::f16, up: bool) -> half::f16 {
         let b = h.to_bits();
