@@ -407,6 +407,32 @@ mod tests {
         assert_eq!((d.lo, d.hi), (f32_dir(0.1, false), f32_dir(0.1, true)));
     }
 
+    /// A depth test of two ranges passes surely when every pair of values passes and possibly when
+    /// some pair does (Vulkan "Depth Test" on values known to within their precision), for every
+    /// compare function: held to that definition by brute force over ranges with ends on a grid,
+    /// sampled at half steps. For `equal` that means surely only for one and the same point, and
+    /// possibly wherever the ranges overlap; for `not-equal` the reverse. The survivors of these
+    /// rules decided `equal` and `not-equal` draws one way where the spec allows both, or both ways
+    /// where it allows one.
+    #[test]
+    fn depth_tests_of_ranges_are_for_all_and_for_some_pairs() {
+        use crate::pipeline::state::CompareFunction as F;
+        let all = [F::Never, F::Less, F::Equal, F::LessEqual, F::Greater, F::NotEqual, F::GreaterEqual, F::Always];
+        let ranges: Vec<I> =
+            (0..5).flat_map(|lo| (lo..5).map(move |hi| I { lo: f64::from(lo), hi: f64::from(hi) })).collect();
+        let samples = |r: I| (0..=((r.hi - r.lo) * 2.0) as i32).map(move |k| r.lo + f64::from(k) * 0.5);
+        for f in all {
+            for &new in &ranges {
+                for &stored in &ranges {
+                    let outcomes: Vec<bool> =
+                        samples(new).flat_map(|a| samples(stored).map(move |b| f.passes(a as f32, b as f32))).collect();
+                    let want = (outcomes.iter().all(|&o| o), outcomes.iter().any(|&o| o));
+                    assert_eq!(depth_test(f, new, stored), want, "{f:?} new {new:?} stored {stored:?}");
+                }
+            }
+        }
+    }
+
     /// The binary16 one step up or down from `h` (towards +inf or -inf).
     fn f16_step(h: half::f16, up: bool) -> half::f16 {
         let b = h.to_bits();
