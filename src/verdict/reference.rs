@@ -8,7 +8,7 @@
 use glam::{DMat3, DVec3};
 
 use super::cube::{lookup_range, Footprint};
-use super::frame::{self, band_intervals, texel_hull, Cand, Ctx, DrawWrite, Frag, RangeResources, BIG};
+use super::frame::{self, band_intervals, texel_hull, Ctx, RangeResources};
 use super::geometry::Cover;
 use super::hulls::Blocked;
 use super::interval::I;
@@ -16,6 +16,7 @@ use super::lookup::Range4;
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
 use super::sky::{blend_range, ray};
+use super::state::{Cand, DrawWrite, Frag, BIG};
 use super::Intervals;
 use crate::cube::CubeFace;
 use crate::error::Result;
