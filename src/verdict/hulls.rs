@@ -118,10 +118,11 @@ mod tests {
     use crate::pipeline::target::TextureFormat;
 
     /// Every rectangle's hull (and `None` over a non-finite texel) is the texel loop's, on faces
-    /// whose size is and is not a multiple of the block, on every level.
+    /// whose size is and is not a multiple of the block (9 and 17: a last block one texel wide, where
+    /// a rectangle's strips around its blocks must stop at the face's edge), on every level.
     #[test]
     fn block_hulls_are_the_texels_hulls() {
-        for size in [1u32, 7, 8, 21, 32] {
+        for size in [1u32, 7, 8, 9, 17, 21, 32] {
             let cube = crate::cube::CubeMap::try_from_fn(size, TextureFormat::Rgba32Float, |f, x, y| {
                 let h = (f.index() as u32 * 7919 + x * 104_729 + y * 1_299_709) % 1009;
                 let v = if h == 17 {
