@@ -234,6 +234,180 @@ mod tests {
         assert!(!ib.div(I::new(-1.0, 1.0)).is_bounded());
     }
 
+    struct Rng(u64);
+    impl Rng {
+        fn unit(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        /// An interval of either sign, either side of zero or straddling it, of magnitudes from
+        /// 1e-3 to 1e3, sometimes a point.
+        fn interval(&mut self) -> I {
+            let scale = 10f64.powf(self.unit() * 6.0 - 3.0);
+            let (a, b) = ((self.unit() * 2.0 - 1.0) * scale, (self.unit() * 2.0 - 1.0) * scale);
+            if self.unit() < 0.2 {
+                I::point(a)
+            } else {
+                I::new(a.min(b), a.max(b))
+            }
+        }
+        fn inside(&mut self, r: I) -> f64 {
+            let t = self.unit();
+            (r.lo + (r.hi - r.lo) * t).clamp(r.lo, r.hi)
+        }
+    }
+
+    /// `r` is the exact range `[lo, hi]` widened by `ulps` f32 ULPs of its magnitude: no less (a
+    /// conformant result just outside would be rejected), no more (a wrong one just outside would
+    /// be accepted).
+    fn widened_by(r: I, lo: f64, hi: f64, ulps: f64) -> bool {
+        let e = ulps * ULP * lo.abs().max(hi.abs());
+        let close = |got: f64, want: f64| {
+            (got - want).abs() <= 1e-9 * e.max(f64::MIN_POSITIVE) + 4.0 * f64::EPSILON * want.abs()
+        };
+        close(r.lo, lo - e) && close(r.hi, hi + e)
+    }
+
+    /// Each operation's interval is the exact range of the operation over its inputs' boxes (its
+    /// extremes at the corners, or at the ends for monotone ones), widened by exactly the
+    /// operation's allowed error (Vulkan "Precision and Operation of SPIR-V Instructions": add,
+    /// sub, mul 1 ULP, div 2.5, inversesqrt 2, sqrt 4.5, x^n 2n), and holds every result at
+    /// points inside the inputs rounded to f32 either way.
+    #[test]
+    fn operations_are_the_exact_range_widened_by_their_allowance() {
+        let mut rng = Rng(0x853c_49e6_748f_ea9b);
+        for _ in 0..20_000 {
+            let (a, b) = (rng.interval(), rng.interval());
+            let corners = |f: &dyn Fn(f64, f64) -> f64| {
+                let v = [f(a.lo, b.lo), f(a.lo, b.hi), f(a.hi, b.lo), f(a.hi, b.hi)];
+                (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            };
+            let (lo, hi) = corners(&|x, y| x + y);
+            assert!(widened_by(a.add(b), lo, hi, 1.0), "{a:?} + {b:?} = {:?}", a.add(b));
+            let (lo, hi) = corners(&|x, y| x - y);
+            assert!(widened_by(a.sub(b), lo, hi, 1.0), "{a:?} - {b:?} = {:?}", a.sub(b));
+            let (lo, hi) = corners(&|x, y| x * y);
+            assert!(widened_by(a.mul(b), lo, hi, 1.0), "{a:?} * {b:?} = {:?}", a.mul(b));
+            if b.lo > 0.0 || b.hi < 0.0 {
+                let (lo, hi) = corners(&|x, y| x * (1.0 / y));
+                assert!(widened_by(a.div(b), lo, hi, 2.5), "{a:?} / {b:?} = {:?}", a.div(b));
+            } else {
+                assert_eq!(a.div(b), I::ALL, "{a:?} / {b:?}: a divisor holding 0 allows everything");
+            }
+            let pos = I::new(a.lo.abs().min(a.hi.abs()), a.mag());
+            assert!(widened_by(pos.sqrt(), pos.lo.sqrt(), pos.hi.sqrt(), 4.5), "sqrt {pos:?}");
+            if pos.lo > 0.0 {
+                let r = pos.inverse_sqrt();
+                assert!(widened_by(r, 1.0 / pos.hi.sqrt(), 1.0 / pos.lo.sqrt(), 2.0), "inversesqrt {pos:?} = {r:?}");
+            }
+            assert!(widened_by(pos.powi(3), pos.lo.powi(3), pos.hi.powi(3), 6.0), "{pos:?}^3");
+            // Points inside, rounded to f32 (each way): inside the results.
+            let (x, y) = (rng.inside(a), rng.inside(b));
+            let (xf, yf) = (x as f32, y as f32);
+            if f64::from(xf) == x && f64::from(yf) == y {
+                assert!(a.add(b).contains(f64::from(xf + yf)));
+                assert!(a.mul(b).contains(f64::from(xf * yf)));
+            }
+            for (v, got) in [(x + y, a.add(b)), (x - y, a.sub(b)), (x * y, a.mul(b))] {
+                let f = v as f32;
+                for r in [f, f32::from_bits(f.to_bits().wrapping_add(1))] {
+                    if (f64::from(r) - v).abs() <= ULP * v.abs() {
+                        assert!(got.contains(f64::from(r)), "{v} as {r} outside {got:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// The helpers' rules: the ends, centre and radius; the magnitude; hull and meet (the wider
+    /// side kept when float slips leave no intersection); negation; `max` with a constant; and
+    /// the vector forms component by component.
+    #[test]
+    fn the_helpers_are_what_they_say() {
+        let r = I::new(-3.0, 5.0);
+        assert_eq!((r.ends(), r.mid(), r.rad(), r.mag()), ([-3.0, 5.0], 1.0, 4.0, 5.0));
+        assert_eq!(I::new(-7.0, 2.0).mag(), 7.0);
+        assert_eq!(I::around(2.0, 0.5), I::new(1.5, 2.5));
+        assert_eq!(r.hull(I::new(4.0, 9.0)), I::new(-3.0, 9.0));
+        assert_eq!(I::new(4.0, 9.0).hull(r), I::new(-3.0, 9.0));
+        assert_eq!(I::EMPTY.hull(r), r);
+        assert_eq!(r.meet(I::new(4.0, 9.0)), I::new(4.0, 5.0));
+        assert_eq!(r.meet(I::new(6.0, 9.0)), r, "no intersection: the first kept");
+        assert_eq!(r.meet(I::new(5.0, 9.0)), I::new(5.0, 5.0), "touching: the common point");
+        assert_eq!(r.neg(), I::new(-5.0, 3.0));
+        assert_eq!(r.max(0.0), I::new(0.0, 5.0));
+        assert_eq!(r.max(-4.0), r);
+        assert_eq!(I::new(2.0, 4.0).round(1.0), I::new(2.0 - 4.0 * ULP, 4.0 + 4.0 * ULP));
+        let (a, b) = (
+            [I::new(1.0, 2.0), I::new(-1.0, 0.0), I::point(3.0)],
+            [I::point(0.5), I::new(2.0, 3.0), I::new(-1.0, 1.0)],
+        );
+        for k in 0..3 {
+            assert_eq!(add3(&a, &b)[k], a[k].add(b[k]));
+            assert_eq!(sub3(&a, &b)[k], a[k].sub(b[k]));
+            assert_eq!(scale3(&a, b[1])[k], a[k].mul(b[1]));
+        }
+        assert_eq!(dot(&a, &b), a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2])));
+        assert_eq!(mid3(&a), DVec3::new(1.5, -0.5, 3.0));
+        assert_eq!(rad3(&a), 0.5);
+        assert_eq!(v3(DVec3::new(1.0, 2.0, 3.0), 0.25)[1], I::new(1.75, 2.25));
+        let rows = [DVec3::new(0.0, 1.0, 0.0), DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 2.0)];
+        let m = mat_vec(&rows, &a);
+        for k in 0..3 {
+            assert_eq!(m[k], dot(&v3_point(rows[k]), &a));
+        }
+        assert!(m[0].contains(-0.5) && m[1].contains(-1.5) && m[2].contains(6.0));
+    }
+
+    /// normalize and reflect hold the exact results at every point of their inputs' boxes, and
+    /// stay within a few ULPs plus the inputs' spread: over random directions and radii, both
+    /// forms (the centred one for narrow inputs, the plain one for wide ones).
+    #[test]
+    fn normalize_and_reflect_hold_every_point_and_stay_tight() {
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        for k in 0..5_000 {
+            let centre = DVec3::new(rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0) * 3.0;
+            if centre.length() < 1e-3 {
+                continue;
+            }
+            let r = if k % 2 == 0 { 1e-6 * rng.unit() } else { centre.length() * rng.unit() };
+            let v = v3(centre, r);
+            let n = normalize(&v);
+            let nrm = DVec3::new(rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0);
+            if nrm.length() < 1e-3 {
+                continue;
+            }
+            let nv = v3(nrm.normalize(), 1e-6);
+            let refl = reflect(&v, &nv);
+            for _ in 0..4 {
+                let p = DVec3::new(rng.inside(v[0]), rng.inside(v[1]), rng.inside(v[2]));
+                let q = DVec3::new(rng.inside(nv[0]), rng.inside(nv[1]), rng.inside(nv[2]));
+                if p.length() > 0.0 {
+                    let u = p / p.length();
+                    for c in 0..3 {
+                        assert!(n[c].contains(u[c]), "normalize {v:?} at {p}: {c} {:?} {}", n[c], u[c]);
+                    }
+                }
+                let e = p - 2.0 * q.dot(p) * q;
+                for c in 0..3 {
+                    assert!(refl[c].contains(e[c]), "reflect {v:?} {nv:?}: {c} {:?} {}", refl[c], e[c]);
+                }
+            }
+            // Tight: within the unit box where the plain form is taken (wide inputs; the centred
+            // form is not clipped to it), and narrow for narrow inputs.
+            for c in 0..3 {
+                if 4.0 * rad3(&v) >= centre.length() {
+                    assert!(n[c].lo >= -1.0 - 1e-5 && n[c].hi <= 1.0 + 1e-5, "{:?}", n[c]);
+                }
+                if k % 2 == 0 {
+                    assert!(n[c].rad() <= 8.0 * r / centre.length() + 1e-5, "{v:?}: {:?}", n[c]);
+                }
+            }
+        }
+    }
+
     #[test]
     fn normalize_and_reflect_contain_the_point_results() {
         let v = DVec3::new(0.3, -0.8, 0.45);
