@@ -397,12 +397,12 @@ mod tests {
             }
             // Tight: within the unit box where the plain form is taken (wide inputs; the centred
             // form is not clipped to it), and narrow for narrow inputs.
-            for c in 0..3 {
+            for nc in &n {
                 if 4.0 * rad3(&v) >= centre.length() {
-                    assert!(n[c].lo >= -1.0 - 1e-5 && n[c].hi <= 1.0 + 1e-5, "{:?}", n[c]);
+                    assert!(nc.lo >= -1.0 - 1e-5 && nc.hi <= 1.0 + 1e-5, "{nc:?}");
                 }
                 if k % 2 == 0 {
-                    assert!(n[c].rad() <= 8.0 * r / centre.length() + 1e-5, "{v:?}: {:?}", n[c]);
+                    assert!(nc.rad() <= 8.0 * r / centre.length() + 1e-5, "{v:?}: {nc:?}");
                 }
             }
         }
