@@ -12,7 +12,7 @@ use super::lookup::{hull, point, Range4, EMPTY};
 use super::precision::{ulp_bits, Precision};
 use super::shade::{ObjectShading, ShadowRanges};
 use super::sky::SkyDraw;
-pub(super) use super::state::{Cand, DrawWrite, Frag};
+use super::state::{Cand, DrawWrite, Frag};
 use super::state::{BIG, MAX_CANDIDATES};
 use super::{Bounds, Intervals};
 use crate::cube::CubeFace;

@@ -156,19 +156,21 @@ impl Source {
     /// Rows `y0..y0 + rows` as values, into `out`.
     pub fn rows(&self, y0: u32, rows: u32, out: &mut Vec<[f32; 4]>) {
         out.clear();
-        let row_range = |w: u32| (y0 * w) as usize..((y0 + rows) * w) as usize;
+        // The rows' channels straight from the buffer (a pixel iterator skipped to them would
+        // step over every pixel above, band after band).
+        let channels = |w: u32| (y0 * w * 4) as usize..((y0 + rows) * w * 4) as usize;
         match self {
             Source::Codes8(img, _) => {
-                let r = row_range(img.width());
-                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0.map(f32::from)));
+                let raw = &img.as_raw()[channels(img.width())];
+                out.extend(raw.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]].map(f32::from)));
             }
             Source::Codes16(img) => {
-                let r = row_range(img.width());
-                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0.map(f32::from)));
+                let raw = &img.as_raw()[channels(img.width())];
+                out.extend(raw.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]].map(f32::from)));
             }
             Source::Values(img) => {
-                let r = row_range(img.width());
-                out.extend(img.pixels().skip(r.start).take(r.len()).map(|p| p.0));
+                let raw = &img.as_raw()[channels(img.width())];
+                out.extend(raw.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]));
             }
         }
     }
