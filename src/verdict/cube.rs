@@ -8,8 +8,8 @@ use glam::DVec3;
 
 use super::interval::I;
 use super::lookup::{
-    bilinear, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, hull, log2, point, remap_edge,
-    widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
+    bilinear, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, floor_index, hull, lod_selects,
+    log2, point, remap_edge, widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
 };
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{CubeFace, CubeTexture};
@@ -25,6 +25,16 @@ pub(crate) trait CubeTexels: Sync {
     fn size(&self, k: usize) -> u32;
     /// Texel (x, y) of `face` on level `k`, as a range per channel.
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4;
+    /// The four texels of the bilinear cell whose first tap is (x, y), all inside `face` (00, 10,
+    /// 01, 11): a cell's taps in one call where no edge remap is needed.
+    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
+        [
+            self.texel(k, face, x, y),
+            self.texel(k, face, x + 1, y),
+            self.texel(k, face, x, y + 1),
+            self.texel(k, face, x + 1, y + 1),
+        ]
+    }
     /// The hull of the texels `x0..=x1` x `y0..=y1` (inside the face) of `face` on level `k`;
     /// `None` where one of them is not finite (which min and max would skip).
     fn rect_hull(&self, k: usize, face: CubeFace, [x0, x1]: [u32; 2], [y0, y1]: [u32; 2]) -> Option<Range4> {
@@ -65,6 +75,10 @@ impl CubeTexels for CubeTexture {
     }
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
         point(self.level(k).texel(face, x, y))
+    }
+    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
+        let level = self.level(k);
+        [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| point(level.texel(face, x, y)))
     }
 }
 
@@ -251,8 +265,8 @@ fn level_range(
     match filter {
         FilterMode::Nearest => {
             // Nearest reads one face, clamped to its edges (Vulkan "Cube Map Edge Handling").
-            let (i0, i1) = ((u[0].floor() as i64).clamp(0, last), (u[1].floor() as i64).clamp(0, last));
-            let (j0, j1) = ((v[0].floor() as i64).clamp(0, last), (v[1].floor() as i64).clamp(0, last));
+            let (i0, i1) = (floor_index(u[0]).clamp(0, last), floor_index(u[1]).clamp(0, last));
+            let (j0, j1) = (floor_index(v[0]).clamp(0, last), floor_index(v[1]).clamp(0, last));
             if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
                 return capped(cube.level_hull(level));
             }
@@ -270,10 +284,8 @@ fn level_range(
             }
         }
         FilterMode::Linear => {
-            let (i0, i1) =
-                (((u[0] - 0.5).floor() as i64).clamp(-1, last), ((u[1] - 0.5).floor() as i64).clamp(-1, last));
-            let (j0, j1) =
-                (((v[0] - 0.5).floor() as i64).clamp(-1, last), ((v[1] - 0.5).floor() as i64).clamp(-1, last));
+            let (i0, i1) = (floor_index(u[0] - 0.5).clamp(-1, last), floor_index(u[1] - 0.5).clamp(-1, last));
+            let (j0, j1) = (floor_index(v[0] - 0.5).clamp(-1, last), floor_index(v[1] - 0.5).clamp(-1, last));
             if (i1 - i0 + 1) * (j1 - j0 + 1) > CAPPED_FOOTPRINT {
                 return capped(cube.level_hull(level));
             }
@@ -302,7 +314,13 @@ fn level_range(
                     if inner && (xa..=xb).contains(&i) && (ya..=yb).contains(&j) {
                         continue;
                     }
-                    hull(&mut out, &bilinear(&cell(cube, level, face, i, j), w(u, i), w(v, j)));
+                    // A cell inside the face reads its four taps as they are (what `cell` gives it).
+                    let taps = if (0..last).contains(&i) && (0..last).contains(&j) {
+                        cube.quad(level, face, i as u32, j as u32)
+                    } else {
+                        cell(cube, level, face, i, j)
+                    };
+                    hull(&mut out, &bilinear(&taps, w(u, i), w(v, j)));
                 }
             }
         }
@@ -332,7 +350,11 @@ pub(crate) fn lookup_range(cube: &dyn CubeTexels, sampler: &Sampler, p: &Precisi
     let mut out = EMPTY;
     for face in faces {
         let st = face_coords(face, r, e, p);
-        let lod = lod_range(face, r, around, ed, cube.size(0), p);
+        let lod = if lod_selects(sampler, cube.levels()) {
+            lod_range(face, r, around, ed, cube.size(0), p)
+        } else {
+            [0.0; 2]
+        };
         let range =
             filtered(sampler, lod, cube.levels(), |level, filter| level_range(cube, level, face, st, filter, p));
         hull(&mut out, &range);

@@ -204,13 +204,21 @@ impl<'a> Ctx<'a> {
             })
             .collect();
         let starts: Vec<u32> = (0..h).step_by(self.band as usize).collect();
+        // Worker scratch kept from band to band, one per band running at once: a band's per-pixel
+        // candidate vectors keep their allocations (rayon's `map_init` makes one per split).
+        let pool: std::sync::Mutex<Vec<Band>> = Default::default();
         for group in starts.chunks(self.group) {
             let out: Vec<T> = group
                 .par_iter()
-                .map_init(Band::default, |band, &y0| {
+                .map(|&y0| {
+                    let mut band = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
                     let y1 = (y0 + self.band).min(h);
-                    self.run_band(&draws, &clear, depth_format, band, w, y0, y1);
-                    finish(y0, &band.cands[..(w * (y1 - y0)) as usize])
+                    self.run_band(&draws, &clear, depth_format, &mut band, w, y0, y1);
+                    let t = finish(y0, &band.cands[..(w * (y1 - y0)) as usize]);
+                    if let Ok(mut p) = pool.lock() {
+                        p.push(band);
+                    }
+                    t
                 })
                 .collect();
             out.into_iter().for_each(&mut sink);

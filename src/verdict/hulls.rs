@@ -59,6 +59,9 @@ impl CubeTexels for Blocked<'_> {
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
         self.inner.texel(k, face, x, y)
     }
+    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
+        self.inner.quad(k, face, x, y)
+    }
 
     /// Built once per level, from the faces' blocks.
     fn level_hull(&self, k: usize) -> Option<Range4> {

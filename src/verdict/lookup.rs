@@ -120,6 +120,18 @@ pub(crate) fn remap_edge(face: CubeFace, i: i64, j: i64, n: i64) -> Option<(Cube
     Some((to, orient(lattice[r.s_axis], r.s_sign), orient(lattice[r.t_axis], r.t_sign)))
 }
 
+/// `x.floor() as i64` without a call to the platform's `floor` (x86-64's baseline has no rounding
+/// instruction): the same value for every `x`, NaN (0) and the saturated ends included, as the
+/// truncation is exact and steps down only where it rounded up.
+pub(crate) fn floor_index(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
 /// Bilinear over the weight box `a` x `b` (each [lo, hi] in [0, 1]) of taps `t` (00, 10, 01, 11):
 /// per channel the extremes at the box's corners, texel lows for the minimum and highs for the
 /// maximum (the weights are non-negative and the form is affine in each weight).
@@ -131,9 +143,11 @@ pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
     });
     let mut out = EMPTY;
     for c in 0..4 {
+        // Taps that are points (a texture's own texels) give the same sums for both ends.
+        let points = t.iter().all(|v| v[c].lo.to_bits() == v[c].hi.to_bits());
         for w in &corners {
             let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
-            let hi: f64 = (0..4).map(|k| w[k] * t[k][c].hi).sum();
+            let hi: f64 = if points { lo } else { (0..4).map(|k| w[k] * t[k][c].hi).sum() };
             out[c] = out[c].hull(I { lo, hi });
         }
     }
@@ -144,6 +158,15 @@ pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
 /// cell whose first tap is `k`.
 pub(crate) fn cell_weights(x: [f64; 2], k: i64) -> [f64; 2] {
     [(x[0] - 0.5 - k as f64).clamp(0.0, 1.0), (x[1] - 0.5 - k as f64).clamp(0.0, 1.0)]
+}
+
+/// Whether a lookup's level of detail can change what [`filtered`] gives: not on a texture of one
+/// level whose sampler magnifies and minifies with the same filter, where every level of detail
+/// selects level 0 (Vulkan "Image Level(s) Selection": `d` is clamped to `q = 0`) and whichever
+/// side of 0 it falls on, the same filter (Vulkan "Texel Filtering"). Callers skip its derivation
+/// there, and give `filtered` any level of detail: the same range.
+pub(crate) fn lod_selects(sampler: &Sampler, levels: usize) -> bool {
+    levels > 1 || sampler.mag_filter != sampler.min_filter
 }
 
 /// The level-and-filter driver of a lookup whose level of detail lies in `lod` (before the
@@ -320,6 +343,120 @@ mod tests {
         }
     }
 
+    /// The level of detail is skipped only where no level of detail changes the driver's result,
+    /// and with the default clamps wherever it changes nothing: one level, one filter both ways. Each level and filter reads a value of its
+    /// own here, over every filter and mip filter, one to three levels, and clamps that keep 0 in
+    /// or out of range.
+    #[test]
+    fn the_level_of_detail_is_skipped_only_where_it_selects_nothing() {
+        let filters = [FilterMode::Nearest, FilterMode::Linear];
+        let mut lods = vec![[0.0, 0.0]];
+        for a in -12..=12 {
+            for b in a..=12 {
+                lods.push([f64::from(a) * 0.375, f64::from(b) * 0.375]);
+            }
+        }
+        for (mag, min, mipmap) in filters.iter().flat_map(|&g| {
+            filters.iter().flat_map(move |&n| [MipmapFilterMode::Nearest, MipmapFilterMode::Linear].map(|m| (g, n, m)))
+        }) {
+            for (lod_min_clamp, lod_max_clamp) in [(0.0, 32.0), (0.0, 0.0), (0.75, 4.0), (0.0, 1.25)] {
+                let sampler = Sampler {
+                    mag_filter: mag,
+                    min_filter: min,
+                    lod_min_clamp,
+                    lod_max_clamp,
+                    ..Sampler::new(mag, mipmap)
+                };
+                for levels in 1..=3 {
+                    let run = |lod: [f64; 2]| {
+                        let r = filtered(&sampler, lod, levels, |level, filter| {
+                            [I::point((level * 2 + usize::from(filter == FilterMode::Linear)) as f64); 4]
+                        });
+                        r.map(|c| c.ends().map(f64::to_bits))
+                    };
+                    let at_zero = run([0.0, 0.0]);
+                    let selects = lods.iter().any(|&lod| run(lod) != at_zero);
+                    // Never skipped where it selects; with the default clamps, skipped wherever it
+                    // selects nothing (clamps that fix the level may leave it derived anyway).
+                    assert!(lod_selects(&sampler, levels) || !selects, "{sampler:?} {levels} levels");
+                    if (lod_min_clamp, lod_max_clamp) == (0.0, 32.0) {
+                        assert_eq!(lod_selects(&sampler, levels), selects, "{sampler:?} {levels} levels");
+                    }
+                }
+            }
+        }
+    }
+
+    /// Bilinear's extremes as the two sums per corner, the form before taps that are points
+    /// shared one: the same bits over taps of points, of ranges and of both, zeros of either sign
+    /// included.
+    #[test]
+    fn bilinear_of_points_is_the_two_sums() {
+        let two_sums = |t: &[Range4; 4], a: [f64; 2], b: [f64; 2]| {
+            let corners: [[f64; 4]; 4] = std::array::from_fn(|k| {
+                let (aa, bb) = (a[k / 2], b[k % 2]);
+                [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb]
+            });
+            let mut out = EMPTY;
+            for c in 0..4 {
+                for w in &corners {
+                    let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
+                    let hi: f64 = (0..4).map(|k| w[k] * t[k][c].hi).sum();
+                    out[c] = out[c].hull(I { lo, hi });
+                }
+            }
+            out
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let values = [0.0, -0.0, 0.25, -1.5, 1.0, 3.0e-300];
+        // Zeros of both signs: -0 to +0 is a range whose ends are equal but not the same bits.
+        let zeros = [I { lo: -0.0, hi: 0.0 }, I::point(0.0), I::point(-0.0), I { lo: -0.0, hi: 0.0 }];
+        for k in 0..5 {
+            let t = if k == 4 {
+                [[zeros[0]; 4]; 4]
+            } else {
+                [[zeros[k]; 4], [zeros[(k + 1) % 4]; 4], [zeros[(k + 2) % 4]; 4], [zeros[(k + 3) % 4]; 4]]
+            };
+            for (a, b) in [([0.0, 0.0], [0.0, 0.0]), ([0.0, 1.0], [0.5, 0.5]), ([1.0, 1.0], [1.0, 1.0])] {
+                let (got, want) = (bilinear(&t, a, b), two_sums(&t, a, b));
+                assert_eq!(got.map(|c| c.ends().map(f64::to_bits)), want.map(|c| c.ends().map(f64::to_bits)), "{t:?}");
+            }
+        }
+        for case in 0..20_000 {
+            let t: [Range4; 4] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| {
+                    let r = rnd();
+                    let lo =
+                        if r % 3 == 0 { values[(r >> 8) as usize % values.len()] } else { (r >> 11) as f64 / 9e15 };
+                    // A point, or a range above it (by channel and tap).
+                    let hi = if (r >> 4) % 4 == 0 { lo + ((r >> 20) % 1000) as f64 / 997.0 } else { lo };
+                    I { lo, hi }
+                })
+            });
+            let w = |r: u64| {
+                let x = ((r >> 12) % 4097) as f64 / 4096.0;
+                if r.is_multiple_of(5) {
+                    [x, x]
+                } else {
+                    [x * 0.5, x]
+                }
+            };
+            let (a, b) = (w(rnd()), w(rnd()));
+            let (got, want) = (bilinear(&t, a, b), two_sums(&t, a, b));
+            assert_eq!(
+                got.map(|c| c.ends().map(f64::to_bits)),
+                want.map(|c| c.ends().map(f64::to_bits)),
+                "case {case}"
+            );
+        }
+    }
+
     /// The driver picks levels and filters as Vulkan's "Texel Filtering" and "Image Level(s)
     /// Selection" say: magnification at `lambda <= 0` after the sampler's clamps (so a `lod_max_clamp`
     /// of 0 always magnifies), either rounding of `lambda + 1/2` for a nearest mip filter (0.5 is a
@@ -413,6 +550,24 @@ mod tests {
             ((1, -1), (1, 0)),
         ];
         assert_eq!((dxs.as_slice(), dys.as_slice()), (x.as_slice(), y.as_slice()));
+    }
+
+    #[test]
+    fn floor_index_is_floor_then_the_cast() {
+        let mut xs = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e300, -1e300, f64::NAN, f64::INFINITY];
+        xs.extend([f64::NEG_INFINITY, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, 9.3e18, -9.3e18, 2f64.powi(63)]);
+        xs.extend([-(2f64.powi(63)), 2f64.powi(52) + 0.5, -(2f64.powi(52)) - 1.0, 4503599627370495.5]);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state);
+            xs.extend([x, (state % 20_000) as f64 / 64.0 - 150.0]);
+        }
+        for x in xs {
+            assert_eq!(floor_index(x), x.floor() as i64, "{x:e}");
+        }
     }
 
     #[test]
