@@ -8,8 +8,8 @@ use glam::DVec3;
 
 use super::interval::I;
 use super::lookup::{
-    bilinear, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, floor_index, hull, lod_selects,
-    log2, point, remap_edge, widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
+    bilinear, bilinear_points, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, floor_index, hull,
+    lod_selects, log2, point, remap_edge, widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
 };
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{CubeFace, CubeTexture};
@@ -25,15 +25,11 @@ pub(crate) trait CubeTexels: Sync {
     fn size(&self, k: usize) -> u32;
     /// Texel (x, y) of `face` on level `k`, as a range per channel.
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4;
-    /// The four texels of the bilinear cell whose first tap is (x, y), all inside `face` (00, 10,
-    /// 01, 11): a cell's taps in one call where no edge remap is needed.
-    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
-        [
-            self.texel(k, face, x, y),
-            self.texel(k, face, x + 1, y),
-            self.texel(k, face, x, y + 1),
-            self.texel(k, face, x + 1, y + 1),
-        ]
+    /// The bilinear range of the cell whose first tap is (x, y), its four taps inside `face`, over
+    /// the weight box `a` x `b`: one call where no edge remap is needed.
+    fn interior_cell(&self, k: usize, face: CubeFace, [x, y]: [u32; 2], a: [f64; 2], b: [f64; 2]) -> Range4 {
+        let taps = [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| self.texel(k, face, x, y));
+        bilinear(&taps, a, b)
     }
     /// The hull of the texels `x0..=x1` x `y0..=y1` (inside the face) of `face` on level `k`;
     /// `None` where one of them is not finite (which min and max would skip).
@@ -76,9 +72,10 @@ impl CubeTexels for CubeTexture {
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
         point(self.level(k).texel(face, x, y))
     }
-    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
+    /// Its texels are points: their values straight into the filter.
+    fn interior_cell(&self, k: usize, face: CubeFace, [x, y]: [u32; 2], a: [f64; 2], b: [f64; 2]) -> Range4 {
         let level = self.level(k);
-        [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| point(level.texel(face, x, y)))
+        bilinear_points(&[(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| level.texel(face, x, y)), a, b)
     }
 }
 
@@ -315,12 +312,12 @@ fn level_range(
                         continue;
                     }
                     // A cell inside the face reads its four taps as they are (what `cell` gives it).
-                    let taps = if (0..last).contains(&i) && (0..last).contains(&j) {
-                        cube.quad(level, face, i as u32, j as u32)
+                    let range = if (0..last).contains(&i) && (0..last).contains(&j) {
+                        cube.interior_cell(level, face, [i as u32, j as u32], w(u, i), w(v, j))
                     } else {
-                        cell(cube, level, face, i, j)
+                        bilinear(&cell(cube, level, face, i, j), w(u, i), w(v, j))
                     };
-                    hull(&mut out, &bilinear(&taps, w(u, i), w(v, j)));
+                    hull(&mut out, &range);
                 }
             }
         }
@@ -492,6 +489,12 @@ mod tests {
             .unwrap();
             let cube = CubeTexture::try_new(base, 0).unwrap();
             let blocked = super::super::hulls::Blocked::new(&cube);
+            // The same texels as ranges around them (a dynamic environment's kind of cube map).
+            let faces = CubeFace::ALL.map(|f| {
+                let n = cube.size(0);
+                (0..n * n).map(|i| cube.texel(0, f, i % n, i / n).map(|c| I { lo: c.lo - 0.125, hi: c.hi })).collect()
+            });
+            let ranges = RangeCube::new(cube.size(0), faces, 0, TextureFormat::Rgba32Float);
             let mut seed = 0x9e37_79b9u32;
             let mut rnd = || {
                 seed ^= seed << 13;
@@ -512,6 +515,10 @@ mod tests {
                         let got = level_range(texels, level, face, st, filter, &p).map(|c| c.ends().map(f64::to_bits));
                         assert_eq!(got, want, "{name} {filter:?} nan {nan} level {level} {face:?} {st:?}");
                     }
+                    let want = level_range_cell_by_cell(&ranges, level, face, st, filter, &p)
+                        .map(|c| c.ends().map(f64::to_bits));
+                    let got = level_range(&ranges, level, face, st, filter, &p).map(|c| c.ends().map(f64::to_bits));
+                    assert_eq!(got, want, "ranges {filter:?} nan {nan} level {level} {face:?} {st:?}");
                 }
             }
         }

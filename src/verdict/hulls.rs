@@ -59,8 +59,8 @@ impl CubeTexels for Blocked<'_> {
     fn texel(&self, k: usize, face: CubeFace, x: u32, y: u32) -> Range4 {
         self.inner.texel(k, face, x, y)
     }
-    fn quad(&self, k: usize, face: CubeFace, x: u32, y: u32) -> [Range4; 4] {
-        self.inner.quad(k, face, x, y)
+    fn interior_cell(&self, k: usize, face: CubeFace, xy: [u32; 2], a: [f64; 2], b: [f64; 2]) -> Range4 {
+        self.inner.interior_cell(k, face, xy, a, b)
     }
 
     /// Built once per level, from the faces' blocks.

@@ -132,23 +132,48 @@ pub(crate) fn floor_index(x: f64) -> i64 {
     }
 }
 
+/// The weights of the weight box `a` x `b`'s four corners (a's ends by b's), each as the four
+/// taps' weights (00, 10, 01, 11).
+fn corner_weights(a: [f64; 2], b: [f64; 2]) -> [[f64; 4]; 4] {
+    std::array::from_fn(|k| {
+        let (aa, bb) = (a[k / 2], b[k % 2]);
+        [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb]
+    })
+}
+
+/// Channel `c` of the taps `v` (tap-major, channel-minor) weighted by `w`: the products added in
+/// tap order (as a float sum from -0 does: its first term is exact).
+fn weighted(w: &[f64; 4], v: &[[f64; 4]; 4], c: usize) -> f64 {
+    w[0] * v[0][c] + w[1] * v[1][c] + w[2] * v[2][c] + w[3] * v[3][c]
+}
+
 /// Bilinear over the weight box `a` x `b` (each [lo, hi] in [0, 1]) of taps `t` (00, 10, 01, 11):
 /// per channel the extremes at the box's corners, texel lows for the minimum and highs for the
 /// maximum (the weights are non-negative and the form is affine in each weight).
 pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
-    // The weights of the box's four corners (a's ends by b's), the same for every channel.
-    let corners: [[f64; 4]; 4] = std::array::from_fn(|k| {
-        let (aa, bb) = (a[k / 2], b[k % 2]);
-        [(1.0 - aa) * (1.0 - bb), aa * (1.0 - bb), (1.0 - aa) * bb, aa * bb]
-    });
+    let corners = corner_weights(a, b);
+    // Channel-major ends, so that each sum runs over the four channels at once.
+    let lo: [[f64; 4]; 4] = std::array::from_fn(|k| std::array::from_fn(|c| t[k][c].lo));
+    let hi: [[f64; 4]; 4] = std::array::from_fn(|k| std::array::from_fn(|c| t[k][c].hi));
     let mut out = EMPTY;
-    for c in 0..4 {
-        // Taps that are points (a texture's own texels) give the same sums for both ends.
-        let points = t.iter().all(|v| v[c].lo.to_bits() == v[c].hi.to_bits());
-        for w in &corners {
-            let lo: f64 = (0..4).map(|k| w[k] * t[k][c].lo).sum();
-            let hi: f64 = if points { lo } else { (0..4).map(|k| w[k] * t[k][c].hi).sum() };
-            out[c] = out[c].hull(I { lo, hi });
+    for w in &corners {
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = o.hull(I { lo: weighted(w, &lo, c), hi: weighted(w, &hi, c) });
+        }
+    }
+    out
+}
+
+/// [`bilinear`] of taps that are points (a texture's own texels), without making them ranges: one
+/// sum per corner and channel gives both ends, so the same range.
+pub(crate) fn bilinear_points(t: &[[f32; 4]; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    let corners = corner_weights(a, b);
+    let v: [[f64; 4]; 4] = t.map(|tap| tap.map(f64::from));
+    let mut out = EMPTY;
+    for w in &corners {
+        for (c, o) in out.iter_mut().enumerate() {
+            let s = weighted(w, &v, c);
+            *o = o.hull(I { lo: s, hi: s });
         }
     }
     out
@@ -449,6 +474,43 @@ mod tests {
             };
             let (a, b) = (w(rnd()), w(rnd()));
             let (got, want) = (bilinear(&t, a, b), two_sums(&t, a, b));
+            assert_eq!(
+                got.map(|c| c.ends().map(f64::to_bits)),
+                want.map(|c| c.ends().map(f64::to_bits)),
+                "case {case}"
+            );
+        }
+    }
+
+    /// Taps that are points give `bilinear`'s range without being made ranges: the same bits over
+    /// values of every kind (zeros of both signs, subnormals, infinities and NaN included).
+    #[test]
+    fn bilinear_of_texels_is_bilinear_of_their_points() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let special = [0.0, -0.0, 1.0, 0.5, f32::MIN_POSITIVE / 4.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN];
+        for case in 0..20_000 {
+            let t: [[f32; 4]; 4] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| {
+                    let r = rnd();
+                    match r % 4 {
+                        0 => special[(r >> 8) as usize % special.len()],
+                        1 => f32::from_bits((r >> 16) as u32),
+                        _ => ((r >> 16) % 256) as f32 / 255.0,
+                    }
+                })
+            });
+            let w = |r: u64| {
+                let x = ((r >> 12) % 4097) as f64 / 4096.0;
+                [x * [0.0, 0.5, 1.0][(r % 3) as usize], x]
+            };
+            let (a, b) = (w(rnd()), w(rnd()));
+            let (got, want) = (bilinear_points(&t, a, b), bilinear(&t.map(point), a, b));
             assert_eq!(
                 got.map(|c| c.ends().map(f64::to_bits)),
                 want.map(|c| c.ends().map(f64::to_bits)),
