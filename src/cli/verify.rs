@@ -18,16 +18,24 @@ pub(crate) fn verify(
     if let Some(m) = mask {
         check_output_extension(m, &["png"], "PNG")?;
     }
+    // The image decodes while the scene loads; its errors come after the scene's.
+    let decoding = {
+        let image = image.to_path_buf();
+        std::thread::spawn(move || skyrast::io::open_image(&image, max_memory))
+    };
     let scene = Scene::load_within(scene_path, max_memory)?;
     if let Some(m) = mask {
         let mut inputs = scene.files.clone();
         inputs.push(image.to_path_buf());
         check_not_input(m, &inputs)?;
     }
-    // What the verdict refuses is refused before the image is read; then the image is judged band
-    // by band as the intervals are made (the frame's intervals are never held whole).
+    // What the verdict refuses is refused before the image's errors; then the image is judged
+    // band by band as the intervals are made (the frame's intervals are never held whole).
     verdict::judgeable(&scene)?;
-    let img = skyrast::io::open_image(image, max_memory)?;
+    let img = decoding.join().map_err(|_| Error::Input {
+        path: image.to_path_buf(),
+        message: "the image's decoder stopped unexpectedly".into(),
+    })??;
     let j = verdict::judge_scene(&scene, precision, &img, image)?;
     println!("precision     {}", precision.describe());
     println!("pixels        {} checked, {} relaxed, {} unverifiable", j.checked, j.relaxed, j.unverifiable);

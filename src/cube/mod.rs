@@ -77,6 +77,39 @@ impl CubeMap {
         Ok(Self { size, format, faces })
     }
 
+    /// [`try_from_fn`](Self::try_from_fn) with `texel` called from several threads, row by row:
+    /// the same texels, as each is `texel`'s own value at its place (procedural skies).
+    pub fn try_from_fn_par(
+        size: u32,
+        format: TextureFormat,
+        texel: impl Fn(CubeFace, u32, u32) -> [f32; 4] + Sync,
+    ) -> Result<Self> {
+        use rayon::prelude::*;
+        if size == 0 || size > MAX_FACE_SIZE {
+            return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
+        }
+        let (s, n) = (size as usize, 6 * size as usize * size as usize);
+        // Row `r` of all six faces' rows: face r / size, row r % size.
+        fn fill<T: Send>(out: &mut [T], s: usize, f: impl Fn(CubeFace, u32, u32) -> T + Sync) {
+            out.par_chunks_mut(s).enumerate().for_each(|(r, row)| {
+                let (face, y) = (CubeFace::ALL[r / s], (r % s) as u32);
+                for (x, t) in row.iter_mut().enumerate() {
+                    *t = f(face, x as u32, y);
+                }
+            });
+        }
+        let faces = if format.is_unorm() {
+            let mut v = crate::limits::try_filled(n, [0u8; 4], "cube face texels")?;
+            fill(&mut v, s, |face, x, y| format.encode8(texel(face, x, y)));
+            Faces::Eight(v)
+        } else {
+            let mut v = crate::limits::try_filled(n, [0f32; 4], "cube face texels")?;
+            fill(&mut v, s, |face, x, y| format.quantize(texel(face, x, y)));
+            Faces::Float(v)
+        };
+        Ok(Self { size, format, faces })
+    }
+
     /// A cube map from six faces of linear texels already in `format`'s precision (mip levels):
     /// values of an 8-bit format are decoded codes, so encoding them gives those codes back.
     pub(crate) fn from_face_texels(size: u32, format: TextureFormat, faces: [Vec<[f32; 4]>; 6]) -> Self {

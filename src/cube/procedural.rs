@@ -152,21 +152,25 @@ impl ProceduralSky {
     /// Renders the pattern into an `size`-texel cube map of `format`, each texel at its centre's
     /// direction.
     pub fn build(self, size: u32, format: TextureFormat) -> Result<CubeMap> {
+        CubeMap::try_from_fn_par(size, format, |face, x, y| self.texel(size, face, x, y))
+    }
+
+    /// Texel (x, y) of `face` on faces of `size` texels: the pattern at the texel centre's
+    /// direction.
+    fn texel(self, size: u32, face: CubeFace, x: u32, y: u32) -> [f32; 4] {
         let n = size as f32;
-        CubeMap::try_from_fn(size, format, |face, x, y| {
-            let s = (x as f32 + 0.5) / n;
-            let t = (y as f32 + 0.5) / n;
-            let d = normalize3(face_to_direction(face, s, t));
-            let c = match self {
-                ProceduralSky::Daylight => daylight(d),
-                ProceduralSky::Debug => debug(face, s, t),
-                ProceduralSky::Direction => [d.x * 0.5 + 0.5, d.y * 0.5 + 0.5, d.z * 0.5 + 0.5],
-                ProceduralSky::Night => night(face, x, y, d),
-                ProceduralSky::Clouds => return clouds(d),
-                ProceduralSky::Noise => return noise(face, x, y),
-            };
-            [c[0], c[1], c[2], 1.0]
-        })
+        let s = (x as f32 + 0.5) / n;
+        let t = (y as f32 + 0.5) / n;
+        let d = normalize3(face_to_direction(face, s, t));
+        let c = match self {
+            ProceduralSky::Daylight => daylight(d),
+            ProceduralSky::Debug => debug(face, s, t),
+            ProceduralSky::Direction => [d.x * 0.5 + 0.5, d.y * 0.5 + 0.5, d.z * 0.5 + 0.5],
+            ProceduralSky::Night => night(face, x, y, d),
+            ProceduralSky::Clouds => return clouds(d),
+            ProceduralSky::Noise => return noise(face, x, y),
+        };
+        [c[0], c[1], c[2], 1.0]
     }
 }
 
@@ -188,6 +192,21 @@ mod tests {
             ProceduralSky::Noise => 5,
         };
         assert_eq!(ProceduralSky::ALL.map(index), [0, 1, 2, 3, 4, 5]);
+    }
+
+    /// Built row by row on several threads, every pattern is the serial build's texels: unorm,
+    /// sRGB and float storage, faces of 1, 7 and 33 texels.
+    #[test]
+    fn the_threaded_build_is_the_serial_one() {
+        for sky in ProceduralSky::ALL {
+            for format in [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float] {
+                for size in [1, 7, 33] {
+                    let serial = CubeMap::try_from_fn(size, format, |f, x, y| sky.texel(size, f, x, y)).unwrap();
+                    let threaded = sky.build(size, format).unwrap();
+                    assert!(threaded.faces == serial.faces, "{sky:?} {format:?} {size}");
+                }
+            }
+        }
     }
 
     /// The noise sky is what its benchmark needs: each channel of a texel almost never repeats its
