@@ -160,6 +160,24 @@ impl CubeMap {
         self.tap(face.index(), (y * self.size + x) as usize)
     }
 
+    /// The 2 x 2 texels from (x, y) of `face` (00, 10, 01, 11), as [`texel`](Self::texel) gives
+    /// each: one bounds check and one format dispatch for a bilinear cell's taps.
+    ///
+    /// # Panics
+    /// When x + 1 or y + 1 is not below [`size`](Self::size).
+    #[inline]
+    #[must_use]
+    pub fn cell_texels(&self, face: CubeFace, x: u32, y: u32) -> [[f32; 4]; 4] {
+        assert!(x + 1 < self.size && y + 1 < self.size, "cell ({x}, {y}) outside a {} face", self.size);
+        let s = self.size as usize;
+        let k = face.index() * self.face_len() + y as usize * s + x as usize;
+        let at = [k, k + 1, k + s, k + s + 1];
+        match &self.faces {
+            Faces::Eight(f) => at.map(|i| self.format.decode8(f[i])),
+            Faces::Float(f) => at.map(|i| f[i]),
+        }
+    }
+
     /// All texels of `face`, row-major, as linear values (a decoded copy for the 8-bit formats).
     #[must_use]
     pub fn face_texels(&self, face: CubeFace) -> std::borrow::Cow<'_, [[f32; 4]]> {
@@ -197,5 +215,34 @@ impl CubeMap {
 impl std::fmt::Debug for CubeMap {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("CubeMap").field("size", &self.size).field("format", &self.format).finish_non_exhaustive()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cell's taps in one call are the four texels, in every storage (unorm, sRGB, float), at
+    /// every cell of faces of 2 and 5 texels.
+    #[test]
+    fn cell_texels_are_the_four_texels() {
+        for format in [TextureFormat::Rgba8Unorm, TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba16Float] {
+            for size in [2, 5] {
+                let cube = CubeMap::try_from_fn(size, format, |f, x, y| {
+                    let h = (f.index() as u32 * 31 + x * 7 + y * 13) % 17;
+                    [h as f32 / 16.0, x as f32 / 8.0, y as f32 / 8.0, 1.0 - h as f32 / 32.0]
+                })
+                .unwrap();
+                for face in CubeFace::ALL {
+                    for y in 0..size - 1 {
+                        for x in 0..size - 1 {
+                            let want =
+                                [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| cube.texel(face, x, y));
+                            assert_eq!(cube.cell_texels(face, x, y), want, "{format:?} {size} {face:?} ({x}, {y})");
+                        }
+                    }
+                }
+            }
+        }
     }
 }

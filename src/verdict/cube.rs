@@ -74,8 +74,7 @@ impl CubeTexels for CubeTexture {
     }
     /// Its texels are points: their values straight into the filter.
     fn interior_cell(&self, k: usize, face: CubeFace, [x, y]: [u32; 2], a: [f64; 2], b: [f64; 2]) -> Range4 {
-        let level = self.level(k);
-        bilinear_points(&[(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| level.texel(face, x, y)), a, b)
+        bilinear_points(&self.level(k).cell_texels(face, x, y), a, b)
     }
 }
 
