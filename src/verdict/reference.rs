@@ -217,9 +217,9 @@ mod tests {
 
     /// The banded executor gives the reference's intervals, bit for bit, whatever its bands and
     /// groups: one-row bands one at a time, odd bands in small groups, and the defaults; on
-    /// goldens that between them have every kind of draw and view (a layered and a rotated sky,
-    /// an odd size, point-light shadow cubes, dynamic environments, textured, lit and reflective
-    /// objects, a float target, transparency).
+    /// goldens that between them have every kind of draw and view (layered skies, one mipmapped
+    /// and filtered trilinearly, a rotated sky, an odd size, point-light shadow cubes, dynamic
+    /// environments, textured, lit and reflective objects, a float target, transparency).
     #[test]
     fn bands_give_the_references_intervals() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
@@ -227,6 +227,7 @@ mod tests {
         for name in [
             "envmap/lit_specular",
             "sky/layered_clouds",
+            "sky/layered_crossfade",
             "sky/rotated",
             "sky/odd_size",
             "shadows/two_lights",
@@ -254,6 +255,6 @@ mod tests {
             }
             judged += 1;
         }
-        assert_eq!(judged, 9);
+        assert_eq!(judged, 10);
     }
 }

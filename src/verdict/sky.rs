@@ -9,7 +9,7 @@ use glam::{DMat3, DVec3};
 use super::cube::{lookup_range, Footprint};
 use super::hulls::Blocked;
 use super::interval::I;
-use super::lookup::Range4;
+use super::lookup::{lod_selects, Range4};
 use super::precision::{ulp_bits, Precision};
 use crate::render::View;
 use crate::scene::LayerBlend;
@@ -59,6 +59,8 @@ struct SkyMap<'a> {
     rotation: Option<DMat3>,
     /// `None` for the sky itself.
     blend: Option<LayerBlend>,
+    /// Whether its lookups derive a level of detail ([`lod_selects`]).
+    lod: bool,
 }
 
 /// A sky draw made ready for its view's bands of rows: each band's ranges depend on its own rows'
@@ -95,6 +97,7 @@ impl<'a> SkyDraw<'a> {
                 sampler,
                 rotation: rotation.map(|m| m.as_dmat3()),
                 blend,
+                lod: lod_selects(&sampler, cube.level_count()),
             })
             .collect();
         Self { maps, inv: rows.inverse(), width: w, height: h, p }
@@ -149,7 +152,12 @@ impl<'a> SkyDraw<'a> {
                     let e = (dx.abs().max_element() + dy.abs().max_element()) * snap + scale * coord * arithmetic;
                     // Fine derivatives of either quad alignment, and coarse ones from the quad's
                     // other row or column (Vulkan leaves both open).
-                    let around: [DVec3; 9] = std::array::from_fn(|i| at(x + i as i64 % 3 - 1, y + i as i64 / 3 - 1));
+                    // (Not gathered where the lookup derives no level of detail.)
+                    let around: [DVec3; 9] = if sm.lod {
+                        std::array::from_fn(|i| at(x + i as i64 % 3 - 1, y + i as i64 / 3 - 1))
+                    } else {
+                        [r; 9]
+                    };
                     // Derivatives are differences along one snapped triangle's attribute plane:
                     // snapping moves the plane with the vertices but hardly tilts it on the box's
                     // large triangles, so their error is the arithmetic's, not twice the
