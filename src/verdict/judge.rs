@@ -367,5 +367,28 @@ mod tests {
         let got: Vec<(f32, u32, u32)> = whole.worst.iter().map(|f| (f.distance, f.y, f.x)).collect();
         assert_eq!(got, want);
         assert_eq!(iv.mean_width().to_bits(), whole.mean_interval.to_bits());
+        // Failures fail the judgement; the share is of the pixels checked.
+        assert!(!whole.passed());
+        assert_eq!(whole.share_failing(), whole.failing as f64 / whole.checked as f64);
+        assert!(whole.checked > 0 && whole.share_failing() < 1.0);
+    }
+
+    /// A judgement passes exactly when no pixel fails: a frame inside every interval passes, and
+    /// one pixel outside one channel's interval fails it.
+    #[test]
+    fn one_pixel_outside_fails_the_judgement() {
+        let (w, h) = (5u32, 3u32);
+        let mut iv = Intervals::new(w, h, TextureFormat::Rgba8Unorm);
+        for i in 0..(w * h) as usize {
+            iv.set(i, &[([10.0; 4], [20.0; 4])], false);
+        }
+        let path = std::path::Path::new("t.png");
+        let mut values = vec![[15.0f32; 4]; (w * h) as usize];
+        let inside = judge_values(&iv, (w, h), &values, Units::Codes, path).unwrap();
+        assert!(inside.passed() && inside.failing == 0 && inside.share_failing() == 0.0);
+        values[7][2] = 21.0;
+        let outside = judge_values(&iv, (w, h), &values, Units::Codes, path).unwrap();
+        assert!(!outside.passed(), "one pixel outside");
+        assert_eq!((outside.failing, outside.share_failing()), (1, 1.0 / 15.0));
     }
 }
