@@ -6,10 +6,11 @@
 
 use glam::DVec3;
 
+use super::bilinear::{bilinear, bilinear_points, cell_weights};
 use super::interval::I;
 use super::lookup::{
-    bilinear, bilinear_points, capped, cell_weights, derivative_pairs, face_of, face_row, filtered, floor_index, hull,
-    lod_selects, log2, point, remap_edge, widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
+    capped, derivative_pairs, face_of, face_row, filtered, floor_index, hull, lod_selects, log2, point, remap_edge,
+    widen_for_filter, FaceRow, Range4, CAPPED_FOOTPRINT, EMPTY,
 };
 use super::precision::{ulp_bits, Precision};
 use crate::cube::{CubeFace, CubeTexture};

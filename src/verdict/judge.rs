@@ -391,4 +391,99 @@ mod tests {
         assert!(!outside.passed(), "one pixel outside");
         assert_eq!((outside.failing, outside.share_failing()), (1, 1.0 / 15.0));
     }
+
+    /// Each kind of image is read in the judge's units, row by row from any row: an 8-bit
+    /// target's codes from any 8-bit image; a float target's float values from a float image,
+    /// its 8- or 16-bit unorm codes from those images. A failure's distance is in 8-bit levels
+    /// and a passing pixel's mask is its dimmed 8-bit colour, whatever the units.
+    #[test]
+    fn images_are_read_and_marked_in_the_judges_units() {
+        use image::DynamicImage as D;
+        let (w, h) = (5u32, 4u32);
+        let code = |x: u32, y: u32, c: u32| ((x * 37 + y * 71 + c * 13) % 251) as u8;
+        let rgba8 = image::RgbaImage::from_fn(w, h, |x, y| image::Rgba([0, 1, 2, 3].map(|c| code(x, y, c))));
+        let rgba16 = image::ImageBuffer::<image::Rgba<u16>, Vec<u16>>::from_fn(w, h, |x, y| {
+            image::Rgba([0, 1, 2, 3].map(|c| u16::from(code(x, y, c)) * 257 + 1))
+        });
+        let rgba32 = image::Rgba32FImage::from_fn(w, h, |x, y| {
+            image::Rgba([0, 1, 2, 3].map(|c| f32::from(code(x, y, c)) / 250.0))
+        });
+        // (target format, image, its pixel (x, y) in the judge's units, one unit in levels)
+        type Case<'a> = (TextureFormat, D, &'a dyn Fn(u32, u32) -> [f32; 4], f32);
+        let cases: [Case; 5] = [
+            (
+                TextureFormat::Rgba8Unorm,
+                D::ImageRgba8(rgba8.clone()),
+                &|x, y| rgba8.get_pixel(x, y).0.map(f32::from),
+                1.0,
+            ),
+            (
+                TextureFormat::Rgba8UnormSrgb,
+                D::ImageRgba16(rgba16.clone()),
+                &|x, y| D::ImageRgba16(rgba16.clone()).to_rgba8().get_pixel(x, y).0.map(f32::from),
+                1.0,
+            ),
+            (
+                TextureFormat::Rgba16Float,
+                D::ImageRgba8(rgba8.clone()),
+                &|x, y| rgba8.get_pixel(x, y).0.map(f32::from),
+                1.0,
+            ),
+            (
+                TextureFormat::Rgba16Float,
+                D::ImageRgba16(rgba16.clone()),
+                &|x, y| rgba16.get_pixel(x, y).0.map(f32::from),
+                255.0 / 65535.0,
+            ),
+            (TextureFormat::Rgba32Float, D::ImageRgba32F(rgba32.clone()), &|x, y| rgba32.get_pixel(x, y).0, 255.0),
+        ];
+        for (format, img, want, levels) in cases {
+            let source = Source::of(format, &img);
+            assert_eq!(source.units().levels(), levels, "{format:?}");
+            let mut got = Vec::new();
+            for (y0, rows) in [(0, 4), (1, 2), (3, 1)] {
+                source.rows(y0, rows, &mut got);
+                let expected: Vec<[f32; 4]> =
+                    (y0..y0 + rows).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| want(x, y)).collect();
+                assert_eq!(got, expected, "{format:?} rows {y0}..{}", y0 + rows);
+            }
+            // Every pixel inside but (1, 2), 1.5 units of the image above its interval (a whole
+            // code once the interval is in codes), in red.
+            source.rows(0, h, &mut got);
+            let mut iv = Intervals::new(w, h, format);
+            let unit = match source.units() {
+                Units::Codes => 1.0,
+                Units::Unorm(max) => (1.0 / max) as f32,
+                Units::Values => 1.0 / 1024.0,
+            };
+            let to_target = |v: f32| match source.units() {
+                Units::Codes | Units::Values => v,
+                Units::Unorm(max) => (f64::from(v) / max) as f32,
+            };
+            for (i, v) in got.iter().enumerate() {
+                let t = v.map(to_target);
+                let hi = if i == 2 * w as usize + 1 { t.map(|c| c - 1.5 * unit) } else { t };
+                iv.set(i, &[(t, hi)], false);
+            }
+            let j = judge_values(&iv, (w, h), &got, source.units(), std::path::Path::new("t.png")).unwrap();
+            assert_eq!(j.failing, 1, "{format:?}");
+            assert_eq!((j.worst[0].x, j.worst[0].y), (1, 2));
+            let d = j.worst[0].distance;
+            let want_d = match source.units() {
+                Units::Unorm(max) => (255.0 / max) as f32,
+                _ => 1.5 * unit * levels,
+            };
+            assert!((d - want_d).abs() <= 0.01 * want_d, "{format:?} distance {d}, not {want_d}");
+            let rgba = img.to_rgba8();
+            let dimmed = |p: &image::Rgba<u8>| [0, 1, 2].map(|c| (u16::from(p.0[c]) * 2 / 5) as u8);
+            let (mask, pixel) = (j.mask.get_pixel(3, 1).0, rgba.get_pixel(3, 1));
+            for c in 0..3 {
+                assert!(
+                    i16::from(mask[c]).abs_diff(i16::from(dimmed(pixel)[c])) <= 1,
+                    "{format:?} mask {mask:?} of {pixel:?}"
+                );
+            }
+            assert_eq!(j.mask.get_pixel(1, 2).0, [255, 0, 0, 255]);
+        }
+    }
 }

@@ -18,6 +18,7 @@
 //! intervals cannot decide allows both (the pixel is relaxed). Bake goldens (`[bake]`) are refused
 //! with a message.
 
+mod bilinear;
 mod blend;
 mod cube;
 mod formats;

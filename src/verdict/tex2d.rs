@@ -4,10 +4,8 @@
 
 use std::sync::OnceLock;
 
-use super::lookup::{
-    bilinear, capped, cell_weights, filtered, hull, log2, point, widen_for_filter, wrap, Range4, CAPPED_FOOTPRINT,
-    EMPTY,
-};
+use super::bilinear::{bilinear, cell_weights};
+use super::lookup::{capped, filtered, hull, log2, point, widen_for_filter, wrap, Range4, CAPPED_FOOTPRINT, EMPTY};
 use super::precision::{ulp_bits, Precision};
 use crate::texture::sampler::{FilterMode, Sampler};
 use crate::texture::Texture2D;
