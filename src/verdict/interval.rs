@@ -408,6 +408,26 @@ mod tests {
         }
     }
 
+    /// A wide box around an axis direction (or a diagonal) holds unit vectors with a component of
+    /// exactly 1 or -1: the plain form's clip to the unit box must keep them (a normal along an
+    /// axis is every floor's and every box face's).
+    #[test]
+    fn normalize_keeps_the_axes_of_wide_boxes() {
+        let mut dirs: Vec<DVec3> = (0..3)
+            .flat_map(|k| [1.0, -1.0].map(|s| DVec3::from_array(std::array::from_fn(|i| if i == k { s } else { 0.0 }))))
+            .collect();
+        dirs.push(DVec3::new(1.0, 1.0, -1.0));
+        for d in dirs {
+            for (len, r) in [(1.0, 0.3), (2.0, 0.9), (0.5, 0.5)] {
+                let n = normalize(&v3(d * len, r));
+                let u = d.normalize();
+                for c in 0..3 {
+                    assert!(n[c].contains(u[c]), "{d} x {len} +- {r}: {c} {:?} {}", n[c], u[c]);
+                }
+            }
+        }
+    }
+
     #[test]
     fn normalize_and_reflect_contain_the_point_results() {
         let v = DVec3::new(0.3, -0.8, 0.45);
