@@ -362,6 +362,26 @@ mod tests {
             })
             .collect();
         assert_eq!(all.len() as u64, whole.failing);
+        // Every pixel counted by its class, and its mask colour: failing red, relaxed and
+        // unverifiable yellow, the rest its dimmed colour.
+        let count = |k: Class| iv.class.iter().filter(|&&c| c == k).count() as u64;
+        assert_eq!(
+            (whole.checked, whole.relaxed, whole.unverifiable),
+            (u64::from(w * h), count(Class::Relaxed), count(Class::Unverifiable))
+        );
+        let failing: std::collections::HashSet<(u32, u32)> = all.iter().map(|&(_, y, x)| (x, y)).collect();
+        for (i, v) in values.iter().enumerate() {
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            let want = if failing.contains(&(x, y)) {
+                [255, 0, 0, 255]
+            } else if iv.class[i] != Class::Exact {
+                [255, 220, 0, 255]
+            } else {
+                let dim = |c: f32| (c as u32 * 2 / 5) as u8;
+                [dim(v[0]), dim(v[1]), dim(v[2]), 255]
+            };
+            assert_eq!(whole.mask.get_pixel(x, y).0, want, "({x}, {y}) of class {:?}", iv.class[i]);
+        }
         all.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         let want: Vec<(f32, u32, u32)> = all[..10].to_vec();
         let got: Vec<(f32, u32, u32)> = whole.worst.iter().map(|f| (f.distance, f.y, f.x)).collect();
