@@ -113,7 +113,15 @@ mod tests {
         assert_eq!("vulkan-2022".parse::<Precision>().unwrap(), Precision::VULKAN_2022);
         let p: Precision = "4,8,6".parse().unwrap();
         assert_eq!((p.sub_pixel_bits, p.sub_texel_bits, p.mipmap_bits), (4, 8, 6));
-        for bad in ["vulkan", "4,8", "4,8,6,1", "0,8,6", "4,x,6"] {
+        // Bits no named profile has, each where it was given, under the explicit name.
+        let p: Precision = "3, 5,7".parse().unwrap();
+        assert_eq!((p.name, p.sub_pixel_bits, p.sub_texel_bits, p.mipmap_bits), ("explicit", 3, 5, 7));
+        let d = p.describe();
+        for part in ["explicit:", "subPixelPrecisionBits 3", "subTexelPrecisionBits 5", "mipmapPrecisionBits 7"] {
+            assert!(d.contains(part), "{d}");
+        }
+        // Three numbers among more fields are not three bits.
+        for bad in ["vulkan", "4,8", "4,8,6,1", "0,8,6", "4,x,6", "4,x,8,6", "4,8,,6"] {
             assert!(bad.parse::<Precision>().is_err(), "{bad}");
         }
     }
