@@ -59,9 +59,7 @@ impl CubeMap {
         format: TextureFormat,
         mut texel: impl FnMut(CubeFace, u32, u32) -> [f32; 4],
     ) -> Result<Self> {
-        if size == 0 || size > MAX_FACE_SIZE {
-            return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
-        }
+        check_face_size(size)?;
         let n = size as usize * size as usize;
         let mut value = |k: usize| {
             let (face, i) = (CubeFace::ALL[k / n], (k % n) as u32);
@@ -85,9 +83,7 @@ impl CubeMap {
         texel: impl Fn(CubeFace, u32, u32) -> [f32; 4] + Sync,
     ) -> Result<Self> {
         use rayon::prelude::*;
-        if size == 0 || size > MAX_FACE_SIZE {
-            return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
-        }
+        check_face_size(size)?;
         let (s, n) = (size as usize, 6 * size as usize * size as usize);
         // Row `r` of all six faces' rows: face r / size, row r % size.
         fn fill<T: Send>(out: &mut [T], s: usize, f: impl Fn(CubeFace, u32, u32) -> T + Sync) {
@@ -212,6 +208,14 @@ impl CubeMap {
     }
 }
 
+/// A face size the cube maps accept: `1..=MAX_FACE_SIZE`.
+fn check_face_size(size: u32) -> Result<()> {
+    if size == 0 || size > MAX_FACE_SIZE {
+        return Err(Error::InvalidArgument(format!("cube face size {size} is outside 1..={MAX_FACE_SIZE}")));
+    }
+    Ok(())
+}
+
 impl std::fmt::Debug for CubeMap {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("CubeMap").field("size", &self.size).field("format", &self.format).finish_non_exhaustive()
@@ -221,6 +225,23 @@ impl std::fmt::Debug for CubeMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both builders take faces of 1..=MAX_FACE_SIZE texels and refuse 0 and one past it, naming
+    /// the size, before they allocate.
+    #[test]
+    fn face_sizes_outside_the_range_are_refused() {
+        let texel = |_: CubeFace, _: u32, _: u32| [0.5; 4];
+        for size in [0, MAX_FACE_SIZE + 1] {
+            for built in [
+                CubeMap::try_from_fn(size, TextureFormat::Rgba8Unorm, texel),
+                CubeMap::try_from_fn_par(size, TextureFormat::Rgba16Float, texel),
+            ] {
+                let Err(Error::InvalidArgument(m)) = built else { panic!("size {size} accepted") };
+                assert!(m.contains(&format!("cube face size {size} is outside")), "{m}");
+            }
+        }
+        assert_eq!(CubeMap::try_from_fn_par(1, TextureFormat::Rgba8Unorm, texel).unwrap().size(), 1);
+    }
 
     /// A cell's taps in one call are the four texels, in every storage (unorm, sRGB, float), at
     /// every cell of faces of 2 and 5 texels.

@@ -25,7 +25,7 @@ fn weighted(w: &[f64; 4], v: &[[f64; 4]; 4], c: usize) -> f64 {
 /// maximum (the weights are non-negative and the form is affine in each weight).
 pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
     let corners = corner_weights(a, b);
-    // Channel-major ends, so that each sum runs over the four channels at once.
+    // The ends per tap, a channel to a lane, so that each sum runs over the four channels at once.
     let lo: [[f64; 4]; 4] = std::array::from_fn(|k| std::array::from_fn(|c| t[k][c].lo));
     let hi: [[f64; 4]; 4] = std::array::from_fn(|k| std::array::from_fn(|c| t[k][c].hi));
     let mut out = EMPTY;
