@@ -613,7 +613,9 @@ pub fn run(
         rx.recv().map_err(|e| format!("the map callback never ran: {e}"))?.map_err(|e| format!("cannot map: {e}"))?;
         let pixels = {
             let mapped = readback.get_mapped_range(..).map_err(|e| format!("cannot read: {e:?}"))?;
-            mapped.chunks(padded_row as usize).flat_map(|r| r[..row as usize].to_vec()).collect()
+            let mut pixels = Vec::with_capacity(row as usize * height as usize);
+            mapped.chunks(padded_row as usize).for_each(|r| pixels.extend_from_slice(&r[..row as usize]));
+            pixels
         };
         readback.unmap();
         check()?;

@@ -150,6 +150,26 @@ pub(crate) fn cube_lod(dir: Vec3, dx: [f32; 3], dy: [f32; 3], n: f32) -> f32 {
     lod_from_derivatives(dudx, dvdx, dudy, dvdy)
 }
 
+/// The square of [`cube_lod`]'s scale factor, before its log: from the lane's major magnitude `ma`,
+/// its `sc` and `tc`, and `d` (the major, s and t components of the x derivative as the face's
+/// signs turn them, then the y derivative's), on an `n`-texel level 0. The per-lane arithmetic of
+/// [`cube_lod_x4`] and of the adapter's lane sampler, in `cube_lod`'s operations and order.
+#[cfg(feature = "backend")]
+#[must_use]
+#[inline(always)]
+pub(crate) fn cube_lod_scale(ma: f32, sc: f32, tc: f32, d: [f32; 6], n: f32) -> f32 {
+    let ma2 = ma * ma;
+    let [dmax, dscx, dtcx, dmay, dscy, dtcy] = d;
+    let dudx = 0.5 * (dscx / ma - sc * dmax / ma2) * n;
+    let dvdx = 0.5 * (dtcx / ma - tc * dmax / ma2) * n;
+    let dudy = 0.5 * (dscy / ma - sc * dmay / ma2) * n;
+    let dvdy = 0.5 * (dtcy / ma - tc * dmay / ma2) * n;
+    // `lod_from_derivatives`, up to its log.
+    let rx = dudx * dudx + dvdx * dvdx;
+    let ry = dudy * dudy + dvdy * dvdy;
+    rx.max(ry)
+}
+
 /// [`cube_lod`] of four lanes whose faces `sel` ([`select_face`] of each direction) are known: the
 /// same operations per lane, laid out as arrays so the divisions and the log run four wide.
 #[cfg(feature = "backend")]
@@ -174,19 +194,7 @@ pub(crate) fn cube_lod_x4(
         [d[0][l], d[1][l], d[2][l]] = [ms * x[m], ss * x[si], ts * x[ti]];
         [d[3][l], d[4][l], d[5][l]] = [ms * y[m], ss * y[si], ts * y[ti]];
     }
-    let mut r = [0.0f32; 4];
-    for l in 0..4 {
-        let ma2 = ma[l] * ma[l];
-        let (dmax, dscx, dtcx, dmay, dscy, dtcy) = (d[0][l], d[1][l], d[2][l], d[3][l], d[4][l], d[5][l]);
-        let dudx = 0.5 * (dscx / ma[l] - sc[l] * dmax / ma2) * n;
-        let dvdx = 0.5 * (dtcx / ma[l] - tc[l] * dmax / ma2) * n;
-        let dudy = 0.5 * (dscy / ma[l] - sc[l] * dmay / ma2) * n;
-        let dvdy = 0.5 * (dtcy / ma[l] - tc[l] * dmay / ma2) * n;
-        // `lod_from_derivatives`, up to its log.
-        let rx = dudx * dudx + dvdx * dvdx;
-        let ry = dudy * dudy + dvdy * dvdy;
-        r[l] = rx.max(ry);
-    }
+    let r: [f32; 4] = std::array::from_fn(|l| cube_lod_scale(ma[l], sc[l], tc[l], std::array::from_fn(|k| d[k][l]), n));
     crate::texture::log2_x4(r).map(|v| 0.5 * v)
 }
 

@@ -18,6 +18,8 @@ pub(crate) use face::face_coords;
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
 pub use lanes::{ColorLanes, Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
+#[cfg(feature = "backend")]
+pub(crate) use mip::cube_lod_scale;
 pub use mip::CubeTexture;
 #[cfg(feature = "backend")]
 pub(crate) use mip::{cube_lod, cube_lod_x4};

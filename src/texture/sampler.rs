@@ -166,25 +166,32 @@ pub fn log2(x: f32) -> f32 {
 #[must_use]
 #[inline]
 pub fn log2_x4(x: [f32; 4]) -> [f32; 4] {
-    let mut out = [0.0f32; 4];
-    for l in 0..4 {
-        let v = x[l];
-        let sub = v < f32::MIN_POSITIVE;
-        let s = if sub { v * 16_777_216.0 } else { v };
-        let bits = s.to_bits();
-        let e = ((bits >> 23) & 0xff) as i32 - 127 - if sub { 24 } else { 0 };
-        let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
-        let big = m > std::f32::consts::SQRT_2;
-        let m = if big { m * 0.5 } else { m };
-        let e = e + i32::from(big);
-        let z = (m - 1.0) / (m + 1.0);
-        let z2 = z * z;
-        let series = z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0)))));
-        let r = e as f32 + series * (2.0 / std::f32::consts::LN_2);
-        let r = if v == f32::INFINITY { f32::INFINITY } else { r };
-        out[l] = if v > 0.0 { r } else { f32::NEG_INFINITY };
+    x.map(log2_lane)
+}
+
+/// [`log2`] without branches, for loops over lanes that the compiler vectorises: both of its paths
+/// computed and the right one selected, so the value is `log2`'s bit for bit.
+#[must_use]
+#[inline(always)]
+pub(crate) fn log2_lane(v: f32) -> f32 {
+    let sub = v < f32::MIN_POSITIVE;
+    let s = if sub { v * 16_777_216.0 } else { v };
+    let bits = s.to_bits();
+    let e = ((bits >> 23) & 0xff) as i32 - 127 - if sub { 24 } else { 0 };
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    let big = m > std::f32::consts::SQRT_2;
+    let m = if big { m * 0.5 } else { m };
+    let e = e + i32::from(big);
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    let series = z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0)))));
+    let r = e as f32 + series * (2.0 / std::f32::consts::LN_2);
+    let r = if v == f32::INFINITY { f32::INFINITY } else { r };
+    if v > 0.0 {
+        r
+    } else {
+        f32::NEG_INFINITY
     }
-    out
 }
 
 /// Vulkan's scale factor from texel-space derivatives: `log2(max(|(du, dv)/dx|, |(du, dv)/dy|))`.

@@ -152,6 +152,22 @@ pub(crate) trait SampledView: Send + Sync {
         offset: [i32; 3],
         depth_ref: Option<[f32; 4]>,
     ) -> [[f32; 4]; 4];
+    /// `textureSample` / `textureSampleBias` (no offset, array or comparison) of `n` lanes, whole
+    /// quads, at once: `coords` as f32 bits per component, `bias` per lane, results into
+    /// `out[c][..n]` (zeros for quads with no `active` lane), the values [`sample_quad`](Self::sample_quad)
+    /// gives to the bit. False, writing nothing, where the view has no such path: the caller then
+    /// samples quad by quad.
+    fn sample_lanes(
+        &self,
+        _sampler: &SamplerState,
+        _coords: [&[u32]; 3],
+        _bias: Option<&[u32]>,
+        _active: u128,
+        _n: usize,
+        _out: &mut [&mut [u32]; 4],
+    ) -> bool {
+        false
+    }
     /// `textureGather(component, ...)` / `textureGatherCompare`: the four texels a bilinear sample of
     /// level 0 reads, in WGSL's order (i0j1, i1j1, i1j0, i0j0).
     fn gather_quad(

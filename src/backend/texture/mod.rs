@@ -8,6 +8,7 @@
 //! on first use and dropped by any write through `&mut self`.
 
 mod copy;
+mod cube_lanes;
 mod format;
 mod sample;
 mod view;

@@ -21,7 +21,7 @@ use crate::texture::{lod_from_derivatives, log2, AddressMode, FilterMode, Mipmap
 type PlaneMemo<'b> = Cell<(u32, u32, &'b [[u32; 4]])>;
 
 /// One call's fixed state: the view, how taps wrap, the border, and the lane's comparison.
-struct Taps<'a, 'b> {
+pub(super) struct Taps<'a, 'b> {
     view: &'b BoundView<'a>,
     /// Per axis; `None` is clamp-to-border.
     modes: [Option<AddressMode>; 3],
@@ -37,7 +37,7 @@ struct Taps<'a, 'b> {
     extents: [Cell<(u32, [u32; 3])>; 2],
 }
 
-fn lerp(x: [f32; 4], y: [f32; 4], w: f32) -> [f32; 4] {
+pub(super) fn lerp(x: [f32; 4], y: [f32; 4], w: f32) -> [f32; 4] {
     std::array::from_fn(|c| x[c] + (y[c] - x[c]) * w)
 }
 
@@ -53,7 +53,7 @@ fn passes(f: CompareFunction, r: f32, d: f32) -> bool {
 }
 
 impl<'a, 'b> Taps<'a, 'b> {
-    fn new(view: &'b BoundView<'a>, sampler: &SamplerState) -> Self {
+    pub(super) fn new(view: &'b BoundView<'a>, sampler: &SamplerState) -> Self {
         let modes = sampler.address_modes.map(|m| match m {
             Wrap::ClampToEdge => Some(AddressMode::ClampToEdge),
             Wrap::Repeat => Some(AddressMode::Repeat),
@@ -248,7 +248,7 @@ impl<'a, 'b> Taps<'a, 'b> {
     }
 
     /// One level of a cube (array) view at face coordinates `fst` (`direction_to_face`).
-    fn cube_level(&self, level: u32, cube: u32, fst: FaceCoord, filter: FilterMode) -> [f32; 4] {
+    pub(super) fn cube_level(&self, level: u32, cube: u32, fst: FaceCoord, filter: FilterMode) -> [f32; 4] {
         let n = self.extent(level)[0];
         if n == 0 {
             return [0.0; 4];
@@ -271,7 +271,7 @@ impl<'a, 'b> Taps<'a, 'b> {
 }
 
 /// A direction's face and face coordinates (s, t), as `direction_to_face` gives them.
-type FaceCoord = (CubeFace, f32, f32);
+pub(super) type FaceCoord = (CubeFace, f32, f32);
 
 /// Whether `dimension` is a cube or cube array.
 fn is_cube(dimension: ViewDimension) -> bool {
@@ -310,7 +310,7 @@ fn lambda(dimension: ViewDimension, size: [f32; 3], c: [f32; 3], dx: [f32; 3], d
 
 /// The oracle's sampler for level selection (`Sampler::select`), nearest throughout where the
 /// format cannot be filtered.
-fn oracle_sampler(s: &SamplerState, unfilterable: bool) -> Sampler {
+pub(super) fn oracle_sampler(s: &SamplerState, unfilterable: bool) -> Sampler {
     let filter = |f: wgpu::FilterMode| match f {
         wgpu::FilterMode::Linear if !unfilterable => FilterMode::Linear,
         _ => FilterMode::Nearest,

@@ -332,3 +332,107 @@ fn comparison_samples_compare_each_tap_then_filter() {
         assert_eq!(got[0][0], expected, "{:?}", t.format());
     }
 }
+
+/// The lane path (`cube_lanes`, whole runs of quads) gives `sample_quad`'s bits on every lane:
+/// random cubes with mip chains, every filter, clamps that pin a level, biases, directions across
+/// edges and corners, and degenerate ones (zero, infinite, NaN components, -0.0); quads with no
+/// active lane read zeros. A view that is not a cube, or lanes that are not whole quads, are left
+/// to the caller.
+#[test]
+fn cube_lanes_are_sample_quad_bit_for_bit() {
+    let mut r = Rng(77);
+    let specials = [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1e-30, -1e30];
+    for (oracle_format, format) in FORMATS.into_iter().take(3) {
+        let n = 8;
+        let mut rr = Rng(5);
+        let base = CubeMap::try_from_fn(n, oracle_format, |_, _, _| {
+            [rr.range(0.0, 1.0), rr.range(0.0, 1.0), rr.range(0.0, 1.0), rr.range(0.0, 1.0)]
+        })
+        .expect("cube");
+        let cube = CubeTexture::new(base, 0);
+        let mut t =
+            TextureData::new(&descriptor(format, [n, n, 6], cube.level_count() as u32, wgpu::TextureDimension::D2))
+                .expect("texture");
+        for k in 0..cube.level_count() {
+            for f in crate::cube::CubeFace::ALL {
+                put(&mut t, k as u32, f.index() as u32, &cube.level(k).face_bytes(f));
+            }
+        }
+        let bound = BoundView { data: &t, view: view_of(&t, Some(wgpu::TextureViewDimension::Cube)) };
+        let flat = BoundView { data: &t, view: view_of(&t, Some(wgpu::TextureViewDimension::D2Array)) };
+        for mag in [WF::Nearest, WF::Linear] {
+            for min in [WF::Nearest, WF::Linear] {
+                for mip in [WM::Nearest, WM::Linear] {
+                    for clamps in [(0.0, 32.0), (1.25, 1.75), (0.5, 0.5)] {
+                        let s = state([A::ClampToEdge, A::ClampToEdge], mag, min, mip, clamps);
+                        for run in 0..6 {
+                            let lanes = 4 * (1 + r.next() as usize % 32);
+                            let mut coords = [[0u32; 128]; 3];
+                            let mut bias = [0u32; 128];
+                            for q in (0..lanes).step_by(4) {
+                                let mut c = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
+                                if q % 8 == 0 {
+                                    let (a, b) = ((q / 8) % 3, (q / 8 + 1) % 3);
+                                    c[a] = c[a].signum() * r.range(0.97, 1.03);
+                                    if q % 16 == 0 {
+                                        c[b] = c[b].signum() * r.range(0.97, 1.03);
+                                    }
+                                }
+                                let scale = r.range(-9.0, 1.0).exp2();
+                                let dx: [f32; 3] = std::array::from_fn(|_| r.range(-1.0, 1.0) * scale);
+                                let dy: [f32; 3] = std::array::from_fn(|_| r.range(-1.0, 1.0) * scale);
+                                let mut quad = quad(c, dx, dy);
+                                if r.next().is_multiple_of(9) {
+                                    let v = specials[r.next() as usize % specials.len()];
+                                    quad[r.next() as usize % 4][r.next() as usize % 3] = v;
+                                }
+                                for (i, p) in quad.iter().enumerate() {
+                                    for k in 0..3 {
+                                        coords[k][q + i] = p[k].to_bits();
+                                    }
+                                    bias[q + i] = r.range(-2.0, 2.0).to_bits();
+                                }
+                            }
+                            let active = if run % 2 == 0 { u128::MAX } else { u128::from(r.next()) | 0xf };
+                            let with_bias = run % 3 == 0;
+                            let mut out = [[0xdead_beefu32; 128]; 4];
+                            let c = coords.each_ref().map(|c| &c[..]);
+                            let b = with_bias.then_some(&bias[..]);
+                            {
+                                let [o0, o1, o2, o3] = &mut out;
+                                let mut regs = [&mut o0[..], &mut o1[..], &mut o2[..], &mut o3[..]];
+                                assert!(bound.sample_lanes(&s, c, b, active, lanes, &mut regs));
+                            }
+                            for q in (0..lanes).step_by(4) {
+                                let quad: [[f32; 3]; 4] =
+                                    std::array::from_fn(|i| std::array::from_fn(|k| f32::from_bits(coords[k][q + i])));
+                                let lod_bias =
+                                    std::array::from_fn(|i| if with_bias { f32::from_bits(bias[q + i]) } else { 0.0 });
+                                let expected = if active >> q & 0xf == 0 {
+                                    [[0; 4]; 4]
+                                } else {
+                                    bits(bound.sample_quad(
+                                        &s,
+                                        &quad,
+                                        [0; 4],
+                                        Lod::Implicit { bias: lod_bias },
+                                        [0; 3],
+                                        None,
+                                    ))
+                                };
+                                let got: [[u32; 4]; 4] =
+                                    std::array::from_fn(|i| std::array::from_fn(|c| out[c][q + i]));
+                                assert_eq!(got, expected, "{format:?} {s:?} at {quad:?}");
+                            }
+                            assert!(out.iter().all(|o| o[lanes..].iter().all(|&v| v == 0xdead_beef)), "past the run");
+                            let [o0, o1, o2, o3] = &mut out;
+                            let mut regs = [&mut o0[..], &mut o1[..], &mut o2[..], &mut o3[..]];
+                            assert!(!flat.sample_lanes(&s, c, None, active, lanes, &mut regs), "a 2D array view");
+                            assert!(!bound.sample_lanes(&s, c, None, active, lanes - 1, &mut regs), "not whole quads");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

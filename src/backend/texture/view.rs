@@ -212,6 +212,18 @@ impl SampledView for BoundView<'_> {
         super::sample::sample_quad(self, sampler, coords, layers, lod, offset, depth_ref)
     }
 
+    fn sample_lanes(
+        &self,
+        sampler: &SamplerState,
+        coords: [&[u32]; 3],
+        bias: Option<&[u32]>,
+        active: u128,
+        n: usize,
+        out: &mut [&mut [u32]; 4],
+    ) -> bool {
+        super::cube_lanes::sample(self, sampler, coords, bias, active, n, out)
+    }
+
     fn gather_quad(
         &self,
         sampler: &SamplerState,

@@ -3,7 +3,7 @@
 use naga::{DerivativeAxis as Axis, DerivativeControl as Ctrl};
 
 use super::lanes::{as_i32, f, fmax, fmin, g};
-use crate::backend::shader::interp::compile::{Code, Global, Kind, Level, Reg, SampleOp, R};
+use crate::backend::shader::interp::compile::{Code, Global, Kind, Level, Reg, SampleOp, LANES, R};
 use crate::backend::shader::{Lod, SampledView, SamplerState};
 
 pub(super) fn binding(code: &Code, global: u32) -> Option<(u32, u32)> {
@@ -51,6 +51,21 @@ pub(super) fn sample(
         }
     }
     let ncoord = s.coord.comps.min(3) as usize;
+    // Whole runs of quads at once where the view has a lane path for the sample.
+    let plain = s.offset.is_none() && s.array.is_none() && s.depth_ref.is_none() && s.gather.is_none();
+    if plain && !s.clamp_to_edge && ncoord == 3 && matches!(s.level, Level::Auto | Level::Bias(_)) {
+        if let [o0, o1, o2, o3, ..] = out {
+            let coords = [0, 1, 2].map(|k| &g(lo, (s.coord.off + k) as usize)[..n.min(LANES)]);
+            let bias = match s.level {
+                Level::Bias(b) => Some(&g(lo, b.off as usize)[..n.min(LANES)]),
+                _ => None,
+            };
+            let mut regs = [&mut o0[..], &mut o1[..], &mut o2[..], &mut o3[..]];
+            if view.sample_lanes(sampler, coords, bias, active, n, &mut regs) {
+                return;
+            }
+        }
+    }
     let edge = if s.clamp_to_edge { view.size(0) } else { [0; 3] };
     for q in (0..n).step_by(4) {
         if active >> q & 0xf == 0 {
