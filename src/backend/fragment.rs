@@ -7,9 +7,9 @@ use rayon::prelude::*;
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
 use crate::backend::{formats, texture};
-use crate::pipeline::encode::clamp_unorm;
+use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::Triangle;
-use crate::pipeline::shader::Varyings;
+use crate::pipeline::shader::{ColorLanes, Varyings, MAX_BATCH_LANES};
 use crate::pipeline::state::{
     BlendComponent, BlendFactor, BlendOperation, BlendState, CullMode, FrontFace, PrimitiveState,
 };
@@ -274,8 +274,9 @@ struct Lane {
     inv_w: f32,
 }
 
-/// Late tests and the writes, lane by lane in quad order: depth (after `frag_depth` where the stage
-/// writes it), then each target's blend and write.
+/// Late tests and the writes: depth lane by lane in quad order (after `frag_depth` where the stage
+/// writes it), then each target's blend and write for the lanes that passed. The lanes of a run are
+/// distinct pixels, so writing target by target changes no byte.
 fn write_lanes(
     p: &PipelineDraw<'_>,
     inputs: &DrawInputs<'_>,
@@ -292,6 +293,9 @@ fn write_lanes(
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
+    // Which lanes write their colour: covered, not discarded, past the late depth test.
+    let mut written = [false; MAX_BATCH_LANES * 2];
+    let written = &mut written[..lanes.min(MAX_BATCH_LANES * 2)];
     for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
         for i in 0..4 {
             let l = 4 * k + i;
@@ -320,12 +324,53 @@ fn write_lanes(
                     texture::encode_depth(*format, z, at);
                 }
             }
-            let Some(shaded) = shaded else { continue };
-            for &(slot, location) in &p.linkage.color_outputs {
-                let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
-                let Some(Some((t, bytes))) = band.colors.get_mut(location as usize) else { continue };
-                let Some(out) = shaded.outputs.get(slot) else { continue };
-                let bpp = t.bpp;
+            if let Some(w) = written.get_mut(l) {
+                *w = true;
+            }
+        }
+    }
+    let Some(shaded) = shaded else { return };
+    for &(slot, location) in &p.linkage.color_outputs {
+        let Some(Some((blend, mask))) = p.targets.get(location as usize) else { continue };
+        let Some(Some((t, bytes))) = band.colors.get_mut(location as usize) else { continue };
+        let Some(out) = shaded.outputs.get(slot) else { continue };
+        // Unblended 8-bit RGBA written whole: every lane's codes at once by the oracle's lane
+        // encoder (`pipeline::encode`: `write_color`'s clamp and codes for these formats).
+        let srgb = match t.format {
+            wgpu::TextureFormat::Rgba8UnormSrgb => Some(true),
+            wgpu::TextureFormat::Rgba8Unorm => Some(false),
+            _ => None,
+        };
+        if let Some(srgb) = srgb.filter(|_| blend.is_none() && *mask == wgpu::ColorWrites::ALL) {
+            if lanes <= MAX_BATCH_LANES && out.len() >= 4 * lanes {
+                let mut colour: ColorLanes = [[0.0; MAX_BATCH_LANES]; 4];
+                for (c, channel) in colour.iter_mut().enumerate() {
+                    for (v, &b) in channel.iter_mut().zip(&out[c * lanes..(c + 1) * lanes]) {
+                        *v = f32::from_bits(b);
+                    }
+                }
+                let mut codes = [[0u8; 4]; MAX_BATCH_LANES];
+                encode_lanes(&colour, lanes, srgb, &mut codes, crate::simd::level());
+                for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+                    for i in 0..4 {
+                        let l = 4 * k + i;
+                        if written[l] {
+                            let idx = index(qx, qy, i, band.y0, width);
+                            bytes[idx * 4..idx * 4 + 4].copy_from_slice(&codes[l]);
+                        }
+                    }
+                }
+                continue;
+            }
+        }
+        let bpp = t.bpp;
+        for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+            for i in 0..4 {
+                let l = 4 * k + i;
+                if !written.get(l).copied().unwrap_or(false) {
+                    continue;
+                }
+                let idx = index(qx, qy, i, band.y0, width);
                 let texel = &mut bytes[idx * bpp..idx * bpp + bpp];
                 let value: [u32; 4] = std::array::from_fn(|c| out.get(c * lanes + l).copied().unwrap_or(0));
                 write_color(*t, texel, value, *blend, *mask);

@@ -14,7 +14,7 @@ use crate::simd::Level;
 
 /// Encodes the first `n` lanes of `colour` (`n` rounded up to 16 lanes: the rest are never read)
 /// as `Rgba8UnormSrgb` (`srgb`) or `Rgba8Unorm` codes.
-pub(super) fn encode_lanes(colour: &ColorLanes, n: usize, srgb: bool, codes: &mut [[u8; 4]; MAX_LANES], level: Level) {
+pub(crate) fn encode_lanes(colour: &ColorLanes, n: usize, srgb: bool, codes: &mut [[u8; 4]; MAX_LANES], level: Level) {
     let n = n.next_multiple_of(16).min(MAX_LANES);
     match level {
         // SAFETY: the CPU has the level's features (`Level::available`); n is a multiple of 16
