@@ -4,6 +4,7 @@
 
 use rayon::prelude::*;
 
+use crate::backend::coverage::row_span;
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
 use crate::backend::{formats, texture};
@@ -96,32 +97,38 @@ fn raster_triangle<const N: usize>(
 {
     let qy0 = tri.min_y.max(band.y0) & !1;
     let qy1 = tri.max_y.min(y1 - 1);
-    let qx0 = tri.min_x & !1;
-    let qx1 = tri.max_x;
+    // The columns a pixel may cover: the triangle's bounds, within the target.
+    let (lo, hi) = (i64::from(tri.min_x), i64::from(tri.max_x).min(i64::from(width) - 1));
+    let span = |y: u32| {
+        if y < tri.min_y || y > tri.max_y || y >= y1 {
+            return None;
+        }
+        row_span(&tri.edges, i64::from(y), lo, hi)
+    };
     let mut qy = qy0;
     while qy <= qy1 {
         scratch.quads.clear();
-        let mut qx = qx0;
-        while qx <= qx1 {
-            let mut mask = 0u8;
-            for i in 0..4u32 {
-                let (x, y) = (qx + (i & 1), qy + (i >> 1));
-                if x > tri.max_x || x < tri.min_x || y > tri.max_y || y < tri.min_y || y >= y1 || x >= width {
-                    continue;
+        // Each row's covered pixels, then the quads over either row's span, left to right.
+        let rows = [span(qy), span(qy + 1)];
+        let first = rows.iter().flatten().map(|r| r.0).min();
+        let last = rows.iter().flatten().map(|r| r.1).max();
+        if let (Some(first), Some(last)) = (first, last) {
+            let within = |row: usize, x: i64| rows[row].is_some_and(|(f, l)| f <= x && x <= l);
+            let mut qx = first & !1;
+            while qx <= last {
+                let mask = u8::from(within(0, qx))
+                    | u8::from(within(0, qx + 1)) << 1
+                    | u8::from(within(1, qx)) << 2
+                    | u8::from(within(1, qx + 1)) << 3;
+                if mask != 0 {
+                    scratch.quads.push((qx as u32, qy, mask));
+                    if scratch.quads.len() == FRAGMENT_QUADS {
+                        shade_quads(p, inputs, tri, flat, front, band, width, scratch);
+                        scratch.quads.clear();
+                    }
                 }
-                // All three edges, without short-circuit branches (the result is the same).
-                let (x, y) = (i64::from(x), i64::from(y));
-                let inside = tri.edges.iter().fold(true, |ok, e| ok & (e.at(x, y) >= e.threshold));
-                mask |= u8::from(inside) << i;
+                qx += 2;
             }
-            if mask != 0 {
-                scratch.quads.push((qx, qy, mask));
-                if scratch.quads.len() == FRAGMENT_QUADS {
-                    shade_quads(p, inputs, tri, flat, front, band, width, scratch);
-                    scratch.quads.clear();
-                }
-            }
-            qx += 2;
         }
         if !scratch.quads.is_empty() {
             shade_quads(p, inputs, tri, flat, front, band, width, scratch);

@@ -16,6 +16,7 @@ mod binding;
 mod buffer;
 mod caps;
 mod command;
+mod coverage;
 mod device;
 mod draw;
 mod error;
