@@ -89,6 +89,22 @@ pub fn floor(x: f32) -> f32 {
     }
 }
 
+/// [`floor`] without branches, for lane loops the compiler vectorises: the same value for every
+/// input.
+#[inline(always)]
+pub(crate) fn floor_lane(x: f32) -> f32 {
+    let small = x.abs() < 8_388_608.0;
+    // SAFETY: 0 or a value below 2^23 in magnitude: finite and in i32's range (so no saturating
+    // conversion, which does not vectorise well).
+    let t = unsafe { (if small { x } else { 0.0 }).to_int_unchecked::<i32>() } as f32;
+    let t = if t > x { t - 1.0 } else { t };
+    if small && x != 0.0 {
+        t
+    } else {
+        x
+    }
+}
+
 /// The largest magnitude [`i64_to_f32`] takes: 2^51.
 pub const I64_TO_F32_LIMIT: i64 = 1 << 51;
 
@@ -107,6 +123,39 @@ pub fn i64_to_f32(x: i64) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_lane_is_floor_bit_for_bit() {
+        let specials = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            1e30,
+            -1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+        ];
+        let mut seed = 0x1234_5678u32;
+        let more = (0..100_000).map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f32::from_bits(seed)
+        });
+        for x in specials.into_iter().chain(more) {
+            assert_eq!(floor_lane(x).to_bits(), floor(x).to_bits(), "{x:e}");
+        }
+    }
 
     #[test]
     fn floor_matches_std_bit_for_bit() {

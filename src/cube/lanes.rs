@@ -12,6 +12,7 @@ use glam::Vec3;
 
 use super::gather::{filter_taps, Taps, LANE_CHUNK};
 use super::CubeMap;
+use crate::math::floor_lane;
 
 /// The most lanes one call takes: a batch of quads.
 pub const MAX_LANES: usize = crate::pipeline::shader::MAX_BATCH_LANES;
@@ -80,21 +81,6 @@ impl Lanes3 {
 impl Default for Lanes3 {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-/// [`crate::math::floor`] without branches: the same value for every input.
-#[inline(always)]
-fn floor_lane(x: f32) -> f32 {
-    let small = x.abs() < 8_388_608.0;
-    // SAFETY: 0 or a value below 2^23 in magnitude: finite and in i32's range (so no saturating
-    // conversion, which does not vectorise well).
-    let t = unsafe { (if small { x } else { 0.0 }).to_int_unchecked::<i32>() } as f32;
-    let t = if t > x { t - 1.0 } else { t };
-    if small && x != 0.0 {
-        t
-    } else {
-        x
     }
 }
 
@@ -243,39 +229,6 @@ mod tests {
     use super::*;
     use crate::pipeline::target::TextureFormat;
     use crate::simd::Level;
-
-    #[test]
-    fn floor_lane_is_floor_bit_for_bit() {
-        let specials = [
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.0,
-            -1.0,
-            -1.5,
-            8_388_607.5,
-            -8_388_607.5,
-            8_388_608.0,
-            1e30,
-            -1e30,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            f32::MIN_POSITIVE,
-            -f32::MIN_POSITIVE,
-        ];
-        let mut seed = 0x1234_5678u32;
-        let more = (0..100_000).map(|_| {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            f32::from_bits(seed)
-        });
-        for x in specials.into_iter().chain(more) {
-            assert_eq!(floor_lane(x).to_bits(), crate::math::floor(x).to_bits(), "{x:e}");
-        }
-    }
 
     /// Lanes as a frame has them, 8 x 2 pixels of nearby directions, at spacings that put their
     /// taps in a 4 x 4 window, an 8 x 4 one and neither (the AVX-512 kernel's three ways; AVX2's

@@ -7,7 +7,7 @@
 
 use serde::Deserialize;
 
-use crate::math::floor;
+use crate::math::floor_lane;
 
 /// How texture coordinates outside [0, 1) wrap (wgpu `AddressMode`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
@@ -113,22 +113,31 @@ impl Sampler {
     /// filter (magnification when lambda <= 0) and up to two levels with the weight of the second.
     #[must_use]
     pub fn select(&self, lambda: f32, levels: usize) -> (FilterMode, usize, usize, f32) {
-        let filter = if lambda > 0.0 { self.min_filter } else { self.mag_filter };
-        let q = (levels.max(1) - 1) as f32;
+        let (minified, lo, hi, frac) = self.select_lane(lambda, (levels.max(1) - 1) as f32);
+        (if minified { self.min_filter } else { self.mag_filter }, lo as usize, hi as usize, frac)
+    }
+
+    /// [`select`](Self::select) with no branches on `lambda`, for lane loops the compiler
+    /// vectorises: whether the minification filter applies, the two levels (whole numbers in
+    /// `0..=q`, `q` the last level) and the second's weight.
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn select_lane(&self, lambda: f32, q: f32) -> (bool, f32, f32, f32) {
+        let minified = lambda > 0.0;
         // NaN lambda (degenerate derivatives) reads level 0.
         let l = if lambda > self.lod_min_clamp { lambda.min(self.lod_max_clamp) } else { self.lod_min_clamp };
         let l = if l > 0.0 { l.min(q) } else { 0.0 };
         match self.mipmap_filter {
             MipmapFilterMode::Nearest => {
                 // Vulkan: d = ceil(lambda + 1/2) - 1, i.e. round half down.
-                let d = -floor(-(l + 0.5)) - 1.0;
-                let d = if d > 0.0 { d.min(q) } else { 0.0 } as usize;
-                (filter, d, d, 0.0)
+                let d = -floor_lane(-(l + 0.5)) - 1.0;
+                let d = if d > 0.0 { d.min(q) } else { 0.0 };
+                (minified, d, d, 0.0)
             }
             MipmapFilterMode::Linear => {
-                let lo = floor(l);
+                let lo = floor_lane(l);
                 let hi = (lo + 1.0).min(q);
-                (filter, lo as usize, hi as usize, l - lo)
+                (minified, lo, hi, l - lo)
             }
         }
     }

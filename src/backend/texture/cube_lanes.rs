@@ -5,24 +5,64 @@
 //! operations in its order (selects in place of branches), so the values are its values to the bit;
 //! a test holds them equal over random cubes, samplers and quads.
 
+use std::cell::RefCell;
+
 use super::sample::{lerp, oracle_sampler, FaceCoord, Taps};
 use super::BoundView;
 use crate::backend::shader::{SamplerState, ViewDimension};
 use crate::cube::{cube_lod_scale, CubeFace};
-use crate::math::{filter_weight, floor};
+use crate::math::{filter_weight, floor_lane};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
-use crate::texture::{log2_lane, FilterMode};
+use crate::texture::{log2_lane, FilterMode, MipmapFilterMode, Sampler};
 
 /// The most lanes one call takes (the interpreter's run).
 const MAX: usize = 128;
 
-/// Each lane's face, face coordinates and level of detail.
+/// Each lane's face, face coordinates and level of detail, then its levels (as
+/// `Sampler::select` picks them) and the bilinear footprint on each.
 struct Lanes {
+    /// The coordinates, their fine derivatives along x and y, and the bias.
+    x: [[f32; MAX]; 3],
+    d: [[[f32; MAX]; 3]; 2],
+    extra: [f32; MAX],
     face: [u32; MAX],
     s: [f32; MAX],
     t: [f32; MAX],
     lambda: [f32; MAX],
+    minified: [bool; MAX],
+    level: [[u32; MAX]; 2],
+    frac: [f32; MAX],
+    /// Per level: the weights, the first tap's index in the face plane, and whether all four taps
+    /// lie on the face.
+    a: [[f32; MAX]; 2],
+    b: [[f32; MAX]; 2],
+    first: [[u32; MAX]; 2],
+    interior: [[bool; MAX]; 2],
 }
+
+impl Lanes {
+    const fn new() -> Self {
+        Self {
+            x: [[0.0; MAX]; 3],
+            d: [[[0.0; MAX]; 3]; 2],
+            extra: [0.0; MAX],
+            face: [0; MAX],
+            s: [0.0; MAX],
+            t: [0.0; MAX],
+            lambda: [0.0; MAX],
+            minified: [false; MAX],
+            level: [[0; MAX]; 2],
+            frac: [0.0; MAX],
+            a: [[0.0; MAX]; 2],
+            b: [[0.0; MAX]; 2],
+            first: [[0; MAX]; 2],
+            interior: [[false; MAX]; 2],
+        }
+    }
+}
+
+/// Levels a view can have (a 2^15 face has 16).
+const MAX_LEVELS: usize = 16;
 
 /// Samples lanes `0..n` of `coords` (f32 bits per component) into `out[c][..n]`; lanes of quads with
 /// no `active` lane get zeros. `bias` is `textureSampleBias`'s per lane. Returns false, writing
@@ -36,25 +76,52 @@ pub(super) fn sample(
     n: usize,
     out: &mut [&mut [u32]; 4],
 ) -> bool {
+    let levels = view.view.mip_count as usize;
     if view.view.dimension != ViewDimension::Cube
         || !n.is_multiple_of(4)
         || n > MAX
+        || levels > MAX_LEVELS
         || coords.iter().any(|c| c.len() < n)
         || bias.is_some_and(|b| b.len() < n)
         || out.iter().any(|o| o.len() < n)
     {
         return false;
     }
-    let mut lanes = Lanes { face: [0; MAX], s: [0.0; MAX], t: [0.0; MAX], lambda: [0.0; MAX] };
-    let size = view.extent(0)[0] as f32;
-    crate::simd::dispatch!(setup(coords, bias, n, size, &mut lanes));
-    let oracle = oracle_sampler(sampler, view.unfilterable(false));
-    let levels = (view.view.mip_count as usize).min(MAX_LEVELS);
-    let taps = Taps::new(view, sampler);
-    let mut planes = Planes { view, sizes: [0; MAX_LEVELS], faces: [[None; 6]; MAX_LEVELS] };
-    for (k, size) in planes.sizes.iter_mut().enumerate().take(levels) {
+    let mut sizes = [0u32; MAX_LEVELS];
+    for (k, size) in sizes.iter_mut().enumerate().take(levels) {
         *size = view.extent(k as u32)[0];
     }
+    let oracle = oracle_sampler(sampler, view.unfilterable(false));
+    // Each thread's scratch, kept: a call clears none of its 12 KiB (every lane below `n` is
+    // written before it is read).
+    thread_local! {
+        static LANES: RefCell<Lanes> = const { RefCell::new(Lanes::new()) };
+    }
+    LANES.with_borrow_mut(|lanes| filter(view, sampler, &oracle, &sizes, levels, coords, bias, active, n, out, lanes));
+    true
+}
+
+/// The lanes' levels filtered into `out` (see [`sample`]), after the lane loops.
+#[allow(clippy::too_many_arguments)]
+fn filter(
+    view: &BoundView<'_>,
+    sampler: &SamplerState,
+    oracle: &Sampler,
+    sizes: &[u32; MAX_LEVELS],
+    levels: usize,
+    coords: [&[u32]; 3],
+    bias: Option<&[u32]>,
+    active: u128,
+    n: usize,
+    out: &mut [&mut [u32]; 4],
+    lanes: &mut Lanes,
+) {
+    crate::simd::dispatch!({
+        setup(coords, bias, n, sizes[0] as f32, lanes);
+        footprints(oracle, levels, sizes, n, lanes);
+    });
+    let taps = Taps::new(view, sampler);
+    let mut planes: [[Option<&[[u32; 4]]>; 6]; MAX_LEVELS] = [[None; 6]; MAX_LEVELS];
     for q in (0..n).step_by(4) {
         if active >> q & 0xf == 0 {
             out.iter_mut().for_each(|o| o[q..q + 4].fill(0));
@@ -63,62 +130,91 @@ pub(super) fn sample(
         for l in q..q + 4 {
             let face = CubeFace::ALL[lanes.face[l] as usize % 6];
             let fst: FaceCoord = (face, lanes.s[l], lanes.t[l]);
-            let (filter, lo, hi, frac) = oracle.select(lanes.lambda[l], levels);
-            let mut at = |level: usize| match filter {
-                FilterMode::Linear => {
-                    planes.bilinear(level, fst).unwrap_or_else(|| taps.cube_level(level as u32, 0, fst, filter))
+            let filter = if lanes.minified[l] { oracle.min_filter } else { oracle.mag_filter };
+            let mut at = |k: usize| {
+                let level = lanes.level[k][l];
+                if filter != FilterMode::Linear || !lanes.interior[k][l] {
+                    return taps.cube_level(level, 0, fst, filter);
                 }
-                FilterMode::Nearest => taps.cube_level(level as u32, 0, fst, filter),
+                // `cube_footprint`'s taps where all four lie on the face, with its weights.
+                let f = face.index();
+                let plane = *planes[level as usize % MAX_LEVELS][f].get_or_insert_with(|| view.plane(level, f as u32));
+                let (i, w) = (lanes.first[k][l] as usize, sizes[level as usize % MAX_LEVELS] as usize);
+                let texel = |i: usize| plane.get(i).copied().unwrap_or([0; 4]).map(f32::from_bits);
+                let (a, b) = (lanes.a[k][l], lanes.b[k][l]);
+                lerp(lerp(texel(i), texel(i + 1), a), lerp(texel(i + w), texel(i + w + 1), a), b)
             };
-            let a = at(lo);
-            let v = if hi == lo || frac == 0.0 { a } else { lerp(a, at(hi), frac) };
+            let a = at(0);
+            let frac = lanes.frac[l];
+            let v = if lanes.level[1][l] == lanes.level[0][l] || frac == 0.0 { a } else { lerp(a, at(1), frac) };
             for (o, v) in out.iter_mut().zip(v) {
                 o[l] = v.to_bits();
             }
         }
     }
-    true
 }
 
-/// Levels a view can have (a 2^15 face has 16).
-const MAX_LEVELS: usize = 16;
-
-/// The view's face planes per level, looked up once per call and only where a lane reads them.
-struct Planes<'v, 'a> {
-    view: &'v BoundView<'a>,
-    sizes: [u32; MAX_LEVELS],
-    faces: [[Option<&'v [[u32; 4]]>; 6]; MAX_LEVELS],
+/// Every lane's levels and filter (`Sampler::select_lane`) and, on each level, the bilinear
+/// footprint of `cube_footprint`: `u = s n - 0.5`, taps at `floor(u)` and the next, weight
+/// `u - floor(u)`, the first tap clamped to `-1..n` (a NaN's to 0, as `as i64` makes it).
+#[inline(always)]
+fn footprints(oracle: &Sampler, levels: usize, sizes: &[u32; MAX_LEVELS], n: usize, lanes: &mut Lanes) {
+    let q = (levels.max(1) - 1) as f32;
+    let n = n.min(MAX);
+    let oracle = *oracle;
+    // One loop per mip filter, so that neither tests it per lane.
+    let Lanes { lambda, minified, frac, level, .. } = &mut *lanes;
+    let mut select = |oracle: &Sampler| {
+        for l in 0..n {
+            let (m, lo, hi, f) = oracle.select_lane(lambda[l], q);
+            minified[l] = m;
+            frac[l] = f;
+            // Whole levels in 0..=q: exact in i32.
+            level[0][l] = lo as i32 as u32;
+            level[1][l] = hi as i32 as u32;
+        }
+    };
+    match oracle.mipmap_filter {
+        MipmapFilterMode::Nearest => select(&Sampler { mipmap_filter: MipmapFilterMode::Nearest, ..oracle }),
+        MipmapFilterMode::Linear => select(&Sampler { mipmap_filter: MipmapFilterMode::Linear, ..oracle }),
+    }
+    let Lanes { s, t, level, a, b, first, interior, .. } = lanes;
+    taps(sizes, s, t, level, a, b, first, interior, n);
 }
 
-impl Planes<'_, '_> {
-    /// `Taps::cube_level`'s linear filter where all four taps lie on the lane's face (`None`
-    /// elsewhere: edges and corners, and levels past the view's): the same footprint, weights and
-    /// nested lerps.
-    #[inline]
-    fn bilinear(&mut self, level: usize, (face, s, t): FaceCoord) -> Option<[f32; 4]> {
-        let n = *self.sizes.get(level)?;
-        if n == 0 {
-            return None;
+/// `footprints`' lane loop over each lane's two levels, the arrays apart (see [`lod`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn taps(
+    sizes: &[u32; MAX_LEVELS],
+    s: &[f32; MAX],
+    t: &[f32; MAX],
+    level: &[[u32; MAX]; 2],
+    a: &mut [[f32; MAX]; 2],
+    b: &mut [[f32; MAX]; 2],
+    first: &mut [[u32; MAX]; 2],
+    interior: &mut [[bool; MAX]; 2],
+    n: usize,
+) {
+    for k in 0..2 {
+        for l in 0..n.min(MAX) {
+            let size = sizes[level[k][l] as usize % MAX_LEVELS];
+            let (nf, last) = (size as f32, size as f32 - 1.0);
+            let u = s[l] * nf - 0.5;
+            let v = t[l] * nf - 0.5;
+            let fu = floor_lane(u);
+            let fv = floor_lane(v);
+            a[k][l] = filter_weight(u, fu);
+            b[k][l] = filter_weight(v, fv);
+            let index = |f: f32| if f.is_nan() { 0.0 } else { f.max(-1.0).min(last) };
+            let (i0, j0) = (index(fu), index(fv));
+            interior[k][l] = (size > 0) & (i0 >= 0.0) & (j0 >= 0.0) & (i0 + 1.0 <= last) & (j0 + 1.0 <= last);
+            // Whole numbers in -1..n, each exact in f32 and i32 (n <= 2^15); the index in integers.
+            // SAFETY: `index` gives no NaN and nothing outside -1..n, so each is in i32's range.
+            let (i, j) =
+                unsafe { (i0.max(0.0).to_int_unchecked::<i32>() as u32, j0.max(0.0).to_int_unchecked::<i32>() as u32) };
+            first[k][l] = j.wrapping_mul(size).wrapping_add(i);
         }
-        let (size, nf) = (i64::from(n), n as f32);
-        let u = s * nf - 0.5;
-        let v = t * nf - 0.5;
-        let fu = floor(u);
-        let fv = floor(v);
-        let a = filter_weight(u, fu);
-        let b = filter_weight(v, fv);
-        let i0 = (fu as i64).clamp(-1, size - 1);
-        let j0 = (fv as i64).clamp(-1, size - 1);
-        if !(i0 >= 0 && j0 >= 0 && i0 + 1 < size && j0 + 1 < size) {
-            return None;
-        }
-        let k = face.index();
-        let plane = *self.faces[level][k].get_or_insert_with(|| self.view.plane(level as u32, k as u32));
-        let (w, i, j) = (n as usize, i0 as usize, j0 as usize);
-        let (r0, r1) = (j * w + i, (j + 1) * w + i);
-        let texel = |i: usize| plane.get(i).copied().unwrap_or([0; 4]).map(f32::from_bits);
-        let [t00, t10, t01, t11] = [texel(r0), texel(r0 + 1), texel(r1), texel(r1 + 1)];
-        Some(lerp(lerp(t00, t10, a), lerp(t01, t11, a), b))
     }
 }
 
@@ -126,12 +222,17 @@ impl Planes<'_, '_> {
 /// as `sample_quad` computes them, over whole arrays (loops with no branches, so that they vectorise).
 #[inline(always)]
 fn setup(coords: [&[u32]; 3], bias: Option<&[u32]>, n: usize, size: f32, out: &mut Lanes) {
-    let mut d = [[[0.0f32; MAX]; 3]; 2];
-    let v = coords.map(|c| -> [f32; MAX] { std::array::from_fn(|l| f32::from_bits(c.get(l).copied().unwrap_or(0))) });
-    let extra: [f32; MAX] = match bias {
-        Some(b) => std::array::from_fn(|l| f32::from_bits(b.get(l).copied().unwrap_or(0))),
-        None => [0.0; MAX],
-    };
+    let n = n.min(MAX);
+    for (x, c) in out.x.iter_mut().zip(coords) {
+        for (x, &c) in x[..n].iter_mut().zip(c) {
+            *x = f32::from_bits(c);
+        }
+    }
+    match bias {
+        Some(b) => out.extra[..n].iter_mut().zip(b).for_each(|(e, &b)| *e = f32::from_bits(b)),
+        None => out.extra[..n].fill(0.0),
+    }
+    let Lanes { x: v, d, extra, .. } = out;
     for q in (0..n).step_by(4) {
         for (k, c) in v.iter().enumerate() {
             let quad = [c[q], c[q + 1], c[q + 2], c[q + 3]];
@@ -139,8 +240,26 @@ fn setup(coords: [&[u32]; 3], bias: Option<&[u32]>, n: usize, size: f32, out: &m
             d[1][k][q..q + 4].copy_from_slice(&dpdy_fine(quad));
         }
     }
-    let n = n.min(MAX);
-    for l in 0..n {
+    let Lanes { face, s, t, lambda, .. } = out;
+    lod(v, d, extra, face, s, t, lambda, n, size);
+}
+
+/// `setup`'s lane loop: the arrays as separate arguments, so that the compiler knows they do not
+/// overlap and vectorises it (references inside a tuple or struct carry no such promise).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn lod(
+    v: &[[f32; MAX]; 3],
+    d: &[[[f32; MAX]; 3]; 2],
+    extra: &[f32; MAX],
+    face: &mut [u32; MAX],
+    s: &mut [f32; MAX],
+    t: &mut [f32; MAX],
+    lambda: &mut [f32; MAX],
+    n: usize,
+    size: f32,
+) {
+    for l in 0..n.min(MAX) {
         let (x, y, z) = (v[0][l], v[1][l], v[2][l]);
         let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
         // select_face's cases as selects.
@@ -159,15 +278,15 @@ fn setup(coords: [&[u32]; 3], bias: Option<&[u32]>, n: usize, size: f32, out: &m
         let sc = if (zmaj && neg) || (xmaj && !neg) { -sc } else { sc };
         let tc = if ymaj { z } else { y };
         let tc = if !ymaj || neg { -tc } else { tc };
-        out.face[l] = if zmaj {
+        face[l] = if zmaj {
             4
         } else if ymaj {
             2
         } else {
             0
         } + u32::from(neg);
-        out.s[l] = (sc / ma) * 0.5 + 0.5;
-        out.t[l] = (tc / ma) * 0.5 + 0.5;
+        s[l] = (sc / ma) * 0.5 + 0.5;
+        t[l] = (tc / ma) * 0.5 + 0.5;
         // The face's axes (`CubeFace::axes`): the major component with its sign, then s's and t's.
         let ms = if neg { -1.0 } else { 1.0 };
         // s runs against x on -Z, against z on +X; t with z on +Y only.
@@ -187,6 +306,6 @@ fn setup(coords: [&[u32]; 3], bias: Option<&[u32]>, n: usize, size: f32, out: &m
         };
         let ([a, b, c], [e, f, g]) = (axes(&d[0]), axes(&d[1]));
         let r = cube_lod_scale(ma, sc, tc, [a, b, c, e, f, g], size);
-        out.lambda[l] = 0.5 * log2_lane(r) + extra[l];
+        lambda[l] = 0.5 * log2_lane(r) + extra[l];
     }
 }
