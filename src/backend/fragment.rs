@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use crate::backend::coverage::row_span;
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
+use crate::backend::weights::RunLanes;
 use crate::backend::{formats, texture};
 use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::Triangle;
@@ -78,7 +79,7 @@ pub(crate) fn raster_bands<const N: usize>(
 struct Scratch {
     inv: Invocations,
     quads: Vec<(u32, u32, u8)>,
-    lane: Vec<Lane>,
+    lane: Box<RunLanes>,
 }
 
 /// One triangle within one band: rows of quads, up to [`FRAGMENT_QUADS`] at a time.
@@ -137,20 +138,6 @@ fn raster_triangle<const N: usize>(
     }
 }
 
-/// Barycentrics of pixel (x, y): screen-space `b1, b2` and perspective-correct `w1, w2`, the depth
-/// and the interpolated `1 / w`, in the oracle's operations and order (`pipeline::batch`).
-#[inline]
-fn weights<V>(tri: &Triangle<V>, x: u32, y: u32) -> ([f32; 2], [f32; 2], f32, f32) {
-    let e = tri.edges.map(|e| e.at(i64::from(x), i64::from(y)));
-    let b = e.map(|e| crate::math::i64_to_f32(e) * tri.inv_area);
-    let z = tri.z0 + b[1] * tri.dz1 + b[2] * tri.dz2;
-    let p0 = b[0] * tri.inv_w[0];
-    let p1 = b[1] * tri.inv_w[1];
-    let p2 = b[2] * tri.inv_w[2];
-    let sum = p0 + p1 + p2;
-    ([b[1], b[2]], [p1 / sum, p2 / sum], z, sum)
-}
-
 #[allow(clippy::too_many_arguments)]
 fn shade_quads<const N: usize>(
     p: &PipelineDraw<'_>,
@@ -175,19 +162,14 @@ fn shade_quads<const N: usize>(
     // the default range 0..1 that is the oracle's clamp to [0, 1] to the bit (`0 + z * 1` is `z`,
     // but for -0, which clamps to 0 either way).
     let Scratch { inv, quads, lane, .. } = scratch;
-    lane.clear();
-    for &(qx, qy, _) in quads.iter() {
-        for i in 0..4u32 {
-            let (b, w, z, inv_w) = weights(tri, qx + (i & 1), qy + (i >> 1));
-            let z = if bias != 0.0 { z + bias } else { z };
-            let z = clamp_depth(lo + z * (hi - lo), lo, hi);
-            let z = match depth_format {
-                Some(f) => quantize_depth(f, z),
-                None => z,
-            };
-            lane.push(Lane { b, w, z, inv_w });
+    lane.compute(tri, quads, |z| {
+        let z = if bias != 0.0 { z + bias } else { z };
+        let z = clamp_depth(lo + z * (hi - lo), lo, hi);
+        match depth_format {
+            Some(f) => quantize_depth(f, z),
+            None => z,
         }
-    }
+    });
     // The early depth test where the fragment stage can neither write depth nor discard: then
     // testing first cannot be seen. Lanes that fail become helpers; quads left with none are dropped.
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
@@ -200,19 +182,19 @@ fn shade_quads<const N: usize>(
                 if mask & (1 << i) != 0 {
                     let idx = index(qx, qy, i, band.y0, width);
                     let stored = texture::decode_depth(*format, &bytes[idx * bpp..idx * bpp + bpp]);
-                    if !passes(compare, lane[4 * k + i].z, stored) {
+                    if !passes(compare, lane.z[4 * k + i], stored) {
                         mask &= !(1 << i);
                     }
                 }
             }
             if mask != 0 {
                 quads[kept] = (qx, qy, mask);
-                lane.copy_within(4 * k..4 * k + 4, 4 * kept);
+                lane.move_quad(4 * k, 4 * kept);
                 kept += 1;
             }
         }
         quads.truncate(kept);
-        lane.truncate(4 * kept);
+        lane.len = 4 * kept;
         if kept == 0 {
             return;
         }
@@ -241,8 +223,9 @@ fn shade_quads<const N: usize>(
                 for c in 0..n {
                     let j = first + c;
                     let (v0, d1, d2) = (tri.v0.component(j), tri.dv1.component(j), tri.dv2.component(j));
-                    for (out, l) in values[c * lanes..(c + 1) * lanes].iter_mut().zip(lane.iter()) {
-                        let (w1, w2) = if perspective { (l.w[0], l.w[1]) } else { (l.b[0], l.b[1]) };
+                    let [w1, w2] = if perspective { &lane.w } else { &lane.b };
+                    let out = &mut values[c * lanes..(c + 1) * lanes];
+                    for ((out, &w1), &w2) in out.iter_mut().zip(&w1[..lanes]).zip(&w2[..lanes]) {
                         *out = (v0 + w1 * d1 + w2 * d2).to_bits();
                     }
                 }
@@ -255,10 +238,15 @@ fn shade_quads<const N: usize>(
             FragmentSource::Position => {
                 for (k, &(qx, qy, _)) in quads.iter().enumerate() {
                     for i in 0..4usize {
-                        let l = &lane[4 * k + i];
-                        let v = [(qx + (i as u32 & 1)) as f32 + 0.5, (qy + (i as u32 >> 1)) as f32 + 0.5, l.z, l.inv_w];
+                        let l = 4 * k + i;
+                        let v = [
+                            (qx + (i as u32 & 1)) as f32 + 0.5,
+                            (qy + (i as u32 >> 1)) as f32 + 0.5,
+                            lane.z[l],
+                            lane.inv_w[l],
+                        ];
                         for c in 0..n.min(4) {
-                            values[c * lanes + 4 * k + i] = v[c].to_bits();
+                            values[c * lanes + l] = v[c].to_bits();
                         }
                     }
                 }
@@ -272,15 +260,6 @@ fn shade_quads<const N: usize>(
     write_lanes(p, inputs, quads, lane, Some(&*inv), band, width);
 }
 
-/// A lane's barycentrics (screen-space and perspective-correct), depth and interpolated `1 / w`.
-#[derive(Clone, Copy, Debug, Default)]
-struct Lane {
-    b: [f32; 2],
-    w: [f32; 2],
-    z: f32,
-    inv_w: f32,
-}
-
 /// Late tests and the writes: depth lane by lane in quad order (after `frag_depth` where the stage
 /// writes it), then each target's blend and write for the lanes that passed. The lanes of a run are
 /// distinct pixels, so writing target by target changes no byte.
@@ -288,14 +267,14 @@ fn write_lanes(
     p: &PipelineDraw<'_>,
     inputs: &DrawInputs<'_>,
     quads: &[(u32, u32, u8)],
-    lane: &[Lane],
+    lane: &RunLanes,
     shaded: Option<&Invocations>,
     band: &mut Band<'_>,
     width: u32,
 ) {
     let (lo, hi) = inputs.depth_range;
     let depth_format = band.depth.as_ref().map(|d| d.0);
-    let lanes = lane.len();
+    let lanes = lane.len;
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
@@ -311,7 +290,7 @@ fn write_lanes(
                 continue;
             }
             let idx = index(qx, qy, i, band.y0, width);
-            let mut z = lane[l].z;
+            let mut z = lane.z[l];
             if let Some(d) = depth_output {
                 // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
                 // fragment depth), then stored in the attachment's format.

@@ -33,6 +33,7 @@ pub(crate) mod shader;
 mod shared;
 pub(crate) mod texture;
 mod vertex;
+mod weights;
 
 use crate::RasterConfig;
 

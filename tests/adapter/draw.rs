@@ -284,3 +284,43 @@ fn flat_and_linear_interpolation() {
     }
     assert!(linear_differs, "perspective-correct and linear differ where w varies");
 }
+
+/// `@builtin(position)` in the fragment stage is the pixel centre, the depth and the interpolated
+/// `1 / w` (WGSL "position" built-in: its w is 1/w of the clip position), here where w varies.
+#[test]
+fn the_fragment_position_is_the_centre_depth_and_one_over_w() {
+    let wgsl = r#"
+    struct Out { @builtin(position) pos: vec4<f32>, @location(0) v: f32 }
+    @vertex fn vs(@location(0) p: vec4<f32>, @location(1) v: f32) -> Out { return Out(p, v); }
+    @fragment fn fs(i: Out) -> @location(0) vec4<f32> { return i.pos; }"#;
+    let v = [[-1.0, -1.0, 0.5, 1.0, 0.0], [12.0, -4.0, 2.0, 4.0, 0.0], [-1.0, 3.0, 0.5, 1.0, 0.0]];
+    let (device, queue) = device();
+    let draw = Draw {
+        wgsl,
+        vertices: &v,
+        size: (16, 16),
+        format: wgpu::TextureFormat::Rgba32Float,
+        bpp: 16,
+        primitive: Default::default(),
+        blend: None,
+    };
+    let bytes = draw.run(&device, &queue);
+    let win = |v: [f32; 5]| ((v[0] / v[3] + 1.0) as f64 * 8.0, (1.0 - v[1] / v[3]) as f64 * 8.0);
+    let (a, b, c) = (win(v[0]), win(v[1]), win(v[2]));
+    let area = (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1);
+    for y in 0..16 {
+        for x in 0..16 {
+            let t = &bytes[(y * 16 + x) * 16..][..16];
+            let p: [f32; 4] = std::array::from_fn(|c| f32::from_le_bytes(t[4 * c..4 * c + 4].try_into().unwrap()));
+            assert_eq!((p[0], p[1]), (x as f32 + 0.5, y as f32 + 0.5), "the centre of ({x}, {y})");
+            let (sx, sy) = (x as f64 + 0.5, y as f64 + 0.5);
+            let l1 = ((sx - a.0) * (c.1 - a.1) - (c.0 - a.0) * (sy - a.1)) / area;
+            let l2 = ((b.0 - a.0) * (sy - a.1) - (sx - a.0) * (b.1 - a.1)) / area;
+            let l = [1.0 - l1 - l2, l1, l2];
+            let inv_w: f64 = (0..3).map(|k| l[k] / f64::from(v[k][3])).sum();
+            let z: f64 = (0..3).map(|k| l[k] * f64::from(v[k][2] / v[k][3])).sum();
+            assert!((f64::from(p[3]) - inv_w).abs() < 1e-5, "1/w at ({x}, {y}): {} against {inv_w}", p[3]);
+            assert!((f64::from(p[2]) - z).abs() < 1e-5, "depth at ({x}, {y}): {} against {z}", p[2]);
+        }
+    }
+}
