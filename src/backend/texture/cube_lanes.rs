@@ -164,22 +164,41 @@ fn footprints(oracle: &Sampler, levels: usize, sizes: &[u32; MAX_LEVELS], n: usi
     let oracle = *oracle;
     // One loop per mip filter, so that neither tests it per lane.
     let Lanes { lambda, minified, frac, level, .. } = &mut *lanes;
-    let mut select = |oracle: &Sampler| {
-        for l in 0..n {
-            let (m, lo, hi, f) = oracle.select_lane(lambda[l], q);
-            minified[l] = m;
-            frac[l] = f;
-            // Whole levels in 0..=q: exact in i32.
-            level[0][l] = lo as i32 as u32;
-            level[1][l] = hi as i32 as u32;
-        }
-    };
+    // One loop per mip filter, so that neither tests it per lane.
     match oracle.mipmap_filter {
-        MipmapFilterMode::Nearest => select(&Sampler { mipmap_filter: MipmapFilterMode::Nearest, ..oracle }),
-        MipmapFilterMode::Linear => select(&Sampler { mipmap_filter: MipmapFilterMode::Linear, ..oracle }),
+        MipmapFilterMode::Nearest => {
+            let o = Sampler { mipmap_filter: MipmapFilterMode::Nearest, ..oracle };
+            select(&o, q, lambda, minified, frac, level, n);
+        }
+        MipmapFilterMode::Linear => {
+            let o = Sampler { mipmap_filter: MipmapFilterMode::Linear, ..oracle };
+            select(&o, q, lambda, minified, frac, level, n);
+        }
     }
     let Lanes { s, t, level, a, b, first, interior, .. } = lanes;
     taps(sizes, s, t, level, a, b, first, interior, n);
+}
+
+/// `footprints`' first lane loop: each lane's levels (not a closure: a closure would be compiled
+/// apart from its caller's SIMD level).
+#[inline(always)]
+fn select(
+    oracle: &Sampler,
+    q: f32,
+    lambda: &[f32; MAX],
+    minified: &mut [bool; MAX],
+    frac: &mut [f32; MAX],
+    level: &mut [[u32; MAX]; 2],
+    n: usize,
+) {
+    for l in 0..n.min(MAX) {
+        let (m, lo, hi, f) = oracle.select_lane(lambda[l], q);
+        minified[l] = m;
+        frac[l] = f;
+        // Whole levels in 0..=q: exact in i32.
+        level[0][l] = lo as i32 as u32;
+        level[1][l] = hi as i32 as u32;
+    }
 }
 
 /// `footprints`' lane loop over each lane's two levels, the arrays apart (see [`lod`]).
