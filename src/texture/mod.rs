@@ -8,6 +8,7 @@ pub(crate) mod sampler;
 mod texture2d;
 
 pub use crate::color::{f32_to_unorm8, linear_to_srgb8, round_to_f16, srgb8_to_linear, unorm8_to_f32};
+#[cfg(feature = "backend")]
 pub(crate) use sampler::log2_lane;
 pub use sampler::{lod_from_derivatives, log2, log2_x4};
 pub use sampler::{AddressMode, FilterMode, MipmapFilterMode, Sampler};
