@@ -555,23 +555,6 @@ mod tests {
         }
     }
 
-    /// A rectangle's hull stands for its texels only where every end is finite: otherwise the caller
-    /// filters cell by cell, where a zero weight turns an infinite end into NaN (IEEE 0 * inf), a
-    /// result a conformant filter may give; a hull of [0.5, inf] would not allow it.
-    #[test]
-    fn a_rectangle_with_an_end_not_finite_has_no_hull() {
-        let point = I { lo: 0.25, hi: 0.25 };
-        for odd in [I { lo: 0.5, hi: f64::INFINITY }, I { lo: f64::NEG_INFINITY, hi: 0.5 }, I { lo: f64::NAN, hi: 0.5 }]
-        {
-            let mut faces: [Vec<Range4>; 6] = std::array::from_fn(|_| vec![[point; 4]; 16]);
-            faces[2][4 * 2 + 1][1] = odd;
-            let cube = RangeCube::new(4, faces, 1, TextureFormat::Rgba32Float);
-            assert!(cube.rect_hull(0, CubeFace::PositiveY, [0, 3], [0, 3]).is_none(), "{odd:?} inside");
-            assert!(cube.rect_hull(0, CubeFace::PositiveY, [2, 3], [0, 3]).is_some(), "{odd:?} outside");
-            assert!(cube.level_hull(0).is_none(), "{odd:?} on the level");
-        }
-    }
-
     #[test]
     fn ties_allow_every_face_that_may_be_largest() {
         let faces = |r, e| candidate_faces(r, e).collect::<Vec<_>>();

@@ -21,6 +21,8 @@
 mod bilinear;
 mod blend;
 mod cube;
+#[cfg(test)]
+mod cube_tests;
 mod formats;
 mod frame;
 mod geometry;

@@ -1,0 +1,67 @@
+//! The cube lookup's rules that the mutation run found unguarded (`verdict/cube.rs`): the texel
+//! hull's finiteness and the face coordinates' box (docs/DESIGN.md §11.2).
+
+use glam::DVec3;
+
+use super::cube::{candidate_faces, face_coords, CubeTexels, RangeCube};
+use super::interval::I;
+use super::lookup::{face_row, FaceRow, Range4};
+use super::precision::{ulp_bits, Precision};
+use crate::cube::CubeFace;
+use crate::pipeline::target::TextureFormat;
+
+/// A rectangle's hull stands for its texels only where every end is finite: otherwise the caller
+/// filters cell by cell, where a zero weight turns an infinite end into NaN (IEEE 0 * inf), a
+/// result a conformant filter may give; a hull of [0.5, inf] would not allow it.
+#[test]
+fn a_rectangle_with_an_end_not_finite_has_no_hull() {
+    let point = I { lo: 0.25, hi: 0.25 };
+    for odd in [I { lo: 0.5, hi: f64::INFINITY }, I { lo: f64::NEG_INFINITY, hi: 0.5 }, I { lo: f64::NAN, hi: 0.5 }] {
+        let mut faces: [Vec<Range4>; 6] = std::array::from_fn(|_| vec![[point; 4]; 16]);
+        faces[2][4 * 2 + 1][1] = odd;
+        let cube = RangeCube::new(4, faces, 1, TextureFormat::Rgba32Float);
+        assert!(cube.rect_hull(0, CubeFace::PositiveY, [0, 3], [0, 3]).is_none(), "{odd:?} inside");
+        assert!(cube.rect_hull(0, CubeFace::PositiveY, [2, 3], [0, 3]).is_some(), "{odd:?} outside");
+        assert!(cube.level_hull(0).is_none(), "{odd:?} on the level");
+    }
+}
+
+/// The face coordinates over a direction's error box are exactly the extremes of `c / m` over
+/// the box's corners (each of `c / m`'s partial derivatives keeps its sign there), widened by
+/// the coordinate slack: no tighter, which would reject a conformant lookup whose major
+/// component was off by the error, and no looser.
+#[test]
+fn face_coordinates_are_the_boxs_extremes_plus_the_slack() {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let p = Precision::VULKAN_CORE;
+    let slack = ulp_bits(p.coord_bits);
+    for _ in 0..5_000 {
+        let r = DVec3::new(unit(), unit(), unit());
+        let e = 0.2 * unit().abs() * r.abs().max_element();
+        for face in candidate_faces(r, e) {
+            let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
+            let a = r.to_array();
+            let m = [(a[ma].abs() - e).max(f64::MIN_POSITIVE), a[ma].abs() + e];
+            let got = face_coords(face, r, e, &p);
+            for (k, c) in [(0, s_sign * a[s_axis]), (1, t_sign * a[t_axis])] {
+                let q = [c - e, c + e].into_iter().flat_map(|c| m.map(|m| c / m));
+                let (lo, hi) = q.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), q| (l.min(q), h.max(q)));
+                let want = [(lo + 1.0) * 0.5 - slack, (hi + 1.0) * 0.5 + slack];
+                for end in 0..2 {
+                    let off = (got[k][end] - want[end]).abs();
+                    assert!(
+                        off <= 1e-12 * (1.0 + want[end].abs()),
+                        "{face:?} {r} +- {e}: {:?} against {want:?}",
+                        got[k]
+                    );
+                }
+            }
+        }
+    }
+}
