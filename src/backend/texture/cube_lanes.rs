@@ -13,6 +13,7 @@ use crate::backend::shader::{SamplerState, ViewDimension};
 use crate::cube::{cube_lod_scale, CubeFace};
 use crate::math::{filter_weight, floor_lane};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
+use crate::simd::Level;
 use crate::texture::{log2_lane, FilterMode, MipmapFilterMode, Sampler};
 
 /// The most lanes one call takes (the interpreter's run).
@@ -122,10 +123,24 @@ fn filter(
     });
     let taps = Taps::new(view, sampler);
     let mut planes: [[Option<&[[u32; 4]]>; 6]; MAX_LEVELS] = [[None; 6]; MAX_LEVELS];
-    for q in (0..n).step_by(4) {
+    let simd = crate::simd::level();
+    let mut q = 0;
+    while q < n {
         if active >> q & 0xf == 0 {
             out.iter_mut().for_each(|o| o[q..q + 4].fill(0));
+            q += 4;
             continue;
+        }
+        // Two active quads whose eight lanes read one plane per level: their taps gathered.
+        #[cfg(target_arch = "x86_64")]
+        if q + 8 <= n && active >> (q + 4) & 0xf != 0 && matches!(simd, Level::Avx2 | Level::Avx512) {
+            if let Some(group) = gather::Group::of(lanes, oracle, q, sizes, view, &mut planes) {
+                // SAFETY: the CPU has AVX2 (its level is at least that); `Group::of` checked every
+                // index the gathers read.
+                unsafe { group.filter(lanes, q, out) };
+                q += 8;
+                continue;
+            }
         }
         for l in q..q + 4 {
             let face = CubeFace::ALL[lanes.face[l] as usize % 6];
@@ -151,6 +166,7 @@ fn filter(
                 o[l] = v.to_bits();
             }
         }
+        q += 4;
     }
 }
 
@@ -326,5 +342,97 @@ fn lod(
         let ([a, b, c], [e, f, g]) = (axes(&d[0]), axes(&d[1]));
         let r = cube_lod_scale(ma, sc, tc, [a, b, c, e, f, g], size);
         lambda[l] = 0.5 * log2_lane(r) + extra[l];
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod gather {
+    use std::arch::x86_64::*;
+
+    use super::{BoundView, CubeFace, FilterMode, Lanes, Sampler, MAX_LEVELS};
+
+    /// Eight lanes (two quads) that filter linearly from one face plane on their first level, and
+    /// either all blend a second level, read from one plane too, or none does; every tap inside
+    /// its plane.
+    pub(super) struct Group<'v> {
+        planes: [(&'v [[u32; 4]], i32); 2],
+        second: bool,
+    }
+
+    impl<'v> Group<'v> {
+        /// The group at lanes `q..q + 8`, where they qualify.
+        pub(super) fn of(
+            lanes: &Lanes,
+            oracle: &Sampler,
+            q: usize,
+            sizes: &[u32; MAX_LEVELS],
+            view: &'v BoundView<'_>,
+            planes: &mut [[Option<&'v [[u32; 4]]>; 6]; MAX_LEVELS],
+        ) -> Option<Self> {
+            let r = q..q + 8;
+            let face = lanes.face[q];
+            let linear = |l: usize| {
+                let f = if lanes.minified[l] { oracle.min_filter } else { oracle.mag_filter };
+                f == FilterMode::Linear
+            };
+            let blends = |l: usize| lanes.level[1][l] != lanes.level[0][l] && lanes.frac[l] != 0.0;
+            let second = blends(q);
+            let ks = if second { 0..2 } else { 0..1 };
+            if !r.clone().all(|l| lanes.face[l] == face && linear(l) && blends(l) == second) {
+                return None;
+            }
+            let mut out = [(&[][..], 0); 2];
+            for k in ks {
+                let level = lanes.level[k][q];
+                if !r.clone().all(|l| lanes.level[k][l] == level && lanes.interior[k][l]) {
+                    return None;
+                }
+                let size = sizes[level as usize % MAX_LEVELS] as usize;
+                let f = CubeFace::ALL[face as usize % 6].index();
+                let plane = *planes[level as usize % MAX_LEVELS][f].get_or_insert_with(|| view.plane(level, f as u32));
+                // Every tap inside the plane, and every channel's offset (4 per texel) in i32.
+                let last = r.clone().map(|l| lanes.first[k][l] as usize).max()? + size + 1;
+                if last >= plane.len() || 4 * plane.len() > i32::MAX as usize {
+                    return None;
+                }
+                out[k] = (plane, size as i32);
+            }
+            Some(Group { planes: out, second })
+        }
+
+        /// `filter`'s per-lane loop for the group's eight lanes: the same taps, weights and nested
+        /// lerps, eight lanes an instruction (separate multiplies and adds: no FMA).
+        ///
+        /// # Safety
+        /// AVX2; the group from [`Group::of`] on these `lanes` at `q`.
+        #[target_feature(enable = "avx2")]
+        pub(super) unsafe fn filter(&self, lanes: &Lanes, q: usize, out: &mut [&mut [u32]; 4]) {
+            let lerp = |x: __m256, y: __m256, w: __m256| _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), w));
+            let level = |k: usize| -> [__m256; 4] {
+                let (plane, w) = self.planes[k];
+                let base = plane.as_ptr().cast::<f32>();
+                // SAFETY (loads): q + 8 <= MAX lanes; the gathers' indices were checked by `of`.
+                let first = _mm256_slli_epi32::<2>(_mm256_loadu_si256(lanes.first[k].as_ptr().add(q).cast()));
+                let below = _mm256_add_epi32(first, _mm256_set1_epi32(4 * w));
+                let four = _mm256_set1_epi32(4);
+                let idx = [first, _mm256_add_epi32(first, four), below, _mm256_add_epi32(below, four)];
+                let (a, b) = (_mm256_loadu_ps(lanes.a[k].as_ptr().add(q)), _mm256_loadu_ps(lanes.b[k].as_ptr().add(q)));
+                std::array::from_fn(|c| {
+                    let [t00, t10, t01, t11] = idx.map(|i| _mm256_i32gather_ps::<4>(base.add(c), i));
+                    lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)
+                })
+            };
+            let mut v = level(0);
+            if self.second {
+                let frac = _mm256_loadu_ps(lanes.frac.as_ptr().add(q));
+                let hi = level(1);
+                for c in 0..4 {
+                    v[c] = lerp(v[c], hi[c], frac);
+                }
+            }
+            for (o, v) in out.iter_mut().zip(v) {
+                _mm256_storeu_si256(o.as_mut_ptr().add(q).cast(), _mm256_castps_si256(v));
+            }
+        }
     }
 }

@@ -369,20 +369,27 @@ fn cube_lanes_are_sample_quad_bit_for_bit() {
                             let lanes = 4 * (1 + r.next() as usize % 32);
                             let mut coords = [[0u32; 128]; 3];
                             let mut bias = [0u32; 128];
+                            // Half the runs sweep a direction along a face, as a sky's quads do (neighbours
+                            // reading one plane: the AVX2 gathers' case); the others jump about.
+                            let sweep = run >= 3;
+                            let start = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
+                            let (step, sweep_scale) = (r.range(-0.02, 0.02), r.range(-9.0, -2.0).exp2());
                             for q in (0..lanes).step_by(4) {
                                 let mut c = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
-                                if q % 8 == 0 {
+                                if sweep {
+                                    c = [start[0] + step * q as f32, start[1], start[2]];
+                                } else if q % 8 == 0 {
                                     let (a, b) = ((q / 8) % 3, (q / 8 + 1) % 3);
                                     c[a] = c[a].signum() * r.range(0.97, 1.03);
                                     if q % 16 == 0 {
                                         c[b] = c[b].signum() * r.range(0.97, 1.03);
                                     }
                                 }
-                                let scale = r.range(-9.0, 1.0).exp2();
+                                let scale = if sweep { sweep_scale } else { r.range(-9.0, 1.0).exp2() };
                                 let dx: [f32; 3] = std::array::from_fn(|_| r.range(-1.0, 1.0) * scale);
                                 let dy: [f32; 3] = std::array::from_fn(|_| r.range(-1.0, 1.0) * scale);
                                 let mut quad = quad(c, dx, dy);
-                                if r.next().is_multiple_of(9) {
+                                if !sweep && r.next().is_multiple_of(9) {
                                     let v = specials[r.next() as usize % specials.len()];
                                     quad[r.next() as usize % 4][r.next() as usize % 3] = v;
                                 }
