@@ -235,6 +235,38 @@ fn culling_and_front_facing_follow_the_winding() {
     assert_eq!(run(&cw, cw_front), [0, 255, 0, 255], "FrontFace::Cw makes it front");
 }
 
+/// `wgsl` drawn over a 16 x 16 `rgba32float` target from vertices `(x, y, z, w, v)`: each pixel's
+/// four floats.
+fn draw_16_float(wgsl: &str, vertices: &[[f32; 5]]) -> impl Fn(usize, usize) -> [f32; 4] {
+    let (device, queue) = device();
+    let draw = Draw {
+        wgsl,
+        vertices,
+        size: (16, 16),
+        format: wgpu::TextureFormat::Rgba32Float,
+        bpp: 16,
+        primitive: Default::default(),
+        blend: None,
+    };
+    let bytes = draw.run(&device, &queue);
+    move |x, y| {
+        let t = &bytes[(y * 16 + x) * 16..][..16];
+        std::array::from_fn(|c| f32::from_le_bytes(t[4 * c..4 * c + 4].try_into().unwrap()))
+    }
+}
+
+/// The screen-space barycentrics of pixel (x, y)'s centre in triangle `v` on a 16 x 16 target, in
+/// f64: the weights of vertices 0, 1 and 2.
+fn screen_weights(v: &[[f32; 5]; 3], x: usize, y: usize) -> [f64; 3] {
+    let (sx, sy) = (x as f64 + 0.5, y as f64 + 0.5);
+    let win = |v: [f32; 5]| ((v[0] / v[3] + 1.0) as f64 * 8.0, (1.0 - v[1] / v[3]) as f64 * 8.0);
+    let (a, b, c) = (win(v[0]), win(v[1]), win(v[2]));
+    let area = (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1);
+    let l1 = ((sx - a.0) * (c.1 - a.1) - (c.0 - a.0) * (sy - a.1)) / area;
+    let l2 = ((b.0 - a.0) * (sy - a.1) - (sx - a.0) * (b.1 - a.1)) / area;
+    [1.0 - l1 - l2, l1, l2]
+}
+
 /// Flat inputs are the provoking (first) vertex's, bit for bit; linear ones are screen-space
 /// interpolation, which differs from perspective-correct where w varies.
 #[test]
@@ -250,33 +282,14 @@ fn flat_and_linear_interpolation() {
     @fragment fn fs(i: Out) -> @location(0) vec4<f32> { return vec4<f32>(i.f, i.l, i.p, 1.0); }"#;
     // One triangle over the whole 16 x 16 target, w 1 at the left and 4 at the right.
     let v = [[-1.0, -1.0, 0.5, 1.0, 0.25], [12.0, -4.0, 2.0, 4.0, 1.0], [-1.0, 3.0, 0.5, 1.0, 0.5]];
-    let (device, queue) = device();
-    let draw = Draw {
-        wgsl,
-        vertices: &v,
-        size: (16, 16),
-        format: wgpu::TextureFormat::Rgba32Float,
-        bpp: 16,
-        primitive: Default::default(),
-        blend: None,
-    };
-    let bytes = draw.run(&device, &queue);
-    let px = |x: usize, y: usize| -> [f32; 4] {
-        let t = &bytes[(y * 16 + x) * 16..][..16];
-        std::array::from_fn(|c| f32::from_le_bytes(t[4 * c..4 * c + 4].try_into().unwrap()))
-    };
+    let px = draw_16_float(wgsl, &v);
     let mut linear_differs = false;
     for y in 0..16 {
         for x in 0..16 {
             let [f, l, p, _] = px(x, y);
             assert_eq!(f.to_bits(), 0.25f32.to_bits(), "flat at ({x}, {y})");
             // Screen-space barycentrics in f64 for the linear input.
-            let (sx, sy) = (x as f64 + 0.5, y as f64 + 0.5);
-            let win = |v: [f32; 5]| ((v[0] / v[3] + 1.0) as f64 * 8.0, (1.0 - v[1] / v[3]) as f64 * 8.0);
-            let (a, b, c) = (win(v[0]), win(v[1]), win(v[2]));
-            let area = (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1);
-            let l1 = ((sx - a.0) * (c.1 - a.1) - (c.0 - a.0) * (sy - a.1)) / area;
-            let l2 = ((b.0 - a.0) * (sy - a.1) - (sx - a.0) * (b.1 - a.1)) / area;
+            let [_, l1, l2] = screen_weights(&v, x, y);
             let expected = 0.25 + l1 * 0.75 + l2 * 0.25;
             assert!((f64::from(l) - expected).abs() < 1e-5, "linear at ({x}, {y}): {l} against {expected}");
             linear_differs |= (l - p).abs() > 1e-3;
@@ -294,29 +307,12 @@ fn the_fragment_position_is_the_centre_depth_and_one_over_w() {
     @vertex fn vs(@location(0) p: vec4<f32>, @location(1) v: f32) -> Out { return Out(p, v); }
     @fragment fn fs(i: Out) -> @location(0) vec4<f32> { return i.pos; }"#;
     let v = [[-1.0, -1.0, 0.5, 1.0, 0.0], [12.0, -4.0, 2.0, 4.0, 0.0], [-1.0, 3.0, 0.5, 1.0, 0.0]];
-    let (device, queue) = device();
-    let draw = Draw {
-        wgsl,
-        vertices: &v,
-        size: (16, 16),
-        format: wgpu::TextureFormat::Rgba32Float,
-        bpp: 16,
-        primitive: Default::default(),
-        blend: None,
-    };
-    let bytes = draw.run(&device, &queue);
-    let win = |v: [f32; 5]| ((v[0] / v[3] + 1.0) as f64 * 8.0, (1.0 - v[1] / v[3]) as f64 * 8.0);
-    let (a, b, c) = (win(v[0]), win(v[1]), win(v[2]));
-    let area = (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1);
+    let px = draw_16_float(wgsl, &v);
     for y in 0..16 {
         for x in 0..16 {
-            let t = &bytes[(y * 16 + x) * 16..][..16];
-            let p: [f32; 4] = std::array::from_fn(|c| f32::from_le_bytes(t[4 * c..4 * c + 4].try_into().unwrap()));
+            let p = px(x, y);
             assert_eq!((p[0], p[1]), (x as f32 + 0.5, y as f32 + 0.5), "the centre of ({x}, {y})");
-            let (sx, sy) = (x as f64 + 0.5, y as f64 + 0.5);
-            let l1 = ((sx - a.0) * (c.1 - a.1) - (c.0 - a.0) * (sy - a.1)) / area;
-            let l2 = ((b.0 - a.0) * (sy - a.1) - (sx - a.0) * (b.1 - a.1)) / area;
-            let l = [1.0 - l1 - l2, l1, l2];
+            let l = screen_weights(&v, x, y);
             let inv_w: f64 = (0..3).map(|k| l[k] / f64::from(v[k][3])).sum();
             let z: f64 = (0..3).map(|k| l[k] * f64::from(v[k][2] / v[k][3])).sum();
             assert!((f64::from(p[3]) - inv_w).abs() < 1e-5, "1/w at ({x}, {y}): {} against {inv_w}", p[3]);
