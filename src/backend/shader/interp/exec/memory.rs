@@ -25,13 +25,24 @@ impl Machine<'_> {
         if from == to || from >= self.regs.len() || to >= self.regs.len() {
             return;
         }
-        let src = self.regs[from];
-        let dst = &mut self.regs[to];
-        let mut m = active & full(self.n);
-        while m != 0 {
-            let l = m.trailing_zeros() as usize;
-            m &= m - 1;
-            dst[l] = src[l];
+        // Both registers borrowed in place (copying one out would move 512 bytes a statement).
+        let (src, dst) = if from < to {
+            let (a, b) = self.regs.split_at_mut(to);
+            (&a[from], &mut b[0])
+        } else {
+            let (a, b) = self.regs.split_at_mut(from);
+            (&b[0], &mut a[to])
+        };
+        let n = self.n.min(src.len());
+        let active = active & full(self.n);
+        if active == full(n) {
+            dst[..n].copy_from_slice(&src[..n]);
+            return;
+        }
+        for (l, (d, &s)) in dst[..n].iter_mut().zip(&src[..n]).enumerate() {
+            if active >> l & 1 != 0 {
+                *d = s;
+            }
         }
     }
 
