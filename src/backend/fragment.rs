@@ -175,14 +175,22 @@ fn shade_quads<const N: usize>(
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     if let (Some((compare, _)), Some((format, bytes)), false) = (p.depth, band.depth.as_ref(), fragment_depth) {
         let bpp = formats::bytes_per_texel(*format);
+        let compare = crate::pipeline::state::CompareFunction::from_wgpu(compare);
+        let float = *format == wgpu::TextureFormat::Depth32Float;
         let mut kept = 0;
         for k in 0..quads.len() {
             let (qx, qy, mut mask) = quads[k];
             for i in 0..4 {
                 if mask & (1 << i) != 0 {
                     let idx = index(qx, qy, i, band.y0, width);
-                    let stored = texture::decode_depth(*format, &bytes[idx * bpp..idx * bpp + bpp]);
-                    if !passes(compare, lane.z[4 * k + i], stored) {
+                    let texel = &bytes[idx * bpp..idx * bpp + bpp];
+                    // depth32float's texel is its value's bits: `decode_depth` without its match.
+                    let stored = if float {
+                        f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]])
+                    } else {
+                        texture::decode_depth(*format, texel)
+                    };
+                    if !compare.passes(lane.z[4 * k + i], stored) {
                         mask &= !(1 << i);
                     }
                 }
@@ -236,18 +244,19 @@ fn shade_quads<const N: usize>(
                 }
             }
             FragmentSource::Position => {
-                for (k, &(qx, qy, _)) in quads.iter().enumerate() {
-                    for i in 0..4usize {
-                        let l = 4 * k + i;
-                        let v = [
-                            (qx + (i as u32 & 1)) as f32 + 0.5,
-                            (qy + (i as u32 >> 1)) as f32 + 0.5,
-                            lane.z[l],
-                            lane.inv_w[l],
-                        ];
-                        for c in 0..n.min(4) {
-                            values[c * lanes + l] = v[c].to_bits();
+                // One component at a time: the pixel centres per quad, then depth and 1 / w copied.
+                for (c, out) in values.chunks_mut(lanes).enumerate().take(n.min(4)) {
+                    match c {
+                        0 | 1 => {
+                            for (q, &(qx, qy, _)) in out.chunks_mut(4).zip(quads.iter()) {
+                                for (i, v) in q.iter_mut().enumerate() {
+                                    let p = if c == 0 { qx + (i as u32 & 1) } else { qy + (i as u32 >> 1) };
+                                    *v = (p as f32 + 0.5).to_bits();
+                                }
+                            }
                         }
+                        2 => out.iter_mut().zip(&lane.z[..lanes]).for_each(|(v, z)| *v = z.to_bits()),
+                        _ => out.iter_mut().zip(&lane.inv_w[..lanes]).for_each(|(v, w)| *v = w.to_bits()),
                     }
                 }
             }
