@@ -182,7 +182,6 @@ pub(crate) fn lod_range(face: CubeFace, r: DVec3, around: &[DVec3; 9], ed: f64, 
     let rel = ulp_bits(p.derivative_bits);
     let planar = around.map(on_plane);
     let (dxs, dys) = derivative_pairs(|dx, dy| planar[((dy + 1) * 3 + dx + 1) as usize]);
-    // For one derivative: the lowest and highest footprint it allows along its axis.
     // For one derivative: the lowest and highest footprint it allows along its axis. On the plane
     // the major component is exactly 1 (unless it was below the smallest normal), and then the
     // products and quotients by m are exact identities: the same values without the divisions.
