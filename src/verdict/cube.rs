@@ -426,10 +426,17 @@ mod tests {
             r[row.ma] = if row.negative { -1.0 } else { 1.0 } * major;
             let r = DVec3::from_array(r);
             let step = 10f64.powf(-1.0 - 4.0 * unit().abs());
-            let around: [DVec3; 9] = std::array::from_fn(|i| {
+            let mut around: [DVec3; 9] = std::array::from_fn(|i| {
                 let (dx, dy) = ((i % 3) as f64 - 1.0, (i / 3) as f64 - 1.0);
                 r + DVec3::new(unit(), unit(), unit()) * step * 0.1 + DVec3::new(dx, dy, dx * dy) * step
             });
+            // Now and then a neighbour across the origin (a reflection flipping at a silhouette): on
+            // the plane it lands on the opposite face, and its derivatives have a major part.
+            if k % 5 == 0 {
+                let mut v = around[k / 5 % 9].to_array();
+                v[row.ma] = -v[row.ma];
+                around[k / 5 % 9] = DVec3::from_array(v);
+            }
             let (dxs, dys) = derivative_pairs(|dx, dy| around[((dy + 1) * 3 + dx + 1) as usize]);
             let p = [Precision::VULKAN_CORE, Precision::VULKAN_2022][k % 2];
             let ed = unit().abs() * 1e-6;
