@@ -118,6 +118,62 @@ pub fn select_face(dir: Vec3) -> (CubeFace, f32, f32, f32) {
     }
 }
 
+/// [`select_face`] without branches, for lane loops the compiler vectorises: the face's index
+/// (`CubeFace as i32`), `ma`, `sc` and `tc`, the same values for every input.
+#[inline(always)]
+#[must_use]
+pub(crate) fn select_face_lane(x: f32, y: f32, z: f32) -> (i32, f32, f32, f32) {
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    let zmaj = az >= ax && az >= ay;
+    let ymaj = !zmaj && ay >= ax;
+    let ma = if zmaj {
+        az
+    } else if ymaj {
+        ay
+    } else {
+        ax
+    };
+    let sc = if zmaj {
+        if z < 0.0 {
+            -x
+        } else {
+            x
+        }
+    } else if ymaj {
+        x
+    } else if x < 0.0 {
+        z
+    } else {
+        -z
+    };
+    let tc = if zmaj {
+        -y
+    } else if ymaj {
+        if y < 0.0 {
+            -z
+        } else {
+            z
+        }
+    } else {
+        -y
+    };
+    let negative = if zmaj {
+        z < 0.0
+    } else if ymaj {
+        y < 0.0
+    } else {
+        x < 0.0
+    };
+    let axis = if zmaj {
+        4
+    } else if ymaj {
+        2
+    } else {
+        0
+    };
+    (axis + i32::from(negative), ma, sc, tc)
+}
+
 /// The face and face coordinates (s, t) in [0, 1] of a direction: `s = (sc / |ma|) * 0.5 + 0.5`,
 /// likewise t, in f32 in that order. The zero vector and NaNs give NaN coordinates (which samplers
 /// clamp), never a panic.

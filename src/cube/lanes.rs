@@ -10,6 +10,7 @@
 
 use glam::Vec3;
 
+use super::face::select_face_lane;
 use super::gather::{filter_taps, Taps, LANE_CHUNK};
 use super::CubeMap;
 use crate::math::floor_lane;
@@ -145,56 +146,7 @@ impl CubeMap {
         let face_len = size * size;
         for k in 0..n.min(MAX_LANES) {
             let (x, y, z) = (dx[k], dy[k], dz[k]);
-            let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
-            // select_face's three cases as selects.
-            let zmaj = az >= ax && az >= ay;
-            let ymaj = !zmaj && ay >= ax;
-            let ma = if zmaj {
-                az
-            } else if ymaj {
-                ay
-            } else {
-                ax
-            };
-            let sc = if zmaj {
-                if z < 0.0 {
-                    -x
-                } else {
-                    x
-                }
-            } else if ymaj {
-                x
-            } else if x < 0.0 {
-                z
-            } else {
-                -z
-            };
-            let tc = if zmaj {
-                -y
-            } else if ymaj {
-                if y < 0.0 {
-                    -z
-                } else {
-                    z
-                }
-            } else {
-                -y
-            };
-            let negative = if zmaj {
-                z < 0.0
-            } else if ymaj {
-                y < 0.0
-            } else {
-                x < 0.0
-            };
-            let axis = if zmaj {
-                4
-            } else if ymaj {
-                2
-            } else {
-                0
-            };
-            let face = axis + i32::from(negative);
+            let (face, ma, sc, tc) = select_face_lane(x, y, z);
             let s = (sc / ma) * 0.5 + 0.5;
             let t = (tc / ma) * 0.5 + 0.5;
             let u = s * nf - 0.5;

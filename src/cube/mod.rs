@@ -13,9 +13,9 @@ mod save;
 
 pub use container::{container_bytes, probe_container, Container, ContainerInfo};
 pub use equirect::{direction_to_equirect, equirect_to_direction, MAX_EQUIRECT_WIDTH};
-#[cfg(feature = "backend")]
-pub(crate) use face::face_coords;
 pub use face::{direction_to_face, face_to_direction, resolve_texel, select_face, CubeFace};
+#[cfg(feature = "backend")]
+pub(crate) use face::{face_coords, select_face_lane};
 pub use lanes::{ColorLanes, Lanes3, MAX_LANES};
 pub use layout::{find_face_files, CubeLayout, FaceSource};
 #[cfg(feature = "backend")]

@@ -10,7 +10,7 @@ use std::cell::RefCell;
 use super::sample::{lerp, oracle_sampler, FaceCoord, Taps};
 use super::BoundView;
 use crate::backend::shader::{SamplerState, ViewDimension};
-use crate::cube::{cube_lod_scale, CubeFace};
+use crate::cube::{cube_lod_scale, select_face_lane, CubeFace};
 use crate::math::{filter_weight, floor_lane};
 use crate::pipeline::shader::{dpdx_fine, dpdy_fine};
 use crate::simd::Level;
@@ -296,30 +296,11 @@ fn lod(
 ) {
     for l in 0..n.min(MAX) {
         let (x, y, z) = (v[0][l], v[1][l], v[2][l]);
-        let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
-        // select_face's cases as selects.
-        let zmaj = az >= ax && az >= ay;
-        let ymaj = !zmaj && ay >= ax;
+        let (f, ma, sc, tc) = select_face_lane(x, y, z);
+        // The face's major axis and sign, for its derivative axes below.
+        let (zmaj, ymaj, neg) = (f >= 4, f == 2 || f == 3, f & 1 != 0);
         let xmaj = !zmaj && !ymaj;
-        let neg = (zmaj && z < 0.0) || (ymaj && y < 0.0) || (xmaj && x < 0.0);
-        let ma = if zmaj {
-            az
-        } else if ymaj {
-            ay
-        } else {
-            ax
-        };
-        let sc = if zmaj || ymaj { x } else { z };
-        let sc = if (zmaj && neg) || (xmaj && !neg) { -sc } else { sc };
-        let tc = if ymaj { z } else { y };
-        let tc = if !ymaj || neg { -tc } else { tc };
-        face[l] = if zmaj {
-            4
-        } else if ymaj {
-            2
-        } else {
-            0
-        } + u32::from(neg);
+        face[l] = f as u32;
         s[l] = (sc / ma) * 0.5 + 0.5;
         t[l] = (tc / ma) * 0.5 + 0.5;
         // The face's axes (`CubeFace::axes`): the major component with its sign, then s's and t's.
