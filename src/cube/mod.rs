@@ -170,9 +170,14 @@ impl CubeMap {
         let s = self.size as usize;
         let k = face.index() * self.face_len() + y as usize * s + x as usize;
         let at = [k, k + 1, k + s, k + s + 1];
+        // Written out, not `at.map`: the map's closure was not inlined, a call per tap on the
+        // verdict's hottest path.
         match &self.faces {
-            Faces::Eight(f) => at.map(|i| self.format.decode8(f[i])),
-            Faces::Float(f) => at.map(|i| f[i]),
+            Faces::Eight(f) => {
+                let d = |i: usize| self.format.decode8(f[i]);
+                [d(at[0]), d(at[1]), d(at[2]), d(at[3])]
+            }
+            Faces::Float(f) => [f[at[0]], f[at[1]], f[at[2]], f[at[3]]],
         }
     }
 

@@ -7,6 +7,7 @@ use super::lookup::{Range4, EMPTY};
 
 /// The weights of the weight box `a` x `b`'s four corners (a's ends by b's), each as the four
 /// taps' weights (00, 10, 01, 11).
+#[inline(always)]
 fn corner_weights(a: [f64; 2], b: [f64; 2]) -> [[f64; 4]; 4] {
     std::array::from_fn(|k| {
         let (aa, bb) = (a[k / 2], b[k % 2]);
@@ -16,6 +17,7 @@ fn corner_weights(a: [f64; 2], b: [f64; 2]) -> [[f64; 4]; 4] {
 
 /// Channel `c` of the taps `v` (tap-major, channel-minor) weighted by `w`: the products added in
 /// tap order (as a float sum from -0 does: its first term is exact).
+#[inline(always)]
 fn weighted(w: &[f64; 4], v: &[[f64; 4]; 4], c: usize) -> f64 {
     w[0] * v[0][c] + w[1] * v[1][c] + w[2] * v[2][c] + w[3] * v[3][c]
 }
@@ -39,17 +41,40 @@ pub(crate) fn bilinear(t: &[Range4; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
 
 /// [`bilinear`] of taps that are points (a texture's own texels), without making them ranges: one
 /// sum per corner and channel gives both ends, so the same range.
+///
+/// The sky's verdict calls it for nearly every pixel: its loops over the four channels are
+/// compiled for the SIMD level (the same operations in the same order at every level).
 pub(crate) fn bilinear_points(t: &[[f32; 4]; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    bilinear_points_at(crate::simd::level(), t, a, b)
+}
+
+/// [`bilinear_points`] at SIMD level `level` (tests hold every level to the same bits).
+fn bilinear_points_at(level: crate::simd::Level, t: &[[f32; 4]; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
+    crate::simd::dispatch!(@ level, bilinear_points_in(t, a, b))
+}
+
+#[inline(always)]
+fn bilinear_points_in(t: &[[f32; 4]; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
     let corners = corner_weights(a, b);
-    let v: [[f64; 4]; 4] = t.map(|tap| tap.map(f64::from));
-    let mut out = EMPTY;
+    let v: [[f64; 4]; 4] = std::array::from_fn(|k| std::array::from_fn(|c| f64::from(t[k][c])));
+    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
     for w in &corners {
-        for (c, o) in out.iter_mut().enumerate() {
-            let s = weighted(w, &v, c);
-            *o = o.hull(I { lo: s, hi: s });
+        // `weighted`'s sum a term at a time over the four channels, the form LLVM vectorises.
+        let mut s = [0.0f64; 4];
+        for c in 0..4 {
+            s[c] = w[0] * v[0][c];
+        }
+        for k in 1..4 {
+            for c in 0..4 {
+                s[c] = s[c] + w[k] * v[k][c];
+            }
+        }
+        for c in 0..4 {
+            lo[c] = lo[c].min(s[c]);
+            hi[c] = hi[c].max(s[c]);
         }
     }
-    out
+    std::array::from_fn(|c| I { lo: lo[c], hi: hi[c] })
 }
 
 /// A bilinear cell's weight range along one axis: coordinate range `x` (in texels) against the
@@ -134,7 +159,8 @@ mod tests {
     }
 
     /// Taps that are points give `bilinear`'s range without being made ranges: the same bits over
-    /// values of every kind (zeros of both signs, subnormals, infinities and NaN included).
+    /// values of every kind (zeros of both signs, subnormals, infinities and NaN included), at
+    /// every SIMD level.
     #[test]
     fn bilinear_of_texels_is_bilinear_of_their_points() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
@@ -145,6 +171,7 @@ mod tests {
             state
         };
         let special = [0.0, -0.0, 1.0, 0.5, f32::MIN_POSITIVE / 4.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN];
+        let levels = crate::simd::levels_under_test();
         for case in 0..20_000 {
             let t: [[f32; 4]; 4] = std::array::from_fn(|_| {
                 std::array::from_fn(|_| {
@@ -161,12 +188,15 @@ mod tests {
                 [x * [0.0, 0.5, 1.0][(r % 3) as usize], x]
             };
             let (a, b) = (w(rnd()), w(rnd()));
-            let (got, want) = (bilinear_points(&t, a, b), bilinear(&t.map(point), a, b));
-            assert_eq!(
-                got.map(|c| c.ends().map(f64::to_bits)),
-                want.map(|c| c.ends().map(f64::to_bits)),
-                "case {case}"
-            );
+            let want = bilinear(&t.map(point), a, b);
+            for &level in &levels {
+                let got = bilinear_points_at(level, &t, a, b);
+                assert_eq!(
+                    got.map(|c| c.ends().map(f64::to_bits)),
+                    want.map(|c| c.ends().map(f64::to_bits)),
+                    "case {case} at {level:?}"
+                );
+            }
         }
     }
 

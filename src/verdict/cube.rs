@@ -149,10 +149,14 @@ pub(crate) fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[
     let m_lo = (r[ma].abs() - e).max(f64::MIN_POSITIVE);
     let m_hi = r[ma].abs() + e;
     let slack = ulp_bits(p.coord_bits);
+    // The quotient's extremes over m in [m_lo, m_hi] (0 < m_lo <= m_hi, neither NaN: the face was
+    // a candidate) are at the end the numerator's sign picks, and a correctly rounded quotient is
+    // monotone in its divisor: so one division per end, the same bits as the min and max of both
+    // (`the_face_coordinates_take_one_division_per_end`).
     let range = |c: f64| {
         let (lo, hi) = (c - e, c + e);
-        let q_lo = (lo / m_lo).min(lo / m_hi);
-        let q_hi = (hi / m_lo).max(hi / m_hi);
+        let q_lo = if lo >= 0.0 { lo / m_hi } else { lo / m_lo };
+        let q_hi = if hi >= 0.0 { hi / m_lo } else { hi / m_hi };
         [(q_lo + 1.0) * 0.5 - slack, (q_hi + 1.0) * 0.5 + slack]
     };
     [range(s_sign * r[s_axis]), range(t_sign * r[t_axis])]

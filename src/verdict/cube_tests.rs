@@ -65,3 +65,57 @@ fn face_coordinates_are_the_boxs_extremes_plus_the_slack() {
         }
     }
 }
+
+/// `face_coords` as it was, with the min and max of both divisions per end: its one division per
+/// end must give the same bits, for ordinary directions and for zero, tiny, huge, infinite and
+/// NaN components.
+#[test]
+fn the_face_coordinates_take_one_division_per_end() {
+    let both_divisions = |face: CubeFace, r: DVec3, e: f64, p: &Precision| {
+        let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
+        let r = r.to_array();
+        let m_lo = (r[ma].abs() - e).max(f64::MIN_POSITIVE);
+        let m_hi = r[ma].abs() + e;
+        let slack = ulp_bits(p.coord_bits);
+        let range = |c: f64| {
+            let (lo, hi) = (c - e, c + e);
+            let q_lo = (lo / m_lo).min(lo / m_hi);
+            let q_hi = (hi / m_lo).max(hi / m_hi);
+            [(q_lo + 1.0) * 0.5 - slack, (q_hi + 1.0) * 0.5 + slack]
+        };
+        [range(s_sign * r[s_axis]), range(t_sign * r[t_axis])]
+    };
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let odd = [0.0, -0.0, 1e-300, -1e-300, 1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MIN_POSITIVE];
+    let mut checked = 0;
+    for case in 0..200_000 {
+        let mut component = |k: u64| {
+            let r = next();
+            if (r >> 3).is_multiple_of(7 + k) {
+                odd[(r >> 20) as usize % odd.len()]
+            } else {
+                ((r >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * if r % 5 == 0 { 1e-3 } else { 1.0 }
+            }
+        };
+        let r = DVec3::new(component(0), component(1), component(2));
+        let e = match case % 4 {
+            0 => 0.0,
+            1 => 1e-7 * r.abs().max_element(),
+            _ => 0.3 * (next() >> 11) as f64 / (1u64 << 53) as f64 * r.abs().max_element(),
+        };
+        for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
+            for face in candidate_faces(r, e) {
+                let (got, want) = (face_coords(face, r, e, &p), both_divisions(face, r, e, &p));
+                assert_eq!(got.map(|a| a.map(f64::to_bits)), want.map(|a| a.map(f64::to_bits)), "{face:?} {r} +- {e}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 300_000, "only {checked} lookups had a face");
+}

@@ -40,7 +40,9 @@ fn srgb_count(v: f64, below: impl Fn(f64) -> bool) -> usize {
     let b = (v * BUCKETS as f64) as usize;
     let starts = srgb_buckets();
     let (lo, hi) = (usize::from(starts[b]), usize::from(starts[b + 1]));
-    lo + t[lo..hi].partition_point(|&d| below(d))
+    // A bucket holds at most a few codes, and `below` is true on a prefix: counting them is the
+    // partition point, without a search's branches.
+    lo + t[lo..hi].iter().map(|&d| usize::from(below(d))).sum::<usize>()
 }
 
 /// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
