@@ -66,7 +66,7 @@ fn bilinear_points_in(t: &[[f32; 4]; 4], a: [f64; 2], b: [f64; 2]) -> Range4 {
         }
         for k in 1..4 {
             for c in 0..4 {
-                s[c] = s[c] + w[k] * v[k][c];
+                s[c] += w[k] * v[k][c];
             }
         }
         for c in 0..4 {

@@ -140,7 +140,7 @@ impl<'a> Ctx<'a> {
         plan: &ViewPlan,
         res: &RangeResources,
         finish: impl Fn(u32, &[Vec<Cand>]) -> T + Sync,
-        mut sink: impl FnMut(T),
+        mut sink: impl FnMut(T) + Send,
     ) {
         use rayon::prelude::*;
         let scene = self.scene;
@@ -207,22 +207,32 @@ impl<'a> Ctx<'a> {
         // Worker scratch kept from band to band, one per band running at once: a band's per-pixel
         // candidate vectors keep their allocations (rayon's `map_init` makes one per split).
         let pool: std::sync::Mutex<Vec<Band>> = Default::default();
+        // The sink takes a group's results in order while the next group's bands run beside it
+        // (on 2 cores the sink alone left a worker idle for a tenth of the sky's verdict), so two
+        // groups' results are held at most.
+        let mut done: Vec<T> = Vec::new();
         for group in starts.chunks(self.group) {
-            let out: Vec<T> = group
-                .par_iter()
-                .map(|&y0| {
-                    let mut band = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
-                    let y1 = (y0 + self.band).min(h);
-                    self.run_band(&draws, &clear, depth_format, &mut band, w, y0, y1);
-                    let t = finish(y0, &band.cands[..(w * (y1 - y0)) as usize]);
-                    if let Ok(mut p) = pool.lock() {
-                        p.push(band);
-                    }
-                    t
-                })
-                .collect();
-            out.into_iter().for_each(&mut sink);
+            let (out, ()) = rayon::join(
+                || {
+                    group
+                        .par_iter()
+                        .map(|&y0| {
+                            let mut band = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
+                            let y1 = (y0 + self.band).min(h);
+                            self.run_band(&draws, &clear, depth_format, &mut band, w, y0, y1);
+                            let t = finish(y0, &band.cands[..(w * (y1 - y0)) as usize]);
+                            if let Ok(mut p) = pool.lock() {
+                                p.push(band);
+                            }
+                            t
+                        })
+                        .collect::<Vec<T>>()
+                },
+                || done.drain(..).for_each(&mut sink),
+            );
+            done = out;
         }
+        done.into_iter().for_each(&mut sink);
     }
 
     /// Rows `y0..y1` of a `w`-wide view through every draw, into `band`'s candidates.
@@ -264,11 +274,13 @@ impl<'a> Ctx<'a> {
                     touched.resize(n, false);
                     inside.clear();
                     inside.resize(n, false);
+                    let mut around = geometry::Neighbourhoods::default();
                     geo.each_fragment(y0..y1, |x, y, cover, ti| {
                         let i = ((y - y0) * w + x) as usize;
                         touched[i] = true;
                         inside[i] |= geo.inside(ti, x, y);
-                        let frag = self.fragment(&geo.tris[ti], x, y, shading.as_ref(), depth_format);
+                        let t = &geo.tris[ti];
+                        let frag = self.fragment(t, around.of(ti, t, x, y), shading.as_ref(), depth_format);
                         pass.apply(&mut cands[i], scratch, &frag, cover);
                     });
                     // A centre inside the union of the draw's triangles and away from its
@@ -293,23 +305,11 @@ impl<'a> Ctx<'a> {
     pub fn fragment(
         &self,
         t: &geometry::Tri,
-        x: u32,
-        y: u32,
+        samples: &[geometry::Sample; 9],
         shading: Option<&ObjectShading>,
         depth_format: DepthFormat,
     ) -> Frag {
-        let q =
-            |dx: i32, dy: i32| glam::DVec2::new(f64::from(x) + 0.5 + f64::from(dx), f64::from(y) + 0.5 + f64::from(dy));
-        let centre = t.sample(q(0, 0));
-        let samples: [_; 9] = std::array::from_fn(|k| {
-            let (dx, dy) = (k as i32 % 3 - 1, k as i32 / 3 - 1);
-            if (dx, dy) == (0, 0) {
-                (centre.var, centre.z)
-            } else {
-                let s = t.sample(q(dx, dy));
-                (s.var, s.z)
-            }
-        });
+        let centre = samples[4];
         // Each vertex may move by delta per axis: to first order an attribute at the centre moves by
         // its screen gradient times that, weighted by the barycentrics' magnitudes; the factor 1.5
         // covers the second order on small triangles, and the hull of the vertices' values bounds
@@ -322,7 +322,7 @@ impl<'a> Ctx<'a> {
             gx + gy
         };
         let move_by = 1.5 * t.delta * centre.spread;
-        let zg = grad(&|k| samples[k].1);
+        let zg = grad(&|k| samples[k].z);
         let z_mag = t.z.iter().fold(0.0f64, |a, z| a.max(z.abs()));
         let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag).meet(t.z_hull.round(2.0));
         let depth = depth_either_way(depth_format, z);
@@ -330,14 +330,14 @@ impl<'a> Ctx<'a> {
             return Frag { color: [I::ZERO; 4], depth, relaxed: false };
         };
         let var: [I; NV] = std::array::from_fn(|k| {
-            let g = grad(&|j| samples[j].0[k]);
+            let g = grad(&|j| samples[j].var[k]);
             let mag = t.hull[k].mag();
             // The vertex stage's f32 transform and the interpolation's arithmetic: a few ULPs of
             // the attributes' magnitude.
             let arith = 16.0 * super::interval::ULP * mag;
             I::around(centre.var[k], move_by * g + arith).meet(t.hull[k].round(16.0))
         });
-        let grid = samples.map(|s| s.0);
+        let grid = samples.map(|s| s.var);
         let s = shading.shade(&var, &grid, self.p);
         Frag { color: s.color, depth, relaxed: s.relaxed }
     }
@@ -433,12 +433,17 @@ pub(super) fn texel_hull(cands: &[Cand]) -> Range4 {
 /// The intervals of `plan`, a camera plan of `scene`, under `p`: the plan's first view judged after
 /// its shadows and environments, band by band; each band's intervals (`width` x its rows, top to
 /// bottom) go to `sink` in order.
-pub(crate) fn frame_bands(scene: &Scene, plan: &FramePlan, p: &Precision, sink: impl FnMut(Intervals)) -> Result<()> {
+pub(crate) fn frame_bands(
+    scene: &Scene,
+    plan: &FramePlan,
+    p: &Precision,
+    sink: impl FnMut(Intervals) + Send,
+) -> Result<()> {
     frame_bands_in(&Ctx::new(scene, p), plan, sink)
 }
 
 /// [`frame_bands`] with `ctx`'s bands.
-pub(super) fn frame_bands_in(ctx: &Ctx, plan: &FramePlan, mut sink: impl FnMut(Intervals)) -> Result<()> {
+pub(super) fn frame_bands_in(ctx: &Ctx, plan: &FramePlan, mut sink: impl FnMut(Intervals) + Send) -> Result<()> {
     let (scene, p) = (ctx.scene, ctx.p);
     judgeable(scene)?;
     let res = resources(ctx, plan);

@@ -51,6 +51,7 @@ pub(crate) struct Tri {
 }
 
 /// One pixel's interpolation of a triangle.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Sample {
     /// Perspective-correct varyings at the centre (exact).
     pub var: [f64; NV],
@@ -78,6 +79,12 @@ impl Tri {
             std::array::from_fn(|k| (pw[0] * self.var[0][k] + pw[1] * self.var[1][k] + pw[2] * self.var[2][k]) / sum);
         let z = b[0] * self.z[0] + b[1] * self.z[1] + b[2] * self.z[2];
         Sample { var, z, spread: b[0].abs() + b[1].abs() + b[2].abs() }
+    }
+
+    /// The interpolations at the 3 x 3 pixel centres around pixel (x, y), index
+    /// `(dy + 1) * 3 + dx + 1`: what a fragment's derivatives and snapping error are made of.
+    pub fn neighbourhood(&self, x: u32, y: u32) -> [Sample; 9] {
+        std::array::from_fn(|k| self.sample(centre(x, y, k as i32 % 3 - 1, k as i32 / 3 - 1)))
     }
 
     /// The coverage of pixel centre `q` with edges moving by up to `eps` (scaled by how far
@@ -114,6 +121,41 @@ impl Tri {
     /// Exactly inside (no snapping).
     fn inside(&self, q: DVec2) -> bool {
         self.bary(q).iter().all(|&b| b >= 0.0)
+    }
+}
+
+/// The centre of the pixel `(dx, dy)` from pixel (x, y).
+fn centre(x: u32, y: u32, dx: i32, dy: i32) -> DVec2 {
+    DVec2::new(f64::from(x) + 0.5 + f64::from(dx), f64::from(y) + 0.5 + f64::from(dy))
+}
+
+/// The last fragment's neighbourhood, for the next pixel of its row on the same triangle: two of
+/// its three columns are the next one's (the same values, `sample` being a function of the
+/// triangle and the point), so a row's fragments interpolate three points each instead of nine.
+/// One per draw and band: the key is the triangle's index in its draw.
+#[derive(Default)]
+pub(crate) struct Neighbourhoods {
+    last: Option<(usize, u32, u32)>,
+    grid: Option<[Sample; 9]>,
+}
+
+impl Neighbourhoods {
+    /// Triangle `ti`'s (`t`) neighbourhood of pixel (x, y), as [`Tri::neighbourhood`] gives it.
+    pub fn of(&mut self, ti: usize, t: &Tri, x: u32, y: u32) -> &[Sample; 9] {
+        let next_in_row = self.last == Some((ti, x.wrapping_sub(1), y));
+        self.last = Some((ti, x, y));
+        let grid = match (&mut self.grid, next_in_row) {
+            (Some(grid), true) => {
+                for row in 0..3 {
+                    grid[row * 3] = grid[row * 3 + 1];
+                    grid[row * 3 + 1] = grid[row * 3 + 2];
+                    grid[row * 3 + 2] = t.sample(centre(x, y, 1, row as i32 - 1));
+                }
+                grid
+            }
+            (grid, _) => grid.insert(t.neighbourhood(x, y)),
+        };
+        grid
     }
 }
 
@@ -353,5 +395,36 @@ impl Geometry {
     pub fn inside(&self, ti: usize, x: u32, y: u32) -> bool {
         let t = &self.tris[ti];
         !t.optional && t.inside(DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Neighbourhoods reused along a row are the ones made afresh: on the next pixel of a row, on
+    /// another triangle at the next pixel (the key is the triangle too), on the next row and after
+    /// a jump, bit for bit.
+    #[test]
+    fn a_reused_neighbourhood_is_the_fresh_one() {
+        let tri = |k: f64| Tri {
+            p: [DVec2::new(1.0 + k, 2.0), DVec2::new(40.0, 7.0 + k), DVec2::new(9.0, 30.0 - k)],
+            z: [0.1, 0.5 + 0.1 * k, 0.9],
+            inv_w: [1.0, 0.5 + k, 0.25],
+            var: std::array::from_fn(|v| std::array::from_fn(|c| (v * NV + c) as f64 * (0.3 + k))),
+            hull: [I::ALL; NV],
+            z_hull: I::ALL,
+            delta: 0.01,
+            optional: false,
+        };
+        let tris = [tri(0.0), tri(1.5), tri(-0.75)];
+        let bits = |g: &[Sample; 9]| g.map(|s| (s.var.map(f64::to_bits), s.z.to_bits(), s.spread.to_bits()));
+        let mut around = Neighbourhoods::default();
+        let calls = [(0, 5, 3), (0, 6, 3), (0, 7, 3), (1, 8, 3), (1, 9, 3), (0, 10, 3), (0, 10, 4), (0, 11, 4)];
+        let more = [(2, 12, 4), (2, 20, 9), (2, 21, 9), (0, 22, 9), (0, 23, 10), (0, 0, 10), (0, 1, 10)];
+        for (ti, x, y) in calls.into_iter().chain(more) {
+            let got = bits(around.of(ti, &tris[ti], x, y));
+            assert_eq!(got, bits(&tris[ti].neighbourhood(x, y)), "triangle {ti} at ({x}, {y})");
+        }
     }
 }

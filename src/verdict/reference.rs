@@ -3,7 +3,8 @@
 //! one serial pass. Kept as the reference the banded executor is held to, interval for interval
 //! and bit for bit, as the renderer keeps its scalar path (`tests/fuzz/verdict.rs` and the unit
 //! tests compare them on random skies and objects). Per-pixel rules (fragments, lookups, writes)
-//! are shared, not copied: what this guards is the banding.
+//! are shared, not copied: what this guards is the banding, and the banded executor's reuse of a
+//! fragment's interpolated neighbourhood along a row (here each is made afresh).
 
 use glam::{DMat3, DVec3};
 
@@ -159,7 +160,8 @@ fn run_view(ctx: &Ctx, plan: &ViewPlan, res: &RangeResources) -> Vec<Vec<Cand>> 
                     let i = (y * w + x) as usize;
                     touched[i] = true;
                     inside[i] |= geo.inside(ti, x, y);
-                    let frag = ctx.fragment(&geo.tris[ti], x, y, shading.as_ref(), depth_format);
+                    let t = &geo.tris[ti];
+                    let frag = ctx.fragment(t, &t.neighbourhood(x, y), shading.as_ref(), depth_format);
                     pass.apply(&mut state[i], &mut scratch, &frag, cover);
                 });
                 for i in 0..state.len() {
