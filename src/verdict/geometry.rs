@@ -87,29 +87,21 @@ impl Tri {
         std::array::from_fn(|k| self.sample(centre(x, y, k as i32 % 3 - 1, k as i32 / 3 - 1)))
     }
 
-    /// The coverage of pixel centre `q` with edges moving by up to `eps` (scaled by how far
-    /// past an edge's ends the centre projects: the line turns about the nearer end).
-    fn cover(&self, q: DVec2, eps: f64) -> Option<Cover> {
-        let mut all_in = !self.optional;
+    /// Its edges as [`Edges::cover`] tests them, or `None` where one has no length (then no
+    /// centre is covered).
+    fn edges(&self) -> Option<Edges> {
+        let mut e =
+            Edges { from: [DVec2::ZERO; 3], d: [DVec2::ZERO; 3], len: [0.0; 3], orientation: self.orientation() };
         for k in 0..3 {
             let (a, b) = (self.p[(k + 1) % 3], self.p[(k + 2) % 3]);
-            let d = b - a;
-            let len = d.length();
-            if len == 0.0 {
+            e.from[k] = a;
+            e.d[k] = b - a;
+            e.len[k] = e.d[k].length();
+            if e.len[k] == 0.0 {
                 return None;
-            }
-            // Signed distance, positive inside (the triangle is stored with positive area).
-            let dist = (d.x * (q.y - a.y) - d.y * (q.x - a.x)) / len * self.orientation();
-            let t = (q - a).dot(d) / (len * len);
-            let e = eps * t.abs().max((1.0 - t).abs()).max(1.0);
-            if dist < -e {
-                return None;
-            }
-            if dist <= e {
-                all_in = false;
             }
         }
-        Some(if all_in { Cover::In } else { Cover::Maybe })
+        Some(e)
     }
 
     fn orientation(&self) -> f64 {
@@ -121,6 +113,39 @@ impl Tri {
     /// Exactly inside (no snapping).
     fn inside(&self, q: DVec2) -> bool {
         self.bary(q).iter().all(|&b| b >= 0.0)
+    }
+}
+
+/// A triangle's edges, each from its start: the per-triangle part of the coverage test, made once
+/// rather than at every pixel of its bounding box.
+struct Edges {
+    from: [DVec2; 3],
+    d: [DVec2; 3],
+    len: [f64; 3],
+    /// The sign of the triangle's area.
+    orientation: f64,
+}
+
+impl Edges {
+    /// The coverage of pixel centre `q` with edges moving by up to `eps` (scaled by how far
+    /// past an edge's ends the centre projects: the line turns about the nearer end); `optional`
+    /// triangles (either facing) cover nothing for sure.
+    fn cover(&self, q: DVec2, eps: f64, optional: bool) -> Option<Cover> {
+        let mut all_in = !optional;
+        for k in 0..3 {
+            let (a, d, len) = (self.from[k], self.d[k], self.len[k]);
+            // Signed distance, positive inside (the triangle is stored with positive area).
+            let dist = (d.x * (q.y - a.y) - d.y * (q.x - a.x)) / len * self.orientation;
+            let t = (q - a).dot(d) / (len * len);
+            let e = eps * t.abs().max((1.0 - t).abs()).max(1.0);
+            if dist < -e {
+                return None;
+            }
+            if dist <= e {
+                all_in = false;
+            }
+        }
+        Some(if all_in { Cover::In } else { Cover::Maybe })
     }
 }
 
@@ -372,10 +397,11 @@ impl Geometry {
             if x1 < x0 || y1 < y0 {
                 continue;
             }
+            let Some(edges) = t.edges() else { continue };
             for y in (y0 as u32).max(rows.start)..=(y1 as u32).min(rows.end.saturating_sub(1)) {
                 for x in x0 as u32..=x1 as u32 {
                     let q = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                    if let Some(c) = t.cover(q, eps) {
+                    if let Some(c) = edges.cover(q, eps, t.optional) {
                         f(x, y, c, ti);
                     }
                 }
