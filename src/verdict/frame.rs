@@ -214,8 +214,12 @@ impl<'a> Ctx<'a> {
         for group in starts.chunks(self.group) {
             let (out, ()) = rayon::join(
                 || {
+                    // A task per band: rayon would otherwise split the group in two halves of
+                    // bands once, and bands differ in cost (a face edge doubles a lookup), which
+                    // left a worker idle for a fifth of a group on the 1080p sky.
                     group
                         .par_iter()
+                        .with_max_len(1)
                         .map(|&y0| {
                             let mut band = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
                             let y1 = (y0 + self.band).min(h);
