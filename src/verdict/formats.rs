@@ -40,9 +40,12 @@ fn srgb_count(v: f64, below: impl Fn(f64) -> bool) -> usize {
     let b = (v * BUCKETS as f64) as usize;
     let starts = srgb_buckets();
     let (lo, hi) = (usize::from(starts[b]), usize::from(starts[b + 1]));
-    // A bucket holds at most a few codes, and `below` is true on a prefix: counting them is the
-    // partition point, without a search's branches.
-    lo + t[lo..hi].iter().map(|&d| usize::from(below(d))).sum::<usize>()
+    // A bucket is narrower than the closest two decoded values are apart, so it holds at most one
+    // (`every_srgb_bucket_holds_at_most_one_code`): the partition point is `lo`, or `lo + 1` where
+    // the value at `lo` is below, without a branch. (Where the bucket holds none, the value at
+    // `lo` is past the bucket's end, so above `v`: not below. `lo` is at most 255.)
+    debug_assert!(hi <= lo + 1);
+    lo + usize::from(below(t[lo]))
 }
 
 /// The largest sRGB code whose decoded value is at most `v` (the floor of `255 * encode(v)`), from
@@ -243,6 +246,16 @@ mod tests {
             assert_eq!(srgb_floor(v).to_bits(), floor(v).to_bits(), "floor of {v:e}");
             assert_eq!(srgb_ceil(v).to_bits(), ceil(v).to_bits(), "ceil of {v:e}");
         }
+    }
+
+    /// The bucketed search's premise: no bucket holds two decoded values.
+    #[test]
+    fn every_srgb_bucket_holds_at_most_one_code() {
+        let starts = srgb_buckets();
+        for b in 0..BUCKETS {
+            assert!(starts[b + 1] - starts[b] <= 1, "bucket {b} holds {} codes", starts[b + 1] - starts[b]);
+        }
+        assert!(starts.iter().all(|&s| s <= 255));
     }
 
     /// Directed rounding to binary16 and binary32: the nearest representable value on the asked

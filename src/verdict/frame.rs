@@ -252,7 +252,7 @@ impl<'a> Ctx<'a> {
         y1: u32,
     ) {
         let n = (w * (y1 - y0)) as usize;
-        let Band { cands, scratch, touched, inside, sky, grids } = band;
+        let Band { cands, scratch, touched, inside, grids } = band;
         if cands.len() < n {
             cands.resize_with(n, Vec::new);
         }
@@ -264,14 +264,15 @@ impl<'a> Ctx<'a> {
         for (pass, ready) in draws {
             match ready {
                 Ready::Sky(draw, depth) => {
-                    draw.rows(y0, y1, grids, sky);
-                    for (state, r) in cands.iter_mut().zip(sky.iter()) {
+                    let mut states = cands.iter_mut();
+                    draw.rows(y0, y1, grids, |r| {
+                        let state = states.next().expect("a state per pixel of the band");
                         let color = r.unwrap_or([I { lo: -BIG, hi: BIG }; 4]);
                         pass.apply(state, scratch, &Frag { color, depth: *depth, relaxed: false }, Cover::In);
                         for c in state.iter_mut() {
                             c.applied = false;
                         }
-                    }
+                    });
                 }
                 Ready::Object(geo, shading) => {
                     touched.clear();
@@ -366,7 +367,6 @@ struct Band {
     scratch: Vec<Cand>,
     touched: Vec<bool>,
     inside: Vec<bool>,
-    sky: Vec<Option<Range4>>,
     grids: Vec<glam::DVec3>,
 }
 

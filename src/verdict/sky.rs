@@ -103,10 +103,11 @@ impl<'a> SkyDraw<'a> {
         Self { maps, inv: rows.inverse(), width: w, height: h, p }
     }
 
-    /// Rows `y0..y1`'s linear ranges of the sky's colour (its layers blended), row by row into
-    /// `out`, `None` where a direction is too short to select a face (anything goes). `grids` is
-    /// scratch.
-    pub fn rows(&self, y0: u32, y1: u32, grids: &mut Vec<DVec3>, out: &mut Vec<Option<Range4>>) {
+    /// Rows `y0..y1`'s linear ranges of the sky's colour (its layers blended), pixel by pixel in
+    /// row order to `out`, `None` where a direction is too short to select a face (anything
+    /// goes). `grids` is scratch. (Handed on as made: a band's ranges kept whole were one more
+    /// pass over memory that does not fit the cache.)
+    pub fn rows(&self, y0: u32, y1: u32, grids: &mut Vec<DVec3>, mut out: impl FnMut(Option<Range4>)) {
         let p = self.p;
         let (w, inv) = (self.width, &self.inv);
         let (wf, hf) = (f64::from(w), f64::from(self.height));
@@ -134,7 +135,6 @@ impl<'a> SkyDraw<'a> {
         let gi = |x: i64, y: i64| (y + 1 - i64::from(y0)) as usize * gw + (x + 1) as usize;
         let snap = ulp_bits(p.sub_pixel_bits);
         let coord = ulp_bits(p.coord_bits);
-        out.clear();
         for y in i64::from(y0)..i64::from(y1) {
             for x in 0..i64::from(w) {
                 let mut range: Option<Range4> = None;
@@ -173,7 +173,7 @@ impl<'a> SkyDraw<'a> {
                         _ => this,
                     });
                 }
-                out.push(range);
+                out(range);
             }
         }
     }
