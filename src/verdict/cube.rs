@@ -176,31 +176,32 @@ pub(crate) fn face_coords(face: CubeFace, r: DVec3, e: f64, p: &Precision) -> [[
 /// same values).
 pub(crate) fn lod_range(face: CubeFace, r: DVec3, around: &[DVec3; 9], ed: f64, size: u32, p: &Precision) -> [f64; 2] {
     let FaceRow { ma, s_axis, s_sign, t_axis, t_sign, .. } = face_row(face);
-    let on_plane = |v: DVec3| v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE);
+    // A direction whose major component is below the smallest normal (no sky's or reflection's,
+    // but the rule holds for any) has its neighbourhood scaled by a power of two first, exactly:
+    // the level of detail does not depend on the directions' length, and a division by that
+    // component then puts it on the plane too (`a_subnormal_direction_has_the_lod_of_its_scaled_copy`).
+    // A candidate face's major component is not zero, so on the plane it is exactly 1 (x / |x|).
+    let k = if r.to_array()[ma].abs() < f64::MIN_POSITIVE { 2f64.powi(1000) } else { 1.0 };
+    let on_plane = |v: DVec3| {
+        let v = v * k;
+        v / v.to_array()[ma].abs().max(f64::MIN_POSITIVE)
+    };
     let r = on_plane(r);
     let ra = r.to_array();
-    let m = ra[ma].abs();
     let m_sign = ra[ma].signum();
     let (sc, tc) = (s_sign * ra[s_axis], t_sign * ra[t_axis]);
     let half = 0.5 * f64::from(size);
     let rel = ulp_bits(p.derivative_bits);
     let planar = around.map(on_plane);
     let (dxs, dys) = derivative_pairs(|dx, dy| planar[((dy + 1) * 3 + dx + 1) as usize]);
-    // For one derivative: the lowest and highest footprint it allows along its axis. On the plane
-    // the major component is exactly 1 (unless it was below the smallest normal), and then the
-    // products and quotients by m are exact identities: the same values without the divisions.
-    let footprint = |&(from, to): &(DVec3, DVec3), unit: bool| {
+    // For one derivative: the lowest and highest footprint it allows along its axis. The face
+    // coordinate is c / m, whose derivative (dc m - c dm) / m^2 has m = 1 on the plane.
+    let footprint = |&(from, to): &(DVec3, DVec3)| {
         let d = (to - from).to_array();
         let dm = m_sign * d[ma];
-        let (du, dv, base_u, base_v) = if unit {
-            let du = half * (s_sign * d[s_axis] - sc * dm);
-            let dv = half * (t_sign * d[t_axis] - tc * dm);
-            (du, dv, half * ed * (1.0 + sc.abs()), half * ed * (1.0 + tc.abs()))
-        } else {
-            let du = half * (s_sign * d[s_axis] * m - sc * dm) / (m * m);
-            let dv = half * (t_sign * d[t_axis] * m - tc * dm) / (m * m);
-            (du, dv, half * ed * (m + sc.abs()) / (m * m), half * ed * (m + tc.abs()) / (m * m))
-        };
+        let du = half * (s_sign * d[s_axis] - sc * dm);
+        let dv = half * (t_sign * d[t_axis] - tc * dm);
+        let (base_u, base_v) = (half * ed * (1.0 + sc.abs()), half * ed * (1.0 + tc.abs()));
         // The derivative's own error, through the same formula, and its float precision.
         let err_u = base_u + du.abs() * rel;
         let err_v = base_v + dv.abs() * rel;
@@ -209,9 +210,8 @@ pub(crate) fn lod_range(face: CubeFace, r: DVec3, around: &[DVec3; 9], ed: f64, 
         let hi = std::f64::consts::SQRT_2 * (au + err_u + av + err_v);
         (lo, hi)
     };
-    let unit = m == 1.0;
     let fold = |ds: &[(DVec3, DVec3)]| {
-        ds.iter().map(|d| footprint(d, unit)).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+        ds.iter().map(footprint).fold((f64::INFINITY, 0.0f64), |(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
     };
     let ((x_lo, x_hi), (y_lo, y_hi)) = (fold(&dxs), fold(&dys));
     let lod_err = ulp_bits(p.mipmap_bits);

@@ -119,3 +119,35 @@ fn the_face_coordinates_take_one_division_per_end() {
     }
     assert!(checked > 300_000, "only {checked} lookups had a face");
 }
+
+/// A direction whose major component is below the smallest normal takes the plane at
+/// `f64::MIN_POSITIVE` instead of the unit one (its major part `m` is then below 1), and the
+/// derivatives' quotient rule by `m`: the same level of detail as the same directions scaled into
+/// the normal range (the level of detail does not depend on a direction's length), within the
+/// rounding of subnormal differences. The lookups of every test before had `m == 1`.
+#[test]
+fn a_subnormal_direction_has_the_lod_of_its_scaled_copy() {
+    let p = Precision::VULKAN_CORE;
+    let scale = 2f64.powi(-1030);
+    let mut checked = 0;
+    for (r, step) in [
+        (DVec3::new(0.9, 0.3, -0.2), DVec3::new(0.004, 0.001, 0.002)),
+        (DVec3::new(-0.1, 0.8, 0.35), DVec3::new(0.002, -0.003, 0.005)),
+        (DVec3::new(0.2, -0.45, -0.7), DVec3::new(-0.006, 0.001, 0.003)),
+    ] {
+        let around: [DVec3; 9] = std::array::from_fn(|i| {
+            let (dx, dy) = ((i % 3) as f64 - 1.0, (i / 3) as f64 - 1.0);
+            r + step * dx + DVec3::new(step.y, step.z, step.x) * dy * (1.0 + 0.1 * dx)
+        });
+        for face in candidate_faces(r, 0.0) {
+            let want = super::cube::lod_range(face, r, &around, 0.0, 256, &p);
+            let tiny = super::cube::lod_range(face, r * scale, &around.map(|a| a * scale), 0.0, 256, &p);
+            for k in 0..2 {
+                assert!((tiny[k] - want[k]).abs() < 1e-6, "{face:?} at {r}: {tiny:?} against {want:?}");
+            }
+            assert!(want[1] - want[0] < 8.0, "{want:?}: the envelope says something");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3);
+}
