@@ -1,6 +1,6 @@
 //! Materials over a batch's lanes (docs/DESIGN.md §7), `MaterialShader::shade`'s operations in its
-//! order: the lit material's lighting as lane loops (a texture still sampled quad by quad, for its
-//! derivatives; shadow cubes looked up lane by lane), and a mirror with no texture whose
+//! order: the lit material's lighting as lane loops (its texture through `Texture2D::sample_lanes`,
+//! which takes each quad's derivatives; shadow cubes looked up lane by lane), and a mirror with no texture whose
 //! environment has one level and a linear magnification filter (the usual sky as environment),
 //! its lookup through the cube map's lane kernel. Every other material, and the reference level,
 //! goes quad by quad through `fragment`.
@@ -11,7 +11,7 @@ use super::light::LightKind;
 use super::material::{schlick, toward_light, MaterialKind, MaterialShader};
 use crate::cube::{ColorLanes, CubeMap, Lanes3, MAX_LANES};
 use crate::math::{dot3, normalize3};
-use crate::pipeline::shader::{fragment_from_lanes, quad_from_lanes, store_quad, Quad, VaryingLanes};
+use crate::pipeline::shader::{fragment_from_lanes, Quad, VaryingLanes};
 use crate::texture::sampler::FilterMode;
 
 impl MaterialShader<'_> {
@@ -92,9 +92,11 @@ impl MaterialShader<'_> {
         let mut base: ColorLanes = [[0.0; MAX_LANES]; 4];
         match &m.texture {
             None => (0..4).for_each(|c| base[c][..n].fill(m.color[c])),
-            Some(_) => {
-                for k in 0..quads.len() {
-                    store_quad(&mut base, k, self.base_colours(&quad_from_lanes(quads, lanes, k).varyings));
+            Some((tex, sampler)) => {
+                // `base_colours` over the lanes: the texture's sample times the colour.
+                tex.sample_lanes(&lanes[6], &lanes[7], n, sampler, &mut base);
+                for (b, &c) in base.iter_mut().zip(&m.color) {
+                    b[..n].iter_mut().for_each(|b| *b *= c);
                 }
             }
         }

@@ -1,9 +1,10 @@
-//! Textures: 2D textures with mip chains (`texture2d.rs`), sampler state and level-of-detail
-//! selection (`sampler.rs`), and the texel encodings of cube-map containers with their block decoders
+//! Textures: 2D textures with mip chains (`texture2d.rs`, sampled over a batch's lanes in
+//! `lanes2d.rs`), sampler state and level-of-detail selection (`sampler.rs`), and the texel encodings of cube-map containers with their block decoders
 //! (`blocks/`). Cube maps, which build on these, are in `cube/`; the colour conversions every texel
 //! goes through (sRGB, unorm, binary16) are `crate::color`, below both this and `pipeline`.
 
 pub mod blocks;
+mod lanes2d;
 pub(crate) mod sampler;
 mod texture2d;
 

@@ -204,13 +204,14 @@ pub(crate) fn log2_lane(v: f32) -> f32 {
 }
 
 /// Vulkan's scale factor from texel-space derivatives: `log2(max(|(du, dv)/dx|, |(du, dv)/dy|))`.
-#[inline]
+/// (Its log is [`log2_lane`], `log2` bit for bit, so that lane loops calling it vectorise.)
+#[inline(always)]
 #[must_use]
 pub fn lod_from_derivatives(dudx: f32, dvdx: f32, dudy: f32, dvdy: f32) -> f32 {
     let rx = dudx * dudx + dvdx * dvdx;
     let ry = dudy * dudy + dvdy * dvdy;
     // log2(sqrt(r)) = log2(r) / 2: one log instead of two square roots.
-    0.5 * log2(rx.max(ry))
+    0.5 * log2_lane(rx.max(ry))
 }
 
 #[cfg(test)]
