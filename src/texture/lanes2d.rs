@@ -1,7 +1,7 @@
 //! A 2D texture sampled over a batch's lanes (docs/DESIGN.md §7), as the lit material's textured
 //! base colour reads it: [`Texture2D::lod_quad`] and [`Texture2D::sample`]'s operations in their
 //! order, the level of detail and the level selection as lane loops compiled per SIMD level, then
-//! each lane's taps read and filtered by [`Texture2D::sample_level`] itself.
+//! each lane's levels read and blended by `sample`'s own `sample_selected`.
 
 use super::sampler::{lod_from_derivatives, Sampler};
 use super::texture2d::Texture2D;
@@ -49,16 +49,8 @@ impl Texture2D {
         let Selected { minified, lo, hi, frac } = &mut sel;
         crate::simd::dispatch!(@ level, select(s, t, n, [w, h, q], sampler, minified, lo, hi, frac));
         for l in 0..n {
-            let filter = if sel.minified[l] { sampler.min_filter } else { sampler.mag_filter };
-            let (lo, hi) = (sel.lo[l] as usize, sel.hi[l] as usize);
-            let uv = [s[l], t[l]];
-            let a = self.sample_level(uv, lo, filter, sampler);
-            let c = if hi == lo || sel.frac[l] == 0.0 {
-                a
-            } else {
-                let b = self.sample_level(uv, hi, filter, sampler);
-                std::array::from_fn(|c| a[c] + (b[c] - a[c]) * sel.frac[l])
-            };
+            let levels = [sel.lo[l] as usize, sel.hi[l] as usize];
+            let c = self.sample_selected([s[l], t[l]], sampler.filter(sel.minified[l]), levels, sel.frac[l], sampler);
             for (ch, v) in out.iter_mut().zip(c) {
                 ch[l] = v;
             }

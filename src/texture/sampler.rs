@@ -114,7 +114,19 @@ impl Sampler {
     #[must_use]
     pub fn select(&self, lambda: f32, levels: usize) -> (FilterMode, usize, usize, f32) {
         let (minified, lo, hi, frac) = self.select_lane(lambda, (levels.max(1) - 1) as f32);
-        (if minified { self.min_filter } else { self.mag_filter }, lo as usize, hi as usize, frac)
+        (self.filter(minified), lo as usize, hi as usize, frac)
+    }
+
+    /// The filter for a level of detail that minifies or not ([`select_lane`](Self::select_lane)'s
+    /// first value).
+    #[inline]
+    #[must_use]
+    pub(crate) fn filter(&self, minified: bool) -> FilterMode {
+        if minified {
+            self.min_filter
+        } else {
+            self.mag_filter
+        }
     }
 
     /// [`select`](Self::select) with no branches on `lambda`, for lane loops the compiler

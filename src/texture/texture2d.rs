@@ -242,6 +242,20 @@ impl Texture2D {
     #[must_use]
     pub fn sample(&self, uv: [f32; 2], lambda: f32, sampler: &Sampler) -> [f32; 4] {
         let (filter, lo, hi, frac) = sampler.select(lambda, self.levels.len());
+        self.sample_selected(uv, filter, [lo, hi], frac, sampler)
+    }
+
+    /// Levels `lo` and `hi` sampled with `filter` and blended by `frac` (the second's weight), as
+    /// [`Sampler::select`] chose them: one level where they are the same or the weight is 0.
+    #[inline]
+    pub(super) fn sample_selected(
+        &self,
+        uv: [f32; 2],
+        filter: FilterMode,
+        [lo, hi]: [usize; 2],
+        frac: f32,
+        sampler: &Sampler,
+    ) -> [f32; 4] {
         let a = self.sample_level(uv, lo, filter, sampler);
         if hi == lo || frac == 0.0 {
             return a;
