@@ -145,7 +145,7 @@ fn filter(
         for l in q..q + 4 {
             let face = CubeFace::ALL[lanes.face[l] as usize % 6];
             let fst: FaceCoord = (face, lanes.s[l], lanes.t[l]);
-            let filter = if lanes.minified[l] { oracle.min_filter } else { oracle.mag_filter };
+            let filter = oracle.filter(lanes.minified[l]);
             let mut at = |k: usize| {
                 let level = lanes.level[k][l];
                 if filter != FilterMode::Linear || !lanes.interior[k][l] {
@@ -353,7 +353,7 @@ mod gather {
             let r = q..q + 8;
             let face = lanes.face[q];
             let linear = |l: usize| {
-                let f = if lanes.minified[l] { oracle.min_filter } else { oracle.mag_filter };
+                let f = oracle.filter(lanes.minified[l]);
                 f == FilterMode::Linear
             };
             let blends = |l: usize| lanes.level[1][l] != lanes.level[0][l] && lanes.frac[l] != 0.0;
