@@ -382,38 +382,58 @@ mod gather {
         }
 
         /// `filter`'s per-lane loop for the group's eight lanes: the same taps, weights and nested
-        /// lerps, eight lanes an instruction (separate multiplies and adds: no FMA).
+        /// lerps (separate multiplies and adds: no FMA). A lane's two taps on a row are one 256-bit
+        /// load (a texel is four f32 channels, the next texel follows it), so a lane's level is two
+        /// loads, where per-channel gathers take sixteen slow ones on Zen; the eight lanes' RGBA are
+        /// then transposed into the channel planes `out` holds.
         ///
         /// # Safety
         /// AVX2; the group from [`Group::of`] on these `lanes` at `q`.
         #[target_feature(enable = "avx2")]
         pub(super) unsafe fn filter(&self, lanes: &Lanes, q: usize, out: &mut [&mut [u32]; 4]) {
-            let lerp = |x: __m256, y: __m256, w: __m256| _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), w));
-            let level = |k: usize| -> [__m256; 4] {
-                let (plane, w) = self.planes[k];
-                let base = plane.as_ptr().cast::<f32>();
-                // SAFETY (loads): q + 8 <= MAX lanes; the gathers' indices were checked by `of`.
-                let first = _mm256_slli_epi32::<2>(_mm256_loadu_si256(lanes.first[k].as_ptr().add(q).cast()));
-                let below = _mm256_add_epi32(first, _mm256_set1_epi32(4 * w));
-                let four = _mm256_set1_epi32(4);
-                let idx = [first, _mm256_add_epi32(first, four), below, _mm256_add_epi32(below, four)];
-                let (a, b) = (_mm256_loadu_ps(lanes.a[k].as_ptr().add(q)), _mm256_loadu_ps(lanes.b[k].as_ptr().add(q)));
-                std::array::from_fn(|c| {
-                    let [t00, t10, t01, t11] = idx.map(|i| _mm256_i32gather_ps::<4>(base.add(c), i));
-                    lerp(lerp(t00, t10, a), lerp(t01, t11, a), b)
-                })
-            };
-            let mut v = level(0);
-            if self.second {
-                let frac = _mm256_loadu_ps(lanes.frac.as_ptr().add(q));
-                let hi = level(1);
-                for c in 0..4 {
-                    v[c] = lerp(v[c], hi[c], frac);
+            let mut v = [_mm_setzero_ps(); 8];
+            for (l, v) in v.iter_mut().enumerate() {
+                let l = q + l;
+                // SAFETY: `of` checked both rows' two taps of every lane against the plane.
+                let at = |k: usize| unsafe { self.lane(k, lanes.first[k][l] as usize, lanes.a[k][l], lanes.b[k][l]) };
+                *v = at(0);
+                if self.second {
+                    let frac = _mm_set1_ps(lanes.frac[l]);
+                    *v = _mm_add_ps(*v, _mm_mul_ps(_mm_sub_ps(at(1), *v), frac));
                 }
             }
-            for (o, v) in out.iter_mut().zip(v) {
-                _mm256_storeu_si256(o.as_mut_ptr().add(q).cast(), _mm256_castps_si256(v));
+            // Lanes 0-3 and 4-7, each 4 x 4 transposed: rows r, g, b, a.
+            let quarter = |v: &[__m128]| {
+                let (t0, t1) = (_mm_unpacklo_ps(v[0], v[1]), _mm_unpacklo_ps(v[2], v[3]));
+                let (t2, t3) = (_mm_unpackhi_ps(v[0], v[1]), _mm_unpackhi_ps(v[2], v[3]));
+                [_mm_movelh_ps(t0, t1), _mm_movehl_ps(t1, t0), _mm_movelh_ps(t2, t3), _mm_movehl_ps(t3, t2)]
+            };
+            let (lo, hi) = (quarter(&v[..4]), quarter(&v[4..]));
+            for ((o, lo), hi) in out.iter_mut().zip(lo).zip(hi) {
+                // SAFETY: q + 8 <= n lanes, each of `out`'s planes at least n long (`sample`).
+                unsafe { _mm256_storeu_ps(o.as_mut_ptr().add(q).cast(), _mm256_set_m128(hi, lo)) };
             }
+        }
+
+        /// One lane's bilinear footprint on level `k`: taps `i`, `i + 1` and a row below, weights
+        /// `a` along the row and `b` across, as `cube_footprint`'s lerps take them.
+        ///
+        /// # Safety
+        /// AVX2; texels `i..=i + 1` and `i + w..=i + w + 1` inside the level's plane.
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        unsafe fn lane(&self, k: usize, i: usize, a: f32, b: f32) -> __m128 {
+            let (plane, w) = self.planes[k];
+            let base = plane.as_ptr().cast::<f32>();
+            // SAFETY: the caller's; a texel is four f32s.
+            let (r0, r1) =
+                unsafe { (_mm256_loadu_ps(base.add(4 * i)), _mm256_loadu_ps(base.add(4 * (i + w as usize)))) };
+            // [t00, t01] and [t10, t11]: both rows' lerp along the row in one go.
+            let x = _mm256_permute2f128_ps::<0x20>(r0, r1);
+            let y = _mm256_permute2f128_ps::<0x31>(r0, r1);
+            let h = _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), _mm256_set1_ps(a)));
+            let (h0, h1) = (_mm256_castps256_ps128(h), _mm256_extractf128_ps::<1>(h));
+            _mm_add_ps(h0, _mm_mul_ps(_mm_sub_ps(h1, h0), _mm_set1_ps(b)))
         }
     }
 }
