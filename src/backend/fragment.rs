@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use crate::backend::coverage::row_span;
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
-use crate::backend::weights::RunLanes;
+use crate::backend::weights::{RunLanes, RUN};
 use crate::backend::{formats, texture};
 use crate::pipeline::encode::{clamp_unorm, encode_lanes};
 use crate::pipeline::setup::Triangle;
@@ -80,6 +80,19 @@ struct Scratch {
     inv: Invocations,
     quads: Vec<(u32, u32, u8)>,
     lane: Box<RunLanes>,
+    colour: Box<Encode>,
+}
+
+/// The lane encoder's input and output, kept: a run writes every lane it reads, so none is cleared.
+struct Encode {
+    colour: ColorLanes,
+    codes: [[u8; 4]; MAX_BATCH_LANES],
+}
+
+impl Default for Encode {
+    fn default() -> Self {
+        Encode { colour: [[0.0; MAX_BATCH_LANES]; 4], codes: [[0; 4]; MAX_BATCH_LANES] }
+    }
 }
 
 /// One triangle within one band: rows of quads, up to [`FRAGMENT_QUADS`] at a time.
@@ -161,7 +174,7 @@ fn shade_quads<const N: usize>(
     // Each lane's weights and depth, once: mapped to the viewport's depth range and clamped to it. For
     // the default range 0..1 that is the oracle's clamp to [0, 1] to the bit (`0 + z * 1` is `z`,
     // but for -0, which clamps to 0 either way).
-    let Scratch { inv, quads, lane, .. } = scratch;
+    let Scratch { inv, quads, lane, colour } = scratch;
     lane.compute(tri, quads, |z| {
         let z = if bias != 0.0 { z + bias } else { z };
         let z = clamp_depth(lo + z * (hi - lo), lo, hi);
@@ -197,7 +210,9 @@ fn shade_quads<const N: usize>(
             }
             if mask != 0 {
                 quads[kept] = (qx, qy, mask);
-                lane.move_quad(4 * k, 4 * kept);
+                if kept != k {
+                    lane.move_quad(4 * k, 4 * kept);
+                }
                 kept += 1;
             }
         }
@@ -211,7 +226,7 @@ fn shade_quads<const N: usize>(
 
     // The fragment stage over the quads' lanes, helpers included.
     let Some(fs) = p.fragment else {
-        write_lanes(p, inputs, quads, lane, None, band, width);
+        write_lanes(p, inputs, quads, lane, None, band, width, colour);
         return;
     };
     inv.lanes = lanes;
@@ -251,7 +266,10 @@ fn shade_quads<const N: usize>(
                             for (q, &(qx, qy, _)) in out.chunks_mut(4).zip(quads.iter()) {
                                 for (i, v) in q.iter_mut().enumerate() {
                                     let p = if c == 0 { qx + (i as u32 & 1) } else { qy + (i as u32 >> 1) };
-                                    *v = (p as f32 + 0.5).to_bits();
+                                    // Through i32, whose conversion is one instruction where
+                                    // u32's is several: the same value, as a target's size is
+                                    // far below 2^31.
+                                    *v = (p as i32 as f32 + 0.5).to_bits();
                                 }
                             }
                         }
@@ -266,12 +284,13 @@ fn shade_quads<const N: usize>(
         }
     }
     fs.run(inv, inputs.resources);
-    write_lanes(p, inputs, quads, lane, Some(&*inv), band, width);
+    write_lanes(p, inputs, quads, lane, Some(&*inv), band, width, colour);
 }
 
 /// Late tests and the writes: depth lane by lane in quad order (after `frag_depth` where the stage
 /// writes it), then each target's blend and write for the lanes that passed. The lanes of a run are
 /// distinct pixels, so writing target by target changes no byte.
+#[allow(clippy::too_many_arguments)]
 fn write_lanes(
     p: &PipelineDraw<'_>,
     inputs: &DrawInputs<'_>,
@@ -280,18 +299,20 @@ fn write_lanes(
     shaded: Option<&Invocations>,
     band: &mut Band<'_>,
     width: u32,
+    encode: &mut Encode,
 ) {
     let (lo, hi) = inputs.depth_range;
     let depth_format = band.depth.as_ref().map(|d| d.0);
-    let lanes = lane.len;
+    // A run is at most `RUN` (128) lanes, a bit each below.
+    let lanes = lane.len.min(RUN);
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
-    // Which lanes write their colour: covered, not discarded, past the late depth test.
-    let mut written = [false; MAX_BATCH_LANES * 2];
-    let written = &mut written[..lanes.min(MAX_BATCH_LANES * 2)];
-    for (k, &(qx, qy, mask)) in quads.iter().enumerate() {
+    // Which lanes write their colour (bit l for lane l): covered, not discarded, past the late
+    // depth test.
+    let mut written = 0u128;
+    for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
         for i in 0..4 {
             let l = 4 * k + i;
             if mask & (1 << i) == 0 || discards && shaded.is_some_and(|s| s.discarded.get(l).copied().unwrap_or(false))
@@ -316,12 +337,14 @@ fn write_lanes(
                     continue;
                 }
                 if write {
-                    texture::encode_depth(*format, z, at);
+                    match format {
+                        // `encode_depth`'s depth32float arm without its match.
+                        wgpu::TextureFormat::Depth32Float => at.copy_from_slice(&z.to_le_bytes()),
+                        _ => texture::encode_depth(*format, z, at),
+                    }
                 }
             }
-            if let Some(w) = written.get_mut(l) {
-                *w = true;
-            }
+            written |= 1 << l;
         }
     }
     let Some(shaded) = shaded else { return };
@@ -338,18 +361,19 @@ fn write_lanes(
         };
         if let Some(srgb) = srgb.filter(|_| blend.is_none() && *mask == wgpu::ColorWrites::ALL) {
             if lanes <= MAX_BATCH_LANES && out.len() >= 4 * lanes {
-                let mut colour: ColorLanes = [[0.0; MAX_BATCH_LANES]; 4];
+                // The encoder reads lanes up to a multiple of 16; those past `lanes` hold an
+                // earlier run's values, and their codes are not written.
+                let Encode { colour, codes } = encode;
                 for (c, channel) in colour.iter_mut().enumerate() {
                     for (v, &b) in channel.iter_mut().zip(&out[c * lanes..(c + 1) * lanes]) {
                         *v = f32::from_bits(b);
                     }
                 }
-                let mut codes = [[0u8; 4]; MAX_BATCH_LANES];
-                encode_lanes(&colour, lanes, srgb, &mut codes, crate::simd::level());
+                encode_lanes(colour, lanes, srgb, codes, crate::simd::level());
                 for (k, &(qx, qy, _)) in quads.iter().enumerate() {
                     for i in 0..4 {
                         let l = 4 * k + i;
-                        if written[l] {
+                        if written >> l & 1 != 0 {
                             let idx = index(qx, qy, i, band.y0, width);
                             bytes[idx * 4..idx * 4 + 4].copy_from_slice(&codes[l]);
                         }
@@ -362,7 +386,7 @@ fn write_lanes(
         for (k, &(qx, qy, _)) in quads.iter().enumerate() {
             for i in 0..4 {
                 let l = 4 * k + i;
-                if !written.get(l).copied().unwrap_or(false) {
+                if l >= RUN || written >> l & 1 == 0 {
                     continue;
                 }
                 let idx = index(qx, qy, i, band.y0, width);
