@@ -308,16 +308,19 @@ fn lod(
         // s runs against x on -Z, against z on +X; t with z on +Y only.
         let ss = if (zmaj && neg) || (xmaj && !neg) { -1.0 } else { 1.0 };
         let ts = if ymaj && !neg { 1.0 } else { -1.0 };
+        // The three components loaded first, then selected: selecting among references instead
+        // compiles to a blend of addresses and a scalar load per lane.
         let axes = |dv: &[[f32; MAX]; 3]| {
+            let (d0, d1, d2) = (dv[0][l], dv[1][l], dv[2][l]);
             let major = if zmaj {
-                dv[2][l]
+                d2
             } else if ymaj {
-                dv[1][l]
+                d1
             } else {
-                dv[0][l]
+                d0
             };
-            let along_s = if xmaj { dv[2][l] } else { dv[0][l] };
-            let along_t = if ymaj { dv[2][l] } else { dv[1][l] };
+            let along_s = if xmaj { d2 } else { d0 };
+            let along_t = if ymaj { d2 } else { d1 };
             [ms * major, ss * along_s, ts * along_t]
         };
         let ([a, b, c], [e, f, g]) = (axes(&d[0]), axes(&d[1]));
