@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use crate::backend::coverage::row_span;
+use crate::backend::depth::{clamp_depth, depth_bias, depth_tests, passes, quantize_depth};
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
 use crate::backend::weights::{RunLanes, RUN};
@@ -15,7 +16,6 @@ use crate::pipeline::shader::{ColorLanes, Varyings, MAX_BATCH_LANES};
 use crate::pipeline::state::{
     BlendComponent, BlendFactor, BlendOperation, BlendState, CullMode, FrontFace, PrimitiveState,
 };
-use crate::pipeline::target::DepthFormat;
 
 /// Quads of one fragment run (a row of a triangle within a band, at most this many at a time).
 const FRAGMENT_QUADS: usize = 32;
@@ -174,38 +174,49 @@ fn shade_quads<const N: usize>(
     // Each lane's weights and depth, once: mapped to the viewport's depth range and clamped to it. For
     // the default range 0..1 that is the oracle's clamp to [0, 1] to the bit (`0 + z * 1` is `z`,
     // but for -0, which clamps to 0 either way).
+    // One closure per case, so that the lane loop over the depths has no branch in it.
     let Scratch { inv, quads, lane, colour } = scratch;
-    lane.compute(tri, quads, |z| {
-        let z = if bias != 0.0 { z + bias } else { z };
-        let z = clamp_depth(lo + z * (hi - lo), lo, hi);
-        match depth_format {
-            Some(f) => quantize_depth(f, z),
-            None => z,
-        }
+    let range = |z: f32| clamp_depth(lo + z * (hi - lo), lo, hi);
+    let quantized = depth_format.filter(|f| {
+        use wgpu::TextureFormat as T;
+        matches!(f, T::Depth24Plus | T::Depth24PlusStencil8 | T::Depth16Unorm)
     });
+    match quantized {
+        None if bias == 0.0 => lane.compute(tri, quads, range),
+        None => lane.compute(tri, quads, |z| range(z + bias)),
+        Some(f) => lane.compute(tri, quads, |z| quantize_depth(f, range(if bias != 0.0 { z + bias } else { z }))),
+    }
     // The early depth test where the fragment stage can neither write depth nor discard: then
     // testing first cannot be seen. Lanes that fail become helpers; quads left with none are dropped.
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     if let (Some((compare, _)), Some((format, bytes)), false) = (p.depth, band.depth.as_ref(), fragment_depth) {
         let bpp = formats::bytes_per_texel(*format);
-        let compare = crate::pipeline::state::CompareFunction::from_wgpu(compare);
         let float = *format == wgpu::TextureFormat::Depth32Float;
-        let mut kept = 0;
-        for k in 0..quads.len() {
-            let (qx, qy, mut mask) = quads[k];
+        // The stored depths of the covered lanes (others are not tested), then every lane's test in
+        // one loop per compare function.
+        let mut stored = [0.0f32; RUN];
+        for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
             for i in 0..4 {
                 if mask & (1 << i) != 0 {
                     let idx = index(qx, qy, i, band.y0, width);
                     let texel = &bytes[idx * bpp..idx * bpp + bpp];
                     // depth32float's texel is its value's bits: `decode_depth` without its match.
-                    let stored = if float {
+                    stored[4 * k + i] = if float {
                         f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]])
                     } else {
                         texture::decode_depth(*format, texel)
                     };
-                    if !compare.passes(lane.z[4 * k + i], stored) {
-                        mask &= !(1 << i);
-                    }
+                }
+            }
+        }
+        let mut pass = [false; RUN];
+        depth_tests(compare, &lane.z, &stored, &mut pass, 4 * quads.len());
+        let mut kept = 0;
+        for k in 0..quads.len().min(RUN / 4) {
+            let (qx, qy, mut mask) = quads[k];
+            for i in 0..4 {
+                if !pass[4 * k + i] {
+                    mask &= !(1 << i);
                 }
             }
             if mask != 0 {
@@ -263,14 +274,21 @@ fn shade_quads<const N: usize>(
                 for (c, out) in values.chunks_mut(lanes).enumerate().take(n.min(4)) {
                     match c {
                         0 | 1 => {
+                            // A quad's first centre, and the next pixel's one more: exact, as a
+                            // target is at most MAX_TARGET_DIMENSION (far below 2^23) wide and high.
+                            const _: () = assert!(crate::pipeline::target::MAX_TARGET_DIMENSION < 1 << 23);
                             for (q, &(qx, qy, _)) in out.chunks_mut(4).zip(quads.iter()) {
-                                for (i, v) in q.iter_mut().enumerate() {
-                                    let p = if c == 0 { qx + (i as u32 & 1) } else { qy + (i as u32 >> 1) };
-                                    // Through i32, whose conversion is one instruction where
-                                    // u32's is several: the same value, as a target's size is
-                                    // far below 2^31.
-                                    *v = (p as i32 as f32 + 0.5).to_bits();
-                                }
+                                let at = |p: u32| (p as i32 as f32 + 0.5).to_bits();
+                                let centres = if c == 0 {
+                                    let x = at(qx);
+                                    let x1 = (f32::from_bits(x) + 1.0).to_bits();
+                                    [x, x1, x, x1]
+                                } else {
+                                    let y = at(qy);
+                                    let y1 = (f32::from_bits(y) + 1.0).to_bits();
+                                    [y, y, y1, y1]
+                                };
+                                q.copy_from_slice(&centres[..q.len()]);
                             }
                         }
                         2 => out.iter_mut().zip(&lane.z[..lanes]).for_each(|(v, z)| *v = z.to_bits()),
@@ -398,67 +416,10 @@ fn write_lanes(
     }
 }
 
-/// `z` clamped to `[lo, hi]` (the viewport's depth range; set_viewport checks `lo <= hi`), a NaN to
-/// `lo`: the oracle's depth clamp, `if z > 0 { z.min(1) } else { 0 }`, for any range.
-#[inline]
-fn clamp_depth(z: f32, lo: f32, hi: f32) -> f32 {
-    if z > lo {
-        z.min(hi)
-    } else {
-        lo
-    }
-}
-
 /// Pixel `i` of the quad at (qx, qy) as an index into a band starting at row `y0`.
 #[inline]
 fn index(qx: u32, qy: u32, i: usize, y0: u32, width: u32) -> usize {
     ((qy + (i as u32 >> 1) - y0) * width + qx + (i as u32 & 1)) as usize
-}
-
-/// `CompareFunction::passes` with wgpu's enum.
-pub(crate) fn passes(f: wgpu::CompareFunction, new: f32, stored: f32) -> bool {
-    crate::pipeline::state::CompareFunction::from_wgpu(f).passes(new, stored)
-}
-
-/// A fragment depth as the attachment holds it (the oracle's `DepthFormat::quantize`).
-fn quantize_depth(format: wgpu::TextureFormat, z: f32) -> f32 {
-    match format {
-        wgpu::TextureFormat::Depth24Plus | wgpu::TextureFormat::Depth24PlusStencil8 => {
-            DepthFormat::Depth24Plus.quantize(z)
-        }
-        wgpu::TextureFormat::Depth16Unorm => DepthFormat::Depth16Unorm.quantize(z),
-        _ => z,
-    }
-}
-
-/// Vulkan's depth bias (§ "Depth Bias"): `m * slope_scale + r * constant`, clamped by `clamp` when it
-/// is not 0, with `m` the triangle's largest depth slope in window space and `r` the format's
-/// minimum resolvable difference (2^-24 for depth24plus, 2^-16 for depth16unorm, and for
-/// depth32float 2^(e - 23) of the triangle's largest depth exponent e).
-fn depth_bias<V>(tri: &Triangle<V>, bias: &wgpu::DepthBiasState, format: Option<wgpu::TextureFormat>) -> f32 {
-    // Screen-space slopes from the barycentric plane: dz/dx = (dz1 * a1 + dz2 * a2) * inv_area * 256.
-    let a = [tri.edges[1].a as f32, tri.edges[2].a as f32];
-    let b = [tri.edges[1].b as f32, tri.edges[2].b as f32];
-    let dzdx = (tri.dz1 * a[0] + tri.dz2 * a[1]) * tri.inv_area;
-    let dzdy = (tri.dz1 * b[0] + tri.dz2 * b[1]) * tri.inv_area;
-    let m = dzdx.abs().max(dzdy.abs());
-    let r = match format {
-        Some(wgpu::TextureFormat::Depth16Unorm) => 1.0 / 65536.0,
-        Some(wgpu::TextureFormat::Depth32Float) => {
-            let zmax = tri.z0.abs().max((tri.z0 + tri.dz1).abs()).max((tri.z0 + tri.dz2).abs());
-            let e = ((zmax.to_bits() >> 23) & 0xff) as i32 - 127;
-            f32::from_bits((((e - 23).max(-126) + 127) as u32) << 23)
-        }
-        _ => 1.0 / 16_777_216.0,
-    };
-    let o = m * bias.slope_scale + r * bias.constant as f32;
-    if bias.clamp > 0.0 {
-        o.min(bias.clamp)
-    } else if bias.clamp < 0.0 {
-        o.max(bias.clamp)
-    } else {
-        o
-    }
 }
 
 /// What the colour write needs of a target, worked out once per draw, not per pixel: its format's

@@ -17,6 +17,7 @@ mod buffer;
 mod caps;
 mod command;
 mod coverage;
+mod depth;
 mod device;
 mod draw;
 mod error;

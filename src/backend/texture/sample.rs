@@ -11,6 +11,8 @@ use glam::Vec3;
 use wgpu::{AddressMode as Wrap, CompareFunction, SamplerBorderColor, TextureFormat};
 
 use super::BoundView;
+// Vulkan's depth comparison `reference OP texel` is the depth test's rule.
+use crate::backend::depth::passes;
 use crate::backend::shader::{Lod, SamplerState, ViewDimension};
 use crate::cube::{cube_lod, cube_lod_x4, direction_to_face, face_coords, resolve_texel, select_face, CubeFace};
 use crate::math::{filter_weight, floor};
@@ -44,12 +46,6 @@ pub(super) fn lerp(x: [f32; 4], y: [f32; 4], w: f32) -> [f32; 4] {
 /// The oracle's saturating texel coordinate: NaN reads 0, huge values clamp before wrapping.
 fn coord(v: f32) -> i64 {
     (floor(v) as i64).clamp(-(1 << 40), 1 << 40)
-}
-
-/// Vulkan's depth comparison `reference OP texel`: the oracle's `CompareFunction::passes`, the rule the
-/// depth test uses too.
-fn passes(f: CompareFunction, r: f32, d: f32) -> bool {
-    crate::pipeline::state::CompareFunction::from_wgpu(f).passes(r, d)
 }
 
 impl<'a, 'b> Taps<'a, 'b> {
