@@ -242,8 +242,10 @@ fn shade_quads<const N: usize>(
     };
     inv.lanes = lanes;
     inv.helper.clear();
-    for &(_, _, m) in quads.iter() {
-        inv.helper.extend_from_slice(&[m & 1 == 0, m & 2 == 0, m & 4 == 0, m & 8 == 0]);
+    inv.helper.resize(lanes, false);
+    // A quad at a time as an array (`extend_from_slice` of four was a call to memcpy each).
+    for (h, &(_, _, m)) in inv.helper.as_chunks_mut::<4>().0.iter_mut().zip(quads.iter()) {
+        *h = [m & 1 == 0, m & 2 == 0, m & 4 == 0, m & 8 == 0];
     }
     inv.discarded.clear();
     inv.inputs.resize(fs.inputs.len(), Vec::new());
@@ -277,7 +279,8 @@ fn shade_quads<const N: usize>(
                             // A quad's first centre, and the next pixel's one more: exact, as a
                             // target is at most MAX_TARGET_DIMENSION (far below 2^23) wide and high.
                             const _: () = assert!(crate::pipeline::target::MAX_TARGET_DIMENSION < 1 << 23);
-                            for (q, &(qx, qy, _)) in out.chunks_mut(4).zip(quads.iter()) {
+                            let (out, _) = out.as_chunks_mut::<4>();
+                            for (q, &(qx, qy, _)) in out.iter_mut().zip(quads.iter()) {
                                 let at = |p: u32| (p as i32 as f32 + 0.5).to_bits();
                                 let centres = if c == 0 {
                                     let x = at(qx);
@@ -288,7 +291,7 @@ fn shade_quads<const N: usize>(
                                     let y1 = (f32::from_bits(y) + 1.0).to_bits();
                                     [y, y, y1, y1]
                                 };
-                                q.copy_from_slice(&centres[..q.len()]);
+                                *q = centres;
                             }
                         }
                         2 => out.iter_mut().zip(&lane.z[..lanes]).for_each(|(v, z)| *v = z.to_bits()),
