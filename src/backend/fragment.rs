@@ -241,12 +241,6 @@ fn shade_quads<const N: usize>(
         return;
     };
     inv.lanes = lanes;
-    inv.helper.clear();
-    inv.helper.resize(lanes, false);
-    // A quad at a time as an array (`extend_from_slice` of four was a call to memcpy each).
-    for (h, &(_, _, m)) in inv.helper.as_chunks_mut::<4>().0.iter_mut().zip(quads.iter()) {
-        *h = [m & 1 == 0, m & 2 == 0, m & 4 == 0, m & 8 == 0];
-    }
     inv.discarded.clear();
     inv.inputs.resize(fs.inputs.len(), Vec::new());
     for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {

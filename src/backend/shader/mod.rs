@@ -78,14 +78,13 @@ pub(crate) struct IoSlot {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Invocations {
     /// How many lanes; a fragment run's is a multiple of 4, lanes `4k..4k+4` being quad `k` in
-    /// `pipeline::Quad`'s lane order (0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right).
+    /// `pipeline::Quad`'s lane order (0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right). A
+    /// quad's helper lanes (those it does not cover) run like the others: a fragment stage has no
+    /// side effect but its outputs, and the draw writes only covered lanes' outputs.
     pub lanes: usize,
     pub inputs: Vec<Vec<u32>>,
     /// Filled by [`Program::run`] (resized as needed).
     pub outputs: Vec<Vec<u32>>,
-    /// Fragment runs: lane `l` is a helper (it runs for derivatives only) when `helper[l]`. Empty: no
-    /// helpers.
-    pub helper: Vec<bool>,
     /// Filled by a fragment run: lane `l` executed `discard`.
     pub discarded: Vec<bool>,
 }

@@ -35,7 +35,6 @@ fn discard_demotes_and_feeds_derivatives() {
     assert!(p.may_discard);
     let v = [1.0f32, 3.0, 7.0, 15.0, 1.0, 1.0, 1.0, 3.0];
     let mut inv = Invocations { lanes: 8, ..Default::default() };
-    inv.helper = vec![false, false, true, false, false, false, false, true];
     let pos = quad_pos(8);
     for (s, vals) in [pos, lanes_f(&v)].iter().enumerate() {
         let comps = p.inputs[s].components as usize;
@@ -52,7 +51,7 @@ fn discard_demotes_and_feeds_derivatives() {
     // Lane 1 was discarded but still doubled its x: lane 0's derivative is 6 - 2.
     assert_eq!(outf(&inv, 0, 0)[..2], [4.0, 2.0]);
     assert_eq!(outf(&inv, 0, 1)[..2], [4.0, 6.0]);
-    // The helper lane 2 ran like the others.
+    // Lane 2 (a helper, were it outside the triangle) ran like the others.
     assert_eq!(outf(&inv, 0, 2)[..2], [16.0, 14.0]);
 }
 
