@@ -324,14 +324,14 @@ fn write_lanes(
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
-    // Which lanes write their colour (bit l for lane l): covered, not discarded, past the late
-    // depth test.
-    let mut written = 0u128;
+    // Which lanes write their colour, per quad (bit i for its lane i): covered, not discarded, past
+    // the late depth test.
+    let mut written = [0u8; RUN / 4];
+    let discarded = shaded.filter(|_| discards).map(|s| &s.discarded[..]);
     for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
         for i in 0..4 {
             let l = 4 * k + i;
-            if mask & (1 << i) == 0 || discards && shaded.is_some_and(|s| s.discarded.get(l).copied().unwrap_or(false))
-            {
+            if mask & (1 << i) == 0 || discarded.is_some_and(|d| d.get(l).copied().unwrap_or(false)) {
                 continue;
             }
             let idx = index(qx, qy, i, band.y0, width);
@@ -359,7 +359,7 @@ fn write_lanes(
                     }
                 }
             }
-            written |= 1 << l;
+            written[k] |= 1 << i;
         }
     }
     let Some(shaded) = shaded else { return };
@@ -385,12 +385,11 @@ fn write_lanes(
                     }
                 }
                 encode_lanes(colour, lanes, srgb, codes, crate::simd::level());
-                for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+                for (k, (&(qx, qy, _), &w)) in quads.iter().zip(&written).enumerate() {
                     for i in 0..4 {
-                        let l = 4 * k + i;
-                        if written >> l & 1 != 0 {
+                        if w & (1 << i) != 0 {
                             let idx = index(qx, qy, i, band.y0, width);
-                            bytes[idx * 4..idx * 4 + 4].copy_from_slice(&codes[l]);
+                            bytes[idx * 4..idx * 4 + 4].copy_from_slice(&codes[4 * k + i]);
                         }
                     }
                 }
@@ -398,10 +397,10 @@ fn write_lanes(
             }
         }
         let bpp = t.bpp;
-        for (k, &(qx, qy, _)) in quads.iter().enumerate() {
+        for (k, (&(qx, qy, _), &w)) in quads.iter().zip(&written).enumerate() {
             for i in 0..4 {
                 let l = 4 * k + i;
-                if l >= RUN || written >> l & 1 == 0 {
+                if w & (1 << i) == 0 {
                     continue;
                 }
                 let idx = index(qx, qy, i, band.y0, width);
