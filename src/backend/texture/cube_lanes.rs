@@ -104,8 +104,8 @@ pub(super) fn sample(
 
 /// The lanes' levels filtered into `out` (see [`sample`]), after the lane loops.
 #[allow(clippy::too_many_arguments)]
-fn filter(
-    view: &BoundView<'_>,
+fn filter<'v>(
+    view: &'v BoundView<'_>,
     sampler: &SamplerState,
     oracle: &Sampler,
     sizes: &[u32; MAX_LEVELS],
@@ -122,8 +122,9 @@ fn filter(
         footprints(oracle, levels, sizes, n, lanes);
     });
     let taps = Taps::new(view, sampler);
-    let mut planes: [[Option<&[[u32; 4]]>; 6]; MAX_LEVELS] = [[None; 6]; MAX_LEVELS];
-    let simd = crate::simd::level();
+    let mut planes: Planes<'v> = [[None; 6]; MAX_LEVELS];
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = matches!(crate::simd::level(), Level::Avx2 | Level::Avx512);
     let mut q = 0;
     while q < n {
         if active >> q & 0xf == 0 {
@@ -131,42 +132,60 @@ fn filter(
             q += 4;
             continue;
         }
-        // Two active quads whose eight lanes read one plane per level: their taps gathered.
         #[cfg(target_arch = "x86_64")]
-        if q + 8 <= n && active >> (q + 4) & 0xf != 0 && matches!(simd, Level::Avx2 | Level::Avx512) {
-            if let Some(group) = gather::Group::of(lanes, oracle, q, sizes, view, &mut planes) {
-                // SAFETY: the CPU has AVX2 (its level is at least that); `Group::of` checked every
-                // index the gathers read.
-                unsafe { group.filter(lanes, q, out) };
-                q += 8;
-                continue;
-            }
+        if avx2 {
+            let mut slow = |l: usize, planes: &mut Planes<'v>| lane(l, lanes, oracle, &taps, view, sizes, planes);
+            // SAFETY: the CPU has AVX2 (its level is at least that); q + 4 <= n lanes.
+            unsafe { x86::quad(lanes, oracle, q, sizes, view, &mut planes, &mut slow, out) };
+            q += 4;
+            continue;
         }
         for l in q..q + 4 {
-            let face = CubeFace::ALL[lanes.face[l] as usize % 6];
-            let fst: FaceCoord = (face, lanes.s[l], lanes.t[l]);
-            let filter = oracle.filter(lanes.minified[l]);
-            let mut at = |k: usize| {
-                let level = lanes.level[k][l];
-                if filter != FilterMode::Linear || !lanes.interior[k][l] {
-                    return taps.cube_level(level, 0, fst, filter);
-                }
-                // `cube_footprint`'s taps where all four lie on the face, with its weights.
-                let f = face.index();
-                let plane = *planes[level as usize % MAX_LEVELS][f].get_or_insert_with(|| view.plane(level, f as u32));
-                let (i, w) = (lanes.first[k][l] as usize, sizes[level as usize % MAX_LEVELS] as usize);
-                let texel = |i: usize| plane.get(i).copied().unwrap_or([0; 4]).map(f32::from_bits);
-                let (a, b) = (lanes.a[k][l], lanes.b[k][l]);
-                lerp(lerp(texel(i), texel(i + 1), a), lerp(texel(i + w), texel(i + w + 1), a), b)
-            };
-            let a = at(0);
-            let frac = lanes.frac[l];
-            let v = if lanes.level[1][l] == lanes.level[0][l] || frac == 0.0 { a } else { lerp(a, at(1), frac) };
+            let v = lane(l, lanes, oracle, &taps, view, sizes, &mut planes);
             for (o, v) in out.iter_mut().zip(v) {
                 o[l] = v.to_bits();
             }
         }
         q += 4;
+    }
+}
+
+/// Each level's face planes, looked up as lanes first need them.
+type Planes<'v> = [[Option<&'v [[u32; 4]]>; 6]; MAX_LEVELS];
+
+/// Lane `l`'s levels filtered and blended, as `sample_quad` does: interior linear footprints
+/// straight from the face plane, the rest through `Taps`.
+fn lane<'v>(
+    l: usize,
+    lanes: &Lanes,
+    oracle: &Sampler,
+    taps: &Taps<'_, '_>,
+    view: &'v BoundView<'_>,
+    sizes: &[u32; MAX_LEVELS],
+    planes: &mut Planes<'v>,
+) -> [f32; 4] {
+    let face = CubeFace::ALL[lanes.face[l] as usize % 6];
+    let fst: FaceCoord = (face, lanes.s[l], lanes.t[l]);
+    let filter = oracle.filter(lanes.minified[l]);
+    let mut at = |k: usize| {
+        let level = lanes.level[k][l];
+        if filter != FilterMode::Linear || !lanes.interior[k][l] {
+            return taps.cube_level(level, 0, fst, filter);
+        }
+        // `cube_footprint`'s taps where all four lie on the face, with its weights.
+        let f = face.index();
+        let plane = *planes[level as usize % MAX_LEVELS][f].get_or_insert_with(|| view.plane(level, f as u32));
+        let (i, w) = (lanes.first[k][l] as usize, sizes[level as usize % MAX_LEVELS] as usize);
+        let texel = |i: usize| plane.get(i).copied().unwrap_or([0; 4]).map(f32::from_bits);
+        let (a, b) = (lanes.a[k][l], lanes.b[k][l]);
+        lerp(lerp(texel(i), texel(i + 1), a), lerp(texel(i + w), texel(i + w + 1), a), b)
+    };
+    let a = at(0);
+    let frac = lanes.frac[l];
+    if lanes.level[1][l] == lanes.level[0][l] || frac == 0.0 {
+        a
+    } else {
+        lerp(a, at(1), frac)
     }
 }
 
@@ -330,113 +349,94 @@ fn lod(
 }
 
 #[cfg(target_arch = "x86_64")]
-mod gather {
+mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{BoundView, CubeFace, FilterMode, Lanes, Sampler, MAX_LEVELS};
+    use super::{BoundView, CubeFace, FilterMode, Lanes, Planes, Sampler, MAX_LEVELS};
 
-    /// Eight lanes (two quads) that filter linearly from one face plane on their first level, and
-    /// either all blend a second level, read from one plane too, or none does; every tap inside
-    /// its plane.
-    pub(super) struct Group<'v> {
-        planes: [(&'v [[u32; 4]], i32); 2],
-        second: bool,
+    /// [`super::lane`] for the quad at lanes `q..q + 4`, its interior linear footprints with AVX2:
+    /// a lane's two taps on a row are one 256-bit load (a texel is four f32 channels, the next
+    /// texel follows it), both rows lerped along the row in one go, then across; the same
+    /// multiplies and adds per channel as `lerp` (no FMA). Other lanes go through `slow`. The four
+    /// lanes' RGBA are transposed into the channel planes `out` holds.
+    ///
+    /// # Safety
+    /// AVX2; `q + 4` lanes within `lanes` and each of `out`'s planes.
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn quad<'v>(
+        lanes: &Lanes,
+        oracle: &Sampler,
+        q: usize,
+        sizes: &[u32; MAX_LEVELS],
+        view: &'v BoundView<'_>,
+        planes: &mut Planes<'v>,
+        slow: &mut dyn FnMut(usize, &mut Planes<'v>) -> [f32; 4],
+        out: &mut [&mut [u32]; 4],
+    ) {
+        let mut v = [_mm_setzero_ps(); 4];
+        for (i, v) in v.iter_mut().enumerate() {
+            let l = q + i;
+            let linear = oracle.filter(lanes.minified[l]) == FilterMode::Linear;
+            let mut at = |k: usize| {
+                if !linear || !lanes.interior[k][l] {
+                    return None;
+                }
+                let level = lanes.level[k][l] as usize % MAX_LEVELS;
+                let f = CubeFace::ALL[lanes.face[l] as usize % 6].index();
+                let plane = *planes[level][f].get_or_insert_with(|| view.plane(level as u32, f as u32));
+                let (i, w) = (lanes.first[k][l] as usize, sizes[level] as usize);
+                // Both rows' two taps inside the plane (interior says so; checked, as the loads
+                // rely on it).
+                (i + w + 1 < plane.len()).then(|| {
+                    // SAFETY: AVX2 (this function's); the taps checked just above.
+                    unsafe { footprint(plane, i, w, lanes.a[k][l], lanes.b[k][l]) }
+                })
+            };
+            let blends = lanes.level[1][l] != lanes.level[0][l] && lanes.frac[l] != 0.0;
+            let fast = at(0).and_then(|lo| {
+                if !blends {
+                    return Some(lo);
+                }
+                let frac = _mm_set1_ps(lanes.frac[l]);
+                at(1).map(|hi| _mm_add_ps(lo, _mm_mul_ps(_mm_sub_ps(hi, lo), frac)))
+            });
+            *v = match fast {
+                Some(v) => v,
+                None => {
+                    let s = slow(l, planes);
+                    // SAFETY: four f32s.
+                    unsafe { _mm_loadu_ps(s.as_ptr()) }
+                }
+            };
+        }
+        // Rows r, g, b, a of the four lanes.
+        let (t0, t1) = (_mm_unpacklo_ps(v[0], v[1]), _mm_unpacklo_ps(v[2], v[3]));
+        let (t2, t3) = (_mm_unpackhi_ps(v[0], v[1]), _mm_unpackhi_ps(v[2], v[3]));
+        let rows = [_mm_movelh_ps(t0, t1), _mm_movehl_ps(t1, t0), _mm_movelh_ps(t2, t3), _mm_movehl_ps(t3, t2)];
+        for (o, r) in out.iter_mut().zip(rows) {
+            assert!(q + 4 <= o.len());
+            // SAFETY: in bounds, just checked.
+            unsafe { _mm_storeu_ps(o.as_mut_ptr().add(q).cast(), r) };
+        }
     }
 
-    impl<'v> Group<'v> {
-        /// The group at lanes `q..q + 8`, where they qualify.
-        pub(super) fn of(
-            lanes: &Lanes,
-            oracle: &Sampler,
-            q: usize,
-            sizes: &[u32; MAX_LEVELS],
-            view: &'v BoundView<'_>,
-            planes: &mut [[Option<&'v [[u32; 4]]>; 6]; MAX_LEVELS],
-        ) -> Option<Self> {
-            let r = q..q + 8;
-            let face = lanes.face[q];
-            let linear = |l: usize| {
-                let f = oracle.filter(lanes.minified[l]);
-                f == FilterMode::Linear
-            };
-            let blends = |l: usize| lanes.level[1][l] != lanes.level[0][l] && lanes.frac[l] != 0.0;
-            let second = blends(q);
-            let ks = if second { 0..2 } else { 0..1 };
-            if !r.clone().all(|l| lanes.face[l] == face && linear(l) && blends(l) == second) {
-                return None;
-            }
-            let mut out = [(&[][..], 0); 2];
-            for k in ks {
-                let level = lanes.level[k][q];
-                if !r.clone().all(|l| lanes.level[k][l] == level && lanes.interior[k][l]) {
-                    return None;
-                }
-                let size = sizes[level as usize % MAX_LEVELS] as usize;
-                let f = CubeFace::ALL[face as usize % 6].index();
-                let plane = *planes[level as usize % MAX_LEVELS][f].get_or_insert_with(|| view.plane(level, f as u32));
-                // Every tap inside the plane, and every channel's offset (4 per texel) in i32.
-                let last = r.clone().map(|l| lanes.first[k][l] as usize).max()? + size + 1;
-                if last >= plane.len() || 4 * plane.len() > i32::MAX as usize {
-                    return None;
-                }
-                out[k] = (plane, size as i32);
-            }
-            Some(Group { planes: out, second })
-        }
-
-        /// `filter`'s per-lane loop for the group's eight lanes: the same taps, weights and nested
-        /// lerps (separate multiplies and adds: no FMA). A lane's two taps on a row are one 256-bit
-        /// load (a texel is four f32 channels, the next texel follows it), so a lane's level is two
-        /// loads, where per-channel gathers take sixteen slow ones on Zen; the eight lanes' RGBA are
-        /// then transposed into the channel planes `out` holds.
-        ///
-        /// # Safety
-        /// AVX2; the group from [`Group::of`] on these `lanes` at `q`.
-        #[target_feature(enable = "avx2")]
-        pub(super) unsafe fn filter(&self, lanes: &Lanes, q: usize, out: &mut [&mut [u32]; 4]) {
-            let mut v = [_mm_setzero_ps(); 8];
-            for (l, v) in v.iter_mut().enumerate() {
-                let l = q + l;
-                // SAFETY: `of` checked both rows' two taps of every lane against the plane.
-                let at = |k: usize| unsafe { self.lane(k, lanes.first[k][l] as usize, lanes.a[k][l], lanes.b[k][l]) };
-                *v = at(0);
-                if self.second {
-                    let frac = _mm_set1_ps(lanes.frac[l]);
-                    *v = _mm_add_ps(*v, _mm_mul_ps(_mm_sub_ps(at(1), *v), frac));
-                }
-            }
-            // Lanes 0-3 and 4-7, each 4 x 4 transposed: rows r, g, b, a.
-            let quarter = |v: &[__m128]| {
-                let (t0, t1) = (_mm_unpacklo_ps(v[0], v[1]), _mm_unpacklo_ps(v[2], v[3]));
-                let (t2, t3) = (_mm_unpackhi_ps(v[0], v[1]), _mm_unpackhi_ps(v[2], v[3]));
-                [_mm_movelh_ps(t0, t1), _mm_movehl_ps(t1, t0), _mm_movelh_ps(t2, t3), _mm_movehl_ps(t3, t2)]
-            };
-            let (lo, hi) = (quarter(&v[..4]), quarter(&v[4..]));
-            for ((o, lo), hi) in out.iter_mut().zip(lo).zip(hi) {
-                // SAFETY: q + 8 <= n lanes, each of `out`'s planes at least n long (`sample`).
-                unsafe { _mm256_storeu_ps(o.as_mut_ptr().add(q).cast(), _mm256_set_m128(hi, lo)) };
-            }
-        }
-
-        /// One lane's bilinear footprint on level `k`: taps `i`, `i + 1` and a row below, weights
-        /// `a` along the row and `b` across, as `cube_footprint`'s lerps take them.
-        ///
-        /// # Safety
-        /// AVX2; texels `i..=i + 1` and `i + w..=i + w + 1` inside the level's plane.
-        #[target_feature(enable = "avx2")]
-        #[inline]
-        unsafe fn lane(&self, k: usize, i: usize, a: f32, b: f32) -> __m128 {
-            let (plane, w) = self.planes[k];
-            let base = plane.as_ptr().cast::<f32>();
-            // SAFETY: the caller's; a texel is four f32s.
-            let (r0, r1) =
-                unsafe { (_mm256_loadu_ps(base.add(4 * i)), _mm256_loadu_ps(base.add(4 * (i + w as usize)))) };
-            // [t00, t01] and [t10, t11]: both rows' lerp along the row in one go.
-            let x = _mm256_permute2f128_ps::<0x20>(r0, r1);
-            let y = _mm256_permute2f128_ps::<0x31>(r0, r1);
-            let h = _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), _mm256_set1_ps(a)));
-            let (h0, h1) = (_mm256_castps256_ps128(h), _mm256_extractf128_ps::<1>(h));
-            _mm_add_ps(h0, _mm_mul_ps(_mm_sub_ps(h1, h0), _mm_set1_ps(b)))
-        }
+    /// One lane's bilinear footprint: taps `i`, `i + 1` and the row below (`i + w`, `i + w + 1`),
+    /// weights `a` along the row and `b` across, as `cube_footprint`'s lerps take them.
+    ///
+    /// # Safety
+    /// AVX2; `i + w + 1 < plane.len()`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn footprint(plane: &[[u32; 4]], i: usize, w: usize, a: f32, b: f32) -> __m128 {
+        let base = plane.as_ptr().cast::<f32>();
+        // SAFETY: the caller's; a texel is four f32s.
+        let (r0, r1) = unsafe { (_mm256_loadu_ps(base.add(4 * i)), _mm256_loadu_ps(base.add(4 * (i + w)))) };
+        // [t00, t01] and [t10, t11]: both rows' lerp along the row in one go.
+        let x = _mm256_permute2f128_ps::<0x20>(r0, r1);
+        let y = _mm256_permute2f128_ps::<0x31>(r0, r1);
+        let h = _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), _mm256_set1_ps(a)));
+        let (h0, h1) = (_mm256_castps256_ps128(h), _mm256_extractf128_ps::<1>(h));
+        _mm_add_ps(h0, _mm_mul_ps(_mm_sub_ps(h1, h0), _mm_set1_ps(b)))
     }
 }
