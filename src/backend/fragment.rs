@@ -245,8 +245,9 @@ fn shade_quads<const N: usize>(
     inv.inputs.resize(fs.inputs.len(), Vec::new());
     for (slot, (io, source)) in fs.inputs.iter().zip(&p.linkage.fragment_inputs).enumerate() {
         let n = io.components as usize;
+        // Every value is written below, so a run of the same size keeps the buffer as it is
+        // rather than clearing it first.
         let values = &mut inv.inputs[slot];
-        values.clear();
         values.resize(n * lanes, 0);
         match *source {
             FragmentSource::Varying { first, perspective } => {
