@@ -386,11 +386,18 @@ fn write_lanes(
                     }
                 }
                 encode_lanes(colour, lanes, srgb, codes, crate::simd::level());
+                // A quad row's two lanes are adjacent texels: written as one where both write.
                 for (k, (&(qx, qy, _), &w)) in quads.iter().zip(&written).enumerate() {
-                    for i in 0..4 {
-                        if w & (1 << i) != 0 {
-                            let idx = index(qx, qy, i, band.y0, width);
-                            bytes[idx * 4..idx * 4 + 4].copy_from_slice(&codes[4 * k + i]);
+                    for row in 0..2 {
+                        let (bits, first) = (w >> (2 * row) & 3, 4 * k + 2 * row);
+                        let idx = index(qx, qy, 2 * row, band.y0, width);
+                        match bits {
+                            0 => {}
+                            3 => bytes[idx * 4..idx * 4 + 8].copy_from_slice(codes[first..first + 2].as_flattened()),
+                            _ => {
+                                let i = usize::from(bits == 2);
+                                bytes[(idx + i) * 4..(idx + i) * 4 + 4].copy_from_slice(&codes[first + i]);
+                            }
                         }
                     }
                 }
