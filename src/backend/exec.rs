@@ -10,7 +10,7 @@ use crate::backend::record::*;
 use crate::backend::resource::*;
 use crate::backend::shader::{Resources, SampledView, SamplerState};
 use crate::backend::texture::{BoundView, TextureData};
-use crate::backend::{fragment, raster};
+use crate::backend::{colour, raster};
 use crate::pipeline::setup::Viewport;
 fn read<T>(l: &std::sync::RwLock<T>) -> RwLockReadGuard<'_, T> {
     l.read().unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -309,7 +309,7 @@ fn run_draw(
     let targets: Vec<Option<(Option<crate::pipeline::state::BlendState>, wgpu::ColorWrites)>> = p
         .targets
         .iter()
-        .map(|t| t.as_ref().map(|t| (t.blend.as_ref().and_then(fragment::blend_state), t.write_mask)))
+        .map(|t| t.as_ref().map(|t| (t.blend.as_ref().and_then(colour::blend_state), t.write_mask)))
         .collect();
     let pd = PipelineDraw {
         vertex: &p.vertex,
@@ -318,7 +318,7 @@ fn run_draw(
         attributes: &p.attributes,
         buffers: &p.buffers,
         topology: p.desc_primitive.topology,
-        primitive: fragment::primitive_state(&p.desc_primitive),
+        primitive: colour::primitive_state(&p.desc_primitive),
         depth: p.depth.as_ref().map(|d| {
             (d.depth_compare.unwrap_or(wgpu::CompareFunction::Always), d.depth_write_enabled.unwrap_or(false))
         }),

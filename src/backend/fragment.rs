@@ -4,18 +4,16 @@
 
 use rayon::prelude::*;
 
+use crate::backend::colour::{write_color, TargetFormat};
 use crate::backend::coverage::row_span;
 use crate::backend::depth::{clamp_depth, depth_bias, depth_tests, passes, quantize_depth};
 use crate::backend::draw::{ColorAttachment, DepthAttachment, DrawInputs, FragmentSource, PipelineDraw};
 use crate::backend::shader::Invocations;
 use crate::backend::weights::{RunLanes, RUN};
 use crate::backend::{formats, texture};
-use crate::pipeline::encode::{clamp_unorm, encode_lanes};
+use crate::pipeline::encode::encode_lanes;
 use crate::pipeline::setup::Triangle;
 use crate::pipeline::shader::{ColorLanes, Varyings, MAX_BATCH_LANES};
-use crate::pipeline::state::{
-    BlendComponent, BlendFactor, BlendOperation, BlendState, CullMode, FrontFace, PrimitiveState,
-};
 
 /// Quads of one fragment run (a row of a triangle within a band, at most this many at a time).
 const FRAGMENT_QUADS: usize = 32;
@@ -317,51 +315,28 @@ fn write_lanes(
     width: u32,
     encode: &mut Encode,
 ) {
-    let (lo, hi) = inputs.depth_range;
-    let depth_format = band.depth.as_ref().map(|d| d.0);
     // A run is at most `RUN` (128) lanes, a bit each below.
     let lanes = lane.len.min(RUN);
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
     let discards = p.fragment.is_some_and(|f| f.may_discard);
     let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
-    let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
     // Which lanes write their colour, per quad (bit i for its lane i): covered, not discarded, past
     // the late depth test.
     let mut written = [0u8; RUN / 4];
     let discarded = shaded.filter(|_| discards).map(|s| &s.discarded[..]);
-    for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
-        for i in 0..4 {
-            let l = 4 * k + i;
-            if mask & (1 << i) == 0 || discarded.is_some_and(|d| d.get(l).copied().unwrap_or(false)) {
-                continue;
-            }
-            let idx = index(qx, qy, i, band.y0, width);
-            let mut z = lane.z[l];
-            if let Some(d) = depth_output {
-                // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
-                // fragment depth), then stored in the attachment's format.
-                let v = d.get(l).map_or(z, |&b| f32::from_bits(b));
-                z = clamp_depth(v, lo, hi);
-                if let Some(f) = depth_format {
-                    z = quantize_depth(f, z);
-                }
-            }
-            if let (Some((compare, write)), Some((format, bytes))) = (p.depth, band.depth.as_mut()) {
-                let bpp = depth_bpp;
-                let at = &mut bytes[idx * bpp..idx * bpp + bpp];
-                if fragment_depth && !passes(compare, z, texture::decode_depth(*format, at)) {
-                    continue;
-                }
-                if write {
-                    match format {
-                        // `encode_depth`'s depth32float arm without its match.
-                        wgpu::TextureFormat::Depth32Float => at.copy_from_slice(&z.to_le_bytes()),
-                        _ => texture::encode_depth(*format, z, at),
-                    }
-                }
-            }
-            written[k] |= 1 << i;
+    if !fragment_depth && depth_output.is_none() {
+        // No late test and no frag_depth: a lane writes where it is covered and not discarded, its
+        // depth as computed (and tested early).
+        for (k, &(_, _, mask)) in quads.iter().enumerate().take(RUN / 4) {
+            let gone = discarded
+                .map_or(0, |d| (0..4).fold(0, |g, i| g | u8::from(d.get(4 * k + i).copied().unwrap_or(false)) << i));
+            written[k] = mask & !gone;
         }
+        if let (Some((_, true)), Some((format, bytes))) = (p.depth, band.depth.as_mut()) {
+            write_depths(quads, &written, &lane.z, *format, bytes, band.y0, width);
+        }
+    } else {
+        late_depth(p, inputs, quads, lane, shaded, band, width, &mut written);
     }
     let Some(shaded) = shaded else { return };
     for &(slot, location) in &p.linkage.color_outputs {
@@ -420,132 +395,95 @@ fn write_lanes(
     }
 }
 
+/// `write_lanes`' depth pass where the stage writes `frag_depth`: lane by lane in quad order, the
+/// depth clamped and quantised, tested late, then written; `written` gets the lanes that pass.
+#[allow(clippy::too_many_arguments)]
+fn late_depth(
+    p: &PipelineDraw<'_>,
+    inputs: &DrawInputs<'_>,
+    quads: &[(u32, u32, u8)],
+    lane: &RunLanes,
+    shaded: Option<&Invocations>,
+    band: &mut Band<'_>,
+    width: u32,
+    written: &mut [u8; RUN / 4],
+) {
+    let (lo, hi) = inputs.depth_range;
+    let depth_format = band.depth.as_ref().map(|d| d.0);
+    let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
+    let discards = p.fragment.is_some_and(|f| f.may_discard);
+    let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
+    let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
+    let discarded = shaded.filter(|_| discards).map(|s| &s.discarded[..]);
+    for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
+        for i in 0..4 {
+            let l = 4 * k + i;
+            if mask & (1 << i) == 0 || discarded.is_some_and(|d| d.get(l).copied().unwrap_or(false)) {
+                continue;
+            }
+            let idx = index(qx, qy, i, band.y0, width);
+            let mut z = lane.z[l];
+            if let Some(d) = depth_output {
+                // frag_depth is clamped to the viewport's depth range (Vulkan's depth clamp on
+                // fragment depth), then stored in the attachment's format.
+                let v = d.get(l).map_or(z, |&b| f32::from_bits(b));
+                z = clamp_depth(v, lo, hi);
+                if let Some(f) = depth_format {
+                    z = quantize_depth(f, z);
+                }
+            }
+            if let (Some((compare, write)), Some((format, bytes))) = (p.depth, band.depth.as_mut()) {
+                let bpp = depth_bpp;
+                let at = &mut bytes[idx * bpp..idx * bpp + bpp];
+                if fragment_depth && !passes(compare, z, texture::decode_depth(*format, at)) {
+                    continue;
+                }
+                if write {
+                    match format {
+                        // `encode_depth`'s depth32float arm without its match.
+                        wgpu::TextureFormat::Depth32Float => at.copy_from_slice(&z.to_le_bytes()),
+                        _ => texture::encode_depth(*format, z, at),
+                    }
+                }
+            }
+            written[k] |= 1 << i;
+        }
+    }
+}
+
+/// The depths of the lanes `written` marks, into the attachment: depth32float a quad row at a time
+/// where both of its lanes write (its texel is the value's bits), other formats by `encode_depth`.
+fn write_depths(
+    quads: &[(u32, u32, u8)],
+    written: &[u8; RUN / 4],
+    z: &[f32; RUN],
+    format: wgpu::TextureFormat,
+    bytes: &mut [u8],
+    y0: u32,
+    width: u32,
+) {
+    let bpp = formats::bytes_per_texel(format);
+    for (k, (&(qx, qy, _), &w)) in quads.iter().zip(written).enumerate() {
+        for row in 0..2 {
+            let (bits, first) = (w >> (2 * row) & 3, 4 * k + 2 * row);
+            let idx = index(qx, qy, 2 * row, y0, width);
+            if bits == 3 && format == wgpu::TextureFormat::Depth32Float {
+                let pair = [z[first].to_le_bytes(), z[first + 1].to_le_bytes()];
+                bytes[idx * 4..idx * 4 + 8].copy_from_slice(pair.as_flattened());
+                continue;
+            }
+            for i in 0..2 {
+                if bits & (1 << i) != 0 {
+                    let at = &mut bytes[(idx + i) * bpp..(idx + i + 1) * bpp];
+                    texture::encode_depth(format, z[first + i], at);
+                }
+            }
+        }
+    }
+}
+
 /// Pixel `i` of the quad at (qx, qy) as an index into a band starting at row `y0`.
 #[inline]
 fn index(qx: u32, qy: u32, i: usize, y0: u32, width: u32) -> usize {
     ((qy + (i as u32 >> 1) - y0) * width + qx + (i as u32 & 1)) as usize
-}
-
-/// What the colour write needs of a target, worked out once per draw, not per pixel: its format's
-/// layout and the blend constant as it applies (Vulkan clamps it to [0, 1] for fixed-point
-/// attachments, as the oracle's `RenderPass::draw` does once per draw).
-#[derive(Clone, Copy, Debug)]
-struct TargetFormat {
-    format: wgpu::TextureFormat,
-    bpp: usize,
-    integer: bool,
-    unorm: bool,
-    constant: [f32; 4],
-}
-
-impl TargetFormat {
-    fn of(format: wgpu::TextureFormat, constant: [f32; 4]) -> Self {
-        let unorm = formats::is_unorm(format);
-        TargetFormat {
-            format,
-            bpp: formats::bytes_per_texel(format),
-            integer: texture::is_integer(format),
-            unorm,
-            constant: if unorm { clamp_unorm(constant) } else { constant },
-        }
-    }
-}
-
-/// Blends (float formats: in f32; unorm formats: the source clamped first, as Vulkan clamps for
-/// fixed-point attachments) and writes one texel under the write mask.
-fn write_color(t: TargetFormat, texel: &mut [u8], value: [u32; 4], blend: Option<BlendState>, mask: wgpu::ColorWrites) {
-    let format = t.format;
-    let keep = |c: usize| {
-        !mask.contains(match c {
-            0 => wgpu::ColorWrites::RED,
-            1 => wgpu::ColorWrites::GREEN,
-            2 => wgpu::ColorWrites::BLUE,
-            _ => wgpu::ColorWrites::ALPHA,
-        })
-    };
-    if t.integer {
-        let mut v = value;
-        if mask != wgpu::ColorWrites::ALL {
-            let old = texture::decode_texel(format, texel);
-            for c in 0..4 {
-                if keep(c) {
-                    v[c] = old[c];
-                }
-            }
-        }
-        texture::encode_uint(format, v, texel);
-        return;
-    }
-    let mut src = value.map(f32::from_bits);
-    if t.unorm {
-        src = clamp_unorm(src);
-    }
-    let needs_dst = blend.is_some() || mask != wgpu::ColorWrites::ALL;
-    let dst = if needs_dst { texture::decode_color(format, texel) } else { [0.0; 4] };
-    let mut out = match blend {
-        Some(b) => b.blend(src, dst, t.constant),
-        None => src,
-    };
-    if mask != wgpu::ColorWrites::ALL {
-        for c in 0..4 {
-            if keep(c) {
-                out[c] = dst[c];
-            }
-        }
-    }
-    texture::encode_color(format, out, texel);
-}
-
-/// wgpu's blend state as the oracle's (the names are one to one; dual-source factors are refused when
-/// the pipeline is made).
-pub(crate) fn blend_state(b: &wgpu::BlendState) -> Option<BlendState> {
-    let factor = |f: wgpu::BlendFactor| -> Option<BlendFactor> {
-        Some(match f {
-            wgpu::BlendFactor::Zero => BlendFactor::Zero,
-            wgpu::BlendFactor::One => BlendFactor::One,
-            wgpu::BlendFactor::Src => BlendFactor::Src,
-            wgpu::BlendFactor::OneMinusSrc => BlendFactor::OneMinusSrc,
-            wgpu::BlendFactor::SrcAlpha => BlendFactor::SrcAlpha,
-            wgpu::BlendFactor::OneMinusSrcAlpha => BlendFactor::OneMinusSrcAlpha,
-            wgpu::BlendFactor::Dst => BlendFactor::Dst,
-            wgpu::BlendFactor::OneMinusDst => BlendFactor::OneMinusDst,
-            wgpu::BlendFactor::DstAlpha => BlendFactor::DstAlpha,
-            wgpu::BlendFactor::OneMinusDstAlpha => BlendFactor::OneMinusDstAlpha,
-            wgpu::BlendFactor::SrcAlphaSaturated => BlendFactor::SrcAlphaSaturated,
-            wgpu::BlendFactor::Constant => BlendFactor::Constant,
-            wgpu::BlendFactor::OneMinusConstant => BlendFactor::OneMinusConstant,
-            _ => return None,
-        })
-    };
-    let op = |o: wgpu::BlendOperation| match o {
-        wgpu::BlendOperation::Add => BlendOperation::Add,
-        wgpu::BlendOperation::Subtract => BlendOperation::Subtract,
-        wgpu::BlendOperation::ReverseSubtract => BlendOperation::ReverseSubtract,
-        wgpu::BlendOperation::Min => BlendOperation::Min,
-        wgpu::BlendOperation::Max => BlendOperation::Max,
-    };
-    let comp = |c: &wgpu::BlendComponent| -> Option<BlendComponent> {
-        Some(BlendComponent {
-            src_factor: factor(c.src_factor)?,
-            dst_factor: factor(c.dst_factor)?,
-            operation: op(c.operation),
-        })
-    };
-    Some(BlendState { color: comp(&b.color)?, alpha: comp(&b.alpha)? })
-}
-
-/// wgpu's primitive state as the oracle's.
-pub(crate) fn primitive_state(p: &wgpu::PrimitiveState) -> PrimitiveState {
-    PrimitiveState {
-        front_face: match p.front_face {
-            wgpu::FrontFace::Ccw => FrontFace::Ccw,
-            wgpu::FrontFace::Cw => FrontFace::Cw,
-        },
-        cull_mode: match p.cull_mode {
-            None => CullMode::None,
-            Some(wgpu::Face::Front) => CullMode::Front,
-            Some(wgpu::Face::Back) => CullMode::Back,
-        },
-        unclipped_depth: p.unclipped_depth,
-    }
 }

@@ -15,6 +15,7 @@ mod adapter;
 mod binding;
 mod buffer;
 mod caps;
+mod colour;
 mod command;
 mod coverage;
 mod depth;

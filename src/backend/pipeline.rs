@@ -310,7 +310,7 @@ pub(crate) fn make_render_pipeline(
             if !features.flags.contains(wgpu::TextureFormatFeatureFlags::BLENDABLE) {
                 return Err(format!("colour target {i}: format {:?} is not blendable", t.format));
             }
-            if crate::backend::fragment::blend_state(b).is_none() {
+            if crate::backend::colour::blend_state(b).is_none() {
                 return Err(format!(
                     "colour target {i}: dual-source blend factors are not supported by the skyrast adapter"
                 ));

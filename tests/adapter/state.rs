@@ -310,3 +310,71 @@ fn depth_bias_follows_vulkans_formula() {
     assert_eq!(depth_of(1 << 26), 1.0, "clamped to 1");
     assert_eq!(depth_of(-(1 << 26)), 0.0, "clamped to 0");
 }
+
+/// A lane that discards writes neither colour nor depth, and `depth_write_enabled: false` leaves the
+/// depth attachment as it was loaded while colour is still written: an 8 x 8 quad at depth 0.5 whose
+/// fragments left of x = 4 (and below y = 2, so that quads are split both ways) discard.
+#[test]
+fn discard_and_a_disabled_depth_write_leave_the_attachments_as_they_were() {
+    const DISCARDS: &str = r#"
+struct Out { @builtin(position) pos: vec4<f32> }
+@vertex fn vs(@location(0) p: vec2<f32>, @location(1) shift: f32) -> Out {
+    return Out(vec4<f32>(p.x + shift, p.y, 0.5, 1.0));
+}
+@fragment fn fs(v: Out) -> @location(0) vec4<f32> {
+    if v.pos.x < 3.0 || (v.pos.y < 1.0 && v.pos.x < 6.0) { discard; }
+    return vec4<f32>(0.25, 0.5, 0.75, 1.0);
+}
+"#;
+    let (device, queue) = device();
+    let run = |write: bool| {
+        let vb = buffer(&device, &queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
+        let shift = buffer(&device, &queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
+        let depth = wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias: Default::default(),
+        };
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        let pipeline = crate::pipeline(&device, DISCARDS, &BUFFERS, Some(format), Some(depth));
+        let (colour, depth) =
+            (texture(&device, (8, 8), format), texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float));
+        let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let clear = wgpu::Color { r: 0.1, g: 0.2, b: 0.3, a: 0.4 };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                color_attachments: &[crate::attachment(&cv, wgpu::LoadOp::Clear(clear))],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &dv,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            pass.set_vertex_buffer(1, shift.slice(..));
+            pass.draw(0..6, 0..1);
+        }
+        queue.submit([encoder.finish()]);
+        (read_texture(&device, &queue, &colour, 4), read_texture(&device, &queue, &depth, 4))
+    };
+    for write in [true, false] {
+        let (colour, depth) = run(write);
+        for (i, (c, d)) in colour.chunks(4).zip(depth.chunks(4)).enumerate() {
+            let (x, y) = (i % 8, i / 8);
+            let kept = x < 3 || (y < 1 && x < 6);
+            let want_colour: [u8; 4] = if kept { [26, 51, 77, 102] } else { [64, 128, 191, 255] };
+            let want_depth = if kept || !write { 1.0f32 } else { 0.5 };
+            assert_eq!(c, want_colour, "colour at ({x}, {y}), depth write {write}");
+            assert_eq!(
+                f32::from_le_bytes(d.try_into().unwrap()),
+                want_depth,
+                "depth at ({x}, {y}), depth write {write}"
+            );
+        }
+    }
+}
