@@ -301,8 +301,8 @@ fn shade_quads<const N: usize>(
     write_lanes(p, inputs, quads, lane, Some(&*inv), band, width, colour);
 }
 
-/// Late tests and the writes: depth lane by lane in quad order (after `frag_depth` where the stage
-/// writes it), then each target's blend and write for the lanes that passed. The lanes of a run are
+/// The writes: depth (tested late and lane by lane in quad order where the stage writes
+/// `frag_depth`), then each target's blend and write for the lanes that passed. The lanes of a run are
 /// distinct pixels, so writing target by target changes no byte.
 #[allow(clippy::too_many_arguments)]
 fn write_lanes(
@@ -324,7 +324,8 @@ fn write_lanes(
     // the late depth test.
     let mut written = [0u8; RUN / 4];
     let discarded = shaded.filter(|_| discards).map(|s| &s.discarded[..]);
-    if !fragment_depth && depth_output.is_none() {
+    // `depth_output` is Some exactly where the stage writes frag_depth (both come from its outputs).
+    if !fragment_depth {
         // No late test and no frag_depth: a lane writes where it is covered and not discarded, its
         // depth as computed (and tested early).
         for (k, &(_, _, mask)) in quads.iter().enumerate().take(RUN / 4) {
@@ -336,7 +337,7 @@ fn write_lanes(
             write_depths(quads, &written, &lane.z, *format, bytes, band.y0, width);
         }
     } else {
-        late_depth(p, inputs, quads, lane, shaded, band, width, &mut written);
+        late_depth(p, inputs, quads, lane, (depth_output, discarded), band, width, &mut written);
     }
     let Some(shaded) = shaded else { return };
     for &(slot, location) in &p.linkage.color_outputs {
@@ -396,14 +397,15 @@ fn write_lanes(
 }
 
 /// `write_lanes`' depth pass where the stage writes `frag_depth`: lane by lane in quad order, the
-/// depth clamped and quantised, tested late, then written; `written` gets the lanes that pass.
+/// depth (`write_lanes`' `depth_output`) clamped and quantised, tested late, then written; lanes
+/// `discarded` are skipped; `written` gets the lanes that pass.
 #[allow(clippy::too_many_arguments)]
 fn late_depth(
     p: &PipelineDraw<'_>,
     inputs: &DrawInputs<'_>,
     quads: &[(u32, u32, u8)],
     lane: &RunLanes,
-    shaded: Option<&Invocations>,
+    (depth_output, discarded): (Option<&Vec<u32>>, Option<&[bool]>),
     band: &mut Band<'_>,
     width: u32,
     written: &mut [u8; RUN / 4],
@@ -411,10 +413,7 @@ fn late_depth(
     let (lo, hi) = inputs.depth_range;
     let depth_format = band.depth.as_ref().map(|d| d.0);
     let fragment_depth = p.fragment.is_some_and(|f| f.writes_depth);
-    let discards = p.fragment.is_some_and(|f| f.may_discard);
-    let depth_output = p.linkage.depth_output.and_then(|slot| shaded.and_then(|s| s.outputs.get(slot)));
     let depth_bpp = depth_format.map_or(0, formats::bytes_per_texel);
-    let discarded = shaded.filter(|_| discards).map(|s| &s.discarded[..]);
     for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
         for i in 0..4 {
             let l = 4 * k + i;

@@ -264,6 +264,42 @@ fn blend_constant_and_write_mask() {
     assert!(colour.chunks(4).all(|t| t == want), "{:?}", &colour[..4]);
 }
 
+/// Draws `FULL` (no shift) with `pipeline` into `colour` (cleared to (0.1, 0.2, 0.3, 0.4)) where
+/// given and `depth` (cleared to `clear_depth`), and submits.
+fn draw_full(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pipeline: &wgpu::RenderPipeline,
+    colour: Option<&wgpu::TextureView>,
+    depth: &wgpu::TextureView,
+    clear_depth: f32,
+) {
+    let vb = buffer(device, queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
+    let shift = buffer(device, queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
+    let clear = wgpu::Color { r: 0.1, g: 0.2, b: 0.3, a: 0.4 };
+    let colour = colour.map(|view| crate::attachment(view, wgpu::LoadOp::Clear(clear)));
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            color_attachments: colour.as_slice(),
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear_depth),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_vertex_buffer(0, vb.slice(..));
+        pass.set_vertex_buffer(1, shift.slice(..));
+        pass.draw(0..6, 0..1);
+    }
+    queue.submit([encoder.finish()]);
+}
+
 /// Vulkan's depth bias for a float attachment: `m * slope_scale + r * constant` with `r =
 /// 2^(e - 23)` for the primitive's largest depth exponent `e`; here a flat quad at depth 0.5
 /// (`m = 0`, `r = 2^-24`), read back from the depth32float attachment.
@@ -271,8 +307,6 @@ fn blend_constant_and_write_mask() {
 fn depth_bias_follows_vulkans_formula() {
     let (device, queue) = device();
     let depth_of = |constant: i32| {
-        let vb = buffer(&device, &queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
-        let shift = buffer(&device, &queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
         let depth = wgpu::DepthStencilState {
             format: wgpu::TextureFormat::Depth32Float,
             depth_write_enabled: Some(true),
@@ -282,23 +316,7 @@ fn depth_bias_follows_vulkans_formula() {
         };
         let pipeline = crate::pipeline(&device, SHADER, &BUFFERS, None, Some(depth));
         let depth = texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float);
-        let view = depth.create_view(&Default::default());
-        let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_vertex_buffer(0, vb.slice(..));
-            pass.set_vertex_buffer(1, shift.slice(..));
-            pass.draw(0..6, 0..1);
-        }
-        queue.submit([encoder.finish()]);
+        draw_full(&device, &queue, &pipeline, None, &depth.create_view(&Default::default()), 1.0);
         let bytes = read_texture(&device, &queue, &depth, 4);
         f32::from_le_bytes(bytes[..4].try_into().unwrap())
     };
@@ -328,8 +346,6 @@ struct Out { @builtin(position) pos: vec4<f32> }
 "#;
     let (device, queue) = device();
     let run = |write: bool| {
-        let vb = buffer(&device, &queue, &floats(&FULL.concat()), wgpu::BufferUsages::VERTEX);
-        let shift = buffer(&device, &queue, &floats(&[0.0]), wgpu::BufferUsages::VERTEX);
         let depth = wgpu::DepthStencilState {
             format: wgpu::TextureFormat::Depth32Float,
             depth_write_enabled: Some(write),
@@ -342,24 +358,7 @@ struct Out { @builtin(position) pos: vec4<f32> }
         let (colour, depth) =
             (texture(&device, (8, 8), format), texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float));
         let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
-        let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let clear = wgpu::Color { r: 0.1, g: 0.2, b: 0.3, a: 0.4 };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                color_attachments: &[crate::attachment(&cv, wgpu::LoadOp::Clear(clear))],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &dv,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_vertex_buffer(0, vb.slice(..));
-            pass.set_vertex_buffer(1, shift.slice(..));
-            pass.draw(0..6, 0..1);
-        }
-        queue.submit([encoder.finish()]);
+        draw_full(&device, &queue, &pipeline, Some(&cv), &dv, 1.0);
         (read_texture(&device, &queue, &colour, 4), read_texture(&device, &queue, &depth, 4))
     };
     for write in [true, false] {
@@ -376,5 +375,51 @@ struct Out { @builtin(position) pos: vec4<f32> }
                 "depth at ({x}, {y}), depth write {write}"
             );
         }
+    }
+}
+
+/// Where the stage writes `frag_depth`, the depth test is late and takes the written depth: here
+/// 0.25 left of x = 4 and 0.75 right of it, against a depth of 0.5 with `Less`, so only the left
+/// half is drawn and stores 0.25; a depth of -1 in the bottom row is clamped to the viewport's 0,
+/// passes, and stores 0.
+#[test]
+fn a_written_frag_depth_is_what_the_late_test_compares_and_stores() {
+    const DEPTHS: &str = r#"
+struct Out { @builtin(position) pos: vec4<f32> }
+@vertex fn vs(@location(0) p: vec2<f32>, @location(1) shift: f32) -> Out {
+    return Out(vec4<f32>(p.x + shift, p.y, 0.5, 1.0));
+}
+struct Frag { @location(0) colour: vec4<f32>, @builtin(frag_depth) depth: f32 }
+@fragment fn fs(v: Out) -> Frag {
+    var d = select(0.75, 0.25, v.pos.x < 4.0);
+    if v.pos.y > 7.0 { d = -1.0; }
+    return Frag(vec4<f32>(0.25, 0.5, 0.75, 1.0), d);
+}
+"#;
+    let (device, queue) = device();
+    let depth = wgpu::DepthStencilState {
+        format: wgpu::TextureFormat::Depth32Float,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: Default::default(),
+        bias: Default::default(),
+    };
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let pipeline = crate::pipeline(&device, DEPTHS, &BUFFERS, Some(format), Some(depth));
+    let (colour, depth) =
+        (texture(&device, (8, 8), format), texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float));
+    let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
+    draw_full(&device, &queue, &pipeline, Some(&cv), &dv, 0.5);
+    let (colour, depth) = (read_texture(&device, &queue, &colour, 4), read_texture(&device, &queue, &depth, 4));
+    for (i, (c, d)) in colour.chunks(4).zip(depth.chunks(4)).enumerate() {
+        let (x, y) = (i % 8, i / 8);
+        let (drawn, want_depth) = match (x < 4, y == 7) {
+            (_, true) => (true, 0.0),
+            (true, false) => (true, 0.25),
+            (false, false) => (false, 0.5),
+        };
+        let want_colour: [u8; 4] = if drawn { [64, 128, 191, 255] } else { [26, 51, 77, 102] };
+        assert_eq!(c, want_colour, "colour at ({x}, {y})");
+        assert_eq!(f32::from_le_bytes(d.try_into().unwrap()), want_depth, "depth at ({x}, {y})");
     }
 }
