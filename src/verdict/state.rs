@@ -133,3 +133,110 @@ fn merge(cands: &mut Vec<Cand>) {
         a.relaxed = true;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! `merge` and the relaxed flag, held to exact results: the mutation run found every rule of
+    //! the merge unguarded (any merge is sound, so no frame test could tell), yet which pair is
+    //! merged decides how loose a pixel's allowed set gets, and the verdict's masks must not change
+    //! under a rewrite for speed.
+    use super::*;
+
+    fn cand(v: f64, depth: f64, applied: bool) -> Cand {
+        Cand { color: [I::point(v); 4], depth: I::point(depth), applied, relaxed: false }
+    }
+
+    /// `cands` merged, and what the one merge is expected to give: `want` with `want[at]` the
+    /// hull of the pair (`a`, `b`) of the input, relaxed.
+    fn merged_pair(cands: &[Cand], a: usize, b: usize) -> Vec<Cand> {
+        let mut want = cands.to_vec();
+        let gone = want.remove(b);
+        let c = &mut want[a];
+        c.color = std::array::from_fn(|k| c.color[k].hull(gone.color[k]));
+        c.depth = c.depth.hull(gone.depth);
+        c.applied |= gone.applied;
+        c.relaxed = true;
+        want
+    }
+
+    fn merge_of(cands: &[Cand]) -> Vec<Cand> {
+        let mut got = cands.to_vec();
+        merge(&mut got);
+        got
+    }
+
+    /// Duplicates go first and cost nothing: eight distinct states stay exact however many
+    /// copies arrive; and up to `MAX_CANDIDATES` are kept as they are.
+    #[test]
+    fn duplicates_go_and_eight_states_stay_exact() {
+        let distinct: Vec<Cand> = (0..8).map(|k| cand(f64::from(k) * 10.0, 0.5, k % 2 == 0)).collect();
+        let mut with_copies = distinct.clone();
+        with_copies.insert(3, distinct[1].clone());
+        with_copies.push(distinct[6].clone());
+        assert_eq!(merge_of(&with_copies), distinct);
+        assert_eq!(merge_of(&distinct), distinct);
+    }
+
+    /// Past eight, the pair whose hull grows least is merged: by colour width (points 60 and 61
+    /// here), by depth distance where the colours agree, by how much the hull adds to the wider
+    /// range (a range inside another adds nothing), and the first such pair where two tie.
+    #[test]
+    fn the_pair_merged_is_the_one_whose_hull_grows_least() {
+        let points: Vec<Cand> =
+            [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 61.0, 80.0].into_iter().map(|v| cand(v, 0.5, false)).collect();
+        assert_eq!(merge_of(&points), merged_pair(&points, 6, 7), "the nearest colours");
+        let depths: Vec<Cand> =
+            [0.0, 0.1, 0.3, 0.45, 0.6, 0.61, 0.75, 0.9, 1.0].into_iter().map(|d| cand(0.25, d, false)).collect();
+        assert_eq!(merge_of(&depths), merged_pair(&depths, 4, 5), "the nearest depths");
+        let range = |lo: f64, hi: f64| Cand { color: [I { lo, hi }; 4], ..cand(0.0, 0.5, false) };
+        let mut nested = vec![range(20.0, 20.5), range(21.0, 21.5), range(0.0, 10.0), range(4.0, 5.0)];
+        nested.extend([100.0, 200.0, 300.0, 400.0, 500.0].map(|v| cand(v, 0.5, false)));
+        assert_eq!(merge_of(&nested), merged_pair(&nested, 2, 3), "a range inside another");
+        let ties: Vec<Cand> =
+            [0.0, 1.0, 10.0, 11.0, 30.0, 50.0, 70.0, 90.0, 110.0].into_iter().map(|v| cand(v, 0.5, false)).collect();
+        assert_eq!(merge_of(&ties), merged_pair(&ties, 0, 1), "the first of two equal pairs");
+    }
+
+    /// States that took the draw's coverage and states that did not merge only where nothing else
+    /// can (the colours are too far apart); the hull then counts as applied, so a pixel surely
+    /// covered keeps it (the executor drops the states that took no coverage).
+    #[test]
+    fn a_state_that_took_the_coverage_merges_with_one_that_did_not_last() {
+        let applied = [true, false, true, true, false, true, true, false, true];
+        let near: Vec<Cand> = [0.0, 0.5, 10.0, 12.0, 20.0, 40.0, 60.0, 80.0, 100.0]
+            .into_iter()
+            .zip(applied)
+            .map(|(v, a)| cand(v, 0.5, a))
+            .collect();
+        // 0 and 0.5 are closest but differ; 10 and 12 both took the coverage.
+        assert_eq!(merge_of(&near), merged_pair(&near, 2, 3), "the nearest pair alike");
+        let far: Vec<Cand> = [0.0, 1e7, 2e7, 3e7, 4e7, 4e7 + 1.0, 6e7, 7e7, 8e7]
+            .into_iter()
+            .enumerate()
+            .map(|(k, v)| cand(v, 0.5, k < 5))
+            .collect();
+        let got = merge_of(&far);
+        assert_eq!(got, merged_pair(&far, 4, 5), "only a mixed pair is near");
+        assert!(got[4].applied);
+    }
+
+    /// A fragment's outcome is relaxed where its own value is; a blend also carries the state it
+    /// blends over, an opaque write replaces it.
+    #[test]
+    fn an_opaque_write_replaces_a_relaxed_state_and_a_blend_keeps_it() {
+        let frag = |relaxed: bool| Frag { color: [I::point(0.5); 4], depth: I::point(0.5), relaxed };
+        let outcome = |blend: Option<crate::pipeline::state::BlendState>, frag: &Frag, before: bool| {
+            let pipeline = PipelineState { depth: None, blend, ..PipelineState::OPAQUE };
+            let write = DrawWrite { format: TextureFormat::Rgba8Unorm, pipeline: &pipeline };
+            let mut cands = vec![Cand { relaxed: before, ..cand(0.0, 1.0, false) }];
+            write.apply(&mut cands, &mut Vec::new(), frag, Cover::In);
+            assert_eq!(cands.len(), 1);
+            cands[0].relaxed
+        };
+        let over = Some(crate::pipeline::state::BlendState::ALPHA_BLENDING);
+        assert!(outcome(None, &frag(true), false), "a relaxed fragment, opaque");
+        assert!(!outcome(None, &frag(false), true), "an opaque write over a relaxed state");
+        assert!(outcome(over, &frag(false), true), "a blend over a relaxed state");
+        assert!(!outcome(over, &frag(false), false), "an exact blend over an exact state");
+    }
+}
