@@ -267,3 +267,99 @@ pub fn judge_scene(
     })?;
     Ok(judge.finish())
 }
+
+#[cfg(test)]
+mod tests {
+    //! `Intervals`' own rules, which the frame tests reach only through whole verdicts: the
+    //! mutation run found each of them unguarded there.
+    use super::*;
+
+    /// A 3 x 2 frame, pixel 5 = (2, 1) allowing one of two boxes, pixel 1 = (1, 0) one exact box,
+    /// the rest unverifiable.
+    fn frame() -> Intervals {
+        let mut iv = Intervals::new(3, 2, TextureFormat::Rgba8Unorm);
+        iv.set(5, &[([10.0; 4], [12.0; 4]), ([200.0; 4], [202.0; 4])], false);
+        iv.set(1, &[([1.0, 2.0, 3.0, 4.0], [3.0, 3.0, 6.0, 4.0])], false);
+        iv
+    }
+
+    /// Several outcomes are allowed each, not their hull: a value between two boxes fails; the
+    /// pixel is found at `y * width + x`.
+    #[test]
+    fn a_pixel_with_several_outcomes_allows_each_and_not_their_hull() {
+        let iv = frame();
+        assert_eq!((iv.width(), iv.height(), iv.format()), (3, 2, TextureFormat::Rgba8Unorm));
+        let (hull, boxes, class) = iv.at(2, 1);
+        assert_eq!((hull, class), (([10.0; 4], [202.0; 4]), Class::Relaxed));
+        assert_eq!(boxes, [([10.0; 4], [12.0; 4]), ([200.0; 4], [202.0; 4])]);
+        assert_eq!(iv.at(1, 0), (([1.0, 2.0, 3.0, 4.0], [3.0, 3.0, 6.0, 4.0]), &[][..], Class::Exact));
+        assert_eq!(iv.at(0, 1).2, Class::Unverifiable);
+        let judged = |v: u8| {
+            let mut img = image::RgbaImage::new(3, 2);
+            img.put_pixel(2, 1, image::Rgba([v; 4]));
+            img.put_pixel(1, 0, image::Rgba([2, 3, 4, 4]));
+            judge_image(&iv, &image::DynamicImage::ImageRgba8(img), std::path::Path::new("frame.png")).unwrap()
+        };
+        assert!(judged(11).passed() && judged(201).passed());
+        let between = judged(100);
+        assert_eq!((between.failing, between.relaxed, between.unverifiable), (1, 1, 4));
+    }
+
+    /// A pixel made unverifiable forgets what it allowed before.
+    #[test]
+    fn an_unverifiable_pixel_allows_anything() {
+        let mut iv = frame();
+        iv.set_unverifiable(5);
+        let all = ([f32::NEG_INFINITY; 4], [f32::INFINITY; 4]);
+        assert_eq!(iv.at(2, 1), (all, &[][..], Class::Unverifiable));
+    }
+
+    /// `same_as` compares everything: size, format, classes, both bounds, every box.
+    #[test]
+    fn same_as_tells_every_difference() {
+        let iv = frame();
+        assert!(iv.same_as(&iv.clone()));
+        let mut other = Intervals::new(2, 3, TextureFormat::Rgba8Unorm);
+        other.lo.clone_from(&iv.lo);
+        other.hi.clone_from(&iv.hi);
+        other.alternatives.clone_from(&iv.alternatives);
+        other.class.clone_from(&iv.class);
+        let changes: [(&str, &dyn Fn(&mut Intervals)); 6] = [
+            ("size", &|o| *o = other.clone()),
+            ("format", &|o| o.format = TextureFormat::Rgba8UnormSrgb),
+            ("class", &|o| o.class[1] = Class::Relaxed),
+            ("lo", &|o| o.lo[1][2] = 2.5),
+            ("hi", &|o| o.hi[1][3] = 4.5),
+            ("a box", &|o| o.alternatives[5][1].1[0] = 203.0),
+        ];
+        for (what, change) in changes {
+            let mut o = iv.clone();
+            change(&mut o);
+            assert!(!iv.same_as(&o), "{what}");
+        }
+    }
+
+    /// The mean width: colour channels of exact pixels only, in 8-bit levels (float targets'
+    /// widths times 255); zero where no pixel is exact.
+    #[test]
+    fn the_mean_width_is_over_exact_pixels_colour_channels() {
+        assert_eq!(frame().mean_width(), 2.0);
+        let mut f = Intervals::new(2, 1, TextureFormat::Rgba16Float);
+        assert_eq!(f.mean_width(), 0.0);
+        f.set(0, &[([0.25; 4], [0.5, 0.75, 0.25, 9.0])], false);
+        f.set(1, &[([0.0; 4], [1.0; 4])], true);
+        assert_eq!(f.mean_width(), 255.0 * 0.75 / 3.0);
+    }
+
+    /// A scene the verdict does not judge is refused by `judgeable`, naming its file, before any
+    /// work (verify refuses it before it reads the image).
+    #[test]
+    fn a_bake_scene_is_not_judgeable() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/bake/six_axes.toml");
+        let scene = Scene::load(&path).unwrap();
+        let message = judgeable(&scene).unwrap_err().to_string();
+        assert!(message.contains("six_axes.toml") && message.contains("bake"), "{message}");
+        let lecture = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/default/lecture.toml");
+        assert!(judgeable(&Scene::load(&lecture).unwrap()).is_ok());
+    }
+}
