@@ -324,7 +324,8 @@ mod tests {
         other.hi.clone_from(&iv.hi);
         other.alternatives.clone_from(&iv.alternatives);
         other.class.clone_from(&iv.class);
-        let changes: [(&str, &dyn Fn(&mut Intervals)); 6] = [
+        type Change<'a> = (&'a str, &'a dyn Fn(&mut Intervals));
+        let changes: [Change; 6] = [
             ("size", &|o| *o = other.clone()),
             ("format", &|o| o.format = TextureFormat::Rgba8UnormSrgb),
             ("class", &|o| o.class[1] = Class::Relaxed),
