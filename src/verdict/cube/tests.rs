@@ -170,20 +170,25 @@ fn big_footprints_give_the_cell_by_cell_range() {
     }
 }
 
-/// Past the cap a lookup takes the level's hull: it holds the cell-by-cell range (sound) and,
-/// on a level whose brightest texel lies outside the footprint, that texel too (the cap is what
-/// bounds the work: without it the range would stop short of it).
-#[test]
-fn footprints_past_the_cap_take_the_levels_hull() {
-    let p = Precision::VULKAN_CORE;
-    let n = 160u32;
+/// An `n`-texel cube map of values below 1 but for one texel of 7 on -Z at (3, 3) (away from
+/// +X's footprints).
+fn bright_cube(n: u32) -> CubeTexture {
     let base = crate::cube::CubeMap::try_from_fn(n, TextureFormat::Rgba32Float, |f, x, y| {
         let bright = f == CubeFace::NegativeZ && (x, y) == (3, 3);
         let v = if bright { 7.0 } else { ((f.index() as u32 * 31 + x * 7 + y * 13) % 97) as f32 / 97.0 };
         [v, 0.5, 0.25, 1.0]
     })
     .unwrap();
-    let cube = CubeTexture::try_new(base, 1).unwrap();
+    CubeTexture::try_new(base, 1).unwrap()
+}
+
+/// Past the cap a lookup takes the level's hull: it holds the cell-by-cell range (sound) and,
+/// on a level whose brightest texel lies outside the footprint, that texel too (the cap is what
+/// bounds the work: without it the range would stop short of it).
+#[test]
+fn footprints_past_the_cap_take_the_levels_hull() {
+    let p = Precision::VULKAN_CORE;
+    let cube = bright_cube(160);
     let blocked = super::super::hulls::Blocked::new(&cube);
     // 150 x 150 texels of +X, away from the bright texel of -Z: past the cap.
     let st = [[0.03, 0.97], [0.03, 0.97]];
@@ -209,14 +214,7 @@ fn footprints_past_the_cap_take_the_levels_hull() {
 #[test]
 fn the_cap_counts_the_footprints_texels_exactly() {
     let p = Precision::VULKAN_CORE;
-    let n = 256u32;
-    let base = crate::cube::CubeMap::try_from_fn(n, TextureFormat::Rgba32Float, |f, x, y| {
-        let bright = f == CubeFace::NegativeZ && (x, y) == (3, 3);
-        let v = if bright { 7.0 } else { ((f.index() as u32 * 31 + x * 7 + y * 13) % 97) as f32 / 97.0 };
-        [v, 0.5, 0.25, 1.0]
-    })
-    .unwrap();
-    let cube = CubeTexture::try_new(base, 1).unwrap();
+    let cube = bright_cube(256);
     let blocked = super::super::hulls::Blocked::new(&cube);
     assert_eq!(128 * 128, CAPPED_FOOTPRINT);
     for filter in [FilterMode::Nearest, FilterMode::Linear] {
