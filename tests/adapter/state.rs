@@ -300,6 +300,30 @@ fn draw_full(
     queue.submit([encoder.finish()]);
 }
 
+/// `shader` drawn with `draw_full` into an 8 x 8 rgba8unorm target and a depth32float one cleared
+/// to `clear_depth`, the depth state `(depth_write_enabled, depth_compare)`; both read back.
+fn draw_and_read(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    shader: &str,
+    (write, compare): (bool, wgpu::CompareFunction),
+    clear_depth: f32,
+) -> (Vec<u8>, Vec<u8>) {
+    let depth = wgpu::DepthStencilState {
+        format: wgpu::TextureFormat::Depth32Float,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    };
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let pipeline = crate::pipeline(device, shader, &BUFFERS, Some(format), Some(depth));
+    let (colour, depth) = (texture(device, (8, 8), format), texture(device, (8, 8), wgpu::TextureFormat::Depth32Float));
+    let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
+    draw_full(device, queue, &pipeline, Some(&cv), &dv, clear_depth);
+    (read_texture(device, queue, &colour, 4), read_texture(device, queue, &depth, 4))
+}
+
 /// Vulkan's depth bias for a float attachment: `m * slope_scale + r * constant` with `r =
 /// 2^(e - 23)` for the primitive's largest depth exponent `e`; here a flat quad at depth 0.5
 /// (`m = 0`, `r = 2^-24`), read back from the depth32float attachment.
@@ -345,22 +369,7 @@ struct Out { @builtin(position) pos: vec4<f32> }
 }
 "#;
     let (device, queue) = device();
-    let run = |write: bool| {
-        let depth = wgpu::DepthStencilState {
-            format: wgpu::TextureFormat::Depth32Float,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: Default::default(),
-            bias: Default::default(),
-        };
-        let format = wgpu::TextureFormat::Rgba8Unorm;
-        let pipeline = crate::pipeline(&device, DISCARDS, &BUFFERS, Some(format), Some(depth));
-        let (colour, depth) =
-            (texture(&device, (8, 8), format), texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float));
-        let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
-        draw_full(&device, &queue, &pipeline, Some(&cv), &dv, 1.0);
-        (read_texture(&device, &queue, &colour, 4), read_texture(&device, &queue, &depth, 4))
-    };
+    let run = |write: bool| draw_and_read(&device, &queue, DISCARDS, (write, wgpu::CompareFunction::LessEqual), 1.0);
     for write in [true, false] {
         let (colour, depth) = run(write);
         for (i, (c, d)) in colour.chunks(4).zip(depth.chunks(4)).enumerate() {
@@ -397,20 +406,7 @@ struct Frag { @location(0) colour: vec4<f32>, @builtin(frag_depth) depth: f32 }
 }
 "#;
     let (device, queue) = device();
-    let depth = wgpu::DepthStencilState {
-        format: wgpu::TextureFormat::Depth32Float,
-        depth_write_enabled: Some(true),
-        depth_compare: Some(wgpu::CompareFunction::Less),
-        stencil: Default::default(),
-        bias: Default::default(),
-    };
-    let format = wgpu::TextureFormat::Rgba8Unorm;
-    let pipeline = crate::pipeline(&device, DEPTHS, &BUFFERS, Some(format), Some(depth));
-    let (colour, depth) =
-        (texture(&device, (8, 8), format), texture(&device, (8, 8), wgpu::TextureFormat::Depth32Float));
-    let (cv, dv) = (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
-    draw_full(&device, &queue, &pipeline, Some(&cv), &dv, 0.5);
-    let (colour, depth) = (read_texture(&device, &queue, &colour, 4), read_texture(&device, &queue, &depth, 4));
+    let (colour, depth) = draw_and_read(&device, &queue, DEPTHS, (true, wgpu::CompareFunction::Less), 0.5);
     for (i, (c, d)) in colour.chunks(4).zip(depth.chunks(4)).enumerate() {
         let (x, y) = (i % 8, i / 8);
         let (drawn, want_depth) = match (x < 4, y == 7) {
