@@ -19,3 +19,4 @@ mod simd;
 mod sky_pass;
 mod verdict;
 mod verdict_objects;
+mod verdict_snapping;
