@@ -18,5 +18,6 @@ mod scene_errors;
 mod simd;
 mod sky_pass;
 mod verdict;
+mod verdict_limits;
 mod verdict_objects;
 mod verdict_snapping;

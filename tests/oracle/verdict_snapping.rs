@@ -4,9 +4,10 @@
 //! pixel must fail, also where no silhouette is in view (there only the attributes' and the
 //! depths' margins can tell the two apart).
 //!
-//! The scene: two planes that fill the view, a nearest-filtered checker facing the camera and a
-//! red plane through it at a slant, so that the view holds texel edges everywhere and a depth
-//! crossing along a slanted line, and no silhouette.
+//! Two scenes, each of planes that fill the view (no silhouette in view): `noise`, a facing plane
+//! with a nearest-filtered texture of random texels, about 4.3 to a pixel, where only the
+//! attributes' margins can pass or fail a moved frame; and `crossing`, two plain planes through each
+//! other at a slant, where only the depths' margins can.
 
 use std::path::Path;
 
@@ -18,12 +19,27 @@ use skyrast::{
     RasterConfig, Sampler, Scene, Texture2D, TextureFormat,
 };
 
-/// 48 x 36 pixels; the checker's texels are about 1.44 pixels wide.
-fn scene() -> Scene {
+fn builder() -> skyrast::SceneBuilder {
     let camera =
         Camera { position: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, fov_y_degrees: 55.0, ..Camera::default() };
-    let checker = Texture2D::try_from_fn(48, 48, TextureFormat::Rgba8UnormSrgb, |x, y| {
-        if (x + y) % 2 == 0 {
+    Scene::builder(48, 36).camera(camera).procedural_sky(ProceduralSky::Daylight, 16)
+}
+
+/// A plane 6 units wide facing the camera, 3 units away: the view is 4.2 units (48 pixels) wide.
+fn facing() -> ObjectBuilder {
+    ObjectBuilder::new(MeshKind::Plane)
+        .rotation_degrees(Vec3::new(90.0, 0.0, 0.0))
+        .scale(6.0)
+        .material(MaterialKind::Unlit)
+        .color([1.0; 4])
+}
+
+/// 300 x 300 texels, each yellow or blue by a hash of its position: any shift of a texel or more
+/// changes half the pixels, and no period lets a shift land on the same colours.
+fn noise() -> Scene {
+    let texture = Texture2D::try_from_fn(300, 300, TextureFormat::Rgba8UnormSrgb, |x, y| {
+        let h = (x.wrapping_mul(0x9e37_79b9) ^ y.wrapping_mul(0x85eb_ca6b)).wrapping_mul(0xc2b2_ae35);
+        if h >> 31 == 0 {
             [0.9, 0.8, 0.2, 1.0]
         } else {
             [0.1, 0.3, 0.8, 1.0]
@@ -31,24 +47,18 @@ fn scene() -> Scene {
     })
     .unwrap()
     .with_mip_levels(1);
-    let facing = ObjectBuilder::new(MeshKind::Plane)
-        .rotation_degrees(Vec3::new(90.0, 0.0, 0.0))
-        .scale(6.0)
-        .material(MaterialKind::Unlit)
-        .color([1.0; 4])
-        .texture(checker, Sampler::new(FilterMode::Nearest, MipmapFilterMode::Nearest));
+    let plane = facing().texture(texture, Sampler::new(FilterMode::Nearest, MipmapFilterMode::Nearest));
+    builder().object(plane).build().unwrap()
+}
+
+/// A grey facing plane and a red one through it along a slanted line, in front of it on the left.
+fn crossing() -> Scene {
     let slanted = ObjectBuilder::new(MeshKind::Plane)
-        .rotation_degrees(Vec3::new(90.0, 30.0, 25.0))
+        .rotation_degrees(Vec3::new(70.7, 0.0, -25.27))
         .scale(8.0)
         .material(MaterialKind::Unlit)
         .color([0.9, 0.1, 0.1, 1.0]);
-    Scene::builder(48, 36)
-        .camera(camera)
-        .procedural_sky(ProceduralSky::Daylight, 16)
-        .object(facing)
-        .object(slanted)
-        .build()
-        .unwrap()
+    builder().object(facing().color([0.5, 0.5, 0.5, 1.0])).object(slanted).build().unwrap()
 }
 
 /// `scene`'s frame with every vertex moved by (`dx`, `dy`) pixels: the projection pre-multiplied by
@@ -74,36 +84,62 @@ fn differing(a: &ColorTarget, b: &ColorTarget) -> usize {
 
 /// Every vertex 0.9 / 16 of a pixel off along both axes, in each of the four diagonal directions:
 /// inside what 4 sub-pixel bits allow (skyrast's own snapping adds at most 1/512), so every pixel
-/// passes under both profiles, those that changed included: texel choices at the checker's edges
-/// and the winner of the depth test along the planes' crossing.
-#[test]
-fn a_frame_moved_within_the_snapping_passes_everywhere() {
-    let scene = scene();
+/// passes under both profiles, those that changed included (at least `at_least` of them over the four
+/// frames; `what` names the scene in messages).
+fn moved_within_the_snapping_passes(scene: &Scene, what: &str, at_least: usize) {
     let still = scene.render(RasterConfig::default()).unwrap().color;
     let d = 0.9 / 16.0;
+    let mut changed = 0;
     for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
-        let img = moved(&scene, sx * d, sy * d);
-        let changed = differing(&still, &img);
-        // Measured: 20-68 of the 1728 pixels change.
-        assert!(changed > 10, "({sx}, {sy}): only {changed} pixels changed, the test would show nothing");
+        let img = moved(scene, sx * d, sy * d);
+        changed += differing(&still, &img);
         for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
-            let f = failing(&scene, &img, &p);
-            assert_eq!(f, 0, "moved by ({}, {}) px under {}: {f} pixels fail", sx * d, sy * d, p.name);
+            let f = failing(scene, &img, &p);
+            assert_eq!(f, 0, "{what} moved by ({}, {}) px under {}: {f} pixels fail", sx * d, sy * d, p.name);
+        }
+    }
+    assert!(changed >= at_least, "{what}: only {changed} pixels changed in all, the test would show nothing");
+}
+
+/// Every vertex `by` pixels off, along x and along y: beyond what the snapping allows, so at least
+/// `at_least` pixels fail under each profile.
+fn moved_beyond_the_snapping_fails(scene: &Scene, what: &str, by: f32, at_least: u64) {
+    for (dx, dy) in [(by, 0.0), (0.0, by)] {
+        let img = moved(scene, dx, dy);
+        for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
+            let f = failing(scene, &img, &p);
+            assert!(f >= at_least, "{what} moved by ({dx}, {dy}) px under {}: only {f} pixels fail", p.name);
         }
     }
 }
 
-/// Every vertex half a pixel off: beyond what the snapping allows. No silhouette is in view, so the
-/// pixels fail on the attributes' margins (the checker's texels) and the depths' (the crossing).
+/// The texel choices of `noise`: a frame moved within the snapping changes some (the reach of the
+/// attributes' margin), and passes.
 #[test]
-fn a_frame_moved_half_a_pixel_fails_inside_its_surfaces() {
-    let scene = scene();
-    for (dx, dy) in [(0.5, 0.0), (0.0, 0.5)] {
-        let img = moved(&scene, dx, dy);
-        for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
-            let f = failing(&scene, &img, &p);
-            // Measured: 129-130 of the 1728 pixels under vulkan-core, 189-214 under vulkan-2022.
-            assert!(f > 100, "moved by ({dx}, {dy}) px under {}: only {f} pixels fail", p.name);
-        }
-    }
+fn texels_moved_within_the_snapping_pass() {
+    // Measured: 1751 pixels changed over the four frames (of 4 x 1728).
+    moved_within_the_snapping_passes(&noise(), "noise", 800);
+}
+
+/// `noise` a quarter pixel off (a texel): the attributes' margins reach a sixteenth, so the texel
+/// choices beyond it fail.
+#[test]
+fn texels_moved_a_quarter_pixel_fail() {
+    // Measured: 103-113 pixels fail under vulkan-core, 238-243 under vulkan-2022.
+    moved_beyond_the_snapping_fails(&noise(), "noise", 0.25, 50);
+}
+
+/// Which plane wins the depth test along `crossing`'s line: a frame moved within the snapping moves
+/// the line by as much, and passes.
+#[test]
+fn a_depth_crossing_moved_within_the_snapping_passes() {
+    // Measured: 8 pixels changed over the four frames (the line runs along one of the diagonals).
+    moved_within_the_snapping_passes(&crossing(), "crossing", 4);
+}
+
+/// `crossing` half a pixel off: the line moves by more than the depths' margins allow.
+#[test]
+fn a_depth_crossing_moved_half_a_pixel_fails() {
+    // Measured: 11 pixels fail moved along x, 6 along y, under both profiles.
+    moved_beyond_the_snapping_fails(&crossing(), "crossing", 0.5, 3);
 }
