@@ -314,38 +314,42 @@ impl<'a> Ctx<'a> {
         shading: Option<&ObjectShading>,
         depth_format: DepthFormat,
     ) -> Frag {
-        let centre = samples[4];
-        // Each vertex may move by delta per axis: to first order an attribute at the centre moves by
-        // its screen gradient times that, weighted by the barycentrics' magnitudes; the factor 1.5
-        // covers the second order on small triangles, and the hull of the vertices' values bounds
-        // it wherever the snapped triangle covers the centre (perspective-correct weights are
-        // convex combinations).
-        let grad = |f: &dyn Fn(usize) -> f64| {
-            let at = |k: usize| f(k);
-            let gx = (at(5) - at(4)).abs().max((at(4) - at(3)).abs());
-            let gy = (at(7) - at(4)).abs().max((at(4) - at(1)).abs());
-            gx + gy
-        };
-        let move_by = 1.5 * t.delta * centre.spread;
-        let zg = grad(&|k| samples[k].z);
-        let z_mag = t.z.iter().fold(0.0f64, |a, z| a.max(z.abs()));
-        let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag).meet(t.z_hull.round(2.0));
+        let (z, var) = reach(t, samples);
         let depth = depth_either_way(depth_format, z);
         let Some(shading) = shading else {
             return Frag { color: [I::ZERO; 4], depth, relaxed: false };
         };
-        let var: [I; NV] = std::array::from_fn(|k| {
-            let g = grad(&|j| samples[j].var[k]);
-            let mag = t.hull[k].mag();
-            // The vertex stage's f32 transform and the interpolation's arithmetic: a few ULPs of
-            // the attributes' magnitude.
-            let arith = 16.0 * super::interval::ULP * mag;
-            I::around(centre.var[k], move_by * g + arith).meet(t.hull[k].round(16.0))
-        });
         let grid = samples.map(|s| s.var);
         let s = shading.shade(&var, &grid, self.p);
         Frag { color: s.color, depth, relaxed: s.relaxed }
     }
+}
+
+/// How far a fragment's depth and varyings may lie from their exact values at its centre
+/// (`samples[4]`; docs/DESIGN.md §11.6). Each vertex may move by `t.delta` per axis: to first order
+/// a value at the centre moves by its screen gradient times that, weighted by the barycentrics'
+/// magnitudes (`spread`: 1 inside, more where a helper lane or the snapping extrapolates); the
+/// factor 1.5 covers the second order on small triangles. The f32 arithmetic adds a few ULPs of
+/// the magnitudes (4 for the depth's divide, 16 for the vertex transform and the interpolation),
+/// and the hull of the vertices' values bounds it all wherever the snapped triangle covers the
+/// centre (perspective-correct weights are convex combinations).
+fn reach(t: &geometry::Tri, samples: &[geometry::Sample; 9]) -> (I, [I; NV]) {
+    let centre = samples[4];
+    let grad = |f: &dyn Fn(usize) -> f64| {
+        let gx = (f(5) - f(4)).abs().max((f(4) - f(3)).abs());
+        let gy = (f(7) - f(4)).abs().max((f(4) - f(1)).abs());
+        gx + gy
+    };
+    let move_by = 1.5 * t.delta * centre.spread;
+    let zg = grad(&|k| samples[k].z);
+    let z_mag = t.z.iter().fold(0.0f64, |a, z| a.max(z.abs()));
+    let z = I::around(centre.z, move_by * zg + 4.0 * super::interval::ULP * z_mag).meet(t.z_hull.round(2.0));
+    let var = std::array::from_fn(|k| {
+        let g = grad(&|j| samples[j].var[k]);
+        let arith = 16.0 * super::interval::ULP * t.hull[k].mag();
+        I::around(centre.var[k], move_by * g + arith).meet(t.hull[k].round(16.0))
+    });
+    (z, var)
 }
 
 /// A world-to-sky rotation by rows, as the shading reads it.
@@ -500,3 +504,6 @@ pub(super) fn band_intervals(state: &[Vec<Cand>], width: u32, format: TextureFor
     }
     out
 }
+
+#[cfg(test)]
+mod tests;

@@ -26,7 +26,7 @@ fn failing(scene: &Scene, img: &ColorTarget, p: &Precision) -> u64 {
 fn a_sky_just_behind_an_object_at_the_far_plane_may_cover_it_or_not() {
     let camera = Camera { position: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, ..Camera::default() };
     assert_eq!((camera.near, camera.far), (0.1, 100.0));
-    let builder = || Scene::builder(32, 24).camera(camera.clone()).procedural_sky(ProceduralSky::Daylight, 16);
+    let builder = || Scene::builder(32, 24).camera(camera).procedural_sky(ProceduralSky::Daylight, 16);
     let plane = ObjectBuilder::new(MeshKind::Plane)
         .position(Vec3::new(0.0, 0.0, 3.0 - 99.96))
         .rotation_degrees(Vec3::new(90.0, 0.0, 0.0))
