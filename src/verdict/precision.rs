@@ -125,4 +125,15 @@ mod tests {
             assert!(bad.parse::<Precision>().is_err(), "{bad}");
         }
     }
+
+    /// `ulp_bits(b)` is `2^-b` exactly, from 0 bits (1.0) to the smallest normal f64, where it
+    /// stays (the margins' unit: a wrong one widens or narrows every interval of the judge).
+    #[test]
+    fn ulp_bits_is_two_to_the_minus_bits() {
+        assert_eq!(ulp_bits(0), 1.0);
+        assert_eq!(ulp_bits(4), 1.0 / 16.0);
+        assert_eq!(ulp_bits(24), 1.0 / 16_777_216.0);
+        assert_eq!(ulp_bits(1022), f64::MIN_POSITIVE);
+        assert_eq!(ulp_bits(5000), f64::MIN_POSITIVE);
+    }
 }
