@@ -1,8 +1,8 @@
 //! The fragment's error margins under vertex snapping (docs/DESIGN.md §11.6): a GPU may put each
 //! vertex up to `2^-subPixelPrecisionBits` of a pixel from its exact window position, so a frame
-//! whose vertices all moved by less than that must pass, and one whose vertices moved by half a
-//! pixel must fail, also where no silhouette is in view (there only the attributes' and the
-//! depths' margins can tell the two apart).
+//! whose vertices all moved by less than that must pass, and one whose vertices moved by a quarter
+//! or half a pixel must fail, also where no silhouette is in view (there only the attributes' and
+//! the depths' margins can tell the two apart).
 //!
 //! Two scenes, each of planes that fill the view (no silhouette in view): `noise`, a facing plane
 //! with a nearest-filtered texture of random texels, about 4.3 to a pixel, where only the
