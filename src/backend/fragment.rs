@@ -194,16 +194,22 @@ fn shade_quads<const N: usize>(
         // one loop per compare function.
         let mut stored = [0.0f32; RUN];
         for (k, &(qx, qy, mask)) in quads.iter().enumerate().take(RUN / 4) {
-            for i in 0..4 {
-                if mask & (1 << i) != 0 {
-                    let idx = index(qx, qy, i, band.y0, width);
-                    let texel = &bytes[idx * bpp..idx * bpp + bpp];
-                    // depth32float's texel is its value's bits: `decode_depth` without its match.
-                    stored[4 * k + i] = if float {
-                        f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]])
-                    } else {
-                        texture::decode_depth(*format, texel)
-                    };
+            for row in 0..2 {
+                let (bits, first) = (mask >> (2 * row) & 3, 4 * k + 2 * row);
+                let idx = index(qx, qy, 2 * row, band.y0, width);
+                if float && bits == 3 {
+                    // Both lanes of the row: adjacent texels, read as one. depth32float's texel is
+                    // its value's bits: `decode_depth` without its match.
+                    let pair = &bytes[idx * 4..idx * 4 + 8];
+                    stored[first] = f32::from_le_bytes([pair[0], pair[1], pair[2], pair[3]]);
+                    stored[first + 1] = f32::from_le_bytes([pair[4], pair[5], pair[6], pair[7]]);
+                    continue;
+                }
+                for i in 0..2 {
+                    if bits & (1 << i) != 0 {
+                        let texel = &bytes[(idx + i) * bpp..(idx + i) * bpp + bpp];
+                        stored[first + i] = texture::decode_depth(*format, texel);
+                    }
                 }
             }
         }

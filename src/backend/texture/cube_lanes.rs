@@ -230,9 +230,14 @@ fn select(
         let (m, lo, hi, f) = oracle.select_lane(lambda[l], q);
         minified[l] = m;
         frac[l] = f;
-        // Whole levels in 0..=q: exact in i32.
-        level[0][l] = lo as i32 as u32;
-        level[1][l] = hi as i32 as u32;
+        // Whole levels in 0..=q (`select_lane`'s promise, q < 16): exact in i32, so the
+        // conversion needs none of `as`'s saturation.
+        debug_assert!((0.0..=q).contains(&lo) && (0.0..=q).contains(&hi) && q < 16.0);
+        // SAFETY: finite and in i32's range, as just said.
+        unsafe {
+            level[0][l] = lo.to_int_unchecked::<i32>() as u32;
+            level[1][l] = hi.to_int_unchecked::<i32>() as u32;
+        }
     }
 }
 
@@ -375,6 +380,32 @@ mod x86 {
         out: &mut [&mut [u32]; 4],
     ) {
         let mut v = [_mm_setzero_ps(); 4];
+        // The common quad: four linear lanes on one level of one face, all four taps of each on
+        // it, none blending two levels. One plane lookup, then the footprints.
+        let (face, level) = (lanes.face[q], lanes.level[0][q]);
+        let plain = |l: usize| {
+            lanes.face[l] == face
+                && lanes.level[0][l] == level
+                && lanes.interior[0][l]
+                && (lanes.level[1][l] == level || lanes.frac[l] == 0.0)
+                && oracle.filter(lanes.minified[l]) == FilterMode::Linear
+        };
+        if plain(q) && plain(q + 1) && plain(q + 2) && plain(q + 3) {
+            let (level, f) = (level as usize % MAX_LEVELS, CubeFace::ALL[face as usize % 6].index());
+            let plane = *planes[level][f].get_or_insert_with(|| view.plane(level as u32, f as u32));
+            let w = sizes[level] as usize;
+            // Each lane's taps inside the plane (interior says so; checked, as the loads rely on it).
+            if (q..q + 4).all(|l| lanes.first[0][l] as usize + w + 1 < plane.len()) {
+                for (i, v) in v.iter_mut().enumerate() {
+                    let l = q + i;
+                    // SAFETY: AVX2 (this function's); the taps checked just above.
+                    *v = unsafe { footprint(plane, lanes.first[0][l] as usize, w, lanes.a[0][l], lanes.b[0][l]) };
+                }
+                // SAFETY: AVX2; the caller's bounds.
+                unsafe { store_quad(v, q, out) };
+                return;
+            }
+        }
         for (i, v) in v.iter_mut().enumerate() {
             let l = q + i;
             let linear = oracle.filter(lanes.minified[l]) == FilterMode::Linear;
@@ -410,7 +441,17 @@ mod x86 {
                 }
             };
         }
-        // Rows r, g, b, a of the four lanes.
+        // SAFETY: AVX2; the caller's bounds.
+        unsafe { store_quad(v, q, out) };
+    }
+
+    /// The four lanes' RGBA `v` transposed into rows r, g, b, a of `out` at lanes `q..q + 4`.
+    ///
+    /// # Safety
+    /// AVX2.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn store_quad(v: [__m128; 4], q: usize, out: &mut [&mut [u32]; 4]) {
         let (t0, t1) = (_mm_unpacklo_ps(v[0], v[1]), _mm_unpacklo_ps(v[2], v[3]));
         let (t2, t3) = (_mm_unpackhi_ps(v[0], v[1]), _mm_unpackhi_ps(v[2], v[3]));
         let rows = [_mm_movelh_ps(t0, t1), _mm_movehl_ps(t1, t0), _mm_movelh_ps(t2, t3), _mm_movehl_ps(t3, t2)];

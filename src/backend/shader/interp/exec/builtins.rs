@@ -2,8 +2,8 @@
 
 use naga::MathFunction as Mf;
 
-use super::lanes::{cf, dot_f, each1, each2, each3, f, ff1, ff2, ff3, fmax, fmin, g, zero};
-use crate::backend::shader::interp::compile::{Kind, Reg, R};
+use super::lanes::{cf, dot_f, dot_lanes, each1, each2, each3, f, ff1, ff2, ff3, fmax, fmin, g, zero};
+use crate::backend::shader::interp::compile::{Kind, Reg, LANES, R};
 use crate::backend::shader::math;
 
 /// 2×2, 3×3 and 4×4 determinants of a column-major matrix `m(col, row)`.
@@ -88,16 +88,19 @@ pub(super) fn mathf(out: &mut [Reg], lo: &[Reg], fun: Mf, kind: Kind, args: [R; 
         Mf::Log => each1(out, lo, a, n, ff1(math::log)),
         Mf::Log2 => each1(out, lo, a, n, ff1(math::log2)),
         Mf::Pow => each2(out, lo, a, b, n, ff2(math::pow)),
+        Mf::Dot if fl => {
+            let mut acc = [0.0; LANES];
+            dot_lanes(lo, a, b, n, &mut acc);
+            for (o, acc) in out[0][..n].iter_mut().zip(&acc) {
+                *o = acc.to_bits();
+            }
+        }
         Mf::Dot => {
             let o = &mut out[0];
             for l in 0..n {
-                o[l] = if fl {
-                    dot_f(lo, a, b, l).to_bits()
-                } else {
-                    (0..a.comps).fold(0u32, |acc, k| {
-                        acc.wrapping_add(g(lo, (a.off + k) as usize)[l].wrapping_mul(g(lo, (b.off + k) as usize)[l]))
-                    })
-                };
+                o[l] = (0..a.comps).fold(0u32, |acc, k| {
+                    acc.wrapping_add(g(lo, (a.off + k) as usize)[l].wrapping_mul(g(lo, (b.off + k) as usize)[l]))
+                });
             }
         }
         Mf::Dot4I8Packed => each2(out, lo, a, b, n, |x, y| math::dot4_i8_packed(x, y) as u32),
@@ -134,18 +137,24 @@ pub(super) fn mathf(out: &mut [Reg], lo: &[Reg], fun: Mf, kind: Kind, args: [R; 
             }
         }
         Mf::Length => {
-            let o = &mut out[0];
-            for l in 0..n {
-                o[l] = dot_f(lo, a, a, l).sqrt().to_bits();
+            let mut acc = [0.0; LANES];
+            dot_lanes(lo, a, a, n, &mut acc);
+            for (o, acc) in out[0][..n].iter_mut().zip(&acc) {
+                *o = acc.sqrt().to_bits();
             }
         }
         Mf::Normalize => {
             // v * inverseSqrt(dot(v, v)): one reciprocal, each component multiplied by it, as GPU
             // compilers expand normalize and as the oracle's `normalize3` does (docs/DESIGN.md §13.5).
-            for l in 0..n {
-                let inv = 1.0 / dot_f(lo, a, a, l).sqrt();
-                for (k, o) in out.iter_mut().enumerate() {
-                    o[l] = (cf(lo, a, k as u32, l) * inv).to_bits();
+            let mut inv = [0.0; LANES];
+            dot_lanes(lo, a, a, n, &mut inv);
+            for v in &mut inv[..n] {
+                *v = 1.0 / v.sqrt();
+            }
+            for (k, o) in out.iter_mut().enumerate() {
+                let x = g(lo, (a.off + k as u32) as usize);
+                for ((o, &x), &inv) in o[..n].iter_mut().zip(&x[..n]).zip(&inv) {
+                    *o = (f(x) * inv).to_bits();
                 }
             }
         }
@@ -159,10 +168,15 @@ pub(super) fn mathf(out: &mut [Reg], lo: &[Reg], fun: Mf, kind: Kind, args: [R; 
             }
         }
         Mf::Reflect => {
-            for l in 0..n {
-                let t = 2.0 * dot_f(lo, b, a, l);
-                for (k, o) in out.iter_mut().enumerate() {
-                    o[l] = (cf(lo, a, k as u32, l) - t * cf(lo, b, k as u32, l)).to_bits();
+            let mut t = [0.0; LANES];
+            dot_lanes(lo, b, a, n, &mut t);
+            for t in &mut t[..n] {
+                *t *= 2.0;
+            }
+            for (k, o) in out.iter_mut().enumerate() {
+                let (x, y) = (g(lo, (a.off + k as u32) as usize), g(lo, (b.off + k as u32) as usize));
+                for (((o, &x), &y), &t) in o[..n].iter_mut().zip(&x[..n]).zip(&y[..n]).zip(&t) {
+                    *o = (f(x) - t * f(y)).to_bits();
                 }
             }
         }

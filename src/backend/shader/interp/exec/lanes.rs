@@ -133,8 +133,66 @@ pub(super) fn dot_f(lo: &[Reg], a: R, b: R, l: usize) -> f32 {
     acc
 }
 
+/// [`dot_f`] of lanes `0..n` into `acc`: the same products and sums in the same order per lane,
+/// as loops over the lanes (which vectorise) instead of a loop over components per lane.
+#[inline(always)]
+pub(super) fn dot_lanes(lo: &[Reg], a: R, b: R, n: usize, acc: &mut [f32; LANES]) {
+    let n = n.min(LANES);
+    let (x, y) = (g(lo, a.off as usize), g(lo, b.off as usize));
+    for ((acc, &x), &y) in acc[..n].iter_mut().zip(&x[..n]).zip(&y[..n]) {
+        *acc = f(x) * f(y);
+    }
+    for c in 1..a.comps {
+        let (x, y) = (g(lo, (a.off + c) as usize), g(lo, (b.off + c) as usize));
+        for ((acc, &x), &y) in acc[..n].iter_mut().zip(&x[..n]).zip(&y[..n]) {
+            *acc += f(x) * f(y);
+        }
+    }
+}
+
 pub(super) fn zero(out: &mut [Reg], n: usize) {
     for o in out {
         o[..n].fill(0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `dot_lanes` is `dot_f` on every lane, to the bit: random components of every magnitude and
+    /// sign (so that a different order of the sums would show), 2 to 4 of them, whole and partial
+    /// runs; lanes past `n` are left as they were.
+    #[test]
+    fn dot_lanes_is_dot_f_per_lane() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for comps in 2..=4u32 {
+            for n in [1, 5, 64, LANES] {
+                // A value in [-1, 1) times 2^e, e in -20..20: built from bits, no libm.
+                let regs: Vec<Reg> = (0..8)
+                    .map(|_| {
+                        std::array::from_fn(|_| {
+                            let r = next();
+                            let unit = ((r >> 8) % 2000) as f32 / 1000.0 - 1.0;
+                            let scale = f32::from_bits(((127 + (r % 40) as i32 - 20) as u32) << 23);
+                            (unit * scale).to_bits()
+                        })
+                    })
+                    .collect();
+                let (a, b) = (R { off: 0, comps }, R { off: 4, comps });
+                let mut acc = [7.0f32; LANES];
+                dot_lanes(&regs, a, b, n, &mut acc);
+                for l in 0..LANES {
+                    let expected = if l < n { dot_f(&regs, a, b, l) } else { 7.0 };
+                    assert_eq!(acc[l].to_bits(), expected.to_bits(), "lane {l} of {n}, {comps} components");
+                }
+            }
+        }
     }
 }
