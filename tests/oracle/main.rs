@@ -20,4 +20,5 @@ mod sky_pass;
 mod verdict;
 mod verdict_limits;
 mod verdict_objects;
+mod verdict_shadows;
 mod verdict_snapping;
