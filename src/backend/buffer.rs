@@ -1,8 +1,10 @@
 //! Buffers (docs/DESIGN.md §13.2): bytes charged to the memory budget, mapping as wgpu-core has it
-//! (`map_async` completes at the next poll), and mapped ranges that copy rather than alias.
+//! (`map_async` completes at the next poll), and mapped ranges: a read mapping's view reads the
+//! buffer's bytes in place under its read lock; a write mapping's view is a copy written back when
+//! it is dropped.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::{Arc, Mutex};
 
 use wgpu::custom::*;
 
@@ -23,7 +25,10 @@ pub(crate) enum MapState {
 pub(crate) struct BufferInner {
     pub size: u64,
     pub usage: wgpu::BufferUsages,
-    pub data: RwLock<Vec<u8>>,
+    /// The bytes. A read-mapped view holds the read lock while it lives; every writer checks
+    /// first that the buffer is not mapped (`Buffer::usable`), and wgpu refuses to unmap a buffer
+    /// whose views are alive, so no writer ever waits on a view.
+    pub data: Arc<parking_lot::RwLock<Vec<u8>>>,
     pub map: Mutex<MapState>,
     pub destroyed: AtomicBool,
     pub shared: Arc<DeviceShared>,
@@ -134,12 +139,22 @@ impl BufferInterface for Buffer {
             }));
         }
         let (start, end) = (sub_range.start as usize, sub_range.end as usize);
-        let copy = b.data.read().unwrap_or_else(std::sync::PoisonError::into_inner)[start..end].to_vec();
+        if mode == wgpu::MapMode::Read {
+            // In place: a readback of a frame is read once, and a copy of it would cost as much
+            // again (and fresh pages for every frame).
+            return Ok(DispatchBufferMappedRange::custom(ReadRange {
+                bytes: b.data.read_arc(),
+                start,
+                end,
+                copy: None,
+            }));
+        }
+        let copy = b.data.read()[start..end].to_vec();
         Ok(DispatchBufferMappedRange::custom(MappedRange {
             buffer: b.clone(),
             offset: start,
             data: copy,
-            write_back: mode == wgpu::MapMode::Write,
+            write_back: true,
         }))
     }
 
@@ -153,8 +168,39 @@ impl BufferInterface for Buffer {
     }
 }
 
-/// A mapped range: a copy of the bytes, written back when it is dropped if the buffer was mapped
-/// for writing (so no reference into the buffer outlives the lock that guards it).
+/// A read-mapped range: the buffer's bytes `start..end` under its read lock. Writing to a
+/// read mapping is not allowed (wgpu-core refuses it); should it be asked for, the writes go to a
+/// copy that is dropped.
+pub(crate) struct ReadRange {
+    bytes: parking_lot::ArcRwLockReadGuard<parking_lot::RawRwLock, Vec<u8>>,
+    start: usize,
+    end: usize,
+    copy: Option<Vec<u8>>,
+}
+
+impl std::fmt::Debug for ReadRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReadRange").field("start", &self.start).field("end", &self.end).finish_non_exhaustive()
+    }
+}
+
+impl BufferMappedRangeInterface for ReadRange {
+    fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    unsafe fn read_slice(&self) -> &[u8] {
+        self.copy.as_deref().unwrap_or(&self.bytes[self.start..self.end])
+    }
+
+    unsafe fn write_slice(&mut self) -> wgpu::WriteOnly<'_, [u8]> {
+        let copy = self.copy.get_or_insert_with(|| self.bytes[self.start..self.end].to_vec());
+        wgpu::WriteOnly::from_mut(&mut copy[..])
+    }
+}
+
+/// A write-mapped range: a copy of the bytes, written back when it is dropped (so no reference
+/// into the buffer outlives the lock that guards it).
 #[derive(Debug)]
 pub(crate) struct MappedRange {
     buffer: Arc<BufferInner>,
@@ -180,7 +226,7 @@ impl BufferMappedRangeInterface for MappedRange {
 impl Drop for MappedRange {
     fn drop(&mut self) {
         if self.write_back {
-            let mut data = self.buffer.data.write().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut data = self.buffer.data.write();
             if let Some(dst) = data.get_mut(self.offset..self.offset + self.data.len()) {
                 dst.copy_from_slice(&self.data);
             }

@@ -225,7 +225,7 @@ impl DeviceInterface for Device {
         DispatchBuffer::custom(Buffer(Arc::new(BufferInner {
             size,
             usage: desc.usage,
-            data: RwLock::new(data),
+            data: Arc::new(parking_lot::RwLock::new(data)),
             map: Mutex::new(map),
             destroyed: AtomicBool::new(false),
             shared: self.shared.clone(),

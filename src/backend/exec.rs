@@ -37,13 +37,13 @@ fn execute(c: &Command, shared: &DeviceShared) -> Result<(), String> {
         Command::CopyBufferToBuffer { src, src_offset, dst, dst_offset, size } => {
             src.usable("copy_buffer_to_buffer")?;
             dst.usable("copy_buffer_to_buffer")?;
-            let bytes = read(&src.0.data)[*src_offset as usize..(*src_offset + *size) as usize].to_vec();
-            write(&dst.0.data)[*dst_offset as usize..(*dst_offset + *size) as usize].copy_from_slice(&bytes);
+            let bytes = src.0.data.read()[*src_offset as usize..(*src_offset + *size) as usize].to_vec();
+            dst.0.data.write()[*dst_offset as usize..(*dst_offset + *size) as usize].copy_from_slice(&bytes);
         }
         Command::CopyBufferToTexture { src, layout, dst, size } => {
             src.usable("copy_buffer_to_texture")?;
             dst.texture.usable("copy_buffer_to_texture")?;
-            let data = read(&src.0.data);
+            let data = src.0.data.read();
             texture_mut(&mut write(&dst.texture.0.data))?.write(
                 dst.mip_level,
                 dst.origin,
@@ -56,7 +56,7 @@ fn execute(c: &Command, shared: &DeviceShared) -> Result<(), String> {
         Command::CopyTextureToBuffer { src, dst, layout, size } => {
             src.texture.usable("copy_texture_to_buffer")?;
             dst.usable("copy_texture_to_buffer")?;
-            let mut data = write(&dst.0.data);
+            let mut data = dst.0.data.write();
             texture_ref(&read(&src.texture.0.data))?.read(
                 src.mip_level,
                 src.origin,
@@ -87,7 +87,7 @@ fn execute(c: &Command, shared: &DeviceShared) -> Result<(), String> {
         }
         Command::ClearBuffer { buffer, offset, size } => {
             buffer.usable("clear_buffer")?;
-            write(&buffer.0.data)[*offset as usize..(*offset + *size) as usize].fill(0);
+            buffer.0.data.write()[*offset as usize..(*offset + *size) as usize].fill(0);
         }
         Command::ClearTexture { texture, range } => {
             texture.usable("clear_texture")?;
@@ -196,7 +196,7 @@ fn run_draw(
     }
     // Bound resources: buffers read-locked; textures read-locked, or copied when a texture is also an
     // attachment of this pass (sampling one mip level while rendering another).
-    let mut buffer_guards: Vec<(Buffer, RwLockReadGuard<'_, Vec<u8>>)> = Vec::new();
+    let mut buffer_guards: Vec<(Buffer, parking_lot::RwLockReadGuard<'_, Vec<u8>>)> = Vec::new();
     let mut all_buffers: Vec<&Buffer> = Vec::new();
     for g in draw.bind_groups.iter().flatten() {
         for (_, b) in &g.0 .0.entries {
@@ -210,7 +210,7 @@ fn run_draw(
     for b in all_buffers {
         b.usable("draw")?;
         if !buffer_guards.iter().any(|(u, _)| Arc::ptr_eq(&u.0, &b.0)) {
-            buffer_guards.push((b.clone(), read(&b.0.data)));
+            buffer_guards.push((b.clone(), b.0.data.read()));
         }
     }
     let bytes_of = |b: &Buffer| -> &[u8] {

@@ -50,7 +50,7 @@ impl Queue {
     fn write(&self, buffer: &DispatchBuffer, offset: u64, data: &[u8]) {
         match self.check_write(buffer, offset, data.len() as u64) {
             Ok(b) => {
-                let mut d = b.0.data.write().unwrap_or_else(std::sync::PoisonError::into_inner);
+                let mut d = b.0.data.write();
                 d[offset as usize..offset as usize + data.len()].copy_from_slice(data);
             }
             Err(e) => self.shared.errors.report(validation("Queue::write_buffer", e)),

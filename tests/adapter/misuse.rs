@@ -206,6 +206,43 @@ fn buffers_map_write_copy_and_read_back() {
     );
 }
 
+/// A read mapping's views read the buffer in place (docs/DESIGN.md §13.2): two views at once, one
+/// of them dropped on another thread; while they live, a write to the mapped buffer and a copy
+/// into it are refused with validation errors (and return, rather than wait on the views), and the
+/// bytes stay as they were.
+#[test]
+fn read_views_live_beside_refused_writes() {
+    let (device, queue) = device();
+    let b = buffer(&device, 16, wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ);
+    let bytes: Vec<u8> = (0..16).collect();
+    queue.write_buffer(&b, 0, &bytes);
+    queue.submit([]);
+    b.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let (first, second) = (b.slice(..8).get_mapped_range().unwrap(), b.slice(8..).get_mapped_range().unwrap());
+    assert_eq!((&first[..], &second[..]), (&bytes[..8], &bytes[8..]));
+    std::thread::spawn(move || assert_eq!(second.len(), 8)).join().unwrap();
+    let e = validation_error(&device, || queue.write_buffer(&b, 0, &[1; 4])).expect("a write to a mapped buffer");
+    assert!(e.contains("write_buffer"), "{e}");
+    let src = buffer(&device, 16, wgpu::BufferUsages::COPY_SRC);
+    let e = validation_error(&device, || {
+        let mut enc = device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(&src, 0, &b, 0, 16);
+        queue.submit([enc.finish()]);
+    })
+    .expect("a copy into a mapped buffer");
+    assert!(e.contains("copy_buffer_to_buffer"), "{e}");
+    assert_eq!(&first[..], &bytes[..8]);
+    drop(first);
+    b.unmap();
+    // Unmapped, the buffer takes writes again.
+    queue.write_buffer(&b, 0, &[1; 4]);
+    queue.submit([]);
+    b.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    assert_eq!(&b.slice(..).get_mapped_range().unwrap()[..8], &[1, 1, 1, 1, 4, 5, 6, 7]);
+}
+
 /// A draw of four billion procedural vertices is within WebGPU's rules (no vertex buffer bounds it)
 /// but not within the memory budget: it is refused with an out-of-memory error before anything is
 /// allocated, never an abort.
