@@ -178,3 +178,42 @@ impl<'a> SkyDraw<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On point ranges the verdict's layer blend is the renderer's (`LayerBlend::apply`) within
+    /// f32 rounding, every channel alpha included: a translucent sky below (alpha 0.5) keeps the
+    /// `below * (1 - a) + a` of over's alpha apart from formulas that agree only when it is opaque.
+    /// On ranges, the result holds the blend of every corner.
+    #[test]
+    fn blend_range_is_the_renderers_blend() {
+        let cases = [([0.2, 0.4, 0.6, 0.5], [0.9, 0.1, 0.3, 0.25]), ([1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 0.75])];
+        for blend in [LayerBlend::Over, LayerBlend::CrossFade { factor: 0.3 }] {
+            for (below, layer) in cases {
+                let point = |v: [f32; 4]| v.map(|c| I::point(f64::from(c)));
+                let got = blend_range(blend, &point(below), &point(layer));
+                let want = blend.apply(below, layer);
+                for c in 0..4 {
+                    let w = f64::from(want[c]);
+                    assert!(
+                        (got[c].lo - w).abs() < 1e-6 && (got[c].hi - w).abs() < 1e-6,
+                        "{blend:?} {c}: {:?} {w}",
+                        got[c]
+                    );
+                }
+                // A range below: its blend spans both ends' blends.
+                let wide = [I::new(0.1, 0.3), I::new(0.2, 0.6), I::new(0.0, 1.0), I::new(0.4, 0.6)];
+                let got = blend_range(blend, &wide, &point(layer));
+                for ends in [[0.1, 0.2, 0.0, 0.4], [0.3, 0.6, 1.0, 0.6]] {
+                    let want = blend.apply(ends, layer);
+                    for c in 0..4 {
+                        let w = f64::from(want[c]);
+                        assert!(got[c].lo <= w + 1e-6 && w - 1e-6 <= got[c].hi, "{blend:?} {c}: {:?} {w}", got[c]);
+                    }
+                }
+            }
+        }
+    }
+}

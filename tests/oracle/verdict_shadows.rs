@@ -66,9 +66,13 @@ fn scene(axis: Vec3, side: Vec3, light_kind: Lighting) -> Scene {
     .unwrap()
 }
 
-fn failing(scene: &Scene, img: &skyrast::ColorTarget, p: &Precision) -> u64 {
+fn judged(scene: &Scene, img: &skyrast::ColorTarget, p: &Precision) -> verdict::Judgement {
     let iv = verdict::intervals(scene, p).unwrap();
-    verdict::judge_target(&iv, img, Path::new("frame.png")).unwrap().failing
+    verdict::judge_target(&iv, img, Path::new("frame.png")).unwrap()
+}
+
+fn failing(scene: &Scene, img: &skyrast::ColorTarget, p: &Precision) -> u64 {
+    judged(scene, img, p).failing
 }
 
 #[test]
@@ -85,7 +89,13 @@ fn a_missing_or_a_spurious_shadow_fails_on_every_face_of_the_shadow_cube() {
         let differ = oracle.texels().iter().zip(unshadowed.texels()).filter(|(a, b)| a != &b).count();
         assert!(differ > 50, "{axis}: only {differ} pixels in shadow");
         for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
-            assert_eq!(failing(&shadowed, &oracle, &p), 0, "{axis}: the oracle's frame under {}", p.name);
+            let own = judged(&shadowed, &oracle, &p);
+            assert_eq!(own.failing, 0, "{axis}: the oracle's frame under {}", p.name);
+            // Where the intervals cannot decide the shadow test (its edge), both outcomes are
+            // allowed and the pixel counts as relaxed: more of them than without the shadow.
+            let plain = judged(&scene(axis, side, Lighting::Unshadowed), &unshadowed, &p);
+            eprintln!("{axis} under {}: relaxed {} with the shadow, {} without", p.name, own.relaxed, plain.relaxed);
+            assert!(own.relaxed > plain.relaxed, "{axis} under {}: no shadow edge relaxed", p.name);
             // No shadow where the cube shades the wall: those pixels fail (all of them, measured).
             let f = failing(&shadowed, &unshadowed, &p);
             assert!(f * 2 > differ as u64, "{axis} under {}: the unshadowed frame fails on {f} of {differ}", p.name);
