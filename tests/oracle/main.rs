@@ -20,5 +20,6 @@ mod sky_pass;
 mod verdict;
 mod verdict_limits;
 mod verdict_objects;
+mod verdict_reflection_lod;
 mod verdict_shadows;
 mod verdict_snapping;
