@@ -108,6 +108,7 @@ fn moved_beyond_the_snapping_fails(scene: &Scene, what: &str, by: f32, at_least:
         let img = moved(scene, dx, dy);
         for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
             let f = failing(scene, &img, &p);
+            eprintln!("{what} moved by ({dx}, {dy}) px under {}: {f} pixels fail", p.name);
             assert!(f >= at_least, "{what} moved by ({dx}, {dy}) px under {}: only {f} pixels fail", p.name);
         }
     }
@@ -142,4 +143,35 @@ fn a_depth_crossing_moved_within_the_snapping_passes() {
 fn a_depth_crossing_moved_half_a_pixel_fails() {
     // Measured: 11 pixels fail moved along x, 6 along y, under both profiles.
     moved_beyond_the_snapping_fails(&crossing(), "crossing", 0.5, 3);
+}
+
+/// The sky alone over white noise (64-texel faces, nearest), its pixels square or, `wide`, four
+/// times as wide as they are high (the projection's x scaled by a quarter): a sky pixel's
+/// direction is the box's interpolated vertex, so the snapping moves it too, and the sky's margin
+/// (`verdict/sky.rs`: each neighbour's difference times the snapping) must cover it along each
+/// axis, the wide one as well.
+fn noise_sky(wide: bool) -> Scene {
+    let camera = Camera { target: Vec3::new(1.0, 0.3, -1.0), fov_y_degrees: 55.0, ..Camera::default() };
+    let mut scene = Scene::builder(48, 36)
+        .camera(camera)
+        .procedural_sky(ProceduralSky::Noise, 64)
+        .sky_sampling(FilterMode::Nearest, 1, MipmapFilterMode::Nearest)
+        .build()
+        .unwrap();
+    if wide {
+        let projection = Mat4::from_scale(Vec3::new(0.25, 1.0, 1.0)) * camera.projection(48.0 / 36.0);
+        scene.camera.matrices = Some(CameraMatrices { view: camera.view(), projection });
+    }
+    scene
+}
+
+/// The noise sky moved within the snapping passes, with square pixels and with wide ones; a
+/// quarter pixel off, it fails.
+#[test]
+fn a_sky_moved_within_the_snapping_passes_and_a_quarter_pixel_fails() {
+    // Measured: 858 and 919 pixels changed over the four frames; a quarter pixel: 64-99 fail under
+    // vulkan-core, 156-227 under vulkan-2022.
+    moved_within_the_snapping_passes(&noise_sky(false), "noise sky", 400);
+    moved_within_the_snapping_passes(&noise_sky(true), "wide noise sky", 400);
+    moved_beyond_the_snapping_fails(&noise_sky(false), "noise sky", 0.25, 30);
 }
