@@ -184,4 +184,77 @@ mod tests {
             assert!(far[c].lo <= near[c].lo && far[c].hi >= near[c].hi);
         }
     }
+
+    /// A coordinate's range: its own error each way, plus the texture unit's relative precision
+    /// (`coordBits`) of its magnitude, never less than that of 1 (coordinates are normalized).
+    #[test]
+    fn a_coordinates_range_adds_its_error_and_the_coordinate_bits() {
+        let p = Precision::VULKAN_CORE;
+        let c = ulp_bits(p.coord_bits);
+        assert!(c > 0.0 && c < 1e-3);
+        for (s, e, scale) in [(0.3, 0.01, 1.0), (-0.5, 0.0, 1.0), (5.0, 0.02, 5.0), (-12.0, 0.5, 12.0)] {
+            let [lo, hi] = coord_range(s, e, &p);
+            assert_eq!((lo, hi), (s - e - c * scale, s + e + c * scale), "{s} +- {e}");
+            assert!(lo < s - e && hi > s + e);
+        }
+    }
+
+    /// The cap counts the footprint's texels (nearest) or cells (linear) exactly: 128 x 128 is
+    /// read cell by cell, one more column or row takes the level's hull (the bright texel, outside
+    /// every footprint here).
+    #[test]
+    fn the_cap_counts_the_footprints_texels_exactly() {
+        let n = 256;
+        let tex = Texture2D::try_from_fn(n, n, TextureFormat::Rgba32Float, |x, y| {
+            [if (x, y) == (250, 250) { 7.0 } else { 0.5 }, 0.5, 0.5, 1.0]
+        })
+        .unwrap();
+        let hulls = LevelHulls::new(Some(&tex));
+        assert_eq!(128 * 128, CAPPED_FOOTPRINT);
+        for filter in [FilterMode::Nearest, FilterMode::Linear] {
+            let sampler = Sampler::new(filter, MipmapFilterMode::Nearest);
+            // Coordinates whose footprint starts at texel (cell) `from` and has `len` of them.
+            let k = if filter == FilterMode::Linear { 1.0 } else { 0.5 };
+            let span = |from: u32, len: u32| [(f64::from(from) + k) / 256.0, (f64::from(from + len - 1) + k) / 256.0];
+            for (cols, rows, capped) in [(128, 128, false), (129, 128, true), (128, 129, true), (127, 129, false)] {
+                let got = level_range(&tex, &hulls, 0, [span(100, cols), span(90, rows)], filter, &sampler);
+                let want = if capped { 7.0 } else { 0.5 };
+                assert_eq!(got[0].hi, want, "{filter:?} {cols} x {rows}");
+            }
+        }
+    }
+
+    /// Under repeat a footprint of 2n + 2 texels or more reads 2n + 2 of them (every texel, as
+    /// often as it matters), wherever it starts; a short one far along the repeats reads its own
+    /// texels only. (Any threshold and length of at least n give the same ranges.)
+    #[test]
+    fn a_short_footprint_far_along_the_repeats_reads_its_own_texels() {
+        let n = 8u32;
+        let tex =
+            Texture2D::try_from_fn(n, n, TextureFormat::Rgba32Float, |x, y| [(y * n + x) as f32 / 64.0, 0.5, 0.5, 1.0])
+                .unwrap();
+        let hulls = LevelHulls::new(Some(&tex));
+        let sampler = Sampler {
+            address_mode_u: AddressMode::Repeat,
+            address_mode_v: AddressMode::Repeat,
+            ..Sampler::new(FilterMode::Nearest, MipmapFilterMode::Nearest)
+        };
+        // Texel 100 along u (100 mod 8 = 4), 3 to 5 texels long, on row 2: values (16 + 4..) / 64.
+        for len in [1u32, 3, 5] {
+            let u = [100.5 / 8.0, (100.5 + f64::from(len - 1)) / 8.0];
+            let v = [2.5 / 8.0; 2];
+            let got = level_range(&tex, &hulls, 0, [u, v], FilterMode::Nearest, &sampler);
+            let texel = |i: u32| f64::from((2 * n + (100 + i) % n) as f32 / 64.0);
+            let (lo, hi) = (0..len).map(texel).fold((f64::MAX, f64::MIN), |(l, h), t| (l.min(t), h.max(t)));
+            assert_eq!((got[0].lo, got[0].hi), (lo, hi), "{len} texels");
+        }
+        // 40 texels (past 2n + 2): every texel of the row.
+        let got =
+            level_range(&tex, &hulls, 0, [[100.5 / 8.0, 139.5 / 8.0], [2.5 / 8.0; 2]], FilterMode::Nearest, &sampler);
+        assert_eq!((got[0].lo, got[0].hi), (16.0 / 64.0, 23.0 / 64.0));
+        // The same starting left of the texture (negative texel coordinates).
+        let got =
+            level_range(&tex, &hulls, 0, [[-60.5 / 8.0, -21.5 / 8.0], [2.5 / 8.0; 2]], FilterMode::Nearest, &sampler);
+        assert_eq!((got[0].lo, got[0].hi), (16.0 / 64.0, 23.0 / 64.0));
+    }
 }
