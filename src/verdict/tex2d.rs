@@ -199,6 +199,24 @@ mod tests {
         }
     }
 
+    /// Linear filtering reads the cells around `u - 0.5`: a footprint inside texel 4's right half
+    /// and texel 5's left half (in u; likewise in v) blends texels 4 and 5 only.
+    #[test]
+    fn a_linear_footprint_reads_the_cells_half_a_texel_back() {
+        let tex =
+            Texture2D::try_from_fn(8, 8, TextureFormat::Rgba32Float, |x, y| [x as f32 / 8.0, y as f32 / 8.0, 0.5, 1.0])
+                .unwrap();
+        let hulls = LevelHulls::new(Some(&tex));
+        let sampler = Sampler::new(FilterMode::Linear, MipmapFilterMode::Nearest);
+        let st = [4.6 / 8.0, 4.9 / 8.0];
+        let got = level_range(&tex, &hulls, 0, [st, st], FilterMode::Linear, &sampler);
+        for (c, r) in got.iter().take(2).enumerate() {
+            // u - 0.5 in [4.1, 4.4]: between texels 4 and 5, weights 0.1 to 0.4.
+            assert!(r.lo >= 4.0 / 8.0 && r.hi <= 5.0 / 8.0, "channel {c}: {r:?}");
+            assert!(r.lo <= 4.1 / 8.0 + 1e-6 && r.hi >= 4.4 / 8.0 - 1e-6, "channel {c}: {r:?}");
+        }
+    }
+
     /// The cap counts the footprint's texels (nearest) or cells (linear) exactly: 128 x 128 is
     /// read cell by cell, one more column or row takes the level's hull (the bright texel, outside
     /// every footprint here).
