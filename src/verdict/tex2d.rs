@@ -217,6 +217,42 @@ mod tests {
         }
     }
 
+    /// The level of detail's envelope (Vulkan "Scale Factor Operation": `max(|m_u|, |m_v|) <= rho
+    /// <= sqrt(2) (|m_u| + |m_v|)`, each `m` the derivative in texels, widened by the coordinates'
+    /// error at both ends): on a chequer of 4 x 4 blocks, levels 0-2 keep the chequer and level 3
+    /// averages it to grey. Derivatives of 2^3.5 texels a pixel read levels 3 and 4 only (grey);
+    /// of 2^2.2, levels 2 and 3 (not grey: level 2's texels alternate); with a coordinate error
+    /// of three texels each way (6 of the derivatives), 2^3.5 reaches down into level 2 again.
+    #[test]
+    fn the_lookups_level_of_detail_is_the_scale_factors_envelope() {
+        let tex = Texture2D::try_from_fn(64, 64, TextureFormat::Rgba32Float, |x, y| {
+            let v = if (x / 4 + y / 4) % 2 == 0 { 0.0 } else { 1.0 };
+            [v, v, v, 1.0]
+        })
+        .unwrap()
+        .with_mip_levels(0);
+        assert_eq!(tex.level_texels(3).2[0][0], 0.5, "level 3 is grey");
+        let hulls = LevelHulls::new(Some(&tex));
+        let sampler = Sampler::new(FilterMode::Linear, MipmapFilterMode::Linear);
+        let p = Precision::VULKAN_CORE;
+        // The derivative along x in u, or along y in v, the other a sixteenth of it: each axis's
+        // own terms decide the level.
+        for along_u in [true, false] {
+            let range = |log2_texels: f64, e: f64| {
+                let (d, small) = (log2_texels.exp2() / 64.0, log2_texels.exp2() / 1024.0);
+                let (dxs, dys) = if along_u { ([[d, 0.0]], [[0.0, small]]) } else { ([[small, 0.0]], [[0.0, d]]) };
+                let f = Footprint2 { uv: [0.3, 0.6], e, dxs: &dxs, dys: &dys };
+                lookup_range(&tex, &hulls, &sampler, &p, &f)[0]
+            };
+            let grey = range(3.5, 0.0);
+            assert!(grey.lo > 0.45 && grey.hi < 0.55, "levels 3 and 4 ({along_u}): {grey:?}");
+            let blended = range(2.2, 0.0);
+            assert!(blended.lo < 0.45 || blended.hi > 0.55, "levels 2 and 3 ({along_u}): {blended:?}");
+            let wide = range(3.5, 3.0 / 64.0);
+            assert!(wide.lo < 0.45 || wide.hi > 0.55, "three texels of error reach level 2 ({along_u}): {wide:?}");
+        }
+    }
+
     /// The cap counts the footprint's texels (nearest) or cells (linear) exactly: 128 x 128 is
     /// read cell by cell, one more column or row takes the level's hull (the bright texel, outside
     /// every footprint here).
