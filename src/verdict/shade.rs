@@ -114,6 +114,19 @@ fn reflected(v: &[f64; NV], eye: DVec3, rot: Option<&[DVec3; 3]>) -> DVec3 {
     }
 }
 
+/// The reflection's lookup direction (the middle of its interval `r`), its error per component
+/// (the interval's radius plus 4 units of `coordBits` at its magnitude), and its derivatives'
+/// error: differences of two lanes' directions, each within its own error, taken on the box's
+/// planes (unit major component), so 8 units plus twice the radius relative to the magnitude.
+fn reflection_errors(r: &V3, p: &Precision) -> (DVec3, f64, f64) {
+    let rm = iv::mid3(r);
+    let coord = ulp_bits(p.coord_bits);
+    let scale = rm.abs().max_element().max(f64::MIN_POSITIVE);
+    let e = iv::rad3(r) + scale * coord * 4.0;
+    let ed = coord * 8.0 + 2.0 * iv::rad3(r) / scale;
+    (rm, e, ed)
+}
+
 /// Derivative candidates from a 3x3 grid of values around the pixel (index `(dy + 1) * 3 + dx + 1`).
 fn candidates<T: Copy>(grid: &[T; 9]) -> Pairs<T> {
     derivative_pairs(|dx, dy| grid[((dy + 1) * 3 + dx + 1) as usize])
@@ -153,13 +166,7 @@ impl ObjectShading<'_> {
                     }
                     let rot = self.env_rotation.as_ref();
                     let dirs = grid.map(|g| reflected(&g, self.eye, rot));
-                    let rm = iv::mid3(&r);
-                    let coord = ulp_bits(p.coord_bits);
-                    let scale = rm.abs().max_element().max(f64::MIN_POSITIVE);
-                    let e = iv::rad3(&r) + scale * coord * 4.0;
-                    // Derivatives: differences of two lanes' directions, each within its own error;
-                    // on the box's planes (unit major component).
-                    let ed = coord * 8.0 + 2.0 * iv::rad3(&r) / scale;
+                    let (rm, e, ed) = reflection_errors(&r, p);
                     let fp = Footprint { r: rm, e, around: &dirs, ed };
                     let Some(env_c) = lookup_range(*env, sampler, p, &fp) else {
                         return Shaded { color: [I::ALL; 4], relaxed: true };
@@ -240,5 +247,29 @@ impl ObjectShading<'_> {
             base[2].mul(diffuse[2]).add(spec[2]),
             base[3],
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reflection's errors, term by term: a point direction keeps 4 units of `coordBits` at
+    /// its magnitude and its derivatives 8 units; a direction known to within a radius adds that
+    /// radius, and twice it relative to the magnitude for the derivatives.
+    #[test]
+    fn the_reflections_errors_are_its_radius_plus_the_coordinate_bits() {
+        let p = Precision::VULKAN_CORE;
+        let c = ulp_bits(p.coord_bits);
+        let point = iv::v3_point(DVec3::new(0.2, -0.5, 0.1));
+        let (rm, e, ed) = reflection_errors(&point, &p);
+        assert_eq!((rm, e, ed), (DVec3::new(0.2, -0.5, 0.1), 0.5 * c * 4.0, c * 8.0));
+        let boxed = [I::new(0.1, 0.3), I::new(-0.52, -0.48), I::new(0.05, 0.15)];
+        let (rm, e, ed) = reflection_errors(&boxed, &p);
+        let (radius, scale) = (0.1, rm.abs().max_element());
+        assert!((scale - 0.5).abs() < 1e-12);
+        assert!((e - (radius + scale * c * 4.0)).abs() < 1e-12, "{e}");
+        assert!((ed - (c * 8.0 + 2.0 * radius / scale)).abs() < 1e-12, "{ed}");
+        assert!(e > iv::rad3(&boxed) && ed > 2.0 * iv::rad3(&boxed));
     }
 }
