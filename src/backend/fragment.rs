@@ -93,7 +93,8 @@ impl Default for Encode {
     }
 }
 
-/// One triangle within one band: rows of quads, up to [`FRAGMENT_QUADS`] at a time.
+/// One triangle within one band: its quads row by row, left to right, up to [`FRAGMENT_QUADS`] at a
+/// time.
 #[allow(clippy::too_many_arguments)]
 fn raster_triangle<const N: usize>(
     p: &PipelineDraw<'_>,
@@ -117,9 +118,12 @@ fn raster_triangle<const N: usize>(
         }
         row_span(&tri.edges, i64::from(y), lo, hi)
     };
+    // Quads gather across quad rows until a run is full: a run's fixed costs (the program's
+    // set-up, each sampler's) are then shared by up to FRAGMENT_QUADS quads even where the rows are
+    // short. Every lane's work is its own or its quad's, so the grouping changes no value.
+    scratch.quads.clear();
     let mut qy = qy0;
     while qy <= qy1 {
-        scratch.quads.clear();
         // Each row's covered pixels, then the quads over either row's span, left to right.
         let rows = [span(qy), span(qy + 1)];
         let first = rows.iter().flatten().map(|r| r.0).min();
@@ -142,10 +146,10 @@ fn raster_triangle<const N: usize>(
                 qx += 2;
             }
         }
-        if !scratch.quads.is_empty() {
-            shade_quads(p, inputs, tri, flat, front, band, width, scratch);
-        }
         qy += 2;
+    }
+    if !scratch.quads.is_empty() {
+        shade_quads(p, inputs, tri, flat, front, band, width, scratch);
     }
 }
 

@@ -1,7 +1,8 @@
 //! A run's per-lane barycentrics and depth (docs/DESIGN.md §13.4), one array per quantity: the
 //! screen-space weights `b1, b2`, the perspective-correct `w1, w2`, the depth and the interpolated
 //! `1 / w`, in the oracle's operations and order (`pipeline::batch`), computed in a lane loop the
-//! compiler vectorises (compiled per SIMD level). The lanes of a run are the quads of one quad row.
+//! compiler vectorises (compiled per SIMD level). The lanes of a run are
+//! quads of one triangle, from one or more quad rows.
 
 use crate::math::i64_to_f32;
 use crate::pipeline::setup::Triangle;
