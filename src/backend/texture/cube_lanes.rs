@@ -39,6 +39,9 @@ struct Lanes {
     b: [[f32; MAX]; 2],
     first: [[u32; MAX]; 2],
     interior: [[bool; MAX]; 2],
+    /// Whether the lane is linear, reads one level (or blends with weight 0) and has all four taps
+    /// of its first level on its face: `x86::quad`'s fast path.
+    plain: [bool; MAX],
 }
 
 impl Lanes {
@@ -58,6 +61,7 @@ impl Lanes {
             b: [[0.0; MAX]; 2],
             first: [[0; MAX]; 2],
             interior: [[false; MAX]; 2],
+            plain: [false; MAX],
         }
     }
 }
@@ -210,8 +214,29 @@ fn footprints(oracle: &Sampler, levels: usize, sizes: &[u32; MAX_LEVELS], n: usi
             select(&o, q, lambda, minified, frac, level, n);
         }
     }
-    let Lanes { s, t, level, a, b, first, interior, .. } = lanes;
+    let Lanes { s, t, level, a, b, first, interior, .. } = &mut *lanes;
     taps(sizes, s, t, level, a, b, first, interior, n);
+    let Lanes { minified, interior, level, frac, plain: out, .. } = lanes;
+    plain(oracle, minified, &interior[0], level, frac, out, n);
+}
+
+/// `footprints`' last lane loop: which lanes are plain (see [`Lanes::plain`]), as `lane` would
+/// take them: `oracle.filter(minified) == Linear`, interior, and no second level to blend.
+#[inline(always)]
+fn plain(
+    oracle: Sampler,
+    minified: &[bool; MAX],
+    interior: &[bool; MAX],
+    level: &[[u32; MAX]; 2],
+    frac: &[f32; MAX],
+    out: &mut [bool; MAX],
+    n: usize,
+) {
+    let (min, mag) = (oracle.min_filter == FilterMode::Linear, oracle.mag_filter == FilterMode::Linear);
+    for l in 0..n.min(MAX) {
+        let linear = if minified[l] { min } else { mag };
+        out[l] = linear & interior[l] & ((level[1][l] == level[0][l]) | (frac[l] == 0.0));
+    }
 }
 
 /// `footprints`' first lane loop: each lane's levels (not a closure: a closure would be compiled
@@ -383,16 +408,22 @@ mod x86 {
         // The common quad: four linear lanes on one level of one face, all four taps of each on
         // it, none blending two levels. One plane lookup, then the footprints.
         let (face, level) = (lanes.face[q], lanes.level[0][q]);
-        let plain = |l: usize| {
-            lanes.face[l] == face
-                && lanes.level[0][l] == level
-                && lanes.interior[0][l]
-                && (lanes.level[1][l] == level || lanes.frac[l] == 0.0)
-                && oracle.filter(lanes.minified[l]) == FilterMode::Linear
+        let plain = lanes.plain[q..q + 4] == [true; 4];
+        // SAFETY (loads): AVX2; lanes q..q + 4 are within the arrays (the caller's bounds).
+        let same = unsafe {
+            let faces = _mm_loadu_si128(lanes.face[q..q + 4].as_ptr().cast());
+            let levels = _mm_loadu_si128(lanes.level[0][q..q + 4].as_ptr().cast());
+            let faces = _mm_cmpeq_epi32(faces, _mm_shuffle_epi32::<0>(faces));
+            let levels = _mm_cmpeq_epi32(levels, _mm_shuffle_epi32::<0>(levels));
+            _mm_movemask_epi8(_mm_and_si128(faces, levels)) == 0xffff
         };
-        if plain(q) && plain(q + 1) && plain(q + 2) && plain(q + 3) {
+        if plain && same {
             let (level, f) = (level as usize % MAX_LEVELS, CubeFace::ALL[face as usize % 6].index());
-            let plane = *planes[level][f].get_or_insert_with(|| view.plane(level as u32, f as u32));
+            let slot = &mut planes[level][f];
+            let plane = match *slot {
+                Some(plane) => plane,
+                None => *slot.insert(view.plane(level as u32, f as u32)),
+            };
             let w = sizes[level] as usize;
             // Each lane's taps inside the plane (interior says so; checked, as the loads rely on it).
             if (q..q + 4).all(|l| lanes.first[0][l] as usize + w + 1 < plane.len()) {
