@@ -17,11 +17,21 @@ pub(crate) struct RunLanes {
     pub w: [[f32; RUN]; 2],
     pub z: [f32; RUN],
     pub inv_w: [f32; RUN],
+    /// Scratch: each edge's value at each lane's pixel (kept, so that no run clears it; every
+    /// lane read is written first).
+    edges: [[i64; RUN]; 3],
 }
 
 impl Default for RunLanes {
     fn default() -> Self {
-        RunLanes { len: 0, b: [[0.0; RUN]; 2], w: [[0.0; RUN]; 2], z: [0.0; RUN], inv_w: [0.0; RUN] }
+        RunLanes {
+            len: 0,
+            b: [[0.0; RUN]; 2],
+            w: [[0.0; RUN]; 2],
+            z: [0.0; RUN],
+            inv_w: [0.0; RUN],
+            edges: [[0; RUN]; 3],
+        }
     }
 }
 
@@ -32,18 +42,20 @@ impl RunLanes {
     pub(crate) fn compute<V>(&mut self, tri: &Triangle<V>, quads: &[(u32, u32, u8)], depth: impl Fn(f32) -> f32) {
         let n = (4 * quads.len()).min(RUN);
         self.len = n;
-        let mut x = [0i64; RUN];
-        let mut y = [0i64; RUN];
+        // Each edge's value `a x + b y + c` at the quad's first pixel, then one step along x, y or
+        // both: exact integers, the values the products give at each pixel (and no 64-bit
+        // multiply per lane, which AVX2 lacks).
+        let RunLanes { b, w, z, inv_w, edges, .. } = self;
         for (k, &(qx, qy, _)) in quads.iter().take(RUN / 4).enumerate() {
-            for i in 0..4 {
-                x[4 * k + i] = i64::from(qx) + (i as i64 & 1);
-                y[4 * k + i] = i64::from(qy) + (i as i64 >> 1);
+            for (e, edge) in edges.iter_mut().zip(&tri.edges) {
+                let first = edge.a * i64::from(qx) + edge.b * i64::from(qy) + edge.c;
+                let right = first + edge.a;
+                e[4 * k..4 * k + 4].copy_from_slice(&[first, right, first + edge.b, right + edge.b]);
             }
         }
-        let RunLanes { b, w, z, inv_w, .. } = self;
         let [b1, b2] = b;
         let [w1, w2] = w;
-        crate::simd::dispatch!(weights(tri, &x, &y, n, b1, b2, w1, w2, z, inv_w));
+        crate::simd::dispatch!(weights(tri, edges, n, b1, b2, w1, w2, z, inv_w));
         for z in &mut z[..n] {
             *z = depth(*z);
         }
@@ -58,15 +70,14 @@ impl RunLanes {
     }
 }
 
-/// `fragment`'s per-pixel weights over lanes: the edges at the lane's pixel, the barycentrics
+/// `fragment`'s per-pixel weights over lanes: from the edges' values `e` at the lane's pixel, the barycentrics
 /// `e_i / area`, the depth plane, and the perspective weights `(b_i / w_i) / sum` with `sum` the
 /// interpolated `1 / w`. Separate array arguments, so that the compiler knows they do not overlap.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn weights<V>(
     tri: &Triangle<V>,
-    x: &[i64; RUN],
-    y: &[i64; RUN],
+    e: &[[i64; RUN]; 3],
     n: usize,
     b1: &mut [f32; RUN],
     b2: &mut [f32; RUN],
@@ -75,10 +86,9 @@ fn weights<V>(
     z: &mut [f32; RUN],
     inv_w: &mut [f32; RUN],
 ) {
-    let [e0, e1, e2] = tri.edges;
+    let [e0, e1, e2] = e;
     for l in 0..n.min(RUN) {
-        let (px, py) = (x[l], y[l]);
-        let b = [e0, e1, e2].map(|e| i64_to_f32(e.a * px + e.b * py + e.c) * tri.inv_area);
+        let b = [e0[l], e1[l], e2[l]].map(|e| i64_to_f32(e) * tri.inv_area);
         z[l] = tri.z0 + b[1] * tri.dz1 + b[2] * tri.dz2;
         let p0 = b[0] * tri.inv_w[0];
         let p1 = b[1] * tri.inv_w[1];
