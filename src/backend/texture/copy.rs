@@ -159,13 +159,23 @@ impl TextureData {
         let l = self.linear(&layout, &r, out.len())?;
         let pitch = self.row_bytes(mip);
         let block = self.info.block_bytes as usize;
+        use rayon::prelude::*;
+        if r.row_bytes == 0 {
+            // Nothing to copy (and a zero row stride, which `par_chunks_mut` refuses).
+            return Ok(());
+        }
         for k in 0..r.depth {
             let plane = self.subresource(mip, r.z + k);
-            for row in 0..r.height_blocks {
-                let dst = (l.offset + u64::from(k) * l.image_stride + row as u64 * l.row_stride) as usize;
-                let src = (r.y + row) * pitch + r.x * block;
-                out[dst..dst + r.row_bytes].copy_from_slice(&plane[src..src + r.row_bytes]);
-            }
+            // Rows in parallel (a readback is memory-bound; the pass's threads are idle here): row
+            // `row` is the image's chunk `row` of `row_stride` bytes, its first `row_bytes` written
+            // (`linear` checked that they fit).
+            let image = (l.offset + u64::from(k) * l.image_stride) as usize;
+            out[image..].par_chunks_mut(l.row_stride as usize).take(r.height_blocks).enumerate().for_each(
+                |(row, dst)| {
+                    let src = (r.y + row) * pitch + r.x * block;
+                    dst[..r.row_bytes].copy_from_slice(&plane[src..src + r.row_bytes]);
+                },
+            );
         }
         Ok(())
     }

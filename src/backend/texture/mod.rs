@@ -234,17 +234,23 @@ impl TextureData {
         if texel.is_empty() {
             return;
         }
+        use rayon::prelude::*;
         let bytes = self.subresource_mut(mip, z);
         let len = bytes.len() / texel.len() * texel.len();
-        let Some(first) = bytes.get_mut(..texel.len()) else { return };
+        // A block of whole texels (about 64 KiB) filled first, then copied over the rest by the
+        // pass's threads: a clear is memory-bound work the draws' threads would otherwise wait on.
+        let block = ((1 << 16) / texel.len()).max(1) * texel.len();
+        let (head, rest) = bytes[..len].split_at_mut(block.min(len));
+        let Some(first) = head.get_mut(..texel.len()) else { return };
         first.copy_from_slice(texel);
         // Doubling copies of whole texels: a few large memcpys instead of one small one per texel.
         let mut done = texel.len();
-        while done < len {
-            let n = done.min(len - done);
-            bytes.copy_within(..n, done);
+        while done < head.len() {
+            let n = done.min(head.len() - done);
+            head.copy_within(..n, done);
             done += n;
         }
+        rest.par_chunks_mut(block).for_each(|chunk| chunk.copy_from_slice(&head[..chunk.len()]));
     }
 
     /// A render pass's clear of a colour attachment: `color` (wgpu's f64 colour) encoded as the

@@ -100,6 +100,22 @@ fn copies_follow_the_layout() {
     }
 }
 
+/// Empty copies (no columns, no rows) read and write nothing and are not errors, whatever the row
+/// stride says, zero included.
+#[test]
+fn empty_copies_move_nothing() {
+    let mut t = TextureData::new(&descriptor(F::Rgba8Unorm, [4, 4, 1], 1, D::D2)).expect("valid");
+    let data = [7u8; 64];
+    t.write(0, Origin3d::ZERO, TextureAspect::All, &data, layout(0, Some(16), None), extent(4, 4, 1)).expect("fill");
+    for (size, bpr) in [(extent(0, 1, 1), None), (extent(0, 3, 1), Some(0)), (extent(2, 0, 1), Some(8))] {
+        let mut out = vec![0xaau8; 16];
+        t.read(0, Origin3d::ZERO, TextureAspect::All, size, layout(0, bpr, None), &mut out).expect("empty read");
+        assert!(out.iter().all(|&b| b == 0xaa), "{size:?}: nothing written");
+        t.write(0, Origin3d::ZERO, TextureAspect::All, &[0; 16], layout(0, bpr, None), size).expect("empty write");
+        assert!(t.subresource(0, 0).iter().all(|&b| b == 7), "{size:?}: nothing written");
+    }
+}
+
 #[test]
 fn compressed_copies_move_whole_blocks() {
     let mut t = TextureData::new(&descriptor(F::Bc1RgbaUnorm, [16, 12, 1], 3, D::D2)).expect("valid");
