@@ -4,9 +4,13 @@
 
 use glam::DVec2;
 
-use super::reach;
+use super::{band_intervals, reach};
+use crate::pipeline::target::TextureFormat;
 use crate::verdict::geometry::{Tri, NV};
 use crate::verdict::interval::{I, ULP};
+use crate::verdict::precision::Precision;
+use crate::verdict::state::{Cand, BIG};
+use crate::verdict::{Bounds, Class};
 
 /// A triangle with corners at `p`, depths `z` and every varying of vertex k equal to `var[k]`,
 /// moving by `delta` pixels per axis.
@@ -87,4 +91,45 @@ fn the_reach_grows_with_the_barycentrics_magnitude_outside() {
     }
     // (10, 100) and (100, 100) lie outside: their spreads are 2.4 and 4.1, not 1.
     assert!(t.neighbourhood(100, 100)[4].spread > 4.0);
+}
+
+/// One pixel of one candidate whose channels all span `lo..=hi`, as `band_intervals` gives it.
+fn one_pixel(lo: f64, hi: f64, format: TextureFormat, p: &Precision) -> (Bounds, Class) {
+    let c = Cand { color: [I { lo, hi }; 4], depth: I::point(0.5), applied: true, relaxed: false };
+    let iv = band_intervals(&[vec![c]], 1, format, p);
+    let (b, _, class) = iv.at(0, 0);
+    (b, class)
+}
+
+/// A candidate whose colour reaches `BIG` (an overflowed shade) leaves its pixel unverifiable, at
+/// either end alone and at the bound itself; short of it the pixel is judged.
+#[test]
+fn a_colour_reaching_big_is_unverifiable() {
+    let p = Precision::VULKAN_2022;
+    let judged = |lo: f64, hi: f64| one_pixel(lo, hi, TextureFormat::Rgba8Unorm, &p).1 != Class::Unverifiable;
+    assert!(judged(10.0, 20.0));
+    assert!(judged(-0.5 * BIG, 0.5 * BIG));
+    for (lo, hi) in [(-BIG, 20.0), (10.0, BIG), (-2.0 * BIG, 20.0), (10.0, 2.0 * BIG), (-2.0 * BIG, 2.0 * BIG)] {
+        assert!(!judged(lo, hi), "{lo:e}..{hi:e} judged");
+    }
+}
+
+/// The profile's code slack widens each end by that many codes on 8-bit targets (clamped to the
+/// codes), and by as many 255ths on float targets (the CTS's threshold as a linear value).
+#[test]
+fn the_code_slack_is_codes_or_255ths() {
+    let p = Precision::VULKAN_CORE;
+    assert_eq!(p.code_slack, 4);
+    let ((lo, hi), _) = one_pixel(100.0, 101.0, TextureFormat::Rgba8Unorm, &p);
+    assert_eq!((lo, hi), ([96.0; 4], [105.0; 4]));
+    let ((lo, hi), _) = one_pixel(1.0, 254.0, TextureFormat::Rgba8Unorm, &p);
+    assert_eq!((lo, hi), ([0.0; 4], [255.0; 4]));
+    for f in [TextureFormat::Rgba16Float, TextureFormat::Rgba32Float] {
+        let ((lo, hi), _) = one_pixel(0.5, 0.5, f, &p);
+        let s = 4.0 / 255.0;
+        for ch in 0..4 {
+            assert!(lo[ch] <= (0.5 - s) as f32 && (0.5 - s - 1e-6) as f32 <= lo[ch], "{f:?} {lo:?}");
+            assert!(hi[ch] >= (0.5 + s) as f32 && (0.5 + s + 1e-6) as f32 >= hi[ch], "{f:?} {hi:?}");
+        }
+    }
 }
