@@ -155,6 +155,56 @@ pub(crate) fn pow(x: f32, y: f32) -> f32 {
     exp2(y * log2(x))
 }
 
+/// [`pow`] of lanes, bit for bit: `out[l] = pow(x[l], y[l])` on `f32` bits. The common lane (`x` a
+/// positive normal number, `t = y·log2(x)` rounding to a whole `n` in -125..=127) runs in lane loops
+/// that vectorise: [`log2`]'s and [`exp2`]'s operations with their branches decided, and `ldexp(p, n)`
+/// as `p·2ⁿ`, exact there (`p` in [0.7, 1.42], so the result is normal). The other lanes (zero,
+/// negative, subnormal, infinite or NaN `x`, results that overflow or may be subnormal) take
+/// [`pow`] itself. Compile it inside `crate::simd::dispatch!` for the CPU's vector width.
+#[inline(always)]
+pub(crate) fn pow_lanes(x: &[u32], y: &[u32], out: &mut [u32]) {
+    const CHUNK: usize = 64;
+    let n = out.len().min(x.len()).min(y.len());
+    for at in (0..n).step_by(CHUNK) {
+        let m = (n - at).min(CHUNK);
+        let (x, y, out) = (&x[at..at + m], &y[at..at + m], &mut out[at..at + m]);
+        let mut fast = [false; CHUNK];
+        for (((o, fast), &xb), &yb) in out.iter_mut().zip(&mut fast).zip(x).zip(y) {
+            // log2, `log_reduce`'s normal path: positive, normal, finite.
+            let normal = (0x0080_0000..0x7f80_0000).contains(&xb);
+            let ix = xb.wrapping_add(0x3f80_0000 - 0x3f35_04f3);
+            let k = (ix >> 23) as i32 - 0x7f;
+            let f = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3) - 1.0;
+            let (hfsq, shr) = log_kernel(f);
+            let l = (f - (hfsq - shr)) * LOG2_E + k as f32;
+            // exp2 of t: `round` (|t| < 2^23 wherever n is in range), the polynomial, then 2^n.
+            let t = f32::from_bits(yb) * l;
+            let r = ((t.abs() + 8_388_608.0) - 8_388_608.0).copysign(t);
+            let fr = t - r;
+            let p = 1.0
+                + fr * (LN_2
+                    + fr * (0.2402265
+                        + fr * (0.05550411
+                            + fr * (0.009618129 + fr * (0.0013333558 + fr * (0.0001540353 + fr * 1.5252734e-5))))));
+            // A NaN t fails both comparisons. (From -126 on, `p·2ⁿ` would round a subnormal result
+            // as `ldexp` does, to nearest even; -125 keeps every fast result normal and exact.)
+            // Non-short-circuit `&`s, so that the loop has no branch.
+            #[allow(clippy::manual_range_contains)]
+            let in_range = (r >= -125.0) & (r <= 127.0);
+            *fast = normal & in_range;
+            let e = if *fast { r } else { 0.0 };
+            // SAFETY: a whole number in -125..=127 (or 0).
+            let e = unsafe { e.to_int_unchecked::<i32>() };
+            *o = (p * f32::from_bits(((e + 127) as u32) << 23)).to_bits();
+        }
+        for (((o, &fast), &xb), &yb) in out.iter_mut().zip(&fast).zip(x).zip(y) {
+            if !fast {
+                *o = pow(f32::from_bits(xb), f32::from_bits(yb)).to_bits();
+            }
+        }
+    }
+}
+
 /// WGSL `inverseSqrt`: `1 / sqrt(x)`, two correctly rounded operations: measured 1.48 ULP (asserted
 /// 1.5; WGSL allows 2).
 /// `x < 0` and NaN give NaN, `+0` gives `+inf`, `-0` gives `-inf`, `+inf` gives `+0`.
@@ -249,6 +299,59 @@ mod tests {
         check_log("log2", log2, f64::log2, 1e-7, 13);
         for k in -149..128 {
             assert_eq!(log2(2f64.powi(k) as f32), k as f32);
+        }
+    }
+
+    /// `pow_lanes` is `pow` on every lane, at every SIMD level: random positive x of every binade
+    /// and y in -40..40 (so results overflow, underflow and land on the fast path's bounds), the
+    /// bounds themselves (t near -125.5, 127.5), and the special x (zero, negative, subnormal,
+    /// infinite, NaN), in runs of every length around the 64-lane chunk.
+    #[test]
+    fn pow_lanes_is_pow_per_lane() {
+        let mut rng = Rng(16);
+        let mut xs: Vec<u32> = Vec::new();
+        let mut ys: Vec<u32> = Vec::new();
+        for i in 0..20_000u32 {
+            let x = match i % 10 {
+                0 => SPECIALS[(rng.next() % SPECIALS.len() as u64) as usize].to_bits(),
+                1 => (rng.next() % 0x0080_0000) as u32,
+                _ => 0x0080_0000 + (rng.next() % u64::from(0x7f80_0000u32 - 0x0080_0000)) as u32,
+            };
+            let y = match i % 7 {
+                // t = y log2 x at the fast path's bounds, give or take an ULP or so.
+                0 => {
+                    let l = log2(f32::from_bits(x));
+                    let bound = [-125.5f32, 127.5, -126.5, 128.0][(i / 7 % 4) as usize];
+                    let y = bound / l;
+                    f32::from_bits(y.to_bits().wrapping_add((rng.next() % 5) as u32).wrapping_sub(2)).to_bits()
+                }
+                1 => {
+                    [0.0f32, -0.0, 1.0, 5.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN][(i / 7 % 7) as usize].to_bits()
+                }
+                _ => ((rng.unit() * 80.0 - 40.0) as f32).to_bits(),
+            };
+            xs.push(x);
+            ys.push(y);
+        }
+        let want: Vec<u32> =
+            xs.iter().zip(&ys).map(|(&x, &y)| pow(f32::from_bits(x), f32::from_bits(y)).to_bits()).collect();
+        for level in crate::simd::levels_under_test() {
+            for len in [1usize, 7, 63, 64, 65, 130] {
+                for at in (0..xs.len() - len).step_by(len) {
+                    let (x, y) = (&xs[at..at + len], &ys[at..at + len]);
+                    let mut out = vec![0u32; len];
+                    crate::simd::dispatch!(@ level, pow_lanes(x, y, &mut out));
+                    for l in 0..len {
+                        assert_eq!(
+                            out[l],
+                            want[at + l],
+                            "{level:?} pow({:e}, {:e})",
+                            f32::from_bits(x[l]),
+                            f32::from_bits(y[l])
+                        );
+                    }
+                }
+            }
         }
     }
 

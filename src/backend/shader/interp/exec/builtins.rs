@@ -87,7 +87,14 @@ pub(super) fn mathf(out: &mut [Reg], lo: &[Reg], fun: Mf, kind: Kind, args: [R; 
         Mf::Exp2 => each1(out, lo, a, n, ff1(math::exp2)),
         Mf::Log => each1(out, lo, a, n, ff1(math::log)),
         Mf::Log2 => each1(out, lo, a, n, ff1(math::log2)),
-        Mf::Pow => each2(out, lo, a, b, n, ff2(math::pow)),
+        // Lane loops at the CPU's vector width (the same bits as `math::pow` per lane).
+        Mf::Pow => {
+            for (c, o) in out.iter_mut().enumerate() {
+                let (x, y) = (g(lo, a.at(c as u32)), g(lo, b.at(c as u32)));
+                let (x, y, o) = (&x[..n], &y[..n], &mut o[..n]);
+                crate::simd::dispatch!(math::pow_lanes(x, y, o));
+            }
+        }
         Mf::Dot if fl => {
             let mut acc = [0.0; LANES];
             dot_lanes(lo, a, b, n, &mut acc);
