@@ -301,20 +301,29 @@ fn a_missing_shadow_fails() {
     assert!(s > 0.01, "missing shadow: {s}");
 }
 
-/// An object drawn a quarter pixel to the right (the projection pre-multiplied by a clip-space
-/// shift): pixels along its silhouette change coverage by more than the snapping allows and fail.
-#[test]
-fn an_object_a_quarter_pixel_off_fails_at_its_edges() {
-    let scene = golden("passes/cull_back.toml");
-    let px = 2.0 * 0.25 / scene.width as f32;
-    let shift = skyrast::glam::Mat4::from_translation(Vec3::new(px, 0.0, 0.0));
+/// `scene` drawn `dx` pixels to the right and `dy` down (the projection pre-multiplied by a
+/// clip-space shift).
+fn shifted(scene: &Scene, dx: f32, dy: f32) -> Scene {
+    let shift = skyrast::glam::Mat4::from_translation(Vec3::new(
+        2.0 * dx / scene.width as f32,
+        -2.0 * dy / scene.height as f32,
+        0.0,
+    ));
     let mut moved = scene.clone();
     let aspect = scene.width as f32 / scene.height as f32;
     moved.camera.matrices = Some(skyrast::render::CameraMatrices {
         view: scene.camera.view(),
         projection: shift * scene.camera.projection(aspect),
     });
-    let s = share(&scene, &frame(&moved), &Precision::VULKAN_CORE);
+    moved
+}
+
+/// An object drawn a quarter pixel to the right: pixels along its silhouette change coverage by
+/// more than the snapping allows and fail.
+#[test]
+fn an_object_a_quarter_pixel_off_fails_at_its_edges() {
+    let scene = golden("passes/cull_back.toml");
+    let s = share(&scene, &frame(&shifted(&scene, 0.25, 0.0)), &Precision::VULKAN_CORE);
     // Measured: 0.0013 of the frame, all on the silhouettes.
     assert!(s > 0.001, "a quarter pixel: {s}");
 }
@@ -335,4 +344,26 @@ fn a_float16_sky_one_percent_off_fails_under_vulkan_2022() {
     assert!(s > 0.8, "float16 one percent off: {s}");
     let width = verdict::intervals(&scene, &Precision::VULKAN_CORE).unwrap().mean_width();
     eprintln!("sky/float16 mean width under vulkan-core: {width:.2} levels");
+}
+
+/// The same object moved by less than the snapping (0.9/16 pixel, either way along either axis):
+/// the pixels whose centres lie that close to its silhouette may be covered or not, so the frame
+/// passes under both profiles, with some pixels changed (the move is seen). Before this, the
+/// moved-within tests had no silhouette in view, and the coverage test's uncertain band could be
+/// inverted unnoticed.
+#[test]
+fn an_object_moved_within_the_snapping_passes() {
+    let scene = golden("passes/cull_back.toml");
+    let img = frame(&scene);
+    let by = 0.9 / 16.0;
+    let mut changed = 0;
+    for (dx, dy) in [(by, 0.0), (-by, 0.0), (0.0, by), (0.0, -by)] {
+        let moved = frame(&shifted(&scene, dx, dy));
+        changed += img.texels().iter().zip(moved.texels().iter()).filter(|(a, b)| a != b).count();
+        for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
+            assert_eq!(share(&scene, &moved, &p), 0.0, "moved by ({dx}, {dy}) under {}", p.name);
+        }
+    }
+    eprintln!("{changed} pixels changed by the four moves");
+    assert!(changed > 0, "the moves changed no pixel: the test shows nothing");
 }
