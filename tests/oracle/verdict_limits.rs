@@ -1,12 +1,14 @@
 //! The verdict at its limits (docs/DESIGN.md §11.6, §11.8): a sky's depth next to an object just
-//! in front of the far plane, and a sky direction too short to select a face.
+//! in front of the far plane, a sky direction too short to select a face, and a floor clipped by
+//! the near plane and the guard band.
 
 use std::path::Path;
 
 use skyrast::glam::Vec3;
 use skyrast::verdict::{self, Precision};
 use skyrast::{
-    Camera, ColorTarget, MaterialKind, MeshKind, ObjectBuilder, ProceduralSky, RasterConfig, Scene, TextureFormat,
+    AddressMode, Camera, ColorTarget, FilterMode, MaterialKind, MeshKind, MipmapFilterMode, ObjectBuilder,
+    ProceduralSky, RasterConfig, Sampler, Scene, Texture2D, TextureFormat,
 };
 
 fn frame(scene: &Scene) -> ColorTarget {
@@ -66,5 +68,37 @@ fn a_sky_direction_too_short_to_select_a_face_allows_any_colour() {
         ] {
             assert_eq!(failing(&scene, &img, &p), 0, "{what} pixel under {}", p.name);
         }
+    }
+}
+
+/// A floor 120,000 units wide under the camera: its corners lie behind the camera (the near plane
+/// clips it) and, in front, far beyond the guard band at either side (so do its x planes). The
+/// oracle's frame passes under both profiles; the sky without the floor fails where the floor is,
+/// and so does the floor tilted by one degree (its far edge, at the horizon, moves by half a
+/// pixel): the clipped polygon is held to the renderer's.
+#[test]
+fn a_floor_clipped_by_the_near_plane_and_the_guard_band_is_judged() {
+    let camera = Camera { position: Vec3::new(0.0, 0.5, 0.0), target: Vec3::new(0.0, 0.3, -4.0), ..Camera::default() };
+    let builder = || Scene::builder(48, 32).camera(camera).procedural_sky(ProceduralSky::Daylight, 16);
+    let floor = |tilt: f32| {
+        ObjectBuilder::new(MeshKind::Plane)
+            .rotation_degrees(Vec3::new(tilt, 0.0, 0.0))
+            .scale(60_000.0)
+            .material(MaterialKind::Unlit)
+            .color([0.9, 0.1, 0.1, 1.0])
+    };
+    let scene = builder().object(floor(0.0)).build().unwrap();
+    let oracle = frame(&scene);
+    let floor_px = oracle.texels().iter().filter(|t| t[0] > 0.5 && t[1] < 0.2).count();
+    eprintln!("{floor_px} floor pixels of {}", 48 * 32);
+    assert!(floor_px > 200, "the floor is in view");
+    let sky = frame(&builder().build().unwrap());
+    let tilted = frame(&builder().object(floor(1.0)).build().unwrap());
+    for p in [Precision::VULKAN_CORE, Precision::VULKAN_2022] {
+        assert_eq!(failing(&scene, &oracle, &p), 0, "the oracle's floor under {}", p.name);
+        assert!(failing(&scene, &sky, &p) as usize >= floor_px, "the missing floor under {}", p.name);
+        let f = failing(&scene, &tilted, &p);
+        eprintln!("the tilted floor under {}: {f} failing", p.name);
+        assert!(f > 0, "the tilted floor passes under {}", p.name);
     }
 }
