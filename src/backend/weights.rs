@@ -1,8 +1,8 @@
 //! A run's per-lane barycentrics and depth (docs/DESIGN.md §13.4), one array per quantity: the
 //! screen-space weights `b1, b2`, the perspective-correct `w1, w2`, the depth and the interpolated
 //! `1 / w`, in the oracle's operations and order (`pipeline::batch`), computed in a lane loop the
-//! compiler vectorises (compiled per SIMD level). The lanes of a run are
-//! quads of one triangle, from one or more quad rows.
+//! compiler vectorises (compiled per SIMD level). The lanes of a run are quads of one triangle,
+//! from one or more quad rows.
 
 use crate::math::i64_to_f32;
 use crate::pipeline::setup::Triangle;
@@ -70,8 +70,8 @@ impl RunLanes {
     }
 }
 
-/// `fragment`'s per-pixel weights over lanes: from the edges' values `e` at the lane's pixel, the barycentrics
-/// `e_i / area`, the depth plane, and the perspective weights `(b_i / w_i) / sum` with `sum` the
+/// `fragment`'s per-pixel weights over lanes: from the edges' values `e` at the lane's pixel, the
+/// barycentrics `e_i / area`, the depth plane, and the perspective weights `(b_i / w_i) / sum` with `sum` the
 /// interpolated `1 / w`. Separate array arguments, so that the compiler knows they do not overlap.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]

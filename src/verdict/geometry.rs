@@ -196,6 +196,13 @@ pub(crate) struct Geometry {
     pub eps: f64,
 }
 
+/// The magnitude the vertex stage's f32 arithmetic rounds a window position by, in NDC units: the
+/// clip position's `|x| + |y| + |w|` over `w` (`iw` = 1 / w); `setup` turns a few ULPs of it into
+/// the snapping's reach.
+fn position_terms(clip: DVec4, iw: f64) -> f64 {
+    (clip.x.abs() + clip.y.abs() + clip.w.abs()) * iw
+}
+
 /// The clip planes of the oracle (`pipeline/clip.rs`): the guard band in x and y, near and far
 /// unless depth is unclipped. Each new vertex is `inside + t (outside - inside)` with `t` from the
 /// inside vertex, so triangles sharing an edge get the same new vertex (and the same silhouette).
@@ -273,9 +280,7 @@ pub(crate) fn setup(
                 let iw = 1.0 / v.clip.w;
                 let (xn, yn) = (v.clip.x * iw, v.clip.y * iw);
                 let z = v.clip.z * iw;
-                // The vertex stage's f32 arithmetic moves the position by a few ULPs of the terms.
-                let mag = (v.clip.x.abs() + v.clip.y.abs() + v.clip.w.abs()) * iw;
-                (DVec2::new((xn + 1.0) * 0.5 * w, (1.0 - yn) * 0.5 * h), z, iw, mag)
+                (DVec2::new((xn + 1.0) * 0.5 * w, (1.0 - yn) * 0.5 * h), z, iw, position_terms(v.clip, iw))
             })
             .collect();
         if win.iter().any(|(p, z, iw, _)| !(p.is_finite() && z.is_finite() && iw.is_finite())) {
@@ -427,6 +432,14 @@ impl Geometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vertex stage's rounding scales with every term of the position, whatever their signs:
+    /// `(|x| + |y| + |w|) / w`.
+    #[test]
+    fn the_position_terms_are_the_magnitudes_over_w() {
+        assert_eq!(position_terms(DVec4::new(2.0, -3.0, 0.7, 4.0), 0.25), 2.25);
+        assert_eq!(position_terms(DVec4::new(-1.0, 0.5, 9.0, 2.0), 0.5), 1.75);
+    }
 
     /// Neighbourhoods reused along a row are the ones made afresh: on the next pixel of a row, on
     /// another triangle at the next pixel (the key is the triangle too), on the next row and after
