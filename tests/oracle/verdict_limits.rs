@@ -7,8 +7,7 @@ use std::path::Path;
 use skyrast::glam::Vec3;
 use skyrast::verdict::{self, Precision};
 use skyrast::{
-    AddressMode, Camera, ColorTarget, FilterMode, MaterialKind, MeshKind, MipmapFilterMode, ObjectBuilder,
-    ProceduralSky, RasterConfig, Sampler, Scene, Texture2D, TextureFormat,
+    Camera, ColorTarget, MaterialKind, MeshKind, ObjectBuilder, ProceduralSky, RasterConfig, Scene, TextureFormat,
 };
 
 fn frame(scene: &Scene) -> ColorTarget {
