@@ -2,7 +2,7 @@
 
 use std::f32::consts::{LN_2, LOG2_E};
 
-use super::round::{ldexp, round};
+use super::round::{ldexp, round, round_small};
 
 // ---------------------------------------------------------------------------------------------------
 // Exponentials and logarithms.
@@ -29,13 +29,16 @@ pub(crate) fn exp2(x: f32) -> f32 {
         return 0.0;
     }
     let n = round(x);
-    let f = x - n;
-    // Coefficients ln2^k / k!.
-    let p = 1.0
-        + f * (LN_2
+    ldexp(exp2_kernel(x - n), n as i32)
+}
+
+/// `2^f` for `f` in [-0.5, 0.5]: the degree-7 Taylor polynomial, coefficients `ln2^k / k!`.
+#[inline(always)]
+fn exp2_kernel(f: f32) -> f32 {
+    1.0 + f
+        * (LN_2
             + f * (0.2402265
-                + f * (0.05550411 + f * (0.009618129 + f * (0.0013333558 + f * (0.0001540353 + f * 1.5252734e-5))))));
-    ldexp(p, n as i32)
+                + f * (0.05550411 + f * (0.009618129 + f * (0.0013333558 + f * (0.0001540353 + f * 1.5252734e-5))))))
 }
 
 /// WGSL `exp`: `e^x`. `x = n·ln2 + r` with `n = round(x·log2 e)` and `r = (x - n·LN2_HI) - n·LN2_LO`
@@ -81,17 +84,23 @@ fn log_reduce(x: f32) -> Result<(i32, f32), f32> {
         bits = (x * 33_554_432.0).to_bits();
         k = -25;
     }
+    let (e, f) = reduce_normal(bits);
+    Ok((k + e, f))
+}
+
+/// `log_reduce` of a positive normal number's bits: `(k, f)` with `x = 2^k · (1 + f)`.
+#[inline(always)]
+fn reduce_normal(bits: u32) -> (i32, f32) {
     // Bias the significand so values from √½ (0x3f3504f3) up land in one binade (musl's logf).
-    let ix = bits + (0x3f80_0000 - 0x3f35_04f3);
-    k += (ix >> 23) as i32 - 0x7f;
+    let ix = bits.wrapping_add(0x3f80_0000 - 0x3f35_04f3);
     let m = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3);
     // Exact: m is within a factor of 2 of 1.
-    Ok((k, m - 1.0))
+    ((ix >> 23) as i32 - 0x7f, m - 1.0)
 }
 
 /// Parts of `ln(1 + f)` for `1 + f` in [√½, √2): `(hfsq, s·(hfsq + R))` with `ln(1+f) = f - hfsq +
 /// s·(hfsq + R)`, `s = f/(2+f)` and `R` the minimax (musl `logf`) series in `s²`.
-#[inline]
+#[inline(always)]
 fn log_kernel(f: f32) -> (f32, f32) {
     let s = f / (2.0 + f);
     let z = s * s;
@@ -127,6 +136,12 @@ pub(crate) fn log2(x: f32) -> f32 {
         Ok(v) => v,
         Err(special) => return special,
     };
+    log2_reduced(k, f)
+}
+
+/// `log2` of `2^k · (1 + f)`: `k + ln(1+f)·(1/ln 2)`, `ln(1+f)` from [`log`]'s kernel.
+#[inline(always)]
+fn log2_reduced(k: i32, f: f32) -> f32 {
     let (hfsq, shr) = log_kernel(f);
     let ln1pf = f - (hfsq - shr);
     ln1pf * LOG2_E + k as f32
@@ -172,20 +187,12 @@ pub(crate) fn pow_lanes(x: &[u32], y: &[u32], out: &mut [u32]) {
         for (((o, fast), &xb), &yb) in out.iter_mut().zip(&mut fast).zip(x).zip(y) {
             // log2, `log_reduce`'s normal path: positive, normal, finite.
             let normal = (0x0080_0000..0x7f80_0000).contains(&xb);
-            let ix = xb.wrapping_add(0x3f80_0000 - 0x3f35_04f3);
-            let k = (ix >> 23) as i32 - 0x7f;
-            let f = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3) - 1.0;
-            let (hfsq, shr) = log_kernel(f);
-            let l = (f - (hfsq - shr)) * LOG2_E + k as f32;
+            let (k, f) = reduce_normal(xb);
+            let l = log2_reduced(k, f);
             // exp2 of t: `round` (|t| < 2^23 wherever n is in range), the polynomial, then 2^n.
             let t = f32::from_bits(yb) * l;
-            let r = ((t.abs() + 8_388_608.0) - 8_388_608.0).copysign(t);
-            let fr = t - r;
-            let p = 1.0
-                + fr * (LN_2
-                    + fr * (0.2402265
-                        + fr * (0.05550411
-                            + fr * (0.009618129 + fr * (0.0013333558 + fr * (0.0001540353 + fr * 1.5252734e-5))))));
+            let r = round_small(t);
+            let p = exp2_kernel(t - r);
             // A NaN t fails both comparisons. (From -126 on, `p·2ⁿ` would round a subnormal result
             // as `ldexp` does, to nearest even; -125 keeps every fast result normal and exact.)
             // Non-short-circuit `&`s, so that the loop has no branch.

@@ -14,9 +14,15 @@ pub(crate) fn round(x: f32) -> f32 {
     if a.is_nan() || a >= 8_388_608.0 {
         return x;
     }
-    // Adding 2^23 leaves no fraction bits: the hardware's round-to-nearest-even does the rounding.
-    let r = (a + 8_388_608.0) - 8_388_608.0;
-    r.copysign(x)
+    round_small(x)
+}
+
+/// [`round`] for `|x| < 2^23` (no NaN), without branches, for lane loops: adding 2^23 leaves no
+/// fraction bits, so the hardware's round-to-nearest-even does the rounding.
+#[must_use]
+#[inline(always)]
+pub(crate) fn round_small(x: f32) -> f32 {
+    ((x.abs() + 8_388_608.0) - 8_388_608.0).copysign(x)
 }
 
 /// WGSL `floor`. Exact.
