@@ -5,6 +5,7 @@
 //! and `rows_per_image` (in blocks for compressed formats) at least the copy's and given where more
 //! than one row or image is copied, the data long enough. `depth24plus` cannot be copied (wgpu).
 
+use rayon::prelude::*;
 use wgpu::{Extent3d, Origin3d, TexelCopyBufferLayout, TextureAspect, TextureFormat};
 
 use super::format::is_depth;
@@ -159,7 +160,6 @@ impl TextureData {
         let l = self.linear(&layout, &r, out.len())?;
         let pitch = self.row_bytes(mip);
         let block = self.info.block_bytes as usize;
-        use rayon::prelude::*;
         if r.row_bytes == 0 {
             // Nothing to copy (and a zero row stride, which `par_chunks_mut` refuses).
             return Ok(());

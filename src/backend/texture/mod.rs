@@ -24,6 +24,7 @@ mod tests_view;
 
 use std::sync::OnceLock;
 
+use rayon::prelude::*;
 use wgpu::{Extent3d, TextureDimension, TextureFormat};
 
 // The adapter's API: what the device code (render targets, bind groups, format features) calls.
@@ -234,7 +235,6 @@ impl TextureData {
         if texel.is_empty() {
             return;
         }
-        use rayon::prelude::*;
         let bytes = self.subresource_mut(mip, z);
         let len = bytes.len() / texel.len() * texel.len();
         // A block of whole texels (about 64 KiB) filled first, then copied over the rest by the
