@@ -355,25 +355,28 @@ mod x86 {
                     _mm256_loadu_si256(taps.row.as_ptr().add(k).cast()),
                     _mm256_loadu_si256(taps.col.as_ptr().add(k).cast()),
                 );
+                // Most groups' taps lie in the window kept: tested lane-wise, with no reductions.
+                if let Some(w) = window.as_ref().filter(|w| w.holds(r, c, inside)) {
+                    w.filter(r, c, a, b, out, k);
+                    continue;
+                }
                 let (rmin, rmax) = span(r, inside);
                 let (cmin, cmax) = span(c, inside);
                 let fits = |r0: i32, c0: i32| rmin >= r0 && rmax - r0 <= 1 && cmin >= c0 && cmax - c0 <= 6;
-                let holds = |w: &Rows8| fits(w.r0, w.c0);
-                // Which way the lanes move through the face, from the last group's position (a
-                // face's rows and columns may run against the screen's); kept while they stand.
+                // Which way the lanes move through the face, from where they were at the last
+                // window read (a face's rows and columns may run against the screen's); kept
+                // while they stand.
                 let at = [rmin + rmax, cmin + cmax];
                 for ((back, now), then) in back.iter_mut().zip(at).zip(last) {
                     *back = if now == then { *back } else { now < then };
                 }
                 last = at;
-                if !window.as_ref().is_some_and(holds) {
-                    // Placed with room on the side the lanes move to.
-                    let r0 = if back[0] { rmax - 1 } else { rmin };
-                    let c0 = if back[1] { cmax - 6 } else { cmin };
-                    let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
-                    window = fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables));
-                }
-                if let Some(w) = window.as_ref().filter(|w| holds(w)) {
+                // Placed with room on the side the lanes move to.
+                let r0 = if back[0] { rmax - 1 } else { rmin };
+                let c0 = if back[1] { cmax - 6 } else { cmin };
+                let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
+                window = fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables));
+                if let Some(w) = window.as_ref() {
                     w.filter(r, c, a, b, out, k);
                     continue;
                 }
@@ -443,6 +446,19 @@ mod x86 {
                 }
             }
             Self { r0, c0, values }
+        }
+
+        /// Whether every lane of `inside` has its first tap at rows `r0..=r0 + 1`, columns
+        /// `c0..=c0 + 6` (so all four taps in the window): `0 <= r - r0 <= 1` and
+        /// `0 <= c - c0 <= 6` as unsigned comparisons.
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn holds(&self, r: __m256i, c: __m256i, inside: __m256i) -> bool {
+            let dr = _mm256_sub_epi32(r, _mm256_set1_epi32(self.r0));
+            let dc = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
+            let rows = _mm256_cmpeq_epi32(_mm256_min_epu32(dr, _mm256_set1_epi32(1)), dr);
+            let cols = _mm256_cmpeq_epi32(_mm256_min_epu32(dc, _mm256_set1_epi32(6)), dc);
+            _mm256_testc_si256(_mm256_and_si256(rows, cols), inside) != 0
         }
 
         /// Each channel filtered at the taps of lanes with first taps at rows `r`, columns `c`
