@@ -270,7 +270,8 @@ impl<V: Varyings> Batch<V> {
         let mut first_drop = None;
         // Every lane covered and passing (a sky, a covered tile's quads in front): no quad to drop,
         // every quad live, the statistics counted at once.
-        let all_live = !std::mem::take(partial) && pass[..n_lanes].iter().all(|&p| p);
+        // (A fold, not `all`: it vectorises, where `all`'s early exit runs a lane at a time.)
+        let all_live = !std::mem::take(partial) && pass[..n_lanes].iter().fold(true, |all, &p| all & p);
         if all_live {
             stats.fragments_rasterized += n_lanes as u64;
             stats.depth_passed += n_lanes as u64;
@@ -471,7 +472,8 @@ fn plane_lanes(
     n: usize,
     out: &mut [f32; MAX_LANES],
 ) {
-    for k in 0..n.min(MAX_LANES) {
+    // Whole vectors, as in lane_setup.
+    for k in 0..n.next_multiple_of(16).min(MAX_LANES) {
         out[k] = v0 + w1[k] * d1 + w2[k] * d2;
     }
 }
@@ -494,25 +496,32 @@ fn lane_setup<V>(
 ) {
     let (z0, dz1, dz2) = (tri.z0, tri.dz1, tri.dz2);
     let [iw0, iw1, iw2] = tri.inv_w;
+    // Two loops: the barycentrics first, held in the outputs' arrays (i64 lanes: 4 a vector on
+    // AVX2), then the rest in f32 (8 a vector), where one loop of both ran at the i64 width.
     for (i, &(first, base)) in runs.iter().enumerate() {
         let (start, end) = (4 * first, 4 * runs.get(i + 1).map_or(quads, |r| r.0));
-        let offsets = [&offsets[0][..end - start], &offsets[1][..end - start], &offsets[2][..end - start]];
-        let lanes = depth[start..end].iter_mut().zip(&mut w1[start..end]).zip(&mut w2[start..end]);
-        for (j, ((depth, w1), w2)) in lanes.enumerate() {
+        for (n, b) in [&mut depth[start..end], &mut w1[start..end], &mut w2[start..end]].into_iter().enumerate() {
             // Screen-space barycentrics: the exact edge values, rounded once, times 1 / area (edge
             // values stay far inside i64_to_f32's range: setup's EDGE_LIMIT).
-            let e = |n: usize| base[n] + offsets[n][j];
-            let b = [e(0), e(1), e(2)].map(|e| i64_to_f32(e) * inv_area);
-            let z = z0 + b[1] * dz1 + b[2] * dz2;
-            // A NaN (only from overflowing unclipped depth) becomes 0.
-            *depth = if z > 0.0 { z.min(1.0) } else { 0.0 };
-            let p0 = b[0] * iw0;
-            let p1 = b[1] * iw1;
-            let p2 = b[2] * iw2;
-            let sum = p0 + p1 + p2;
-            *w1 = p1 / sum;
-            *w2 = p2 / sum;
+            for (b, &offset) in b.iter_mut().zip(&offsets[n]) {
+                *b = i64_to_f32(base[n] + offset) * inv_area;
+            }
         }
+    }
+    // Whole vectors: lanes past the last in use compute on what they hold and are never read.
+    let n = (4 * quads).next_multiple_of(16).min(MAX_LANES);
+    let lanes = depth.iter_mut().zip(w1.iter_mut()).zip(w2.iter_mut()).take(n);
+    for ((depth, w1), w2) in lanes {
+        let b = [*depth, *w1, *w2];
+        let z = z0 + b[1] * dz1 + b[2] * dz2;
+        // A NaN (only from overflowing unclipped depth) becomes 0.
+        *depth = if z > 0.0 { z.min(1.0) } else { 0.0 };
+        let p0 = b[0] * iw0;
+        let p1 = b[1] * iw1;
+        let p2 = b[2] * iw2;
+        let sum = p0 + p1 + p2;
+        *w1 = p1 / sum;
+        *w2 = p2 / sum;
     }
 }
 
