@@ -55,6 +55,30 @@ fn decode_tables(format: TextureFormat) -> [&'static [f32; 256]; 4] {
     }
 }
 
+/// Texels per segment of [`Decoded`].
+const SEG: usize = 32;
+/// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 128 KiB.
+const SLOTS: usize = 256;
+
+/// Each thread's 8-bit texels decoded, kept between calls: segments of `SEG` texels of a row of
+/// the stacked storage (`face * N + j`), each channel's linear values from the decode tables.
+/// Neighbouring pixels read the same texels, and a window (`Rows8`) read once per few groups of
+/// lanes decoded each texel about eight times a frame by gathers from the tables; from here a
+/// window is loads. Slot `(row % 64) * 4 + segment % 4`, tagged with the cube's id
+/// ([`CubeMap::id`], fresh for every set of texels and format) and the row and segment, so a value
+/// is found again only for the texels it was decoded from: the same loads and tables, the same
+/// bits (docs/DESIGN.md §7).
+pub(super) struct Decoded {
+    tags: [(u64, u32); SLOTS],
+    values: [[[f32; SEG]; 4]; SLOTS],
+}
+
+impl Decoded {
+    fn new() -> Box<Self> {
+        Box::new(Self { tags: [(0, 0); SLOTS], values: [[[0.0; SEG]; 4]; SLOTS] })
+    }
+}
+
 /// Filters the first `n` lanes of `taps` (a multiple of [`LANE_CHUNK`]) into `out` at `level`;
 /// lanes not `inside` get a value of texel 0 that the caller replaces.
 pub(super) fn filter_taps(cube: &CubeMap, taps: &Taps, n: usize, out: &mut ColorLanes, level: Level) {
@@ -72,7 +96,16 @@ pub(super) fn filter_taps(cube: &CubeMap, taps: &Taps, n: usize, out: &mut Color
                 Level::Avx512 => unsafe { x86::eight_avx512(texels, size, taps, n, &tables, out) },
                 // SAFETY: as above.
                 #[cfg(target_arch = "x86_64")]
-                Level::Avx2 => unsafe { x86::eight_avx2(texels, size, taps, n, &tables, out) },
+                Level::Avx2 => {
+                    thread_local! {
+                        static DECODED: std::cell::RefCell<Box<Decoded>> = std::cell::RefCell::new(Decoded::new());
+                    }
+                    DECODED.with_borrow_mut(|decoded| {
+                        let cache = (&mut **decoded, cube.id);
+                        // SAFETY: as above.
+                        unsafe { x86::eight_avx2(texels, size, taps, n, &tables, cache, out) }
+                    });
+                }
                 _ => eight_plain(texels, size, taps, n, &tables, out),
             }
         }
@@ -132,7 +165,7 @@ fn float_plain(texels: &[[f32; 4]], size: usize, taps: &Taps, n: usize, out: &mu
 mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{ColorLanes, Taps};
+    use super::{ColorLanes, Decoded, Taps, SEG, SLOTS};
 
     /// The filter of one channel from its four taps' values, `lerp`'s operations in its order.
     macro_rules! filter {
@@ -320,7 +353,8 @@ mod x86 {
     }
 
     /// # Safety
-    /// As [`eight_avx512`], with AVX2 and `n` a multiple of 8.
+    /// As [`eight_avx512`], with AVX2 and `n` a multiple of 8; `decoded` holds under `id` only
+    /// values decoded from these texels by these tables.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn eight_avx2(
         texels: &[[u8; 4]],
@@ -328,6 +362,7 @@ mod x86 {
         taps: &Taps,
         n: usize,
         tables: &[&[f32; 256]; 4],
+        (decoded, id): (&mut Decoded, u64),
         out: &mut ColorLanes,
     ) {
         let base = texels.as_ptr().cast::<i32>();
@@ -375,7 +410,17 @@ mod x86 {
                 let r0 = if back[0] { rmax - 1 } else { rmin };
                 let c0 = if back[1] { cmax - 6 } else { cmin };
                 let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
-                window = fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables));
+                // From the decoded segments when the lanes' columns lie in one of 8 texels or
+                // more (the window moved inside it), else decoded here.
+                let seg = cmin as usize / SEG * SEG;
+                let len = SEG.min(size - seg) as i32;
+                let in_seg = len >= 8 && cmax + 1 < seg as i32 + len;
+                let c0s = if in_seg { c0.clamp(seg as i32, seg as i32 + len - 8) } else { c0 };
+                window = if in_seg && fits(r0, c0s) {
+                    Some(Rows8::decoded(base, size, r0, c0s, tables, decoded, id))
+                } else {
+                    fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables))
+                };
                 if let Some(w) = window.as_ref() {
                     w.filter(r, c, a, b, out, k);
                     continue;
@@ -443,6 +488,57 @@ mod x86 {
                 for (v, &t) in value.iter_mut().zip(&texels) {
                     let code = _mm256_and_si256(_mm256_srl_epi32(t, shift), byte);
                     *v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+                }
+            }
+            Self { r0, c0, values }
+        }
+
+        /// [`read`](Self::read)'s values, from `decoded`'s segments of rows `r0..r0 + 3` holding
+        /// columns `c0..c0 + 8` (decoded into it first where missing).
+        ///
+        /// # Safety
+        /// As [`read`](Self::read); columns `c0..c0 + 8` lie in one segment; `decoded` as in
+        /// [`eight_avx2`].
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn decoded(
+            base: *const i32,
+            size: usize,
+            r0: i32,
+            c0: i32,
+            tables: &[&[f32; 256]; 4],
+            decoded: &mut Decoded,
+            id: u64,
+        ) -> Self {
+            let (seg, at) = (c0 as usize / SEG, c0 as usize % SEG);
+            debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && at + 8 <= SEG.min(size - seg * SEG));
+            let byte = _mm256_set1_epi32(0xff);
+            let mut values = [[_mm256_setzero_ps(); 3]; 4];
+            for i in 0..3 {
+                let r = r0 as usize + i;
+                let slot = (r % 64) * 4 + seg % 4;
+                debug_assert!(slot < SLOTS);
+                let tag = (id, (r as u32) << 8 | seg as u32);
+                let held = decoded.values.get_unchecked_mut(slot);
+                if *decoded.tags.get_unchecked(slot) != tag {
+                    // The segment's texels, 8 at a time (the last 8 overlapping the one before
+                    // where the segment is not a multiple of 8: the same values twice).
+                    let len = SEG.min(size - seg * SEG);
+                    let row = base.add(r * size + seg * SEG);
+                    for j in (0..len).step_by(8) {
+                        let j = j.min(len - 8);
+                        debug_assert!(j + 8 <= len);
+                        let t = _mm256_loadu_si256(row.add(j).cast());
+                        for (c, channel) in held.iter_mut().enumerate() {
+                            let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
+                            let v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+                            _mm256_storeu_ps(channel.as_mut_ptr().add(j), v);
+                        }
+                    }
+                    *decoded.tags.get_unchecked_mut(slot) = tag;
+                }
+                for (c, value) in values.iter_mut().enumerate() {
+                    value[i] = _mm256_loadu_ps(held[c].as_ptr().add(at));
                 }
             }
             Self { r0, c0, values }

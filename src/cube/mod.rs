@@ -37,11 +37,28 @@ pub const MAX_FACE_SIZE: u32 = 8192;
 /// (decoded through the exact tables when sampled), the linear values for the float formats
 /// (binary16 values widened exactly); filtering works on linear values as docs/DESIGN.md §1
 /// requires.
-#[derive(Clone, PartialEq)]
+#[derive(Clone)]
 pub struct CubeMap {
     size: u32,
     format: TextureFormat,
     faces: Faces,
+    /// Which texels under which format: a number no other cube map made in this process has
+    /// (clones share it, having the same texels), so that values decoded from these texels and
+    /// kept between calls (`gather::Decoded`) are found again only for them.
+    id: u64,
+}
+
+impl PartialEq for CubeMap {
+    fn eq(&self, other: &Self) -> bool {
+        (self.size, self.format) == (other.size, other.format) && self.faces == other.faces
+    }
+}
+
+/// A fresh [`CubeMap::id`]: never 0, which marks an empty slot.
+fn next_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }
 
 /// The six faces' storage, in layer order, one after the other (face `f` is texels
@@ -74,7 +91,7 @@ impl CubeMap {
             let texels = (0..6 * n).map(|k| format.quantize(value(k)));
             Faces::Float(crate::limits::try_collect(6 * n, texels, "cube face texels")?)
         };
-        Ok(Self { size, format, faces })
+        Ok(Self { size, format, faces, id: next_id() })
     }
 
     /// [`try_from_fn`](Self::try_from_fn) with `texel` called from several threads, row by row:
@@ -105,7 +122,7 @@ impl CubeMap {
             fill(&mut v, s, |face, x, y| format.quantize(texel(face, x, y)));
             Faces::Float(v)
         };
-        Ok(Self { size, format, faces })
+        Ok(Self { size, format, faces, id: next_id() })
     }
 
     /// A cube map from six faces of linear texels already in `format`'s precision (mip levels):
@@ -116,13 +133,14 @@ impl CubeMap {
         } else {
             Faces::Float(faces.concat())
         };
-        Self { size, format, faces }
+        Self { size, format, faces, id: next_id() }
     }
 
     /// The same texels under `format`, a twin of this one's ([`TextureFormat::srgb_twin`]).
     pub(crate) fn viewed_as(self, format: TextureFormat) -> Self {
         debug_assert_eq!(self.format.srgb_twin(false), format.srgb_twin(false), "a twin of the same storage");
-        Self { format, ..self }
+        // New decoded values: a new id.
+        Self { format, id: next_id(), ..self }
     }
 
     /// Face width and height in texels.
