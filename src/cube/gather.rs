@@ -55,11 +55,14 @@ fn decode_tables(format: TextureFormat) -> [&'static [f32; 256]; 4] {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
 /// Texels per segment of [`Decoded`].
 const SEG: usize = 32;
+#[cfg(target_arch = "x86_64")]
 /// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 128 KiB.
 const SLOTS: usize = 256;
 
+#[cfg(target_arch = "x86_64")]
 /// Each thread's 8-bit texels decoded, kept between calls: segments of `SEG` texels of a row of
 /// the stacked storage (`face * N + j`), each channel's linear values from the decode tables.
 /// Neighbouring pixels read the same texels, and a window (`Rows8`) read once per few groups of
@@ -73,10 +76,16 @@ pub(super) struct Decoded {
     values: [[[f32; SEG]; 4]; SLOTS],
 }
 
+#[cfg(target_arch = "x86_64")]
 impl Decoded {
     fn new() -> Box<Self> {
         Box::new(Self { tags: [(0, 0); SLOTS], values: [[[0.0; SEG]; 4]; SLOTS] })
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+thread_local! {
+    static DECODED: std::cell::RefCell<Box<Decoded>> = std::cell::RefCell::new(Decoded::new());
 }
 
 /// Filters the first `n` lanes of `taps` (a multiple of [`LANE_CHUNK`]) into `out` at `level`;
@@ -94,18 +103,12 @@ pub(super) fn filter_taps(cube: &CubeMap, taps: &Taps, n: usize, out: &mut Color
                 // SAFETY: the CPU has the level's features (`Level::available`); indices as above.
                 #[cfg(target_arch = "x86_64")]
                 Level::Avx512 => unsafe { x86::eight_avx512(texels, size, taps, n, &tables, out) },
-                // SAFETY: as above.
+                // SAFETY: as above; `decoded` is this thread's, holding only values of its ids'
+                // texels and tables.
                 #[cfg(target_arch = "x86_64")]
-                Level::Avx2 => {
-                    thread_local! {
-                        static DECODED: std::cell::RefCell<Box<Decoded>> = std::cell::RefCell::new(Decoded::new());
-                    }
-                    DECODED.with_borrow_mut(|decoded| {
-                        let cache = (&mut **decoded, cube.id);
-                        // SAFETY: as above.
-                        unsafe { x86::eight_avx2(texels, size, taps, n, &tables, cache, out) }
-                    });
-                }
+                Level::Avx2 => DECODED.with_borrow_mut(|decoded| unsafe {
+                    x86::eight_avx2(texels, size, taps, n, &tables, (&mut **decoded, cube.id), out)
+                }),
                 _ => eight_plain(texels, size, taps, n, &tables, out),
             }
         }
@@ -352,6 +355,62 @@ mod x86 {
         }
     }
 
+    /// Segment `seg` of row `r` of the stacked storage from `decoded`, decoded into it first where
+    /// another is there: each channel's values (slots stay put, so the pointer stays valid while
+    /// other rows of one window are found).
+    ///
+    /// # Safety
+    /// AVX2; row `r` lies in the storage at `base`, and segment `seg` of it holds 8 texels or more;
+    /// `decoded` as in [`eight_avx2`].
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn segment(
+        base: *const i32,
+        size: usize,
+        r: usize,
+        seg: usize,
+        tables: &[&[f32; 256]; 4],
+        decoded: &mut Decoded,
+        id: u64,
+    ) -> *const [[f32; SEG]; 4] {
+        let slot = (r % 64) * 4 + seg % 4;
+        debug_assert!(slot < SLOTS && r < 6 * size);
+        let tag = (id, (r as u32) << 8 | seg as u32);
+        let held = decoded.values.get_unchecked_mut(slot);
+        if *decoded.tags.get_unchecked(slot) != tag {
+            // The segment's texels, 8 at a time (the last 8 overlapping the one before where the
+            // segment is not a multiple of 8: the same values twice).
+            let len = SEG.min(size - seg * SEG);
+            let row = base.add(r * size + seg * SEG);
+            let byte = _mm256_set1_epi32(0xff);
+            for j in (0..len).step_by(8) {
+                let j = j.min(len - 8);
+                debug_assert!(j + 8 <= len);
+                let t = _mm256_loadu_si256(row.add(j).cast());
+                for (c, channel) in held.iter_mut().enumerate() {
+                    let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
+                    let v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+                    _mm256_storeu_ps(channel.as_mut_ptr().add(j), v);
+                }
+            }
+            *decoded.tags.get_unchecked_mut(slot) = tag;
+        }
+        held
+    }
+
+    /// Where a window `w` texels wide holding columns `cmin..=cmax + 1` can be read from
+    /// [`Decoded`]: its column, at `c0` or moved inside the segment of `cmin`, when that segment
+    /// has 8 texels or more and holds them all.
+    #[inline(always)]
+    fn in_segment(size: usize, w: i32, c0: i32, cmin: i32, cmax: i32) -> Option<i32> {
+        let seg = cmin as usize / SEG * SEG;
+        let len = SEG.min(size - seg) as i32;
+        let start = seg as i32;
+        (len >= 8 && cmax + 1 < start + len)
+            .then(|| c0.clamp(start, start + len - w))
+            .filter(|&c| c <= cmin && cmax + 1 < c + w)
+    }
+
     /// # Safety
     /// As [`eight_avx512`], with AVX2 and `n` a multiple of 8; `decoded` holds under `id` only
     /// values decoded from these texels by these tables.
@@ -412,14 +471,9 @@ mod x86 {
                 let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
                 // From the decoded segments when the lanes' columns lie in one of 8 texels or
                 // more (the window moved inside it), else decoded here.
-                let seg = cmin as usize / SEG * SEG;
-                let len = SEG.min(size - seg) as i32;
-                let in_seg = len >= 8 && cmax + 1 < seg as i32 + len;
-                let c0s = if in_seg { c0.clamp(seg as i32, seg as i32 + len - 8) } else { c0 };
-                window = if in_seg && fits(r0, c0s) {
-                    Some(Rows8::decoded(base, size, r0, c0s, tables, decoded, id))
-                } else {
-                    fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables))
+                window = match in_segment(size, 8, c0, cmin, cmax) {
+                    Some(c0) if fits(r0, c0) => Some(Rows8::decoded(base, size, r0, c0, tables, decoded, id)),
+                    _ => fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables)),
                 };
                 if let Some(w) = window.as_ref() {
                     w.filter(r, c, a, b, out, k);
@@ -494,11 +548,11 @@ mod x86 {
         }
 
         /// [`read`](Self::read)'s values, from `decoded`'s segments of rows `r0..r0 + 3` holding
-        /// columns `c0..c0 + 8` (decoded into it first where missing).
+        /// columns `c0..c0 + 8`.
         ///
         /// # Safety
-        /// As [`read`](Self::read); columns `c0..c0 + 8` lie in one segment; `decoded` as in
-        /// [`eight_avx2`].
+        /// As [`read`](Self::read); columns `c0..c0 + 8` lie in one segment of 8 texels or more;
+        /// `decoded` as in [`eight_avx2`].
         #[inline]
         #[target_feature(enable = "avx2")]
         unsafe fn decoded(
@@ -512,31 +566,9 @@ mod x86 {
         ) -> Self {
             let (seg, at) = (c0 as usize / SEG, c0 as usize % SEG);
             debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && at + 8 <= SEG.min(size - seg * SEG));
-            let byte = _mm256_set1_epi32(0xff);
             let mut values = [[_mm256_setzero_ps(); 3]; 4];
             for i in 0..3 {
-                let r = r0 as usize + i;
-                let slot = (r % 64) * 4 + seg % 4;
-                debug_assert!(slot < SLOTS);
-                let tag = (id, (r as u32) << 8 | seg as u32);
-                let held = decoded.values.get_unchecked_mut(slot);
-                if *decoded.tags.get_unchecked(slot) != tag {
-                    // The segment's texels, 8 at a time (the last 8 overlapping the one before
-                    // where the segment is not a multiple of 8: the same values twice).
-                    let len = SEG.min(size - seg * SEG);
-                    let row = base.add(r * size + seg * SEG);
-                    for j in (0..len).step_by(8) {
-                        let j = j.min(len - 8);
-                        debug_assert!(j + 8 <= len);
-                        let t = _mm256_loadu_si256(row.add(j).cast());
-                        for (c, channel) in held.iter_mut().enumerate() {
-                            let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
-                            let v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
-                            _mm256_storeu_ps(channel.as_mut_ptr().add(j), v);
-                        }
-                    }
-                    *decoded.tags.get_unchecked_mut(slot) = tag;
-                }
+                let held = &*segment(base, size, r0 as usize + i, seg, tables, decoded, id);
                 for (c, value) in values.iter_mut().enumerate() {
                     value[i] = _mm256_loadu_ps(held[c].as_ptr().add(at));
                 }
