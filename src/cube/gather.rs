@@ -398,17 +398,13 @@ mod x86 {
         held
     }
 
-    /// Where a window `w` texels wide holding columns `cmin..=cmax + 1` can be read from
-    /// [`Decoded`]: its column, at `c0` or moved inside the segment of `cmin`, when that segment
-    /// has 8 texels or more and holds them all.
+    /// The column of a window `w` texels wide at `c0` moved inside the segment of column `cmin`,
+    /// when that segment has 8 texels or more (the caller checks that it holds the lanes' taps).
     #[inline(always)]
-    fn in_segment(size: usize, w: i32, c0: i32, cmin: i32, cmax: i32) -> Option<i32> {
+    fn in_segment(size: usize, w: i32, c0: i32, cmin: i32) -> Option<i32> {
         let seg = cmin as usize / SEG * SEG;
-        let len = SEG.min(size - seg) as i32;
-        let start = seg as i32;
-        (len >= 8 && cmax + 1 < start + len)
-            .then(|| c0.clamp(start, start + len - w))
-            .filter(|&c| c <= cmin && cmax + 1 < c + w)
+        let (start, len) = (seg as i32, SEG.min(size - seg) as i32);
+        (len >= 8).then(|| c0.clamp(start, start + len - w))
     }
 
     /// # Safety
@@ -471,7 +467,7 @@ mod x86 {
                 let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
                 // From the decoded segments when the lanes' columns lie in one of 8 texels or
                 // more (the window moved inside it), else decoded here.
-                window = match in_segment(size, 8, c0, cmin, cmax) {
+                window = match in_segment(size, 8, c0, cmin) {
                     Some(c0) if fits(r0, c0) => Some(Rows8::decoded(base, size, r0, c0, tables, decoded, id)),
                     _ => fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables)),
                 };
