@@ -252,6 +252,27 @@ fn clip(poly: Vec<Vert>, width: u32, height: u32, clip_depth: bool) -> Vec<Vert>
 
 /// Sets up a draw: `verts` (clip space), `indices`, the primitive state as the view needs it, on a
 /// `width` x `height` target with `sub_pixel` = `2^-subPixelPrecisionBits`.
+/// How far a vertex may move per axis, in pixels: the snapping (`sub_pixel`) and 8 ULPs of the
+/// vertex stage's f32 arithmetic on positions of magnitude `mag` (over w), scaled to the larger
+/// side of the viewport (`extent` pixels).
+fn snapping(sub_pixel: f64, mag: f64, extent: f64) -> f64 {
+    sub_pixel + 8.0 * super::interval::ULP * mag * extent
+}
+
+/// How much twice the area of triangle `p` may change when each vertex moves by `delta` per axis:
+/// at most sqrt(2) delta times each opposite edge, plus the second-order term 4 delta^2.
+fn area_error(p: [DVec2; 3], delta: f64) -> f64 {
+    let perimeter = (p[1] - p[0]).length() + (p[2] - p[1]).length() + (p[0] - p[2]).length();
+    std::f64::consts::SQRT_2 * delta * perimeter + 4.0 * delta * delta
+}
+
+/// How far an edge may pass a pixel centre when its vertices move by `max_delta` per axis: the
+/// diagonal, sqrt(2) max_delta, with 1% to spare for the rounding of the distances it is compared
+/// with.
+fn coverage_error(max_delta: f64) -> f64 {
+    std::f64::consts::SQRT_2 * max_delta * 1.01
+}
+
 pub(crate) fn setup(
     verts: &[Vert],
     indices: &[u32],
@@ -291,13 +312,10 @@ pub(crate) fn setup(
             let idx = [0, k, k + 1];
             let p = idx.map(|i| win[i].0);
             let mag = idx.iter().map(|&i| win[i].3).fold(0.0, f64::max);
-            let delta = sub_pixel + 8.0 * super::interval::ULP * mag * w.max(h);
+            let delta = snapping(sub_pixel, mag, w.max(h));
             // Twice the area, y down: negative is counter-clockwise on screen.
             let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
-            let perimeter = (p[1] - p[0]).length() + (p[2] - p[1]).length() + (p[0] - p[2]).length();
-            // Each vertex moving by delta per axis changes twice the area by at most
-            // sqrt(2) delta times the opposite edge, plus the second-order term.
-            let area_err = std::f64::consts::SQRT_2 * delta * perimeter + 4.0 * delta * delta;
+            let area_err = area_error(p, delta);
             let front = match prim.front_face {
                 FrontFace::Ccw => area < 0.0,
                 FrontFace::Cw => area > 0.0,
@@ -324,7 +342,7 @@ pub(crate) fn setup(
         }
     }
     let max_delta = tris.iter().map(|t| t.delta).fold(sub_pixel, f64::max);
-    let eps = std::f64::consts::SQRT_2 * max_delta * 1.01;
+    let eps = coverage_error(max_delta);
     let near_silhouette = silhouette(&tris, width, height, eps);
     Geometry { tris, near_silhouette, width, height, eps }
 }
@@ -439,6 +457,138 @@ mod tests {
     fn the_position_terms_are_the_magnitudes_over_w() {
         assert_eq!(position_terms(DVec4::new(2.0, -3.0, 0.7, 4.0), 0.25), 2.25);
         assert_eq!(position_terms(DVec4::new(-1.0, 0.5, 9.0, 2.0), 0.5), 1.75);
+    }
+
+    /// A triangle of window positions `p` (kept unless `optional`), for the coverage tests.
+    fn flat(p: [DVec2; 3], optional: bool) -> Tri {
+        Tri {
+            p,
+            z: [0.5; 3],
+            inv_w: [1.0; 3],
+            var: [[0.0; NV]; 3],
+            hull: [I::ALL; NV],
+            z_hull: I::ALL,
+            delta: 0.01,
+            optional,
+        }
+    }
+
+    /// Random triangles over a 24 x 18 grid and past its sides (edges of 3 px or more), a quad of
+    /// two triangles sharing its diagonal, two overlapping triangles on one side of a shared edge,
+    /// and three sharing one edge.
+    fn meshes() -> Vec<Vec<Tri>> {
+        let mut seed = 0x2545_f491u32;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f64::from(seed >> 8) / 16_777_216.0
+        };
+        let mut out = Vec::new();
+        while out.len() < 60 {
+            let p: [DVec2; 3] = std::array::from_fn(|_| DVec2::new(rnd() * 34.0 - 5.0, rnd() * 28.0 - 5.0));
+            if (0..3).all(|k| (p[k] - p[(k + 1) % 3]).length() >= 3.0) {
+                out.push(vec![flat(p, out.len() % 7 == 3)]);
+            }
+        }
+        let [a, b, c, d] = [(2.3, 3.6), (19.7, 2.2), (21.1, 15.4), (3.9, 14.8)].map(|(x, y)| DVec2::new(x, y));
+        out.push(vec![flat([a, b, c], false), flat([a, c, d], false)]);
+        out.push(vec![flat([a, b, c], false), flat([a, c, (a + b) * 0.5 + DVec2::new(0.0, 3.0)], false)]);
+        out.push(vec![flat([a, b, c], false), flat([a, c, d], false), flat([c, a, b + DVec2::new(1.0, 0.5)], false)]);
+        out
+    }
+
+    /// The distance from `q` to the segment `a`-`b`.
+    fn to_segment(q: DVec2, a: DVec2, b: DVec2) -> f64 {
+        let t = ((q - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        (a + (b - a) * t - q).length()
+    }
+
+    /// Every pixel whose centre lies within the coverage error of a kept triangle's silhouette
+    /// edge (one not shared by exactly two kept triangles lying on its two sides) is marked, and no
+    /// other, whatever the error (up to the 0.45 px the search's margins allow).
+    #[test]
+    fn the_silhouette_is_every_centre_near_an_unshared_edge() {
+        let (width, height) = (24u32, 18u32);
+        for (m, tris) in meshes().into_iter().enumerate() {
+            let eps = [0.01, 0.09, 0.2, 0.3, 0.45][m % 5];
+            let kept: Vec<&Tri> = tris.iter().filter(|t| !t.optional).collect();
+            let side = |t: &Tri, a: DVec2, b: DVec2| {
+                let c = t.p.into_iter().find(|&v| v != a && v != b).unwrap();
+                ((b - a).perp_dot(c - a)).signum()
+            };
+            let mut unshared = Vec::new();
+            for t in &kept {
+                for k in 0..3 {
+                    let (a, b) = (t.p[k], t.p[(k + 1) % 3]);
+                    let with: Vec<&&Tri> = kept.iter().filter(|u| u.p.contains(&a) && u.p.contains(&b)).collect();
+                    if !(with.len() == 2 && side(with[0], a, b) != side(with[1], a, b)) {
+                        unshared.push((a, b));
+                    }
+                }
+            }
+            let near = silhouette(&tris, width, height, eps);
+            for y in 0..height {
+                for x in 0..width {
+                    let q = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                    let want = unshared.iter().any(|&(a, b)| to_segment(q, a, b) <= 2.0 * eps);
+                    assert_eq!(near[(y * width + x) as usize], want, "mesh {m} eps {eps} at ({x}, {y})");
+                }
+            }
+        }
+    }
+
+    /// `each_fragment` visits every centre that lies within the coverage error of a triangle (the
+    /// least a snapped vertex can reach), as the coverage test classes it, and the same fragments
+    /// in the same order whichever rows it is asked for.
+    #[test]
+    fn each_fragment_reaches_every_centre_within_the_error() {
+        let (width, height) = (24u32, 18u32);
+        for (m, tris) in meshes().into_iter().enumerate() {
+            let eps = [0.01, 0.09, 0.2, 0.3, 0.45][m % 5];
+            let near_silhouette = vec![false; (width * height) as usize];
+            let g = Geometry { tris, near_silhouette, width, height, eps };
+            let mut all = Vec::new();
+            g.each_fragment(0..height, |x, y, c, ti| all.push((ti, y, x, c)));
+            for (ti, t) in g.tris.iter().enumerate() {
+                let edges = t.edges().unwrap();
+                for y in 0..height {
+                    for x in 0..width {
+                        let q = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                        let close = t.inside(q) || (0..3).any(|k| to_segment(q, t.p[k], t.p[(k + 1) % 3]) <= eps);
+                        if close {
+                            let c = edges.cover(q, eps, t.optional).unwrap();
+                            assert!(all.contains(&(ti, y, x, c)), "mesh {m} eps {eps} triangle {ti} misses ({x}, {y})");
+                        }
+                    }
+                }
+            }
+            // Rows in three bands: the same fragments, each band's in order.
+            let mut banded = Vec::new();
+            for rows in [0..5, 5..6, 6..height] {
+                g.each_fragment(rows, |x, y, c, ti| banded.push((ti, y, x, c)));
+            }
+            let key = |v: &(usize, u32, u32, Cover)| (v.1, v.0, v.2);
+            let (mut a, mut b) = (all.clone(), banded);
+            a.sort_by_key(key);
+            b.sort_by_key(key);
+            assert_eq!(a, b, "mesh {m}");
+        }
+    }
+
+    /// The snapping allowance, the area's error and the coverage error, each at values where
+    /// every term shows: the sub-pixel step plus 8 ULPs of the position's magnitude across the
+    /// viewport; sqrt(2) delta per unit of perimeter plus 4 delta^2; sqrt(2) delta and 1%.
+    #[test]
+    fn the_error_bounds_are_their_formulas() {
+        let ulp = super::super::interval::ULP;
+        assert_eq!(snapping(0.0625, 3.0, 1920.0), 0.0625 + 8.0 * ulp * 3.0 * 1920.0);
+        assert_eq!(snapping(0.25, 1e9, 1000.0), 0.25 + 8e12 * ulp);
+        // A 3-4-5 triangle: perimeter 12.
+        let p = [DVec2::new(1.0, 2.0), DVec2::new(4.0, 2.0), DVec2::new(4.0, 6.0)];
+        assert_eq!(area_error(p, 0.5), std::f64::consts::SQRT_2 * 0.5 * 12.0 + 1.0);
+        assert_eq!(area_error(p, 2.0), std::f64::consts::SQRT_2 * 24.0 + 16.0);
+        assert_eq!(coverage_error(2.0), std::f64::consts::SQRT_2 * 2.0 * 1.01);
     }
 
     /// Neighbourhoods reused along a row are the ones made afresh: on the next pixel of a row, on
