@@ -491,6 +491,20 @@ mod tests {
                 out.push(vec![flat(p, out.len() % 7 == 3)]);
             }
         }
+        // Pairs sharing an edge, their third vertices on its two sides (a fold where the second
+        // is on the first's side), the edge taken either way round.
+        while out.len() < 100 {
+            let (a, c) = (DVec2::new(rnd() * 30.0 - 3.0, rnd() * 24.0 - 3.0), DVec2::new(rnd() * 30.0, rnd() * 24.0));
+            let normal = (c - a).perp().normalize_or_zero();
+            let along = |t: f64| a + (c - a) * t;
+            let b = along(rnd()) + normal * (2.0 + rnd() * 8.0);
+            let fold = out.len() % 3 == 0;
+            let d = along(rnd()) + normal * (2.0 + rnd() * 8.0) * if fold { 1.0 } else { -1.0 };
+            if (c - a).length() >= 3.0 {
+                let second = if out.len() % 2 == 0 { [a, c, d] } else { [c, a, d] };
+                out.push(vec![flat([a, b, c], false), flat(second, false)]);
+            }
+        }
         let [a, b, c, d] = [(2.3, 3.6), (19.7, 2.2), (21.1, 15.4), (3.9, 14.8)].map(|(x, y)| DVec2::new(x, y));
         out.push(vec![flat([a, b, c], false), flat([a, c, d], false)]);
         out.push(vec![flat([a, b, c], false), flat([a, c, (a + b) * 0.5 + DVec2::new(0.0, 3.0)], false)]);
