@@ -559,7 +559,8 @@ mod tests {
     fn each_fragment_reaches_every_centre_within_the_error() {
         let (width, height) = (24u32, 18u32);
         for (m, tris) in meshes().into_iter().enumerate() {
-            let eps = [0.01, 0.09, 0.2, 0.3, 0.45][m % 5];
+            // (Its margins hold for any error; the large ones show a margin a pixel short.)
+            let eps = [0.01, 0.09, 0.3, 0.8, 1.5][m % 5];
             let near_silhouette = vec![false; (width * height) as usize];
             let g = Geometry { tris, near_silhouette, width, height, eps };
             let mut all = Vec::new();
