@@ -1,0 +1,482 @@
+//! `gather`'s AVX2 and AVX-512 kernels: gathers, texel windows and the decoded segments
+//! (docs/DESIGN.md §7); `gather`'s plain loops are their reference.
+
+use std::arch::x86_64::*;
+
+use super::{ColorLanes, Decoded, Taps, SEG, SLOTS};
+
+/// The filter of one channel from its four taps' values, `lerp`'s operations in its order.
+macro_rules! filter {
+    ($add:ident, $sub:ident, $mul:ident, $t:expr, $a:expr, $b:expr) => {{
+        let [t00, t10, t01, t11] = $t;
+        let top = $add(t00, $mul($sub(t10, t00), $a));
+        let bottom = $add(t01, $mul($sub(t11, t01), $a));
+        $add(top, $mul($sub(bottom, top), $b))
+    }};
+}
+
+/// # Safety
+/// The CPU has AVX-512F; every `first[k] + {0, 1, size, size + 1}` indexes `texels`, and
+/// `row[k] * size + col[k] == first[k]` for every lane `inside`; `n` is a multiple of 16 and at
+/// most `MAX_LANES`.
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn eight_avx512(
+    texels: &[[u8; 4]],
+    size: usize,
+    taps: &Taps,
+    n: usize,
+    tables: &[&[f32; 256]; 4],
+    out: &mut ColorLanes,
+) {
+    let base = texels.as_ptr().cast::<i32>();
+    let (one, row, byte) = (_mm512_set1_epi32(1), _mm512_set1_epi32(size as i32), _mm512_set1_epi32(0xff));
+    // The storage as one image of six faces stacked: 6 * size rows of `size` texels.
+    let rows = 6 * size as i32;
+    for k in (0..n).step_by(16) {
+        // SAFETY (loads, gathers, stores): k + 16 <= n <= MAX_LANES, indices as the contract says.
+        let (a, b) = (_mm512_loadu_ps(taps.a.as_ptr().add(k)), _mm512_loadu_ps(taps.b.as_ptr().add(k)));
+        let inside = _mm512_cvtepu8_epi32(_mm_loadu_si128(taps.inside.as_ptr().add(k).cast()));
+        let inside = _mm512_test_epi32_mask(inside, inside);
+        let (r, c) =
+            (_mm512_loadu_si512(taps.row.as_ptr().add(k).cast()), _mm512_loadu_si512(taps.col.as_ptr().add(k).cast()));
+        if inside != 0 && size >= 4 {
+            // Under magnification the 16 lanes' taps (8 x 2 pixels) lie in a few texels: read
+            // that window once, decode it once, and give each lane its taps by permutes, in
+            // place of four gathers of texels and a gather of values per tap and channel. The
+            // window is 4 x 4 or 8 x 4 texels at (r0, c0), moved inside the storage, holding
+            // every inside lane's taps (r..=r + 1, c..=c + 1); the other lanes' values are
+            // replaced by the caller, whatever they read.
+            let (rmin, rmax) = (_mm512_mask_reduce_min_epi32(inside, r), _mm512_mask_reduce_max_epi32(inside, r));
+            let (cmin, cmax) = (_mm512_mask_reduce_min_epi32(inside, c), _mm512_mask_reduce_max_epi32(inside, c));
+            let r0 = rmin.min(rows - 4);
+            if rmax - r0 <= 2 {
+                let window = Window { r, c, r0, a, b };
+                if cmax - cmin.min(size as i32 - 4) <= 2 {
+                    window.read(base, size, 4, cmin.min(size as i32 - 4), tables, out, k);
+                    continue;
+                }
+                if size >= 8 && cmax - cmin.min(size as i32 - 8) <= 6 {
+                    window.read(base, size, 8, cmin.min(size as i32 - 8), tables, out, k);
+                    continue;
+                }
+            }
+        }
+        let i00 = _mm512_loadu_si512(taps.first.as_ptr().add(k).cast());
+        let i01 = _mm512_add_epi32(i00, row);
+        let idx = [i00, _mm512_add_epi32(i00, one), i01, _mm512_add_epi32(i01, one)];
+        let t = idx.map(|i| _mm512_i32gather_epi32::<4>(i, base));
+        for (c, table) in tables.iter().enumerate() {
+            let codes = t.map(|t| channel(t, c, byte));
+            let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes[0]);
+            let differ = codes.iter().fold(0u16, |m, &code| m | _mm512_cmpneq_epi32_mask(code, first));
+            let value = if differ == 0 {
+                // Every tap of every lane holds one code (an opaque alpha, a flat colour): the
+                // filter of four equal values x is x exactly (x + (x - x) * w = x, the weights
+                // being finite), so the value is the table's, with no gathers.
+                flat(codes[0], table)
+            } else {
+                let v = codes.map(|code| _mm512_i32gather_ps::<4>(code, table.as_ptr()));
+                filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, a, b)
+            };
+            _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
+        }
+    }
+}
+
+/// Channel `c`'s codes of packed texels.
+#[inline(always)]
+unsafe fn channel(t: __m512i, c: usize, byte: __m512i) -> __m512i {
+    _mm512_and_si512(_mm512_srlv_epi32(t, _mm512_set1_epi32(8 * c as i32)), byte)
+}
+
+/// The table's value of lane 0's code, in every lane.
+#[inline(always)]
+unsafe fn flat(codes: __m512i, table: &[f32; 256]) -> __m512 {
+    _mm512_set1_ps(table[_mm_cvtsi128_si32(_mm512_castsi512_si128(codes)) as usize & 0xff])
+}
+
+/// 16 lanes whose taps all lie in the rows `r0..r0 + 4` of the stacked storage.
+struct Window {
+    r: __m512i,
+    c: __m512i,
+    r0: i32,
+    a: __m512,
+    b: __m512,
+}
+
+impl Window {
+    /// Each lane's window positions of its four taps, for a window `w` texels wide at column
+    /// `c0` (positions `row * w + column`).
+    #[inline(always)]
+    unsafe fn positions(&self, w: i32, c0: i32) -> [__m512i; 4] {
+        debug_assert!(w == 4 || w == 8);
+        let rows = _mm512_sub_epi32(self.r, _mm512_set1_epi32(self.r0));
+        let p00 = _mm512_add_epi32(
+            _mm512_sllv_epi32(rows, _mm512_set1_epi32(w.trailing_zeros() as i32)),
+            _mm512_sub_epi32(self.c, _mm512_set1_epi32(c0)),
+        );
+        let p01 = _mm512_add_epi32(p00, _mm512_set1_epi32(w));
+        let one = _mm512_set1_epi32(1);
+        [p00, _mm512_add_epi32(p00, one), p01, _mm512_add_epi32(p01, one)]
+    }
+
+    /// The `w` x 4 window at column `c0` (`w` 4: one vector of 16 texels; 8: two, rows 0-1 and
+    /// 2-3), each channel filtered into lanes `k..k + 16` of `out`.
+    ///
+    /// # Safety
+    /// AVX-512F; rows `r0..r0 + 4` and columns `c0..c0 + w` lie in the storage at `base`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn read(
+        &self,
+        base: *const i32,
+        size: usize,
+        w: usize,
+        c0: i32,
+        tables: &[&[f32; 256]; 4],
+        out: &mut ColorLanes,
+        k: usize,
+    ) {
+        debug_assert!(self.r0 >= 0 && self.r0 as usize + 4 <= 6 * size && c0 >= 0 && c0 as usize + w <= size);
+        let origin = base.add(self.r0 as usize * size + c0 as usize);
+        let p = self.positions(w as i32, c0);
+        if w == 4 {
+            let row = |i: usize| _mm_loadu_si128(origin.add(i * size).cast());
+            let win = _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row(0)), row(1));
+            let win = _mm512_inserti32x4::<3>(_mm512_inserti32x4::<2>(win, row(2)), row(3));
+            self.filter(&[win], p, tables, out, k);
+        } else {
+            let row = |i: usize| _mm256_loadu_si256(origin.add(i * size).cast());
+            let low = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(0)), row(1));
+            let high = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(row(2)), row(3));
+            self.filter(&[low, high], p, tables, out, k);
+        }
+    }
+
+    /// Each channel of the window's texels (one vector, or two for 8 x 4: positions 16-31 in
+    /// the second) filtered at the lanes' tap positions `p`, into lanes `k..k + 16` of `out`.
+    #[inline(always)]
+    unsafe fn filter(
+        &self,
+        win: &[__m512i],
+        p: [__m512i; 4],
+        tables: &[&[f32; 256]; 4],
+        out: &mut ColorLanes,
+        k: usize,
+    ) {
+        let byte = _mm512_set1_epi32(0xff);
+        for (c, table) in tables.iter().enumerate() {
+            // The last vector twice for a 4 x 4 window: the same test, no second gather.
+            let codes = [channel(win[0], c, byte), channel(win[win.len() - 1], c, byte)];
+            let first = _mm512_permutexvar_epi32(_mm512_setzero_si512(), codes[0]);
+            let differ = _mm512_cmpneq_epi32_mask(codes[0], first) | _mm512_cmpneq_epi32_mask(codes[1], first);
+            let value = if differ == 0 {
+                // One code in the whole window: every tap's (see eight_avx512).
+                flat(codes[0], table)
+            } else {
+                let low = _mm512_i32gather_ps::<4>(codes[0], table.as_ptr());
+                let v = if win.len() == 1 {
+                    p.map(|p| _mm512_permutexvar_ps(p, low))
+                } else {
+                    let high = _mm512_i32gather_ps::<4>(codes[1], table.as_ptr());
+                    p.map(|p| _mm512_permutex2var_ps(low, p, high))
+                };
+                filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, self.a, self.b)
+            };
+            _mm512_storeu_ps(out[c].as_mut_ptr().add(k), value);
+        }
+    }
+}
+
+/// Segment `seg` of row `r` of the stacked storage from `decoded`, decoded into it first where
+/// another is there: each channel's values (slots stay put, so the pointer stays valid while
+/// other rows of one window are found).
+///
+/// # Safety
+/// AVX2; row `r` lies in the storage at `base`, and segment `seg` of it holds 8 texels or more;
+/// `decoded` as in [`eight_avx2`].
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn segment(
+    base: *const i32,
+    size: usize,
+    r: usize,
+    seg: usize,
+    tables: &[&[f32; 256]; 4],
+    decoded: &mut Decoded,
+    id: u64,
+) -> *const [[f32; SEG]; 4] {
+    let slot = (r % 64) * 4 + seg % 4;
+    debug_assert!(slot < SLOTS && r < 6 * size);
+    let tag = (id, (r as u32) << 8 | seg as u32);
+    let held = decoded.values.get_unchecked_mut(slot);
+    if *decoded.tags.get_unchecked(slot) != tag {
+        // The segment's texels, 8 at a time (the last 8 overlapping the one before where the
+        // segment is not a multiple of 8: the same values twice).
+        let len = SEG.min(size - seg * SEG);
+        let row = base.add(r * size + seg * SEG);
+        let byte = _mm256_set1_epi32(0xff);
+        for j in (0..len).step_by(8) {
+            let j = j.min(len - 8);
+            debug_assert!(j + 8 <= len);
+            let t = _mm256_loadu_si256(row.add(j).cast());
+            for (c, channel) in held.iter_mut().enumerate() {
+                let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
+                let v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+                _mm256_storeu_ps(channel.as_mut_ptr().add(j), v);
+            }
+        }
+        *decoded.tags.get_unchecked_mut(slot) = tag;
+    }
+    held
+}
+
+/// The column of a window `w` texels wide at `c0` moved inside the segment of column `cmin`,
+/// when that segment has 8 texels or more (the caller checks that it holds the lanes' taps).
+#[inline(always)]
+fn in_segment(size: usize, w: i32, c0: i32, cmin: i32) -> Option<i32> {
+    let seg = cmin as usize / SEG * SEG;
+    let (start, len) = (seg as i32, SEG.min(size - seg) as i32);
+    (len >= 8).then(|| c0.clamp(start, start + len - w))
+}
+
+/// # Safety
+/// As [`eight_avx512`], with AVX2 and `n` a multiple of 8; `decoded` holds under `id` only
+/// values decoded from these texels by these tables.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn eight_avx2(
+    texels: &[[u8; 4]],
+    size: usize,
+    taps: &Taps,
+    n: usize,
+    tables: &[&[f32; 256]; 4],
+    (decoded, id): (&mut Decoded, u64),
+    out: &mut ColorLanes,
+) {
+    let base = texels.as_ptr().cast::<i32>();
+    let (one, row, byte) = (_mm256_set1_epi32(1), _mm256_set1_epi32(size as i32), _mm256_set1_epi32(0xff));
+    let rows = 6 * size as i32;
+    // The last window read, kept while the next lanes' taps lie in it: under magnification
+    // neighbouring quads read the same few texels, so a window is read and decoded once for
+    // several groups of 8 lanes.
+    let mut window: Option<Rows8> = None;
+    let (mut back, mut last) = ([false; 2], [i32::MIN; 2]);
+    for k in (0..n).step_by(8) {
+        // SAFETY (loads, gathers, stores): k + 8 <= n <= MAX_LANES, indices as the contract says.
+        let (a, b) = (_mm256_loadu_ps(taps.a.as_ptr().add(k)), _mm256_loadu_ps(taps.b.as_ptr().add(k)));
+        let inside = _mm256_cvtepu8_epi32(_mm_loadl_epi64(taps.inside.as_ptr().add(k).cast()));
+        let inside = _mm256_cmpgt_epi32(inside, _mm256_setzero_si256());
+        if _mm256_movemask_epi8(inside) != 0 && size >= 8 {
+            // Under magnification the 8 lanes (4 x 2 pixels) read a few texels, and the next
+            // lanes mostly the same ones: a window of 3 rows of 8 texels at (r0, c0), moved
+            // inside the storage, is read and decoded once and kept while the lanes' taps lie
+            // in it (first taps in rows r0..=r0 + 1, columns c0..=c0 + 6); each lane's taps
+            // are permutes of its rows. That replaces four gathers of texels and a gather of
+            // values per tap and channel (each about 10 cycles on Zen 3). Lanes not inside
+            // are left out of the window's bounds; the caller replaces their values.
+            let (r, c) = (
+                _mm256_loadu_si256(taps.row.as_ptr().add(k).cast()),
+                _mm256_loadu_si256(taps.col.as_ptr().add(k).cast()),
+            );
+            // Most groups' taps lie in the window kept: tested lane-wise, with no reductions.
+            if let Some(w) = window.as_ref().filter(|w| w.holds(r, c, inside)) {
+                w.filter(r, c, a, b, out, k);
+                continue;
+            }
+            let (rmin, rmax) = span(r, inside);
+            let (cmin, cmax) = span(c, inside);
+            let fits = |r0: i32, c0: i32| rmin >= r0 && rmax - r0 <= 1 && cmin >= c0 && cmax - c0 <= 6;
+            // Which way the lanes move through the face, from where they were at the last
+            // window read (a face's rows and columns may run against the screen's); kept
+            // while they stand.
+            let at = [rmin + rmax, cmin + cmax];
+            for ((back, now), then) in back.iter_mut().zip(at).zip(last) {
+                *back = if now == then { *back } else { now < then };
+            }
+            last = at;
+            // Placed with room on the side the lanes move to.
+            let r0 = if back[0] { rmax - 1 } else { rmin };
+            let c0 = if back[1] { cmax - 6 } else { cmin };
+            let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
+            // From the decoded segments when the lanes' columns lie in one of 8 texels or
+            // more (the window moved inside it), else decoded here.
+            window = match in_segment(size, 8, c0, cmin) {
+                Some(c0) if fits(r0, c0) => Some(Rows8::decoded(base, size, r0, c0, tables, decoded, id)),
+                _ => fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables)),
+            };
+            if let Some(w) = window.as_ref() {
+                w.filter(r, c, a, b, out, k);
+                continue;
+            }
+        }
+        let i00 = _mm256_loadu_si256(taps.first.as_ptr().add(k).cast());
+        let i01 = _mm256_add_epi32(i00, row);
+        let idx = [i00, _mm256_add_epi32(i00, one), i01, _mm256_add_epi32(i01, one)];
+        let t = idx.map(|i| _mm256_i32gather_epi32::<4>(base, i));
+        for (c, table) in tables.iter().enumerate() {
+            let shift = _mm256_set1_epi32(8 * c as i32);
+            let v = t.map(|t| {
+                let code = _mm256_and_si256(_mm256_srlv_epi32(t, shift), byte);
+                _mm256_i32gather_ps::<4>(table.as_ptr(), code)
+            });
+            let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
+            _mm256_storeu_ps(out[c].as_mut_ptr().add(k), value);
+        }
+    }
+}
+
+/// The least and greatest of the lanes of `x` where `mask` is set (at least one).
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn span(x: __m256i, mask: __m256i) -> (i32, i32) {
+    let low = _mm256_blendv_epi8(_mm256_set1_epi32(i32::MAX), x, mask);
+    let high = _mm256_blendv_epi8(_mm256_set1_epi32(i32::MIN), x, mask);
+    // Halves, then pairs, then neighbours: lane 0 ends with the minimum (maximum) of all.
+    let (low, high) = (
+        _mm256_min_epi32(low, _mm256_permute2x128_si256::<1>(low, low)),
+        _mm256_max_epi32(high, _mm256_permute2x128_si256::<1>(high, high)),
+    );
+    let (low, high) = (
+        _mm256_min_epi32(low, _mm256_shuffle_epi32::<0b0100_1110>(low)),
+        _mm256_max_epi32(high, _mm256_shuffle_epi32::<0b0100_1110>(high)),
+    );
+    let (low, high) = (
+        _mm256_min_epi32(low, _mm256_shuffle_epi32::<0b1011_0001>(low)),
+        _mm256_max_epi32(high, _mm256_shuffle_epi32::<0b1011_0001>(high)),
+    );
+    (_mm256_cvtsi256_si32(low), _mm256_cvtsi256_si32(high))
+}
+
+/// Three rows of 8 texels of the stacked storage from row `r0`, column `c0`, decoded: one
+/// vector per channel and row.
+struct Rows8 {
+    r0: i32,
+    c0: i32,
+    values: [[__m256; 3]; 4],
+}
+
+impl Rows8 {
+    /// # Safety
+    /// AVX2; rows `r0..r0 + 3` and columns `c0..c0 + 8` lie in the storage at `base`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn read(base: *const i32, size: usize, r0: i32, c0: i32, tables: &[&[f32; 256]; 4]) -> Self {
+        debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && c0 >= 0 && c0 as usize + 8 <= size);
+        let origin = base.add(r0 as usize * size + c0 as usize);
+        let texels = [0, 1, 2].map(|i| _mm256_loadu_si256(origin.add(i * size).cast()));
+        let byte = _mm256_set1_epi32(0xff);
+        let mut values = [[_mm256_setzero_ps(); 3]; 4];
+        for (c, value) in values.iter_mut().enumerate() {
+            let shift = _mm_cvtsi32_si128(8 * c as i32);
+            for (v, &t) in value.iter_mut().zip(&texels) {
+                let code = _mm256_and_si256(_mm256_srl_epi32(t, shift), byte);
+                *v = _mm256_i32gather_ps::<4>(tables[c].as_ptr(), code);
+            }
+        }
+        Self { r0, c0, values }
+    }
+
+    /// [`read`](Self::read)'s values, from `decoded`'s segments of rows `r0..r0 + 3` holding
+    /// columns `c0..c0 + 8`.
+    ///
+    /// # Safety
+    /// As [`read`](Self::read); columns `c0..c0 + 8` lie in one segment of 8 texels or more;
+    /// `decoded` as in [`eight_avx2`].
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn decoded(
+        base: *const i32,
+        size: usize,
+        r0: i32,
+        c0: i32,
+        tables: &[&[f32; 256]; 4],
+        decoded: &mut Decoded,
+        id: u64,
+    ) -> Self {
+        let (seg, at) = (c0 as usize / SEG, c0 as usize % SEG);
+        debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && at + 8 <= SEG.min(size - seg * SEG));
+        let mut values = [[_mm256_setzero_ps(); 3]; 4];
+        for i in 0..3 {
+            let held = &*segment(base, size, r0 as usize + i, seg, tables, decoded, id);
+            for (c, value) in values.iter_mut().enumerate() {
+                value[i] = _mm256_loadu_ps(held[c].as_ptr().add(at));
+            }
+        }
+        Self { r0, c0, values }
+    }
+
+    /// Whether every lane of `inside` has its first tap at rows `r0..=r0 + 1`, columns
+    /// `c0..=c0 + 6` (so all four taps in the window): `0 <= r - r0 <= 1` and
+    /// `0 <= c - c0 <= 6` as unsigned comparisons.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn holds(&self, r: __m256i, c: __m256i, inside: __m256i) -> bool {
+        let dr = _mm256_sub_epi32(r, _mm256_set1_epi32(self.r0));
+        let dc = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
+        let rows = _mm256_cmpeq_epi32(_mm256_min_epu32(dr, _mm256_set1_epi32(1)), dr);
+        let cols = _mm256_cmpeq_epi32(_mm256_min_epu32(dc, _mm256_set1_epi32(6)), dc);
+        _mm256_testc_si256(_mm256_and_si256(rows, cols), inside) != 0
+    }
+
+    /// Each channel filtered at the taps of lanes with first taps at rows `r`, columns `c`
+    /// (every inside lane's taps in the window), into lanes `k..k + 8` of `out`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn filter(&self, r: __m256i, c: __m256i, a: __m256, b: __m256, out: &mut ColorLanes, k: usize) {
+        // A lane's first tap is in the window's row 0 or 1 (its second row's taps in 1 or 2):
+        // both rows permuted, the right one blended in. Permutes read a column's low 3 bits.
+        let col = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
+        let next = _mm256_add_epi32(col, _mm256_set1_epi32(1));
+        let lower = _mm256_castsi256_ps(_mm256_cmpeq_epi32(r, _mm256_set1_epi32(self.r0 + 1)));
+        for (ch, [row0, row1, row2]) in self.values.iter().enumerate() {
+            let pick = |top: __m256, bottom: __m256, at: __m256i| {
+                _mm256_blendv_ps(_mm256_permutevar8x32_ps(top, at), _mm256_permutevar8x32_ps(bottom, at), lower)
+            };
+            let v =
+                [pick(*row0, *row1, col), pick(*row0, *row1, next), pick(*row1, *row2, col), pick(*row1, *row2, next)];
+            let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
+            _mm256_storeu_ps(out[ch].as_mut_ptr().add(k), value);
+        }
+    }
+}
+
+/// # Safety
+/// As [`eight_avx512`]; float texels, whose channel offsets `4 * index + c` fit i32 for every
+/// face size up to `MAX_FACE_SIZE` (6 * 8192^2 * 4 < 2^31).
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn float_avx512(texels: &[[f32; 4]], size: usize, taps: &Taps, n: usize, out: &mut ColorLanes) {
+    let base = texels.as_ptr().cast::<f32>();
+    let (four, row) = (_mm512_set1_epi32(4), _mm512_set1_epi32(4 * size as i32));
+    for k in (0..n).step_by(16) {
+        // SAFETY: as in eight_avx512.
+        let o00 = _mm512_slli_epi32::<2>(_mm512_loadu_si512(taps.first.as_ptr().add(k).cast()));
+        let o01 = _mm512_add_epi32(o00, row);
+        let offsets = [o00, _mm512_add_epi32(o00, four), o01, _mm512_add_epi32(o01, four)];
+        let (a, b) = (_mm512_loadu_ps(taps.a.as_ptr().add(k)), _mm512_loadu_ps(taps.b.as_ptr().add(k)));
+        for (c, channel) in out.iter_mut().enumerate() {
+            let v = offsets.map(|o| _mm512_i32gather_ps::<4>(o, base.add(c)));
+            let value = filter!(_mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, v, a, b);
+            _mm512_storeu_ps(channel.as_mut_ptr().add(k), value);
+        }
+    }
+}
+
+/// # Safety
+/// As [`float_avx512`], with AVX2 and `n` a multiple of 8.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn float_avx2(texels: &[[f32; 4]], size: usize, taps: &Taps, n: usize, out: &mut ColorLanes) {
+    let base = texels.as_ptr().cast::<f32>();
+    let (four, row) = (_mm256_set1_epi32(4), _mm256_set1_epi32(4 * size as i32));
+    for k in (0..n).step_by(8) {
+        // SAFETY: as in eight_avx512.
+        let o00 = _mm256_slli_epi32::<2>(_mm256_loadu_si256(taps.first.as_ptr().add(k).cast()));
+        let o01 = _mm256_add_epi32(o00, row);
+        let offsets = [o00, _mm256_add_epi32(o00, four), o01, _mm256_add_epi32(o01, four)];
+        let (a, b) = (_mm256_loadu_ps(taps.a.as_ptr().add(k)), _mm256_loadu_ps(taps.b.as_ptr().add(k)));
+        for (c, channel) in out.iter_mut().enumerate() {
+            let v = offsets.map(|o| _mm256_i32gather_ps::<4>(base.add(c), o));
+            let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
+            _mm256_storeu_ps(channel.as_mut_ptr().add(k), value);
+        }
+    }
+}
