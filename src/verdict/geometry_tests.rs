@@ -183,3 +183,49 @@ fn a_reused_neighbourhood_is_the_fresh_one() {
         assert_eq!(got, bits(&tris[ti].neighbourhood(x, y)), "triangle {ti} at ({x}, {y})");
     }
 }
+
+/// The coverage test's claims hold for every snapping: a centre it calls covered is inside the
+/// triangle with its vertices moved to every corner of their reach (`eps / (sqrt(2) 1.01)` per
+/// axis), one it calls uncovered is outside all of them; and it is not vacuous: a centre inside
+/// every corner of three times that reach is covered (outside, it may stay undecided: the error
+/// grows past an edge's ends, where the edge turns about its nearer end).
+#[test]
+fn the_coverage_test_holds_for_every_snapping() {
+    let corners = |t: &Tri, reach: f64| -> Vec<Tri> {
+        let offsets = [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)].map(|(x, y)| DVec2::new(x, y) * reach);
+        let mut out = Vec::new();
+        for i in 0..64 {
+            let p = std::array::from_fn(|v| t.p[v] + offsets[(i >> (2 * v)) & 3]);
+            out.push(flat(p, false));
+        }
+        out
+    };
+    let (mut covered, mut uncovered) = (0, 0);
+    for (m, tris) in meshes().into_iter().enumerate() {
+        let eps = [0.05, 0.09, 0.2, 0.35][m % 4];
+        let reach = eps / (std::f64::consts::SQRT_2 * 1.01);
+        for t in tris.iter().filter(|t| !t.optional) {
+            let edges = t.edges().unwrap();
+            let (near, far) = (corners(t, reach), corners(t, 3.0 * reach));
+            for y in 0..18 {
+                for x in 0..24 {
+                    let q = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                    let c = edges.cover(q, eps, false);
+                    match c {
+                        Some(Cover::In) => assert!(near.iter().all(|u| u.inside(q)), "mesh {m} ({x}, {y}) In"),
+                        None => assert!(near.iter().all(|u| !u.inside(q)), "mesh {m} ({x}, {y}) None"),
+                        Some(Cover::Maybe) => {}
+                    }
+                    if far.iter().all(|u| u.inside(q)) {
+                        assert_eq!(c, Some(Cover::In), "mesh {m} ({x}, {y}) deep inside");
+                        covered += 1;
+                    }
+                    if far.iter().all(|u| !u.inside(q)) && c.is_none() {
+                        uncovered += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(covered > 1_000 && uncovered > 10_000, "{covered} {uncovered}");
+}
