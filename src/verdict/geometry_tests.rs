@@ -25,9 +25,9 @@ fn flat(p: [DVec2; 3], optional: bool) -> Tri {
     }
 }
 
-/// Random triangles over a 24 x 18 grid and past its sides (edges of 3 px or more), a quad of
-/// two triangles sharing its diagonal, two overlapping triangles on one side of a shared edge,
-/// and three sharing one edge.
+/// Random triangles over a 24 x 18 grid and past its sides (edges of 3 px or more), random pairs
+/// sharing an edge (folded onto one side of it or not), a quad of two triangles sharing its
+/// diagonal, two overlapping triangles on one side of a shared edge, and three sharing one edge.
 fn meshes() -> Vec<Vec<Tri>> {
     let mut seed = 0x2545_f491u32;
     let mut rnd = || {
