@@ -231,13 +231,13 @@ unsafe fn segment(
     held
 }
 
-/// The column of a window `w` texels wide at `c0` moved inside the segment of column `cmin`,
-/// when that segment has 8 texels or more (the caller checks that it holds the lanes' taps).
+/// The column of a window of 8 texels at `c0` moved inside the segment of column `cmin`, when
+/// that segment has 8 texels or more (the caller checks that it holds the lanes' taps).
 #[inline(always)]
-fn in_segment(size: usize, w: i32, c0: i32, cmin: i32) -> Option<i32> {
+fn in_segment(size: usize, c0: i32, cmin: i32) -> Option<i32> {
     let seg = cmin as usize / SEG * SEG;
     let (start, len) = (seg as i32, SEG.min(size - seg) as i32);
-    (len >= 8).then(|| c0.clamp(start, start + len - w))
+    (len >= 8).then(|| c0.clamp(start, start + len - 8))
 }
 
 /// # Safety
@@ -300,7 +300,7 @@ pub(super) unsafe fn eight_avx2(
             let (r0, c0) = (r0.clamp(0, rows - 3), c0.clamp(0, size as i32 - 8));
             // From the decoded segments when the lanes' columns lie in one of 8 texels or
             // more (the window moved inside it), else decoded here.
-            window = match in_segment(size, 8, c0, cmin) {
+            window = match in_segment(size, c0, cmin) {
                 Some(c0) if fits(r0, c0) => Some(Rows8::decoded(base, size, r0, c0, tables, decoded, id)),
                 _ => fits(r0, c0).then(|| Rows8::read(base, size, r0, c0, tables)),
             };
