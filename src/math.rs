@@ -105,6 +105,19 @@ pub(crate) fn floor_lane(x: f32) -> f32 {
     }
 }
 
+/// [`floor_lane`], or with `ROUNDS` (a loop compiled for a level with SSE4.1's `roundps`: AVX2
+/// and AVX-512, `simd::Level::rounds`) `f32::floor`, which is that one instruction there. Both
+/// are IEEE 754's roundToIntegralTowardNegative, so the value is the same for every input
+/// (`floor_lane_is_floor_bit_for_bit`). A const parameter, so that each loop has one or the other.
+#[inline(always)]
+pub(crate) fn floor_lane_at<const ROUNDS: bool>(x: f32) -> f32 {
+    if ROUNDS {
+        x.floor()
+    } else {
+        floor_lane(x)
+    }
+}
+
 /// The largest magnitude [`i64_to_f32`] takes: 2^51.
 pub const I64_TO_F32_LIMIT: i64 = 1 << 51;
 

@@ -56,6 +56,14 @@ impl Level {
         }
     }
 
+    /// Whether loops compiled for this level round with one instruction (SSE4.1's `roundps`, which
+    /// the AVX2 and AVX-512 target features imply), where `f32::floor` elsewhere would be a
+    /// library call: `math::floor_lane_at`.
+    #[must_use]
+    pub(crate) fn rounds(self) -> bool {
+        matches!(self, Level::Avx2 | Level::Avx512)
+    }
+
     /// Every level this CPU can run, the reference first.
     #[must_use]
     pub fn available_levels() -> Vec<Level> {

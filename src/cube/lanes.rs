@@ -13,7 +13,7 @@ use glam::Vec3;
 use super::face::select_face_lane;
 use super::gather::{filter_taps, Taps, LANE_CHUNK};
 use super::CubeMap;
-use crate::math::floor_lane;
+use crate::math::floor_lane_at;
 
 /// The most lanes one call takes: a batch of quads.
 pub const MAX_LANES: usize = crate::pipeline::shader::MAX_BATCH_LANES;
@@ -114,7 +114,11 @@ impl CubeMap {
             static TAPS: std::cell::RefCell<Taps> = const { std::cell::RefCell::new(Taps::new()) };
         }
         TAPS.with_borrow_mut(|taps| {
-            crate::simd::dispatch!(@ level, self.setup_lanes(dirs, n, taps));
+            if level.rounds() {
+                crate::simd::dispatch!(@ level, self.setup_lanes::<true>(dirs, n, taps));
+            } else {
+                crate::simd::dispatch!(@ level, self.setup_lanes::<false>(dirs, n, taps));
+            }
             filter_taps(self, taps, n, out, level);
             self.fix_edge_lanes(taps, len, dirs, out);
         });
@@ -139,7 +143,7 @@ impl CubeMap {
     /// four taps lie on its face; `taps.first` is 0 for a lane whose taps do not (so every index
     /// read is in the storage).
     #[inline(always)]
-    fn setup_lanes(&self, [dx, dy, dz]: [&[f32; MAX_LANES]; 3], n: usize, taps: &mut Taps) {
+    fn setup_lanes<const ROUNDS: bool>(&self, [dx, dy, dz]: [&[f32; MAX_LANES]; 3], n: usize, taps: &mut Taps) {
         let nf = self.size as f32;
         let last = (self.size - 1) as f32;
         let size = self.size as i32;
@@ -151,8 +155,8 @@ impl CubeMap {
             let t = (tc / ma) * 0.5 + 0.5;
             let u = s * nf - 0.5;
             let v = t * nf - 0.5;
-            let fu = floor_lane(u);
-            let fv = floor_lane(v);
+            let fu = floor_lane_at::<ROUNDS>(u);
+            let fv = floor_lane_at::<ROUNDS>(v);
             // filter_weight: a NaN or negative weight reads as 0.
             let wa = u - fu;
             let wb = v - fv;
