@@ -253,6 +253,55 @@ fn a_header_claiming_huge_faces_is_refused_by_the_budget() {
     assert!(e.to_string().contains("tiny.ktx2") && e.to_string().contains("8192x8192"), "{e}");
 }
 
+/// What loading a container charges to the budget: the file's bytes, then six faces of every
+/// level decoded at 16 bytes a texel (8 x 8 with 4 levels: 64 + 16 + 4 + 1 texels a face), so that
+/// a refusal is decided on what the load would hold.
+#[test]
+fn a_container_is_charged_its_file_and_its_decoded_chain() {
+    let dir = tmp();
+    let chain = CubeTexture::try_new(cube(8, TextureFormat::Rgba8Unorm), 4).unwrap();
+    for name in ["chain.ktx2", "chain.dds"] {
+        let path = dir.path().join(name);
+        chain.save_container(&path).unwrap();
+        let file = std::fs::metadata(&path).unwrap().len();
+        let mut budget = Budget::new(1 << 30);
+        CubeTexture::load_container_within(&path, &mut budget).unwrap();
+        assert_eq!(budget.spent().total(), file + 6 * (64 + 16 + 4 + 1) * 16, "{name}");
+    }
+}
+
+/// `container_bytes`, the estimate commands set aside for a container they will write, is at least
+/// the file written and at most 1 KiB more (headers), for every format, level count and container;
+/// and a container is named by its extension, in any case.
+#[test]
+fn the_container_estimate_bounds_the_file_written() {
+    use skyrast::cube::{container_bytes, Container};
+    let dir = tmp();
+    for format in [
+        TextureFormat::Rgba8Unorm,
+        TextureFormat::Rgba8UnormSrgb,
+        TextureFormat::Rgba16Float,
+        TextureFormat::Rgba32Float,
+    ] {
+        for (size, levels) in [(1, 1), (8, 1), (8, 4), (5, 3)] {
+            let chain = CubeTexture::try_new(cube(size, format), levels).unwrap();
+            for name in ["e.ktx2", "e.dds"] {
+                let path = dir.path().join(name);
+                chain.save_container(&path).unwrap();
+                let file = std::fs::metadata(&path).unwrap().len();
+                let estimate = container_bytes(size, levels, format);
+                assert!(
+                    (file..=file + 1024).contains(&estimate),
+                    "{name} {format:?} {size} {levels}: {estimate} for {file}"
+                );
+            }
+        }
+    }
+    let named = ["a.ktx2", "b.KTX2", "c.dds", "d.DdS", "e.png", "f"]
+        .map(|p| Container::of_path(Path::new(p)).map(Container::name));
+    assert_eq!(named, [Some("KTX2"), Some("KTX2"), Some("DDS"), Some("DDS"), None, None]);
+}
+
 /// DDS: a 2D texture, some faces only, an array, an unsupported format and truncated data, all
 /// refused naming the file; legacy DDSCAPS2_CUBEMAP files with DXT1 blocks read as BC1.
 #[test]
@@ -312,6 +361,108 @@ fn bad_dds_files_are_refused_and_legacy_cubes_read() {
     set_u32(&mut flat, 112, 0x200 | 0x400);
     let e = load_err(dir.path(), "legacy_some.dds", &flat);
     assert!(e.contains("only some of the six cube faces"), "{e}");
+}
+
+/// Every format code a DDS header can name reads as the encoding the DXGI_FORMAT enumeration, the
+/// FourCC or the masks give it (Microsoft's DXGI_FORMAT values, cross-checked with `ddsfile`'s
+/// names; the legacy FourCCs and D3DFMT codes): `probe_container` says that encoding, and the faces
+/// loaded are that encoding's decode of the file's bytes (random blocks, so two encodings of the
+/// same block size decode differently). 32-bit masks read only with both DDPF_RGB and
+/// DDPF_ALPHAPIXELS: without one, the masks are not a four-channel format.
+#[test]
+fn every_dds_format_code_reads_as_its_encoding() {
+    use ddsfile::DxgiFormat as G;
+    use skyrast::texture::blocks::Encoding as E;
+    let dir = tmp();
+    let path = dir.path().join("one.dds");
+    CubeTexture::try_new(cube(4, TextureFormat::Rgba8Unorm), 1).unwrap().save_container(&path).unwrap();
+    let dx10 = std::fs::read(&path).unwrap()[..148].to_vec();
+    let mut seed = 0x9e37_79b9u32;
+    let mut check = |name: &str, header: Vec<u8>, want: E| {
+        let face = want.image_bytes(4, 4) as usize;
+        let mut bytes = header;
+        let data: Vec<u8> = (0..6 * face)
+            .map(|_| {
+                seed ^= seed << 13;
+                seed ^= seed >> 17;
+                seed ^= seed << 5;
+                (seed >> 24) as u8
+            })
+            .collect();
+        bytes.extend_from_slice(&data);
+        let p = dir.path().join(name);
+        std::fs::write(&p, &bytes).unwrap();
+        assert_eq!(skyrast::cube::probe_container(&p).unwrap().encoding, want, "{name}");
+        let t = CubeTexture::load_container(&p).unwrap();
+        assert_eq!(t.base().format(), want.texture_format(), "{name}");
+        for face_ in CubeFace::ALL {
+            let mut texels = Vec::new();
+            want.decode_into(&data[face_.index() * face..][..face], 4, 4, &mut texels);
+            let bits = |t: &[[f32; 4]]| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&t.base().face_texels(face_)), bits(&texels), "{name} {}", face_.short_name());
+        }
+    };
+    let dxgi = [
+        (G::R32G32B32A32_Float, E::Rgba32Float),
+        (G::R16G16B16A16_Float, E::Rgba16Float),
+        (G::R8G8B8A8_UNorm, E::Rgba8 { srgb: false }),
+        (G::R8G8B8A8_UNorm_sRGB, E::Rgba8 { srgb: true }),
+        (G::BC1_UNorm, E::Bc1 { srgb: false, alpha: true }),
+        (G::BC1_UNorm_sRGB, E::Bc1 { srgb: true, alpha: true }),
+        (G::BC2_UNorm, E::Bc2 { srgb: false }),
+        (G::BC2_UNorm_sRGB, E::Bc2 { srgb: true }),
+        (G::BC3_UNorm, E::Bc3 { srgb: false }),
+        (G::BC3_UNorm_sRGB, E::Bc3 { srgb: true }),
+        (G::BC4_UNorm, E::Bc4),
+        (G::BC5_UNorm, E::Bc5),
+        (G::B8G8R8A8_UNorm, E::Bgra8 { srgb: false }),
+        (G::B8G8R8A8_UNorm_sRGB, E::Bgra8 { srgb: true }),
+        (G::BC6H_UF16, E::Bc6h { signed: false }),
+        (G::BC6H_SF16, E::Bc6h { signed: true }),
+        (G::BC7_UNorm, E::Bc7 { srgb: false }),
+        (G::BC7_UNorm_sRGB, E::Bc7 { srgb: true }),
+    ];
+    for (format, want) in dxgi {
+        let mut header = dx10.clone();
+        set_u32(&mut header, 128, format as u32);
+        check(&format!("dxgi_{}.dds", format as u32), header, want);
+    }
+    // Legacy headers: DDSCAPS2_CUBEMAP with all faces, the pixel format at 76 (flags at 80, FourCC
+    // at 84, bit count at 88, masks R G B A at 92..108).
+    let legacy = dx10[..128].to_vec();
+    let pixel_format = |flags: u32, fourcc: u32, masks: [u32; 5]| {
+        let mut h = legacy.clone();
+        set_u32(&mut h, 80, flags);
+        set_u32(&mut h, 84, fourcc);
+        for (i, m) in masks.into_iter().enumerate() {
+            set_u32(&mut h, 88 + 4 * i, m);
+        }
+        h
+    };
+    let code = |c: &[u8; 4]| u32::from_le_bytes(*c);
+    let fourccs = [
+        (code(b"DXT1"), E::Bc1 { srgb: false, alpha: true }),
+        (code(b"DXT3"), E::Bc2 { srgb: false }),
+        (code(b"DXT5"), E::Bc3 { srgb: false }),
+        (code(b"ATI1"), E::Bc4),
+        (code(b"BC4U"), E::Bc4),
+        (code(b"ATI2"), E::Bc5),
+        (code(b"BC5U"), E::Bc5),
+        (113, E::Rgba16Float),
+        (116, E::Rgba32Float),
+    ];
+    for (fourcc, want) in fourccs {
+        check(&format!("fourcc_{fourcc:x}.dds"), pixel_format(0x4, fourcc, [0; 5]), want);
+    }
+    let (rgba, bgra) = ([32, 0xff, 0xff00, 0xff_0000, 0xff00_0000], [32, 0xff_0000, 0xff00, 0xff, 0xff00_0000]);
+    check("rgba.dds", pixel_format(0x40 | 0x1, 0, rgba), E::Rgba8 { srgb: false });
+    check("bgra.dds", pixel_format(0x40 | 0x1, 0, bgra), E::Bgra8 { srgb: false });
+    for (name, flags) in [("rgb_only.dds", 0x40), ("alpha_only.dds", 0x1)] {
+        let mut bytes = pixel_format(flags, 0, rgba);
+        bytes.extend_from_slice(&[0; 6 * 64]);
+        let e = load_err(dir.path(), name, &bytes);
+        assert!(e.contains("pixel format") && e.contains("is not supported"), "{name}: {e}");
+    }
 }
 
 /// A container sky (or layer) with a `layout`, `size` or `format` key is an error naming the key and
