@@ -363,6 +363,100 @@ fn bad_dds_files_are_refused_and_legacy_cubes_read() {
     assert!(e.contains("only some of the six cube faces"), "{e}");
 }
 
+/// Writes `header` followed by six random 4 x 4 faces of `want` as `name`, and checks that it is
+/// probed as `want` and loads as `want`'s decode of those bytes, bit for bit.
+fn assert_reads_as(dir: &Path, name: &str, header: Vec<u8>, want: skyrast::texture::blocks::Encoding, seed: &mut u32) {
+    let face = want.image_bytes(4, 4) as usize;
+    let data: Vec<u8> = (0..6 * face)
+        .map(|_| {
+            *seed ^= *seed << 13;
+            *seed ^= *seed >> 17;
+            *seed ^= *seed << 5;
+            (*seed >> 24) as u8
+        })
+        .collect();
+    let mut bytes = header;
+    bytes.extend_from_slice(&data);
+    let p = dir.join(name);
+    std::fs::write(&p, &bytes).unwrap();
+    assert_eq!(skyrast::cube::probe_container(&p).unwrap().encoding, want, "{name}");
+    let t = CubeTexture::load_container(&p).unwrap();
+    assert_eq!(t.base().format(), want.texture_format(), "{name}");
+    let bits = |t: &[[f32; 4]]| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for f in CubeFace::ALL {
+        let mut texels = Vec::new();
+        want.decode_into(&data[f.index() * face..][..face], 4, 4, &mut texels);
+        assert_eq!(bits(&t.base().face_texels(f)), bits(&texels), "{name} {}", f.short_name());
+    }
+}
+
+/// Every VkFormat skyrast reads names its encoding (the `ktx2` crate's names for the codes), as
+/// for DDS above; and a KTX2 of layerCount 1 or pixelDepth 1 (an array of one, a depth of one) is
+/// one cube map, as the header check says ("more than one").
+#[test]
+fn every_ktx2_format_code_reads_as_its_encoding() {
+    use ktx2::Format as F;
+    use skyrast::texture::blocks::Encoding as E;
+    let dir = tmp();
+    let path = dir.path().join("one.ktx2");
+    CubeTexture::try_new(cube(4, TextureFormat::Rgba8Unorm), 1).unwrap().save_container(&path).unwrap();
+    let plain = std::fs::read(&path).unwrap();
+    let at = u64::from_le_bytes(plain[80..88].try_into().unwrap()) as usize;
+    let mut seed = 0x2545_f491u32;
+    let formats = [
+        (F::R8G8B8A8_UNORM, E::Rgba8 { srgb: false }),
+        (F::R8G8B8A8_SRGB, E::Rgba8 { srgb: true }),
+        (F::B8G8R8A8_UNORM, E::Bgra8 { srgb: false }),
+        (F::B8G8R8A8_SRGB, E::Bgra8 { srgb: true }),
+        (F::R16G16B16A16_SFLOAT, E::Rgba16Float),
+        (F::R32G32B32A32_SFLOAT, E::Rgba32Float),
+        (F::BC1_RGB_UNORM_BLOCK, E::Bc1 { srgb: false, alpha: false }),
+        (F::BC1_RGB_SRGB_BLOCK, E::Bc1 { srgb: true, alpha: false }),
+        (F::BC1_RGBA_UNORM_BLOCK, E::Bc1 { srgb: false, alpha: true }),
+        (F::BC1_RGBA_SRGB_BLOCK, E::Bc1 { srgb: true, alpha: true }),
+        (F::BC2_UNORM_BLOCK, E::Bc2 { srgb: false }),
+        (F::BC2_SRGB_BLOCK, E::Bc2 { srgb: true }),
+        (F::BC3_UNORM_BLOCK, E::Bc3 { srgb: false }),
+        (F::BC3_SRGB_BLOCK, E::Bc3 { srgb: true }),
+        (F::BC4_UNORM_BLOCK, E::Bc4),
+        (F::BC5_UNORM_BLOCK, E::Bc5),
+        (F::BC6H_UFLOAT_BLOCK, E::Bc6h { signed: false }),
+        (F::BC6H_SFLOAT_BLOCK, E::Bc6h { signed: true }),
+        (F::BC7_UNORM_BLOCK, E::Bc7 { srgb: false }),
+        (F::BC7_SRGB_BLOCK, E::Bc7 { srgb: true }),
+        (F::ETC2_R8G8B8_UNORM_BLOCK, E::Etc2Rgb { srgb: false }),
+        (F::ETC2_R8G8B8_SRGB_BLOCK, E::Etc2Rgb { srgb: true }),
+        (F::ETC2_R8G8B8A1_UNORM_BLOCK, E::Etc2RgbA1 { srgb: false }),
+        (F::ETC2_R8G8B8A1_SRGB_BLOCK, E::Etc2RgbA1 { srgb: true }),
+        (F::ETC2_R8G8B8A8_UNORM_BLOCK, E::Etc2Rgba { srgb: false }),
+        (F::ETC2_R8G8B8A8_SRGB_BLOCK, E::Etc2Rgba { srgb: true }),
+        (F::EAC_R11_UNORM_BLOCK, E::EacR11),
+        (F::EAC_R11G11_UNORM_BLOCK, E::EacRg11),
+        (F::ASTC_4x4_UNORM_BLOCK, E::Astc { width: 4, height: 4, srgb: false }),
+        (F::ASTC_4x4_SRGB_BLOCK, E::Astc { width: 4, height: 4, srgb: true }),
+        (F::ASTC_10x6_SRGB_BLOCK, E::Astc { width: 10, height: 6, srgb: true }),
+        (F::ASTC_12x12_UNORM_BLOCK, E::Astc { width: 12, height: 12, srgb: false }),
+    ];
+    let header = |format: F, len: u64| {
+        let mut h = plain[..at].to_vec();
+        set_u32(&mut h, 12, format.value());
+        h[88..96].copy_from_slice(&len.to_le_bytes());
+        h[96..104].copy_from_slice(&len.to_le_bytes());
+        h
+    };
+    for (format, want) in formats {
+        let h = header(format, 6 * want.image_bytes(4, 4));
+        assert_reads_as(dir.path(), &format!("vk_{}.ktx2", format.value()), h, want, &mut seed);
+    }
+    // The plain RGBA8 file as a depth of one (pixelDepth at 28) and as an array of one (layerCount
+    // at 32).
+    for (name, field) in [("depth1.ktx2", 28), ("layers1.ktx2", 32)] {
+        let mut h = header(F::R8G8B8A8_UNORM, 6 * 64);
+        set_u32(&mut h, field, 1);
+        assert_reads_as(dir.path(), name, h, E::Rgba8 { srgb: false }, &mut seed);
+    }
+}
+
 /// Every format code a DDS header can name reads as the encoding the DXGI_FORMAT enumeration, the
 /// FourCC or the masks give it (Microsoft's DXGI_FORMAT values, cross-checked with `ddsfile`'s
 /// names; the legacy FourCCs and D3DFMT codes): `probe_container` says that encoding, and the faces
@@ -378,30 +472,7 @@ fn every_dds_format_code_reads_as_its_encoding() {
     CubeTexture::try_new(cube(4, TextureFormat::Rgba8Unorm), 1).unwrap().save_container(&path).unwrap();
     let dx10 = std::fs::read(&path).unwrap()[..148].to_vec();
     let mut seed = 0x9e37_79b9u32;
-    let mut check = |name: &str, header: Vec<u8>, want: E| {
-        let face = want.image_bytes(4, 4) as usize;
-        let mut bytes = header;
-        let data: Vec<u8> = (0..6 * face)
-            .map(|_| {
-                seed ^= seed << 13;
-                seed ^= seed >> 17;
-                seed ^= seed << 5;
-                (seed >> 24) as u8
-            })
-            .collect();
-        bytes.extend_from_slice(&data);
-        let p = dir.path().join(name);
-        std::fs::write(&p, &bytes).unwrap();
-        assert_eq!(skyrast::cube::probe_container(&p).unwrap().encoding, want, "{name}");
-        let t = CubeTexture::load_container(&p).unwrap();
-        assert_eq!(t.base().format(), want.texture_format(), "{name}");
-        for face_ in CubeFace::ALL {
-            let mut texels = Vec::new();
-            want.decode_into(&data[face_.index() * face..][..face], 4, 4, &mut texels);
-            let bits = |t: &[[f32; 4]]| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&t.base().face_texels(face_)), bits(&texels), "{name} {}", face_.short_name());
-        }
-    };
+    let mut check = |name: &str, header: Vec<u8>, want: E| assert_reads_as(dir.path(), name, header, want, &mut seed);
     let dxgi = [
         (G::R32G32B32A32_Float, E::Rgba32Float),
         (G::R16G16B16A16_Float, E::Rgba16Float),
