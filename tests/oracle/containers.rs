@@ -136,6 +136,12 @@ fn a_container_sky_renders_as_its_six_png_faces() {
 
 /// Rewrites an uncompressed skyrast KTX2 file with every level Zstandard-compressed (scheme 2).
 fn zstd_ktx2(plain: &[u8]) -> Vec<u8> {
+    zstd_ktx2_off(plain, 0)
+}
+
+/// [`zstd_ktx2`] with level 0's frame holding `delta` bytes more (or fewer) than the level, while
+/// its uncompressedByteLength still says the level's length.
+fn zstd_ktx2_off(plain: &[u8], delta: isize) -> Vec<u8> {
     let u32_at = |at: usize| u32::from_le_bytes(plain[at..at + 4].try_into().unwrap());
     let u64_at = |at: usize| u64::from_le_bytes(plain[at..at + 8].try_into().unwrap());
     let levels = u32_at(40) as usize;
@@ -144,8 +150,11 @@ fn zstd_ktx2(plain: &[u8]) -> Vec<u8> {
     out[44..48].copy_from_slice(&2u32.to_le_bytes());
     for k in (0..levels).rev() {
         let (off, len) = (u64_at(80 + 24 * k) as usize, u64_at(80 + 24 * k + 8) as usize);
-        let packed =
-            ruzstd::encoding::compress_to_vec(&plain[off..off + len], ruzstd::encoding::CompressionLevel::Fastest);
+        let mut level = plain[off..off + len].to_vec();
+        if k == 0 {
+            level.resize(len.checked_add_signed(delta).unwrap(), 7);
+        }
+        let packed = ruzstd::encoding::compress_to_vec(&level[..], ruzstd::encoding::CompressionLevel::Fastest);
         let at = out.len() as u64;
         out[80 + 24 * k..80 + 24 * k + 8].copy_from_slice(&at.to_le_bytes());
         out[80 + 24 * k + 8..80 + 24 * k + 16].copy_from_slice(&(packed.len() as u64).to_le_bytes());
@@ -173,6 +182,30 @@ fn zstd_supercompressed_ktx2_reads_as_the_plain_file() {
     bad[96..104].copy_from_slice(&ul.to_le_bytes());
     let e = load_err(dir.path(), "short.ktx2", &bad);
     assert!(e.contains("mip level 0 decompresses to") && e.contains("short.ktx2"), "{e}");
+    // Level 0's frame (ruzstd writes a Window_Descriptor, not single-segment frames) asking for a
+    // window of exactly 1 MiB, the most a level this small may ask for (twice its bytes, at least
+    // 1 MiB), then for one eighth more.
+    let at = u64::from_le_bytes(packed[80..88].try_into().unwrap()) as usize;
+    assert_eq!(packed[at + 4] & 0x20, 0, "a Window_Descriptor at byte 5");
+    for (name, wd, loads) in [("window_1m.ktx2", 10 << 3, true), ("window_over.ktx2", (10 << 3) | 1, false)] {
+        let mut file = packed.clone();
+        file[at + 5] = wd;
+        if loads {
+            let p = dir.path().join(name);
+            std::fs::write(&p, &file).unwrap();
+            assert_same_chain(&chain, &CubeTexture::load_container(&p).unwrap(), name);
+        } else {
+            let e = load_err(dir.path(), name, &file);
+            assert!(e.contains("asks for a") && e.contains("window"), "{name}: {e}");
+        }
+    }
+    // A frame one byte longer or shorter than the uncompressedByteLength it is filed under.
+    let need = ul + 1;
+    for (name, delta) in [("long_frame.ktx2", 1), ("short_frame.ktx2", -1)] {
+        let e = load_err(dir.path(), name, &zstd_ktx2_off(&std::fs::read(&plain).unwrap(), delta));
+        let got = need.checked_add_signed(delta as i64).unwrap();
+        assert!(e.contains(&format!("decompresses to {got} bytes; uncompressedByteLength says {need}")), "{name}: {e}");
+    }
 }
 
 fn load_err(dir: &Path, name: &str, bytes: &[u8]) -> String {

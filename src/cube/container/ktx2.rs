@@ -334,6 +334,30 @@ pub(super) fn write(texture: &CubeTexture) -> Vec<u8> {
 mod tests {
     use super::*;
 
+    /// RFC 8878 §3.1.1.1: a frame's window is `1 << (10 + Exponent)` plus Mantissa eighths of it
+    /// (Window_Descriptor, after the Frame_Header_Descriptor, unless Single_Segment), or for a
+    /// single-segment frame its Frame_Content_Size: 1, 2 (plus 256), 4 or 8 bytes by
+    /// Frame_Content_Size_flag, after 0, 1, 2 or 4 bytes of Dictionary_ID. Cut short, none.
+    #[test]
+    fn the_zstd_window_is_the_frame_headers() {
+        let frame = |rest: &[u8]| [&[0x28, 0xb5, 0x2f, 0xfd][..], rest].concat();
+        let cases: [(&[u8], Option<u64>); 10] = [
+            (&[0x00, 0x00], Some(1024)),
+            (&[0x00, (3 << 3) | 5], Some(8192 + 5 * 1024)),
+            (&[0x04, (31 << 3) | 7], Some((1 << 41) + 7 * (1 << 38))),
+            (&[0x20, 0xab], Some(0xab)),
+            (&[0x60, 0x34, 0x12], Some(0x1234 + 256)),
+            (&[0xa1, 0x77, 1, 2, 3, 4], Some(0x0403_0201)),
+            (&[0xe2, 0x77, 0x77, 1, 2, 3, 4, 5, 6, 7, 8], Some(0x0807_0605_0403_0201)),
+            (&[0x23, 9, 9, 9, 9, 0x42], Some(0x42)),
+            (&[0x00], None),
+            (&[0xa0, 1, 2, 3], None),
+        ];
+        for (rest, want) in cases {
+            assert_eq!(zstd_window(&frame(rest)), want, "{rest:x?}");
+        }
+    }
+
     #[test]
     fn every_ldr_astc_footprint_maps_both_ways_of_srgb() {
         assert_eq!(encoding_of(157), Some(Encoding::Astc { width: 4, height: 4, srgb: false }));
