@@ -358,6 +358,8 @@ fn bad_dds_files_are_refused_and_legacy_cubes_read() {
         ("cut.dds", good[..good.len() - 1].to_vec(), "truncated: the file holds"),
         ("wide.dds", with(&|b| set_u32(b, 16, 16)), "16x8, not square"),
         ("levels.dds", with(&|b| set_u32(b, 28, 9)), "holds 9 mip levels"),
+        ("tiny.dds", good[..10].to_vec(), "not a DDS file"),
+        ("magic.dds", with(&|b| b[..4].copy_from_slice(b"SDD ")), "not a DDS file"),
     ];
     for (name, bytes, want) in cases {
         let e = load_err(dir.path(), name, &bytes);
