@@ -59,13 +59,17 @@ fn decode_tables(format: TextureFormat) -> [&'static [f32; 256]; 4] {
 /// Texels per segment of [`Decoded`].
 const SEG: usize = 32;
 #[cfg(target_arch = "x86_64")]
-/// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 128 KiB.
+/// Texels a slot of [`Decoded`] holds: its segment's and the next 8 where the row has them, so
+/// that every window of 8 texels starting in a segment lies in its slot.
+const SPAN: usize = SEG + 8;
+#[cfg(target_arch = "x86_64")]
+/// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 160 KiB.
 const SLOTS: usize = 256;
 
 #[cfg(target_arch = "x86_64")]
 /// Each thread's 8-bit texels decoded, kept between calls: segments of `SEG` texels of a row of
 /// the stacked storage (`face * N + j`), each channel's linear values from the decode tables.
-/// Neighbouring pixels read the same texels, and a window (`Rows8`) read once per few groups of
+/// Neighbouring pixels read the same texels, and a window (`Rows`) read once per few groups of
 /// lanes decoded each texel about eight times a frame by gathers from the tables; from here a
 /// window is loads. Slot `(row % 64) * 4 + segment % 4`, tagged with the cube's id
 /// ([`CubeMap::id`], fresh for every set of texels and format) and the row and segment, so a value
@@ -73,13 +77,13 @@ const SLOTS: usize = 256;
 /// bits (docs/DESIGN.md §7).
 pub(super) struct Decoded {
     tags: [(u64, u32); SLOTS],
-    values: [[[f32; SEG]; 4]; SLOTS],
+    values: [[[f32; SPAN]; 4]; SLOTS],
 }
 
 #[cfg(target_arch = "x86_64")]
 impl Decoded {
     fn new() -> Box<Self> {
-        Box::new(Self { tags: [(0, 0); SLOTS], values: [[[0.0; SEG]; 4]; SLOTS] })
+        Box::new(Self { tags: [(0, 0); SLOTS], values: [[[0.0; SPAN]; 4]; SLOTS] })
     }
 }
 
