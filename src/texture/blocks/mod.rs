@@ -379,6 +379,81 @@ mod tests {
         assert_eq!(half::f16::from_bits(unorm16_to_fp16(0x8000)).to_f32(), 0.5);
     }
 
+    /// Every encoding: its name (WebGPU's GPUTextureFormat string; `bc1-rgb-unorm`, Vulkan's
+    /// BC1_RGB, has none there), its block, and whether that block compresses.
+    #[test]
+    fn names_and_blocks_are_the_formats() {
+        use Encoding::*;
+        let mut cases = vec![
+            (Rgba16Float, "rgba16float", (1, 1, 8)),
+            (Rgba32Float, "rgba32float", (1, 1, 16)),
+            (Bc4, "bc4-r-unorm", (4, 4, 8)),
+            (Bc5, "bc5-rg-unorm", (4, 4, 16)),
+            (Bc6h { signed: false }, "bc6h-rgb-ufloat", (4, 4, 16)),
+            (Bc6h { signed: true }, "bc6h-rgb-float", (4, 4, 16)),
+            (EacR11, "eac-r11unorm", (4, 4, 8)),
+            (EacRg11, "eac-rg11unorm", (4, 4, 16)),
+        ];
+        for srgb in [false, true] {
+            let s = |name: &str| if srgb { format!("{name}-srgb") } else { name.to_string() };
+            for (e, name, block) in [
+                (Rgba8 { srgb }, "rgba8unorm", (1, 1, 4)),
+                (Bgra8 { srgb }, "bgra8unorm", (1, 1, 4)),
+                (Bc1 { srgb, alpha: true }, "bc1-rgba-unorm", (4, 4, 8)),
+                (Bc1 { srgb, alpha: false }, "bc1-rgb-unorm", (4, 4, 8)),
+                (Bc2 { srgb }, "bc2-rgba-unorm", (4, 4, 16)),
+                (Bc3 { srgb }, "bc3-rgba-unorm", (4, 4, 16)),
+                (Bc7 { srgb }, "bc7-rgba-unorm", (4, 4, 16)),
+                (Etc2Rgb { srgb }, "etc2-rgb8unorm", (4, 4, 8)),
+                (Etc2RgbA1 { srgb }, "etc2-rgb8a1unorm", (4, 4, 8)),
+                (Etc2Rgba { srgb }, "etc2-rgba8unorm", (4, 4, 16)),
+                (Astc { width: 4, height: 4, srgb }, "astc-4x4-unorm", (4, 4, 16)),
+                (Astc { width: 10, height: 6, srgb }, "astc-10x6-unorm", (10, 6, 16)),
+                (Astc { width: 12, height: 12, srgb }, "astc-12x12-unorm", (12, 12, 16)),
+            ] {
+                cases.push((e, s(name).leak(), block));
+            }
+        }
+        for (e, name, block) in cases {
+            assert_eq!(e.name(), name, "{e:?}");
+            assert_eq!(e.block(), block, "{e:?}");
+            assert_eq!(e.is_compressed(), block.0 > 1, "{e:?}");
+        }
+    }
+
+    /// The plain encodings' bytes, texel by texel in order: rgba8 and bgra8 as their codes'
+    /// values (sRGB colour decoded, alpha linear), the float encodings as their little-endian
+    /// binary16 and binary32 values, bit for bit.
+    #[test]
+    fn plain_encodings_decode_their_bytes() {
+        let decode = |e: Encoding, data: &[u8], width: u32| {
+            let mut out = vec![[9.0; 4]];
+            e.decode_into(data, width, 1, &mut out);
+            assert_eq!(out[0], [9.0; 4], "{e:?}: appends");
+            out[1..].iter().map(|t| t.map(f32::to_bits)).collect::<Vec<_>>()
+        };
+        let bits = |t: &[[f32; 4]]| t.iter().map(|t| t.map(f32::to_bits)).collect::<Vec<_>>();
+        let codes = [0u8, 51, 255, 128, 7, 200, 13, 99];
+        let unorm = unorm8_to_f32;
+        for srgb in [false, true] {
+            let colour = |c: u8| if srgb { srgb8_to_linear(c) } else { unorm(c) };
+            let want =
+                [[colour(0), colour(51), colour(255), unorm(128)], [colour(7), colour(200), colour(13), unorm(99)]];
+            assert_eq!(decode(Encoding::Rgba8 { srgb }, &codes, 2), bits(&want), "rgba8 srgb {srgb}");
+            let bgra = [255u8, 51, 0, 128, 13, 200, 7, 99];
+            assert_eq!(decode(Encoding::Bgra8 { srgb }, &bgra, 2), bits(&want), "bgra8 srgb {srgb}");
+        }
+        // binary16 1, -2, 0.5, 65504 and 2^-24 (the least subnormal), -0, 0.099975586, 3.
+        let halves = [0x3c00u16, 0xc000, 0x3800, 0x7bff, 0x0001, 0x8000, 0x2e66, 0x4200];
+        let data: Vec<u8> = halves.iter().flat_map(|h| h.to_le_bytes()).collect();
+        let want = [[1.0, -2.0, 0.5, 65504.0], [2f32.powi(-24), -0.0, 0.099_975_586, 3.0]];
+        assert_eq!(decode(Encoding::Rgba16Float, &data, 2), bits(&want));
+        let floats = [1.5f32, -0.25, 3e38, 1e-40, f32::INFINITY, 7.0, -1e-3, 0.1];
+        let data: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let want = [[1.5, -0.25, 3e38, 1e-40], [f32::INFINITY, 7.0, -1e-3, 0.1]];
+        assert_eq!(decode(Encoding::Rgba32Float, &data, 2), bits(&want));
+    }
+
     #[test]
     fn sizes_count_partial_blocks() {
         assert_eq!(Encoding::Bc1 { srgb: false, alpha: true }.image_bytes(5, 5), 4 * 8);
