@@ -59,11 +59,11 @@ fn decode_tables(format: TextureFormat) -> [&'static [f32; 256]; 4] {
 /// Texels per segment of [`Decoded`].
 const SEG: usize = 32;
 #[cfg(target_arch = "x86_64")]
-/// Texels a slot of [`Decoded`] holds: its segment's and the next 8 where the row has them, so
-/// that every window of 8 texels starting in a segment lies in its slot.
-const SPAN: usize = SEG + 8;
+/// Texels a slot of [`Decoded`] holds: its segment's and the next 16 where the row has them, so
+/// that every window (of 8 or 16 texels) starting in a segment lies in its slot.
+const SPAN: usize = SEG + 16;
 #[cfg(target_arch = "x86_64")]
-/// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 160 KiB.
+/// Segments [`Decoded`] holds: 64 consecutive rows of 4 consecutive segments each, 192 KiB.
 const SLOTS: usize = 256;
 
 #[cfg(target_arch = "x86_64")]
@@ -104,11 +104,13 @@ pub(super) fn filter_taps(cube: &CubeMap, taps: &Taps, n: usize, out: &mut Color
         Faces::Eight(texels) => {
             let tables = decode_tables(cube.format);
             match level {
-                // SAFETY: the CPU has the level's features (`Level::available`); indices as above.
+                // SAFETY: the CPU has the level's features (`Level::available`); indices as above;
+                // `decoded` is this thread's, holding only values of its ids' texels and tables.
                 #[cfg(target_arch = "x86_64")]
-                Level::Avx512 => unsafe { x86::eight_avx512(texels, size, taps, n, &tables, out) },
-                // SAFETY: as above; `decoded` is this thread's, holding only values of its ids'
-                // texels and tables.
+                Level::Avx512 => DECODED.with_borrow_mut(|decoded| unsafe {
+                    x86::eight_avx512(texels, size, taps, n, &tables, (&mut **decoded, cube.id), out)
+                }),
+                // SAFETY: as above.
                 #[cfg(target_arch = "x86_64")]
                 Level::Avx2 => DECODED.with_borrow_mut(|decoded| unsafe {
                     x86::eight_avx2(texels, size, taps, n, &tables, (&mut **decoded, cube.id), out)

@@ -3,7 +3,7 @@
 
 use std::arch::x86_64::*;
 
-use super::{ColorLanes, Decoded, Taps, SEG, SLOTS, SPAN};
+use super::{ColorLanes, Decoded, Taps};
 
 /// The filter of one channel from its four taps' values, `lerp`'s operations in its order.
 macro_rules! filter {
@@ -15,10 +15,15 @@ macro_rules! filter {
     }};
 }
 
+#[path = "gather_rows.rs"]
+mod rows;
+use rows::{Keeper, Scratch};
+
 /// # Safety
 /// The CPU has AVX-512F; every `first[k] + {0, 1, size, size + 1}` indexes `texels`, and
 /// `row[k] * size + col[k] == first[k]` for every lane `inside`; `n` is a multiple of 16 and at
-/// most `MAX_LANES`.
+/// most `MAX_LANES`; `decoded` holds under `id` only values decoded from these texels by these
+/// tables.
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn eight_avx512(
     texels: &[[u8; 4]],
@@ -26,9 +31,12 @@ pub(super) unsafe fn eight_avx512(
     taps: &Taps,
     n: usize,
     tables: &[&[f32; 256]; 4],
+    (decoded, id): (&mut Decoded, u64),
     out: &mut ColorLanes,
 ) {
     let base = texels.as_ptr().cast::<i32>();
+    let decoded: *mut Decoded = decoded;
+    let (mut scratch, mut keeper) = (Scratch::uninit(), Keeper::new());
     let (one, row, byte) = (_mm512_set1_epi32(1), _mm512_set1_epi32(size as i32), _mm512_set1_epi32(0xff));
     // The storage as one image of six faces stacked: 6 * size rows of `size` texels.
     let rows = 6 * size as i32;
@@ -39,6 +47,26 @@ pub(super) unsafe fn eight_avx512(
         let inside = _mm512_test_epi32_mask(inside, inside);
         let (r, c) =
             (_mm512_loadu_si512(taps.row.as_ptr().add(k).cast()), _mm512_loadu_si512(taps.col.as_ptr().add(k).cast()));
+        if inside != 0 && size >= 16 {
+            // As in eight_avx2, with a window of 3 rows of 16 texels for 8 x 2 pixels.
+            let (rows_held, held) = match keeper.window.as_ref() {
+                Some(w) => w.holds16(r, c, inside),
+                None => (false, false),
+            };
+            if !held {
+                let rows = if rows_held {
+                    None
+                } else {
+                    Some((_mm512_mask_reduce_min_epi32(inside, r), _mm512_mask_reduce_max_epi32(inside, r)))
+                };
+                let cols = (_mm512_mask_reduce_min_epi32(inside, c), _mm512_mask_reduce_max_epi32(inside, c));
+                keeper.place((base, size, 16), rows, cols, tables, (decoded, id), &mut scratch);
+            }
+            if let Some(w) = keeper.window.as_ref() {
+                w.filter16(r, c, a, b, out, k);
+                continue;
+            }
+        }
         if inside != 0 && size >= 4 {
             // Under magnification the 16 lanes' taps (8 x 2 pixels) lie in a few texels: read
             // that window once, decode it once, and give each lane its taps by permutes, in
@@ -188,55 +216,8 @@ impl Window {
     }
 }
 
-/// The values of segment `seg` of row `r` of the stacked storage in `decoded`, decoded into it
-/// first where another is there: each channel's `SPAN` values (see [`Rows`]).
-///
-/// Raw pointers throughout: the windows keep pointers into `decoded` while other segments are
-/// found, and a slot is rewritten only for a row 64 rows away, which no window holding it spans.
-///
 /// # Safety
-/// AVX2; row `r` lies in the storage at `base`, and segment `seg` of it holds 8 texels or more;
-/// `decoded` points to a live [`Decoded`] as in [`eight_avx2`], which nothing else uses meanwhile.
-#[inline]
-#[target_feature(enable = "avx2")]
-unsafe fn segment(
-    base: *const i32,
-    size: usize,
-    r: usize,
-    seg: usize,
-    tables: &[&[f32; 256]; 4],
-    decoded: *mut Decoded,
-    id: u64,
-) -> *const f32 {
-    let slot = (r % 64) * 4 + seg % 4;
-    debug_assert!(slot < SLOTS && r < 6 * size);
-    let tag = (id, (r as u32) << 8 | seg as u32);
-    let held = std::ptr::addr_of_mut!((*decoded).values).cast::<[[f32; SPAN]; 4]>().add(slot).cast::<f32>();
-    let tags = std::ptr::addr_of_mut!((*decoded).tags).cast::<(u64, u32)>().add(slot);
-    if *tags != tag {
-        // The slot's texels, 8 at a time (the last 8 overlapping the one before where they are
-        // not a multiple of 8: the same values twice).
-        let len = SPAN.min(size - seg * SEG);
-        let row = base.add(r * size + seg * SEG);
-        let byte = _mm256_set1_epi32(0xff);
-        for j in (0..len).step_by(8) {
-            let j = j.min(len - 8);
-            debug_assert!(j + 8 <= len);
-            let t = _mm256_loadu_si256(row.add(j).cast());
-            for (c, table) in tables.iter().enumerate() {
-                let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
-                let v = _mm256_i32gather_ps::<4>(table.as_ptr(), code);
-                _mm256_storeu_ps(held.add(c * SPAN + j), v);
-            }
-        }
-        *tags = tag;
-    }
-    held
-}
-
-/// # Safety
-/// As [`eight_avx512`], with AVX2 and `n` a multiple of 8; `decoded` holds under `id` only
-/// values decoded from these texels by these tables.
+/// As [`eight_avx512`], with AVX2 and `n` a multiple of 8.
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn eight_avx2(
     texels: &[[u8; 4]],
@@ -250,15 +231,11 @@ pub(super) unsafe fn eight_avx2(
     let base = texels.as_ptr().cast::<i32>();
     let decoded: *mut Decoded = decoded;
     let (one, row, byte) = (_mm256_set1_epi32(1), _mm256_set1_epi32(size as i32), _mm256_set1_epi32(0xff));
-    let rows = 6 * size as i32;
-    // Values of windows not in a decoded segment, laid out as a segment's (each channel's first
-    // 8 written before they are read).
-    let mut scratch = std::mem::MaybeUninit::<[[[f32; SPAN]; 4]; 3]>::uninit();
+    let mut scratch = Scratch::uninit();
     // The last window placed, kept while the next lanes' taps lie in it: under magnification
     // neighbouring quads read the same few texels, so a window is found once for several
     // groups of 8 lanes.
-    let mut window: Option<Rows> = None;
-    let (mut back, mut last) = ([false; 2], [i32::MIN; 2]);
+    let mut keeper = Keeper::new();
     for k in (0..n).step_by(8) {
         // SAFETY (loads, gathers, stores): k + 8 <= n <= MAX_LANES, indices as the contract says.
         let (a, b) = (_mm256_loadu_ps(taps.a.as_ptr().add(k)), _mm256_loadu_ps(taps.b.as_ptr().add(k)));
@@ -266,66 +243,26 @@ pub(super) unsafe fn eight_avx2(
         let inside = _mm256_cmpgt_epi32(inside, _mm256_setzero_si256());
         if _mm256_movemask_epi8(inside) != 0 && size >= 8 {
             // Under magnification the 8 lanes (4 x 2 pixels) read a few texels, and the next
-            // lanes mostly the same ones: a window of 3 rows of 8 texels at (r0, c0), moved
-            // inside the storage, decoded once and kept while the lanes' taps lie in it (first
-            // taps in rows r0..=r0 + 1, columns c0..=c0 + 6); each lane's taps are permutes of
-            // its rows. That replaces four gathers of texels and a gather of values per tap and
-            // channel (each about 10 cycles on Zen 3). Lanes not inside are left out of the
-            // window's bounds; the caller replaces their values.
+            // lanes mostly the same ones: a window of 3 rows of 8 texels (`rows::Rows`), kept
+            // while the lanes' first taps lie in its rows r0..=r0 + 1 and columns c0..=c0 + 6;
+            // each lane's taps are permutes of its rows. That replaces four gathers of texels
+            // and a gather of values per tap and channel (each about 10 cycles on Zen 3). Lanes
+            // not inside are left out of the window's bounds; the caller replaces their values.
             let (r, c) = (
                 _mm256_loadu_si256(taps.row.as_ptr().add(k).cast()),
                 _mm256_loadu_si256(taps.col.as_ptr().add(k).cast()),
             );
             // Most groups' taps lie in the window kept: tested lane-wise, with no reductions.
-            let (mut rows_held, mut held) = (false, false);
-            if let Some(w) = window.as_ref() {
-                (rows_held, held) = w.holds(r, c, inside);
-            }
+            let (rows_held, held) = match keeper.window.as_ref() {
+                Some(w) => w.holds8(r, c, inside),
+                None => (false, false),
+            };
             if !held {
-                let (cmin, cmax) = span(c, inside);
-                let (rmin, rmax) = if rows_held {
-                    let w = window.as_ref().unwrap_unchecked();
-                    (w.r0, w.r0 + 1)
-                } else {
-                    span(r, inside)
-                };
-                // Which way the lanes move through the face, from where they were at the last
-                // window placed (a face's rows and columns may run against the screen's); kept
-                // while they stand.
-                let at = [rmin + rmax, cmin + cmax];
-                let moved = if rows_held { 1 } else { 0 };
-                for ((back, now), then) in back.iter_mut().zip(at).zip(last).skip(moved) {
-                    *back = if now == then { *back } else { now < then };
-                }
-                if !rows_held {
-                    last[0] = at[0];
-                }
-                last[1] = at[1];
-                // Placed with room on the side the lanes move to.
-                let c0 = (if back[1] { cmax - 6 } else { cmin }).clamp(0, size as i32 - 8);
-                let cols_fit = |c0: i32| cmin >= c0 && cmax - c0 <= 6;
-                // The lanes left the window sideways only: slid along the rows it has, where
-                // they hold the lanes' columns (no lookups).
-                let slid = match window.as_mut() {
-                    Some(w) if rows_held => w.slide(c0, cols_fit),
-                    _ => false,
-                };
-                if !slid {
-                    let r0 = (if back[0] { rmax - 1 } else { rmin }).clamp(0, rows - 3);
-                    let fits = rmin >= r0 && rmax - r0 <= 1;
-                    // From the decoded segments when the lanes' columns lie in one of 8 texels
-                    // or more (the window moved inside it), else decoded here.
-                    window = match in_segment(size, c0, cmin) {
-                        Some((c0, seg)) if fits && cols_fit(c0) => {
-                            Some(Rows::decoded(base, size, r0, c0, seg, tables, decoded, id))
-                        }
-                        _ if fits && cols_fit(c0) => Some(Rows::read(base, size, r0, c0, tables, scratch.as_mut_ptr())),
-                        _ => None,
-                    };
-                }
+                let rows = if rows_held { None } else { Some(span(r, inside)) };
+                keeper.place((base, size, 8), rows, span(c, inside), tables, (decoded, id), &mut scratch);
             }
-            if let Some(w) = window.as_ref() {
-                w.filter(r, c, a, b, out, k);
+            if let Some(w) = keeper.window.as_ref() {
+                w.filter8(r, c, a, b, out, k);
                 continue;
             }
         }
@@ -343,16 +280,6 @@ pub(super) unsafe fn eight_avx2(
             _mm256_storeu_ps(out[c].as_mut_ptr().add(k), value);
         }
     }
-}
-
-/// The column of a window of 8 texels at `c0` moved inside the slot of column `cmin`'s segment,
-/// and that segment, when the slot has 8 texels or more (the caller checks that the window holds
-/// the lanes' taps).
-#[inline(always)]
-fn in_segment(size: usize, c0: i32, cmin: i32) -> Option<(i32, usize)> {
-    let seg = cmin as usize / SEG;
-    let (start, len) = ((seg * SEG) as i32, SPAN.min(size - seg * SEG) as i32);
-    (len >= 8).then(|| (c0.clamp(start, start + len - 8), seg))
 }
 
 /// The least and greatest of the lanes of `x` where `mask` is set (at least one).
@@ -375,133 +302,6 @@ unsafe fn span(x: __m256i, mask: __m256i) -> (i32, i32) {
         _mm256_max_epi32(high, _mm256_shuffle_epi32::<0b1011_0001>(high)),
     );
     (_mm256_cvtsi256_si32(low), _mm256_cvtsi256_si32(high))
-}
-
-/// A window of three rows of 8 texels of the stacked storage from row `r0`, column `c0`,
-/// decoded: each row's values are a slot's (each channel's `SPAN` values in turn), in
-/// [`Decoded`] or in the kernel's scratch rows, whose columns `start..end` it holds; the window
-/// is its 8 values from `c0`. Left in memory: the filter's permutes load them, where 12 vectors
-/// held in registers spilled.
-struct Rows {
-    r0: i32,
-    c0: i32,
-    /// The rows' values, each at its column `start`.
-    row: [*const f32; 3],
-    start: i32,
-    end: i32,
-}
-
-impl Rows {
-    /// Rows `r0..r0 + 3`, columns `c0..c0 + 8` decoded into `scratch`.
-    ///
-    /// # Safety
-    /// AVX2; rows `r0..r0 + 3` and columns `c0..c0 + 8` lie in the storage at `base`; the window
-    /// is dropped before `scratch` is written again.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn read(
-        base: *const i32,
-        size: usize,
-        r0: i32,
-        c0: i32,
-        tables: &[&[f32; 256]; 4],
-        scratch: *mut [[[f32; SPAN]; 4]; 3],
-    ) -> Self {
-        debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && c0 >= 0 && c0 as usize + 8 <= size);
-        let origin = base.add(r0 as usize * size + c0 as usize);
-        let byte = _mm256_set1_epi32(0xff);
-        let values = scratch.cast::<f32>();
-        for i in 0..3 {
-            let t = _mm256_loadu_si256(origin.add(i * size).cast());
-            for (c, table) in tables.iter().enumerate() {
-                let code = _mm256_and_si256(_mm256_srl_epi32(t, _mm_cvtsi32_si128(8 * c as i32)), byte);
-                _mm256_storeu_ps(values.add((4 * i + c) * SPAN), _mm256_i32gather_ps::<4>(table.as_ptr(), code));
-            }
-        }
-        let row = [values.cast_const(), values.add(4 * SPAN).cast_const(), values.add(8 * SPAN).cast_const()];
-        Self { r0, c0, row, start: c0, end: c0 + 8 }
-    }
-
-    /// Rows `r0..r0 + 3` of segment `seg` from `decoded`, the window at column `c0` in it.
-    ///
-    /// # Safety
-    /// As [`read`](Self::read); columns `c0..c0 + 8` lie in segment `seg`, of 8 texels or
-    /// more; `decoded` as in [`segment`], the window dropped before a slot it reads is
-    /// rewritten.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn decoded(
-        base: *const i32,
-        size: usize,
-        r0: i32,
-        c0: i32,
-        seg: usize,
-        tables: &[&[f32; 256]; 4],
-        decoded: *mut Decoded,
-        id: u64,
-    ) -> Self {
-        let (start, end) = ((seg * SEG) as i32, (seg * SEG + SPAN.min(size - seg * SEG)) as i32);
-        debug_assert!(r0 >= 0 && r0 as usize + 3 <= 6 * size && start <= c0 && c0 + 8 <= end);
-        let r = r0 as usize;
-        let row = [
-            segment(base, size, r, seg, tables, decoded, id),
-            segment(base, size, r + 1, seg, tables, decoded, id),
-            segment(base, size, r + 2, seg, tables, decoded, id),
-        ];
-        Self { r0, c0, row, start, end }
-    }
-
-    /// Moves the window to column `c0` clamped inside its rows' columns, if the lanes' columns
-    /// `fit` there; whether it moved.
-    #[inline(always)]
-    fn slide(&mut self, c0: i32, fit: impl Fn(i32) -> bool) -> bool {
-        let c0 = c0.clamp(self.start, self.end - 8);
-        let moved = fit(c0);
-        if moved {
-            self.c0 = c0;
-        }
-        moved
-    }
-
-    /// Whether every lane of `inside` has its first tap at rows `r0..=r0 + 1`, and whether also
-    /// at columns `c0..=c0 + 6` (so all four taps in the window): `0 <= r - r0 <= 1` and
-    /// `0 <= c - c0 <= 6` as unsigned comparisons.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn holds(&self, r: __m256i, c: __m256i, inside: __m256i) -> (bool, bool) {
-        let dr = _mm256_sub_epi32(r, _mm256_set1_epi32(self.r0));
-        let dc = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
-        let rows = _mm256_cmpeq_epi32(_mm256_min_epu32(dr, _mm256_set1_epi32(1)), dr);
-        let cols = _mm256_cmpeq_epi32(_mm256_min_epu32(dc, _mm256_set1_epi32(6)), dc);
-        let rows_held = _mm256_testc_si256(rows, inside) != 0;
-        (rows_held, rows_held && _mm256_testc_si256(cols, inside) != 0)
-    }
-
-    /// Each channel filtered at the taps of lanes with first taps at rows `r`, columns `c`
-    /// (every inside lane's taps in the window), into lanes `k..k + 8` of `out`.
-    ///
-    /// # Safety
-    /// AVX2; the rows' values are live.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn filter(&self, r: __m256i, c: __m256i, a: __m256, b: __m256, out: &mut ColorLanes, k: usize) {
-        // A lane's first tap is in the window's row 0 or 1 (its second row's taps in 1 or 2):
-        // both rows permuted, the right one blended in. Permutes read a column's low 3 bits.
-        let col = _mm256_sub_epi32(c, _mm256_set1_epi32(self.c0));
-        let next = _mm256_add_epi32(col, _mm256_set1_epi32(1));
-        let lower = _mm256_castsi256_ps(_mm256_cmpeq_epi32(r, _mm256_set1_epi32(self.r0 + 1)));
-        let at = (self.c0 - self.start) as usize;
-        for (ch, out) in out.iter_mut().enumerate() {
-            let [row0, row1, row2] = self.row.map(|p| _mm256_loadu_ps(p.add(ch * SPAN + at)));
-            let pick = |top: __m256, bottom: __m256, at: __m256i| {
-                _mm256_blendv_ps(_mm256_permutevar8x32_ps(top, at), _mm256_permutevar8x32_ps(bottom, at), lower)
-            };
-            let v = [pick(row0, row1, col), pick(row0, row1, next), pick(row1, row2, col), pick(row1, row2, next)];
-            let value = filter!(_mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, v, a, b);
-            _mm256_storeu_ps(out.as_mut_ptr().add(k), value);
-        }
-    }
 }
 
 /// # Safety

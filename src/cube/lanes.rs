@@ -200,9 +200,10 @@ mod tests {
             seed ^= seed << 5;
             (seed >> 8) as f32 / 16_777_216.0
         };
-        // (9, 39, 40 and 73: rows of one segment of 9 texels, a last slot of 7 (too short for a
-        // window) and of exactly 8, and slots reaching into the next segment.)
-        for size in [4u32, 5, 8, 9, 32, 39, 40, 73] {
+        // (9, 39, 40, 48 and 73: rows of one segment of 9 texels, a last slot of 7 (too short for
+        // a window) and of exactly 8 or 16 (AVX2's and AVX-512's windows), and slots reaching into
+        // the next segment.)
+        for size in [4u32, 5, 8, 9, 32, 39, 40, 48, 73] {
             for format in [TextureFormat::Rgba8UnormSrgb, TextureFormat::Rgba8Unorm] {
                 let cube = CubeMap::try_from_fn(size, format, |f, x, y| {
                     let h = (f.index() as u32 * 7919 + x * 104_729 + y * 1_299_709) % 251;
