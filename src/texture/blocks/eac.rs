@@ -80,6 +80,74 @@ mod tests {
         assert_eq!(r11(&[0, 0xf0, 0x6d, 0xb6, 0xdb, 0x6d, 0xb6, 0xdb]), [0; 16]);
     }
 
+    /// §21.3's value is ETC2's alpha (§21.2, the same modifier table) at eight times the precision:
+    /// with a multiplier of 1 or more, an unclamped 8-bit alpha `u = base + modifier * multiplier`
+    /// is `8u + 4` in 11 bits, and both clamp to their range. texture2ddecoder's ETC2 alpha
+    /// decoder is the reference: every table entry at every pixel, then random blocks.
+    #[test]
+    fn values_are_etc2_alpha_at_eleven_bits() {
+        let check = |alpha_block: [u8; 8]| {
+            let mut block = [0u8; 16];
+            block[..8].copy_from_slice(&alpha_block);
+            let mut px = [0u32; 16];
+            texture2ddecoder::decode_etc2_rgba8_block(&block, &mut px);
+            let alpha = px.map(|p| (p >> 24) as i32);
+            let from_r11 = r11(&alpha_block).map(|v| ((i32::from(v) - 4).div_euclid(8)).clamp(0, 255));
+            assert_eq!(from_r11, alpha, "{alpha_block:02x?}");
+        };
+        for table in 0..16u8 {
+            for index in 0..8u64 {
+                // Every pixel with this index: 16 copies of 3 bits.
+                let indices = (0..16).fold(0u64, |bits, _| bits << 3 | index);
+                let mut block = [128, 0x10 | table, 0, 0, 0, 0, 0, 0];
+                block[2..].copy_from_slice(&indices.to_be_bytes()[2..]);
+                check(block);
+            }
+        }
+        let mut seed = 0x1234_5678u64;
+        for _ in 0..2000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let mut block = seed.to_be_bytes();
+            if block[1] >> 4 == 0 {
+                // Multiplier 1: ETC2 alpha keeps the base for 0, R11 scales the modifier by 1/8.
+                block[1] |= 0x10;
+            }
+            check(block);
+        }
+    }
+
+    /// §21.4: a signed block is an unsigned one whose base is 128 higher, less 1028 (no `+ 4`),
+    /// clamped to [-1023, 1023] instead; a base of -128 is read as -127.
+    #[cfg(feature = "backend")]
+    #[test]
+    fn signed_values_follow_the_unsigned_ones() {
+        use super::s11;
+        let mut seed = 0x0bad_cafe_u64;
+        for k in 0..4000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let mut signed = seed.to_be_bytes();
+            if k % 50 == 0 {
+                signed[0] = 0x80;
+            }
+            let base = (signed[0] as i8).max(-127);
+            let mut unsigned = signed;
+            unsigned[0] = (i16::from(base) + 128) as u8;
+            let (s, u) = (s11(&signed), r11(&unsigned));
+            for (&s, &u) in s.iter().zip(&u) {
+                let (s, u) = (i32::from(s), i32::from(u));
+                match u {
+                    2047 => assert!(s >= 1019, "{signed:02x?}: {s} {u}"),
+                    0 => assert_eq!(s, -1023, "{signed:02x?}"),
+                    _ => assert_eq!(s, (u - 1028).clamp(-1023, 1023), "{signed:02x?}"),
+                }
+            }
+        }
+    }
+
     #[test]
     fn pixels_run_down_the_columns() {
         // Only pixel b (the second index, x 0 y 1) has index 4 (+2); the rest index 0 (-3).
