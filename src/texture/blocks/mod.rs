@@ -454,6 +454,93 @@ mod tests {
         assert_eq!(decode(Encoding::Rgba32Float, &data, 2), bits(&want));
     }
 
+    fn random_bytes(n: usize, seed: &mut u64) -> Vec<u8> {
+        (0..n)
+            .map(|_| {
+                *seed ^= *seed << 13;
+                *seed ^= *seed >> 7;
+                *seed ^= *seed << 17;
+                (*seed >> 32) as u8
+            })
+            .collect()
+    }
+
+    /// An image with partial blocks at its right and bottom edges is its blocks' texels, each
+    /// block decoded alone, cropped to the image.
+    #[test]
+    fn partial_blocks_are_cropped() {
+        let mut seed = 0x5eed_0001u64;
+        for e in [
+            Encoding::Bc1 { srgb: false, alpha: true },
+            Encoding::Bc7 { srgb: true },
+            Encoding::EacR11,
+            Encoding::Astc { width: 6, height: 5, srgb: false },
+        ] {
+            let (bw, bh, bytes) = e.block();
+            for (w, h) in [(5u32, 3u32), (1, 1), (2 * bw + 1, bh + 2), (bw, 2 * bh - 1)] {
+                let (cols, rows) = (w.div_ceil(bw), h.div_ceil(bh));
+                let data = random_bytes((cols * rows * bytes) as usize, &mut seed);
+                let mut got = Vec::new();
+                e.decode_into(&data, w, h, &mut got);
+                assert_eq!(got.len(), (w * h) as usize, "{e:?} {w}x{h}");
+                for (k, block) in data.chunks_exact(bytes as usize).enumerate() {
+                    let mut texels = Vec::new();
+                    e.decode_into(block, bw, bh, &mut texels);
+                    let (x0, y0) = ((k as u32 % cols) * bw, (k as u32 / cols) * bh);
+                    for (i, t) in texels.iter().enumerate() {
+                        let (x, y) = (x0 + i as u32 % bw, y0 + i as u32 / bw);
+                        if x < w && y < h {
+                            assert_eq!(got[(y * w + x) as usize].map(f32::to_bits), t.map(f32::to_bits), "{e:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// ETC2 RGB8 A1: a transparent punch-through texel is (0, 0, 0, 0) (OpenGL ES 3.0 §C.1.5),
+    /// every other texel texture2ddecoder's codes; an ETC2 RGBA8 texel of alpha 0 keeps its
+    /// colour, and ETC2 RGB8 is opaque.
+    #[test]
+    fn punch_through_alpha_zeroes_only_its_texels() {
+        let mut seed = 0x5eed_0002u64;
+        let mut transparent = 0;
+        for _ in 0..500 {
+            let block = random_bytes(16, &mut seed);
+            for e in [
+                Encoding::Etc2RgbA1 { srgb: false },
+                Encoding::Etc2Rgba { srgb: false },
+                Encoding::Etc2Rgb { srgb: false },
+            ] {
+                let data = if matches!(e, Encoding::Etc2Rgba { .. }) { &block[..] } else { &block[..8] };
+                let mut px = [0u32; 16];
+                match e {
+                    Encoding::Etc2RgbA1 { .. } => texture2ddecoder::decode_etc2_rgba1_block(data, &mut px),
+                    Encoding::Etc2Rgba { .. } => texture2ddecoder::decode_etc2_rgba8_block(data, &mut px),
+                    _ => texture2ddecoder::decode_etc2_rgb_block(data, &mut px),
+                }
+                let mut got = Vec::new();
+                e.decode_into(data, 4, 4, &mut got);
+                for (t, p) in got.iter().zip(px) {
+                    let [b, g, r, a] = p.to_le_bytes();
+                    let want = if matches!(e, Encoding::Etc2RgbA1 { .. }) && a == 0 {
+                        transparent += 1;
+                        [0.0; 4]
+                    } else {
+                        [r, g, b, a].map(unorm8_to_f32)
+                    };
+                    assert_eq!(*t, want, "{e:?} {block:02x?}");
+                    if matches!(e, Encoding::Etc2Rgb { .. }) {
+                        assert_eq!(t[3], 1.0);
+                    }
+                }
+            }
+        }
+        // Random blocks: about half have the punch-through flag, a quarter of whose indices are
+        // transparent in the individual and differential modes.
+        assert!(transparent > 500, "{transparent}");
+    }
+
     #[test]
     fn sizes_count_partial_blocks() {
         assert_eq!(Encoding::Bc1 { srgb: false, alpha: true }.image_bytes(5, 5), 4 * 8);
