@@ -80,6 +80,16 @@ mod tests {
         assert_eq!(r11(&[0, 0xf0, 0x6d, 0xb6, 0xdb, 0x6d, 0xb6, 0xdb]), [0; 16]);
     }
 
+    /// `n` blocks of random bytes (xorshift64 from `seed`).
+    fn random_blocks(mut seed: u64, n: usize) -> impl Iterator<Item = [u8; 8]> {
+        (0..n).map(move |_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed.to_be_bytes()
+        })
+    }
+
     /// §21.3's value is ETC2's alpha (§21.2, the same modifier table) at eight times the precision:
     /// with a multiplier of 1 or more, an unclamped 8-bit alpha `u = base + modifier * multiplier`
     /// is `8u + 4` in 11 bits, and both clamp to their range. texture2ddecoder's ETC2 alpha
@@ -104,12 +114,7 @@ mod tests {
                 check(block);
             }
         }
-        let mut seed = 0x1234_5678u64;
-        for _ in 0..2000 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let mut block = seed.to_be_bytes();
+        for mut block in random_blocks(0x1234_5678, 2000) {
             if block[1] >> 4 == 0 {
                 // Multiplier 1: ETC2 alpha keeps the base for 0, R11 scales the modifier by 1/8.
                 block[1] |= 0x10;
@@ -124,12 +129,7 @@ mod tests {
     #[test]
     fn signed_values_follow_the_unsigned_ones() {
         use super::s11;
-        let mut seed = 0x0bad_cafe_u64;
-        for k in 0..4000 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let mut signed = seed.to_be_bytes();
+        for (k, mut signed) in random_blocks(0x0bad_cafe, 4000).enumerate() {
             if k % 50 == 0 {
                 signed[0] = 0x80;
             }
