@@ -244,3 +244,64 @@ fn astc_srgb_matches_astcenc_8_bit_codes() {
         );
     }
 }
+
+/// astcenc's error colour in the forms its -dl EXR writes: NaN for an illegal block or an HDR void
+/// extent, magenta of 0xFF00 / 65536 = 0.99609375 for the texels of an HDR endpoint mode's
+/// partition. Its -ds PNG writes both as (255, 0, 255, 255).
+fn astcenc_error(p: [f32; 4]) -> bool {
+    p.iter().all(|c| c.is_nan()) || p == [0.996_093_75, 0.0, 0.996_093_75, 0.996_093_75]
+}
+
+/// ASTC over random blocks (gen.py: every block mode, partition count and endpoint-mode mix, HDR
+/// endpoint modes, non-zero unallocated bits, illegal blocks, constant-colour void extents), LDR
+/// linear: every texel astcenc decodes equals skyrast's FP16 value bit for bit, and every texel it
+/// decodes to its error colour is skyrast's, opaque magenta (1, 0, 1, 1) (Khronos Data Format 1.3
+/// §23.24, the standard error colour).
+#[test]
+fn astc_random_blocks_match_astcenc_linear() {
+    for fp in ["4x4", "5x4", "6x6", "8x5", "12x12"] {
+        let (bw, bh, w, h, blocks) = astc_file(&format!("astc_random_{fp}.astc"));
+        let got = decode(Encoding::Astc { width: bw, height: bh, srgb: false }, &blocks, w, h);
+        let want =
+            skyrast::image::open(dir().join(format!("astc_random_{fp}_l.exr"))).expect("astcenc's EXR").to_rgba32f();
+        let (mut errors, mut bad) = (0, Vec::new());
+        for (k, (g, p)) in got.iter().zip(want.pixels()).enumerate() {
+            let p = p.0;
+            if astcenc_error(p) {
+                errors += 1;
+                if *g != [1.0, 0.0, 1.0, 1.0] {
+                    bad.push((k, *g, p));
+                }
+            } else if g.map(f32::to_bits) != p.map(f32::to_bits) {
+                bad.push((k, *g, p));
+            }
+        }
+        assert!(
+            bad.is_empty(),
+            "{fp}: {} texels differ from astcenc, first (texel, skyrast, astcenc) {:?}",
+            bad.len(),
+            &bad[..bad.len().min(4)]
+        );
+        eprintln!("{fp}: {} texels, {errors} error", got.len());
+    }
+}
+
+/// The same random blocks in the sRGB profile: every 8-bit code equals astcenc's PNG, error texels
+/// (255, 0, 255, 255) included.
+#[test]
+fn astc_random_blocks_match_astcenc_srgb() {
+    for fp in ["4x4", "5x4", "6x6", "8x5", "12x12"] {
+        let (bw, bh, w, h, blocks) = astc_file(&format!("astc_random_{fp}.astc"));
+        let enc = Encoding::Astc { width: bw, height: bh, srgb: true };
+        let got = codes(enc, &decode(enc, &blocks, w, h));
+        let want =
+            skyrast::image::open(dir().join(format!("astc_random_{fp}_s.png"))).expect("astcenc's PNG").to_rgba8();
+        let bad: Vec<_> = got.iter().zip(want.pixels()).enumerate().filter(|(_, (g, p))| **g != p.0).collect();
+        assert!(
+            bad.is_empty(),
+            "{fp}: {} texels differ from astcenc, first (texel, (skyrast, astcenc)) {:?}",
+            bad.len(),
+            &bad[..bad.len().min(4)]
+        );
+    }
+}

@@ -9,7 +9,8 @@ output is committed, the tools are not):
   wrapper encodes of it (pip install etcpak==0.9.15) -> etc.json (see below why not decoded values).
 - ASTC LDR: an image compressed and decompressed by Debian's astcenc 4.2.0 (apt-get install
   astcenc): astc_<w>x<h>_<profile>.astc, with -dl to OpenEXR (linear: FP16 values) and -ds to PNG
-  (sRGB: 8-bit codes).
+  (sRGB: 8-bit codes); and random blocks of five footprints that astcenc decodes, in both profiles:
+  astc_random_<w>x<h>.astc, _l.exr, _s.png (see below).
 """
 import json, os, random, struct, subprocess, io
 from PIL import Image
@@ -83,3 +84,64 @@ for fp in ["4x4", "6x5", "8x8", "12x12"]:
         base = os.path.join(HERE, f"astc_{fp}_{prof}")
         subprocess.run(["astcenc", f"-c{prof}", src, base + ".astc", fp, "-medium", "-silent"], check=True)
         subprocess.run(["astcenc", f"-d{prof}", base + ".astc", base + "." + ext, "-silent"], check=True)
+
+# ASTC over random blocks, which reach what an encoder's choices do not: every block mode, partition
+# count and endpoint-mode mix, HDR endpoint modes (the error colour in the LDR profile, on their own
+# partitions), unallocated colour bits that are not zero, and illegal encodings. Per footprint,
+# random blocks that astcenc 4.2.0 decodes to something other than the error colour in at least one
+# texel (VALID of them) and ILLEGAL that it decodes to the error colour whole, then constant-colour
+# void-extent blocks: LDR ones with all-ones extents (the only ones every LDR decoder must agree on:
+# §23.25 lets an LDR decoder leave extents unchecked) and HDR ones, the error colour in the LDR
+# profile. astcenc's -dl EXR and -ds PNG of them are the references.
+rng2 = random.Random(20261225)
+VALID, ILLEGAL, VOID_LDR, VOID_HDR = 128, 16, 8, 4
+
+
+def astc_header(bw, bh, nx, ny):
+    return bytes([0x13, 0xAB, 0xA1, 0x5C, bw, bh, 1]) + (nx * bw).to_bytes(3, "little") + \
+        (ny * bh).to_bytes(3, "little") + (1).to_bytes(3, "little")
+
+
+def void_extent(hdr, rgba):
+    low = 0x1FC | (hdr << 9) | (3 << 10) | (0x1FFF << 12) | (0x1FFF << 25) | (0x1FFF << 38) | (0x1FFF << 51)
+    return low.to_bytes(8, "little") + b"".join(c.to_bytes(2, "little") for c in rgba)
+
+
+for bw, bh in [(4, 4), (5, 4), (6, 6), (8, 5), (12, 12)]:
+    fp = f"{bw}x{bh}"
+    probe = os.path.join(HERE, f"probe_{fp}")
+    # Random void-extent blocks are left out: their extents are random, and an LDR decoder may or
+    # may not check them.
+    cands = []
+    while len(cands) < 4096:
+        b = bytes(rng2.randrange(256) for _ in range(16))
+        if (b[0] | (b[1] & 1) << 8) != 0x1FC:
+            cands.append(b)
+    with open(probe + ".astc", "wb") as f:
+        f.write(astc_header(bw, bh, 64, 64) + b"".join(cands))
+    subprocess.run(["astcenc", "-dl", probe + ".astc", probe + ".png", "-silent"], check=True)
+    px = Image.open(probe + ".png").convert("RGBA").load()
+    valid, illegal = [], []
+    for k, b in enumerate(cands):
+        bx, by = k % 64, k // 64
+        texels = [px[bx * bw + i, by * bh + j] for j in range(bh) for i in range(bw)]
+        # The error colour in astcenc's PNG: (255, 0, 255, 255) for an illegal block, (254, 0, 254,
+        # 254) for an HDR endpoint mode's partition. A block with no other texel is not kept as
+        # valid: a partition of an LDR mode beside an HDR one is what an LDR decoder must get right.
+        if all(t == (255, 0, 255, 255) for t in texels):
+            illegal.append(b)
+        elif any(t not in [(255, 0, 255, 255), (254, 0, 254, 254)] for t in texels):
+            valid.append(b)
+    os.remove(probe + ".astc")
+    os.remove(probe + ".png")
+    corners = [0, 0xFFFF, 0x8000, 0x00FF]
+    voids = [void_extent(0, [rng2.choice(corners) if rng2.random() < 0.3 else rng2.randrange(65536)
+                             for _ in range(4)]) for _ in range(VOID_LDR)]
+    voids += [void_extent(1, [rng2.randrange(0x3C00) for _ in range(4)]) for _ in range(VOID_HDR)]
+    blocks = valid[:VALID] + illegal[:ILLEGAL] + voids
+    assert len(blocks) == 156, (fp, len(valid), len(illegal))
+    base = os.path.join(HERE, f"astc_random_{fp}")
+    with open(base + ".astc", "wb") as f:
+        f.write(astc_header(bw, bh, 12, 13) + b"".join(blocks))
+    subprocess.run(["astcenc", "-dl", base + ".astc", base + "_l.exr", "-silent"], check=True)
+    subprocess.run(["astcenc", "-ds", base + ".astc", base + "_s.png", "-silent"], check=True)

@@ -152,6 +152,12 @@ pub(super) fn compute_endpoints(color_values: &mut &[u8], endpoint_mods: u32) ->
 
         _ => {
             // unsupported HDR modes
+            // skyrast: in the LDR profile an HDR mode (2, 3, 7, 11, 14, 15) is the error colour for
+            // its own partition's texels (Khronos Data Format 1.3 §23.24, Illegal Encodings), but
+            // its values still take their place in the sequence, ahead of the next partition's.
+            // Upstream consumed none, so every later partition read its neighbour's values.
+            let n = ((endpoint_mods >> 2) + 1) as usize * 2;
+            *color_values = &color_values[n..];
             ep1 = [0xFF, 0, 0xFF, 0xFF];
             ep2 = [0xFF, 0, 0xFF, 0xFF];
         }

@@ -429,6 +429,12 @@ pub(super) fn decode_color_values(data: u128, n_values: u32, n_bits_for_color_da
         ENCODING_SEQ.0[0..ENCODING_SEQ.1].partition_point(|v| v.get_bit_length(n_values) <= n_bits_for_color_data);
     let encoding = ENCODING_SEQ.0[encoding_i - 1];
 
+    // skyrast: the sequence's bits end at its length, not at the colour data's end. Bits between
+    // the two are unallocated and "can have any value" (Khronos Data Format 1.3 §23.22, Data Size
+    // Determination), while a last trit or quint block reads the bits past the sequence as 0
+    // (§23.12). Upstream read the unallocated bits into the last block's packed trits or quints.
+    let data = data & ((1u128 << encoding.get_bit_length(n_values)) - 1);
+
     // We now have enough to decode our integer sequence.
     let mut color_stream = InputBitStream::new(data);
     match encoding.encoding {

@@ -12,6 +12,8 @@ mod block_mode;
 mod endpoints;
 mod ise;
 mod partition;
+#[cfg(test)]
+mod tests;
 
 use block_mode::*;
 use endpoints::*;
