@@ -305,3 +305,33 @@ fn astc_random_blocks_match_astcenc_srgb() {
         );
     }
 }
+
+/// Every block mode (§23.10) once a footprint, the rest of each block random, in the sRGB profile:
+/// each mode's grid, weight range, dual plane, reserved encodings, and the illegal encodings of
+/// §23.24 (a grid larger than the footprint, over 64 weights, weight bits outside 24..=96), every
+/// code equal to astcenc's PNG.
+#[test]
+fn astc_every_block_mode_matches_astcenc() {
+    for fp in ["4x4", "6x5", "12x12"] {
+        let (bw, bh, w, h, blocks) = astc_file(&format!("astc_modes_{fp}.astc"));
+        let enc = Encoding::Astc { width: bw, height: bh, srgb: true };
+        let got = codes(enc, &decode(enc, &blocks, w, h));
+        let want =
+            skyrast::image::open(dir().join(format!("astc_modes_{fp}_s.png"))).expect("astcenc's PNG").to_rgba8();
+        let bad: Vec<_> = got.iter().zip(want.pixels()).enumerate().filter(|(_, (g, p))| **g != p.0).collect();
+        assert!(
+            bad.is_empty(),
+            "{fp}: {} texels differ from astcenc, first (texel, (skyrast, astcenc)) {:?}",
+            bad.len(),
+            &bad[..bad.len().min(4)]
+        );
+        let legal = (0..blocks.len() / 16)
+            .filter(|&k| {
+                let (bx, by) = (k as u32 % (w / u32::from(bw)), k as u32 / (w / u32::from(bw)));
+                let t = |i: u32, j: u32| want.get_pixel(bx * u32::from(bw) + i, by * u32::from(bh) + j).0;
+                (0..u32::from(bh)).any(|j| (0..u32::from(bw)).any(|i| t(i, j) != [255, 0, 255, 255]))
+            })
+            .count();
+        eprintln!("{fp}: {legal} of {} blocks legal", blocks.len() / 16);
+    }
+}

@@ -145,3 +145,26 @@ for bw, bh in [(4, 4), (5, 4), (6, 6), (8, 5), (12, 12)]:
         f.write(astc_header(bw, bh, 12, 13) + b"".join(blocks))
     subprocess.run(["astcenc", "-dl", base + ".astc", base + "_l.exr", "-silent"], check=True)
     subprocess.run(["astcenc", "-ds", base + ".astc", base + "_s.png", "-silent"], check=True)
+
+# Every 11-bit block mode (§23.10) once per footprint, the other 117 bits random, three blocks in
+# four single-partition of endpoint mode 0: the block mode's grid, range, dual plane and reserved
+# encodings, the grid-against-footprint check and the weight-count and weight-bit limits (§23.24),
+# each decoded by astcenc in the sRGB profile (PNG: exact codes, and compact, most modes being
+# illegal).
+for bw, bh in [(4, 4), (6, 5), (12, 12)]:
+    blocks = []
+    for mode in range(2048):
+        rest = rng2.getrandbits(117)
+        if mode % 4 != 3:
+            rest &= ~0x3F  # bits 11-12: one partition; 13-16: CEM 0 (two values, so legal weights fit)
+        if mode & 0x1FF == 0x1FC:
+            # A void extent's mode: a constant-colour block of its dynamic range (bit 9), reserved
+            # bits and extents all ones (see above why).
+            rgba = [rng2.randrange(65536) if mode & 0x200 == 0 else rng2.randrange(0x3C00) for _ in range(4)]
+            blocks.append(void_extent(mode >> 9 & 1, rgba))
+            continue
+        blocks.append((mode | rest << 11).to_bytes(16, "little"))
+    base = os.path.join(HERE, f"astc_modes_{bw}x{bh}")
+    with open(base + ".astc", "wb") as f:
+        f.write(astc_header(bw, bh, 64, 32) + b"".join(blocks))
+    subprocess.run(["astcenc", "-ds", base + ".astc", base + "_s.png", "-silent"], check=True)
