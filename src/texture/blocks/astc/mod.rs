@@ -88,16 +88,6 @@ impl Footprint {
         }
         Footprint { block_width, block_height }
     }
-
-    /// Returns the block width.
-    pub fn block_width(&self) -> u32 {
-        self.block_width
-    }
-
-    /// Returns the block height.
-    pub fn block_height(&self) -> u32 {
-        self.block_height
-    }
 }
 
 /// Decode an ASTC block from a 16-byte buffer.

@@ -68,3 +68,11 @@ fn random_blocks_match_texture2ddecoder() {
     // Of 28000 random blocks about 1 in 8 is legal; most of their texels are compared.
     assert!(legal > 2500 && compared > 100_000, "{legal} legal blocks, {compared} texels compared");
 }
+
+/// A footprint of no texels is refused, either way round (the decoders' formats never make one).
+#[test]
+fn a_footprint_without_texels_is_refused() {
+    for (w, h) in [(0, 4), (4, 0)] {
+        assert!(std::panic::catch_unwind(|| Footprint::new(w, h)).is_err(), "{w}x{h}");
+    }
+}
