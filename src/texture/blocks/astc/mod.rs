@@ -279,7 +279,10 @@ pub fn astc_decode_block<F: FnMut(u32, u32, [u16; 4])>(
     // the proper decoding...
     for j in 0..block_height {
         for i in 0..block_width {
-            let partition = select_2d_partition(partition_index, i, j, n_partitions, (block_height * block_width) < 32);
+            // skyrast: §23.21's small_block is "fewer than 31 texels" (upstream: < 32); no LDR
+            // footprint has 31 or 32, so both read the same.
+            let small = block_height * block_width < 31;
+            let partition = select_2d_partition(partition_index, i, j, n_partitions, small);
             assert!(partition < n_partitions);
 
             let mut p = [0; 4];

@@ -1,4 +1,6 @@
-//! Partition selection by the hash function (§23.14).
+//! Partition selection by the hash function (Khronos Data Format 1.3 §23.21), in 2D: skyrast
+//! decodes the LDR profile, whose blocks are 2D only (§23.25), so upstream's z terms, 0 for every
+//! 2D texel, are left out (with the seeds and shift only they read).
 //! Part of the ASTC decoder vendored from `astc-decode` 0.3.1 (Apache-2.0; see `mod.rs`), split by
 //! concept to keep files short; the code is upstream's.
 #![allow(clippy::all, clippy::pedantic, unused_parens, dead_code, unused_imports)]
@@ -24,7 +26,6 @@ pub(super) fn select_partition(
     mut seed: u32,
     mut x: u32,
     mut y: u32,
-    mut z: u32,
     partition_count: usize,
     small_block: bool,
 ) -> usize {
@@ -35,7 +36,6 @@ pub(super) fn select_partition(
     if small_block {
         x <<= 1;
         y <<= 1;
-        z <<= 1;
     }
 
     seed += (partition_count as u32 - 1) * 1024;
@@ -49,10 +49,6 @@ pub(super) fn select_partition(
     let mut seed6 = ((rnum >> 20) & 0xF) as u8;
     let mut seed7 = ((rnum >> 24) & 0xF) as u8;
     let mut seed8 = ((rnum >> 28) & 0xF) as u8;
-    let mut seed9 = ((rnum >> 18) & 0xF) as u8;
-    let mut seed10 = ((rnum >> 22) & 0xF) as u8;
-    let mut seed11 = ((rnum >> 26) & 0xF) as u8;
-    let mut seed12 = (((rnum >> 30) | (rnum << 2)) & 0xF) as u8;
 
     seed1 = seed1 * seed1;
     seed2 = seed2 * seed2;
@@ -62,14 +58,9 @@ pub(super) fn select_partition(
     seed6 = seed6 * seed6;
     seed7 = seed7 * seed7;
     seed8 = seed8 * seed8;
-    seed9 = seed9 * seed9;
-    seed10 = seed10 * seed10;
-    seed11 = seed11 * seed11;
-    seed12 = seed12 * seed12;
 
     let sh1: i32;
     let sh2: i32;
-    let sh3: i32;
     if seed & 1 != 0 {
         sh1 = if seed & 2 != 0 { 4 } else { 5 };
         sh2 = if partition_count == 3 { 6 } else { 5 };
@@ -77,7 +68,6 @@ pub(super) fn select_partition(
         sh1 = if partition_count == 3 { 6 } else { 5 };
         sh2 = if seed & 2 != 0 { 4 } else { 5 };
     }
-    sh3 = if seed & 0x10 != 0 { sh1 } else { sh2 };
 
     seed1 >>= sh1;
     seed2 >>= sh2;
@@ -87,15 +77,11 @@ pub(super) fn select_partition(
     seed6 >>= sh2;
     seed7 >>= sh1;
     seed8 >>= sh2;
-    seed9 >>= sh3;
-    seed10 >>= sh3;
-    seed11 >>= sh3;
-    seed12 >>= sh3;
 
-    let mut a = seed1 as u32 * x + seed2 as u32 * y + seed11 as u32 * z + (rnum >> 14);
-    let mut b = seed3 as u32 * x + seed4 as u32 * y + seed12 as u32 * z + (rnum >> 10);
-    let mut c = seed5 as u32 * x + seed6 as u32 * y + seed9 as u32 * z + (rnum >> 6);
-    let mut d = seed7 as u32 * x + seed8 as u32 * y + seed10 as u32 * z + (rnum >> 2);
+    let mut a = seed1 as u32 * x + seed2 as u32 * y + (rnum >> 14);
+    let mut b = seed3 as u32 * x + seed4 as u32 * y + (rnum >> 10);
+    let mut c = seed5 as u32 * x + seed6 as u32 * y + (rnum >> 6);
+    let mut d = seed7 as u32 * x + seed8 as u32 * y + (rnum >> 2);
 
     a &= 0x3F;
     b &= 0x3F;
@@ -122,5 +108,5 @@ pub(super) fn select_partition(
 }
 
 pub(super) fn select_2d_partition(seed: u32, x: u32, y: u32, partition_count: usize, small_block: bool) -> usize {
-    select_partition(seed, x, y, 0, partition_count, small_block)
+    select_partition(seed, x, y, partition_count, small_block)
 }
