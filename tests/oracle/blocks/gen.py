@@ -102,8 +102,8 @@ def astc_header(bw, bh, nx, ny):
         (ny * bh).to_bytes(3, "little") + (1).to_bytes(3, "little")
 
 
-def void_extent(hdr, rgba):
-    low = 0x1FC | (hdr << 9) | (3 << 10) | (0x1FFF << 12) | (0x1FFF << 25) | (0x1FFF << 38) | (0x1FFF << 51)
+def void_extent(hdr, rgba, reserved=3):
+    low = 0x1FC | (hdr << 9) | (reserved << 10) | (0x1FFF << 12) | (0x1FFF << 25) | (0x1FFF << 38) | (0x1FFF << 51)
     return low.to_bytes(8, "little") + b"".join(c.to_bytes(2, "little") for c in rgba)
 
 
@@ -158,10 +158,13 @@ for bw, bh in [(4, 4), (6, 5), (12, 12)]:
         if mode % 4 != 3:
             rest &= ~0x3F  # bits 11-12: one partition; 13-16: CEM 0 (two values, so legal weights fit)
         if mode & 0x1FF == 0x1FC:
-            # A void extent's mode: a constant-colour block of its dynamic range (bit 9), reserved
-            # bits and extents all ones (see above why).
+            # A void extent's mode: a constant-colour block of its dynamic range (bit 9), extents all
+            # ones (see above why), reserved bits 10 and 11 as the mode has bit 10 and bit 11 one,
+            # but for the LDR mode with bit 10 set: 0, so that each reserved bit is once the only
+            # one clear in an LDR block (§23.23: both must be 1, as astcenc requires).
             rgba = [rng2.randrange(65536) if mode & 0x200 == 0 else rng2.randrange(0x3C00) for _ in range(4)]
-            blocks.append(void_extent(mode >> 9 & 1, rgba))
+            bit10, hdr = mode >> 10 & 1, mode >> 9 & 1
+            blocks.append(void_extent(hdr, rgba, bit10 | (0 if bit10 and not hdr else 1) << 1))
             continue
         blocks.append((mode | rest << 11).to_bytes(16, "little"))
     base = os.path.join(HERE, f"astc_modes_{bw}x{bh}")
