@@ -286,52 +286,47 @@ fn astc_random_blocks_match_astcenc_linear() {
     }
 }
 
+/// The `.astc` file `{stem}.astc` decoded in the sRGB profile against astcenc's `{stem}_s.png`: every
+/// 8-bit code equal. Returns the file's footprint, size and blocks, and the PNG.
+fn srgb_codes_match_astcenc(stem: &str) -> ((u8, u8, u32, u32, Vec<u8>), skyrast::image::RgbaImage) {
+    let (bw, bh, w, h, blocks) = astc_file(&format!("{stem}.astc"));
+    let enc = Encoding::Astc { width: bw, height: bh, srgb: true };
+    let got = codes(enc, &decode(enc, &blocks, w, h));
+    let want = skyrast::image::open(dir().join(format!("{stem}_s.png"))).expect("astcenc's PNG").to_rgba8();
+    let bad: Vec<_> = got.iter().zip(want.pixels()).enumerate().filter(|(_, (g, p))| **g != p.0).collect();
+    assert!(
+        bad.is_empty(),
+        "{stem}: {} texels differ from astcenc, first (texel, (skyrast, astcenc)) {:?}",
+        bad.len(),
+        &bad[..bad.len().min(4)]
+    );
+    ((bw, bh, w, h, blocks), want)
+}
+
 /// The same random blocks in the sRGB profile: every 8-bit code equals astcenc's PNG, error texels
 /// (255, 0, 255, 255) included.
 #[test]
 fn astc_random_blocks_match_astcenc_srgb() {
     for fp in ["4x4", "5x4", "6x6", "8x5", "12x12"] {
-        let (bw, bh, w, h, blocks) = astc_file(&format!("astc_random_{fp}.astc"));
-        let enc = Encoding::Astc { width: bw, height: bh, srgb: true };
-        let got = codes(enc, &decode(enc, &blocks, w, h));
-        let want =
-            skyrast::image::open(dir().join(format!("astc_random_{fp}_s.png"))).expect("astcenc's PNG").to_rgba8();
-        let bad: Vec<_> = got.iter().zip(want.pixels()).enumerate().filter(|(_, (g, p))| **g != p.0).collect();
-        assert!(
-            bad.is_empty(),
-            "{fp}: {} texels differ from astcenc, first (texel, (skyrast, astcenc)) {:?}",
-            bad.len(),
-            &bad[..bad.len().min(4)]
-        );
+        srgb_codes_match_astcenc(&format!("astc_random_{fp}"));
     }
 }
 
 /// Every block mode (§23.10) once a footprint, the rest of each block random, in the sRGB profile:
 /// each mode's grid, weight range, dual plane, reserved encodings, and the illegal encodings of
 /// §23.24 (a grid larger than the footprint, over 64 weights, weight bits outside 24..=96), every
-/// code equal to astcenc's PNG.
+/// code equal to astcenc's PNG; and enough of the 2048 blocks legal (gen.py made 112, 255 and 653).
 #[test]
 fn astc_every_block_mode_matches_astcenc() {
-    for fp in ["4x4", "6x5", "12x12"] {
-        let (bw, bh, w, h, blocks) = astc_file(&format!("astc_modes_{fp}.astc"));
-        let enc = Encoding::Astc { width: bw, height: bh, srgb: true };
-        let got = codes(enc, &decode(enc, &blocks, w, h));
-        let want =
-            skyrast::image::open(dir().join(format!("astc_modes_{fp}_s.png"))).expect("astcenc's PNG").to_rgba8();
-        let bad: Vec<_> = got.iter().zip(want.pixels()).enumerate().filter(|(_, (g, p))| **g != p.0).collect();
-        assert!(
-            bad.is_empty(),
-            "{fp}: {} texels differ from astcenc, first (texel, (skyrast, astcenc)) {:?}",
-            bad.len(),
-            &bad[..bad.len().min(4)]
-        );
-        let legal = (0..blocks.len() / 16)
+    for (fp, least) in [("4x4", 100), ("6x5", 240), ("12x12", 600)] {
+        let ((bw, bh, w, _, blocks), want) = srgb_codes_match_astcenc(&format!("astc_modes_{fp}"));
+        let (bw, bh) = (u32::from(bw), u32::from(bh));
+        let legal = (0..blocks.len() as u32 / 16)
             .filter(|&k| {
-                let (bx, by) = (k as u32 % (w / u32::from(bw)), k as u32 / (w / u32::from(bw)));
-                let t = |i: u32, j: u32| want.get_pixel(bx * u32::from(bw) + i, by * u32::from(bh) + j).0;
-                (0..u32::from(bh)).any(|j| (0..u32::from(bw)).any(|i| t(i, j) != [255, 0, 255, 255]))
+                let (bx, by) = (k % (w / bw), k / (w / bw));
+                (0..bh).any(|j| (0..bw).any(|i| want.get_pixel(bx * bw + i, by * bh + j).0 != [255, 0, 255, 255]))
             })
             .count();
-        eprintln!("{fp}: {legal} of {} blocks legal", blocks.len() / 16);
+        assert!(legal >= least, "{fp}: {legal} of 2048 blocks legal");
     }
 }
