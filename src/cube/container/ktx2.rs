@@ -17,25 +17,7 @@ use crate::cube::{CubeFace, CubeMap, CubeTexture};
 use crate::error::Result;
 use crate::limits::{format_bytes, Budget};
 use crate::pipeline::target::TextureFormat;
-use crate::texture::blocks::Encoding;
-
-/// The 14 ASTC LDR footprints in VkFormat order: (VK_FORMAT_ASTC_WxH_UNORM_BLOCK - 157) / 2.
-const ASTC_FOOTPRINTS: [(u8, u8); 14] = [
-    (4, 4),
-    (5, 4),
-    (5, 5),
-    (6, 5),
-    (6, 6),
-    (8, 5),
-    (8, 6),
-    (8, 8),
-    (10, 5),
-    (10, 6),
-    (10, 8),
-    (10, 10),
-    (12, 10),
-    (12, 12),
-];
+use crate::texture::blocks::{Encoding, ASTC_FOOTPRINTS};
 
 /// The encoding of a VkFormat value, or `None` for one skyrast does not decode.
 fn encoding_of(vk: u32) -> Option<Encoding> {

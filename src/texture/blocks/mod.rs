@@ -364,6 +364,25 @@ pub fn unorm16_to_fp16(v: u16) -> u16 {
     }
 }
 
+/// The 14 ASTC LDR footprints in VkFormat order, (VK_FORMAT_ASTC_WxH_UNORM_BLOCK - 157) / 2: KTX2
+/// maps formats by it, and the ASTC decoder's tests cover every footprint with it.
+pub(crate) const ASTC_FOOTPRINTS: [(u8, u8); 14] = [
+    (4, 4),
+    (5, 4),
+    (5, 5),
+    (6, 5),
+    (6, 6),
+    (8, 5),
+    (8, 6),
+    (8, 8),
+    (10, 5),
+    (10, 6),
+    (10, 8),
+    (10, 10),
+    (12, 10),
+    (12, 12),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,23 +7,7 @@
 //! exact values, to astcenc.
 
 use super::{astc_decode_block, Footprint};
-
-const FOOTPRINTS: [(u32, u32); 14] = [
-    (4, 4),
-    (5, 4),
-    (5, 5),
-    (6, 5),
-    (6, 6),
-    (8, 5),
-    (8, 6),
-    (10, 5),
-    (10, 6),
-    (8, 8),
-    (10, 8),
-    (10, 10),
-    (12, 10),
-    (12, 12),
-];
+use crate::texture::blocks::ASTC_FOOTPRINTS;
 
 fn random_block(seed: &mut u64) -> [u8; 16] {
     let mut b = [0u8; 16];
@@ -41,7 +25,7 @@ fn random_blocks_match_texture2ddecoder() {
     let error = [0xFFFF, 0, 0xFFFF, 0xFFFF];
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     let (mut legal, mut compared) = (0, 0);
-    for (w, h) in FOOTPRINTS {
+    for (w, h) in ASTC_FOOTPRINTS.map(|(w, h)| (u32::from(w), u32::from(h))) {
         for _ in 0..2000 {
             let b = random_block(&mut seed);
             let mut ours = vec![[0u16; 4]; (w * h) as usize];
